@@ -1,0 +1,1 @@
+"""The building model read from IFC: spaces, walls, doors, passages, storeys, site status."""

@@ -1,0 +1,1 @@
+"""The headless robot-side process, served over Eclipse Zenoh."""

@@ -1,0 +1,1 @@
+"""The Voila supervisor dashboard."""
