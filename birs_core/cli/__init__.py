@@ -19,6 +19,9 @@ COMMAND_MODULES = (
     "birs_core.cli.extract",
     "birs_core.cli.sample",
     "birs_core.cli.site",
+    "birs_core.cli.plan",
+    "birs_core.cli.weights",
+    "birs_core.cli.map",
 )
 """Subcommand modules, in the order ``birs --help`` lists them."""
 

@@ -1,0 +1,138 @@
+"""Benchmark: A* corner to corner on a 2000 x 2000 costmap (100 m x 100 m at 0.05 m).
+
+Baseline, measured in the same run on the same weights: ``pyastar2d`` (C++ A* with
+``std::priority_queue``, 8-connected). Its weights are the step factors of BIRS's cost model,
+``1 + cost_weight * c / 252`` (blocked cells infinite); pyastar2d charges a diagonal step the same
+as a straight one and uses the Chebyshev heuristic, so both searches see the same costmap but not
+exactly the same metric (path costs are printed under BIRS's model for both).
+
+Two maps: a building floor (8 m rooms on a grid, 0.15 m walls with 1 m doors, seeded clutter,
+inflated as Nav2's inflation layer does) and an open floor (no obstacles, the easy case).
+
+    python bench/astar.py [--repeat 5] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+import pyastar2d
+from scipy import ndimage
+
+from birs_core.navigation.astar import AStarConfig, astar_cells, path_cost, plan_world
+
+RESOLUTION = 0.05  # [m]
+SIZE = 2000  # cells per side
+
+
+def inflate(lethal: npt.NDArray[np.bool_], resolution: float) -> npt.NDArray[np.uint8]:
+    """Nav2-like inflation: 254 on obstacles, 253 within the inscribed radius, then exponential decay."""
+    inscribed = 0.25  # Jackal inscribed radius [m]
+    inflation_radius = 0.55  # [m]
+    scaling = 3.0  # Nav2 cost_scaling_factor [1/m]
+    d = ndimage.distance_transform_edt(~lethal) * resolution
+    cost = np.where(d <= inflation_radius, 252.0 * np.exp(-scaling * (d - inscribed)), 0.0)
+    out = np.clip(cost, 0, 252).astype(np.uint8)
+    out[d <= inscribed] = 253
+    out[lethal] = 254
+    return out
+
+
+def building_floor(seed: int) -> npt.NDArray[np.uint8]:
+    """A ``(2000, 2000) uint8`` Nav2 costmap of a floor of 8 m rooms with doors and clutter."""
+    rng = np.random.default_rng(seed)
+    lethal = np.zeros((SIZE, SIZE), bool)
+    wall = 3  # 0.15 m
+    room = 160  # 8 m
+    door = 20  # 1 m
+    lethal[:wall] = lethal[-wall:] = True
+    lethal[:, :wall] = lethal[:, -wall:] = True
+    for k in range(room, SIZE - wall, room):
+        lethal[k : k + wall, :] = True
+        lethal[:, k : k + wall] = True
+    # a door in every wall segment between two rooms, at a random place along it
+    for k in range(room, SIZE - wall, room):
+        for s in range(0, SIZE, room):
+            for axis in (0, 1):
+                at = s + int(rng.integers(30, room - 30 - door))
+                if axis == 0:
+                    lethal[k : k + wall, at : at + door] = False
+                else:
+                    lethal[at : at + door, k : k + wall] = False
+    # clutter: boxes up to 1 m
+    for _ in range(600):
+        x, y = rng.integers(10, SIZE - 30, 2)
+        w, h = rng.integers(4, 20, 2)
+        lethal[y : y + h, x : x + w] = True
+    return inflate(lethal, RESOLUTION)
+
+
+def open_floor() -> npt.NDArray[np.uint8]:
+    lethal = np.zeros((SIZE, SIZE), bool)
+    lethal[:3] = lethal[-3:] = True
+    lethal[:, :3] = lethal[:, -3:] = True
+    return inflate(lethal, RESOLUTION)
+
+
+def timed(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
+    times = []
+    result: object = None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), result
+
+
+def free_corner(cost: npt.NDArray[np.uint8], corner: tuple[int, int]) -> tuple[int, int]:
+    """The zero-cost cell of the largest traversable region nearest to a corner ``(ix, iy)``."""
+    label, _ = ndimage.label(cost < 253)
+    largest = np.argmax(np.bincount(label.ravel())[1:]) + 1
+    iy, ix = np.nonzero((cost == 0) & (label == largest))
+    k = int(np.argmin((ix - corner[0]) ** 2 + (iy - corner[1]) ** 2))
+    return int(ix[k]), int(iy[k])
+
+
+def main(repeat: int, seed: int) -> None:
+    config = AStarConfig()
+    factor = (1.0 + config.cost_weight * np.arange(256) / 252.0).astype(np.float32)
+    factor[config.lethal_threshold :] = np.inf
+    print(f"A* corner to corner, {SIZE} x {SIZE} cells at {RESOLUTION} m, median of {repeat} runs")
+    print(f"{'map':<10} {'planner':<22} {'time [ms]':>10} {'cells':>7} {'cost':>9} {'ratio':>7}")
+    for name, cost in (("building", building_floor(seed)), ("open", open_floor())):
+        start = free_corner(cost, (0, 0))
+        goal = free_corner(cost, (SIZE - 1, SIZE - 1))
+        astar_cells(cost, start, goal, config)  # JIT warm-up (cached on disk after the first run)
+        weights = factor[cost]
+        t_base, base = timed(
+            lambda w=weights, s=start, g=goal: pyastar2d.astar_path(w, s[::-1], g[::-1], allow_diagonal=True),
+            repeat,
+        )
+        t_ours, ours = timed(lambda c=cost, s=start, g=goal: astar_cells(c, s, g, config), repeat)
+        xy0 = (np.asarray(start) + 0.5) * RESOLUTION
+        xy1 = (np.asarray(goal) + 0.5) * RESOLUTION
+        t_world, _ = timed(lambda c=cost: plan_world(c, RESOLUTION, (0.0, 0.0), xy0, xy1, config), repeat)
+        base_cells = np.asarray(base)[:, ::-1]
+        ours_cells = np.asarray(ours)
+        rows = (
+            ("pyastar2d (baseline)", t_base, base_cells),
+            ("birs astar_cells", t_ours, ours_cells),
+            ("birs plan_world+smooth", t_world, ours_cells),
+        )
+        for label, t, cells in rows:
+            c = path_cost(cost, cells, config)
+            print(f"{name:<10} {label:<22} {t * 1e3:10.1f} {len(cells):7d} {c:9.1f} {t_base / t:7.2f}")
+    print("ratio = baseline time / this time (> 1 is faster than pyastar2d); goal: < 100 ms and ratio >= 1")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    main(args.repeat, args.seed)

@@ -1,0 +1,105 @@
+"""Small readers of IFC entities: storeys, names, materials, property sets, placements.
+
+Everything that needs to know how exporters spell things lives here, so the extraction steps
+can ask plain questions ("which storey?", "which materials?").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import ifcopenshell
+import ifcopenshell.util.element as ifc_element
+import ifcopenshell.util.placement as ifc_placement
+import numpy as np
+import numpy.typing as npt
+
+
+def text(value: Any) -> str | None:
+    """An IFC label as a stripped str, or None for $ and empty labels."""
+    if value is None:
+        return None
+    stripped = str(value).strip()
+    return stripped or None
+
+
+def storey_of(element: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+    """The IfcBuildingStorey an element is contained in or aggregated under, if any."""
+    current: ifcopenshell.entity_instance | None = element
+    for _ in range(16):  # containment chains are short; the bound guards against cycles
+        if current is None:
+            return None
+        parent = ifc_element.get_container(current) or ifc_element.get_aggregate(current)
+        if parent is None:
+            return None
+        if parent.is_a("IfcBuildingStorey"):
+            return parent
+        current = parent
+    return None
+
+
+def storey_id(element: ifcopenshell.entity_instance) -> str | None:
+    """GlobalId of :func:`storey_of`, or None."""
+    storey = storey_of(element)
+    return None if storey is None else str(storey.GlobalId)
+
+
+def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
+    """Names of the element's materials, its layers and constituents, and its type's; unique, in order."""
+    names: list[str] = []
+    sources = [element]
+    element_type = ifc_element.get_type(element)
+    if element_type is not None:
+        sources.append(element_type)
+    for source in sources:
+        for material in ifc_element.get_materials(source, should_inherit=True) or ():
+            name = text(getattr(material, "Name", None))
+            if name and name not in names:
+                names.append(name)
+    return tuple(names)
+
+
+def placement_matrix(element: ifcopenshell.entity_instance, length_scale: float) -> npt.NDArray[np.float64]:
+    """The element's world placement as a 4×4 matrix with its translation in metres."""
+    placement = getattr(element, "ObjectPlacement", None)
+    if placement is None:
+        return np.eye(4)
+    matrix = np.array(ifc_placement.get_local_placement(placement), dtype=np.float64)
+    matrix[:3, 3] *= length_scale
+    return matrix
+
+
+def operation_type(element: ifcopenshell.entity_instance) -> tuple[str, str]:
+    """A door's operation type and where it came from: ``("SINGLE_SWING_LEFT", "element")``.
+
+    IFC4 puts it on the IfcDoor itself; IFC2X3 only on the IfcDoorStyle; both may carry it on the
+    type. Returns ``("NOTDEFINED", "none")`` when nobody says.
+    """
+    own = text(getattr(element, "OperationType", None))
+    if own and own not in {"NOTDEFINED", "USERDEFINED"}:
+        return own, "element"
+    element_type = ifc_element.get_type(element)
+    if element_type is not None:
+        typed = text(getattr(element_type, "OperationType", None))
+        if typed and typed not in {"NOTDEFINED", "USERDEFINED"}:
+            return typed, "type"
+    user = text(getattr(element, "UserDefinedOperationType", None))
+    return (own or user or "NOTDEFINED"), "none"
+
+
+def quantity(element: ifcopenshell.entity_instance, names: tuple[str, ...]) -> tuple[str, float] | None:
+    """The first of ``names`` found in the element's quantity sets, with its value."""
+    qtos = ifc_element.get_psets(element, qtos_only=True)
+    for name in names:
+        for qto_name in ("Qto_SpaceBaseQuantities", "BaseQuantities", *sorted(qtos)):
+            values = qtos.get(qto_name) or {}
+            value = values.get(name)
+            if isinstance(value, int | float) and value > 0:
+                return name, float(value)
+    return None
+
+
+def property_set(element: ifcopenshell.entity_instance, name: str) -> dict[str, Any]:
+    """One property set of the element (its own, over its type's), or an empty dict."""
+    psets = ifc_element.get_psets(element, psets_only=True)
+    return dict(psets.get(name) or {})

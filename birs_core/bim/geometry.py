@@ -1,0 +1,111 @@
+"""Plan geometry from triangle meshes: footprints, height ranges, interior points.
+
+Pure functions on numpy arrays and shapely geometries; the IFC side lives in ``shapes.py``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely.geometry import LineString, MultiPolygon, Point, Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.ops import polylabel
+
+MIN_TRIANGLE_AREA = 1e-8  # plan area under which a projected triangle is a vertical face [m²]
+SNAP = 1e-6  # coordinates are rounded to this before union, so shared edges coincide [m]
+
+
+def mesh_footprint(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
+    """The plan projection of a triangle mesh.
+
+    ``verts`` is ``(V, 3)`` [m], ``faces`` ``(F, 3)`` vertex indices. Vertical faces project to
+    nothing and are dropped; the rest are united. Returns an empty Polygon for a mesh without
+    any horizontal extent.
+    """
+    if len(faces) == 0:
+        return Polygon()
+    tri = np.round(verts[faces][:, :, :2] / SNAP) * SNAP  # (F, 3, 2)
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    tri = tri[np.abs(area2) > 2 * MIN_TRIANGLE_AREA]
+    if len(tri) == 0:
+        return Polygon()
+    rings = np.concatenate([tri, tri[:, :1]], axis=1)  # closed rings (F, 4, 2)
+    union = shapely.union_all(shapely.polygons(rings))
+    return as_areal(shapely.make_valid(union).buffer(0))
+
+
+def as_areal(geometry: BaseGeometry) -> Polygon | MultiPolygon:
+    """Keep only the polygonal parts of ``geometry`` (unions can leave stray lines or points)."""
+    if isinstance(geometry, Polygon | MultiPolygon):
+        return geometry
+    parts = [g for g in getattr(geometry, "geoms", ()) if isinstance(g, Polygon) and not g.is_empty]
+    parts += [p for g in getattr(geometry, "geoms", ()) if isinstance(g, MultiPolygon) for p in g.geoms]
+    if not parts:
+        return Polygon()
+    return parts[0] if len(parts) == 1 else MultiPolygon(parts)
+
+
+def largest_polygon(geometry: Polygon | MultiPolygon) -> Polygon:
+    """The largest part of a (multi)polygon; the footprint of a space is one piece of floor."""
+    if isinstance(geometry, Polygon):
+        return geometry
+    return max(geometry.geoms, key=lambda p: p.area)
+
+
+def clean_polygon(polygon: Polygon, tolerance: float = 1e-4) -> Polygon:
+    """Drop collinear vertices and slivers left by triangle unions (within ``tolerance`` [m])."""
+    simplified = polygon.simplify(tolerance, preserve_topology=True)
+    return simplified if isinstance(simplified, Polygon) and not simplified.is_empty else polygon
+
+
+def interior_point(polygon: Polygon) -> tuple[float, float]:
+    """A point inside ``polygon`` and well away from its edges [m].
+
+    The centroid when it is at least half as far from the edges as the pole of inaccessibility
+    (so a rectangle gets its middle); the pole itself otherwise (an L-shaped room, whose
+    centroid may lie in the corner or outside).
+    """
+    pole = polylabel(polygon, tolerance=0.01)
+    centroid = polygon.centroid
+    if polygon.contains(centroid):
+        pole_clearance = polygon.exterior.distance(pole)
+        for ring in polygon.interiors:
+            pole_clearance = min(pole_clearance, ring.distance(pole))
+        if polygon.boundary.distance(centroid) >= 0.5 * pole_clearance:
+            return float(centroid.x), float(centroid.y)
+    return float(pole.x), float(pole.y)
+
+
+def chord_through(
+    geometry: BaseGeometry, center: tuple[float, float], direction: tuple[float, float], reach: float
+) -> tuple[float, float] | None:
+    """Where the line ``center ± reach·direction`` crosses ``geometry``, nearest ``center``.
+
+    Returns ``(t_min, t_max)``, the parameters [m] along ``direction`` of the piece of the crossing
+    that is closest to ``center``, or None when the line misses. Used to find a door's wall
+    thickness and mid-plane.
+    """
+    cx, cy = center
+    dx, dy = direction
+    line = LineString([(cx - reach * dx, cy - reach * dy), (cx + reach * dx, cy + reach * dy)])
+    hit = line.intersection(geometry)
+    pieces = [g for g in getattr(hit, "geoms", [hit]) if isinstance(g, LineString) and not g.is_empty]
+    if not pieces:
+        return None
+
+    def params(piece: LineString) -> tuple[float, float]:
+        coords = np.asarray(piece.coords)
+        t = (coords[:, 0] - cx) * dx + (coords[:, 1] - cy) * dy
+        return float(t.min()), float(t.max())
+
+    spans = sorted(
+        (params(p) for p in pieces), key=lambda s: 0.0 if s[0] <= 0 <= s[1] else min(abs(s[0]), abs(s[1]))
+    )
+    return spans[0]
+
+
+def point(xy: tuple[float, float]) -> Point:
+    """A shapely point from a plain pair."""
+    return Point(xy[0], xy[1])

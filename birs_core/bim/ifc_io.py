@@ -1,0 +1,458 @@
+"""Read an IFC file into a :class:`~birs_core.bim.model.Building`.
+
+The only module of ``bim`` that opens IFC files. Supports IFC2X3, IFC4 and IFC4X3 in any
+length unit; everything it returns is in metres in the world frame. What it cannot read for
+one element (a space without geometry, a door whose geometry fails) becomes a warning naming
+the element's GlobalId, and the rest of the building is still extracted.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections import defaultdict
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.util.element as ifc_element
+import ifcopenshell.util.placement as ifc_placement
+import ifcopenshell.util.unit as ifc_unit
+import numpy as np
+import shapely
+from shapely import STRtree
+
+from birs_core.bim.bounds import bounding_walls
+from birs_core.bim.doors import DoorInput, SpaceIndex, build_door
+from birs_core.bim.elements import (
+    material_names,
+    operation_type,
+    placement_matrix,
+    property_set,
+    quantity,
+    storey_id,
+    text,
+)
+from birs_core.bim.errors import IfcImportError
+from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
+from birs_core.bim.model import (
+    BoundsMethod,
+    Building,
+    Door,
+    Space,
+    SpaceStatus,
+    Storey,
+    VerticalConnection,
+    Wall,
+)
+from birs_core.bim.options import ExtractOptions
+from birs_core.bim.passages import find_passages
+from birs_core.bim.shapes import Mesh, triangulate
+from birs_core.bim.site_pset import PSET_NAME, status_from_properties
+from birs_core.bim.vertical import vertical_connection
+
+SUPPORTED_SCHEMAS = ("IFC2X3", "IFC4", "IFC4X3")
+WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
+CURTAIN_WALL_PARTS = ("IfcPlate", "IfcMember")
+VERTICAL_CLASSES = ("IfcStair", "IfcStairFlight", "IfcRamp", "IfcRampFlight", "IfcTransportElement")
+STORED_AREA_NAMES = ("NetFloorArea", "GrossFloorArea")  # not Revit's "GSA BIM Area": measured to wall centres
+HEADER_BYTES = 4096  # the SPF header, where FILE_SCHEMA is declared
+MIN_SPACE_AREA = 0.05  # a space footprint smaller than this is no floor at all [m²]
+
+Progress = Callable[[int, int], None]
+
+
+def open_ifc(path: Path) -> ifcopenshell.file:
+    """Open an IFC-SPF file, turning every way it can fail into one clear IfcImportError."""
+    if not path.exists():
+        raise IfcImportError(f"{path}: no such file")
+    if not path.is_file():
+        raise IfcImportError(f"{path}: not a file")
+    with path.open("rb") as handle:
+        head = handle.read(HEADER_BYTES)
+    if not head.lstrip(b"\xef\xbb\xbf \r\n\t").startswith(b"ISO-10303-21"):
+        raise IfcImportError(f"{path}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)")
+    declared = re.search(rb"FILE_SCHEMA\s*\(\s*\(\s*'([^']*)'", head)
+    if declared is not None:
+        name = declared.group(1).decode("ascii", "replace").upper()
+        if not any(name.startswith(s) for s in SUPPORTED_SCHEMAS):
+            raise IfcImportError(
+                f"{path}: IFC schema {name} is not supported (supported: IFC2X3, IFC4, IFC4X3)"
+            )
+    try:
+        ifc = ifcopenshell.open(str(path))
+    except Exception as exc:  # ifcopenshell raises bare RuntimeError / its own Error for bad files
+        raise IfcImportError(
+            f"{path}: cannot parse the IFC file, it may be truncated or corrupt ({exc})"
+        ) from exc
+    schema = str(ifc.schema).upper()
+    if not any(schema.startswith(s) for s in SUPPORTED_SCHEMAS):
+        raise IfcImportError(
+            f"{path}: IFC schema {ifc.schema} is not supported (supported: IFC2X3, IFC4, IFC4X3)"
+        )
+    return ifc
+
+
+def read_building(
+    path: Path | str, options: ExtractOptions | None = None, progress: Progress | None = None
+) -> Building:
+    """The building model of the IFC file at ``path``.
+
+    ``progress(done, total)`` reports the geometry, the long part (seconds on large files).
+    """
+    path = Path(path)
+    options = options or ExtractOptions()
+    ifc = open_ifc(path)
+    return _Reader(ifc, path, options).read(progress)
+
+
+class _Reader:
+    """One extraction: the IFC file, its unit scale and what has been read so far."""
+
+    def __init__(self, ifc: ifcopenshell.file, path: Path, options: ExtractOptions) -> None:
+        self.ifc = ifc
+        self.path = path
+        self.options = options
+        self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
+        self.area_scale = _area_scale(ifc, self.scale)
+        self.warnings: list[str] = []
+
+    def warn(self, message: str) -> None:
+        self.warnings.append(message)
+
+    def read(self, progress: Progress | None) -> Building:
+        ifc = self.ifc
+        spaces_ifc = ifc.by_type("IfcSpace")
+        if not spaces_ifc:
+            raise IfcImportError(f"{self.path}: the model has no IfcSpace, so there are no rooms to navigate")
+        walls_ifc = [w for c in WALL_CLASSES for w in ifc.by_type(c)]
+        curtain_ifc = ifc.by_type("IfcCurtainWall")
+        parts = {cw.GlobalId: self._parts(cw) for cw in curtain_ifc}
+        doors_ifc = ifc.by_type("IfcDoor")
+        openings = {d.GlobalId: self._opening_of(d) for d in doors_ifc}
+        verticals_ifc = self._vertical_elements()
+        to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
+        to_mesh += [p for ps in parts.values() for p in ps]
+        to_mesh += [e for v in verticals_ifc for e in (v, *self._parts(v))]
+        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress)
+        # a door whose own geometry fails is located from the opening it fills
+        failed = [o for d, o in openings.items() if o is not None and d not in meshes]
+        meshes.update(triangulate(ifc, failed, self.options.threads))
+
+        storeys = self._storeys()
+        walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
+        spaces = self._spaces(spaces_ifc, meshes)
+        if not spaces:
+            raise IfcImportError(
+                f"{self.path}: none of the {len(spaces_ifc)} IfcSpace elements has usable geometry"
+            )
+        wall_ids, door_ids = self._boundaries()
+        spaces = self._bound(spaces, walls, wall_ids)
+        doors = self._doors(doors_ifc, openings, meshes, spaces, walls, door_ids)
+        walls_by_storey = {
+            storey: shapely.union_all([w.footprint for w in walls if w.storey in {storey, None}])
+            for storey in {s.storey for s in spaces}
+        }
+        passages = find_passages(
+            spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
+        )
+        verticals = self._verticals(verticals_ifc, meshes, storeys, spaces)
+        return Building(
+            name=self._building_name(),
+            schema=str(ifc.schema),
+            source=str(self.path),
+            storeys=storeys,
+            spaces=spaces,
+            walls=walls,
+            doors=doors,
+            passages=tuple(passages),
+            verticals=verticals,
+            site_status=self._site_status(spaces_ifc, {s.global_id for s in spaces}),
+            warnings=tuple(self.warnings),
+        )
+
+    # -- elements -----------------------------------------------------------------------
+
+    def _building_name(self) -> str:
+        for cls in ("IfcBuilding", "IfcProject"):
+            for entity in self.ifc.by_type(cls):
+                name = text(entity.LongName if cls == "IfcBuilding" else None) or text(entity.Name)
+                if name:
+                    return name
+        return self.path.stem
+
+    def _parts(self, element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
+        return [p for p in ifc_element.get_decomposition(element) if p.GlobalId != element.GlobalId]
+
+    def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
+        for rel in getattr(door, "FillsVoids", None) or ():
+            return rel.RelatingOpeningElement
+        return None
+
+    def _vertical_elements(self) -> list[ifcopenshell.entity_instance]:
+        """Stairs and ramps as wholes (flights only when they stand alone), and transport elements."""
+        chosen = []
+        for cls in VERTICAL_CLASSES:
+            for element in self.ifc.by_type(cls):
+                parent = ifc_element.get_aggregate(element)
+                if cls.endswith("Flight") and parent is not None and parent.is_a() in {"IfcStair", "IfcRamp"}:
+                    continue
+                chosen.append(element)
+        return chosen
+
+    def _storeys(self) -> tuple[Storey, ...]:
+        storeys = [
+            Storey(
+                global_id=str(s.GlobalId),
+                name=text(s.Name) or text(s.LongName) or str(s.GlobalId),
+                elevation=float(ifc_placement.get_storey_elevation(s)) * self.scale,
+            )
+            for s in self.ifc.by_type("IfcBuildingStorey")
+        ]
+        return tuple(sorted(storeys, key=lambda s: (s.elevation, s.name)))
+
+    def _walls(
+        self,
+        walls_ifc: list[ifcopenshell.entity_instance],
+        curtain_ifc: list[ifcopenshell.entity_instance],
+        parts: dict[str, list[ifcopenshell.entity_instance]],
+        meshes: dict[str, Mesh],
+    ) -> tuple[Wall, ...]:
+        walls: list[Wall] = []
+        for element in _unique(walls_ifc):
+            mesh = meshes.get(element.GlobalId)
+            if mesh is None:
+                if element.Representation is not None:
+                    self.warn(
+                        f"wall {element.GlobalId} ({text(element.Name) or element.is_a()}): geometry failed"
+                    )
+                continue
+            materials = material_names(element)
+            walls.append(
+                self._wall(
+                    element, [mesh], materials, any(self.options.is_glass_material(m) for m in materials)
+                )
+            )
+        for element in curtain_ifc:
+            own = meshes.get(element.GlobalId)
+            pieces = [
+                m for m in [own, *(meshes.get(p.GlobalId) for p in parts[element.GlobalId])] if m is not None
+            ]
+            if not pieces:
+                self.warn(
+                    f"curtain wall {element.GlobalId} ({text(element.Name) or ''}): no geometry, not mapped"
+                )
+                continue
+            materials = _merge_names(material_names(p) for p in [element, *parts[element.GlobalId]])
+            walls.append(self._wall(element, pieces, materials, True))
+        return tuple(walls)
+
+    def _wall(
+        self,
+        element: ifcopenshell.entity_instance,
+        meshes: list[Mesh],
+        materials: tuple[str, ...],
+        glass: bool,
+    ) -> Wall:
+        footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in meshes]))
+        z = np.array([m.z_range for m in meshes])
+        return Wall(
+            global_id=str(element.GlobalId),
+            ifc_class=element.is_a(),
+            name=text(element.Name) or "",
+            storey=storey_id(element),
+            materials=materials,
+            is_glass=glass,
+            footprint=footprint,
+            z_min=float(z[:, 0].min()),
+            z_max=float(z[:, 1].max()),
+        )
+
+    def _spaces(
+        self, spaces_ifc: list[ifcopenshell.entity_instance], meshes: dict[str, Mesh]
+    ) -> tuple[Space, ...]:
+        spaces: list[Space] = []
+        for element in spaces_ifc:
+            gid = str(element.GlobalId)
+            name = text(element.Name) or ""
+            long_name = text(element.LongName)
+            label = long_name or name or gid
+            mesh = meshes.get(gid)
+            if mesh is None:
+                self.warn(f"space {gid} ({label}): no usable geometry, left out of the maps")
+                continue
+            whole = mesh_footprint(mesh.verts, mesh.faces)
+            if whole.is_empty or whole.area < MIN_SPACE_AREA:
+                self.warn(f"space {gid} ({label}): footprint has no area, left out of the maps")
+                continue
+            footprint = clean_polygon(largest_polygon(whole))
+            if footprint.area < 0.95 * whole.area:
+                self.warn(f"space {gid} ({label}): footprint in several pieces; kept the largest")
+            stored = quantity(element, STORED_AREA_NAMES)
+            stored_m2 = None if stored is None else stored[1] * self.area_scale
+            area = float(footprint.area)
+            if stored_m2 is not None and abs(area - stored_m2) > self.options.area_tolerance * stored_m2:
+                self.warn(
+                    f"space {gid} ({label}): footprint area {area:.2f} m² differs from the stored "
+                    f"{stored[0] if stored else ''} {stored_m2:.2f} m² by {100 * abs(area - stored_m2) / stored_m2:.0f} %"
+                )
+            spaces.append(
+                Space(
+                    global_id=gid,
+                    name=name,
+                    long_name=long_name,
+                    display_name=label,
+                    storey=storey_id(element),
+                    footprint=footprint,
+                    center=interior_point(footprint),
+                    area_m2=area,
+                    stored_area_m2=stored_m2,
+                    floor_z=mesh.z_range[0],
+                    walls=(),
+                    bounds_method=BoundsMethod.NONE,
+                )
+            )
+        return tuple(spaces)
+
+    def _boundaries(self) -> tuple[dict[str, frozenset[str]], dict[str, frozenset[str]]]:
+        """Space → bounding wall ids, and door → space ids, from IfcRelSpaceBoundary."""
+        walls: dict[str, set[str]] = defaultdict(set)
+        doors: dict[str, set[str]] = defaultdict(set)
+        for rel in self.ifc.by_type("IfcRelSpaceBoundary"):
+            space, element = rel.RelatingSpace, rel.RelatedBuildingElement
+            if space is None or element is None or not space.is_a("IfcSpace"):
+                continue
+            if element.is_a("IfcDoor"):
+                doors[element.GlobalId].add(space.GlobalId)
+            elif element.is_a("IfcOpeningElement"):
+                for fill in getattr(element, "HasFillings", None) or ():
+                    if fill.RelatedBuildingElement.is_a("IfcDoor"):
+                        doors[fill.RelatedBuildingElement.GlobalId].add(space.GlobalId)
+            elif element.is_a() in CURTAIN_WALL_PARTS:
+                parent = ifc_element.get_aggregate(element)
+                if parent is not None and parent.is_a("IfcCurtainWall"):
+                    walls[space.GlobalId].add(parent.GlobalId)
+            elif element.is_a("IfcWall") or element.is_a("IfcCurtainWall") or element.is_a("IfcColumn"):
+                walls[space.GlobalId].add(element.GlobalId)
+        return ({k: frozenset(v) for k, v in walls.items()}, {k: frozenset(v) for k, v in doors.items()})
+
+    def _bound(
+        self, spaces: tuple[Space, ...], walls: tuple[Wall, ...], named: dict[str, frozenset[str]]
+    ) -> tuple[Space, ...]:
+        tree = STRtree([w.footprint for w in walls])
+        bounded = []
+        for space in spaces:
+            ids, method = bounding_walls(
+                space, walls, tree, named, self.options.wall_search_distance, self.options.wall_min_overlap
+            )
+            bounded.append(dataclasses.replace(space, walls=ids, bounds_method=method))
+        return tuple(bounded)
+
+    def _doors(
+        self,
+        doors_ifc: list[ifcopenshell.entity_instance],
+        openings: dict[str, ifcopenshell.entity_instance | None],
+        meshes: dict[str, Mesh],
+        spaces: tuple[Space, ...],
+        walls: tuple[Wall, ...],
+        hints: dict[str, frozenset[str]],
+    ) -> tuple[Door, ...]:
+        index = SpaceIndex.build(spaces)
+        wall_shapes = [w.footprint for w in walls]
+        tree = STRtree(wall_shapes)
+        doors: list[Door] = []
+        for element in doors_ifc:
+            gid = str(element.GlobalId)
+            mesh = meshes.get(gid)
+            opening = openings.get(gid)
+            opening_mesh = meshes.get(opening.GlobalId) if opening is not None else None
+            width = getattr(element, "OverallWidth", None)
+            op, source = operation_type(element)
+            door_input = DoorInput(
+                global_id=gid,
+                name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
+                storey=storey_id(element),
+                matrix=placement_matrix(element, self.scale),
+                mesh_verts=None if mesh is None else mesh.verts,
+                opening_verts=None if opening_mesh is None else opening_mesh.verts,
+                overall_width=float(width) * self.scale if width else None,
+                operation_type=op,
+                operation_source=source,
+                boundary_spaces=hints.get(gid, frozenset()),
+            )
+            door, notes = build_door(door_input, index, tree, wall_shapes, self.options.door_probe_distances)
+            self.warnings.extend(notes)
+            doors.append(door)
+        return tuple(doors)
+
+    def _verticals(
+        self,
+        elements: list[ifcopenshell.entity_instance],
+        meshes: dict[str, Mesh],
+        storeys: tuple[Storey, ...],
+        spaces: tuple[Space, ...],
+    ) -> tuple[VerticalConnection, ...]:
+        found: list[VerticalConnection] = []
+        for element in elements:
+            pieces = [
+                m for m in (meshes.get(e.GlobalId) for e in (element, *self._parts(element))) if m is not None
+            ]
+            if not pieces or not storeys:
+                continue
+            footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in pieces]))
+            z = np.array([m.z_range for m in pieces])
+            found.append(
+                vertical_connection(
+                    global_id=str(element.GlobalId),
+                    ifc_class=element.is_a(),
+                    name=text(element.Name) or element.is_a(),
+                    predefined_type=text(getattr(element, "PredefinedType", None)),
+                    footprint=footprint,
+                    z_range=(float(z[:, 0].min()), float(z[:, 1].max())),
+                    storeys=storeys,
+                    spaces=spaces,
+                )
+            )
+        return tuple(found)
+
+    def _site_status(
+        self, spaces_ifc: list[ifcopenshell.entity_instance], kept: set[str]
+    ) -> tuple[tuple[str, SpaceStatus], ...]:
+        statuses = []
+        for element in spaces_ifc:
+            if element.GlobalId not in kept:
+                continue
+            props = property_set(element, PSET_NAME)
+            if props:
+                statuses.append((str(element.GlobalId), status_from_properties(props)))
+        return tuple(sorted(statuses))
+
+
+def _unique(elements: Iterable[ifcopenshell.entity_instance]) -> list[ifcopenshell.entity_instance]:
+    seen: set[int] = set()
+    out = []
+    for element in elements:
+        if element.id() not in seen:
+            seen.add(element.id())
+            out.append(element)
+    return out
+
+
+def _merge_names(groups: Iterable[tuple[str, ...]]) -> tuple[str, ...]:
+    names: list[str] = []
+    for group in groups:
+        names.extend(n for n in group if n not in names)
+    return tuple(names)
+
+
+def _area_scale(ifc: ifcopenshell.file, length_scale: float) -> float:
+    """Project area unit → m²; the square of the length unit when the file declares none.
+
+    Exporters that omit the area unit still write areas in their length unit squared (the
+    xbim sample writes mm² with a millimetre length unit), so that is the sensible fallback.
+    """
+    for assignment in ifc.by_type("IfcUnitAssignment"):
+        for unit in assignment.Units or ():
+            if getattr(unit, "UnitType", None) == "AREAUNIT":
+                return float(ifc_unit.calculate_unit_scale(ifc, "AREAUNIT"))
+    return length_scale**2

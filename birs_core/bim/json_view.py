@@ -1,0 +1,108 @@
+"""The building model as plain JSON-ready data, for ``birs extract --json`` and the robot's queries."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from shapely.geometry import MultiPolygon, Polygon
+
+from birs_core.bim.model import Building, Door, Passage, Space, VerticalConnection, Wall
+
+
+def rings(geometry: Polygon | MultiPolygon) -> list[list[list[list[float]]]]:
+    """GeoJSON-style coordinates of a (multi)polygon: polygons → rings → ``[x, y]`` [m]."""
+    polygons = [geometry] if isinstance(geometry, Polygon) else list(geometry.geoms)
+    return [
+        [[[round(x, 4), round(y, 4)] for x, y in ring.coords] for ring in (p.exterior, *p.interiors)]
+        for p in polygons
+        if not p.is_empty
+    ]
+
+
+def wall_json(wall: Wall) -> dict[str, Any]:
+    """A bounding wall as the extract JSON lists it."""
+    return {
+        "global_id": wall.global_id,
+        "ifc_class": wall.ifc_class,
+        "name": wall.name,
+        "materials": list(wall.materials),
+        "is_glass": wall.is_glass,
+    }
+
+
+def space_json(space: Space, walls: dict[str, Wall]) -> dict[str, Any]:
+    """A space with its bounding walls resolved."""
+    bounding = [walls[w] for w in space.walls if w in walls]
+    return {
+        "global_id": space.global_id,
+        "name": space.name,
+        "long_name": space.long_name,
+        "display_name": space.display_name,
+        "storey": space.storey,
+        "area_m2": round(space.area_m2, 3),
+        "stored_area_m2": None if space.stored_area_m2 is None else round(space.stored_area_m2, 3),
+        "center": [round(space.center[0], 4), round(space.center[1], 4)],
+        "floor_z": round(space.floor_z, 4),
+        "footprint": rings(space.footprint)[0],
+        "walls": [wall_json(w) for w in bounding],
+        "has_glass_wall": any(w.is_glass for w in bounding),
+        "bounds_method": space.bounds_method.value,
+    }
+
+
+def door_json(door: Door) -> dict[str, Any]:
+    """A door with its connectivity and swing."""
+    return {
+        "global_id": door.global_id,
+        "name": door.name,
+        "center": [round(door.center[0], 4), round(door.center[1], 4)],
+        "width": round(door.width, 4),
+        "depth": round(door.depth, 4),
+        "normal": [round(door.normal[0], 6), round(door.normal[1], 6)],
+        "storey": door.storey,
+        "connects": list(door.connects),
+        "swings_into": door.swings_into,
+        "operation_type": door.operation_type,
+        "direction_source": door.direction_source.value,
+    }
+
+
+def passage_json(passage: Passage) -> dict[str, Any]:
+    """An open passage between two spaces."""
+    return {
+        "spaces": list(passage.spaces),
+        "storey": passage.storey,
+        "center": [round(passage.center[0], 4), round(passage.center[1], 4)],
+        "width": round(passage.width, 4),
+    }
+
+
+def vertical_json(vertical: VerticalConnection) -> dict[str, Any]:
+    """A stair, ramp or elevator."""
+    return {
+        "global_id": vertical.global_id,
+        "ifc_class": vertical.ifc_class,
+        "name": vertical.name,
+        "storeys": list(vertical.storeys),
+        "spaces": list(vertical.spaces),
+        "center": [round(vertical.center[0], 4), round(vertical.center[1], 4)],
+        "passable": vertical.passable,
+    }
+
+
+def building_json(building: Building) -> dict[str, Any]:
+    """The whole model: storeys, spaces, doors, passages, vertical connections, warnings."""
+    walls = {w.global_id: w for w in building.walls}
+    return {
+        "name": building.name,
+        "schema": building.schema,
+        "source": building.source,
+        "storeys": [
+            {"global_id": s.global_id, "name": s.name, "elevation": s.elevation} for s in building.storeys
+        ],
+        "spaces": [space_json(s, walls) for s in building.spaces],
+        "doors": [door_json(d) for d in building.doors],
+        "passages": [passage_json(p) for p in building.passages],
+        "vertical_connections": [vertical_json(v) for v in building.verticals],
+        "warnings": list(building.warnings),
+    }

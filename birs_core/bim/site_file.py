@@ -1,0 +1,255 @@
+"""The site file: the supervisor's site status beside the model, ``<stem>.site.json``.
+
+It holds only the spaces someone set with ``birs site set`` (or the dashboard); every other space
+keeps what its IFC ``BIRS_SiteStatus`` says (see ``bim.site_status.effective_status``). The file
+is JSON keyed by GlobalId, because room names change and GlobalIds do not; ``name`` is only
+there for the person reading the file and is ignored on load::
+
+    {"v": 1,
+     "spaces": {"2O2Fr$t4X7Zf8NOew3FLOH": {"name": "SALLE DE REUNION 106",
+                                           "last_scan_date": "2026-12-01",
+                                           "hazard": false,
+                                           "hazard_description": ""}}}
+
+A missing field takes its default (never scanned, no hazard); an unknown field, a wrong type or
+a bad date is an error naming it, because a typo (``"hazzard": true``) silently ignored would
+send the robot into a hazard. Writes are atomic (:func:`write_atomically`): a crash or a full
+disk leaves the old file, never half a file. The module also lends that helper to the other
+writers of ``bim`` (the XML database, the IFC write-back).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as dt
+import json
+import os
+import secrets
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any, TypedDict
+
+from birs_core.bim.errors import SiteStatusError
+from birs_core.bim.model import SpaceStatus
+
+__all__ = [
+    "SITE_FILE_VERSION",
+    "SiteFile",
+    "SiteFileEntry",
+    "atomic_output",
+    "decode_site_status",
+    "default_site_path",
+    "encode_site_status",
+    "load_site_status",
+    "save_site_status",
+    "write_atomically",
+]
+
+SITE_FILE_VERSION = 1
+"""The ``v`` this module writes and the only one it reads."""
+
+
+class SiteFileEntry(TypedDict, total=False):
+    """One space in the site file; every field is optional on load."""
+
+    name: str  # display name, for people only
+    last_scan_date: str | None  # ISO YYYY-MM-DD, or null when never scanned
+    hazard: bool
+    hazard_description: str
+
+
+class SiteFile(TypedDict):
+    """The whole site file."""
+
+    v: int
+    spaces: dict[str, SiteFileEntry]
+
+
+_ENTRY_FIELDS = frozenset(SiteFileEntry.__annotations__)
+_FILE_FIELDS = frozenset(SiteFile.__annotations__)
+
+
+def default_site_path(model_path: Path) -> Path:
+    """Where the site file of a model lives: beside it, ``<stem>.site.json``.
+
+    An IFC and the XML database exported from it share one site file when they share a stem.
+
+    >>> default_site_path(Path("/site/tour-b.ifc")).as_posix()
+    '/site/tour-b.site.json'
+    """
+    return model_path.with_name(f"{model_path.stem}.site.json")
+
+
+def encode_site_status(status: Mapping[str, SpaceStatus], names: Mapping[str, str] | None = None) -> SiteFile:
+    """The JSON document for ``status``; ``names`` maps GlobalIds to display names."""
+    names = names or {}
+    spaces: dict[str, SiteFileEntry] = {}
+    for gid, st in status.items():
+        spaces[gid] = {
+            "name": names.get(gid, gid),
+            "last_scan_date": None if st.last_scan_date is None else st.last_scan_date.isoformat(),
+            "hazard": st.hazard,
+            "hazard_description": st.hazard_description,
+        }
+    return {"v": SITE_FILE_VERSION, "spaces": spaces}
+
+
+def decode_site_status(document: object, where: str = "site file") -> dict[str, SpaceStatus]:
+    """Check a parsed site file field by field and return its statuses.
+
+    ``where`` prefixes every error message (the file's path).
+
+    >>> decode_site_status({"v": 1, "spaces": {"A": {"hazard": True}}})
+    {'A': SpaceStatus(last_scan_date=None, hazard=True, hazard_description='')}
+    """
+    if not isinstance(document, dict):
+        raise SiteStatusError(f"{where}: expected a JSON object at the top, found {_json_type(document)}")
+    extra = sorted(set(document) - _FILE_FIELDS)
+    if extra:
+        raise SiteStatusError(f"{where}: unknown top-level field(s) {', '.join(map(repr, extra))}")
+    version = document.get("v")
+    if version != SITE_FILE_VERSION or isinstance(version, bool):
+        raise SiteStatusError(f"{where}: field 'v' must be {SITE_FILE_VERSION}, found {version!r}")
+    spaces = document.get("spaces", {})
+    if not isinstance(spaces, dict):
+        raise SiteStatusError(f"{where}: field 'spaces' must be an object, found {_json_type(spaces)}")
+    return {gid: _decode_entry(entry, f"{where}: spaces[{gid!r}]") for gid, entry in spaces.items()}
+
+
+def _decode_entry(entry: object, where: str) -> SpaceStatus:
+    if not isinstance(entry, dict):
+        raise SiteStatusError(f"{where}: expected an object, found {_json_type(entry)}")
+    extra = sorted(set(entry) - _ENTRY_FIELDS)
+    if extra:
+        raise SiteStatusError(
+            f"{where}: unknown field(s) {', '.join(map(repr, extra))}; "
+            f"expected {', '.join(sorted(_ENTRY_FIELDS))}"
+        )
+    name = entry.get("name", "")
+    if not isinstance(name, str):
+        raise SiteStatusError(f"{where}.name: expected a string, found {_json_type(name)}")
+    raw_date = entry.get("last_scan_date")
+    scan: dt.date | None = None
+    if raw_date is not None:
+        if not isinstance(raw_date, str):
+            raise SiteStatusError(
+                f'{where}.last_scan_date: expected "YYYY-MM-DD" or null, found {_json_type(raw_date)}'
+            )
+        try:
+            if len(raw_date) != 10:
+                raise ValueError(raw_date)
+            scan = dt.date.fromisoformat(raw_date)
+        except ValueError:
+            raise SiteStatusError(
+                f'{where}.last_scan_date: {raw_date!r} is not a date "YYYY-MM-DD"'
+            ) from None
+    hazard = entry.get("hazard", False)
+    if not isinstance(hazard, bool):
+        raise SiteStatusError(f"{where}.hazard: expected true or false, found {_json_type(hazard)}")
+    description = entry.get("hazard_description", "")
+    if not isinstance(description, str):
+        raise SiteStatusError(
+            f"{where}.hazard_description: expected a string, found {_json_type(description)}"
+        )
+    return SpaceStatus(last_scan_date=scan, hazard=hazard, hazard_description=description)
+
+
+def _json_type(value: object) -> str:
+    names: dict[type, str] = {dict: "an object", list: "an array", str: "a string", bool: "a boolean"}
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"a boolean ({json.dumps(value)})"
+    if isinstance(value, int | float):
+        return f"a number ({value!r})"
+    return names.get(type(value), type(value).__name__)
+
+
+def load_site_status(path: Path) -> dict[str, SpaceStatus]:
+    """The statuses in the site file at ``path``; ``{}`` when there is no file yet."""
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        return {}
+    except OSError as exc:
+        raise SiteStatusError(f"{path}: cannot read the site file: {exc.strerror or exc}") from exc
+    try:
+        document: Any = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise SiteStatusError(f"{path}: the site file is not UTF-8 text (byte {exc.start})") from exc
+    except json.JSONDecodeError as exc:
+        raise SiteStatusError(
+            f"{path}: the site file is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
+    return decode_site_status(document, str(path))
+
+
+def save_site_status(
+    path: Path, status: Mapping[str, SpaceStatus], names: Mapping[str, str] | None = None
+) -> None:
+    """Write ``status`` to the site file at ``path`` atomically.
+
+    ``names`` (GlobalId to display name) fills the human-readable ``name`` of each entry; the
+    GlobalId stands in where it has none.
+    """
+    text = json.dumps(encode_site_status(status, names), indent=2, ensure_ascii=False) + "\n"
+    try:
+        write_atomically(path, text.encode("utf-8"))
+    except OSError as exc:
+        raise SiteStatusError(f"{path}: cannot write the site file: {exc.strerror or exc}") from exc
+
+
+@contextlib.contextmanager
+def atomic_output(path: Path) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success it replaces ``path`` atomically.
+
+    The temporary file sits in the same directory (so ``os.replace`` is a rename, atomic on
+    POSIX and Windows) and keeps the suffix of ``path`` (ifcopenshell picks the format from
+    it). After the body has written it, the file is fsynced, renamed over ``path``, and the
+    directory fsynced so the rename itself survives a power cut. If the body or any step
+    raises, the temporary file is removed and ``path`` is untouched.
+    """
+    directory = path.parent
+    for _ in range(100):  # a clash of 64 random bits is a bug elsewhere, not bad luck
+        tmp = directory / f".{path.name}.{secrets.token_hex(8)}.tmp{path.suffix}"
+        try:
+            # O_EXCL: never reuse a stranger's file; mode 0o666 lets the umask decide, like open().
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            break
+        except FileExistsError:
+            continue
+    else:
+        raise FileExistsError(f"cannot create a temporary file beside {path}")
+    try:
+        yield tmp
+        with tmp.open("rb+") as written:
+            os.fsync(written.fileno())
+        with contextlib.suppress(FileNotFoundError):
+            os.chmod(tmp, path.stat().st_mode & 0o7777)  # keep the old file's permissions
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    _fsync_directory(directory)
+
+
+def write_atomically(path: Path, data: bytes) -> None:
+    """Replace the file at ``path`` with ``data``: all of it or, on any failure, none of it."""
+    with atomic_output(path) as tmp, tmp.open("wb") as out:
+        out.write(data)
+        out.flush()  # atomic_output fsyncs the file before the rename
+
+
+def _fsync_directory(directory: Path) -> None:
+    """Make a rename in ``directory`` durable; a no-op where directories cannot be opened."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)

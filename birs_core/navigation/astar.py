@@ -1,0 +1,489 @@
+"""A* on a Nav2 costmap: 8-connected, octile heuristic, cost-aware traversal, then smoothing.
+
+Hart, Nilsson & Raphael (1968), "A Formal Basis for the Heuristic Determination of Minimum Cost
+Paths"; the traversal cost is Nav2 Smac Planner 2D's (``Node2D::getTraversalCost``): a step of
+length ``l`` (1 or sqrt 2 cells) into a cell of cost ``c`` costs ``l * (1 + cost_weight * c / 252)``,
+so a path keeps away from walls in proportion to the inflation cost. Every step costs at least its
+length, hence the octile distance is admissible and consistent and the search never reopens a
+closed cell. A diagonal step is refused when either cell it cuts past is blocked, so a path never
+squeezes between two obstacles that touch at a corner.
+
+The search runs in one compiled kernel (numba ``@njit(cache=True)``) over a binary heap held in
+arrays (lazy deletion; ties broken towards the goal), never cell by cell in Python. The smoother
+is greedy line-of-sight shortcutting (string pulling) along an exact supercover line, which only
+accepts a shortcut whose cells are no costlier than the costliest cell of the stretch it replaces.
+
+Costmap values are Nav2's (``uint8``): 0 free .. 252, 253 inscribed, 254 lethal, 255 unknown.
+Cells are indexed ``cost[iy, ix]`` with row 0 at the south edge (:mod:`birs_core.mapping.grid`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from birs_core.navigation.errors import GoalOccupied, NoPathFound, StartOccupied
+
+__all__ = ["AStarConfig", "astar_cells", "path_cost", "plan_world", "smooth_cells"]
+
+_UNKNOWN = 255  # Nav2 NO_INFORMATION
+_MAX_NON_LETHAL = 252.0  # Nav2 MAX_NON_OBSTACLE: the cost normaliser of Smac 2D
+
+
+@dataclass(frozen=True, slots=True)
+class AStarConfig:
+    """Parameters of :func:`astar_cells` and :func:`plan_world` (Nav2 Smac 2D's names where they exist)."""
+
+    allow_diagonal: bool = True  # 8-connected (True) or 4-connected (False)
+    cost_weight: float = 2.0  # Smac 2D cost_travel_multiplier: 0 = shortest, larger = farther from walls
+    lethal_threshold: int = 253  # cells with cost >= this are blocked; 255 (unknown) always is
+    smooth: bool = True  # shortcut the cell path by line of sight in plan_world
+    heuristic_block: int = 8  # block size [cells] of the wall-aware heuristic bound; 0 = octile only
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.cost_weight) and self.cost_weight >= 0.0):
+            raise ValueError(f"cost_weight must be finite and >= 0, got {self.cost_weight}")
+        if not 1 <= self.lethal_threshold <= 255:
+            raise ValueError(f"lethal_threshold must be in 1..255, got {self.lethal_threshold}")
+        if self.heuristic_block < 0 or self.heuristic_block == 1:
+            raise ValueError(f"heuristic_block must be 0 (off) or >= 2 cells, got {self.heuristic_block}")
+
+
+def _step_factors(config: AStarConfig) -> npt.NDArray[np.float64]:
+    """``(256,)`` multiplier of a step's length per cost value; negative where the cell is blocked."""
+    c = np.arange(256, dtype=np.float64)
+    factor = 1.0 + config.cost_weight * c / _MAX_NON_LETHAL
+    factor[config.lethal_threshold :] = -1.0
+    factor[_UNKNOWN] = -1.0
+    return factor
+
+
+@numba.njit(cache=True, nogil=True)
+def _coarse_bound(
+    cost: np.ndarray, width: int, height: int, factor: np.ndarray, block: int, goal: int
+) -> np.ndarray:  # pragma: no cover - compiled
+    """Lower bounds ``(CH + 2, CW + 2)`` [cells] on the cost to the goal from any cell of each block.
+
+    A block is open if any of its cells is; ``D`` is the 8-connected hop count over open blocks
+    from the goal's block (breadth-first). Sampling a path every ``block`` steps gives a walk of
+    open, adjacent blocks, so a path from a block ``D`` hops away makes at least
+    ``block * (D - 1)`` steps, each costing at least 1. Unreachable blocks and the one-block border
+    are infinite.
+    """
+    cw = (width + block - 1) // block
+    ch = (height + block - 1) // block
+    open_ = np.zeros((ch, cw), np.bool_)
+    for iy in range(height):
+        row = iy // block
+        base = iy * width
+        for ix in range(width):
+            if factor[cost[base + ix]] >= 0.0:
+                open_[row, ix // block] = True
+    hops = np.full((ch, cw), -1, np.int64)
+    queue = np.empty(ch * cw, np.int64)
+    g0 = (goal // width) // block * cw + (goal % width) // block
+    hops[g0 // cw, g0 % cw] = 0
+    queue[0] = g0
+    head = 0
+    tail = 1
+    while head < tail:
+        b = queue[head]
+        head += 1
+        by = b // cw
+        bx = b % cw
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                ny = by + dy
+                nx = bx + dx
+                if 0 <= nx < cw and 0 <= ny < ch and open_[ny, nx] and hops[ny, nx] < 0:
+                    hops[ny, nx] = hops[by, bx] + 1
+                    queue[tail] = ny * cw + nx
+                    tail += 1
+    bound = np.full((ch + 2, cw + 2), np.inf)
+    for by in range(ch):
+        for bx in range(cw):
+            if hops[by, bx] >= 0:
+                bound[by + 1, bx + 1] = block * max(0, hops[by, bx] - 1)
+    return bound
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _block_heuristic(bound: np.ndarray, block: int, x: int, y: int) -> float:  # pragma: no cover
+    """``min`` over the 3 x 3 blocks around ``(x, y)`` of bound + Chebyshev distance to the block.
+
+    Admissible (its own block contributes its bound at distance 0) and consistent: every term is
+    1-Lipschitz in the Chebyshev metric, and a block two away never undercuts the middle one by
+    more than a step, because adjacent open blocks' bounds differ by at most ``block``.
+    """
+    bx = x // block
+    by = y // block
+    u = x - bx * block
+    v = y - by * block
+    best = np.inf
+    for j in range(3):
+        gy = v + 1 if j == 0 else (0 if j == 1 else block - v)
+        for i in range(3):
+            gx = u + 1 if i == 0 else (0 if i == 1 else block - u)
+            val = bound[by + j, bx + i] + max(gx, gy)
+            best = min(best, val)
+    return best
+
+
+@numba.njit(cache=True, nogil=True)
+def _search(
+    cost: np.ndarray,
+    width: int,
+    height: int,
+    start: int,
+    goal: int,
+    factor: np.ndarray,
+    diagonal: bool,
+    bound: np.ndarray,
+    block: int,
+    state: np.ndarray,
+    g: np.ndarray,
+    parent: np.ndarray,
+) -> int:  # pragma: no cover - compiled
+    """A* over the flat costmap; fills ``parent``; returns the number of expansions, -1 if unreachable.
+
+    ``state`` must come in zeroed (0 unseen, 1 open, 2 closed); ``g`` and ``parent`` are only read
+    where ``state > 0``, so they may come in uninitialised (untouched pages cost nothing). The heap
+    key is ``g + h (1 + 1e-7)``: among equal ``f`` the cell nearer the goal comes first, at a cost
+    bound of a relative 1e-7 on optimality.
+    """
+    sqrt2 = math.sqrt(2.0)
+    tie = 1.0 + 1e-7
+    # neighbour offsets: 4 orthogonal, then 4 diagonal
+    ox = (1, -1, 0, 0, 1, -1, 1, -1)
+    oy = (0, 0, 1, -1, 1, 1, -1, -1)
+    n_nb = 8 if diagonal else 4
+    gx = goal % width
+    gy = goal // width
+
+    cap = 4096
+    hk = np.empty(cap, np.float64)  # heap keys
+    hc = np.empty(cap, np.int32)  # heap cells
+    g[start] = 0.0
+    parent[start] = start
+    state[start] = 1
+    hk[0] = 0.0
+    hc[0] = start
+    hk[1] = np.inf
+    size = 1
+    expansions = 0
+    while size > 0:
+        cur = hc[0]
+        # pop the root (Floyd): walk the hole down to a leaf along the smaller children without
+        # comparing against the moved entry (branch-free), then sift the last entry up from there
+        size -= 1
+        key = hk[size]
+        cell = hc[size]
+        hk[size] = np.inf  # sentinel: a missing right child never wins
+        i = 0
+        child = 1
+        while child < size:
+            child += hk[child + 1] < hk[child]
+            hk[i] = hk[child]
+            hc[i] = hc[child]
+            i = child
+            child = 2 * i + 1
+        while i > 0:
+            up = (i - 1) >> 1
+            if key < hk[up]:
+                hk[i] = hk[up]
+                hc[i] = hc[up]
+                i = up
+            else:
+                break
+        hk[i] = key
+        hc[i] = cell
+        if state[cur] == 2:
+            continue  # a stale duplicate (lazy deletion)
+        state[cur] = 2
+        expansions += 1
+        if cur == goal:
+            return expansions
+        cur_g = g[cur]
+        cx = cur % width
+        cy = cur // width
+        for k in range(n_nb):
+            nx = cx + ox[k]
+            ny = cy + oy[k]
+            if nx < 0 or ny < 0 or nx >= width or ny >= height:
+                continue
+            nb = ny * width + nx
+            st = state[nb]
+            if st == 2:
+                continue
+            f = factor[cost[nb]]
+            if f < 0.0:
+                continue
+            if k >= 4:
+                # no corner cutting: both cells the diagonal passes between must be open
+                if factor[cost[cy * width + nx]] < 0.0 or factor[cost[ny * width + cx]] < 0.0:
+                    continue
+                ng = cur_g + sqrt2 * f
+            else:
+                ng = cur_g + f
+            if st == 1 and ng >= g[nb]:
+                continue
+            dx = abs(nx - gx)
+            dy = abs(ny - gy)
+            if diagonal:
+                h = dx + dy + (sqrt2 - 2.0) * min(dx, dy)
+            else:
+                h = float(dx + dy)
+            if block > 0:
+                h = max(h, _block_heuristic(bound, block, nx, ny))
+                if h == np.inf:
+                    continue  # the goal's region is not reachable from here
+            g[nb] = ng
+            parent[nb] = cur
+            state[nb] = 1
+            if size + 2 >= cap:
+                cap *= 2
+                nk = np.empty(cap, np.float64)
+                nc = np.empty(cap, np.int32)
+                nk[:size] = hk[:size]
+                nc[:size] = hc[:size]
+                hk = nk
+                hc = nc
+            # push: sift the new entry up
+            key = ng + h * tie
+            i = size
+            size += 1
+            while i > 0:
+                up = (i - 1) >> 1
+                if key < hk[up]:
+                    hk[i] = hk[up]
+                    hc[i] = hc[up]
+                    i = up
+                else:
+                    break
+            hk[i] = key
+            hc[i] = nb
+            hk[size] = np.inf  # keep the sentinel after the last entry
+    return -1
+
+
+@numba.njit(cache=True, nogil=True)
+def _trace(parent: np.ndarray, width: int, start: int, goal: int) -> np.ndarray:  # pragma: no cover
+    """The ``(N, 2)`` cells ``(ix, iy)`` from start to goal, following ``parent`` back from the goal."""
+    n = 1
+    c = goal
+    while c != start:
+        c = parent[c]
+        n += 1
+    out = np.empty((n, 2), np.int64)
+    c = goal
+    for i in range(n - 1, -1, -1):
+        out[i, 0] = c % width
+        out[i, 1] = c // width
+        c = parent[c]
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _segment_max_cost(cost2d: np.ndarray, ax: int, ay: int, bx: int, by: int, limit: int) -> bool:
+    """Whether every cell the segment between two cell centres touches has cost <= ``limit``.
+
+    Supercover traversal (Amanatides & Woo in exact integer arithmetic): where the segment passes
+    through a cell corner both cells beside the corner count as touched.
+    """
+    dx = bx - ax
+    dy = by - ay
+    sx = 1 if dx > 0 else -1
+    sy = 1 if dy > 0 else -1
+    adx = abs(dx)
+    ady = abs(dy)
+    x = ax
+    y = ay
+    kx = 0
+    ky = 0
+    if cost2d[y, x] > limit:
+        return False
+    while kx < adx or ky < ady:
+        # next x boundary at t = (2kx+1)/(2adx), next y boundary at t = (2ky+1)/(2ady)
+        if ady == 0 or (adx > 0 and (2 * kx + 1) * ady < (2 * ky + 1) * adx):
+            x += sx
+            kx += 1
+        elif adx == 0 or (2 * kx + 1) * ady > (2 * ky + 1) * adx:
+            y += sy
+            ky += 1
+        else:
+            if cost2d[y, x + sx] > limit or cost2d[y + sy, x] > limit:
+                return False
+            x += sx
+            y += sy
+            kx += 1
+            ky += 1
+        if cost2d[y, x] > limit:
+            return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _smooth(cells: np.ndarray, cost2d: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """Indices into ``cells`` kept by greedy line-of-sight shortcutting."""
+    n = cells.shape[0]
+    keep = np.empty(n, np.int64)
+    keep[0] = 0
+    m = 1
+    anchor = 0
+    while anchor < n - 1:
+        best = anchor + 1
+        run_max = max(cost2d[cells[anchor, 1], cells[anchor, 0]], cost2d[cells[best, 1], cells[best, 0]])
+        j = anchor + 2
+        while j < n:
+            run_max = max(run_max, cost2d[cells[j, 1], cells[j, 0]])
+            if _segment_max_cost(cost2d, cells[anchor, 0], cells[anchor, 1], cells[j, 0], cells[j, 1], run_max):
+                best = j
+                j += 1
+            else:
+                break
+        keep[m] = best
+        m += 1
+        anchor = best
+    return keep[:m]
+
+
+def _as_costmap(cost: npt.ArrayLike) -> npt.NDArray[np.uint8]:
+    arr = np.ascontiguousarray(cost)
+    if arr.ndim != 2 or arr.dtype != np.uint8:
+        raise ValueError(f"cost must be an (H, W) uint8 costmap, got {arr.dtype} {arr.shape}")
+    return arr
+
+
+def _search_or_raise(
+    cost: npt.NDArray[np.uint8],
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    config: AStarConfig,
+    describe: Callable[[tuple[int, int]], str],
+) -> npt.NDArray[np.int64]:
+    height, width = cost.shape
+    factor = _step_factors(config)
+    for cell, error, what in ((start, StartOccupied, "start"), (goal, GoalOccupied, "goal")):
+        ix, iy = cell
+        if not (0 <= ix < width and 0 <= iy < height):
+            raise error(f"the {what} {describe(cell)} lies outside the {width} x {height} costmap")
+        value = int(cost[iy, ix])
+        if factor[value] < 0.0:
+            kind = "unknown" if value == _UNKNOWN else "lethal"
+            raise error(f"the {what} {describe(cell)} is in a {kind} cell (cost {value})")
+    n = height * width
+    state = np.zeros(n, np.uint8)  # calloc: pages the search never touches are never paid for
+    g = np.empty(n, np.float64)
+    parent = np.empty(n, np.int32)
+    s = start[1] * width + start[0]
+    t = goal[1] * width + goal[0]
+    flat = cost.ravel()
+    block = config.heuristic_block
+    bound = _coarse_bound(flat, width, height, factor, block, t) if block else np.zeros((1, 1))
+    if _search(flat, width, height, s, t, factor, config.allow_diagonal, bound, block, state, g, parent) < 0:
+        raise NoPathFound(f"no traversable path from {describe(start)} to {describe(goal)}")
+    path: npt.NDArray[np.int64] = _trace(parent, width, s, t)
+    return path
+
+
+def astar_cells(
+    cost: npt.ArrayLike,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    config: AStarConfig | None = None,
+) -> npt.NDArray[np.int64]:
+    """The least-cost cell path from ``start`` to ``goal``, both ``(ix, iy)``, ends included.
+
+    ``cost`` is ``(H, W) uint8`` (Nav2 values). Returns ``(N, 2) int64`` rows ``(ix, iy)``, each an
+    8-neighbour (or 4-neighbour) of the previous one; never smoothed.
+
+    Raises :class:`StartOccupied` / :class:`GoalOccupied` when an end is blocked or off the map and
+    :class:`NoPathFound` when none joins them.
+
+    A wall along row 1 leaves a gap at ``ix = 2``; the diagonal past its end is refused:
+
+    >>> cost = np.zeros((3, 3), np.uint8)
+    >>> cost[1, 0:2] = 254
+    >>> astar_cells(cost, (0, 0), (0, 2)).tolist()
+    [[0, 0], [1, 0], [2, 0], [2, 1], [2, 2], [1, 2], [0, 2]]
+    """
+    config = config or AStarConfig()
+    costmap = _as_costmap(cost)
+    a = (int(start[0]), int(start[1]))
+    b = (int(goal[0]), int(goal[1]))
+    return _search_or_raise(costmap, a, b, config, lambda c: f"cell {c}")
+
+
+def smooth_cells(cost: npt.ArrayLike, cells: npt.ArrayLike) -> npt.NDArray[np.int64]:
+    """The corners ``(M, 2) int64`` kept from a cell path ``(N, 2)`` by line-of-sight shortcutting.
+
+    A shortcut is taken only when every cell its segment touches is no costlier than the costliest
+    cell of the stretch of path it replaces, so the smoothed path never enters a lethal cell nor a
+    more expensive band of the inflation than the A* path did. Ends are kept.
+
+    >>> smooth_cells(np.zeros((3, 3), np.uint8), [[0, 0], [1, 0], [2, 1], [2, 2]]).tolist()
+    [[0, 0], [2, 2]]
+    """
+    costmap = _as_costmap(cost)
+    path = np.ascontiguousarray(cells, dtype=np.int64).reshape(-1, 2)
+    if len(path) <= 2:
+        return path.copy()
+    kept: npt.NDArray[np.int64] = path[_smooth(path, costmap)]
+    return kept
+
+
+def path_cost(cost: npt.ArrayLike, cells: npt.ArrayLike, config: AStarConfig | None = None) -> float:
+    """The traversal cost [cells] of a cell path ``(N, 2)`` under the model A* minimises.
+
+    >>> round(path_cost(np.zeros((2, 2), np.uint8), [[0, 0], [1, 1]]), 6)
+    1.414214
+    """
+    config = config or AStarConfig()
+    costmap = _as_costmap(cost)
+    path = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+    steps = np.hypot(*np.diff(path, axis=0).T)
+    factor = _step_factors(config)[costmap[path[1:, 1], path[1:, 0]]]
+    return float(np.sum(steps * factor))
+
+
+def plan_world(
+    cost: npt.ArrayLike,
+    resolution: float,
+    origin: tuple[float, float],
+    start_xy: npt.ArrayLike,
+    goal_xy: npt.ArrayLike,
+    config: AStarConfig | None = None,
+) -> npt.NDArray[np.float64]:
+    """A path ``(N, 2) float64`` of world points [m] from ``start_xy`` to ``goal_xy`` (both [m]).
+
+    The points are the centres of the cells of the A* path (smoothed when ``config.smooth``),
+    from the start's cell to the goal's cell; ``origin`` is the costmap's lower-left corner [m]
+    and ``resolution`` its cell size [m]. Errors name both metres and cells.
+
+    >>> cost = np.zeros((20, 20), np.uint8)
+    >>> plan_world(cost, 0.5, (0.0, 0.0), (0.3, 0.3), (9.7, 9.7)).tolist()
+    [[0.25, 0.25], [9.75, 9.75]]
+    """
+    config = config or AStarConfig()
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise ValueError(f"resolution must be > 0 [m], got {resolution}")
+    costmap = _as_costmap(cost)
+    o = np.asarray(origin, dtype=np.float64)
+    ends = np.floor((np.array([start_xy, goal_xy], dtype=np.float64) - o) / resolution).astype(np.int64)
+
+    def describe(cell: tuple[int, int]) -> str:
+        x, y = o + (np.asarray(cell, dtype=np.float64) + 0.5) * resolution
+        return f"({x:.2f}, {y:.2f}) m [cell {cell}]"
+
+    a = (int(ends[0, 0]), int(ends[0, 1]))
+    b = (int(ends[1, 0]), int(ends[1, 1]))
+    cells = _search_or_raise(costmap, a, b, config, describe)
+    if config.smooth:
+        cells = smooth_cells(costmap, cells)
+    points: npt.NDArray[np.float64] = o + (cells.astype(np.float64) + 0.5) * resolution
+    return points

@@ -1,0 +1,108 @@
+"""Building → topological map: one node per space, two directed hyperarcs per door or passage.
+
+The direction of a door decides its weight: crossing from A into B is a push when the leaf
+swings into B and a pull when it swings into A (Karimi et al., §III); a door whose swing side is
+unknown gets the neutral weight. Exterior doors (one side ``OUTSIDE``) and doors tied to spaces
+the model does not have give no hyperarc: the map has no outside node. A passable vertical
+connection gives one F-arc per space it opens into, from that space to all the others.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from birs_core.bim.model import Building, SpaceStatus
+from birs_core.topology.hypergraph import (
+    HyperEdge,
+    HyperEdgeKind,
+    Hypergraph,
+    SpaceNode,
+    WallInfo,
+    make_hypergraph,
+)
+
+__all__ = ["build_hypergraph"]
+
+
+def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | None = None) -> Hypergraph:
+    """The topological map of ``building``, with the site ``status`` of its spaces.
+
+    ``status`` maps space GlobalIds to their last scan and hazard (``bim.site_status.
+    effective_status``); it falls back to the IFC's own ``Building.site_status``, and a space
+    missing from both has never been scanned and has no hazard.
+    """
+    known = dict(building.site_status) if status is None else dict(status)
+    walls = {w.global_id: w for w in building.walls}
+    nodes: list[SpaceNode] = []
+    for space in building.spaces:
+        infos = tuple(
+            WallInfo(w.global_id, w.name, w.ifc_class, w.materials, w.is_glass)
+            for w in (walls.get(gid) for gid in space.walls)
+            if w is not None
+        )
+        st = known.get(space.global_id, SpaceStatus())
+        nodes.append(
+            SpaceNode(
+                global_id=space.global_id,
+                name=space.name,
+                long_name=space.long_name,
+                display_name=space.display_name,
+                storey=space.storey,
+                center=space.center,
+                area_m2=space.area_m2,
+                walls=infos,
+                has_glass=any(w.is_glass for w in infos),
+                last_scan_date=st.last_scan_date,
+                hazard=st.hazard,
+                hazard_description=st.hazard_description,
+            )
+        )
+    index = {node.global_id: i for i, node in enumerate(nodes)}
+    edges: list[HyperEdge] = []
+    for door in building.doors:
+        sides = list(dict.fromkeys(s for s in door.connects if s in index))
+        for a in sides:
+            for b in sides:
+                if a == b:
+                    continue
+                push = True if door.swings_into == b else False if door.swings_into == a else None
+                edges.append(
+                    HyperEdge(
+                        HyperEdgeKind.DOOR,
+                        door.global_id,
+                        door.name or door.global_id,
+                        (index[a],),
+                        (index[b],),
+                        door.center,
+                        push,
+                    )
+                )
+    for passage in building.passages:
+        a, b = passage.spaces
+        if a not in index or b not in index or a == b:
+            continue
+        for tail, head in ((a, b), (b, a)):
+            name = f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
+            edges.append(
+                HyperEdge(
+                    HyperEdgeKind.PASSAGE, None, name, (index[tail],), (index[head],), passage.center, None
+                )
+            )
+    for vertical in building.verticals:
+        served = list(dict.fromkeys(s for s in vertical.spaces if s in index))
+        if not vertical.passable or len(served) < 2:
+            continue
+        for tail in served:
+            heads = tuple(index[s] for s in served if s != tail)
+            edges.append(
+                HyperEdge(
+                    HyperEdgeKind.VERTICAL,
+                    vertical.global_id,
+                    vertical.name or vertical.global_id,
+                    (index[tail],),
+                    heads,
+                    vertical.center,
+                    None,
+                )
+            )
+    return make_hypergraph(nodes, edges)

@@ -1,0 +1,41 @@
+"""Errors of the topology stage: the hypergraph, its weights and the planner."""
+
+from __future__ import annotations
+
+from birs_core.errors import BirsError
+
+__all__ = ["HypergraphError", "NoPathError", "TopologyError", "UnknownNodeError", "WeightsError"]
+
+
+class TopologyError(BirsError):
+    """Root of the errors of ``birs_core.topology``."""
+
+
+class HypergraphError(TopologyError):
+    """A hyperarc is malformed: no tail, no head, a repeated node or an index out of range."""
+
+
+class WeightsError(TopologyError):
+    """A weights file or configuration is refused; ``field`` names the offending entry (``area.weights``)."""
+
+    def __init__(self, message: str, field: str) -> None:
+        super().__init__(message)
+        self.field = field
+
+
+class UnknownNodeError(TopologyError):
+    """The planner was given a GlobalId that is no node of the hypergraph."""
+
+
+class NoPathError(TopologyError):
+    """The destination cannot be reached from the start.
+
+    ``disconnected`` holds the display names of the part of the building the destination lies in
+    and the start does not reach, so the supervisor sees which rooms are cut off.
+    """
+
+    def __init__(self, message: str, start: str, goal: str, disconnected: tuple[str, ...]) -> None:
+        super().__init__(message)
+        self.start = start  # GlobalId
+        self.goal = goal  # GlobalId
+        self.disconnected = disconnected  # display names, the goal's part

@@ -1,0 +1,232 @@
+"""The map and the plans as networkx graphs and JSON documents, for users and the command line.
+
+JSON documents are plain dicts typed by the ``TypedDict`` schemas below (``json.dumps`` them);
+``birs plan --json`` prints a :class:`PlanJson`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from typing import TypedDict
+
+import networkx as nx
+
+from birs_core.topology.hypergraph import HyperEdge, Hypergraph
+from birs_core.topology.planner import Plan, SemanticPath
+from birs_core.topology.weights import Weights
+
+__all__ = [
+    "HyperEdgeJson",
+    "HypergraphJson",
+    "NodeJson",
+    "PathJson",
+    "PlanJson",
+    "WarningJson",
+    "hypergraph_to_json",
+    "path_to_json",
+    "plan_to_json",
+    "to_networkx",
+]
+
+
+class HyperEdgeJson(TypedDict):
+    """A hyperedge on a path."""
+
+    kind: str  # door | passage | vertical
+    global_id: str | None  # None for a passage
+    name: str
+    center: list[float]  # [x, y] [m]
+    push: bool | None  # doors: true push, false pull, null neutral; null off doors
+
+
+class WarningJson(TypedDict):
+    """The planner's warning."""
+
+    active: bool
+    message: str
+    rooms: list[str]  # display names
+
+
+class PathJson(TypedDict):
+    """One path of a plan."""
+
+    rooms: list[str]  # display names
+    room_ids: list[str]  # GlobalIds
+    hyperedges: list[HyperEdgeJson]
+    waypoints: list[list[float]]  # [[x, y], ...] [m]
+    total_weight: float
+    breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
+    warning: WarningJson
+
+
+class PlanJson(PathJson):
+    """The optimal path, and the alternatives to it (paths 2..k)."""
+
+    alternatives: list[PathJson]
+
+
+class WallJson(TypedDict):
+    """A bounding wall of a node."""
+
+    global_id: str
+    name: str
+    ifc_class: str
+    materials: list[str]
+    is_glass: bool
+
+
+class NodeJson(TypedDict):
+    """A node of the map with every attribute it carries."""
+
+    global_id: str
+    name: str
+    long_name: str | None
+    display_name: str
+    storey: str | None
+    center: list[float]  # [x, y] [m]
+    area_m2: float
+    walls: list[WallJson]
+    has_glass: bool
+    last_scan_date: str | None  # YYYY-MM-DD
+    hazard: bool
+    hazard_description: str
+
+
+class ArcJson(TypedDict):
+    """A hyperarc of the map, tails and heads as node GlobalIds."""
+
+    kind: str
+    global_id: str | None
+    name: str
+    tails: list[str]
+    heads: list[str]
+    center: list[float]
+    push: bool | None
+
+
+class HypergraphJson(TypedDict):
+    """The whole map."""
+
+    nodes: list[NodeJson]
+    hyperedges: list[ArcJson]
+
+
+def _edge_json(edge: HyperEdge) -> HyperEdgeJson:
+    return {
+        "kind": str(edge.kind),
+        "global_id": edge.global_id,
+        "name": edge.name,
+        "center": [float(edge.center[0]), float(edge.center[1])],
+        "push": edge.push,
+    }
+
+
+def path_to_json(path: SemanticPath) -> PathJson:
+    """The JSON document of one path."""
+    return {
+        "rooms": [r.display_name for r in path.rooms],
+        "room_ids": [r.global_id for r in path.rooms],
+        "hyperedges": [_edge_json(e) for e in path.hyperedges],
+        "waypoints": [[float(x), float(y)] for x, y in path.waypoints],
+        "total_weight": path.total_weight,
+        "breakdown": path.breakdown.as_dict(),
+        "warning": {
+            "active": path.warning.active,
+            "message": path.warning.message,
+            "rooms": list(path.warning.rooms),
+        },
+    }
+
+
+def plan_to_json(plan: Plan) -> PlanJson:
+    """The JSON document ``birs plan --json`` prints: path 1, and paths 2..k as ``alternatives``."""
+    best = path_to_json(plan.best)
+    return {**best, "alternatives": [path_to_json(p) for p in plan.alternatives]}
+
+
+def hypergraph_to_json(graph: Hypergraph) -> HypergraphJson:
+    """The JSON document of the map."""
+    ids = [v.global_id for v in graph.nodes]
+    return {
+        "nodes": [
+            {
+                "global_id": v.global_id,
+                "name": v.name,
+                "long_name": v.long_name,
+                "display_name": v.display_name,
+                "storey": v.storey,
+                "center": [float(v.center[0]), float(v.center[1])],
+                "area_m2": float(v.area_m2),
+                "walls": [
+                    {
+                        "global_id": w.global_id,
+                        "name": w.name,
+                        "ifc_class": w.ifc_class,
+                        "materials": list(w.materials),
+                        "is_glass": w.is_glass,
+                    }
+                    for w in v.walls
+                ],
+                "has_glass": v.has_glass,
+                "last_scan_date": None if v.last_scan_date is None else v.last_scan_date.isoformat(),
+                "hazard": v.hazard,
+                "hazard_description": v.hazard_description,
+            }
+            for v in graph.nodes
+        ],
+        "hyperedges": [
+            {
+                "kind": str(e.kind),
+                "global_id": e.global_id,
+                "name": e.name,
+                "tails": [ids[t] for t in e.tails],
+                "heads": [ids[h] for h in e.heads],
+                "center": [float(e.center[0]), float(e.center[1])],
+                "push": e.push,
+            }
+            for e in graph.edges
+        ],
+    }
+
+
+def to_networkx(graph: Hypergraph, weights: Weights | None = None) -> nx.MultiDiGraph:
+    """The map as a networkx multigraph keyed by node GlobalId.
+
+    A hyperarc with one tail becomes one edge per head; a hyperarc with several tails becomes an
+    extra node ``("hyperarc", e)`` with an edge from each tail and one to each head. Nodes carry
+    the :class:`SpaceNode` fields, edges the :class:`HyperEdge` fields and ``arc`` (its index).
+    With ``weights``, node attribute ``weight`` is W_V and edge attribute ``weight`` is
+    W_E + W_V(head), so that a networkx shortest path length plus W_V(start) is the path's W.
+    """
+    out = nx.MultiDiGraph()
+    for i, v in enumerate(graph.nodes):
+        attrs: dict[str, object] = {f.name: getattr(v, f.name) for f in fields(v)}
+        if weights is not None:
+            attrs["weight"] = float(weights.node[i])
+        out.add_node(v.global_id, **attrs)
+    for e, edge in enumerate(graph.edges):
+        attrs = {
+            "kind": str(edge.kind),
+            "global_id": edge.global_id,
+            "name": edge.name,
+            "center": edge.center,
+            "push": edge.push,
+            "arc": e,
+        }
+        heads = [graph.nodes[h].global_id for h in edge.heads]
+        if len(edge.tails) == 1:
+            tail = graph.nodes[edge.tails[0]].global_id
+            for h, head in zip(edge.heads, heads, strict=True):
+                w = {} if weights is None else {"weight": float(weights.edge[e] + weights.node[h])}
+                out.add_edge(tail, head, **attrs, **w)
+            continue
+        hub = ("hyperarc", e)
+        out.add_node(hub, kind="hyperarc", **({} if weights is None else {"weight": 0.0}))
+        for t in edge.tails:
+            out.add_edge(
+                graph.nodes[t].global_id, hub, **attrs, **({} if weights is None else {"weight": 0.0})
+            )
+        for h, head in zip(edge.heads, heads, strict=True):
+            w = {} if weights is None else {"weight": float(weights.edge[e] + weights.node[h])}
+            out.add_edge(hub, head, **attrs, **w)
+    return out

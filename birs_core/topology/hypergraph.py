@@ -1,0 +1,177 @@
+"""The semantic topological map: a directed BF-hypergraph S = (V, E) of spaces and passages.
+
+Gallo, Longo, Pallottino and Nguyen (1993), *Directed hypergraphs and applications*: a hyperarc
+e = (T(e), H(e)) joins a set of tail nodes to a set of head nodes. A B-arc has one head and any
+number of tails (it becomes usable once every tail is reached); an F-arc has one tail and any
+number of heads (a lift that serves several storeys). Doors and passages give one of each, but the
+structure stays general so that the planner works on any BF-hypergraph.
+
+Records (:class:`SpaceNode`, :class:`HyperEdge`) carry what a supervisor reads; the incidence is
+also kept as CSR arrays so that the compiled SBT (``topology.sbt``) never touches Python objects:
+
+- ``tail_ptr`` (m + 1,) int64, ``tail_idx`` (Σ|T|,) int64: the tails of arc e are
+  ``tail_idx[tail_ptr[e]:tail_ptr[e + 1]]``; ``head_ptr`` / ``head_idx`` likewise for heads;
+- ``out_ptr`` (n + 1,) int64, ``out_arc`` (Σ|T|,) int64: the forward star, the arcs having
+  node v among their tails, ``out_arc[out_ptr[v]:out_ptr[v + 1]]``;
+- ``tail_count`` (m,) int64: |T(e)|.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from enum import StrEnum
+from types import MappingProxyType
+
+import numpy as np
+import numpy.typing as npt
+
+from birs_core.bim.model import Point2
+from birs_core.topology.errors import HypergraphError
+
+__all__ = ["HyperEdge", "HyperEdgeKind", "Hypergraph", "SpaceNode", "WallInfo", "make_hypergraph"]
+
+IntArray = npt.NDArray[np.int64]
+
+
+class HyperEdgeKind(StrEnum):
+    """What a hyperedge stands for on site."""
+
+    DOOR = "door"  # an IfcDoor: w_d is push, pull or neutral
+    PASSAGE = "passage"  # an open edge shared by two spaces: no door to open
+    VERTICAL = "vertical"  # a passable ramp or lift between storeys
+
+
+@dataclass(frozen=True, slots=True)
+class WallInfo:
+    """A bounding wall of a space, as far as the weights care: is the robot's lidar blind to it."""
+
+    global_id: str
+    name: str
+    ifc_class: str
+    materials: tuple[str, ...]
+    is_glass: bool
+
+
+@dataclass(frozen=True, slots=True)
+class SpaceNode:
+    """A node of the map: one IfcSpace with every attribute the weights and the supervisor use."""
+
+    global_id: str
+    name: str
+    long_name: str | None
+    display_name: str
+    storey: str | None  # GlobalId of the storey
+    center: Point2  # [m]
+    area_m2: float  # [m²]
+    walls: tuple[WallInfo, ...]  # the bounding walls with their materials
+    has_glass: bool  # any bounding wall is glass (w_m)
+    last_scan_date: dt.date | None  # None: never scanned
+    hazard: bool  # an active construction activity (w_h)
+    hazard_description: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class HyperEdge:
+    """A directed hyperarc: tails → heads, as node indices into :attr:`Hypergraph.nodes`."""
+
+    kind: HyperEdgeKind
+    global_id: str | None  # the door's or vertical's GlobalId; None for a passage
+    name: str
+    tails: tuple[int, ...]
+    heads: tuple[int, ...]
+    center: Point2  # the door's, passage's or vertical's centre: a waypoint [m]
+    push: bool | None  # doors: True push, False pull, None neutral (unknown or double-acting)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Hypergraph:
+    """The map; build it with :func:`make_hypergraph` (or ``topology.build``), which fills the arrays."""
+
+    nodes: tuple[SpaceNode, ...]
+    edges: tuple[HyperEdge, ...]
+    index: Mapping[str, int]  # node GlobalId → node index
+    tail_ptr: IntArray  # (m + 1,)
+    tail_idx: IntArray  # (Σ|T|,)
+    head_ptr: IntArray  # (m + 1,)
+    head_idx: IntArray  # (Σ|H|,)
+    out_ptr: IntArray  # (n + 1,)
+    out_arc: IntArray  # (Σ|T|,)
+    tail_count: IntArray  # (m,)
+
+    @property
+    def n_nodes(self) -> int:
+        """|V|."""
+        return len(self.nodes)
+
+    @property
+    def n_edges(self) -> int:
+        """|E|, counting each direction of a door as its own hyperarc."""
+        return len(self.edges)
+
+
+def _csr(groups: Sequence[tuple[int, ...]]) -> tuple[IntArray, IntArray]:
+    """(ptr, idx) of a list of index tuples; ptr is (len(groups) + 1,)."""
+    lengths = np.fromiter((len(g) for g in groups), dtype=np.int64, count=len(groups))
+    ptr = np.zeros(len(groups) + 1, dtype=np.int64)
+    np.cumsum(lengths, out=ptr[1:])
+    idx = np.fromiter((i for g in groups for i in g), dtype=np.int64, count=int(ptr[-1]))
+    return ptr, idx
+
+
+def _frozen(array: IntArray) -> IntArray:
+    array.flags.writeable = False
+    return array
+
+
+def make_hypergraph(nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge]) -> Hypergraph:
+    """Check the hyperarcs and lay the incidence out as CSR arrays.
+
+    Raises :class:`HypergraphError` for an arc without tails or heads, a node repeated within
+    the tails or the heads, a node both tail and head of one arc, an index out of range, or two
+    nodes with one GlobalId.
+
+    >>> a = SpaceNode("A", "A", None, "A", None, (0.0, 0.0), 10.0, (), False, None, False)
+    >>> b = SpaceNode("B", "B", None, "B", None, (4.0, 0.0), 10.0, (), False, None, False)
+    >>> d = HyperEdge(HyperEdgeKind.DOOR, "D", "D", (0,), (1,), (2.0, 0.0), True)
+    >>> g = make_hypergraph([a, b], [d])
+    >>> g.out_arc[g.out_ptr[0] : g.out_ptr[1]].tolist(), g.tail_count.tolist()
+    ([0], [1])
+    """
+    n = len(nodes)
+    index: dict[str, int] = {}
+    for i, node in enumerate(nodes):
+        if node.global_id in index:
+            raise HypergraphError(f"two nodes share the GlobalId {node.global_id!r}")
+        index[node.global_id] = i
+    for e, edge in enumerate(edges):
+        label = f"hyperarc {e} ({edge.name or edge.kind})"
+        if not edge.tails or not edge.heads:
+            raise HypergraphError(f"{label} needs at least one tail and one head")
+        if len(set(edge.tails)) != len(edge.tails) or len(set(edge.heads)) != len(edge.heads):
+            raise HypergraphError(f"{label} repeats a node among its tails or its heads")
+        if set(edge.tails) & set(edge.heads):
+            raise HypergraphError(f"{label} has a node that is both tail and head")
+        if any(not 0 <= i < n for i in (*edge.tails, *edge.heads)):
+            raise HypergraphError(f"{label} refers to a node outside 0..{n - 1}")
+    tail_ptr, tail_idx = _csr([edge.tails for edge in edges])
+    head_ptr, head_idx = _csr([edge.heads for edge in edges])
+    tail_count = np.diff(tail_ptr)
+    arc_of_tail = np.repeat(np.arange(len(edges), dtype=np.int64), tail_count)
+    order = np.argsort(tail_idx, kind="stable")
+    out_arc = arc_of_tail[order]
+    out_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(tail_idx, minlength=n), out=out_ptr[1:])
+    return Hypergraph(
+        nodes=tuple(nodes),
+        edges=tuple(edges),
+        index=MappingProxyType(index),
+        tail_ptr=_frozen(tail_ptr),
+        tail_idx=_frozen(tail_idx),
+        head_ptr=_frozen(head_ptr),
+        head_idx=_frozen(head_idx),
+        out_ptr=_frozen(out_ptr),
+        out_arc=_frozen(out_arc),
+        tail_count=_frozen(tail_count),
+    )

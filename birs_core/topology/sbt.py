@@ -1,0 +1,207 @@
+"""Shortest Sum B-Tree (SBT): Gallo, Longo, Pallottino and Nguyen (1993), *Directed hypergraphs
+and applications*, Discrete Applied Mathematics 42, §6, with the additive weighting function.
+
+Under the additive function the weight of a node v reached by the hyperarc e = p(v) of a B-tree is
+W(v) = w(e, v) + Σ_{t ∈ T(e)} W(t), and W(start) is the start's own weight. The SBT procedure is
+Dijkstra's label setting over hyperarcs: a node is settled in order of weight; each time a tail
+of e is settled its weight is added to e's running sum, and when the last tail is settled e
+becomes usable and offers that sum plus w(e, h) to each head h. With non-negative weights a
+settled label is final, so each hyperarc is scanned once per tail: O(size · log n).
+
+Node weights are folded into the hyperarc that enters the node, w(e, h) = W_E(e) + W_V(h), so a
+path's W = Σ W_V + Σ W_E (Karimi et al.) is the label of its last node. The kernel is compiled
+with numba: a lazy binary heap of (label, node) pairs in a typed list, and flat arrays only.
+
+Written for BIRS from the paper; no code is taken from other implementations.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from birs_core.topology.hypergraph import Hypergraph
+
+__all__ = ["BTree", "HyperPath", "additive_weight", "hyperpath", "shortest_sum_b_tree"]
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class BTree:
+    """The SBT from ``start``: the weight of every node and the hyperarc that reaches it."""
+
+    start: int
+    label: FloatArray  # (n,) W(v); inf where v is not reached
+    pred: IntArray  # (n,) p(v), the hyperarc entering v; -1 for the start and unreached nodes
+    goal: int  # the node the search stopped at, or -1 when every node was settled
+
+    def reached(self, node: int) -> bool:
+        """Whether the tree reaches ``node``."""
+        return bool(np.isfinite(self.label[node]))
+
+
+@dataclass(frozen=True, slots=True)
+class HyperPath:
+    """A hyperpath laid out in order: ``arcs[i]`` enters ``nodes[i + 1]``.
+
+    Every tail of ``arcs[i]`` is among ``nodes[: i + 1]``; with single-tail arcs this is a plain
+    path, and with several tails it is the B-tree unfolded in dependency order.
+    """
+
+    nodes: tuple[int, ...]
+    arcs: tuple[int, ...]
+
+
+@numba.njit(cache=True, nogil=True)
+def _sbt_kernel(
+    start: int,
+    start_weight: float,
+    goal: int,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    tail_count: IntArray,
+    out_ptr: IntArray,
+    out_arc: IntArray,
+    head_ptr: IntArray,
+    head_idx: IntArray,
+    node_ok: BoolArray,
+    arc_ok: BoolArray,
+) -> tuple[FloatArray, IntArray]:  # pragma: no cover - compiled, covered through shortest_sum_b_tree
+    n = node_weight.shape[0]
+    m = arc_weight.shape[0]
+    label = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    settled = np.zeros(n, dtype=np.bool_)
+    seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
+    tail_sum = np.zeros(m)  # Σ W(t) over those tails
+    label[start] = start_weight
+    heap = [(start_weight, np.int64(start))]
+    while len(heap) > 0:
+        d, u = heapq.heappop(heap)
+        if settled[u]:
+            continue  # a stale entry: u was settled with a smaller label
+        settled[u] = True
+        if u == goal:
+            break
+        for k in range(out_ptr[u], out_ptr[u + 1]):
+            e = out_arc[k]
+            if not arc_ok[e]:
+                continue
+            seen[e] += 1
+            tail_sum[e] += d
+            if seen[e] < tail_count[e]:
+                continue
+            offer = tail_sum[e] + arc_weight[e]
+            for j in range(head_ptr[e], head_ptr[e + 1]):
+                h = head_idx[j]
+                if settled[h] or not node_ok[h]:
+                    continue
+                c = offer + node_weight[h]
+                if c < label[h]:
+                    label[h] = c
+                    pred[h] = e
+                    heapq.heappush(heap, (c, h))
+    return label, pred
+
+
+def shortest_sum_b_tree(
+    graph: Hypergraph,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    start: int,
+    *,
+    goal: int = -1,
+    node_mask: BoolArray | None = None,
+    arc_mask: BoolArray | None = None,
+) -> BTree:
+    """The SBT rooted at ``start`` under the additive weighting function.
+
+    ``node_weight`` (n,) is W_V, ``arc_weight`` (m,) is W_E, both >= 0. With ``goal`` >= 0 the
+    search stops once the goal is settled: its label and its ancestors' are final, the others
+    may not be. ``node_mask`` (n,) and ``arc_mask`` (m,) switch nodes and hyperarcs off (a node
+    off is never entered; the start is always on).
+
+    >>> from birs_core.topology.hypergraph import HyperEdge, HyperEdgeKind, SpaceNode, make_hypergraph
+    >>> node = lambda g: SpaceNode(g, g, None, g, None, (0.0, 0.0), 1.0, (), False, None, False)
+    >>> arc = lambda t, h: HyperEdge(HyperEdgeKind.DOOR, None, "", t, h, (0.0, 0.0), None)
+    >>> g = make_hypergraph([node("A"), node("B"), node("C")], [arc((0,), (1,)), arc((0, 1), (2,))])
+    >>> tree = shortest_sum_b_tree(g, np.array([1.0, 2.0, 3.0]), np.array([10.0, 20.0]), 0)
+    >>> tree.label.tolist(), tree.pred.tolist()  # W(C) = 20 + 3 + W(A) + W(B)
+    ([1.0, 13.0, 37.0], [-1, 0, 1])
+    """
+    n, m = graph.n_nodes, graph.n_edges
+    if not 0 <= start < n:
+        raise IndexError(f"start node {start} outside 0..{n - 1}")
+    nodes_on = np.ones(n, dtype=np.bool_) if node_mask is None else np.asarray(node_mask, dtype=np.bool_)
+    arcs_on = np.ones(m, dtype=np.bool_) if arc_mask is None else np.asarray(arc_mask, dtype=np.bool_)
+    nw = np.ascontiguousarray(node_weight, dtype=np.float64)
+    aw = np.ascontiguousarray(arc_weight, dtype=np.float64)
+    label, pred = _sbt_kernel(
+        start,
+        float(nw[start]),
+        goal,
+        nw,
+        aw,
+        graph.tail_count,
+        graph.out_ptr,
+        graph.out_arc,
+        graph.head_ptr,
+        graph.head_idx,
+        nodes_on,
+        arcs_on,
+    )
+    return BTree(start=start, label=label, pred=pred, goal=goal)
+
+
+def hyperpath(graph: Hypergraph, tree: BTree, goal: int) -> HyperPath:
+    """The hyperpath of ``tree`` from its start to ``goal``, unfolded in dependency order.
+
+    Each node appears once, after every tail of the hyperarc that enters it. ``ValueError`` if
+    the tree does not reach ``goal``.
+    """
+    if not tree.reached(goal):
+        raise ValueError(f"node {goal} is not reached from {tree.start}")
+    nodes: list[int] = []
+    arcs: list[int] = []
+    placed = {tree.start}
+    stack: list[tuple[int, bool]] = [(goal, False)]  # (node, its tails already pushed)
+    while stack:
+        v, expanded = stack.pop()
+        if v in placed:
+            continue
+        e = int(tree.pred[v])
+        if expanded:
+            placed.add(v)
+            nodes.append(v)
+            arcs.append(e)
+            continue
+        stack.append((v, True))
+        tails = graph.tail_idx[graph.tail_ptr[e] : graph.tail_ptr[e + 1]]
+        stack.extend((int(t), False) for t in tails[::-1] if int(t) not in placed)
+    return HyperPath(nodes=(tree.start, *nodes), arcs=tuple(arcs))
+
+
+def additive_weight(
+    graph: Hypergraph, path: HyperPath, node_values: FloatArray, arc_values: FloatArray
+) -> FloatArray:
+    """The additive weight of the last node of ``path``, for one or several value columns.
+
+    ``node_values`` (n,) or (n, k) and ``arc_values`` (m,) or (m, k); returns () or (k,). With
+    weights this is the path's W; with the terms of W as columns it is W's breakdown, which sums
+    to W.
+    """
+    label: dict[int, FloatArray] = {path.nodes[0]: np.asarray(node_values[path.nodes[0]], dtype=np.float64)}
+    for e, h in zip(path.arcs, path.nodes[1:], strict=True):
+        tails = graph.tail_idx[graph.tail_ptr[e] : graph.tail_ptr[e + 1]]
+        value = np.asarray(arc_values[e] + node_values[h], dtype=np.float64)
+        for t in tails:
+            value = value + label[int(t)]
+        label[h] = value
+    return label[path.nodes[-1]]

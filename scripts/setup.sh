@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Set BIRS up on a fresh machine: a virtualenv in .venv with the package and the extras named
+# in $BIRS_EXTRAS (default "test,dashboard"). Safe to run again: it only installs what is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+extras="${BIRS_EXTRAS:-test,dashboard}"
+python="${PYTHON:-python3}"
+if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+    echo "setup: BIRS needs Python 3.11 or newer ($python is $("$python" --version 2>&1))" >&2
+    exit 1
+fi
+if [ ! -x .venv/bin/python ]; then
+    if ! "$python" -m venv .venv 2>/dev/null; then
+        echo "setup: installing python3-venv" >&2
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv
+        "$python" -m venv .venv
+    fi
+fi
+stamp=".venv/.birs-installed-$(sha1sum pyproject.toml | cut -c1-12)-${extras//,/-}"
+if [ ! -e "$stamp" ]; then
+    .venv/bin/python -m pip install -q --upgrade pip
+    .venv/bin/python -m pip install -q -e ".[${extras}]"
+    touch "$stamp"
+fi
