@@ -22,8 +22,19 @@ from birs_core.bim.ifc_io import read_building
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "ifc"
 DEFAULT_MODELS = ("AC20-Institute-Var-2.ifc", "Office_A_20110811.ifc")
-CLASSES = ("IfcSpace", "IfcWall", "IfcCurtainWall", "IfcPlate", "IfcMember", "IfcColumn", "IfcDoor",
-           "IfcStair", "IfcStairFlight", "IfcRamp", "IfcTransportElement")
+CLASSES = (
+    "IfcSpace",
+    "IfcWall",
+    "IfcCurtainWall",
+    "IfcPlate",
+    "IfcMember",
+    "IfcColumn",
+    "IfcDoor",
+    "IfcStair",
+    "IfcStairFlight",
+    "IfcRamp",
+    "IfcTransportElement",
+)
 GOAL_RATIO = 0.5
 
 

@@ -18,7 +18,7 @@ class SiteStatusError(BirsError):
 class UnknownSpaceError(BirsError):
     """No space of the building answers to the name a person typed.
 
-    ``candidates`` holds the spaces whose names come closest, best first, for a "did you mean".
+    ``candidates`` holds the GlobalIds of the spaces whose names come closest, for a "did you mean".
     """
 
     def __init__(self, message: str, query: str, candidates: tuple[str, ...]) -> None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import re
 from collections import defaultdict
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import ifcopenshell
@@ -181,15 +181,16 @@ class _Reader:
                     return name
         return self.path.stem
 
-    def _parts(self, element: ifcopenshell.entity_instance) -> list[ifcopenshell.entity_instance]:
+    def _parts(self, element: ifcopenshell.entity_instance) -> Sequence[ifcopenshell.entity_instance]:
         return [p for p in ifc_element.get_decomposition(element) if p.GlobalId != element.GlobalId]
 
     def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
         for rel in getattr(door, "FillsVoids", None) or ():
-            return rel.RelatingOpeningElement
+            opening: ifcopenshell.entity_instance = rel.RelatingOpeningElement
+            return opening
         return None
 
-    def _vertical_elements(self) -> list[ifcopenshell.entity_instance]:
+    def _vertical_elements(self) -> Sequence[ifcopenshell.entity_instance]:
         """Stairs and ramps as wholes (flights only when they stand alone), and transport elements."""
         chosen = []
         for cls in VERTICAL_CLASSES:
@@ -213,9 +214,9 @@ class _Reader:
 
     def _walls(
         self,
-        walls_ifc: list[ifcopenshell.entity_instance],
-        curtain_ifc: list[ifcopenshell.entity_instance],
-        parts: dict[str, list[ifcopenshell.entity_instance]],
+        walls_ifc: Sequence[ifcopenshell.entity_instance],
+        curtain_ifc: Sequence[ifcopenshell.entity_instance],
+        parts: dict[str, Sequence[ifcopenshell.entity_instance]],
         meshes: dict[str, Mesh],
     ) -> tuple[Wall, ...]:
         walls: list[Wall] = []
@@ -269,7 +270,7 @@ class _Reader:
         )
 
     def _spaces(
-        self, spaces_ifc: list[ifcopenshell.entity_instance], meshes: dict[str, Mesh]
+        self, spaces_ifc: Sequence[ifcopenshell.entity_instance], meshes: dict[str, Mesh]
     ) -> tuple[Space, ...]:
         spaces: list[Space] = []
         for element in spaces_ifc:
@@ -350,7 +351,7 @@ class _Reader:
 
     def _doors(
         self,
-        doors_ifc: list[ifcopenshell.entity_instance],
+        doors_ifc: Sequence[ifcopenshell.entity_instance],
         openings: dict[str, ifcopenshell.entity_instance | None],
         meshes: dict[str, Mesh],
         spaces: tuple[Space, ...],
@@ -387,7 +388,7 @@ class _Reader:
 
     def _verticals(
         self,
-        elements: list[ifcopenshell.entity_instance],
+        elements: Sequence[ifcopenshell.entity_instance],
         meshes: dict[str, Mesh],
         storeys: tuple[Storey, ...],
         spaces: tuple[Space, ...],
@@ -416,7 +417,7 @@ class _Reader:
         return tuple(found)
 
     def _site_status(
-        self, spaces_ifc: list[ifcopenshell.entity_instance], kept: set[str]
+        self, spaces_ifc: Sequence[ifcopenshell.entity_instance], kept: set[str]
     ) -> tuple[tuple[str, SpaceStatus], ...]:
         statuses = []
         for element in spaces_ifc:

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 from lxml import etree
 from shapely.geometry import MultiPolygon, Polygon
@@ -85,7 +86,7 @@ def _num(value: float) -> str:
     return "INF" if x > 0 else "-INF"
 
 
-def _nums(values: np.ndarray[Any, np.dtype[np.float64]]) -> str:
+def _nums(values: npt.NDArray[np.float64]) -> str:
     """Flat coordinates ``(n,) float`` as one whitespace-separated list."""
     flat = values.ravel().tolist()
     if np.isfinite(values).all():
@@ -353,7 +354,7 @@ def _ref_ids(el: Element, tag: str) -> tuple[str, ...]:
     return tuple(_req(r, "id") for r in _child(el, tag).findall("ref"))
 
 
-def _ring(el: Element, dim: int) -> np.ndarray[Any, np.dtype[np.float64]]:
+def _ring(el: Element, dim: int) -> npt.NDArray[np.float64]:
     """A ring's text as ``(n, dim) float``."""
     words = (el.text or "").split()
     if len(words) % dim:

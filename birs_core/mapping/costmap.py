@@ -144,20 +144,19 @@ def inflate(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap
     glass = grid.glass & lethal
     solid = lethal & ~glass
     table = cost_table(res, config.inscribed_radius, config.inflation_radius, config.cost_scaling_factor)
-    cost = _costs(solid, table)
-    if glass.any():
+    cost = np.zeros(grid.shape, dtype=np.uint8)
+    _raise_to_costs(solid, table, cost)
+    rows, cols = np.flatnonzero(glass.any(axis=1)), np.flatnonzero(glass.any(axis=0))
+    if len(rows):
         margin = config.glass_margin
         glass_table = cost_table(
             res, config.inscribed_radius + margin, config.inflation_radius + margin, config.cost_scaling_factor
         )
-        reach = math.isqrt(len(glass_table) - 1)  # cells
-        rows, cols = np.nonzero(glass)
-        r0, r1 = max(int(rows.min()) - reach, 0), int(rows.max()) + reach + 1
-        c0, c1 = max(int(cols.min()) - reach, 0), int(cols.max()) + reach + 1
-        window = _costs(glass[r0:r1, c0:c1], glass_table)
-        np.maximum(cost[r0:r1, c0:c1], window, out=cost[r0:r1, c0:c1])
-    unknown = (grid.cells == UNKNOWN) & (cost < INSCRIBED_INFLATED_OBSTACLE)
-    cost[unknown] = NO_INFORMATION
+        reach = math.isqrt(len(glass_table) - 1)  # [cells]
+        r0, r1 = max(int(rows[0]) - reach, 0), int(rows[-1]) + reach + 1
+        c0, c1 = max(int(cols[0]) - reach, 0), int(cols[-1]) + reach + 1
+        _raise_to_costs(glass[r0:r1, c0:c1], glass_table, cost[r0:r1, c0:c1])
+    np.putmask(cost, (grid.cells == UNKNOWN) & (cost < INSCRIBED_INFLATED_OBSTACLE), NO_INFORMATION)
     return Costmap(grid=grid, cost=cost, config=config)
 
 
@@ -170,21 +169,23 @@ def squared_distance_cells(obstacle: npt.NDArray[np.bool_], cap: int) -> npt.NDA
     """
     if cap < 1:
         raise MapConfigError(f"distance cap must be at least 1 cell², got {cap}")
-    return _distance_lookup(np.ascontiguousarray(obstacle, dtype=np.bool_), np.arange(cap + 1, dtype=np.int32))
+    out = np.zeros(np.shape(obstacle), dtype=np.int32)
+    _raise_to_costs(obstacle, np.arange(cap + 1, dtype=np.int32), out)
+    return out
 
 
-def _costs(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
-    """``(H, W) uint8``: ``table[min(d², len(table) - 1)]`` for each cell's squared distance to ``obstacle``."""
-    return _distance_lookup(np.ascontiguousarray(obstacle, dtype=np.bool_), table)
+def _raise_to_costs(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]) -> None:
+    """``out = max(out, table[min(d², len(table) - 1)])`` in place, ``d`` each cell's distance to ``obstacle``."""
+    _distance_lookup(np.ascontiguousarray(obstacle, dtype=np.bool_), table, out)
 
 
 @numba.njit(cache=True, nogil=True)
-def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value]) -> npt.NDArray[_Value]:
-    """``table[min(d², cap)]`` per cell, ``cap = len(table) - 1``, ``d`` the exact Euclidean distance
+def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]) -> None:
+    """``out = max(out, table[min(d², cap)])`` per cell, ``cap = len(table) - 1``, ``d`` the exact Euclidean distance
     [cells] to the nearest obstacle (Felzenszwalb-Huttenlocher): a 1-D pass down the columns, then
     the lower envelope of parabolas along each row. Column distances are capped at
     ``ceil(sqrt(cap))`` cells, which keeps every squared distance below ``cap`` exact (a capped
-    term is at least ``cap``) and bounds the work of the row pass.
+    term is at least ``cap``) and lets the row pass skip rows with no obstacle within reach.
     """
     h, w = obstacle.shape
     cap = len(table) - 1
@@ -198,11 +199,19 @@ def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value]
     for y in range(h - 2, -1, -1):
         for x in range(w):
             col[y, x] = min(col[y, x], col[y + 1, x] + 1)
-    out = np.empty((h, w), dtype=table.dtype)
     f = np.empty(w, dtype=np.int64)
     v = np.empty(w, dtype=np.int64)
     z = np.empty(w + 1, dtype=np.float64)
     for y in range(h):
+        near = False
+        for x in range(w):
+            if col[y, x] < far:
+                near = True
+                break
+        if not near:  # no obstacle within reach of this row: every cell is "beyond"
+            for x in range(w):
+                out[y, x] = max(out[y, x], table[cap])
+            continue
         for x in range(w):
             f[x] = np.int64(col[y, x]) * col[y, x]
         k = 0
@@ -223,5 +232,4 @@ def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value]
             while z[k + 1] < q:
                 k += 1
             d = (q - v[k]) * (q - v[k]) + f[v[k]]
-            out[y, q] = table[cap if d > cap else d]
-    return out
+            out[y, q] = max(out[y, q], table[cap if d > cap else d])

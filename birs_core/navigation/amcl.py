@@ -65,13 +65,19 @@ class AmclConfig:
 
     def __post_init__(self) -> None:
         if not 1 <= self.min_particles <= self.max_particles:
-            raise ValueError(f"need 1 <= min_particles <= max_particles, got {self.min_particles}, {self.max_particles}")
+            raise ValueError(
+                f"need 1 <= min_particles <= max_particles, got {self.min_particles}, {self.max_particles}"
+            )
         if not (0.0 < self.pf_err < 1.0 and 0.5 < self.pf_z < 1.0):
             raise ValueError(f"need 0 < pf_err < 1 and 0.5 < pf_z < 1, got {self.pf_err}, {self.pf_z}")
         alphas = (self.alpha1, self.alpha2, self.alpha3, self.alpha4, self.alpha5)
         if not all(math.isfinite(a) and a >= 0.0 for a in alphas):
             raise ValueError(f"alpha1..alpha5 must be >= 0, got {alphas}")
-        if not (self.laser_z_hit >= 0.0 and self.laser_z_rand >= 0.0 and self.laser_z_hit + self.laser_z_rand > 0.0):
+        if not (
+            self.laser_z_hit >= 0.0
+            and self.laser_z_rand >= 0.0
+            and self.laser_z_hit + self.laser_z_rand > 0.0
+        ):
             raise ValueError("laser_z_hit and laser_z_rand must be >= 0 and not both 0")
         if not (self.laser_sigma_hit > 0.0 and self.laser_likelihood_max_dist > 0.0):
             raise ValueError("laser_sigma_hit and laser_likelihood_max_dist must be > 0 [m]")
@@ -90,9 +96,13 @@ class AmclConfig:
         if not (self.bin_size_x > 0.0 and self.bin_size_y > 0.0 and self.bin_size_yaw > 0.0):
             raise ValueError("bin sizes must be > 0")
         if self.robot_model_type not in MOTION_MODELS:
-            raise ValueError(f"robot_model_type must be one of {sorted(MOTION_MODELS)}, got {self.robot_model_type!r}")
+            raise ValueError(
+                f"robot_model_type must be one of {sorted(MOTION_MODELS)}, got {self.robot_model_type!r}"
+            )
         if self.laser_model_type not in SENSOR_MODELS:
-            raise ValueError(f"laser_model_type must be one of {sorted(SENSOR_MODELS)}, got {self.laser_model_type!r}")
+            raise ValueError(
+                f"laser_model_type must be one of {sorted(SENSOR_MODELS)}, got {self.laser_model_type!r}"
+            )
 
 
 class MotionModel(Protocol):
@@ -165,7 +175,9 @@ class Amcl:
         occ = np.asarray(map_occupied, dtype=np.bool_)
         free_cells = np.asarray(free, dtype=np.bool_)
         if occ.ndim != 2 or occ.shape != free_cells.shape:
-            raise LocalisationError(f"map_occupied {occ.shape} and free {free_cells.shape} must be one (H, W)")
+            raise LocalisationError(
+                f"map_occupied {occ.shape} and free {free_cells.shape} must be one (H, W)"
+            )
         if not (math.isfinite(resolution) and resolution > 0.0):
             raise LocalisationError(f"resolution must be > 0 [m], got {resolution}")
         self._free_index = np.flatnonzero(free_cells)
@@ -300,8 +312,12 @@ class Amcl:
         self._weights = weighted / total
         w_avg = total  # prior weights sum to 1: the expected likelihood of the scan
         c = self.config
-        self._w_slow = w_avg if self._w_slow == 0.0 else self._w_slow + c.recovery_alpha_slow * (w_avg - self._w_slow)
-        self._w_fast = w_avg if self._w_fast == 0.0 else self._w_fast + c.recovery_alpha_fast * (w_avg - self._w_fast)
+        self._w_slow = (
+            w_avg if self._w_slow == 0.0 else self._w_slow + c.recovery_alpha_slow * (w_avg - self._w_slow)
+        )
+        self._w_fast = (
+            w_avg if self._w_fast == 0.0 else self._w_fast + c.recovery_alpha_fast * (w_avg - self._w_fast)
+        )
 
     def _resample(self) -> None:
         c = self.config

@@ -173,27 +173,34 @@ def _search(
     state[start] = 1
     hk[0] = 0.0
     hc[0] = start
-    hk[1] = np.inf
+    hk[1:5] = np.inf
     size = 1
     expansions = 0
     while size > 0:
         cur = hc[0]
-        # pop the root (Floyd): walk the hole down to a leaf along the smaller children without
-        # comparing against the moved entry (branch-free), then sift the last entry up from there
+        # pop the root (Floyd): walk the hole down to a leaf along the smallest children without
+        # comparing against the moved entry, then sift the last entry up from there. 4-ary: the
+        # four children share a cache line and the tree is half as deep as a binary one.
         size -= 1
         key = hk[size]
         cell = hc[size]
-        hk[size] = np.inf  # sentinel: a missing right child never wins
+        hk[size] = np.inf  # sentinels: missing children never win
         i = 0
         child = 1
         while child < size:
-            child += hk[child + 1] < hk[child]
-            hk[i] = hk[child]
-            hc[i] = hc[child]
-            i = child
-            child = 2 * i + 1
+            best = child
+            kb = hk[child]
+            for c in range(child + 1, child + 4):
+                kc = hk[c]
+                if kc < kb:
+                    best = c
+                    kb = kc
+            hk[i] = kb
+            hc[i] = hc[best]
+            i = best
+            child = 4 * i + 1
         while i > 0:
-            up = (i - 1) >> 1
+            up = (i - 1) >> 2
             if key < hk[up]:
                 hk[i] = hk[up]
                 hc[i] = hc[up]
@@ -245,7 +252,7 @@ def _search(
             g[nb] = ng
             parent[nb] = cur
             state[nb] = 1
-            if size + 2 >= cap:
+            if size + 5 >= cap:
                 cap *= 2
                 nk = np.empty(cap, np.float64)
                 nc = np.empty(cap, np.int32)
@@ -258,7 +265,7 @@ def _search(
             i = size
             size += 1
             while i > 0:
-                up = (i - 1) >> 1
+                up = (i - 1) >> 2
                 if key < hk[up]:
                     hk[i] = hk[up]
                     hc[i] = hc[up]
@@ -267,7 +274,7 @@ def _search(
                     break
             hk[i] = key
             hc[i] = nb
-            hk[size] = np.inf  # keep the sentinel after the last entry
+            hk[size : size + 4] = np.inf  # keep the sentinels after the last entry
     return -1
 
 
@@ -341,7 +348,9 @@ def _smooth(cells: np.ndarray, cost2d: np.ndarray) -> np.ndarray:  # pragma: no 
         j = anchor + 2
         while j < n:
             run_max = max(run_max, cost2d[cells[j, 1], cells[j, 0]])
-            if _segment_max_cost(cost2d, cells[anchor, 0], cells[anchor, 1], cells[j, 0], cells[j, 1], run_max):
+            if _segment_max_cost(
+                cost2d, cells[anchor, 0], cells[anchor, 1], cells[j, 0], cells[j, 1], run_max
+            ):
                 best = j
                 j += 1
             else:

@@ -37,7 +37,9 @@ def low_variance_indices(weights: npt.ArrayLike, m: int, rng: np.random.Generato
     return idx.astype(np.int64)
 
 
-def bin_keys(poses: npt.NDArray[np.float64], size_xy: tuple[float, float], size_yaw: float) -> npt.NDArray[np.int64]:
+def bin_keys(
+    poses: npt.NDArray[np.float64], size_xy: tuple[float, float], size_yaw: float
+) -> npt.NDArray[np.int64]:
     """One integer key ``(N,)`` per pose ``(N, 3)``: the histogram bin it falls in.
 
     >>> k = bin_keys(np.array([[0.1, 0.1, 0.0], [0.4, 0.2, 0.05], [0.6, 0.1, 0.0]]), (0.5, 0.5), 0.1)

@@ -159,7 +159,18 @@ def cast(
     p = np.asarray(pose, dtype=np.float64).reshape(3)
     a = np.ascontiguousarray(angles, dtype=np.float64).reshape(-1)
     out = np.empty(a.shape[0], np.float64)
-    _cast(grid, float(resolution), float(origin[0]), float(origin[1]), p[0], p[1], p[2], a, float(range_max), out)
+    _cast(
+        grid,
+        float(resolution),
+        float(origin[0]),
+        float(origin[1]),
+        p[0],
+        p[1],
+        p[2],
+        a,
+        float(range_max),
+        out,
+    )
     return out
 
 

@@ -153,5 +153,3 @@ def beam_subset(
     a = a[::step]
     keep = np.isfinite(r) & (r >= range_min) & (r < range_max)
     return r[keep], a[keep]
-
-

@@ -380,6 +380,8 @@ class MissionExecutor:
         if self._lost_since is not None:
             self._lost_since = None
             self._replan("re-localised")
+            if self.done:
+                return Command(0.0, 0.0)
         if self.state == MissionState.BLOCKED:
             if self.time - self._last_attempt < self.config.replan_period:
                 return Command(0.0, 0.0)
@@ -410,7 +412,9 @@ class MissionExecutor:
             self._leg = None
         if self.time - self._lost_since > self.config.max_relocalise_time:
             return self._fail(f"localisation lost for {self.config.max_relocalise_time:.0f} s")
-        self._set(MissionState.BLOCKED, f"re-localising (position std {std:.2f} m, mode weight {mode_weight:.2f})")
+        self._set(
+            MissionState.BLOCKED, f"re-localising (position std {std:.2f} m, mode weight {mode_weight:.2f})"
+        )
         return Command(0.0, self.config.relocalise_angular_vel)
 
     def _replan(self, why: str) -> None:
@@ -501,7 +505,9 @@ class MissionExecutor:
 
     def _follow(self, pose: npt.NDArray[np.float64], speed: float, emergency_stop: bool) -> Command:
         leg = self._leg
-        assert leg is not None  # MOVING always has a leg
+        if leg is None:  # defensive: nothing to follow, plan at the next step
+            self._set(MissionState.PLANNING, f"planning leg {self._leg_index + 1}")
+            return Command(0.0, 0.0)
         last = self._leg_index == self.legs - 1
         goal = self.waypoints[self._leg_index + 1]
         to_goal = math.hypot(float(goal[0] - pose[0]), float(goal[1] - pose[1]))

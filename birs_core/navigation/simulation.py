@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 
 from birs_core.mapping.costmap import CostmapConfig
 from birs_core.mapping.grid import OccupancyGrid
@@ -44,9 +45,21 @@ __all__ = [
     "MissionReport",
     "Recorder",
     "SimulationConfig",
+    "default_amcl",
     "mode_weight",
     "run_mission",
+    "scan_fit",
 ]
+
+
+def default_amcl() -> AmclConfig:
+    """AMCL as Nav2 ships it for the simulation: augmented recovery off (``recovery_alpha_* = 0``).
+
+    A kidnapped robot is found again by :func:`run_mission`'s global re-initialisation when the
+    scans stop fitting the map (Nav2's ``reinitialize_global_localization``); pass an
+    :class:`AmclConfig` with non-zero recovery alphas to use augmented MCL instead.
+    """
+    return AmclConfig(recovery_alpha_slow=0.0, recovery_alpha_fast=0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,7 +69,7 @@ class SimulationConfig:
     jackal: JackalConfig = field(default_factory=JackalConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
     lidar: LidarConfig = field(default_factory=LidarConfig)
-    amcl: AmclConfig = field(default_factory=AmclConfig)
+    amcl: AmclConfig = field(default_factory=default_amcl)
     depth: DepthCameraConfig = field(default_factory=DepthCameraConfig)
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     astar: AStarConfig = field(default_factory=AStarConfig)
@@ -119,6 +132,7 @@ class MissionReport:
     emergency_stops: int  # times the depth camera's stop zone became occupied
     replans: int
     localisation: LocalisationReport
+    reinitialisations: int = 0  # global re-initialisations of AMCL after the scans stopped fitting
     visits: tuple[RoomVisit, ...] = ()  # rooms with their times
 
     def summary(self) -> dict[str, object]:
@@ -140,6 +154,7 @@ class MissionReport:
             },
             "state": self.state,
             "message": self.message,
+            "reinitialisations": self.reinitialisations,
         }
 
 
@@ -222,6 +237,21 @@ def mode_weight(
     return float(weights[near].sum() / max(float(weights.sum()), 1e-300))
 
 
+def scan_fit(near: npt.NDArray[np.bool_], grid: OccupancyGrid, hits: npt.NDArray[np.float64]) -> float:
+    """Share of scan hits ``(M, 2) [m]`` falling on ``near`` ``(H, W) bool`` (cells close to a mapped wall).
+
+    1.0 for a scan without hits: nothing contradicts the map.
+    """
+    if hits.shape[0] == 0:
+        return 1.0
+    cells = np.floor((hits - np.asarray(grid.origin)) / grid.resolution).astype(np.int64)
+    h, w = near.shape
+    inside = (cells[:, 0] >= 0) & (cells[:, 0] < w) & (cells[:, 1] >= 0) & (cells[:, 1] < h)
+    good = np.zeros(hits.shape[0], dtype=np.bool_)
+    good[inside] = near[cells[inside, 1], cells[inside, 0]]
+    return float(good.mean())
+
+
 def run_mission(
     grid: OccupancyGrid,
     waypoints: npt.ArrayLike,
@@ -266,6 +296,11 @@ def run_mission(
     est, cov = amcl.estimate()
     share = mode_weight(amcl.particles, amcl.weights, est)
     map_from_odom = compose(est, inverse(odom.pose))
+    fit_field = (
+        ndimage.distance_transform_edt(~(grid.occupied & ~grid.glass)) * grid.resolution <= cfg.fit_distance
+    )
+    unfit = 0
+    reinits = 0
     executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
     executor.start(wp)
     stop_zone = detection_samples(cfg.depth, cfg.jackal)
@@ -293,7 +328,16 @@ def run_mission(
                 share = mode_weight(amcl.particles, amcl.weights, est)
                 map_from_odom = compose(est, inverse(odom.pose))
                 pose_est = compose(map_from_odom, odom.pose)
-            executor.observe(scan_points(pose_est, angles, ranges, cfg.lidar.range_max), pose_est[:2])
+            hits = scan_points(pose_est, angles, ranges, cfg.lidar.range_max)
+            executor.observe(hits, pose_est[:2])
+            if cfg.reinit_scans and share >= cfg.mission.min_mode_weight:
+                unfit = unfit + 1 if scan_fit(fit_field, grid, hits) < cfg.reinit_fit else 0
+                if unfit >= cfg.reinit_scans:  # Nav2's reinitialize_global_localization
+                    amcl.init_global()
+                    reinits += 1
+                    unfit = 0
+                    est, cov = amcl.estimate()
+                    share = mode_weight(amcl.particles, amcl.weights, est)
             if t >= cfg.convergence_time:
                 e2 = float((pose_est[0] - robot.pose[0]) ** 2 + (pose_est[1] - robot.pose[1]) ** 2)
                 pos_err2.append(e2)
@@ -342,5 +386,6 @@ def run_mission(
         emergency_stops=estops,
         replans=executor.counters.replans,
         localisation=loc,
+        reinitialisations=reinits,
         visits=visits,
     )

@@ -41,7 +41,11 @@ def test_truncated_file(tmp_path: Path) -> None:
 
 
 def test_unsupported_schema(tmp_path: Path) -> None:
-    data = shared_model(SMALLHOUSE).read_bytes().replace(b"FILE_SCHEMA(('IFC2X3'))", b"FILE_SCHEMA(('IFC2X2_FINAL'))")
+    data = (
+        shared_model(SMALLHOUSE)
+        .read_bytes()
+        .replace(b"FILE_SCHEMA(('IFC2X3'))", b"FILE_SCHEMA(('IFC2X2_FINAL'))")
+    )
     with pytest.raises(IfcImportError, match="IFC2X2_FINAL is not supported"):
         read_building(_variant(tmp_path, "old.ifc", data))
 
@@ -53,7 +57,12 @@ def _tiny_model(with_geometry: bool) -> ifcopenshell.file:
     ifcopenshell.api.run("unit.assign_unit", ifc)
     model = ifcopenshell.api.run("context.add_context", ifc, context_type="Model")
     body = ifcopenshell.api.run(
-        "context.add_context", ifc, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW", parent=model
+        "context.add_context",
+        ifc,
+        context_type="Model",
+        context_identifier="Body",
+        target_view="MODEL_VIEW",
+        parent=model,
     )
     site = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcSite", name="Site")
     building = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcBuilding", name="Tiny")
@@ -63,7 +72,9 @@ def _tiny_model(with_geometry: bool) -> ifcopenshell.file:
     ifcopenshell.api.run("aggregate.assign_object", ifc, relating_object=building, products=[storey])
     wall = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcWall", name="W")
     ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=wall, matrix=np.eye(4))
-    rep = ifcopenshell.api.run("geometry.add_wall_representation", ifc, context=body, length=4.0, height=3.0, thickness=0.2)
+    rep = ifcopenshell.api.run(
+        "geometry.add_wall_representation", ifc, context=body, length=4.0, height=3.0, thickness=0.2
+    )
     ifcopenshell.api.run("geometry.assign_representation", ifc, product=wall, representation=rep)
     ifcopenshell.api.run("spatial.assign_container", ifc, relating_structure=storey, products=[wall])
     for i, geometric in enumerate((True, with_geometry)):
@@ -112,4 +123,6 @@ def test_the_command_line_prints_one_line_and_exits_non_zero(tmp_path: Path) -> 
     )
     assert result.returncode == 2
     assert "Traceback" not in result.stderr
-    assert result.stderr.strip().splitlines() == [f"birs: error: {bad}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)"]
+    assert result.stderr.strip().splitlines() == [
+        f"birs: error: {bad}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)"
+    ]

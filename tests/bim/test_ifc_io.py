@@ -63,7 +63,9 @@ def test_areas_match_stored_quantities_or_are_reported(name: str) -> None:
         assert space.stored_area_m2 is not None
         if abs(space.area_m2 - space.stored_area_m2) > 0.05 * space.stored_area_m2:
             assert any(space.global_id in w and "FloorArea" in w for w in building.warnings)
-    matching = [s for s in stored if abs(s.area_m2 - (s.stored_area_m2 or 0)) <= 0.05 * (s.stored_area_m2 or 0)]
+    matching = [
+        s for s in stored if abs(s.area_m2 - (s.stored_area_m2 or 0)) <= 0.05 * (s.stored_area_m2 or 0)
+    ]
     # only attic spaces under sloped roofs (NetFloorArea counts the part with headroom) may disagree
     assert len(matching) >= len(stored) - 3
 

@@ -1,0 +1,133 @@
+"""Every Zenoh key expression BIRS uses, built in one place.
+
+A robot serves everything under ``birs/<robot_id>/``. Robot ids are plain key chunks (letters,
+digits, ``-``, ``_``). Storey GlobalIds may contain ``$``, which Zenoh reserves, so maps are
+keyed by :func:`storey_key`, a reversible spelling without it.
+
+>>> pose("jackal")
+'birs/jackal/pose'
+>>> storey_key("0$kA_9")
+'0-kA_9'
+>>> storey_id(storey_key("0$kA_9"))
+'0$kA_9'
+>>> robot_id_of("birs/jackal-2/alive")
+'jackal-2'
+"""
+
+from __future__ import annotations
+
+import re
+
+from birs_core.errors import BirsError
+
+ROOT = "birs"
+ALIVE_ANY = f"{ROOT}/*/alive"
+"""Liveliness tokens of every robot: a dashboard watches this to see robots come and go."""
+
+_ROBOT_ID = re.compile(r"[A-Za-z0-9_-]+")
+
+
+class InvalidKeyError(BirsError):
+    """A robot id or key expression that BIRS cannot use."""
+
+
+def check_robot_id(robot_id: str) -> str:
+    """``robot_id`` if it is a valid single key chunk, else :class:`InvalidKeyError`."""
+    if not _ROBOT_ID.fullmatch(robot_id):
+        raise InvalidKeyError(f"robot id {robot_id!r} must be letters, digits, '-' or '_' only")
+    return robot_id
+
+
+def _key(robot_id: str, *chunks: str) -> str:
+    return "/".join((ROOT, check_robot_id(robot_id), *chunks))
+
+
+def storey_key(global_id: str) -> str:
+    """A storey GlobalId spelled as a key chunk (``$`` → ``-``; IFC GUIDs never contain ``-``)."""
+    return global_id.replace("$", "-")
+
+
+def storey_id(key: str) -> str:
+    """The storey GlobalId back from :func:`storey_key`."""
+    return key.replace("-", "$")
+
+
+def robot_id_of(key: str) -> str:
+    """The robot id of any key under ``birs/<id>/``."""
+    parts = key.split("/")
+    if len(parts) < 3 or parts[0] != ROOT:
+        raise InvalidKeyError(f"{key!r} is not a BIRS key")
+    return parts[1]
+
+
+# queryables
+def building(robot_id: str) -> str:
+    """Rooms with all node attributes, doors, passages, storeys."""
+    return _key(robot_id, "building")
+
+
+def map_(robot_id: str, storey_global_id: str) -> str:
+    """One storey's occupancy grid (PNG bytes plus resolution and origin)."""
+    return _key(robot_id, "map", storey_key(storey_global_id))
+
+
+def map_any(robot_id: str) -> str:
+    """Every storey map of one robot (for a queryable declaration)."""
+    return _key(robot_id, "map", "*")
+
+
+def weights(robot_id: str) -> str:
+    """The weights in force."""
+    return _key(robot_id, "weights")
+
+
+def plan(robot_id: str) -> str:
+    """Plan a path: ``{from, to, weights?, alternatives?}`` → the ``birs plan --json`` reply."""
+    return _key(robot_id, "plan")
+
+
+# commands
+def cmd(robot_id: str, name: str) -> str:
+    """A command key: ``goal``, ``stop``, ``weights``, ``site`` or ``initialpose``."""
+    if name not in COMMANDS:
+        raise InvalidKeyError(f"unknown command {name!r} (commands: {', '.join(COMMANDS)})")
+    return _key(robot_id, "cmd", name)
+
+
+def cmd_any(robot_id: str) -> str:
+    """Every command of one robot (for a subscriber declaration)."""
+    return _key(robot_id, "cmd", "*")
+
+
+COMMANDS = ("goal", "stop", "weights", "site", "initialpose")
+
+
+# publications
+def pose(robot_id: str) -> str:
+    """Pose estimate and ground truth, 20 Hz or more."""
+    return _key(robot_id, "pose")
+
+
+def status(robot_id: str) -> str:
+    """Mission state, on every change and at 1 Hz."""
+    return _key(robot_id, "status")
+
+
+def path(robot_id: str) -> str:
+    """The chosen path: the plan reply plus the A* legs."""
+    return _key(robot_id, "path")
+
+
+def scan(robot_id: str) -> str:
+    """Subsampled lidar hits in the world frame, 5 Hz or more."""
+    return _key(robot_id, "scan")
+
+
+def events(robot_id: str) -> str:
+    """Arrived, blocked, replanned, emergency stop, hazard warning, acknowledgements, errors."""
+    return _key(robot_id, "events")
+
+
+def alive(robot_id: str) -> str:
+    """The robot's liveliness token."""
+    return _key(robot_id, "alive")
