@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "birs_core.cli.plan",
     "birs_core.cli.weights",
     "birs_core.cli.map",
+    "birs_core.cli.simulate",
 )
 """Subcommand modules, in the order ``birs --help`` lists them."""
 

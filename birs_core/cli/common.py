@@ -7,6 +7,7 @@ from pathlib import Path
 
 from birs_core.bim.load import load_building
 from birs_core.bim.model import Building
+from birs_core.bim.options import ExtractOptions
 from birs_core.cli.progress import progress_bar
 
 
@@ -19,6 +20,24 @@ def add_model_argument(parser: argparse.ArgumentParser) -> None:
         metavar="MODEL",
         help="IFC file or BIRS XML database (default: the bundled sample building)",
     )
+
+
+def add_extract_options(parser: argparse.ArgumentParser) -> None:
+    """Options that change how an IFC model is read (glass patterns)."""
+    parser.add_argument(
+        "--glass-pattern",
+        action="append",
+        default=[],
+        metavar="REGEX",
+        help="also treat walls whose material matches REGEX (case-insensitive) as glass; repeatable",
+    )
+
+
+def extract_options(args: argparse.Namespace) -> ExtractOptions:
+    """The extraction options the command line asked for."""
+    extra = tuple(getattr(args, "glass_pattern", None) or ())
+    defaults = ExtractOptions()
+    return ExtractOptions(glass_patterns=defaults.glass_patterns + extra) if extra else defaults
 
 
 def model_path(args: argparse.Namespace) -> Path:
@@ -34,4 +53,4 @@ def open_model(args: argparse.Namespace) -> tuple[Path, Building]:
     """Resolve and read the MODEL argument, showing geometry progress on a terminal."""
     path = model_path(args)
     with progress_bar(f"reading {path.name}") as progress:
-        return path, load_building(path, progress=progress)
+        return path, load_building(path, options=extract_options(args), progress=progress)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from birs_core.bim.json_view import building_json
 from birs_core.bim.model import OUTSIDE, Building
-from birs_core.cli.common import add_model_argument, open_model
+from birs_core.cli.common import add_extract_options, add_model_argument, open_model
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -22,6 +22,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         description="Read an IFC model (or BIRS XML database) and print a summary, or the whole model as JSON.",
     )
     add_model_argument(parser)
+    add_extract_options(parser)
     parser.add_argument("--json", action="store_true", help="print the whole model as JSON on stdout")
     parser.add_argument(
         "-o", "--output", type=Path, metavar="FILE", help="also write the BIRS XML database to FILE"

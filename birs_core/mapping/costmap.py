@@ -181,11 +181,13 @@ def _raise_to_costs(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value],
 
 @numba.njit(cache=True, nogil=True)
 def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]) -> None:
-    """``out = max(out, table[min(d², cap)])`` per cell, ``cap = len(table) - 1``, ``d`` the exact Euclidean distance
-    [cells] to the nearest obstacle (Felzenszwalb-Huttenlocher): a 1-D pass down the columns, then
-    the lower envelope of parabolas along each row. Column distances are capped at
-    ``ceil(sqrt(cap))`` cells, which keeps every squared distance below ``cap`` exact (a capped
-    term is at least ``cap``) and lets the row pass skip rows with no obstacle within reach.
+    """``out = max(out, table[min(d², cap)])`` per cell, ``cap = len(table) - 1``, ``d`` the exact
+    Euclidean distance [cells] to the nearest obstacle, separably (Felzenszwalb & Huttenlocher): a
+    1-D pass down the columns gives ``g``, then ``d²(x) = min_q g(q)² + (x - q)²`` along each row
+    from the lower envelope of those parabolas, in linear time. Column distances are capped at
+    ``far = ceil(sqrt(cap))`` cells, which keeps every squared distance below ``cap`` exact (a
+    capped term is at least ``cap``) and lets the row pass skip rows with no obstacle within reach.
+    (A brute minimum over the offsets ``|x - q| < far`` measured 40 % slower on 2000 x 2000.)
     """
     h, w = obstacle.shape
     cap = len(table) - 1
@@ -200,8 +202,8 @@ def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value]
         for x in range(w):
             col[y, x] = min(col[y, x], col[y + 1, x] + 1)
     f = np.empty(w, dtype=np.int64)
-    v = np.empty(w, dtype=np.int64)
-    z = np.empty(w + 1, dtype=np.float64)
+    v = np.empty(w, dtype=np.int64)  # abscissae of the parabolas in the lower envelope
+    z = np.empty(w + 1, dtype=np.float64)  # where each parabola starts being the lowest
     for y in range(h):
         near = False
         for x in range(w):

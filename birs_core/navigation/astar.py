@@ -152,12 +152,28 @@ def _search(
     """A* over the flat costmap; fills ``parent``; returns the number of expansions, -1 if unreachable.
 
     ``state`` must come in zeroed (0 unseen, 1 open, 2 closed); ``g`` and ``parent`` are only read
-    where ``state > 0``, so they may come in uninitialised (untouched pages cost nothing). The heap
-    key is ``g + h (1 + 1e-7)``: among equal ``f`` the cell nearer the goal comes first, at a cost
-    bound of a relative 1e-7 on optimality.
+    where ``state > 0``, so they may come in uninitialised (untouched pages cost nothing).
+
+    The open list is a 4-ary min-heap of single ``int64`` entries, the priority quantised in the
+    high bits and the cell in the low bits, so that one integer comparison orders two entries and
+    four children share a cache line. The priority is ``g + h (1 + 1e-6)``: at equal ``f`` the cell
+    nearer the goal comes first. A closed cell reached more cheaply (the quantisation can pop a
+    cell a hair early) is reopened, so the path is optimal up to the quantum and the nudge
+    (a relative 1e-6).
     """
+    n = width * height
     sqrt2 = math.sqrt(2.0)
-    tie = 1.0 + 1e-7
+    tie = 1.0 + 1e-6
+    cell_bits = 1
+    while (1 << cell_bits) < n:
+        cell_bits += 1
+    cell_mask = (1 << cell_bits) - 1
+    max_factor = 1.0
+    for v in range(256):
+        max_factor = max(max_factor, factor[v])
+    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * (width + height) + block * n
+    scale = float((1 << (62 - cell_bits)) - 1) / f_bound  # priority quanta per unit of cost
+    sentinel = np.int64(0x7FFFFFFFFFFFFFFF)
     # neighbour offsets: 4 orthogonal, then 4 diagonal
     ox = (1, -1, 0, 0, 1, -1, 1, -1)
     oy = (0, 0, 1, -1, 1, 1, -1, -1)
@@ -166,49 +182,42 @@ def _search(
     gy = goal // width
 
     cap = 4096
-    hk = np.empty(cap, np.float64)  # heap keys
-    hc = np.empty(cap, np.int32)  # heap cells
+    heap = np.full(cap, sentinel, np.int64)
     g[start] = 0.0
     parent[start] = start
     state[start] = 1
-    hk[0] = 0.0
-    hc[0] = start
-    hk[1:5] = np.inf
+    heap[0] = start
     size = 1
     expansions = 0
     while size > 0:
-        cur = hc[0]
+        cur = heap[0] & cell_mask
         # pop the root (Floyd): walk the hole down to a leaf along the smallest children without
-        # comparing against the moved entry, then sift the last entry up from there. 4-ary: the
-        # four children share a cache line and the tree is half as deep as a binary one.
+        # comparing against the moved entry, then sift the last entry up from there
         size -= 1
-        key = hk[size]
-        cell = hc[size]
-        hk[size] = np.inf  # sentinels: missing children never win
+        last = heap[size]
+        heap[size] = sentinel  # missing children never win
         i = 0
         child = 1
         while child < size:
             best = child
-            kb = hk[child]
+            kb = heap[child]
             for c in range(child + 1, child + 4):
-                kc = hk[c]
-                if kc < kb:
+                if heap[c] < kb:
                     best = c
-                    kb = kc
-            hk[i] = kb
-            hc[i] = hc[best]
+                    kb = heap[c]
+            heap[i] = kb
             i = best
             child = 4 * i + 1
         while i > 0:
             up = (i - 1) >> 2
-            if key < hk[up]:
-                hk[i] = hk[up]
-                hc[i] = hc[up]
+            if last < heap[up]:
+                heap[i] = heap[up]
                 i = up
             else:
                 break
-        hk[i] = key
-        hc[i] = cell
+        heap[i] = last
+        if i == size:
+            heap[size] = sentinel
         if state[cur] == 2:
             continue  # a stale duplicate (lazy deletion)
         state[cur] = 2
@@ -224,9 +233,6 @@ def _search(
             if nx < 0 or ny < 0 or nx >= width or ny >= height:
                 continue
             nb = ny * width + nx
-            st = state[nb]
-            if st == 2:
-                continue
             f = factor[cost[nb]]
             if f < 0.0:
                 continue
@@ -237,7 +243,8 @@ def _search(
                 ng = cur_g + sqrt2 * f
             else:
                 ng = cur_g + f
-            if st == 1 and ng >= g[nb]:
+            st = state[nb]
+            if st != 0 and ng >= g[nb] - 1e-12 * ng:
                 continue
             dx = abs(nx - gx)
             dy = abs(ny - gy)
@@ -253,28 +260,22 @@ def _search(
             parent[nb] = cur
             state[nb] = 1
             if size + 5 >= cap:
+                grown = np.full(2 * cap, sentinel, np.int64)
+                grown[:cap] = heap
+                heap = grown
                 cap *= 2
-                nk = np.empty(cap, np.float64)
-                nc = np.empty(cap, np.int32)
-                nk[:size] = hk[:size]
-                nc[:size] = hc[:size]
-                hk = nk
-                hc = nc
             # push: sift the new entry up
-            key = ng + h * tie
+            entry = (np.int64((ng + h * tie) * scale) << cell_bits) | nb
             i = size
             size += 1
             while i > 0:
                 up = (i - 1) >> 2
-                if key < hk[up]:
-                    hk[i] = hk[up]
-                    hc[i] = hc[up]
+                if entry < heap[up]:
+                    heap[i] = heap[up]
                     i = up
                 else:
                     break
-            hk[i] = key
-            hc[i] = nb
-            hk[size : size + 4] = np.inf  # keep the sentinels after the last entry
+            heap[i] = entry
     return -1
 
 

@@ -28,7 +28,7 @@ import shapely
 from scipy import ndimage
 from shapely.geometry import Polygon
 
-from birs_core.bim.model import SpaceStatus
+from birs_core.bim.model import Building, SpaceStatus
 from birs_core.bim.site_status import with_scan
 from birs_core.mapping.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
@@ -50,6 +50,7 @@ __all__ = [
     "RoomVisit",
     "label_rooms",
     "scanned_status",
+    "storey_rooms",
 ]
 
 
@@ -126,6 +127,14 @@ def label_rooms(
         window = labels[iy0:iy1, ix0:ix1]
         window[inside & (window < 0)] = k
     return RoomMap(labels=labels, space_ids=tuple(space_ids), names=tuple(names))
+
+
+def storey_rooms(building: Building, grid: OccupancyGrid) -> RoomMap:
+    """The :class:`RoomMap` of the spaces on ``grid``'s storey, named by display name."""
+    spaces = building.spaces_on(grid.storey)
+    return label_rooms(
+        grid, [s.global_id for s in spaces], [s.display_name for s in spaces], [s.footprint for s in spaces]
+    )
 
 
 def scanned_status(

@@ -52,14 +52,27 @@ __all__ = [
 ]
 
 
-def default_amcl() -> AmclConfig:
-    """AMCL as Nav2 ships it for the simulation: augmented recovery off (``recovery_alpha_* = 0``).
+def default_amcl(odometry: OdometryConfig) -> AmclConfig:
+    """AMCL for the simulation: Nav2's defaults, its motion noise matched to the odometry source.
 
-    A kidnapped robot is found again by :func:`run_mission`'s global re-initialisation when the
-    scans stop fitting the map (Nav2's ``reinitialize_global_localization``); pass an
-    :class:`AmclConfig` with non-zero recovery alphas to use augmented MCL instead.
+    The filter's ``alpha1..4`` are the odometry's own (0.2 for wheels) or, for the fused tracking
+    camera, 0.02, ten times the simulated value since the filter applies them per 0.25 m update
+    rather than per 50 Hz increment. Augmented recovery is off, as Nav2 ships it
+    (``recovery_alpha_* = 0``); a kidnapped robot is found again by :func:`run_mission`'s global
+    re-initialisation when the scans stop fitting the map (Nav2's
+    ``reinitialize_global_localization``). Pass an :class:`AmclConfig` with non-zero recovery
+    alphas to use augmented MCL instead.
     """
-    return AmclConfig(recovery_alpha_slow=0.0, recovery_alpha_fast=0.0)
+    fused = max(odometry.alpha1, odometry.alpha2, odometry.alpha3, odometry.alpha4) < 0.2
+    alpha = 0.02 if fused else 0.2
+    return AmclConfig(
+        alpha1=alpha,
+        alpha2=alpha,
+        alpha3=alpha,
+        alpha4=alpha,
+        recovery_alpha_slow=0.0,
+        recovery_alpha_fast=0.0,
+    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,9 +80,9 @@ class SimulationConfig:
     """Everything one run needs; each part keeps its own defaults."""
 
     jackal: JackalConfig = field(default_factory=JackalConfig)
-    odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    odometry: OdometryConfig = field(default_factory=OdometryConfig.fused)  # the paper's T265 + wheels
     lidar: LidarConfig = field(default_factory=LidarConfig)
-    amcl: AmclConfig = field(default_factory=default_amcl)
+    amcl: AmclConfig | None = None  # None: default_amcl(odometry)
     depth: DepthCameraConfig = field(default_factory=DepthCameraConfig)
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     astar: AStarConfig = field(default_factory=AStarConfig)
@@ -78,7 +91,7 @@ class SimulationConfig:
     lidar_rate: float = 10.0  # scans per second [Hz]
     initial_std: tuple[float, float, float] = (0.1, 0.1, 0.05)  # initial pose given to AMCL [m, m, rad]
     global_localisation: bool = False  # start AMCL spread over the whole free space instead
-    convergence_time: float = 3.0  # localisation errors count after this [s]
+    convergence_time: float = 5.0  # localisation errors count after this [s]
     max_sim_time: float = 900.0  # give up after this much simulated time [s]
     record_particles: int = 200  # particles kept per recorded frame
     fit_distance: float = 0.3  # a scan hit this close to a mapped obstacle fits the map [m]
@@ -286,7 +299,8 @@ def run_mission(
         raise NavigationError(f"the start ({wp[0, 0]:.2f}, {wp[0, 1]:.2f}) m is inside an obstacle")
     odom = Odometry(robot.pose, cfg.odometry)
     angles = beam_angles(cfg.lidar)
-    amcl = Amcl(grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, cfg.amcl, amcl_rng)
+    amcl_config = cfg.amcl or default_amcl(cfg.odometry)
+    amcl = Amcl(grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, amcl_config, amcl_rng)
     std = np.asarray(cfg.initial_std)
     if cfg.global_localisation:
         amcl.init_global()

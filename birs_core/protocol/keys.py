@@ -18,17 +18,13 @@ from __future__ import annotations
 
 import re
 
-from birs_core.errors import BirsError
+from birs_core.protocol.errors import InvalidKeyError
 
 ROOT = "birs"
 ALIVE_ANY = f"{ROOT}/*/alive"
 """Liveliness tokens of every robot: a dashboard watches this to see robots come and go."""
 
 _ROBOT_ID = re.compile(r"[A-Za-z0-9_-]+")
-
-
-class InvalidKeyError(BirsError):
-    """A robot id or key expression that BIRS cannot use."""
 
 
 def check_robot_id(robot_id: str) -> str:

@@ -206,12 +206,15 @@ def plan(
 ) -> Plan:
     """The optimal path from space ``start`` to space ``goal`` (GlobalIds), and its alternatives.
 
+    The SBT grows from the start and stops once the goal is settled (its hyperpath is then final);
+    when the goal is never reached it has labelled everything the start reaches.
+
     Raises :class:`UnknownNodeError` for a GlobalId the map lacks and :class:`NoPathError`,
     naming the cut-off part, when the goal cannot be reached.
     """
     config = config or PlannerConfig()
     s, g = _node(graph, start, "start"), _node(graph, goal, "destination")
-    tree = shortest_sum_b_tree(graph, weights.node, weights.edge, s)
+    tree = shortest_sum_b_tree(graph, weights.node, weights.edge, s, goal=g)
     if not tree.reached(g):
         raise _no_path(graph, np.isfinite(tree.label), s, g, config.listed_names)
     best = hyperpath(graph, tree, g)

@@ -10,14 +10,13 @@ settled label is final, so each hyperarc is scanned once per tail: O(size · log
 
 Node weights are folded into the hyperarc that enters the node, w(e, h) = W_E(e) + W_V(h), so a
 path's W = Σ W_V + Σ W_E (Karimi et al.) is the label of its last node. The kernel is compiled
-with numba: a lazy binary heap of (label, node) pairs in a typed list, and flat arrays only.
+with numba: an indexed binary heap with decrease-key over flat arrays, no Python objects.
 
 Written for BIRS from the paper; no code is taken from other implementations.
 """
 
 from __future__ import annotations
 
-import heapq
 from dataclasses import dataclass
 
 import numba
@@ -59,6 +58,46 @@ class HyperPath:
     arcs: tuple[int, ...]
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _sift_up(heap: IntArray, pos: IntArray, key: FloatArray, i: int) -> None:  # pragma: no cover
+    """Move heap[i] up while its key is smaller than its parent's (ties: smaller node first)."""
+    v = heap[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        u = heap[parent]
+        if key[u] < key[v] or (key[u] == key[v] and u < v):
+            break
+        heap[i] = u
+        pos[u] = i
+        i = parent
+    heap[i] = v
+    pos[v] = i
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _sift_down(heap: IntArray, pos: IntArray, key: FloatArray, size: int) -> None:  # pragma: no cover
+    """Move heap[0] down to its place among the first ``size`` entries."""
+    v = heap[0]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        c = heap[child]
+        if child + 1 < size:
+            d = heap[child + 1]
+            if key[d] < key[c] or (key[d] == key[c] and d < c):
+                child += 1
+                c = d
+        if key[v] < key[c] or (key[v] == key[c] and v < c):
+            break
+        heap[i] = c
+        pos[c] = i
+        i = child
+    heap[i] = v
+    pos[v] = i
+
+
 @numba.njit(cache=True, nogil=True)
 def _sbt_kernel(
     start: int,
@@ -74,22 +113,29 @@ def _sbt_kernel(
     node_ok: BoolArray,
     arc_ok: BoolArray,
 ) -> tuple[FloatArray, IntArray]:  # pragma: no cover - compiled, covered through shortest_sum_b_tree
+    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries)."""
     n = node_weight.shape[0]
     m = arc_weight.shape[0]
     label = np.full(n, np.inf)
     pred = np.full(n, -1, dtype=np.int64)
-    settled = np.zeros(n, dtype=np.bool_)
+    pos = np.full(n, -1, dtype=np.int64)  # place in the heap; -1 never queued, -2 settled
+    heap = np.empty(n, dtype=np.int64)
     seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
     tail_sum = np.zeros(m)  # Σ W(t) over those tails
     label[start] = start_weight
-    heap = [(start_weight, np.int64(start))]
-    while len(heap) > 0:
-        d, u = heapq.heappop(heap)
-        if settled[u]:
-            continue  # a stale entry: u was settled with a smaller label
-        settled[u] = True
+    heap[0] = start
+    pos[start] = 0
+    size = 1
+    while size > 0:
+        u = heap[0]
+        size -= 1
+        pos[u] = -2
+        if size > 0:
+            heap[0] = heap[size]
+            _sift_down(heap, pos, label, size)
         if u == goal:
             break
+        d = label[u]
         for k in range(out_ptr[u], out_ptr[u + 1]):
             e = out_arc[k]
             if not arc_ok[e]:
@@ -101,13 +147,17 @@ def _sbt_kernel(
             offer = tail_sum[e] + arc_weight[e]
             for j in range(head_ptr[e], head_ptr[e + 1]):
                 h = head_idx[j]
-                if settled[h] or not node_ok[h]:
+                if pos[h] == -2 or not node_ok[h]:
                     continue
                 c = offer + node_weight[h]
                 if c < label[h]:
                     label[h] = c
                     pred[h] = e
-                    heapq.heappush(heap, (c, h))
+                    if pos[h] == -1:
+                        heap[size] = h
+                        pos[h] = size
+                        size += 1
+                    _sift_up(heap, pos, label, pos[h])
     return label, pred
 
 
@@ -160,6 +210,31 @@ def shortest_sum_b_tree(
     return BTree(start=start, label=label, pred=pred, goal=goal)
 
 
+@numba.njit(cache=True, nogil=True)
+def _walk_back(
+    pred: IntArray, tail_ptr: IntArray, tail_idx: IntArray, start: int, goal: int
+) -> tuple[IntArray, IntArray, bool]:  # pragma: no cover - compiled, covered through hyperpath
+    """Nodes and arcs from ``start`` to ``goal`` following single-tail predecessors.
+
+    The flag is False when a hyperarc with several tails is met: the caller then unfolds.
+    """
+    n = pred.shape[0]
+    nodes = np.empty(n, dtype=np.int64)
+    arcs = np.empty(n, dtype=np.int64)
+    k = 0
+    v = goal
+    nodes[0] = v
+    while v != start:
+        e = pred[v]
+        if tail_ptr[e + 1] - tail_ptr[e] != 1 or k + 1 >= n:
+            return nodes[:0], arcs[:0], False
+        arcs[k] = e
+        v = tail_idx[tail_ptr[e]]
+        k += 1
+        nodes[k] = v
+    return nodes[: k + 1][::-1].copy(), arcs[:k][::-1].copy(), True
+
+
 def hyperpath(graph: Hypergraph, tree: BTree, goal: int) -> HyperPath:
     """The hyperpath of ``tree`` from its start to ``goal``, unfolded in dependency order.
 
@@ -168,6 +243,9 @@ def hyperpath(graph: Hypergraph, tree: BTree, goal: int) -> HyperPath:
     """
     if not tree.reached(goal):
         raise ValueError(f"node {goal} is not reached from {tree.start}")
+    nodes_array, arcs_array, simple = _walk_back(tree.pred, graph.tail_ptr, graph.tail_idx, tree.start, goal)
+    if simple:
+        return HyperPath(nodes=tuple(nodes_array.tolist()), arcs=tuple(arcs_array.tolist()))
     nodes: list[int] = []
     arcs: list[int] = []
     placed = {tree.start}
@@ -197,6 +275,10 @@ def additive_weight(
     weights this is the path's W; with the terms of W as columns it is W's breakdown, which sums
     to W.
     """
+    arcs = np.asarray(path.arcs, dtype=np.int64)
+    if np.all(graph.tail_count[arcs] == 1):  # a plain path: every node counts once
+        total: FloatArray = node_values[list(path.nodes)].sum(axis=0) + arc_values[arcs].sum(axis=0)
+        return total
     label: dict[int, FloatArray] = {path.nodes[0]: np.asarray(node_values[path.nodes[0]], dtype=np.float64)}
     for e, h in zip(path.arcs, path.nodes[1:], strict=True):
         tails = graph.tail_idx[graph.tail_ptr[e] : graph.tail_ptr[e + 1]]

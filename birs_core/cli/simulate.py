@@ -1,0 +1,203 @@
+"""``birs simulate``: run a whole mission headless on a simulated Jackal and print how it went.
+
+The semantic planner picks the rooms (with ``--hazard`` rooms weighted as hazards), the storey is
+rasterised into the robot's map, and :func:`birs_core.navigation.simulation.run_mission` drives
+the Jackal through the waypoints with A*, AMCL and regulated pure pursuit. ``--record`` keeps the
+trajectory (ground truth, estimate, particles, scans) in an ``.npz`` file or, for any other
+suffix, as JSON lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from birs_core.bim.rooms import resolve_space
+from birs_core.bim.site_file import default_site_path
+from birs_core.cli.common import add_model_argument, open_model
+from birs_core.cli.plan import parse_date, site_status
+from birs_core.mapping.rasterize import rasterize_storey
+from birs_core.navigation.errors import NavigationError
+from birs_core.navigation.lidar import beam_angles
+from birs_core.navigation.mission import storey_rooms
+from birs_core.navigation.odometry import OdometryConfig
+from birs_core.navigation.simulation import MissionReport, Recorder, SimulationConfig, run_mission
+from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
+from birs_core.topology.build import build_hypergraph
+from birs_core.topology.planner import PlannerConfig, plan
+from birs_core.topology.weights import WeightsConfig, compute_weights
+from birs_core.topology.weights_file import load_weights
+
+__all__ = ["format_report", "parse_speed", "register", "run"]
+
+
+def parse_speed(text: str) -> float | None:
+    """``max`` (as fast as possible: None) or a factor over real time > 0, for argparse.
+
+    >>> parse_speed("max"), parse_speed("2.5")
+    (None, 2.5)
+    """
+    if text.strip().lower() == "max":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither 'max' nor a factor > 0")
+    return value
+
+
+def parse_obstacle_count(text: str) -> int:
+    """A whole number >= 0, for argparse."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 0")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``birs simulate``."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="run a mission between two rooms on a simulated Jackal, headless",
+        description=(
+            "Plan the path best for the site between two rooms, then drive a simulated Clearpath "
+            "Jackal along it (A* per leg on the BIM costmap, AMCL on the lidar, regulated pure "
+            "pursuit) and print reached, errors, times, rooms, collisions and localisation accuracy."
+        ),
+    )
+    add_model_argument(parser)
+    parser.add_argument("--from", dest="start", required=True, metavar="ROOM", help="start room")
+    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM", help="destination room")
+    parser.add_argument(
+        "--hazard", nargs="+", action="extend", default=[], metavar="ROOM", help="rooms with an active hazard"
+    )
+    clutter = parser.add_mutually_exclusive_group()
+    clutter.add_argument(
+        "--obstacles", type=Path, metavar="FILE", help="JSON file of obstacles the BIM lacks"
+    )
+    clutter.add_argument(
+        "--random-obstacles",
+        type=parse_obstacle_count,
+        default=0,
+        metavar="N",
+        help="seed N random obstacles",
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default: %(default)s)")
+    parser.add_argument(
+        "--speed", type=parse_speed, default=None, metavar="FACTOR|max", help="times real time (default: max)"
+    )
+    parser.add_argument(
+        "--odometry",
+        choices=("fused", "wheel"),
+        default="fused",
+        help="odometry source: wheels fused with the tracking camera, or wheels alone (default: %(default)s)",
+    )
+    parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
+    parser.add_argument(
+        "--site", type=Path, metavar="FILE", help="site-status file (default: beside the model)"
+    )
+    parser.add_argument(
+        "--now", type=parse_date, metavar="DATE", help="reference date for scan ages (default: today)"
+    )
+    parser.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
+    parser.add_argument(
+        "--record", type=Path, metavar="FILE", help="write the trajectory (.npz, else JSON lines)"
+    )
+    parser.set_defaults(func=run)
+
+
+def format_report(report: MissionReport) -> str:
+    """The report as a supervisor reads it."""
+    loc = report.localisation
+    lines = [
+        f"{'reached' if report.reached else 'NOT reached'}: {report.state} ({report.message})",
+        f"  final error {report.final_error_m:.2f} m, path {report.path_length_m:.1f} m",
+        f"  sim time {report.sim_time_s:.1f} s, wall time {report.wall_time_s:.2f} s",
+        "  rooms: " + " → ".join(report.rooms_visited),
+        f"  collisions {report.collisions}, emergency stops {report.emergency_stops}, replans {report.replans}",
+        f"  localisation: RMSE {loc.rmse_m:.3f} m, max {loc.max_error_m:.3f} m, heading RMSE {loc.heading_rmse_deg:.2f} deg",
+    ]
+    return "\n".join(lines)
+
+
+def _read_obstacles(path: Path) -> tuple[Obstacle, ...]:
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise NavigationError(f"{path}: cannot read the obstacles file: {exc.strerror or exc}") from exc
+    except json.JSONDecodeError as exc:
+        raise NavigationError(f"{path}: not JSON: {exc}") from exc
+    try:
+        return obstacles_from_document(document)
+    except NavigationError as exc:
+        raise NavigationError(f"{path}: {exc}") from exc
+
+
+def _write_record(recorder: Recorder, path: Path) -> None:
+    try:
+        if path.suffix.lower() == ".npz":
+            with path.open("wb") as out:
+                np.savez_compressed(out, **recorder.arrays())  # type: ignore[arg-type]
+        else:
+            with path.open("w", encoding="utf-8") as out:
+                for line in recorder.json_lines():
+                    out.write(line + "\n")
+    except OSError as exc:
+        raise NavigationError(f"{path}: cannot write the recording: {exc.strerror or exc}") from exc
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, simulate and print; exit code 0 when the robot arrived, 1 when it did not."""
+    weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
+    path, building = open_model(args)
+    site_file = default_site_path(path) if args.site is None else args.site
+    status = site_status(building, site_file, args.hazard, [], explicit=args.site is not None)
+    start = resolve_space(building, args.start)
+    goal = resolve_space(building, args.goal)
+    graph = build_hypergraph(building, status)
+    weights = compute_weights(graph, weights_config, args.now or dt.date.today())
+    semantic = plan(graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=1)).paths[0]
+    storeys = {room.storey for room in semantic.rooms}
+    if len(storeys) != 1 or None in storeys:
+        raise NavigationError("the path crosses storeys; the simulation drives on one storey only")
+    grid = rasterize_storey(building, str(storeys.pop()))
+    rng = np.random.default_rng(args.seed)
+    waypoints = np.asarray(semantic.waypoints, dtype=np.float64)
+    if args.obstacles is not None:
+        obstacles = _read_obstacles(args.obstacles)
+    elif args.random_obstacles:
+        obstacles = random_obstacles(grid, args.random_obstacles, rng, keep_clear=waypoints)
+    else:
+        obstacles = ()
+    odometry = OdometryConfig.fused() if args.odometry == "fused" else OdometryConfig()
+    config = SimulationConfig(odometry=odometry)
+    recorder = Recorder(beam_angles(config.lidar), config.record_particles) if args.record else None
+    report = run_mission(
+        grid,
+        waypoints,
+        rng,
+        obstacles=obstacles,
+        rooms=storey_rooms(building, grid),
+        config=config,
+        speed=args.speed,
+        recorder=recorder,
+    )
+    if recorder is not None:
+        _write_record(recorder, args.record)
+    if args.json:
+        json.dump(report.summary(), sys.stdout, ensure_ascii=False, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print("planned: " + " → ".join(r.display_name for r in semantic.rooms))
+        print(format_report(report))
+    return 0 if report.reached else 1
