@@ -17,6 +17,7 @@ Times are the best of ``--repeat`` runs after one warm-up (which loads the compi
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -56,7 +57,9 @@ def best_of(repeat: int, run: Callable[[], object]) -> float:
     return min(times)
 
 
-def naive_raster(building: Building, storey: Storey, grid: OccupancyGrid, stride: int) -> npt.NDArray[np.int8]:
+def naive_raster(
+    building: Building, storey: Storey, grid: OccupancyGrid, stride: int
+) -> npt.NDArray[np.int8]:
     """The baseline: one point-in-polygon query per cell centre (every ``stride``-th row)."""
     config = GridConfig()
     walls = prep(shapely.union_all([w.footprint for w in band_walls(building, storey, config)]))
@@ -65,7 +68,9 @@ def naive_raster(building: Building, storey: Storey, grid: OccupancyGrid, stride
     for door in storey_doors(building, storey):
         c, a, n = (np.asarray(v) for v in (door.center, door.axis, door.normal))
         along, across = a * door.width / 2, n * (door.depth / 2 + config.door_margin)
-        openings.append(Polygon([c - along - across, c + along - across, c + along + across, c - along + across]))
+        openings.append(
+            Polygon([c - along - across, c + along - across, c + along + across, c - along + across])
+        )
     doors = prep(shapely.union_all(openings))
     h, w = grid.shape
     ox, oy = grid.origin
@@ -122,7 +127,9 @@ def main(shared: Path, repeat: int, stride: int) -> None:
     """Print the two tables."""
     config = GridConfig(resolution=0.05)
     print(f"Rasterisation at {config.resolution} m (baseline: per-cell shapely point-in-polygon loop)")
-    header = f"{'model / storey':44} {'cells':>11} {'birs [s]':>9} {'naive [s]':>10} {'ratio':>7} {'agree':>6}"
+    header = (
+        f"{'model / storey':44} {'cells':>11} {'birs [s]':>9} {'naive [s]':>10} {'ratio':>7} {'agree':>6}"
+    )
     print(header)
     print("-" * len(header))
     first_grid = None
@@ -136,7 +143,7 @@ def main(shared: Path, repeat: int, stride: int) -> None:
                 continue
             grid = rasterize_storey(building, storey.global_id, config)
             first_grid = first_grid or grid
-            ours = best_of(repeat, lambda s=storey: rasterize_storey(building, s.global_id, config))
+            ours = best_of(repeat, functools.partial(rasterize_storey, building, storey.global_id, config))
             tic = time.perf_counter()
             naive = naive_raster(building, storey, grid, stride)
             naive_time = (time.perf_counter() - tic) * stride
@@ -160,25 +167,33 @@ def main(shared: Path, repeat: int, stride: int) -> None:
 
     assert first_grid is not None
     costmap_config = CostmapConfig()
-    print(f"Inflation of {INFLATION_SIDE} x {INFLATION_SIDE} cells (baseline: scipy distance_transform_edt + numpy)")
+    print(
+        f"Inflation of {INFLATION_SIDE} x {INFLATION_SIDE} cells (baseline: scipy distance_transform_edt + numpy)"
+    )
     header = f"{'grid':44} {'birs [ms]':>10} {'scipy [ms]':>11} {'ratio':>7} {'same':>5}"
     print(header)
     print("-" * len(header))
     for glass_rows in (False, True):
         big = tiled(first_grid, INFLATION_SIDE, glass_rows)
-        ours = best_of(repeat, lambda g=big: inflate(g, costmap_config))
-        base = best_of(repeat, lambda g=big: scipy_inflate(g, costmap_config))
+        ours = best_of(repeat, functools.partial(inflate, big, costmap_config))
+        base = best_of(repeat, functools.partial(scipy_inflate, big, costmap_config))
         same = bool(np.array_equal(inflate(big, costmap_config).cost, scipy_inflate(big, costmap_config)))
         label = "Office_A Level 1 tiled" + (", 4 glass bands" if glass_rows else "")
         print(f"{label:44} {ours * 1e3:10.1f} {base * 1e3:11.1f} {base / ours:6.1f}x {same!s:>5}")
-    print("Goal: under 50 ms; Nav2's C++ inflation layer needs about 49 ms on this size (quoted, not measured).")
+    print(
+        "Goal: under 50 ms; Nav2's C++ inflation layer needs about 49 ms on this size (quoted, not measured)."
+    )
 
 
 def cli(argv: Sequence[str] | None = None) -> None:
     """Parse the command line and run :func:`main`."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     repo = Path(__file__).resolve().parents[1]
-    parser.add_argument("--shared", type=Path, default=repo.parent / "shared" / "ifc", help="the shared IFC folder")
+    parser.add_argument(
+        "--shared", type=Path, default=repo.parent / "shared" / "ifc", help="the shared IFC folder"
+    )
     parser.add_argument("--repeat", type=int, default=3, help="timed runs per measurement (best is shown)")
     parser.add_argument("--stride", type=int, default=4, help="the naive baseline visits every N-th row")
     args = parser.parse_args(argv)

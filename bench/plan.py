@@ -86,7 +86,11 @@ def synthetic_building(n_spaces: int, rng: np.random.Generator) -> Building:
         r, c = divmod(k, cols)
         for other, center, normal in (
             (k + 1 if c + 1 < cols else -1, (float(xs[c + 1]), float((ys[r] + ys[r + 1]) / 2)), (1.0, 0.0)),
-            (k + cols if r + 1 < rows else -1, (float((xs[c] + xs[c + 1]) / 2), float(ys[r + 1])), (0.0, 1.0)),
+            (
+                k + cols if r + 1 < rows else -1,
+                (float((xs[c] + xs[c + 1]) / 2), float(ys[r + 1])),
+                (0.0, 1.0),
+            ),
         ):
             if not 0 <= other < n_spaces:
                 continue
@@ -144,44 +148,48 @@ def median_ms(query: Callable[[], object], repeat: int) -> float:
     return 1e3 * statistics.median(times)
 
 
+def measure(n: int, rng: np.random.Generator, repeat: int) -> tuple[int, int, float, float, float, float]:
+    """(spaces, hyperarcs, networkx, plan, SBT, plan k=3) for one building, times in [ms]."""
+    building = synthetic_building(n, rng)
+    graph = build_hypergraph(building)
+    weights = compute_weights(graph, WeightsConfig(), NOW)
+    exported = to_networkx(graph, weights)
+    start, goal = building.spaces[0].global_id, building.spaces[-1].global_id
+    one, three = PlannerConfig(alternatives=1), PlannerConfig(alternatives=3)
+
+    best = plan(graph, weights, start, goal, one).best
+    nx_path = nx.dijkstra_path(exported, start, goal)
+    nx_weight = nx.path_weight(exported, nx_path, "weight") + exported.nodes[start]["weight"]
+    if not np.isclose(nx_weight, best.total_weight):
+        raise SystemExit(f"{n} spaces: networkx finds {nx_weight}, the planner {best.total_weight}")
+
+    t_nx = median_ms(lambda: nx.dijkstra_path(exported, start, goal), repeat)
+    t_plan = median_ms(lambda: plan(graph, weights, start, goal, one), repeat)
+    s = graph.index[start]
+    t_sbt = median_ms(lambda: shortest_sum_b_tree(graph, weights.node, weights.edge, s), repeat)
+    t_k3 = median_ms(lambda: plan(graph, weights, start, goal, three), max(3, repeat // 10))
+    return n, graph.n_edges, t_nx, t_plan, t_sbt, t_k3
+
+
 def main(sizes: list[int], repeat: int, seed: int) -> None:
     """Time the queries and print the table."""
     rng = np.random.default_rng(seed)
     header = (
         f"{'spaces':>7} {'hyperarcs':>9} {'networkx dijkstra_path [ms]':>28} {'birs plan [ms]':>15} "
-        f"{'birs SBT only [ms]':>19} {'birs plan k=3 [ms]':>19} {'networkx / birs plan':>21} {'< 5 ms':>7}"
+        f"{'birs SBT, all nodes [ms]':>25} {'birs plan k=3 [ms]':>19} {'networkx / birs plan':>21} {'< 5 ms':>7}"
     )
     print("one query, south-west room to north-east room; baseline: networkx.dijkstra_path, same graph")
     print(header)
     print("-" * len(header))
-    for n in sizes:
-        building = synthetic_building(n, rng)
-        graph = build_hypergraph(building)
-        weights = compute_weights(graph, WeightsConfig(), NOW)
-        exported = to_networkx(graph, weights)
-        start, goal = building.spaces[0].global_id, building.spaces[-1].global_id
-        s, g = graph.index[start], graph.index[goal]
-        one, three = PlannerConfig(alternatives=1), PlannerConfig(alternatives=3)
-
-        best = plan(graph, weights, start, goal, one).best
-        nx_path = nx.dijkstra_path(exported, start, goal)
-        nx_weight = nx.path_weight(exported, nx_path, "weight") + exported.nodes[start]["weight"]
-        if not np.isclose(nx_weight, best.total_weight):
-            raise SystemExit(f"{n} spaces: networkx finds {nx_weight}, the planner {best.total_weight}")
-
-        t_nx = median_ms(lambda ex=exported, a=start, b=goal: nx.dijkstra_path(ex, a, b), repeat)
-        t_plan = median_ms(lambda a=start, b=goal, gr=graph, w=weights: plan(gr, w, a, b, one), repeat)
-        t_sbt = median_ms(
-            lambda gr=graph, w=weights, a=s: shortest_sum_b_tree(gr, w.node, w.edge, a), repeat
-        )
-        t_k3 = median_ms(
-            lambda a=start, b=goal, gr=graph, w=weights: plan(gr, w, a, b, three), max(3, repeat // 10)
-        )
+    for size in sizes:
+        n, arcs, t_nx, t_plan, t_sbt, t_k3 = measure(size, rng, repeat)
         print(
-            f"{n:>7} {graph.n_edges:>9} {t_nx:>28.3f} {t_plan:>15.3f} {t_sbt:>19.3f} {t_k3:>19.1f} "
+            f"{n:>7} {arcs:>9} {t_nx:>28.3f} {t_plan:>15.3f} {t_sbt:>25.3f} {t_k3:>19.1f} "
             f"{t_nx / t_plan:>20.1f}x {'yes' if t_plan < 5 else 'NO':>7}"
         )
-    print(f"(path lengths: {len(best.rooms)} rooms on the largest; weights agree with networkx)")
+    print(
+        "(birs plan k=1: SBT stopped at the goal, path, waypoints, breakdown, warning; weights agree with networkx)"
+    )
 
 
 if __name__ == "__main__":

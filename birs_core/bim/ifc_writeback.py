@@ -20,9 +20,9 @@ import ifcopenshell
 import ifcopenshell.api.pset
 import ifcopenshell.util.element
 
+from birs_core.atomic import atomic_output
 from birs_core.bim.errors import IfcImportError, IfcWriteBackError, SiteStatusError
 from birs_core.bim.model import SpaceStatus
-from birs_core.bim.site_file import atomic_output
 from birs_core.bim.site_pset import CONSTRUCTION_ACTIVITY, HAZARD_ACTIVE, LAST_SCAN_DATE, PSET_NAME
 
 __all__ = ["write_back"]

@@ -18,7 +18,6 @@ Coordinates are the doc's: x east, y north, metres [m], storey at elevation 0 m.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import uuid
 from collections.abc import Iterable, Iterator
@@ -44,6 +43,7 @@ import numpy as np
 import numpy.typing as npt
 
 from birs_core import __version__
+from birs_core.atomic import atomic_output
 
 __all__ = [
     "GUID_NAMESPACE",
@@ -203,16 +203,8 @@ def write_sample_building(path: Path) -> Path:
     path = Path(path)
     model = build_sample_model()
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex}.tmp")
-    # O_EXCL with mode 0o666 gives the umask-respecting permissions a plain open() would.
-    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-    try:
+    with atomic_output(path) as tmp:
         model.write(str(tmp), format=".ifc")
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
     return path
 
 

@@ -13,22 +13,20 @@ there for the person reading the file and is ignored on load::
 
 A missing field takes its default (never scanned, no hazard); an unknown field, a wrong type or
 a bad date is an error naming it, because a typo (``"hazzard": true``) silently ignored would
-send the robot into a hazard. Writes are atomic (:func:`write_atomically`): a crash or a full
+send the robot into a hazard. Writes are atomic (:func:`birs_core.atomic.write_atomically`): a crash or a full
 disk leaves the old file, never half a file. The module also lends that helper to the other
 writers of ``bim`` (the XML database, the IFC write-back).
 """
 
 from __future__ import annotations
 
-import contextlib
 import datetime as dt
 import json
-import os
-import secrets
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypedDict
 
+from birs_core.atomic import write_atomically
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import SpaceStatus
 
@@ -36,13 +34,11 @@ __all__ = [
     "SITE_FILE_VERSION",
     "SiteFile",
     "SiteFileEntry",
-    "atomic_output",
     "decode_site_status",
     "default_site_path",
     "encode_site_status",
     "load_site_status",
     "save_site_status",
-    "write_atomically",
 ]
 
 SITE_FILE_VERSION = 1
@@ -197,59 +193,3 @@ def save_site_status(
         write_atomically(path, text.encode("utf-8"))
     except OSError as exc:
         raise SiteStatusError(f"{path}: cannot write the site file: {exc.strerror or exc}") from exc
-
-
-@contextlib.contextmanager
-def atomic_output(path: Path) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success it replaces ``path`` atomically.
-
-    The temporary file sits in the same directory (so ``os.replace`` is a rename, atomic on
-    POSIX and Windows) and keeps the suffix of ``path`` (ifcopenshell picks the format from
-    it). After the body has written it, the file is fsynced, renamed over ``path``, and the
-    directory fsynced so the rename itself survives a power cut. If the body or any step
-    raises, the temporary file is removed and ``path`` is untouched.
-    """
-    directory = path.parent
-    for _ in range(100):  # a clash of 64 random bits is a bug elsewhere, not bad luck
-        tmp = directory / f".{path.name}.{secrets.token_hex(8)}.tmp{path.suffix}"
-        try:
-            # O_EXCL: never reuse a stranger's file; mode 0o666 lets the umask decide, like open().
-            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-            break
-        except FileExistsError:
-            continue
-    else:
-        raise FileExistsError(f"cannot create a temporary file beside {path}")
-    try:
-        yield tmp
-        with tmp.open("rb+") as written:
-            os.fsync(written.fileno())
-        with contextlib.suppress(FileNotFoundError):
-            os.chmod(tmp, path.stat().st_mode & 0o7777)  # keep the old file's permissions
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
-    _fsync_directory(directory)
-
-
-def write_atomically(path: Path, data: bytes) -> None:
-    """Replace the file at ``path`` with ``data``: all of it or, on any failure, none of it."""
-    with atomic_output(path) as tmp, tmp.open("wb") as out:
-        out.write(data)
-        out.flush()  # atomic_output fsyncs the file before the rename
-
-
-def _fsync_directory(directory: Path) -> None:
-    """Make a rename in ``directory`` durable; a no-op where directories cannot be opened."""
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)

@@ -30,6 +30,7 @@ import shapely
 from lxml import etree
 from shapely.geometry import MultiPolygon, Polygon
 
+from birs_core.atomic import write_atomically
 from birs_core.bim.errors import XmlDatabaseError
 from birs_core.bim.model import (
     BoundsMethod,
@@ -43,7 +44,6 @@ from birs_core.bim.model import (
     VerticalConnection,
     Wall,
 )
-from birs_core.bim.site_file import write_atomically
 
 __all__ = [
     "XML_DB_VERSION",

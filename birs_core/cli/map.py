@@ -15,7 +15,7 @@ from pathlib import Path
 
 from birs_core.bim.model import Storey
 from birs_core.cli.common import add_model_argument, open_model
-from birs_core.mapping.errors import EmptyStorey
+from birs_core.mapping.errors import EmptyStoreyError
 from birs_core.mapping.map_server import write_map, write_preview
 from birs_core.mapping.preview import render_preview
 from birs_core.mapping.rasterize import GridConfig, find_storey, rasterize_storey
@@ -33,7 +33,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_model_argument(parser)
     parser.add_argument("--storey", metavar="NAME", help="only this storey (name or GlobalId; default: all)")
     parser.add_argument(
-        "--resolution", type=float, default=defaults.resolution, metavar="M", help="cell size [m] (default: %(default)s)"
+        "--resolution",
+        type=float,
+        default=defaults.resolution,
+        metavar="M",
+        help="cell size [m] (default: %(default)s)",
     )
     parser.add_argument(
         "--band",
@@ -44,7 +48,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="height band above the floor that blocks the robot [m] (default: %(default)s)",
     )
     parser.add_argument("--furniture", action="store_true", help="furniture blocks the robot too")
-    parser.add_argument("-o", "--output", type=Path, default=Path("maps"), metavar="DIR", help="(default: %(default)s)")
+    parser.add_argument(
+        "-o", "--output", type=Path, default=Path("maps"), metavar="DIR", help="(default: %(default)s)"
+    )
     parser.set_defaults(func=run)
 
 
@@ -61,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         tic = time.perf_counter()
         try:
             grid = rasterize_storey(building, storey.global_id, config)
-        except EmptyStorey as exc:
+        except EmptyStoreyError as exc:
             if args.storey:
                 raise
             print(f"{storey.name}: skipped ({exc})")

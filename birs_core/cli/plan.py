@@ -77,7 +77,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--to", dest="goal", required=True, metavar="ROOM", help="destination room")
     parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
     parser.add_argument(
-        "--site", type=Path, metavar="FILE", help="site-status file (default: <model stem>.site.json beside it)"
+        "--site",
+        type=Path,
+        metavar="FILE",
+        help="site-status file (default: <model stem>.site.json beside it)",
     )
     parser.add_argument(
         "--hazard",
@@ -124,7 +127,9 @@ def site_status(
     status = effective_status(building, load_site_status(site_file))
     for room in hazards:
         space = resolve_space(building, room)
-        status = with_hazard(status, space.global_id, status[space.global_id].hazard_description or "set with --hazard")
+        status = with_hazard(
+            status, space.global_id, status[space.global_id].hazard_description or "set with --hazard"
+        )
     for room, day in scans:
         status = with_scan(status, resolve_space(building, room).global_id, day)
     return status

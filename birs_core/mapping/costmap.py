@@ -21,8 +21,9 @@ capped at the inflation radius, then a lookup table maps squared cell distances 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import TypeVar, cast
 
 import numba
 import numpy as np
@@ -69,7 +70,9 @@ class CostmapConfig:
             if not (math.isfinite(value) and value > 0):
                 raise MapConfigError(f"{name} must be positive, got {value}")
         if not (math.isfinite(self.glass_margin) and self.glass_margin >= 0):
-            raise MapConfigError(f"glass_margin must be a non-negative number of metres, got {self.glass_margin}")
+            raise MapConfigError(
+                f"glass_margin must be a non-negative number of metres, got {self.glass_margin}"
+            )
         if not (math.isfinite(self.inflation_radius) and self.inflation_radius >= self.inscribed_radius):
             raise MapConfigError(
                 f"inflation_radius ({self.inflation_radius} m) must be at least the inscribed radius "
@@ -113,7 +116,10 @@ class Costmap:
     @property
     def lethal(self) -> npt.NDArray[np.bool_]:
         """``(H, W) bool``: cells where the robot's centre must never be (lethal or inscribed)."""
-        return (self.cost >= INSCRIBED_INFLATED_OBSTACLE) & (self.cost != NO_INFORMATION)
+        lethal: npt.NDArray[np.bool_] = (self.cost >= INSCRIBED_INFLATED_OBSTACLE) & (
+            self.cost != NO_INFORMATION
+        )
+        return lethal
 
 
 def cost_table(
@@ -150,7 +156,10 @@ def inflate(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap
     if len(rows):
         margin = config.glass_margin
         glass_table = cost_table(
-            res, config.inscribed_radius + margin, config.inflation_radius + margin, config.cost_scaling_factor
+            res,
+            config.inscribed_radius + margin,
+            config.inflation_radius + margin,
+            config.cost_scaling_factor,
         )
         reach = math.isqrt(len(glass_table) - 1)  # [cells]
         r0, r1 = max(int(rows[0]) - reach, 0), int(rows[-1]) + reach + 1
@@ -174,13 +183,18 @@ def squared_distance_cells(obstacle: npt.NDArray[np.bool_], cap: int) -> npt.NDA
     return out
 
 
-def _raise_to_costs(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]) -> None:
+def _raise_to_costs(
+    obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]
+) -> None:
     """``out = max(out, table[min(d², len(table) - 1)])`` in place, ``d`` each cell's distance to ``obstacle``."""
-    _distance_lookup(np.ascontiguousarray(obstacle, dtype=np.bool_), table, out)
+    kernel = cast("Callable[..., None]", _distance_lookup)  # numba's Dispatcher hides the signature
+    kernel(np.ascontiguousarray(obstacle, dtype=np.bool_), table, out)
 
 
 @numba.njit(cache=True, nogil=True)
-def _distance_lookup(obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]) -> None:
+def _distance_lookup(
+    obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]
+) -> None:
     """``out = max(out, table[min(d², cap)])`` per cell, ``cap = len(table) - 1``, ``d`` the exact
     Euclidean distance [cells] to the nearest obstacle, separably (Felzenszwalb & Huttenlocher): a
     1-D pass down the columns gives ``g``, then ``d²(x) = min_q g(q)² + (x - q)²`` along each row

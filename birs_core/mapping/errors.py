@@ -11,15 +11,15 @@ class MapConfigError(MappingError):
     """A ``GridConfig``, ``CostmapConfig`` or ``PreviewConfig`` value is out of range."""
 
 
-class StoreyNotFound(MappingError):
+class StoreyNotFoundError(MappingError):
     """The building has no storey with that GlobalId or name."""
 
 
-class EmptyStorey(MappingError):
+class EmptyStoreyError(MappingError):
     """The storey has neither spaces nor walls in the height band: there is nothing to map."""
 
 
-class GridTooLarge(MappingError):
+class GridTooLargeError(MappingError):
     """The storey's extent at this resolution exceeds the configured cell budget."""
 
 

@@ -61,7 +61,11 @@ def write_map(grid: OccupancyGrid, directory: Path | str, stem: str) -> Path:
     pixels[grid.cells == FREE] = PIXEL_FREE
     pixels[grid.cells == OCCUPIED] = PIXEL_OCCUPIED
     glass = np.where(grid.glass, PIXEL_OCCUPIED, PIXEL_FREE).astype(np.uint8)
-    extra = {"birs_storey": grid.storey, "birs_storey_name": grid.storey_name, "birs_glass": f"{stem}_glass.pgm"}
+    extra = {
+        "birs_storey": grid.storey,
+        "birs_storey_name": grid.storey_name,
+        "birs_glass": f"{stem}_glass.pgm",
+    }
     try:
         directory.mkdir(parents=True, exist_ok=True)
         _write_image(directory / f"{stem}_glass.pgm", glass)
@@ -109,7 +113,9 @@ def read_map(yaml_path: Path | str) -> OccupancyGrid:
             raise MapFileError(f"{path}: birs_glass must be an image file name")
         glass = _occupancy(_read_image(path.parent / glass_name), {**meta, "mode": "trinary"}) == OCCUPIED
         if glass.shape != cells.shape:
-            raise MapFileError(f"{path}: glass layer is {glass.shape[::-1]} pixels, the map {cells.shape[::-1]}")
+            raise MapFileError(
+                f"{path}: glass layer is {glass.shape[::-1]} pixels, the map {cells.shape[::-1]}"
+            )
     return OccupancyGrid(
         storey=str(doc.get("birs_storey", path.stem)),
         storey_name=str(doc.get("birs_storey_name", path.stem)),
@@ -146,12 +152,12 @@ def _write_image(path: Path, pixels: npt.NDArray[np.uint8]) -> None:
 def _read_image(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
     """Shade ``(H, W)`` in 0..1 (channel mean, rows south first) and opacity ``(H, W) bool``."""
     try:
-        with Image.open(path) as image:
-            image.load()
-            bands = image.getbands()
+        with Image.open(path) as opened:
+            image: Image.Image = opened
             if image.mode not in {"1", "L", "LA", "RGB", "RGBA"}:
-                image = image.convert("RGBA" if "A" in bands or "transparency" in image.info else "RGB")
-                bands = image.getbands()
+                alpha = "A" in image.getbands() or "transparency" in image.info
+                image = image.convert("RGBA" if alpha else "RGB")
+            bands = image.getbands()
             data = np.asarray(image, dtype=np.float64)
     except (OSError, UnidentifiedImageError) as exc:
         raise MapFileError(f"cannot read map image {path}: {exc}") from exc
@@ -163,7 +169,9 @@ def _read_image(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.boo
     return color.mean(axis=2)[::-1] / scale, opaque[::-1]
 
 
-def _occupancy(image: tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]], meta: MapYaml) -> npt.NDArray[np.int8]:
+def _occupancy(
+    image: tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]], meta: MapYaml
+) -> npt.NDArray[np.int8]:
     """nav2's ``loadMapFromFile`` per-pixel rules, vectorised; ``(H, W) int8``."""
     shade, opaque = image
     occ = shade if meta["negate"] else 1.0 - shade
@@ -187,7 +195,12 @@ def _checked(doc: Any, path: Path) -> MapYaml:
     missing = [k for k in ("image", "resolution", "origin", "occupied_thresh", "free_thresh") if k not in doc]
     if missing:
         raise MapFileError(f"{path}: missing {', '.join(missing)}")
-    image, origin, mode, negate = doc["image"], doc["origin"], doc.get("mode", "trinary"), doc.get("negate", 0)
+    image, origin, mode, negate = (
+        doc["image"],
+        doc["origin"],
+        doc.get("mode", "trinary"),
+        doc.get("negate", 0),
+    )
     numbers = {k: doc[k] for k in ("resolution", "occupied_thresh", "free_thresh")}
     if not isinstance(image, str) or not image:
         raise MapFileError(f"{path}: image must be a file name")

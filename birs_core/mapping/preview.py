@@ -78,13 +78,21 @@ def render_preview(grid: OccupancyGrid, building: Building, config: PreviewConfi
         for door in storey_doors(building, storey):
             c, a, n = (np.asarray(v, dtype=np.float64) for v in (door.center, door.axis, door.normal))
             along, across = a * door.width / 2, n * max(door.depth, grid.resolution) / 2
-            corners = np.stack([c - along - across, c + along - across, c + along + across, c - along + across])
+            corners = np.stack(
+                [c - along - across, c + along - across, c + along + across, c - along + across]
+            )
             draw.polygon(to_pixels(corners), fill=config.door)
     font = _font(config)
     for space in building.spaces_on(grid.storey):
         (x, y), *_ = to_pixels(np.asarray([space.center], dtype=np.float64))
         draw.text(
-            (x, y), space.display_name, fill=config.text, font=font, anchor="mm", stroke_width=2, stroke_fill=config.free
+            (x, y),
+            space.display_name,
+            fill=config.text,
+            font=font,
+            anchor="mm",
+            stroke_width=2,
+            stroke_fill=config.free,
         )
     return _png(image)
 

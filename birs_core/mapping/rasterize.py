@@ -34,7 +34,7 @@ from scipy import ndimage
 from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.model import Building, Door, Passage, Space, Storey, Wall
-from birs_core.mapping.errors import EmptyStorey, GridTooLarge, MapConfigError, StoreyNotFound
+from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 __all__ = [
@@ -73,7 +73,9 @@ class GridConfig:
         if not (math.isfinite(self.resolution) and self.resolution > 0):
             raise MapConfigError(f"resolution must be a positive number of metres, got {self.resolution}")
         if not self.band_min < self.band_max:
-            raise MapConfigError(f"height band must have band_min < band_max, got {self.band_min}, {self.band_max}")
+            raise MapConfigError(
+                f"height band must have band_min < band_max, got {self.band_min}, {self.band_max}"
+            )
         for name in ("margin", "door_margin", "passage_tolerance"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
@@ -92,8 +94,8 @@ def find_storey(building: Building, key: str) -> Storey:
         return named[0]
     names = ", ".join(repr(s.name) for s in building.storeys) or "none"
     if named:
-        raise StoreyNotFound(f"{len(named)} storeys are named {key!r}: give a GlobalId instead")
-    raise StoreyNotFound(f"no storey {key!r} in {building.name!r} (storeys: {names})")
+        raise StoreyNotFoundError(f"{len(named)} storeys are named {key!r}: give a GlobalId instead")
+    raise StoreyNotFoundError(f"no storey {key!r} in {building.name!r} (storeys: {names})")
 
 
 def band_walls(building: Building, storey: Storey, config: GridConfig) -> tuple[Wall, ...]:
@@ -130,11 +132,11 @@ def rasterize_storey(building: Building, storey_id: str, config: GridConfig | No
     try:
         storey = building.storey(storey_id)
     except KeyError:
-        raise StoreyNotFound(f"no storey with GlobalId {storey_id!r} in {building.name!r}") from None
+        raise StoreyNotFoundError(f"no storey with GlobalId {storey_id!r} in {building.name!r}") from None
     spaces = building.spaces_on(storey.global_id)
     walls = band_walls(building, storey, config)
     if not spaces and not walls:
-        raise EmptyStorey(f"storey {storey.name!r} has no spaces and no walls in the height band")
+        raise EmptyStoreyError(f"storey {storey.name!r} has no spaces and no walls in the height band")
     origin, shape = _frame(spaces, walls, config, storey)
     return _rasterize(building, storey, spaces, walls, origin, shape, config)
 
@@ -146,7 +148,7 @@ def rasterize_building(building: Building, config: GridConfig | None = None) -> 
     for storey in building.storeys:
         try:
             grids[storey.global_id] = rasterize_storey(building, storey.global_id, config)
-        except EmptyStorey:
+        except EmptyStoreyError:
             continue
     return grids
 
@@ -192,7 +194,7 @@ def _frame(
     width = math.ceil((max_x + config.margin - ox) / res)
     height = math.ceil((max_y + config.margin - oy) / res)
     if width * height > config.max_cells:
-        raise GridTooLarge(
+        raise GridTooLargeError(
             f"storey {storey.name!r} would need {width} x {height} cells at {res} m "
             f"(limit {config.max_cells}): use a coarser resolution"
         )
@@ -249,7 +251,9 @@ def _door_mask(
     across = np.array([d.normal for d in doors], dtype=np.float64) * np.array(
         [[max(d.depth, 0.0) / 2 + config.door_margin] for d in doors]
     )
-    corners = np.stack([c - along - across, c + along - across, c + along + across, c - along + across], axis=1)
+    corners = np.stack(
+        [c - along - across, c + along - across, c + along + across, c - along + across], axis=1
+    )
     o = np.asarray(origin, dtype=np.float64)
     a = (corners - o) / res  # (D, 4, 2) [cells]
     b = np.roll(a, -1, axis=1)
@@ -269,9 +273,7 @@ def _passage_mask(
 ) -> npt.NDArray[np.bool_]:
     """``(H, W) bool``: where each passage's two footprints, grown by the tolerance, overlap."""
     by_id = {s.global_id: s.footprint for s in spaces}
-    passages: list[Passage] = [
-        p for p in building.passages if p.spaces[0] in by_id and p.spaces[1] in by_id
-    ]
+    passages: list[Passage] = [p for p in building.passages if p.spaces[0] in by_id and p.spaces[1] in by_id]
     if not passages:
         return np.zeros(shape, dtype=np.bool_)
     grow = config.passage_tolerance + config.resolution  # at least a cell, so the seam is bridged
@@ -297,7 +299,10 @@ def _polygon_edges(
 
 
 def _scanline_fill(
-    part: npt.NDArray[np.int64], a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], shape: tuple[int, int]
+    part: npt.NDArray[np.int64],
+    a: npt.NDArray[np.float64],
+    b: npt.NDArray[np.float64],
+    shape: tuple[int, int],
 ) -> npt.NDArray[np.bool_]:
     """``(H, W) bool``: cells whose centre is inside (even-odd) any part, from edges ``a → b`` ``(E, 2)`` [cells].
 
@@ -323,12 +328,16 @@ def _scanline_fill(
     end = np.clip(np.floor(u[1::2] + 0.5), 0, w).astype(np.int64)
     row = row[0::2]
     size = h * (w + 1)
-    cover = np.bincount(row * (w + 1) + start, minlength=size) - np.bincount(row * (w + 1) + end, minlength=size)
+    cover = np.bincount(row * (w + 1) + start, minlength=size) - np.bincount(
+        row * (w + 1) + end, minlength=size
+    )
     inside: npt.NDArray[np.bool_] = np.cumsum(cover.reshape(h, w + 1), axis=1)[:, :w] > 0
     return inside
 
 
-def _draw_outline(mask: npt.NDArray[np.bool_], a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]) -> None:
+def _draw_outline(
+    mask: npt.NDArray[np.bool_], a: npt.NDArray[np.float64], b: npt.NDArray[np.float64]
+) -> None:
     """Mark every cell the segments ``a → b`` ``(E, 2)`` [cells] pass through, as 4-connected chains."""
     if len(a) == 0:
         return
@@ -345,7 +354,9 @@ def _draw_outline(mask: npt.NDArray[np.bool_], a: npt.NDArray[np.float64], b: np
     c0, c1, q0, q1 = c0[diag], c1[diag], q0[diag], q1[diag]
     tx = (np.maximum(c0[:, 0], c1[:, 0]) - q0[:, 0]) / (q1[:, 0] - q0[:, 0])
     ty = (np.maximum(c0[:, 1], c1[:, 1]) - q0[:, 1]) / (q1[:, 1] - q0[:, 1])
-    corner = np.where((tx < ty)[:, None], np.stack([c1[:, 0], c0[:, 1]], axis=1), np.stack([c0[:, 0], c1[:, 1]], axis=1))
+    corner = np.where(
+        (tx < ty)[:, None], np.stack([c1[:, 0], c0[:, 1]], axis=1), np.stack([c0[:, 0], c1[:, 1]], axis=1)
+    )
     _set_cells(mask, np.concatenate([cell, corner]))
 
 

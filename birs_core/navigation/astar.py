@@ -177,6 +177,8 @@ def _search(
     # neighbour offsets: 4 orthogonal, then 4 diagonal
     ox = (1, -1, 0, 0, 1, -1, 1, -1)
     oy = (0, 0, 1, -1, 1, 1, -1, -1)
+    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    needs = (1, 2, 4, 8, 1 | 4, 2 | 4, 1 | 8, 2 | 8)
     n_nb = 8 if diagonal else 4
     gx = goal % width
     gy = goal // width
@@ -199,13 +201,17 @@ def _search(
         i = 0
         child = 1
         while child < size:
-            best = child
-            kb = heap[child]
-            for c in range(child + 1, child + 4):
-                if heap[c] < kb:
-                    best = c
-                    kb = heap[c]
-            heap[i] = kb
+            # smallest of the four children by selects, not branches (the order is random)
+            a = heap[child]
+            b = heap[child + 1]
+            c = heap[child + 2]
+            d = heap[child + 3]
+            i_ab = child + 1 if b < a else child
+            v_ab = min(a, b)
+            i_cd = child + 3 if d < c else child + 2
+            v_cd = min(c, d)
+            best = i_cd if v_cd < v_ab else i_ab
+            heap[i] = min(v_ab, v_cd)
             i = best
             child = 4 * i + 1
         while i > 0:
@@ -227,22 +233,29 @@ def _search(
         cur_g = g[cur]
         cx = cur % width
         cy = cur // width
+        # which orthogonal neighbours are open (in the map and not blocked), as 4 bits
+        m = 0
+        if cx + 1 < width and factor[cost[cur + 1]] >= 0.0:
+            m |= 1
+        if cx > 0 and factor[cost[cur - 1]] >= 0.0:
+            m |= 2
+        if cy + 1 < height and factor[cost[cur + width]] >= 0.0:
+            m |= 4
+        if cy > 0 and factor[cost[cur - width]] >= 0.0:
+            m |= 8
         for k in range(n_nb):
-            nx = cx + ox[k]
-            ny = cy + oy[k]
-            if nx < 0 or ny < 0 or nx >= width or ny >= height:
+            # a diagonal needs both orthogonal cells it passes between open (no corner cutting),
+            # which also keeps it inside the map
+            need = needs[k]
+            if (m & need) != need:
                 continue
-            nb = ny * width + nx
+            nb = cur + offsets[k]
             f = factor[cost[nb]]
             if f < 0.0:
                 continue
-            if k >= 4:
-                # no corner cutting: both cells the diagonal passes between must be open
-                if factor[cost[cy * width + nx]] < 0.0 or factor[cost[ny * width + cx]] < 0.0:
-                    continue
-                ng = cur_g + sqrt2 * f
-            else:
-                ng = cur_g + f
+            ng = cur_g + (sqrt2 * f if k >= 4 else f)
+            nx = cx + ox[k]
+            ny = cy + oy[k]
             st = state[nb]
             if st != 0 and ng >= g[nb] - 1e-12 * ng:
                 continue

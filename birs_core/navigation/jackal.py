@@ -43,6 +43,7 @@ class JackalConfig:
     angular_accel: float = 8.0  # angular acceleration and deceleration limit [rad/s²]
     control_rate: float = 50.0  # command rate of the base controller [Hz]
     sample_spacing: float = 0.04  # spacing of the footprint's collision sample points [m]
+    contact_margin: float = 0.05  # a contact lasts until the robot is this far from the obstacle [m]
 
     def __post_init__(self) -> None:
         for name in ("length", "width", "v_max", "w_max", "accel", "decel", "angular_accel"):
@@ -50,6 +51,8 @@ class JackalConfig:
                 raise ValueError(f"JackalConfig.{name} must be > 0")
         if not self.control_rate > 0.0:
             raise ValueError("JackalConfig.control_rate must be > 0 [Hz]")
+        if self.contact_margin < 0.0:
+            raise ValueError("JackalConfig.contact_margin must be >= 0 [m]")
         if not 0.0 < self.sample_spacing <= min(self.length, self.width):
             raise ValueError("JackalConfig.sample_spacing must be in (0, min(length, width)] [m]")
 
@@ -69,18 +72,21 @@ class JackalConfig:
         return math.hypot(self.length, self.width) / 2.0
 
 
-def footprint_samples(config: JackalConfig) -> npt.NDArray[np.float64]:
+def footprint_samples(config: JackalConfig, margin: float = 0.0) -> npt.NDArray[np.float64]:
     """``(P, 2)`` points covering the footprint rectangle (edges and inside), in the robot frame [m].
+
+    ``margin [m]`` grows the rectangle on every side.
 
     >>> from birs_core.navigation.jackal import JackalConfig, footprint_samples
     >>> pts = footprint_samples(JackalConfig())
     >>> bool(abs(pts[:, 0]).max() == 0.254), bool(abs(pts[:, 1]).max() == 0.216)
     (True, True)
     """
-    nx = max(math.ceil(config.length / config.sample_spacing), 1) + 1
-    ny = max(math.ceil(config.width / config.sample_spacing), 1) + 1
-    xs = np.linspace(-config.length / 2.0, config.length / 2.0, nx)
-    ys = np.linspace(-config.width / 2.0, config.width / 2.0, ny)
+    half_l, half_w = config.length / 2.0 + margin, config.width / 2.0 + margin
+    nx = max(math.ceil(2.0 * half_l / config.sample_spacing), 1) + 1
+    ny = max(math.ceil(2.0 * half_w / config.sample_spacing), 1) + 1
+    xs = np.linspace(-half_l, half_l, nx)
+    ys = np.linspace(-half_w, half_w, ny)
     gx, gy = np.meshgrid(xs, ys)
     return np.column_stack([gx.ravel(), gy.ravel()])
 
@@ -167,6 +173,7 @@ class Jackal:
         self.in_contact = False  # the last step was refused by an obstacle
         self.distance = 0.0  # distance driven [m]
         self._samples = footprint_samples(self.config)
+        self._touch = footprint_samples(self.config, self.config.contact_margin)
 
     def collides(self, world: World, pose: npt.NDArray[np.float64] | None = None) -> bool:
         """Whether the footprint at ``pose`` (default: the current pose) overlaps an obstacle."""
@@ -194,7 +201,8 @@ class Jackal:
             self.v = 0.0
             self.w = 0.0
             return True
-        self.in_contact = False
+        if self.in_contact:  # still touching: the same contact goes on
+            self.in_contact = bool(world.occupied_at(footprint_points(new_pose, self._touch)).any())
         self.distance += math.hypot(new_pose[0] - self.pose[0], new_pose[1] - self.pose[1])
         self.pose = new_pose
         self.v, self.w = v, w

@@ -35,7 +35,7 @@ import referencing
 from referencing.jsonschema import DRAFT202012
 
 from birs_core.protocol.errors import MessageError
-from birs_core.topology.export import NodeJson, PathJson, PlanJson
+from birs_core.topology.export import NodeJson, PlanJson
 
 __all__ = [
     "EVENT_KINDS",

@@ -13,6 +13,7 @@ import ifcopenshell.util.element
 import pytest
 from shapely.geometry import box
 
+from birs_core.atomic import write_atomically
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.ifc_writeback import write_back
@@ -22,7 +23,6 @@ from birs_core.bim.site_file import (
     default_site_path,
     load_site_status,
     save_site_status,
-    write_atomically,
 )
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
 from birs_core.bim.site_status import (

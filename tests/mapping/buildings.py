@@ -33,7 +33,12 @@ GROUND = "storey-0"
 
 
 def make_wall(
-    gid: str, footprint: Polygon, *, glass: bool = False, z: tuple[float, float] = (0.0, 3.0), cls: str = "IfcWall"
+    gid: str,
+    footprint: Polygon,
+    *,
+    glass: bool = False,
+    z: tuple[float, float] = (0.0, 3.0),
+    cls: str = "IfcWall",
 ) -> Wall:
     return Wall(
         global_id=gid,
@@ -101,7 +106,10 @@ def small_building() -> Building:
         make_wall("east", box(11.9, -0.1, 12.1, 6.1)),
         make_wall("x4", box(3.95, 0.1, 4.05, 5.9)),
         make_wall("x8", box(7.95, 0.1, 8.05, 5.9)),
-        make_wall("shaft", shaft.buffer(0.05, join_style="mitre").difference(shaft.buffer(-0.05, join_style="mitre"))),
+        make_wall(
+            "shaft",
+            shaft.buffer(0.05, join_style="mitre").difference(shaft.buffer(-0.05, join_style="mitre")),
+        ),
         make_wall("column", box(0.85, 4.35, 1.15, 4.65), cls="IfcColumn"),
         make_wall("bulkhead", box(1.95, 0.1, 2.05, 5.9), z=(2.2, 3.0)),
         make_wall("slab", box(-0.1, -0.1, 12.1, 6.1), z=(-0.2, 0.0), cls="IfcSlab"),
@@ -114,8 +122,18 @@ def small_building() -> Building:
         make_space("C", box(8.05, 0.1, 11.9, 5.99).difference(shaft), (9.0, 4.5)),
     )
     doors = (
-        make_door("D0", (0.0, 1.5), width=1.0, depth=0.2, axis=(0.0, 1.0), normal=(-1.0, 0.0), connects=("A", OUTSIDE)),
-        make_door("D1", (4.0, 1.5), width=0.9, depth=0.1, axis=(0.0, 1.0), normal=(1.0, 0.0), connects=("A", "B1")),
+        make_door(
+            "D0",
+            (0.0, 1.5),
+            width=1.0,
+            depth=0.2,
+            axis=(0.0, 1.0),
+            normal=(-1.0, 0.0),
+            connects=("A", OUTSIDE),
+        ),
+        make_door(
+            "D1", (4.0, 1.5), width=0.9, depth=0.1, axis=(0.0, 1.0), normal=(1.0, 0.0), connects=("A", "B1")
+        ),
     )
     passages = (Passage(spaces=("B1", "B2"), storey=GROUND, center=(6.0, 3.0), width=3.9),)
     return Building(

@@ -156,7 +156,7 @@ def test_the_cost_table_ends_free_and_starts_lethal() -> None:
 )
 def test_costmap_config_rejects_out_of_range_values(changes: dict[str, float]) -> None:
     with pytest.raises(MapConfigError):
-        CostmapConfig(**changes)  # type: ignore[arg-type]
+        CostmapConfig(**changes)
 
 
 def test_the_robot_fits_at_every_room_and_door_centre_of_the_sample() -> None:

@@ -9,7 +9,6 @@ import yaml
 from PIL import Image
 
 from birs_core.cli import main
-from birs_core.cli.map import storey_stems
 from tests.conftest import sample_path
 
 

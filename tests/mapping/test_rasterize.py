@@ -16,7 +16,7 @@ from scipy import ndimage
 from shapely.geometry import Polygon, box
 
 from birs_core.bim.model import Building, Door, Storey
-from birs_core.mapping.errors import EmptyStorey, GridTooLarge, MapConfigError, StoreyNotFound
+from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from birs_core.mapping.rasterize import (
     GridConfig,
@@ -53,7 +53,7 @@ def door_rectangle(door: Door, half_depth: float) -> Polygon:
 
 
 def free_label(grid: OccupancyGrid) -> npt.NDArray[np.int32]:
-    labels, _ = ndimage.label(grid.cells == FREE)  # 4-connected, as a robot cannot squeeze diagonally
+    labels: npt.NDArray[np.int32] = ndimage.label(grid.cells == FREE)[0]  # 4-connected: no diagonal squeeze
     return labels
 
 
@@ -90,14 +90,18 @@ def test_room_centres_are_free(building: Building, grid: OccupancyGrid) -> None:
     assert all(cell_value(grid, s.center) == FREE for s in building.spaces)
 
 
-def test_door_centres_and_the_opening_through_the_wall_are_free(building: Building, grid: OccupancyGrid) -> None:
+def test_door_centres_and_the_opening_through_the_wall_are_free(
+    building: Building, grid: OccupancyGrid
+) -> None:
     for door in building.doors:
         n = np.asarray(door.normal)
         for t in np.linspace(-door.depth / 2, door.depth / 2, 9):
             assert cell_value(grid, tuple(np.asarray(door.center) + t * n)) == FREE, (door.name, t)
 
 
-def test_cells_inside_wall_footprints_are_occupied_except_door_openings(building: Building, grid: OccupancyGrid) -> None:
+def test_cells_inside_wall_footprints_are_occupied_except_door_openings(
+    building: Building, grid: OccupancyGrid
+) -> None:
     x, y = cell_centres(grid)
     walls = shapely.union_all([w.footprint for w in band_walls(building, building.storeys[0], GridConfig())])
     openings = shapely.union_all([door_rectangle(d, d.depth / 2 + 0.1) for d in building.doors])
@@ -106,7 +110,9 @@ def test_cells_inside_wall_footprints_are_occupied_except_door_openings(building
     assert np.all(grid.cells[inside] == OCCUPIED)
 
 
-def test_rooms_joined_by_a_door_or_a_passage_share_free_space(building: Building, grid: OccupancyGrid) -> None:
+def test_rooms_joined_by_a_door_or_a_passage_share_free_space(
+    building: Building, grid: OccupancyGrid
+) -> None:
     label = centre_labels(building, grid)
     assert label["A"] == label["B1"] == label["B2"] != 0
 
@@ -168,7 +174,9 @@ def test_grid_covers_the_storey_with_a_margin_on_whole_cells(grid: OccupancyGrid
     assert grid.origin[0] <= -0.1 - config.margin and grid.origin[1] <= -0.1 - config.margin
     assert grid.origin[0] + w * grid.resolution >= 12.1 + config.margin
     assert grid.origin[1] + h * grid.resolution >= 6.1 + config.margin
-    assert np.allclose(np.asarray(grid.origin) / grid.resolution, np.round(np.asarray(grid.origin) / grid.resolution))
+    assert np.allclose(
+        np.asarray(grid.origin) / grid.resolution, np.round(np.asarray(grid.origin) / grid.resolution)
+    )
     assert grid.cells.dtype == np.int8 and grid.glass.dtype == np.bool_ and grid.glass.shape == grid.shape
 
 
@@ -180,28 +188,28 @@ def test_resolution_changes_the_cell_count_not_the_building(building: Building) 
 
 
 def test_an_unknown_storey_is_refused(building: Building) -> None:
-    with pytest.raises(StoreyNotFound):
+    with pytest.raises(StoreyNotFoundError):
         rasterize_storey(building, "no-such-storey")
 
 
 def test_a_storey_with_nothing_to_map_raises_and_is_left_out_of_the_building(building: Building) -> None:
-    with pytest.raises(EmptyStorey):
+    with pytest.raises(EmptyStoreyError):
         rasterize_storey(building, "storey-empty")
     assert set(rasterize_building(building)) == {GROUND}
 
 
 def test_a_grid_over_the_cell_budget_is_refused(building: Building) -> None:
-    with pytest.raises(GridTooLarge):
+    with pytest.raises(GridTooLargeError):
         rasterize_storey(building, GROUND, GridConfig(max_cells=1000))
 
 
 def test_storeys_are_found_by_global_id_or_unique_name(building: Building) -> None:
     assert find_storey(building, "Ground").global_id == GROUND
     assert find_storey(building, GROUND).name == "Ground"
-    with pytest.raises(StoreyNotFound, match="Ground"):
+    with pytest.raises(StoreyNotFoundError, match="Ground"):
         find_storey(building, "Cellar")
     twins = dataclasses.replace(building, storeys=(Storey("a", "Same", 0.0), Storey("b", "Same", 3.0)))
-    with pytest.raises(StoreyNotFound, match="GlobalId"):
+    with pytest.raises(StoreyNotFoundError, match="GlobalId"):
         find_storey(twins, "Same")
 
 
@@ -245,7 +253,9 @@ def test_a_passage_bridges_a_sliver_between_two_footprints() -> None:
 def test_scanline_fill_agrees_with_shapely_away_from_the_boundary(
     points: list[tuple[float, float]], resolution: float
 ) -> None:
-    polygon = shapely.make_valid(shapely.convex_hull(shapely.multipoints(points)).union(Polygon(points).buffer(0)))
+    polygon = shapely.make_valid(
+        shapely.convex_hull(shapely.multipoints(points)).union(Polygon(points).buffer(0))
+    )
     if polygon.area < 1e-3:
         return
     shape = (int(10 / resolution) + 1, int(10 / resolution) + 1)
@@ -274,7 +284,9 @@ def test_the_outline_of_a_thin_diagonal_wall_is_a_4_connected_barrier() -> None:
 
 
 def test_lines_and_empty_geometries_draw_nothing() -> None:
-    mask = geometry_mask([shapely.LineString([(0, 0), (1, 1)]), Polygon()], (0.0, 0.0), 0.1, (10, 10), outline=True)
+    mask = geometry_mask(
+        [shapely.LineString([(0, 0), (1, 1)]), Polygon()], (0.0, 0.0), 0.1, (10, 10), outline=True
+    )
     assert not mask.any()
 
 
@@ -315,9 +327,13 @@ def test_every_door_of_a_real_model_is_open_through_its_wall(name: str) -> None:
     closed = []
     for grid in grids.values():
         for door in storey_doors(building, building.storey(grid.storey)):
-            for t in np.linspace(-door.depth / 2, door.depth / 2, 5):
-                if cell_value(grid, tuple(np.asarray(door.center) + t * np.asarray(door.normal))) != FREE:
-                    closed.append((door.name, round(float(t), 3)))
+            across = np.linspace(-door.depth / 2, door.depth / 2, 5)
+            points = np.asarray(door.center) + across[:, None] * np.asarray(door.normal)
+            closed += [
+                (door.name, round(float(t), 3))
+                for t, p in zip(across, points, strict=True)
+                if cell_value(grid, tuple(p)) != FREE
+            ]
     assert not closed
 
 
@@ -341,9 +357,12 @@ def test_rooms_joined_by_doors_or_passages_are_joined_in_free_space(name: str) -
     split = []
     for grid in grids.values():
         label = centre_labels(building, grid)
-        for rooms in nx.connected_components(connection_graph(building, building.storey(grid.storey))):
-            if len({label[r] for r in rooms}) > 1:
-                split.append(sorted(building.space(r).display_name for r in rooms))
+        components = nx.connected_components(connection_graph(building, building.storey(grid.storey)))
+        split += [
+            sorted(building.space(r).display_name for r in rooms)
+            for rooms in components
+            if len({label[r] for r in rooms}) > 1
+        ]
     assert not split
 
 
@@ -378,6 +397,8 @@ def test_the_sample_building_has_one_connected_floor_and_its_curtain_wall_as_gla
 
 def test_a_model_storey_grid_is_the_same_for_a_wall_listed_twice() -> None:
     building = small_building()
-    twice = dataclasses.replace(building, walls=(*building.walls, make_wall("x4-again", box(3.95, 0.1, 4.05, 5.9))))
+    twice = dataclasses.replace(
+        building, walls=(*building.walls, make_wall("x4-again", box(3.95, 0.1, 4.05, 5.9)))
+    )
     a, b = rasterize_storey(building, GROUND), rasterize_storey(twice, GROUND)
     assert np.array_equal(a.cells, b.cells)

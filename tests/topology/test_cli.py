@@ -13,6 +13,7 @@ import pytest
 
 from birs_core.bim.sample import default_sample_path
 from birs_core.cli import main
+from birs_core.topology.export import PlanJson
 from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import default_weights_text, dump_weights, parse_weights
 
@@ -23,9 +24,9 @@ def model(tmp_path: Path) -> Path:
     return Path(shutil.copy(default_sample_path(), tmp_path / "sample.ifc"))
 
 
-def run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> dict[str, object]:
+def run_json(capsys: pytest.CaptureFixture[str], *argv: str) -> PlanJson:
     assert main(["plan", *argv, "--json", "--now", "2026-12-13"]) == 0
-    document: dict[str, object] = json.loads(capsys.readouterr().out)
+    document: PlanJson = json.loads(capsys.readouterr().out)
     return document
 
 
@@ -36,7 +37,6 @@ def test_plan_json_reproduces_paper_run_1(model: Path, capsys: pytest.CaptureFix
     assert document["breakdown"] == {"w_m": 12.0, "w_a": 28.0, "w_s": 0.0, "w_h": 0.0, "w_d": 0.0}
     assert document["warning"] == {"active": False, "message": "", "rooms": []}
     alternatives = document["alternatives"]
-    assert isinstance(alternatives, list)
     assert len(alternatives) == 2
     assert alternatives[0]["rooms"] == ["CORRIDOR OUEST", "CORRIDOR VITRE", "CORRIDOR EST"]
 

@@ -1,0 +1,75 @@
+"""The dashboard's settings, with their defaults in one place and read from the environment.
+
+The notebook Voila serves has no command line, so ``birs dashboard`` and ``birs demo`` hand the
+robot's endpoint to it through environment variables (:data:`ENVIRONMENT`); the notebook calls
+:meth:`DashboardConfig.from_env`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from birs_gui.errors import DashboardConfigError
+
+__all__ = ["ENVIRONMENT", "DashboardConfig"]
+
+ENVIRONMENT = {
+    "connect": "BIRS_ZENOH_CONNECT",
+    "zenoh_config": "BIRS_ZENOH_CONFIG",
+    "robot_id": "BIRS_ROBOT_ID",
+}
+"""Config field → the environment variable that sets it."""
+
+
+@dataclass(frozen=True, slots=True)
+class DashboardConfig:
+    """How the dashboard reaches its robots and how often it redraws."""
+
+    connect: str = "tcp/127.0.0.1:7447"  # Zenoh endpoint of the robot process (peer mode, no scouting)
+    zenoh_config: Path | None = None  # a Zenoh JSON5 configuration file, used instead of ``connect``
+    robot_id: str | None = None  # the robot to select when several are up; None: the first one
+    query_timeout_s: float = 5.0  # how long a query to the robot may take [s]
+    reconnect_period_s: float = 0.5  # Zenoh's retry period while the robot is away [s]
+    pose_rate_hz: float = 20.0  # at most this many pose redraws a second [Hz]
+    scan_rate_hz: float = 5.0  # at most this many lidar redraws a second [Hz]
+    scan_max_points: int = 360  # lidar points drawn at most, evenly subsampled
+    messages_kept: int = 6  # robot messages the status line keeps, newest first
+    alternatives: int = 3  # paths asked of the planner, the optimal one first
+
+    def __post_init__(self) -> None:
+        for name in ("query_timeout_s", "reconnect_period_s", "pose_rate_hz", "scan_rate_hz"):
+            value = getattr(self, name)
+            if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
+                raise DashboardConfigError(f"DashboardConfig.{name} must be a number > 0, got {value!r}")
+        for name in ("scan_max_points", "messages_kept", "alternatives"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise DashboardConfigError(f"DashboardConfig.{name} must be an integer >= 1, got {value!r}")
+        if not self.connect.strip():
+            raise DashboardConfigError("DashboardConfig.connect must be a Zenoh endpoint such as tcp/127.0.0.1:7447")
+
+    @classmethod
+    def from_env(cls, environ: Mapping[str, str] | None = None) -> DashboardConfig:
+        """The defaults, overridden by the :data:`ENVIRONMENT` variables that are set and not empty.
+
+        >>> DashboardConfig.from_env({"BIRS_ROBOT_ID": "jackal-2"}).robot_id
+        'jackal-2'
+        >>> DashboardConfig.from_env({}).connect
+        'tcp/127.0.0.1:7447'
+        """
+        env = os.environ if environ is None else environ
+        values: dict[str, object] = {}
+        known = {f.name for f in fields(cls)}
+        for name, variable in ENVIRONMENT.items():
+            assert name in known
+            text = env.get(variable, "").strip()
+            if text:
+                values[name] = Path(text) if name == "zenoh_config" else text
+        config = cls(**values)  # type: ignore[arg-type]
+        if config.zenoh_config is not None and not config.zenoh_config.is_file():
+            raise DashboardConfigError(f"{config.zenoh_config}: no such Zenoh configuration file")
+        return config

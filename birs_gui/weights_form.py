@@ -1,0 +1,165 @@
+"""The weight editor's logic without widgets: every weight and threshold as text, checked as typed.
+
+Each :class:`~birs_core.topology.weights.WeightsConfig` field is one text box: a number
+(``12``) or a comma-separated list (``50, 100``). A box is refused when it does not parse, and
+the whole form when the config refuses it (thresholds that do not increase, one weight too few),
+with the error on the box it names, so the supervisor never sends the robot a file it rejects.
+On the wire the weights travel as the weights file lays them out (``WeightsJson``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+
+from birs_core.protocol.messages import WeightsJson
+from birs_core.topology.errors import WeightsError
+from birs_core.topology.weights import WeightsConfig, field_path
+
+__all__ = [
+    "FIELDS",
+    "FieldSpec",
+    "FormResult",
+    "config_from_json",
+    "config_to_json",
+    "default_texts",
+    "format_value",
+    "parse_value",
+    "texts_of",
+    "validate",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class FieldSpec:
+    """One box of the editor."""
+
+    name: str  # the WeightsConfig field, ``area_weights``
+    path: str  # its place in the weights file, ``area.weights``
+    plural: bool  # a list of numbers rather than one
+
+
+FIELDS: tuple[FieldSpec, ...] = tuple(
+    FieldSpec(f.name, field_path(f.name), isinstance(getattr(WeightsConfig(), f.name), tuple))
+    for f in fields(WeightsConfig)
+)
+"""Every weight and threshold, in the weights file's order."""
+
+_BY_PATH = {spec.path: spec for spec in FIELDS}
+
+
+def format_value(value: float | tuple[float, ...]) -> str:
+    """A value as the editor shows it.
+
+    >>> format_value((50.0, 100.0))
+    '50, 100'
+    >>> format_value(12.5)
+    '12.5'
+    """
+    if isinstance(value, tuple):
+        return ", ".join(f"{v:g}" for v in value)
+    return f"{value:g}"
+
+
+def parse_value(text: str, spec: FieldSpec) -> float | tuple[float, ...]:
+    """The value of one box; :class:`WeightsError` naming the field when it is not numbers >= 0.
+
+    >>> parse_value("2, 8,12", FIELDS[3])
+    (2.0, 8.0, 12.0)
+    >>> parse_value("-1", FIELDS[0])
+    Traceback (most recent call last):
+    ...
+    birs_core.topology.errors.WeightsError: material.glass: -1 is not a finite number >= 0
+    """
+    parts = [p.strip() for p in text.split(",")] if spec.plural else [text.strip()]
+    if spec.plural and parts == [""]:
+        raise WeightsError(f"{spec.path}: needs at least one number", spec.path)
+    numbers: list[float] = []
+    for part in parts:
+        try:
+            number = float(part)
+        except ValueError:
+            raise WeightsError(f"{spec.path}: {part!r} is not a number", spec.path) from None
+        if not math.isfinite(number) or number < 0:
+            raise WeightsError(f"{spec.path}: {part} is not a finite number >= 0", spec.path)
+        numbers.append(number)
+    return tuple(numbers) if spec.plural else numbers[0]
+
+
+@dataclass(frozen=True, slots=True)
+class FormResult:
+    """What the editor's boxes amount to: a config, or the errors by field name."""
+
+    config: WeightsConfig | None  # None while any box is refused
+    errors: dict[str, str]  # field name → message; empty when ``config`` is set
+
+
+def validate(texts: Mapping[str, str]) -> FormResult:
+    """Check every box, then the config as a whole; a box left out keeps the paper's default.
+
+    >>> validate({"area_thresholds_m2": "100, 50"}).errors
+    {'area_thresholds_m2': 'area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]'}
+    >>> validate({"hazard_active": "1000"}).config.hazard_active
+    1000.0
+    """
+    values: dict[str, float | tuple[float, ...]] = {}
+    errors: dict[str, str] = {}
+    for spec in FIELDS:
+        if spec.name not in texts:
+            continue
+        try:
+            values[spec.name] = parse_value(texts[spec.name], spec)
+        except WeightsError as exc:
+            errors[spec.name] = str(exc)
+    if errors:
+        return FormResult(None, errors)
+    try:
+        config = WeightsConfig(**values)  # type: ignore[arg-type]
+    except WeightsError as exc:
+        spec = _BY_PATH.get(exc.field)
+        return FormResult(None, {spec.name if spec else FIELDS[0].name: str(exc)})
+    return FormResult(config, {})
+
+
+def texts_of(config: WeightsConfig) -> dict[str, str]:
+    """Every box's text for ``config``."""
+    return {spec.name: format_value(getattr(config, spec.name)) for spec in FIELDS}
+
+
+def default_texts() -> dict[str, str]:
+    """Every box's text for the paper's defaults."""
+    return texts_of(WeightsConfig())
+
+
+def config_to_json(config: WeightsConfig) -> WeightsJson:
+    """The weights as the protocol and the weights file lay them out.
+
+    >>> config_to_json(WeightsConfig())["area"]["weights"]
+    [2.0, 8.0, 12.0]
+    """
+    document: WeightsJson = {}
+    for spec in FIELDS:
+        table, _, key = spec.path.partition(".")
+        value = getattr(config, spec.name)
+        document.setdefault(table, {})[key] = list(value) if spec.plural else float(value)
+    return document
+
+
+def config_from_json(document: WeightsJson) -> WeightsConfig:
+    """The config of a weights document (as the robot's weights reply carries it).
+
+    >>> config_from_json({"hazard": {"active": 900}}).hazard_active
+    900.0
+    """
+    values: dict[str, float | tuple[float, ...]] = {}
+    for table, body in document.items():
+        for key, value in body.items():
+            spec = _BY_PATH.get(f"{table}.{key}")
+            if spec is None:
+                raise WeightsError(f"unknown field {table}.{key}", f"{table}.{key}")
+            if isinstance(value, list):
+                values[spec.name] = tuple(float(v) for v in value)
+            else:
+                values[spec.name] = float(value)
+    return WeightsConfig(**values)  # type: ignore[arg-type]
