@@ -9,7 +9,8 @@
   formula, whose costs must agree cell for cell. Nav2's own inflation layer needs about 49 ms
   on that grid in C++ (quoted in the issue, not measured here).
 
-Times are the best of ``--repeat`` runs after one warm-up (which loads the compiled kernels).
+Times are the best of ``--repeat`` runs after one warm-up (which loads the compiled kernels);
+the inflation table adds the best process CPU time, which a busy machine disturbs less.
 
     python bench/map.py [--shared DIR] [--repeat 3] [--stride 4]
 """
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import functools
 import math
+import os
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -46,14 +48,14 @@ MODELS = ("Office_A_20110811.ifc", "AC20-Institute-Var-2.ifc")
 INFLATION_SIDE = 2000  # [cells]
 
 
-def best_of(repeat: int, run: Callable[[], object]) -> float:
-    """Best wall-clock time of ``repeat`` runs after one warm-up [s]."""
+def best_of(repeat: int, run: Callable[[], object], clock: Callable[[], float] = time.perf_counter) -> float:
+    """Best time of ``repeat`` runs after one warm-up [s], wall clock unless ``clock`` says otherwise."""
     run()
     times = []
     for _ in range(repeat):
-        tic = time.perf_counter()
+        tic = clock()
         run()
-        times.append(time.perf_counter() - tic)
+        times.append(clock() - tic)
     return min(times)
 
 
@@ -126,6 +128,9 @@ def tiled(grid: OccupancyGrid, side: int, glass_rows: bool) -> OccupancyGrid:
 def main(shared: Path, repeat: int, stride: int) -> None:
     """Print the two tables."""
     config = GridConfig(resolution=0.05)
+    print(
+        f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs (other processes skew wall-clock times)\n"
+    )
     print(f"Rasterisation at {config.resolution} m (baseline: per-cell shapely point-in-polygon loop)")
     header = (
         f"{'model / storey':44} {'cells':>11} {'birs [s]':>9} {'naive [s]':>10} {'ratio':>7} {'agree':>6}"
@@ -170,16 +175,19 @@ def main(shared: Path, repeat: int, stride: int) -> None:
     print(
         f"Inflation of {INFLATION_SIDE} x {INFLATION_SIDE} cells (baseline: scipy distance_transform_edt + numpy)"
     )
-    header = f"{'grid':44} {'birs [ms]':>10} {'scipy [ms]':>11} {'ratio':>7} {'same':>5}"
+    header = f"{'grid':44} {'birs [ms]':>10} {'cpu [ms]':>9} {'scipy [ms]':>11} {'ratio':>7} {'same':>5}"
     print(header)
     print("-" * len(header))
     for glass_rows in (False, True):
         big = tiled(first_grid, INFLATION_SIDE, glass_rows)
         ours = best_of(repeat, functools.partial(inflate, big, costmap_config))
+        cpu = best_of(repeat, functools.partial(inflate, big, costmap_config), time.process_time)
         base = best_of(repeat, functools.partial(scipy_inflate, big, costmap_config))
         same = bool(np.array_equal(inflate(big, costmap_config).cost, scipy_inflate(big, costmap_config)))
         label = "Office_A Level 1 tiled" + (", 4 glass bands" if glass_rows else "")
-        print(f"{label:44} {ours * 1e3:10.1f} {base * 1e3:11.1f} {base / ours:6.1f}x {same!s:>5}")
+        print(
+            f"{label:44} {ours * 1e3:10.1f} {cpu * 1e3:9.1f} {base * 1e3:11.1f} {base / ours:6.1f}x {same!s:>5}"
+        )
     print(
         "Goal: under 50 ms; Nav2's C++ inflation layer needs about 49 ms on this size (quoted, not measured)."
     )

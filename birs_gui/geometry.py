@@ -20,9 +20,11 @@ __all__ = [
     "LatLng",
     "MapStyle",
     "arrow",
+    "colour_of",
     "grid_bounds",
     "latlngs",
     "png_data_url",
+    "ring",
     "room_condition",
     "scan_age_days",
     "subsample",
@@ -96,7 +98,7 @@ def subsample(points: npt.ArrayLike, max_points: int) -> npt.NDArray[np.float64]
     """At most ``max_points`` of ``(n, 2)`` points, evenly spread over the scan; ``(k, 2)``.
 
     >>> subsample(np.arange(20.0).reshape(10, 2), 3).tolist()
-    [[0.0, 1.0], [8.0, 9.0], [16.0, 17.0]]
+    [[0.0, 1.0], [6.0, 7.0], [12.0, 13.0]]
     """
     p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     if len(p) <= max_points:

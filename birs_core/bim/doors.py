@@ -19,7 +19,7 @@ from shapely import STRtree
 from shapely.geometry import Point
 
 from birs_core.bim.geometry import chord_through
-from birs_core.bim.model import OUTSIDE, DirectionSource, Door, Space
+from birs_core.bim.model import OUTSIDE, DirectionSource, Door, Space, Wall
 
 SINGLE_SWING = frozenset(
     {
@@ -34,6 +34,7 @@ SINGLE_SWING = frozenset(
 
 DEFAULT_DEPTH = 0.2  # wall thickness assumed when no wall crosses the door [m]
 WALL_REACH = 1.0  # how far across the door to look for its wall [m]
+BLOCKING_BAND = (0.1, 1.8)  # heights above the floor where a wall blocks a wheeled robot [m]
 FLOOR_TOLERANCE = 1.0  # a space counts on the door's floor when their floors are this close [m]
 
 
@@ -83,7 +84,7 @@ def _unit(v: npt.NDArray[np.float64], fallback: tuple[float, float]) -> npt.NDAr
 
 
 def locate_door(
-    door: DoorInput, walls: STRtree, wall_shapes: Sequence[shapely.Geometry]
+    door: DoorInput, walls: STRtree, wall_records: Sequence[Wall]
 ) -> tuple[
     npt.NDArray[np.float64], float, float, npt.NDArray[np.float64], npt.NDArray[np.float64], list[str]
 ]:
@@ -113,7 +114,12 @@ def locate_door(
     width = door.overall_width if door.overall_width else extent
     if door.overall_width and extent > 0:
         width = min(door.overall_width, extent)
-    near = [wall_shapes[i] for i in walls.query(Point(*center).buffer(WALL_REACH))]
+    floor = door_floor_z(door)
+    near = [
+        wall_records[i].footprint
+        for i in walls.query(Point(*center).buffer(WALL_REACH))
+        if blocks_at(wall_records[i], floor)  # not the walls of the storey above or below
+    ]
     if near:
         span = chord_through(
             shapely.union_all(near),
@@ -125,6 +131,16 @@ def locate_door(
             center = center + normal * (span[0] + span[1]) / 2
             depth = span[1] - span[0]
     return center, float(width), max(depth, 0.01), axis, normal, warnings
+
+
+def blocks_at(wall: Wall, floor_z: float) -> bool:
+    """Whether ``wall`` stands in the robot's way on a floor at ``floor_z`` [m].
+
+    True when its height range overlaps BLOCKING_BAND above that floor: not a wall of another
+    storey, a bulkhead overhead or a plinth underfoot.
+    """
+    low, high = BLOCKING_BAND
+    return wall.z_min < floor_z + high and wall.z_max > floor_z + low
 
 
 def door_floor_z(door: DoorInput) -> float:
@@ -139,11 +155,14 @@ def build_door(
     door: DoorInput,
     spaces: SpaceIndex,
     walls: STRtree,
-    wall_shapes: Sequence[shapely.Geometry],
+    wall_records: Sequence[Wall],
     probe_distances: Sequence[float],
 ) -> tuple[Door, list[str]]:
-    """A :class:`Door` record with its connectivity and swing, and the warnings it raised."""
-    center, width, depth, axis, normal, warnings = locate_door(door, walls, wall_shapes)
+    """A :class:`Door` record with its connectivity and swing, and the warnings it raised.
+
+    ``walls`` indexes the footprints of ``wall_records``, in the same order.
+    """
+    center, width, depth, axis, normal, warnings = locate_door(door, walls, wall_records)
     floor_z = door_floor_z(door)
     sides: list[Space | None] = []
     for sign in (1.0, -1.0):

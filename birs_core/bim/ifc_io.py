@@ -21,9 +21,10 @@ import ifcopenshell.util.unit as ifc_unit
 import numpy as np
 import shapely
 from shapely import STRtree
+from shapely.geometry import Point
 
 from birs_core.bim.bounds import bounding_walls
-from birs_core.bim.doors import DoorInput, SpaceIndex, build_door
+from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door
 from birs_core.bim.elements import (
     material_names,
     operation_type,
@@ -57,7 +58,8 @@ CURTAIN_WALL_PARTS = ("IfcPlate", "IfcMember")
 VERTICAL_CLASSES = ("IfcStair", "IfcStairFlight", "IfcRamp", "IfcRampFlight", "IfcTransportElement")
 STORED_AREA_NAMES = ("NetFloorArea", "GrossFloorArea")  # not Revit's "GSA BIM Area": measured to wall centres
 HEADER_BYTES = 4096  # the SPF header, where FILE_SCHEMA is declared
-MIN_SPACE_AREA = 0.05  # a space footprint smaller than this is no floor at all [m²]
+MIN_SPACE_AREA = 0.05
+CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
 
@@ -147,11 +149,12 @@ class _Reader:
                 f"{self.path}: none of the {len(spaces_ifc)} IfcSpace elements has usable geometry"
             )
         wall_ids, door_ids = self._boundaries()
-        spaces = self._bound(spaces, walls, wall_ids)
+        elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
+        spaces = self._bound(spaces, walls, wall_ids, elevations)
         doors = self._doors(doors_ifc, openings, meshes, spaces, walls, door_ids)
         walls_by_storey = {
-            storey: shapely.union_all([w.footprint for w in walls if w.storey in {storey, None}])
-            for storey in {s.storey for s in spaces}
+            storey: shapely.union_all([w.footprint for w in walls if blocks_at(w, floor)])
+            for storey, floor in _storey_floors(spaces).items()
         }
         passages = find_passages(
             spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
@@ -338,15 +341,22 @@ class _Reader:
         return ({k: frozenset(v) for k, v in walls.items()}, {k: frozenset(v) for k, v in doors.items()})
 
     def _bound(
-        self, spaces: tuple[Space, ...], walls: tuple[Wall, ...], named: dict[str, frozenset[str]]
+        self,
+        spaces: tuple[Space, ...],
+        walls: tuple[Wall, ...],
+        named: dict[str, frozenset[str]],
+        elevations: dict[str | None, float],
     ) -> tuple[Space, ...]:
+        """Bounding walls of every space, and centres moved off walls inside the footprint."""
         tree = STRtree([w.footprint for w in walls])
         bounded = []
         for space in spaces:
             ids, method = bounding_walls(
                 space, walls, tree, named, self.options.wall_search_distance, self.options.wall_min_overlap
             )
-            bounded.append(dataclasses.replace(space, walls=ids, bounds_method=method))
+            floors = {space.floor_z, elevations.get(space.storey, space.floor_z)}
+            center = _clear_center(space, walls, tree, floors)
+            bounded.append(dataclasses.replace(space, walls=ids, bounds_method=method, center=center))
         return tuple(bounded)
 
     def _doors(
@@ -359,8 +369,7 @@ class _Reader:
         hints: dict[str, frozenset[str]],
     ) -> tuple[Door, ...]:
         index = SpaceIndex.build(spaces)
-        wall_shapes = [w.footprint for w in walls]
-        tree = STRtree(wall_shapes)
+        tree = STRtree([w.footprint for w in walls])
         doors: list[Door] = []
         for element in doors_ifc:
             gid = str(element.GlobalId)
@@ -381,7 +390,7 @@ class _Reader:
                 operation_source=source,
                 boundary_spaces=hints.get(gid, frozenset()),
             )
-            door, notes = build_door(door_input, index, tree, wall_shapes, self.options.door_probe_distances)
+            door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
             doors.append(door)
         return tuple(doors)
@@ -457,3 +466,37 @@ def _area_scale(ifc: ifcopenshell.file, length_scale: float) -> float:
             if getattr(unit, "UnitType", None) == "AREAUNIT":
                 return float(ifc_unit.calculate_unit_scale(ifc, "AREAUNIT"))
     return length_scale**2
+
+
+def _storey_floors(spaces: Sequence[Space]) -> dict[str | None, float]:
+    """The floor height of each storey [m]: the lowest floor of its spaces."""
+    floors: dict[str | None, float] = {}
+    for space in spaces:
+        floors[space.storey] = min(floors.get(space.storey, space.floor_z), space.floor_z)
+    return floors
+
+
+def _clear_center(
+    space: Space, walls: Sequence[Wall], tree: STRtree, floors: set[float]
+) -> tuple[float, float]:
+    """The space's centre, moved off any wall that stands inside its footprint.
+
+    Some exporters draw one space across a partition; the robot's waypoint must be floor,
+    so the centre is taken from the largest piece of footprint the walls leave free. A wall
+    counts when it blocks at the space's own floor or at its storey's elevation (the metric
+    map cuts its band from the latter).
+    """
+    inside = [
+        walls[i].footprint
+        for i in tree.query(space.footprint, predicate="intersects")
+        if any(blocks_at(walls[i], floor) for floor in floors)
+    ]
+    if not inside:
+        return space.center
+    blocked = shapely.union_all(inside)
+    if blocked.distance(Point(space.center)) >= CENTER_CLEARANCE:
+        return space.center
+    free = as_areal(space.footprint.difference(blocked))
+    if free.is_empty:
+        return space.center
+    return interior_point(largest_polygon(free))

@@ -22,7 +22,10 @@ COMMAND_MODULES = (
     "birs_core.cli.plan",
     "birs_core.cli.weights",
     "birs_core.cli.map",
+    "birs_core.cli.robot",
     "birs_core.cli.simulate",
+    "birs_core.cli.demo",
+    "birs_core.cli.dashboard",
 )
 """Subcommand modules, in the order ``birs --help`` lists them."""
 

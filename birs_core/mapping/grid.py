@@ -63,9 +63,11 @@ class OccupancyGrid:
     @property
     def occupied(self) -> npt.NDArray[np.bool_]:
         """``(H, W) bool``: True where the cell is an obstacle."""
-        return self.cells == OCCUPIED
+        mask: npt.NDArray[np.bool_] = self.cells == OCCUPIED
+        return mask
 
     @property
     def free(self) -> npt.NDArray[np.bool_]:
         """``(H, W) bool``: True where the robot may be."""
-        return self.cells == FREE
+        mask: npt.NDArray[np.bool_] = self.cells == FREE
+        return mask

@@ -1,6 +1,6 @@
 """ROS ``map_server`` files: write an occupancy grid as ``<stem>.yaml`` + ``<stem>.pgm`` and read them back.
 
-The only module of :mod:`birs_core.mapping` that touches files. The format is nav2's
+The only module of :mod:`birs_core.mapping` that touches files; each is replaced atomically. The format is nav2's
 (``nav2_map_server/src/map_io.cpp``): an 8-bit image stored north row first, and a YAML with
 ``image``, ``mode``, ``resolution``, ``origin: [x, y, yaw]`` (the world position [m] of the
 image's lower-left pixel corner), ``negate``, ``occupied_thresh`` and ``free_thresh``. A pixel's
@@ -17,6 +17,7 @@ names it under the extra key ``birs_glass`` and keeps the storey under ``birs_st
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from pathlib import Path
@@ -27,6 +28,7 @@ import numpy.typing as npt
 import yaml
 from PIL import Image, UnidentifiedImageError
 
+from birs_core.atomic import write_atomically
 from birs_core.mapping.errors import MapFileError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
@@ -85,7 +87,7 @@ def write_preview(png: bytes, directory: Path | str, stem: str) -> Path:
     path = Path(directory) / f"{stem}.png"
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_bytes(png)
+        write_atomically(path, png)
     except OSError as exc:
         raise MapFileError(f"cannot write preview {path}: {exc}") from exc
     return path
@@ -141,12 +143,14 @@ def _header(grid: OccupancyGrid, image: str) -> MapYaml:
 def _write_yaml(path: Path, header: MapYaml, extra: dict[str, str]) -> None:
     """One ``key: value`` line each, values as JSON (a subset of YAML that yaml-cpp reads too)."""
     lines = [f"{key}: {json.dumps(value, ensure_ascii=False)}" for key, value in {**header, **extra}.items()]
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_atomically(path, ("\n".join(lines) + "\n").encode("utf-8"))
 
 
 def _write_image(path: Path, pixels: npt.NDArray[np.uint8]) -> None:
     """Binary PGM (P5), north row first."""
-    Image.fromarray(np.ascontiguousarray(pixels[::-1]), mode="L").save(path, format="PPM")
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(pixels[::-1]), mode="L").save(buffer, format="PPM")
+    write_atomically(path, buffer.getvalue())
 
 
 def _read_image(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]:

@@ -187,6 +187,8 @@ def _frame(
     """Grid origin [m] and ``(H, W)``: the extent plus margin, snapped to whole cells of the world frame."""
     geoms = np.array([s.footprint for s in spaces] + [w.footprint for w in walls], dtype=object)
     min_x, min_y, max_x, max_y = (float(v) for v in shapely.total_bounds(geoms))
+    if not all(math.isfinite(v) for v in (min_x, min_y, max_x, max_y)):  # every footprint empty
+        raise EmptyStoreyError(f"storey {storey.name!r} has no footprint to map")
     res = config.resolution
     # Whole cells of the world frame, rounded so that the origin reads back exactly from a YAML.
     ox = round(math.floor((min_x - config.margin) / res) * res, 9)

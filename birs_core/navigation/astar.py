@@ -135,6 +135,25 @@ def _block_heuristic(bound: np.ndarray, block: int, x: int, y: int) -> float:  #
 
 
 @numba.njit(cache=True, nogil=True)
+def _compact(heap: np.ndarray, size: int, state: np.ndarray, cell_mask: int) -> int:  # pragma: no cover
+    """Drop the stale entries of a full heap in place; returns the new size (a sorted array is a heap).
+
+    Keeps one entry, the smallest, per open cell: at most one per cell, so it always fits.
+    """
+    live = np.sort(heap[:size])
+    m = 0
+    for e in live:
+        c = e & cell_mask
+        if state[c] == 1:
+            heap[m] = e
+            m += 1
+            state[c] = 3  # kept: later (larger) duplicates of this cell are dropped
+    for i in range(m):
+        state[heap[i] & cell_mask] = 1
+    return m
+
+
+@numba.njit(cache=True, nogil=True)
 def _search(
     cost: np.ndarray,
     width: int,
@@ -183,8 +202,11 @@ def _search(
     gx = goal % width
     gy = goal // width
 
-    cap = 4096
-    heap = np.full(cap, sentinel, np.int64)
+    # one allocation for the whole search (reassigning an array in the loop would cost a reference
+    # count update per access); pages are committed only as the heap grows into them
+    cap = n + 16
+    heap = np.empty(cap, np.int64)
+    heap[:5] = sentinel  # invariant: heap[size : size + 4] are sentinels
     g[start] = 0.0
     parent[start] = start
     state[start] = 1
@@ -273,10 +295,8 @@ def _search(
             parent[nb] = cur
             state[nb] = 1
             if size + 5 >= cap:
-                grown = np.full(2 * cap, sentinel, np.int64)
-                grown[:cap] = heap
-                heap = grown
-                cap *= 2
+                size = _compact(heap, size, state, cell_mask)
+                heap[size : size + 4] = sentinel
             # push: sift the new entry up
             entry = (np.int64((ng + h * tie) * scale) << cell_bits) | nb
             i = size
@@ -289,6 +309,7 @@ def _search(
                 else:
                     break
             heap[i] = entry
+            heap[size + 3] = sentinel  # keep four sentinels after the last entry
     return -1
 
 

@@ -26,7 +26,9 @@ from __future__ import annotations
 import base64
 import functools
 import json
+import typing
 from collections.abc import Mapping
+from dataclasses import fields
 from importlib import resources
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar
 
@@ -35,7 +37,9 @@ import referencing
 from referencing.jsonschema import DRAFT202012
 
 from birs_core.protocol.errors import MessageError
+from birs_core.topology.errors import WeightsError
 from birs_core.topology.export import NodeJson, PlanJson
+from birs_core.topology.weights import WeightsConfig
 
 __all__ = [
     "EVENT_KINDS",
@@ -73,6 +77,8 @@ __all__ = [
     "message_name",
     "png_from_map",
     "schema",
+    "weights_config",
+    "weights_json",
 ]
 
 VERSION = 1
@@ -97,7 +103,6 @@ STATES = ("idle", "planning", "moving", "blocked", "arrived", "failed", "stopped
 EventKind = Literal[
     "ack",
     "error",
-    "goal",
     "arrived",
     "failed",
     "stopped",
@@ -106,8 +111,8 @@ EventKind = Literal[
     "emergency_stop",
     "hazard_warning",
 ]
-EVENT_KINDS: tuple[str, ...] = EventKind.__args__
-"""``ack`` a command done, ``error`` a command or query refused, ``goal`` a mission begun, then what
+EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
+"""``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
 happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replanned``,
 ``emergency_stop``, ``hazard_warning``)."""
 
@@ -465,7 +470,9 @@ def decode(payload: bytes | bytearray | memoryview | str, kind: type[T]) -> T:
     except UnicodeDecodeError as exc:
         raise MessageError(f"{_title(name)}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
     except json.JSONDecodeError as exc:
-        raise MessageError(f"{_title(name)}: not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
+        raise MessageError(
+            f"{_title(name)}: not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
     return check(document, kind)
 
 
@@ -484,3 +491,50 @@ def png_from_map(reply: MapReply) -> bytes:
         return base64.b64decode(reply["png"], validate=True)
     except (KeyError, ValueError) as exc:
         raise MessageError("map reply: png: not base64", "png") from exc
+
+
+def weights_json(config: WeightsConfig) -> WeightsJson:
+    """Every weight of ``config`` laid out as the weights file's tables.
+
+    >>> weights_json(WeightsConfig())["area"]["weights"]
+    [2.0, 8.0, 12.0]
+    """
+    out: WeightsJson = {}
+    for f in fields(config):
+        table, _, key = f.name.partition("_")
+        value = getattr(config, f.name)
+        out.setdefault(table, {})[key] = (
+            [float(v) for v in value] if isinstance(value, tuple) else float(value)
+        )
+    return out
+
+
+def weights_config(
+    document: Mapping[str, Mapping[str, float | list[float]]], where: str = "weights"
+) -> WeightsConfig:
+    """The configuration a schema-checked weights object describes (missing keys: the defaults).
+
+    Raises :class:`MessageError` with ``field`` under ``where`` (``weights.area.weights``) when
+    the values break the configuration's rules (thresholds that do not increase, ...).
+
+    >>> weights_config({"hazard": {"active": 1000}}).hazard_active
+    1000.0
+    >>> weights_config({"area": {"thresholds_m2": [100, 50]}})
+    Traceback (most recent call last):
+    ...
+    birs_core.protocol.errors.MessageError: weights.area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]
+    """
+    values: dict[str, Any] = {}
+    known = {f.name for f in fields(WeightsConfig)}
+    for table, body in document.items():
+        for key, value in body.items():
+            name = f"{table}_{key}"
+            if name not in known:
+                raise MessageError(f"{where}.{table}.{key}: no such weight", f"{where}.{table}.{key}")
+            values[name] = tuple(float(v) for v in value) if isinstance(value, list) else float(value)
+    try:
+        return WeightsConfig(**values)
+    except WeightsError as exc:
+        field = f"{where}.{exc.field}" if exc.field else where
+        message = str(exc).removeprefix(f"{exc.field}: ")
+        raise MessageError(f"{field}: {message}", field) from exc

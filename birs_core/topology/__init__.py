@@ -13,13 +13,21 @@ from birs_core.topology.errors import (
     UnknownNodeError,
     WeightsError,
 )
-from birs_core.topology.hypergraph import HyperEdge, HyperEdgeKind, Hypergraph, SpaceNode, WallInfo
+from birs_core.topology.hypergraph import (
+    Crossing,
+    HyperEdge,
+    HyperEdgeKind,
+    Hypergraph,
+    SpaceNode,
+    WallInfo,
+)
 from birs_core.topology.planner import Breakdown, PathWarning, Plan, PlannerConfig, SemanticPath, plan
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
 from birs_core.topology.weights_file import default_weights_text, dump_weights, load_weights, parse_weights
 
 __all__ = [
     "Breakdown",
+    "Crossing",
     "HyperEdge",
     "HyperEdgeKind",
     "Hypergraph",

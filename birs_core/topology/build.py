@@ -21,7 +21,20 @@ from birs_core.topology.hypergraph import (
     make_hypergraph,
 )
 
-__all__ = ["build_hypergraph"]
+__all__ = ["build_hypergraph", "pushes"]
+
+
+def pushes(swings_into: str | None, tail: str, head: str) -> bool | None:
+    """Whether crossing a door from ``tail`` into ``head`` pushes it (None: no push/pull side).
+
+    >>> pushes("B", "A", "B"), pushes("B", "B", "A"), pushes(None, "A", "B"), pushes("C", "A", "B")
+    (True, False, None, None)
+    """
+    if swings_into == head:
+        return True
+    if swings_into == tail:
+        return False
+    return None
 
 
 def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | None = None) -> Hypergraph:
@@ -65,7 +78,6 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
             for b in sides:
                 if a == b:
                     continue
-                push = True if door.swings_into == b else False if door.swings_into == a else None
                 edges.append(
                     HyperEdge(
                         HyperEdgeKind.DOOR,
@@ -74,7 +86,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                         (index[a],),
                         (index[b],),
                         door.center,
-                        push,
+                        pushes(door.swings_into, a, b),
                     )
                 )
     for passage in building.passages:

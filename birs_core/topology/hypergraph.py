@@ -14,6 +14,10 @@ also kept as CSR arrays so that the compiled SBT (``topology.sbt``) never touche
 - ``out_ptr`` (n + 1,) int64, ``out_arc`` (Σ|T|,) int64: the forward star, the arcs having
   node v among their tails, ``out_arc[out_ptr[v]:out_ptr[v + 1]]``;
 - ``tail_count`` (m,) int64: |T(e)|.
+
+The attributes the weights read are laid out once too (``area_m2``, ``has_glass``, ``hazard``,
+``scan_day`` per node, ``crossing`` per hyperarc), so that re-weighting the map (a new reference
+date, a slider in the dashboard) is a handful of vector operations.
 """
 
 from __future__ import annotations
@@ -21,8 +25,9 @@ from __future__ import annotations
 import datetime as dt
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from enum import StrEnum
+from enum import IntEnum, StrEnum
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -30,9 +35,11 @@ import numpy.typing as npt
 from birs_core.bim.model import Point2
 from birs_core.topology.errors import HypergraphError
 
-__all__ = ["HyperEdge", "HyperEdgeKind", "Hypergraph", "SpaceNode", "WallInfo", "make_hypergraph"]
+__all__ = ["Crossing", "HyperEdge", "HyperEdgeKind", "Hypergraph", "SpaceNode", "WallInfo", "make_hypergraph"]
 
 IntArray = npt.NDArray[np.int64]
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 
 class HyperEdgeKind(StrEnum):
@@ -41,6 +48,16 @@ class HyperEdgeKind(StrEnum):
     DOOR = "door"  # an IfcDoor: w_d is push, pull or neutral
     PASSAGE = "passage"  # an open edge shared by two spaces: no door to open
     VERTICAL = "vertical"  # a passable ramp or lift between storeys
+
+
+class Crossing(IntEnum):
+    """What crossing a hyperarc takes, which decides its w_d."""
+
+    PUSH = 0  # a door whose leaf swings into the head
+    PULL = 1  # a door whose leaf swings into the tail
+    NEUTRAL = 2  # a door with no push/pull side: double-acting, sliding, unknown
+    PASSAGE = 3  # an open edge
+    VERTICAL = 4  # a ramp or lift
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +101,15 @@ class HyperEdge:
     center: Point2  # the door's, passage's or vertical's centre: a waypoint [m]
     push: bool | None  # doors: True push, False pull, None neutral (unknown or double-acting)
 
+    @property
+    def crossing(self) -> Crossing:
+        """The w_d category of this hyperarc."""
+        if self.kind is HyperEdgeKind.PASSAGE:
+            return Crossing.PASSAGE
+        if self.kind is HyperEdgeKind.VERTICAL:
+            return Crossing.VERTICAL
+        return Crossing.NEUTRAL if self.push is None else Crossing.PUSH if self.push else Crossing.PULL
+
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Hypergraph:
@@ -99,6 +125,11 @@ class Hypergraph:
     out_ptr: IntArray  # (n + 1,)
     out_arc: IntArray  # (Σ|T|,)
     tail_count: IntArray  # (m,)
+    area_m2: FloatArray  # (n,) [m²]
+    has_glass: BoolArray  # (n,)
+    hazard: BoolArray  # (n,)
+    scan_day: FloatArray  # (n,) last scan as a proleptic Gregorian ordinal [d]; nan: never
+    crossing: IntArray  # (m,) Crossing of each hyperarc
 
     @property
     def n_nodes(self) -> int:
@@ -120,7 +151,7 @@ def _csr(groups: Sequence[tuple[int, ...]]) -> tuple[IntArray, IntArray]:
     return ptr, idx
 
 
-def _frozen(array: IntArray) -> IntArray:
+def _frozen(array: npt.NDArray[Any]) -> npt.NDArray[Any]:
     array.flags.writeable = False
     return array
 
@@ -174,4 +205,15 @@ def make_hypergraph(nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge]) -> H
         out_ptr=_frozen(out_ptr),
         out_arc=_frozen(out_arc),
         tail_count=_frozen(tail_count),
+        area_m2=_frozen(np.fromiter((v.area_m2 for v in nodes), dtype=np.float64, count=n)),
+        has_glass=_frozen(np.fromiter((v.has_glass for v in nodes), dtype=np.bool_, count=n)),
+        hazard=_frozen(np.fromiter((v.hazard for v in nodes), dtype=np.bool_, count=n)),
+        scan_day=_frozen(
+            np.fromiter(
+                (np.nan if v.last_scan_date is None else v.last_scan_date.toordinal() for v in nodes),
+                dtype=np.float64,
+                count=n,
+            )
+        ),
+        crossing=_frozen(np.fromiter((e.crossing for e in edges), dtype=np.int64, count=len(edges))),
     )

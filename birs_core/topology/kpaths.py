@@ -8,7 +8,10 @@ spur from there to the goal. The supervisor compares room sequences, so parallel
 the same two rooms are first reduced to the cheapest one: two paths then differ in their rooms,
 and any path still repeating an earlier room sequence is skipped. With hyperarcs of several
 tails the root's nodes cannot feed the spur's hyperarcs, so some deviations are not explored
-there; buildings have none.
+there; buildings have none. On maps whose hyperarcs all have one tail, each spur search settles
+nodes by label + the exact remaining weight to the goal on the unmasked map (A*, Hart, Nilsson
+and Raphael 1968): masking only lengthens paths, so that bound stays consistent, and the search
+keeps to the neighbourhood of the goal instead of sweeping the building.
 """
 
 from __future__ import annotations
@@ -20,7 +23,13 @@ import numpy as np
 import numpy.typing as npt
 
 from birs_core.topology.hypergraph import Hypergraph
-from birs_core.topology.sbt import HyperPath, additive_weight, hyperpath, shortest_sum_b_tree
+from birs_core.topology.sbt import (
+    HyperPath,
+    additive_weight,
+    hyperpath,
+    remaining_weight,
+    shortest_sum_b_tree,
+)
 
 __all__ = ["cheapest_parallel_arcs", "k_best_hyperpaths"]
 
@@ -81,6 +90,11 @@ def k_best_hyperpaths(
     """
     goal = best.nodes[-1]
     base = cheapest_parallel_arcs(graph, arc_weight)
+    # A* order for the spur searches: exact weights to the goal of the unmasked map, a
+    # consistent bound once nodes and arcs are masked (single-tail maps only).
+    potential = None
+    if not np.any(graph.tail_count > 1):
+        potential = remaining_weight(graph, node_weight, arc_weight, goal)
     accepted: list[HyperPath] = [best]
     result: list[HyperPath] = [best]
     rooms_seen = {best.nodes}
@@ -101,7 +115,14 @@ def k_best_hyperpaths(
             if spur_node == goal:
                 continue
             tree = shortest_sum_b_tree(
-                graph, node_weight, arc_weight, spur_node, goal=goal, node_mask=node_mask, arc_mask=arc_mask
+                graph,
+                node_weight,
+                arc_weight,
+                spur_node,
+                goal=goal,
+                node_mask=node_mask,
+                arc_mask=arc_mask,
+                potential=potential,
             )
             if not tree.reached(goal):
                 continue

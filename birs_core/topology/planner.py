@@ -178,11 +178,14 @@ def _describe(graph: Hypergraph, weights: Weights, path: HyperPath, listed: int)
     waypoints: list[Point2] = [rooms[0].center]
     for edge, room in zip(edges, rooms[1:], strict=True):
         waypoints += [edge.center, room.center]
-    m = graph.n_edges
-    node_values = np.hstack([weights.node_terms, np.zeros((graph.n_nodes, 1))])
-    arc_values = np.zeros((m, len(TERMS)))
-    arc_values[:, -1] = weights.edge
-    terms = additive_weight(graph, path, node_values, arc_values)
+    arcs = np.asarray(path.arcs, dtype=np.int64)
+    if np.all(graph.tail_count[arcs] == 1):  # a plain path: sum the rows it visits
+        terms = np.append(weights.node_terms[list(path.nodes)].sum(axis=0), weights.edge[arcs].sum())
+    else:  # B-arcs count their tails' sub-hyperpaths: the additive function, term by term
+        node_values = np.hstack([weights.node_terms, np.zeros((graph.n_nodes, 1))])
+        arc_values = np.zeros((graph.n_edges, len(TERMS)))
+        arc_values[:, -1] = weights.edge
+        terms = additive_weight(graph, path, node_values, arc_values)
     breakdown = Breakdown(*(float(t) for t in terms))
     total = float(terms.sum())
     room_weights = [float(weights.node[i]) for i in path.nodes]

@@ -1,5 +1,6 @@
 """Shortest Sum B-Tree (SBT): Gallo, Longo, Pallottino and Nguyen (1993), *Directed hypergraphs
-and applications*, Discrete Applied Mathematics 42, §6, with the additive weighting function.
+and applications*, Discrete Applied Mathematics 42 (2–3), 177–201, with the additive weighting
+function.
 
 Under the additive function the weight of a node v reached by the hyperarc e = p(v) of a B-tree is
 W(v) = w(e, v) + Σ_{t ∈ T(e)} W(t), and W(start) is the start's own weight. The SBT procedure is
@@ -25,7 +26,7 @@ import numpy.typing as npt
 
 from birs_core.topology.hypergraph import Hypergraph
 
-__all__ = ["BTree", "HyperPath", "additive_weight", "hyperpath", "shortest_sum_b_tree"]
+__all__ = ["BTree", "HyperPath", "additive_weight", "hyperpath", "remaining_weight", "shortest_sum_b_tree"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -112,17 +113,23 @@ def _sbt_kernel(
     head_idx: IntArray,
     node_ok: BoolArray,
     arc_ok: BoolArray,
+    potential: FloatArray,
 ) -> tuple[FloatArray, IntArray]:  # pragma: no cover - compiled, covered through shortest_sum_b_tree
-    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries)."""
+    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries).
+
+    Nodes are settled by label + potential; with a zero potential that is the SBT itself.
+    """
     n = node_weight.shape[0]
     m = arc_weight.shape[0]
     label = np.full(n, np.inf)
+    key = np.full(n, np.inf)  # label + potential: the heap's order
     pred = np.full(n, -1, dtype=np.int64)
     pos = np.full(n, -1, dtype=np.int64)  # place in the heap; -1 never queued, -2 settled
     heap = np.empty(n, dtype=np.int64)
     seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
     tail_sum = np.zeros(m)  # Σ W(t) over those tails
     label[start] = start_weight
+    key[start] = start_weight + potential[start]
     heap[0] = start
     pos[start] = 0
     size = 1
@@ -132,7 +139,7 @@ def _sbt_kernel(
         pos[u] = -2
         if size > 0:
             heap[0] = heap[size]
-            _sift_down(heap, pos, label, size)
+            _sift_down(heap, pos, key, size)
         if u == goal:
             break
         d = label[u]
@@ -140,24 +147,28 @@ def _sbt_kernel(
             e = out_arc[k]
             if not arc_ok[e]:
                 continue
-            seen[e] += 1
-            tail_sum[e] += d
-            if seen[e] < tail_count[e]:
-                continue
-            offer = tail_sum[e] + arc_weight[e]
+            if tail_count[e] == 1:
+                offer = d + arc_weight[e]
+            else:
+                seen[e] += 1
+                tail_sum[e] += d
+                if seen[e] < tail_count[e]:
+                    continue
+                offer = tail_sum[e] + arc_weight[e]
             for j in range(head_ptr[e], head_ptr[e + 1]):
                 h = head_idx[j]
-                if pos[h] == -2 or not node_ok[h]:
+                if pos[h] == -2 or not node_ok[h] or potential[h] == np.inf:
                     continue
                 c = offer + node_weight[h]
                 if c < label[h]:
                     label[h] = c
+                    key[h] = c + potential[h]
                     pred[h] = e
                     if pos[h] == -1:
                         heap[size] = h
                         pos[h] = size
                         size += 1
-                    _sift_up(heap, pos, label, pos[h])
+                    _sift_up(heap, pos, key, pos[h])
     return label, pred
 
 
@@ -170,13 +181,17 @@ def shortest_sum_b_tree(
     goal: int = -1,
     node_mask: BoolArray | None = None,
     arc_mask: BoolArray | None = None,
+    potential: FloatArray | None = None,
 ) -> BTree:
     """The SBT rooted at ``start`` under the additive weighting function.
 
     ``node_weight`` (n,) is W_V, ``arc_weight`` (m,) is W_E, both >= 0. With ``goal`` >= 0 the
     search stops once the goal is settled: its label and its ancestors' are final, the others
     may not be. ``node_mask`` (n,) and ``arc_mask`` (m,) switch nodes and hyperarcs off (a node
-    off is never entered; the start is always on).
+    off is never entered; the start is always on). ``potential`` (n,), for single-tail maps
+    only, is a consistent lower bound of the weight still to go to ``goal`` (such as
+    :func:`remaining_weight` of the unmasked map): nodes are then settled by label + potential,
+    as in A* (Hart, Nilsson and Raphael 1968), and nodes with an infinite potential are skipped.
 
     >>> from birs_core.topology.hypergraph import HyperEdge, HyperEdgeKind, SpaceNode, make_hypergraph
     >>> node = lambda g: SpaceNode(g, g, None, g, None, (0.0, 0.0), 1.0, (), False, None, False)
@@ -189,6 +204,10 @@ def shortest_sum_b_tree(
     n, m = graph.n_nodes, graph.n_edges
     if not 0 <= start < n:
         raise IndexError(f"start node {start} outside 0..{n - 1}")
+    if potential is None:
+        potential = np.zeros(n)
+    elif np.any(graph.tail_count > 1):
+        raise ValueError("a potential needs a map whose hyperarcs all have one tail")
     nodes_on = np.ones(n, dtype=np.bool_) if node_mask is None else np.asarray(node_mask, dtype=np.bool_)
     arcs_on = np.ones(m, dtype=np.bool_) if arc_mask is None else np.asarray(arc_mask, dtype=np.bool_)
     nw = np.ascontiguousarray(node_weight, dtype=np.float64)
@@ -206,8 +225,53 @@ def shortest_sum_b_tree(
         graph.head_idx,
         nodes_on,
         arcs_on,
+        np.ascontiguousarray(potential, dtype=np.float64),
     )
     return BTree(start=start, label=label, pred=pred, goal=goal)
+
+
+def remaining_weight(
+    graph: Hypergraph, node_weight: FloatArray, arc_weight: FloatArray, goal: int
+) -> FloatArray:
+    """(n,) the least weight still to go from each node to ``goal``, its own W_V excluded.
+
+    The SBT of the reversed map rooted at the goal, for maps whose hyperarcs all have one tail
+    (an F-arc reverses into one arc per head); inf where the goal cannot be reached. It is the
+    exact, hence consistent, potential for A*-ordered spur searches (``topology.kpaths``).
+
+    >>> from birs_core.topology.hypergraph import HyperEdge, HyperEdgeKind, SpaceNode, make_hypergraph
+    >>> node = lambda g: SpaceNode(g, g, None, g, None, (0.0, 0.0), 1.0, (), False, None, False)
+    >>> arc = lambda t, h: HyperEdge(HyperEdgeKind.DOOR, None, "", t, h, (0.0, 0.0), None)
+    >>> g = make_hypergraph([node("A"), node("B"), node("C")], [arc((0,), (1, 2)), arc((1,), (2,))])
+    >>> remaining_weight(g, np.array([1.0, 2.0, 3.0]), np.array([10.0, 0.0]), 2).tolist()
+    [13.0, 3.0, 0.0]
+    """
+    if np.any(graph.tail_count > 1):
+        raise ValueError("remaining_weight needs a map whose hyperarcs all have one tail")
+    n = graph.n_nodes
+    arc_of_head = np.repeat(np.arange(graph.n_edges), np.diff(graph.head_ptr))
+    reversed_heads = graph.tail_idx[graph.tail_ptr[arc_of_head]]  # each reversed arc enters a tail
+    reversed_weight = arc_weight[arc_of_head] + node_weight[graph.head_idx]
+    count = reversed_heads.size
+    out_ptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(graph.head_idx, minlength=n), out=out_ptr[1:])
+    label, _ = _sbt_kernel(
+        goal,
+        0.0,
+        -1,
+        np.zeros(n),
+        np.ascontiguousarray(reversed_weight, dtype=np.float64),
+        np.ones(count, dtype=np.int64),
+        out_ptr,
+        np.argsort(graph.head_idx, kind="stable").astype(np.int64),
+        np.arange(count + 1, dtype=np.int64),
+        np.ascontiguousarray(reversed_heads, dtype=np.int64),
+        np.ones(n, dtype=np.bool_),
+        np.ones(count, dtype=np.bool_),
+        np.zeros(n),
+    )
+    result: FloatArray = label
+    return result
 
 
 @numba.njit(cache=True, nogil=True)

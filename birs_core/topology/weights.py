@@ -12,14 +12,15 @@ import datetime as dt
 import itertools
 import math
 from dataclasses import dataclass, fields
+from numbers import Real
 
 import numpy as np
 import numpy.typing as npt
 
 from birs_core.topology.errors import WeightsError
-from birs_core.topology.hypergraph import HyperEdgeKind, Hypergraph
+from birs_core.topology.hypergraph import Crossing, Hypergraph
 
-__all__ = ["NODE_TERMS", "TERMS", "Weights", "WeightsConfig", "compute_weights"]
+__all__ = ["NODE_TERMS", "TERMS", "Weights", "WeightsConfig", "compute_weights", "field_path"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -51,13 +52,22 @@ class WeightsConfig:
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
-            values = value if isinstance(value, tuple) else (value,)
+            plural = isinstance(f.default, tuple)  # thresholds and band weights
+            if plural != isinstance(value, tuple | list):
+                raise WeightsError(
+                    f"{field_path(f.name)}: expected {'a list of numbers' if plural else 'a number'}, got {value!r}",
+                    field_path(f.name),
+                )
+            values = tuple(value) if plural else (value,)
             for v in values:
-                if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v < 0:
+                if isinstance(v, bool | np.bool_) or not isinstance(v, Real) or not math.isfinite(v) or v < 0:
                     raise WeightsError(
                         f"{field_path(f.name)}: every value must be a finite number >= 0, got {v!r}",
                         field_path(f.name),
                     )
+            # numpy scalars and ints become floats, so configs compare and print alike
+            normal = tuple(float(v) for v in values) if plural else float(value)
+            object.__setattr__(self, f.name, normal)
         for name in ("area", "scan"):
             thresholds_name = "area_thresholds_m2" if name == "area" else "scan_thresholds_days"
             thresholds: tuple[float, ...] = getattr(self, thresholds_name)
@@ -107,34 +117,23 @@ def compute_weights(graph: Hypergraph, config: WeightsConfig, now: dt.date) -> W
 
     A scan dated after ``now`` counts as made today.
     """
-    n = graph.n_nodes
-    glass = np.fromiter((v.has_glass for v in graph.nodes), dtype=bool, count=n)
-    area = np.fromiter((v.area_m2 for v in graph.nodes), dtype=np.float64, count=n)
-    hazard = np.fromiter((v.hazard for v in graph.nodes), dtype=bool, count=n)
-    age = np.fromiter(
-        (np.nan if v.last_scan_date is None else (now - v.last_scan_date).days for v in graph.nodes),
-        dtype=np.float64,
-        count=n,
+    never = np.isnan(graph.scan_day)
+    age = np.where(never, 0.0, np.maximum(now.toordinal() - graph.scan_day, 0.0))  # [d]
+    terms = np.empty((graph.n_nodes, len(NODE_TERMS)), dtype=np.float64)
+    terms[:, 0] = np.where(graph.has_glass, config.material_glass, config.material_other)
+    terms[:, 1] = _band(graph.area_m2, config.area_thresholds_m2, config.area_weights)
+    terms[:, 2] = np.where(
+        never, config.scan_never, _band(age, config.scan_thresholds_days, config.scan_weights)
     )
-    never = np.isnan(age)
-    w_s = _band(np.where(never, 0.0, np.maximum(age, 0.0)), config.scan_thresholds_days, config.scan_weights)
-    terms = np.empty((n, len(NODE_TERMS)), dtype=np.float64)
-    terms[:, 0] = np.where(glass, config.material_glass, config.material_other)
-    terms[:, 1] = _band(area, config.area_thresholds_m2, config.area_weights)
-    terms[:, 2] = np.where(never, config.scan_never, w_s)
-    terms[:, 3] = np.where(hazard, config.hazard_active, 0.0)
-    by_kind = {
-        HyperEdgeKind.PASSAGE: config.hyperedge_passage,
-        HyperEdgeKind.VERTICAL: config.hyperedge_vertical,
-    }
-    by_push = {True: config.hyperedge_push, False: config.hyperedge_pull, None: config.hyperedge_neutral}
-    edge = np.fromiter(
-        (by_push[e.push] if e.kind is HyperEdgeKind.DOOR else by_kind[e.kind] for e in graph.edges),
-        dtype=np.float64,
-        count=graph.n_edges,
-    )
-    for array in (terms, edge):
-        array.flags.writeable = False
+    terms[:, 3] = np.where(graph.hazard, config.hazard_active, 0.0)
+    by_crossing = np.empty(len(Crossing), dtype=np.float64)
+    by_crossing[Crossing.PUSH] = config.hyperedge_push
+    by_crossing[Crossing.PULL] = config.hyperedge_pull
+    by_crossing[Crossing.NEUTRAL] = config.hyperedge_neutral
+    by_crossing[Crossing.PASSAGE] = config.hyperedge_passage
+    by_crossing[Crossing.VERTICAL] = config.hyperedge_vertical
+    edge = by_crossing[graph.crossing]
     node = terms.sum(axis=1)
-    node.flags.writeable = False
+    for array in (terms, node, edge):
+        array.flags.writeable = False
     return Weights(config=config, node_terms=terms, node=node, edge=edge)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections import Counter
 
 import pytest
+import shapely
 from shapely.geometry import Point
 
 from birs_core.bim.model import OUTSIDE, BoundsMethod, Building, DirectionSource
@@ -179,3 +180,34 @@ def test_stairs_join_storeys_and_are_impassable() -> None:
     fzk = shared_building("AC20-FZK-Haus.ifc")
     (stair,) = fzk.verticals
     assert [fzk.storey(s).name for s in stair.storeys] == ["Erdgeschoss", "Dachgeschoss"]
+
+
+@pytest.mark.parametrize("name", SHARED_MODELS)
+def test_room_centres_stand_clear_of_walls(name: str) -> None:
+    """A waypoint on a wall is unreachable: centres keep 0.3 m from the walls of their floor."""
+    building = shared_building(name)
+    elevations = {s.global_id: s.elevation for s in building.storeys}
+    for space in building.spaces:
+        floor = elevations.get(space.storey or "", space.floor_z)
+        blocking = [w.footprint for w in building.walls if w.z_min < floor + 1.8 and w.z_max > floor + 0.1]
+        clearance = shapely.union_all(blocking).distance(Point(space.center))
+        assert clearance >= 0.25, (
+            f"{space.display_name} centre {space.center} is {clearance:.2f} m from a wall"
+        )
+
+
+@pytest.mark.parametrize("name", SHARED_MODELS)
+def test_doors_sit_in_walls_of_their_own_floor(name: str) -> None:
+    """Depths are wall thicknesses, not the walls of the storey above crossing the door's line."""
+    for door in shared_building(name).doors:
+        assert 0.01 <= door.depth <= 0.7, f"{door.name}: depth {door.depth:.2f} m"
+
+
+def test_open_edges_under_bulkheads_are_passages() -> None:
+    """Office_A's open-plan spaces meet under walls hanging 2.6 m up: the robot drives under them."""
+    office = shared_building("Office_A_20110811.ifc")
+    assert len(office.passages) >= 8
+    names = {s.global_id: s.display_name for s in office.spaces}
+    assert any(
+        "CORRIDOR" in names[a] and "CORRIDOR" in names[b] for a, b in (p.spaces for p in office.passages)
+    )

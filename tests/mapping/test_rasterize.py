@@ -13,7 +13,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
-from shapely.geometry import Polygon, box
+from shapely.geometry import MultiPolygon, Polygon, box
 
 from birs_core.bim.model import Building, Door, Storey
 from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
@@ -198,6 +198,13 @@ def test_a_storey_with_nothing_to_map_raises_and_is_left_out_of_the_building(bui
     assert set(rasterize_building(building)) == {GROUND}
 
 
+def test_a_storey_whose_only_space_has_no_footprint_is_empty(building: Building) -> None:
+    hollow = dataclasses.replace(building.space("A"), footprint=Polygon())
+    alone = dataclasses.replace(building, spaces=(hollow,), walls=())
+    with pytest.raises(EmptyStoreyError):
+        rasterize_storey(alone, GROUND)
+
+
 def test_a_grid_over_the_cell_budget_is_refused(building: Building) -> None:
     with pytest.raises(GridTooLargeError):
         rasterize_storey(building, GROUND, GridConfig(max_cells=1000))
@@ -256,7 +263,7 @@ def test_scanline_fill_agrees_with_shapely_away_from_the_boundary(
     polygon = shapely.make_valid(
         shapely.convex_hull(shapely.multipoints(points)).union(Polygon(points).buffer(0))
     )
-    if polygon.area < 1e-3:
+    if not isinstance(polygon, Polygon | MultiPolygon) or polygon.area < 1e-3:
         return
     shape = (int(10 / resolution) + 1, int(10 / resolution) + 1)
     mask = geometry_mask([polygon], (0.0, 0.0), resolution, shape)
@@ -300,19 +307,9 @@ def building_grids(name: str) -> tuple[Building, dict[str, OccupancyGrid]]:
 
 
 MODELS = ("sample", *SHARED_MODELS)
-# The IFC reader places this room's centre on a partition wall that crosses its footprint.
-CENTRE_ON_A_WALL = {"xbim_House_broken_door_geometry.ifc"}
-# Office_A: open edges under bulkheads (walls at 2.6-4.2 m, above the band) are not passages in
-# the building model, so rooms the robot can drive between have no door or passage between them.
-UNRECORDED_PASSAGES = {"Office_A_20110811.ifc"}
 
 
-def known(name: str, failures: set[str], reason: str) -> object:
-    marks = [pytest.mark.xfail(reason=reason, strict=True)] if name in failures else []
-    return pytest.param(name, marks=marks, id=name)
-
-
-@pytest.mark.parametrize("name", [known(n, CENTRE_ON_A_WALL, "room centre on a wall") for n in MODELS])
+@pytest.mark.parametrize("name", MODELS)
 def test_every_room_centre_of_a_real_model_is_free(name: str) -> None:
     building, grids = building_grids(name)
     centres = [(g, s) for g in grids.values() for s in building.spaces_on(g.storey)]
@@ -351,7 +348,7 @@ def test_wall_footprints_of_a_real_model_are_occupied_outside_door_openings(name
         assert np.all(grid.cells[inside] == OCCUPIED), storey.name
 
 
-@pytest.mark.parametrize("name", [known(n, CENTRE_ON_A_WALL, "room centre on a wall") for n in MODELS])
+@pytest.mark.parametrize("name", MODELS)
 def test_rooms_joined_by_doors_or_passages_are_joined_in_free_space(name: str) -> None:
     building, grids = building_grids(name)
     split = []
@@ -366,9 +363,7 @@ def test_rooms_joined_by_doors_or_passages_are_joined_in_free_space(name: str) -
     assert not split
 
 
-@pytest.mark.parametrize(
-    "name", [known(n, UNRECORDED_PASSAGES, "open edges under bulkheads are not passages") for n in MODELS]
-)
+@pytest.mark.parametrize("name", MODELS)
 def test_rooms_with_no_connection_are_apart_in_free_space(name: str) -> None:
     building, grids = building_grids(name)
     joined = []

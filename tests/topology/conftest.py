@@ -242,9 +242,3 @@ def is_valid_hyperpath(graph: Hypergraph, path: HyperPath, start: int, goal: int
 def sample() -> Building:
     """The in-memory sample building."""
     return memory_sample()
-
-
-@pytest.fixture(scope="session")
-def sample_graph(sample: Building) -> Hypergraph:
-    """The in-memory sample's map with its own site status."""
-    return build_hypergraph(sample)

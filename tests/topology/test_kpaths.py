@@ -79,3 +79,22 @@ def test_k_best_on_a_ladder_lists_every_rung() -> None:
     best = hyperpath(graph, shortest_sum_b_tree(graph, nw, aw, 0), 5)
     paths = k_best_hyperpaths(graph, nw, aw, best, 10)
     assert [p.nodes for p in paths] == [(0, 1, 5), (0, 2, 5), (0, 3, 5)]
+
+
+@settings(max_examples=100, deadline=None)
+@given(hypergraphs(max_nodes=7, max_arcs=14, max_tails=3, max_heads=2), st.data())
+def test_k_best_on_bf_hypergraphs_gives_valid_distinct_hyperpaths(
+    case: RandomGraph, data: st.DataObject
+) -> None:
+    graph, node_weight, arc_weight = case
+    start = data.draw(st.integers(0, graph.n_nodes - 1))
+    goal = data.draw(st.integers(0, graph.n_nodes - 1))
+    tree = shortest_sum_b_tree(graph, node_weight, arc_weight, start)
+    if not tree.reached(goal):
+        return
+    paths = k_best_hyperpaths(graph, node_weight, arc_weight, hyperpath(graph, tree, goal), 4)
+    assert paths[0] == hyperpath(graph, tree, goal)
+    assert len({p.nodes for p in paths}) == len(paths)
+    assert all(is_valid_hyperpath(graph, p, start, goal) for p in paths)
+    weights = [float(additive_weight(graph, p, node_weight, arc_weight)) for p in paths]
+    assert min(weights) == weights[0] == tree.label[goal]

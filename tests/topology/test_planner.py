@@ -222,3 +222,18 @@ def test_a_hazard_from_the_site_status_of_the_building_is_used(sample: Building)
     result = plan(graph, weights, gid("C01"), gid("C04"))
     assert [r.display_name for r in result.best.rooms][1] == "CORRIDOR VITRE"
     assert np.count_nonzero(weights.node_terms[:, 3]) == 1
+
+
+def test_a_b_arc_path_lists_its_tails_first_and_its_breakdown_sums_to_the_sbt_weight() -> None:
+    """C is entered by the B-arc {A, B} → C: the plan lists A, B, C and W(C) counts both tails."""
+    from birs_core.topology.hypergraph import make_hypergraph
+    from tests.topology.conftest import arc, node
+
+    graph = make_hypergraph([node(0), node(1), node(2)], [arc((0,), (1,)), arc((0, 1), (2,))])
+    weights = compute_weights(graph, WeightsConfig(), NOW)  # every node: 4 + 2, every arc neutral 4
+    result = plan(graph, weights, "N0", "N2")
+    best = result.best
+    assert [r.global_id for r in best.rooms] == ["N0", "N1", "N2"]
+    # W(N1) = 6 + 4 + 6 = 16; W(N2) = 4 + 6 + W(N0) + W(N1) = 32
+    assert best.total_weight == 32.0
+    assert best.breakdown.as_dict() == {"w_m": 16.0, "w_a": 8.0, "w_s": 0.0, "w_h": 0.0, "w_d": 8.0}

@@ -135,3 +135,13 @@ def test_weights_are_never_negative(
     assert np.all(weights.node_terms >= 0)
     assert np.all(np.isfinite(weights.node))
     assert np.allclose(weights.node, weights.node_terms.sum(axis=1))
+
+
+def test_numbers_are_normalised_and_shapes_checked() -> None:
+    config = WeightsConfig(hazard_active=np.int64(3), area_weights=[1, 2, 3])  # type: ignore[arg-type]
+    assert config == WeightsConfig(hazard_active=3.0, area_weights=(1.0, 2.0, 3.0))
+    assert isinstance(config.hazard_active, float)
+    with pytest.raises(WeightsError, match="material.glass: expected a number"):
+        WeightsConfig(material_glass=(1.0, 2.0))  # type: ignore[arg-type]
+    with pytest.raises(WeightsError, match="scan.weights: expected a list"):
+        WeightsConfig(scan_weights=3.0)  # type: ignore[arg-type]

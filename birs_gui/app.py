@@ -1,0 +1,91 @@
+"""The whole dashboard: the state, the Zenoh client and the panels, laid out as the paper's GUI.
+
+``App.from_env()`` is what ``notebooks/dashboard.ipynb`` calls: it reads the robot's endpoint
+from the environment (``birs dashboard`` and ``birs demo`` set it), opens the Zenoh session and
+builds the widgets; ``App(state, actions)`` builds the same page around any :class:`Actions`
+(the tests pass a recorder and write the state themselves).
+"""
+
+from __future__ import annotations
+
+import ipywidgets as w
+
+from birs_gui.client import RobotClient
+from birs_gui.config import DashboardConfig
+from birs_gui.geometry import MapStyle
+from birs_gui.state import DashboardState
+from birs_gui.views import Actions
+from birs_gui.views.attributes import AttributePanel
+from birs_gui.views.header import Header
+from birs_gui.views.map_view import MapView
+from birs_gui.views.status import StatusLine
+from birs_gui.views.summary import PathSummary
+from birs_gui.views.weights_editor import WeightEditor
+
+__all__ = ["CSS", "App"]
+
+CSS = """
+<style>
+.birs-app { font-family: sans-serif; }
+.birs-weight-invalid input { border: 2px solid #d62728 !important; background: #fde2e1 !important; }
+.birs-weight-error { color: #d62728; font-size: 12px; }
+.birs-glass { color: #0b6fa4; font-weight: bold; background: #dff1fb; }
+.birs-hazard-on { color: #d62728; font-weight: bold; }
+.birs-scan-stale { color: #c26a00; }
+.birs-room-table th { text-align: left; padding-right: 6px; vertical-align: top; }
+.birs-walls { margin: 0; padding-left: 14px; }
+.birs-room-label { font-size: 11px; font-weight: bold; text-align: center; color: #1b2a49;
+  text-shadow: 0 0 3px #fff, 0 0 3px #fff; white-space: normal; line-height: 12px; }
+.birs-room-hazard { color: #b00000; }
+.birs-room-stale { color: #8a4b00; }
+.leaflet-div-icon { background: transparent; border: none; pointer-events: none !important; }
+.birs-legend { font-size: 12px; }
+.birs-legend-item { margin-right: 10px; white-space: nowrap; }
+.birs-legend-item span { display: inline-block; width: 10px; height: 10px; margin-right: 3px; }
+.birs-connection-offline { color: #fff; background: #d62728; padding: 2px 6px; border-radius: 3px; }
+.birs-connection-online { color: #fff; background: #2ca02c; padding: 2px 6px; border-radius: 3px; }
+.birs-state { font-weight: bold; }
+.birs-message-list { margin: 0; font-size: 12px; color: #444; }
+.birs-site-saved, .birs-weights-saved { color: #2ca02c; font-weight: bold; }
+.birs-site-error, .birs-weights-error { color: #d62728; }
+.birs-map { background: #ffffff; }
+</style>
+"""
+
+
+class App:
+    """Header on top; attributes, map and weight editor side by side; summary and status below."""
+
+    def __init__(
+        self, state: DashboardState, actions: Actions, style: MapStyle | None = None, client: RobotClient | None = None
+    ) -> None:
+        self.state = state
+        self.client = client
+        style = style or MapStyle()
+        self.header = Header(state, actions)
+        self.attributes = AttributePanel(state, actions)
+        self.map = MapView(state, style)
+        self.weights = WeightEditor(state, actions)
+        self.summary = PathSummary(state, actions, (style.path, *style.alternatives))
+        self.status = StatusLine(state)
+        centre = w.VBox([self.map.widget, self.summary.widget, self.status.widget],
+                        layout=w.Layout(flex="1 1 auto", min_width="440px"))
+        body = w.HBox([self.attributes.widget, centre, self.weights.widget],
+                      layout=w.Layout(align_items="flex-start", width="100%"))
+        self.widget = w.VBox([w.HTML(CSS), self.header.widget, body], layout=w.Layout(width="100%"))
+        self.widget.add_class("birs-app")
+
+    @classmethod
+    def from_env(cls, config: DashboardConfig | None = None) -> App:
+        """Read the settings from the environment, open the Zenoh session and build the page."""
+        config = config or DashboardConfig.from_env()
+        state = DashboardState(messages_kept=config.messages_kept)
+        if config.robot_id is not None:
+            state.robot_id = config.robot_id
+        client = RobotClient.open(state, config)
+        return cls(state, client, client=client)
+
+    def close(self) -> None:
+        """Close the Zenoh session (the kernel's shutdown does it too)."""
+        if self.client is not None:
+            self.client.close()

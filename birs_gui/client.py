@@ -1,0 +1,417 @@
+"""The dashboard's Zenoh client: it watches robots come and go and speaks only the BIRS protocol.
+
+Robots are found by their liveliness tokens (``birs/*/alive``); the followed robot's pose,
+status, path, scan and events are subscribed under ``birs/<id>/``, and its building, maps and
+weights are queried again each time its token comes back, so a restarted robot reappears on
+the page without a reload. The session is a Zenoh peer that connects to the robot's endpoint
+with multicast scouting off and retries the connection while the robot is away.
+
+Zenoh calls back on its own threads; every state change is posted to the kernel's event loop
+(``post``), where the widgets live. Poses and scans are coalesced there: only the newest one is
+drawn, at most ``pose_rate_hz`` / ``scan_rate_hz`` times a second.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import itertools
+import json
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import numpy as np
+import zenoh
+
+from birs_core.protocol import keys
+from birs_core.protocol.errors import MessageError
+from birs_core.protocol.messages import (
+    VERSION,
+    BuildingReply,
+    ErrorReply,
+    Event,
+    GoalCommand,
+    MapReply,
+    PathMessage,
+    PlanQuery,
+    PlanReply,
+    Pose,
+    Scan,
+    SiteCommand,
+    Status,
+    StopCommand,
+    WeightsCommand,
+    WeightsReply,
+    decode,
+    encode,
+)
+from birs_core.topology.weights import WeightsConfig
+from birs_gui.config import DashboardConfig
+from birs_gui.errors import DashboardConfigError, RobotUnreachable
+from birs_gui.geometry import subsample
+from birs_gui.state import DashboardState
+from birs_gui.weights_form import config_to_json
+
+__all__ = ["Post", "RobotClient", "event_loop_post", "zenoh_config"]
+
+Post = Callable[[Callable[[], None]], None]
+"""Runs a function on the thread that owns the widgets."""
+
+T = TypeVar("T")
+
+
+def event_loop_post() -> Post:
+    """Post to the running event loop (the kernel's), or call at once when there is none (tests)."""
+    try:
+        loop = asyncio.get_running_loop()
+    except RuntimeError:
+        return lambda fn: fn()
+
+    def post(fn: Callable[[], None]) -> None:
+        if not loop.is_closed():
+            loop.call_soon_threadsafe(fn)
+
+    return post
+
+
+def zenoh_config(config: DashboardConfig) -> zenoh.Config:
+    """A peer that connects to ``config.connect`` (or the given file), multicast scouting off."""
+    try:
+        if config.zenoh_config is not None:
+            conf = zenoh.Config.from_file(str(config.zenoh_config))
+        else:
+            conf = zenoh.Config()
+            conf.insert_json5("mode", json.dumps("peer"))
+            conf.insert_json5("connect/endpoints", json.dumps([config.connect]))
+            conf.insert_json5("listen/endpoints", "[]")
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        period_ms = int(config.reconnect_period_s * 1000)
+        conf.insert_json5(
+            "connect/retry",
+            json.dumps({"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}),
+        )
+    except (zenoh.ZError, ValueError) as exc:
+        raise DashboardConfigError(f"Zenoh configuration refused: {exc}") from exc
+    return conf
+
+
+class RobotClient:
+    """One Zenoh session serving one dashboard state; use as a context manager or :meth:`close`."""
+
+    def __init__(self, session: zenoh.Session, state: DashboardState, config: DashboardConfig, post: Post) -> None:
+        self.session = session
+        self.state = state
+        self.config = config
+        self._post = post
+        self._ids = itertools.count(1)
+        self._prefix = f"gui-{id(self):x}-"
+        self._subscribers: list[Any] = []
+        self._lock = threading.Lock()
+        self._latest: dict[str, Any] = {}  # "pose" / "scan" → newest message not drawn yet
+        self._scheduled: set[str] = set()
+        self._drawn_at: dict[str, float] = {}
+        self._closed = False
+        state.observe(self._on_robot, names=["robot_id"])
+        state.observe(self._on_storey, names=["storey"])
+        self._liveliness = session.liveliness().declare_subscriber(
+            keys.ALIVE_ANY, self._on_alive, history=True
+        )
+        if state.robot_id is not None:
+            self._follow(state.robot_id)
+
+    @classmethod
+    def open(cls, state: DashboardState, config: DashboardConfig, post: Post | None = None) -> RobotClient:
+        """Open the session (it keeps retrying the robot's endpoint until the robot is up)."""
+        try:
+            session = zenoh.open(zenoh_config(config))
+        except zenoh.ZError as exc:
+            raise RobotUnreachable(f"cannot open a Zenoh session towards {config.connect}: {exc}") from exc
+        return cls(session, state, config, post or event_loop_post())
+
+    def __enter__(self) -> RobotClient:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Undeclare everything and close the session."""
+        if self._closed:
+            return
+        self._closed = True
+        self.state.unobserve(self._on_robot, names=["robot_id"])
+        self.state.unobserve(self._on_storey, names=["storey"])
+        self.session.close()
+
+    # -- presence ----------------------------------------------------------------------------
+
+    def _on_alive(self, sample: zenoh.Sample) -> None:
+        try:
+            robot = keys.robot_id_of(str(sample.key_expr))
+        except keys.InvalidKeyError:
+            return
+        alive = sample.kind == zenoh.SampleKind.PUT
+        self._post(lambda: self._apply_alive(robot, alive))
+
+    def _apply_alive(self, robot: str, alive: bool) -> None:
+        state = self.state
+        preferred = self.config.robot_id
+        was_online = state.online
+        if alive and preferred == robot and state.robot_id != robot:
+            state.robot_id = robot
+        state.set_robot_alive(robot, alive)
+        if robot != state.robot_id:
+            return
+        if alive and not was_online:
+            state.add_message(f"robot {robot} is up")
+            self._query_robot(robot)
+        elif not alive:
+            state.add_message(f"robot {robot} is offline")
+
+    def _on_robot(self, change: dict[str, Any]) -> None:
+        robot = change["new"]
+        for subscriber in self._subscribers:
+            subscriber.undeclare()
+        self._subscribers = []
+        if robot is not None:
+            self._follow(robot)
+
+    def _follow(self, robot: str) -> None:
+        """Subscribe to the robot's publications and, if it is up, query what it serves."""
+        declare = self.session.declare_subscriber
+        self._subscribers = [
+            declare(keys.pose(robot), self._coalesced("pose", robot, Pose)),
+            declare(keys.scan(robot), self._coalesced("scan", robot, Scan)),
+            declare(keys.status(robot), self._decoded(robot, Status, self.state.apply_status)),
+            declare(keys.path(robot), self._decoded(robot, PathMessage, self.state.apply_path)),
+            declare(keys.events(robot), self._decoded(robot, Event, self._apply_event)),
+        ]
+        with self.state.hold_trait_notifications():
+            self.state.online = robot in self.state.robots
+            for name in ("building", "weights", "plan", "path", "pose", "status", "scan"):
+                setattr(self.state, name, None)
+            self.state.maps = {}
+        if self.state.online:
+            self._query_robot(robot)
+
+    def _apply_event(self, event: Event) -> None:
+        self.state.apply_event(event)
+        if event["kind"] == "ack" and event["command"] in ("site", "weights"):
+            self.refresh_building()  # the rooms' hazard, scan date and weights changed
+            if event["command"] == "weights":
+                robot = self.state.robot_id
+                assert robot is not None
+                self._query(keys.weights(robot), None, WeightsReply, self._apply_weights)
+
+    def _apply_weights(self, reply: WeightsReply) -> None:
+        self.state.weights = dict(reply["weights"])
+
+    def _query_robot(self, robot: str) -> None:
+        self._query(keys.building(robot), None, BuildingReply, self._apply_building)
+        self._query(keys.weights(robot), None, WeightsReply, self._apply_weights)
+
+    def _apply_building(self, reply: BuildingReply) -> None:
+        self.state.apply_building(reply)
+        self._query_map(self.state.storey)
+
+    def _on_storey(self, change: dict[str, Any]) -> None:
+        if change["new"] not in self.state.maps:
+            self._query_map(change["new"])
+
+    def _query_map(self, storey: str | None) -> None:
+        if storey is None or self.state.robot_id is None:
+            return
+        self._query(keys.map_(self.state.robot_id, storey), None, MapReply, self.state.apply_map)
+
+    # -- subscriptions -----------------------------------------------------------------------
+
+    def _decoded(self, robot: str, kind: type[T], apply: Callable[[T], None]) -> Callable[[zenoh.Sample], None]:
+        def callback(sample: zenoh.Sample) -> None:
+            try:
+                message = decode(sample.payload.to_bytes(), kind)
+            except MessageError as exc:
+                self._post(lambda: self.state.add_message(f"bad message on {sample.key_expr}: {exc}"))
+                return
+            self._post(lambda: self._if_following(robot, lambda: apply(message)))
+
+        return callback
+
+    def _if_following(self, robot: str, fn: Callable[[], None]) -> None:
+        if self.state.robot_id == robot:
+            fn()
+
+    def _coalesced(self, name: str, robot: str, kind: type[Any]) -> Callable[[zenoh.Sample], None]:
+        """Keep only the newest message; draw it at most at the configured rate."""
+
+        def callback(sample: zenoh.Sample) -> None:
+            try:
+                message = decode(sample.payload.to_bytes(), kind)
+            except MessageError:
+                return
+            with self._lock:
+                self._latest[name] = (robot, message)
+                if name in self._scheduled:
+                    return
+                self._scheduled.add(name)
+            self._post(lambda: self._draw(name))
+
+        return callback
+
+    def _draw(self, name: str) -> None:
+        rate = self.config.pose_rate_hz if name == "pose" else self.config.scan_rate_hz
+        wait = self._drawn_at.get(name, 0.0) + 1.0 / rate - time.monotonic()
+        if wait > 0:
+            try:
+                asyncio.get_running_loop().call_later(wait, self._draw, name)
+                return
+            except RuntimeError:
+                pass
+        with self._lock:
+            robot, message = self._latest.pop(name)
+            self._scheduled.discard(name)
+        self._drawn_at[name] = time.monotonic()
+        if robot != self.state.robot_id:
+            return
+        if name == "pose":
+            self.state.apply_pose(message)
+        else:
+            self.state.scan = subsample(message["points"], self.config.scan_max_points)
+
+    # -- queries -----------------------------------------------------------------------------
+
+    def _query(
+        self,
+        key: str,
+        payload: dict[str, Any] | None,
+        kind: type[T],
+        apply: Callable[[T], None],
+        fail: Callable[[str], None] | None = None,
+    ) -> None:
+        """Ask ``key``; ``apply`` the first good reply or ``fail`` with a message (no reply, refused)."""
+        answered = threading.Event()
+
+        def report(text: str) -> None:
+            if fail is not None:
+                fail(text)
+            else:
+                self.state.add_message(text)
+
+        def on_reply(reply: zenoh.Reply) -> None:
+            if answered.is_set():
+                return
+            answered.set()
+            if reply.ok is not None:
+                try:
+                    message = decode(reply.ok.payload.to_bytes(), kind)
+                except MessageError as exc:
+                    error = f"{key}: {exc}"
+                    self._post(lambda: report(error))
+                    return
+                self._post(lambda: apply(message))
+            else:
+                text = _error_text(reply.err.payload.to_bytes() if reply.err is not None else b"")
+                self._post(lambda: report(text))
+
+        def on_done() -> None:
+            if not answered.is_set():
+                self._post(lambda: report(f"no answer from {key} within {self.config.query_timeout_s:g} s"))
+
+        kwargs: dict[str, Any] = {"timeout": self.config.query_timeout_s}
+        if payload is not None:
+            kwargs["payload"] = encode(payload)
+        self.session.get(key, zenoh.handlers.Callback(on_reply, on_done), **kwargs)
+
+    # -- what the supervisor does ------------------------------------------------------------
+
+    def _next_id(self) -> str:
+        return f"{self._prefix}{next(self._ids)}"
+
+    def _robot(self) -> str | None:
+        robot = self.state.robot_id
+        if robot is None or not self.state.online:
+            self.state.add_message("no robot online")
+            return None
+        return robot
+
+    def request_plan(self, to: str) -> None:
+        """Generate path: from the robot's room to ``to`` (a GlobalId), with the weights in force."""
+        robot = self._robot()
+        if robot is None:
+            return
+        start = self.state.current_room()
+        if start is None:
+            self.state.plan_error = "the robot's room is not known yet"
+            return
+        query: PlanQuery = {"v": VERSION, "from": start, "to": to, "alternatives": self.config.alternatives}
+
+        def fail(text: str) -> None:
+            with self.state.hold_trait_notifications():
+                self.state.plan = None
+                self.state.warning_open = False
+                self.state.plan_error = text
+
+        self._query(keys.plan(robot), dict(query), PlanReply, self.state.apply_plan, fail)
+
+    def send_goal(self, to: str) -> str | None:
+        """Move Robot: plan from the robot's room to ``to`` (a GlobalId) and go; the command id."""
+        robot = self._robot()
+        if robot is None:
+            return None
+        command: GoalCommand = {"v": VERSION, "id": self._next_id(), "to": to}
+        self.session.put(keys.cmd(robot, "goal"), encode(command))
+        return str(command["id"])
+
+    def stop(self) -> None:
+        """Stop: the robot halts within one control cycle."""
+        robot = self._robot()
+        if robot is not None:
+            command: StopCommand = {"v": VERSION, "id": self._next_id()}
+            self.session.put(keys.cmd(robot, "stop"), encode(command))
+
+    def save_weights(self, config: WeightsConfig) -> None:
+        """Save: the robot puts these weights in force and writes its weights file; acked by event."""
+        robot = self._robot()
+        if robot is None:
+            return
+        command: WeightsCommand = {"v": VERSION, "id": self._next_id(), "weights": config_to_json(config)}
+        with self.state.hold_trait_notifications():
+            self.state.weights_pending = str(command["id"])
+            self.state.weights_state = "saving…"
+        self.session.put(keys.cmd(robot, "weights"), encode(command))
+
+    def save_site(
+        self, room: str, *, hazard: bool, description: str, last_scan_date: str | None, set_scan: bool
+    ) -> None:
+        """Save a room's hazard (and scan date when ``set_scan``); shown saved once acknowledged."""
+        robot = self._robot()
+        if robot is None:
+            return
+        command: SiteCommand = {
+            "v": VERSION,
+            "id": self._next_id(),
+            "room": room,
+            "hazard": hazard,
+            "hazard_description": description,
+        }
+        if set_scan:
+            command["last_scan_date"] = last_scan_date
+        with self.state.hold_trait_notifications():
+            self.state.site_pending = {**self.state.site_pending, str(command["id"]): room}
+            self.state.site_state = "saving…"
+        self.session.put(keys.cmd(robot, "site"), encode(command))
+
+    def refresh_building(self) -> None:
+        """Ask the building again (rooms' hazard, scan dates and weights change after a site save)."""
+        robot = self.state.robot_id
+        if robot is not None:
+            self._query(keys.building(robot), None, BuildingReply, self._apply_building)
+
+
+def _error_text(payload: bytes) -> str:
+    """The message of an error reply, or the raw payload when it is not one."""
+    try:
+        reply = decode(payload, ErrorReply)
+    except MessageError:
+        return payload.decode("utf-8", "replace") or "the robot refused the query"
+    return reply["error"]

@@ -1,0 +1,168 @@
+"""The dashboard's state: one ``traitlets`` model that the Zenoh client writes and the views observe.
+
+Everything the supervisor sees is derived from these traits, so a view never asks another view
+for anything and the robot's messages land in one place. Messages are kept as the protocol's
+decoded ``TypedDict`` documents (``birs_core.protocol.messages``); the client validates them
+before they get here. All writes happen on the kernel's event loop (the client posts them there),
+so observers may touch widgets.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Any, cast
+
+import numpy as np
+import traitlets as t
+
+from birs_core.protocol.messages import (
+    BuildingReply,
+    Event,
+    MapReply,
+    PathMessage,
+    PlanReply,
+    Pose,
+    RoomJson,
+    Status,
+    WeightsJson,
+)
+from birs_gui.weights_form import config_from_json
+
+__all__ = ["DashboardState"]
+
+
+class DashboardState(t.HasTraits):
+    """What the dashboard knows of its robots, the building and the mission."""
+
+    robots = t.List(t.Unicode(), help="ids of the robots whose liveliness token is up, sorted")
+    robot_id = t.Unicode(None, allow_none=True, help="the robot the dashboard follows")
+    online = t.Bool(False, help="whether the followed robot's liveliness token is up")
+    building = t.Dict(default_value=None, allow_none=True, help="the robot's BuildingReply")
+    storey = t.Unicode(None, allow_none=True, help="GlobalId of the storey shown")
+    maps = t.Dict(help="storey GlobalId -> MapReply")
+    weights = t.Dict(default_value=None, allow_none=True, help="the WeightsJson in force on the robot")
+    destination = t.Unicode(None, allow_none=True, help="GlobalId of the destination room")
+    selected_room = t.Unicode(None, allow_none=True, help="GlobalId of the room in the attribute panel")
+    plan = t.Dict(default_value=None, allow_none=True, help="the PlanReply of the last Generate path")
+    plan_error = t.Unicode("", help="why the last Generate path failed")
+    warning_open = t.Bool(False, help="the hazard banner waits for go anyway / pick another")
+    path = t.Dict(default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs")
+    pose = t.Dict(default_value=None, allow_none=True, help="the robot's last Pose")
+    pose_count = t.Int(0, help="poses drawn since the page opened")
+    scan = t.Instance(np.ndarray, allow_none=True, help="(n, 2) lidar hits in the map frame [m]")
+    status = t.Dict(default_value=None, allow_none=True, help="the robot's last Status")
+    messages = t.List(t.Unicode(), help="robot messages and errors, newest first")
+    messages_kept = t.Int(6, min=1)
+    site_pending = t.Dict(help="command id -> room GlobalId of site commands not acknowledged yet")
+    site_state = t.Unicode("", help="the site controls' feedback: saving..., saved, or the error")
+    weights_state = t.Unicode("", help="the weight editor's feedback: saving..., saved, or the error")
+    weights_pending = t.Unicode(None, allow_none=True, help="id of the weights command awaiting its ack")
+    show_truth = t.Bool(False, help="draw the simulator's ground truth beside the AMCL estimate")
+    today = t.Instance(dt.date, help="the reference date of scan ages")
+
+    @t.default("today")
+    def _today(self) -> dt.date:
+        return dt.date.today()
+
+    # -- reading -----------------------------------------------------------------------------
+
+    def rooms(self) -> list[RoomJson]:
+        """Every room of the building, in the robot's order."""
+        return [] if self.building is None else list(cast(BuildingReply, self.building)["rooms"])
+
+    def room(self, global_id: str | None) -> RoomJson | None:
+        """The room with this GlobalId, or None."""
+        return next((r for r in self.rooms() if r["global_id"] == global_id), None)
+
+    def rooms_on(self, storey: str | None) -> list[RoomJson]:
+        """The rooms of one storey."""
+        return [r for r in self.rooms() if r["storey"] == storey]
+
+    def storey_name(self, global_id: str | None) -> str:
+        """A storey's name, or ``""``."""
+        if self.building is None:
+            return ""
+        storeys = cast(BuildingReply, self.building)["storeys"]
+        return next((s["name"] for s in storeys if s["global_id"] == global_id), "")
+
+    def current_room(self) -> str | None:
+        """Display name of the room the robot is in: its status, else its last pose."""
+        if self.status is not None and self.status.get("current_room"):
+            return cast(Status, self.status)["current_room"]
+        if self.pose is not None:
+            return cast(Pose, self.pose)["room"]
+        return None
+
+    def stale_days(self) -> float:
+        """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
+        weights = cast(WeightsJson | None, self.weights) or {}
+        return float(config_from_json(weights).scan_thresholds_days[-1])
+
+    # -- writing (from the client) -----------------------------------------------------------
+
+    def apply_building(self, reply: BuildingReply) -> None:
+        """A new building: storey, destination and plan restart from it, keeping what still exists."""
+        with self.hold_trait_notifications():
+            ids = {r["global_id"] for r in reply["rooms"]}
+            storeys = [s["global_id"] for s in reply["storeys"]]
+            self.building = cast(dict[str, Any], reply)
+            if self.storey not in storeys:
+                self.storey = storeys[0] if storeys else None
+            if self.destination not in ids:
+                self.destination = None
+            if self.selected_room not in ids:
+                self.selected_room = self.destination
+            self.maps = {k: v for k, v in self.maps.items() if k in storeys}
+
+    def apply_map(self, reply: MapReply) -> None:
+        """One storey's grid arrived."""
+        self.maps = {**self.maps, reply["storey"]: cast(dict[str, Any], reply)}
+
+    def apply_plan(self, reply: PlanReply) -> None:
+        """Generate path's answer: the paths, and the banner if path 1 warns."""
+        with self.hold_trait_notifications():
+            self.plan = cast(dict[str, Any], reply)
+            self.plan_error = ""
+            self.warning_open = bool(reply["warning"]["active"])
+
+    def apply_pose(self, pose: Pose) -> None:
+        """A pose drawn."""
+        with self.hold_trait_notifications():
+            self.pose = cast(dict[str, Any], pose)
+            self.pose_count += 1
+
+    def apply_status(self, status: Status) -> None:
+        """The mission state changed (or its 1 Hz repeat)."""
+        self.status = cast(dict[str, Any], status)
+
+    def apply_path(self, message: PathMessage) -> None:
+        """The robot chose (or replanned) its path."""
+        self.path = cast(dict[str, Any], message)
+
+    def apply_event(self, event: Event) -> None:
+        """An acknowledgement, an error, or something that happened on the mission."""
+        kind, message, command, command_id = event["kind"], event["message"], event["command"], event["id"]
+        key = None if command_id is None else str(command_id)
+        with self.hold_trait_notifications():
+            if command == "site" and key in self.site_pending:
+                self.site_pending = {k: v for k, v in self.site_pending.items() if k != key}
+                self.site_state = "saved" if kind == "ack" else f"not saved: {message}"
+            if command == "weights" and key is not None and key == self.weights_pending:
+                self.weights_pending = None
+                self.weights_state = "saved" if kind == "ack" else f"not saved: {message}"
+            if kind != "ack" or command not in ("site", "weights"):
+                self.add_message(f"{kind}: {message}" if message else kind)
+
+    def add_message(self, text: str) -> None:
+        """Put a line at the top of the status line's messages."""
+        self.messages = [text, *self.messages][: self.messages_kept]
+
+    def set_robot_alive(self, robot_id: str, alive: bool) -> None:
+        """A liveliness token appeared or vanished; the first robot up is followed."""
+        with self.hold_trait_notifications():
+            robots = set(self.robots)
+            robots.add(robot_id) if alive else robots.discard(robot_id)
+            self.robots = sorted(robots)
+            if self.robot_id is None and alive:
+                self.robot_id = robot_id
+            self.online = self.robot_id in robots

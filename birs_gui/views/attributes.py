@@ -1,0 +1,116 @@
+"""The left panel: the selected room's attributes, and the site controls that change them.
+
+Hazard and scan date are saved through the robot's ``cmd/site`` and shown saved only once the
+robot acknowledges them (``state.site_state``); until then the panel says "saving…".
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import html
+from typing import Any
+
+import ipywidgets as w
+
+from birs_core.protocol.messages import RoomJson
+from birs_gui.geometry import room_condition, scan_age_days
+from birs_gui.state import DashboardState
+from birs_gui.views import Actions
+
+__all__ = ["AttributePanel", "room_table"]
+
+
+def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: float) -> str:
+    """The room's attributes as an HTML table; glass walls carry the ``birs-glass`` class."""
+    e = html.escape
+    walls = []
+    for wall in room["walls"]:
+        materials = ", ".join(wall["materials"]) or "no material"
+        css = ' class="birs-glass"' if wall["is_glass"] else ""
+        walls.append(f"<li{css}>{e(wall['name'] or wall['ifc_class'])}: {e(materials)}</li>")
+    age = scan_age_days(room, today)
+    scan = "never scanned" if age is None else f"{room['last_scan_date']} ({age} d ago)"
+    condition = room_condition(room, today, stale_days)
+    hazard = (
+        f'<span class="birs-hazard-on">yes{": " + e(room["hazard_description"]) if room["hazard_description"] else ""}</span>'
+        if room["hazard"]
+        else "no"
+    )
+    rows = [
+        ("Name", e(room["name"])),
+        ("LongName", e(room["long_name"] or "—")),
+        ("GlobalId", f"<code>{e(room['global_id'])}</code>"),
+        ("Storey", e(storey_name or "—")),
+        ("Area", f"{room['area_m2']:.1f} m²"),
+        ("Centre", f"({room['center'][0]:.2f}, {room['center'][1]:.2f}) m"),
+        ("Walls", f"<ul class='birs-walls'>{''.join(walls) or '<li>none found</li>'}</ul>"),
+        ("Last scan", f'<span class="birs-scan-{condition}">{e(scan)}</span>'),
+        ("Hazard", hazard),
+        ("Weight W_V", f"{room['weight']:g} = " + " + ".join(f"{k} {v:g}" for k, v in room["weight_terms"].items())),
+    ]
+    body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
+    return f'<h3 class="birs-room-title">{e(room["display_name"])}</h3><table class="birs-room-table">{body}</table>'
+
+
+class AttributePanel:
+    """What BIRS knows of one room, and the hazard and scan-date controls."""
+
+    def __init__(self, state: DashboardState, actions: Actions) -> None:
+        self.state = state
+        self.actions = actions
+        self.table = w.HTML("<i>Choose a room: in the drop-down, or click it on the map.</i>")
+        self.table.add_class("birs-attributes")
+        self.hazard = w.Checkbox(description="construction hazard", indent=False)
+        self.hazard.add_class("birs-hazard-toggle")
+        self.description = w.Text(placeholder="what is going on", description="Activity")
+        self.description.add_class("birs-hazard-description")
+        self.scan_date = w.DatePicker(description="Scanned on")
+        self.scan_date.add_class("birs-scan-date")
+        self.save = w.Button(description="Save site status", icon="save")
+        self.save.add_class("birs-site-save")
+        self.feedback = w.HTML()
+        self.feedback.add_class("birs-site-state")
+        self.controls = w.VBox([self.hazard, self.description, self.scan_date, self.save, self.feedback])
+        self.widget = w.VBox([self.table, self.controls], layout=w.Layout(width="300px"))
+        self.widget.add_class("birs-left")
+        self.save.on_click(lambda _: self.on_save())
+        state.observe(self._on_room, names=["selected_room", "building", "weights", "today"])
+        state.observe(self._on_feedback, names=["site_state"])
+        self._on_room()
+
+    def _on_room(self, _: object = None) -> None:
+        state = self.state
+        room = state.room(state.selected_room)
+        self.controls.layout.display = "none" if room is None else None
+        if room is None:
+            return
+        self.table.value = room_table(room, state.storey_name(room["storey"]), state.today, state.stale_days())
+        self.hazard.value = room["hazard"]
+        self.description.value = room["hazard_description"]
+        day = room["last_scan_date"]
+        self.scan_date.value = None if day is None else dt.date.fromisoformat(day)
+
+    def _on_feedback(self, change: dict[str, Any]) -> None:
+        text = change["new"]
+        css = "saved" if text == "saved" else "pending" if text.startswith("saving") else "error"
+        self.feedback.value = f'<span class="birs-site-{css}">{html.escape(text)}</span>' if text else ""
+
+    def on_save(self) -> None:
+        """Send the controls' values; the panel shows them saved after the robot's ack."""
+        room = self.state.room(self.state.selected_room)
+        if room is None:
+            return
+        day: dt.date | None = self.scan_date.value
+        current = room["last_scan_date"]
+        new = None if day is None else day.isoformat()
+        self.actions.save_site(
+            room["display_name"] if _unique_name(self.state, room) else room["global_id"],
+            hazard=bool(self.hazard.value),
+            description=self.description.value if self.hazard.value else "",
+            last_scan_date=new,
+            set_scan=new != current,
+        )
+
+
+def _unique_name(state: DashboardState, room: RoomJson) -> bool:
+    return sum(r["display_name"] == room["display_name"] for r in state.rooms()) == 1

@@ -1,0 +1,160 @@
+"""The header: robot selector, storey selector, destination drop-down and the three mission buttons."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import ipywidgets as w
+
+from birs_gui.state import DashboardState
+from birs_gui.views import Actions
+
+__all__ = ["OFFLINE", "Header", "room_labels"]
+
+OFFLINE = "offline"
+"""What the robot selector shows while no robot's liveliness token is up."""
+
+
+def room_labels(rooms: list[dict[str, Any]]) -> dict[str, str]:
+    """Drop-down label → room GlobalId, sorted by label; a display name used twice gets its Name.
+
+    >>> room_labels([{"display_name": "B", "name": "2", "global_id": "g2"},
+    ...              {"display_name": "A", "name": "1", "global_id": "g1"}])
+    {'A': 'g1', 'B': 'g2'}
+    """
+    counts: dict[str, int] = {}
+    for room in rooms:
+        counts[room["display_name"]] = counts.get(room["display_name"], 0) + 1
+    labels = {}
+    for room in rooms:
+        label = room["display_name"]
+        if counts[label] > 1:
+            label = f"{label} ({room['name'] or room['global_id']})"
+        labels[label] = room["global_id"]
+    return dict(sorted(labels.items(), key=lambda item: item[0].casefold()))
+
+
+class Header:
+    """Choosing a robot, a storey and a destination; Generate path, Move Robot, Stop."""
+
+    def __init__(self, state: DashboardState, actions: Actions) -> None:
+        self.state = state
+        self.actions = actions
+        self._labels: dict[str, str] = {}
+        self._move_when_planned = False  # Move Robot pressed before any path to this destination
+        self.robot = w.Dropdown(description="Robot", options=[OFFLINE], value=OFFLINE, disabled=True)
+        self.robot.add_class("birs-robot")
+        self.connection = w.HTML()
+        self.connection.add_class("birs-connection")
+        self.storey = w.Dropdown(description="Storey", options=[])
+        self.storey.add_class("birs-storey")
+        self.destination = w.Combobox(
+            description="Go to", placeholder="type a room name", ensure_option=True, continuous_update=True
+        )
+        self.destination.add_class("birs-destination")
+        self.generate = w.Button(description="Generate path", icon="route", button_style="info")
+        self.generate.add_class("birs-generate")
+        self.move = w.Button(description="Move Robot", icon="play", button_style="success")
+        self.move.add_class("birs-move")
+        self.stop = w.Button(description="Stop", icon="stop", button_style="danger")
+        self.stop.add_class("birs-stop")
+        self.widget = w.HBox(
+            [self.robot, self.connection, self.storey, self.destination, self.generate, self.move, self.stop],
+            layout=w.Layout(flex_flow="row wrap", align_items="center"),
+        )
+        self.widget.add_class("birs-header")
+
+        self.robot.observe(self._on_robot_chosen, names=["value"])
+        self.storey.observe(self._on_storey_chosen, names=["value"])
+        self.destination.observe(self._on_destination_typed, names=["value"])
+        self.generate.on_click(lambda _: self.on_generate())
+        self.move.on_click(lambda _: self.on_move())
+        self.stop.on_click(lambda _: self.actions.stop())
+        state.observe(self._on_robots, names=["robots", "robot_id", "online"])
+        state.observe(self._on_building, names=["building", "storey"])
+        state.observe(self._on_destination, names=["destination"])
+        state.observe(self._on_plan, names=["plan", "plan_error"])
+        self._on_robots()
+        self._on_building()
+
+    # state → widgets
+    def _on_robots(self, _: object = None) -> None:
+        state = self.state
+        robots = list(state.robots)
+        if state.robot_id is not None and state.robot_id not in robots:
+            robots = sorted([*robots, state.robot_id])
+        options = robots or [OFFLINE]
+        if list(self.robot.options) != options:
+            self.robot.options = options
+        self.robot.value = state.robot_id if state.robot_id in robots else options[0]
+        self.robot.disabled = not robots
+        up = state.online
+        label = f"online: {state.robot_id}" if up else OFFLINE
+        self.connection.value = f'<span class="birs-connection-{"online" if up else "offline"}">{label}</span>'
+        for button in (self.generate, self.move):
+            button.disabled = not up
+
+    def _on_building(self, _: object = None) -> None:
+        building = self.state.building
+        storeys = [] if building is None else building["storeys"]
+        self.storey.options = [(s["name"], s["global_id"]) for s in storeys]
+        if self.state.storey is not None and storeys:
+            self.storey.value = self.state.storey
+        self._labels = room_labels(self.state.rooms())
+        self.destination.options = list(self._labels)
+        self._on_destination()
+
+    def _on_destination(self, _: object = None) -> None:
+        target = self.state.destination
+        label = next((k for k, v in self._labels.items() if v == target), "")
+        if self.destination.value != label:
+            self.destination.value = label
+
+    # widgets → state and actions
+    def _on_robot_chosen(self, change: dict[str, Any]) -> None:
+        if change["new"] not in (OFFLINE, None) and change["new"] != self.state.robot_id:
+            self.state.robot_id = change["new"]
+
+    def _on_storey_chosen(self, change: dict[str, Any]) -> None:
+        if change["new"] is not None:
+            self.state.storey = change["new"]
+
+    def _on_destination_typed(self, change: dict[str, Any]) -> None:
+        room = self._labels.get(change["new"])
+        if room is not None and room != self.state.destination:
+            with self.state.hold_trait_notifications():
+                self.state.destination = room
+                self.state.selected_room = room
+                self.state.plan = None
+                self.state.warning_open = False
+
+    def on_generate(self) -> None:
+        """Ask the planner for the path to the destination."""
+        if self.state.destination is None:
+            self.state.plan_error = "choose a destination first"
+            return
+        self.actions.request_plan(self.state.destination)
+
+    def on_move(self) -> None:
+        """Send the robot; a path that warns needs "go anyway" in the banner first."""
+        state = self.state
+        if state.destination is None:
+            state.plan_error = "choose a destination first"
+            return
+        plan = state.plan
+        if plan is None or plan["room_ids"][-1] != state.destination:
+            self._move_when_planned = True  # plan first: a path that warns needs the banner
+            self.actions.request_plan(state.destination)
+            return
+        if plan["warning"]["active"]:
+            state.warning_open = True  # the banner asks: go anyway, or pick another destination
+            return
+        self.actions.send_goal(state.destination)
+
+    def _on_plan(self, change: dict[str, Any]) -> None:
+        if not self._move_when_planned:
+            return
+        self._move_when_planned = False
+        plan = self.state.plan
+        if change["name"] == "plan" and plan is not None and not plan["warning"]["active"]:
+            self.actions.send_goal(plan["room_ids"][-1])

@@ -1,0 +1,89 @@
+"""The path summary under the map: rooms in order, weight and breakdown, and the hazard banner.
+
+The banner names the rooms that cause the warning and asks for a decision: go anyway (the goal
+is sent) or pick another destination (the drop-down is cleared for a new choice).
+"""
+
+from __future__ import annotations
+
+import html
+from typing import Any
+
+import ipywidgets as w
+
+from birs_gui.state import DashboardState
+from birs_gui.views import Actions
+
+__all__ = ["PathSummary", "path_html"]
+
+
+def path_html(number: int, path: dict[str, Any], colour: str) -> str:
+    """One path as a line of room names, its weight and breakdown."""
+    rooms = " → ".join(html.escape(r) for r in path["rooms"])
+    terms = " + ".join(f"{k} {v:g}" for k, v in path["breakdown"].items())
+    return (
+        f'<div class="birs-path-{number}"><span style="color:{colour}">■</span> <b>path {number}</b>: '
+        f'<span class="birs-path-rooms">{rooms}</span><br>'
+        f'<span class="birs-path-weight">W = {path["total_weight"]:g}</span> = {terms}</div>'
+    )
+
+
+class PathSummary:
+    """The paths of the last Generate path and the warning banner."""
+
+    def __init__(self, state: DashboardState, actions: Actions, colours: tuple[str, ...]) -> None:
+        self.state = state
+        self.actions = actions
+        self.colours = colours  # path 1's, then the alternatives'
+        self.text = w.HTML()
+        self.text.add_class("birs-summary")
+        self.message = w.HTML()
+        self.go_anyway = w.Button(description="Go anyway", icon="exclamation-triangle", button_style="danger")
+        self.go_anyway.add_class("birs-go-anyway")
+        self.pick_another = w.Button(description="Pick another destination", icon="map-marker")
+        self.pick_another.add_class("birs-pick-another")
+        self.banner = w.VBox([self.message, w.HBox([self.go_anyway, self.pick_another])])
+        self.banner.add_class("birs-warning")
+        self.widget = w.VBox([self.banner, self.text])
+        self.go_anyway.on_click(lambda _: self.on_go_anyway())
+        self.pick_another.on_click(lambda _: self.on_pick_another())
+        state.observe(self._on_plan, names=["plan", "plan_error", "warning_open"])
+        self._on_plan()
+
+    def _on_plan(self, _: object = None) -> None:
+        state = self.state
+        plan = state.plan
+        if plan is None:
+            self.text.value = (
+                f'<div class="birs-plan-error">{html.escape(state.plan_error)}</div>' if state.plan_error else ""
+            )
+        else:
+            paths = [plan, *plan["alternatives"]]
+            self.text.value = "".join(
+                path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)]) for i, p in enumerate(paths)
+            )
+        warning = None if plan is None else plan["warning"]
+        show = bool(state.warning_open and warning is not None and warning["active"])
+        self.banner.layout.display = None if show else "none"
+        if show and warning is not None:
+            rooms = ", ".join(html.escape(r) for r in warning["rooms"])
+            self.message.value = (
+                '<div class="birs-warning-text" style="background:#fde2e1;border:2px solid #d62728;'
+                'padding:6px;font-weight:bold">⚠ Hazard on the way: '
+                f'<span class="birs-warning-rooms">{rooms}</span><br>'
+                f'<span style="font-weight:normal">{html.escape(warning["message"])}</span></div>'
+            )
+
+    def on_go_anyway(self) -> None:
+        """Send the robot along the path that warns."""
+        plan = self.state.plan
+        self.state.warning_open = False
+        if plan is not None:
+            self.actions.send_goal(plan["room_ids"][-1])
+
+    def on_pick_another(self) -> None:
+        """Drop this destination so the supervisor chooses another."""
+        with self.state.hold_trait_notifications():
+            self.state.warning_open = False
+            self.state.plan = None
+            self.state.destination = None
