@@ -43,15 +43,12 @@ class AStarConfig:
     cost_weight: float = 2.0  # Smac 2D cost_travel_multiplier: 0 = shortest, larger = farther from walls
     lethal_threshold: int = 253  # cells with cost >= this are blocked; 255 (unknown) always is
     smooth: bool = True  # shortcut the cell path by line of sight in plan_world
-    heuristic_block: int = 8  # block size [cells] of the wall-aware heuristic bound; 0 = octile only
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.cost_weight) and self.cost_weight >= 0.0):
             raise ValueError(f"cost_weight must be finite and >= 0, got {self.cost_weight}")
         if not 1 <= self.lethal_threshold <= 255:
             raise ValueError(f"lethal_threshold must be in 1..255, got {self.lethal_threshold}")
-        if self.heuristic_block < 0 or self.heuristic_block == 1:
-            raise ValueError(f"heuristic_block must be 0 (off) or >= 2 cells, got {self.heuristic_block}")
 
 
 def _step_factors(config: AStarConfig) -> npt.NDArray[np.float64]:
@@ -61,77 +58,6 @@ def _step_factors(config: AStarConfig) -> npt.NDArray[np.float64]:
     factor[config.lethal_threshold :] = -1.0
     factor[_UNKNOWN] = -1.0
     return factor
-
-
-@numba.njit(cache=True, nogil=True)
-def _coarse_bound(
-    cost: np.ndarray, width: int, height: int, factor: np.ndarray, block: int, goal: int
-) -> np.ndarray:  # pragma: no cover - compiled
-    """Lower bounds ``(CH + 2, CW + 2)`` [cells] on the cost to the goal from any cell of each block.
-
-    A block is open if any of its cells is; ``D`` is the 8-connected hop count over open blocks
-    from the goal's block (breadth-first). Sampling a path every ``block`` steps gives a walk of
-    open, adjacent blocks, so a path from a block ``D`` hops away makes at least
-    ``block * (D - 1)`` steps, each costing at least 1. Unreachable blocks and the one-block border
-    are infinite.
-    """
-    cw = (width + block - 1) // block
-    ch = (height + block - 1) // block
-    open_ = np.zeros((ch, cw), np.bool_)
-    for iy in range(height):
-        row = iy // block
-        base = iy * width
-        for ix in range(width):
-            if factor[cost[base + ix]] >= 0.0:
-                open_[row, ix // block] = True
-    hops = np.full((ch, cw), -1, np.int64)
-    queue = np.empty(ch * cw, np.int64)
-    g0 = (goal // width) // block * cw + (goal % width) // block
-    hops[g0 // cw, g0 % cw] = 0
-    queue[0] = g0
-    head = 0
-    tail = 1
-    while head < tail:
-        b = queue[head]
-        head += 1
-        by = b // cw
-        bx = b % cw
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                ny = by + dy
-                nx = bx + dx
-                if 0 <= nx < cw and 0 <= ny < ch and open_[ny, nx] and hops[ny, nx] < 0:
-                    hops[ny, nx] = hops[by, bx] + 1
-                    queue[tail] = ny * cw + nx
-                    tail += 1
-    bound = np.full((ch + 2, cw + 2), np.inf)
-    for by in range(ch):
-        for bx in range(cw):
-            if hops[by, bx] >= 0:
-                bound[by + 1, bx + 1] = block * max(0, hops[by, bx] - 1)
-    return bound
-
-
-@numba.njit(cache=True, nogil=True, inline="always")
-def _block_heuristic(bound: np.ndarray, block: int, x: int, y: int) -> float:  # pragma: no cover
-    """``min`` over the 3 x 3 blocks around ``(x, y)`` of bound + Chebyshev distance to the block.
-
-    Admissible (its own block contributes its bound at distance 0) and consistent: every term is
-    1-Lipschitz in the Chebyshev metric, and a block two away never undercuts the middle one by
-    more than a step, because adjacent open blocks' bounds differ by at most ``block``.
-    """
-    bx = x // block
-    by = y // block
-    u = x - bx * block
-    v = y - by * block
-    best = np.inf
-    for j in range(3):
-        gy = v + 1 if j == 0 else (0 if j == 1 else block - v)
-        for i in range(3):
-            gx = u + 1 if i == 0 else (0 if i == 1 else block - u)
-            val = bound[by + j, bx + i] + max(gx, gy)
-            best = min(best, val)
-    return best
 
 
 @numba.njit(cache=True, nogil=True)
@@ -162,8 +88,6 @@ def _search(
     goal: int,
     factor: np.ndarray,
     diagonal: bool,
-    bound: np.ndarray,
-    block: int,
     state: np.ndarray,
     g: np.ndarray,
     parent: np.ndarray,
@@ -190,7 +114,7 @@ def _search(
     max_factor = 1.0
     for v in range(256):
         max_factor = max(max_factor, factor[v])
-    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * (width + height) + block * n
+    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * (width + height)
     scale = float((1 << (62 - cell_bits)) - 1) / f_bound  # priority quanta per unit of cost
     sentinel = np.int64(0x7FFFFFFFFFFFFFFF)
     # neighbour offsets: 4 orthogonal, then 4 diagonal
@@ -287,10 +211,6 @@ def _search(
                 h = dx + dy + (sqrt2 - 2.0) * min(dx, dy)
             else:
                 h = float(dx + dy)
-            if block > 0:
-                h = max(h, _block_heuristic(bound, block, nx, ny))
-                if h == np.inf:
-                    continue  # the goal's region is not reachable from here
             g[nb] = ng
             parent[nb] = cur
             state[nb] = 1
@@ -426,10 +346,7 @@ def _search_or_raise(
     parent = np.empty(n, np.int32)
     s = start[1] * width + start[0]
     t = goal[1] * width + goal[0]
-    flat = cost.ravel()
-    block = config.heuristic_block
-    bound = _coarse_bound(flat, width, height, factor, block, t) if block else np.zeros((1, 1))
-    if _search(flat, width, height, s, t, factor, config.allow_diagonal, bound, block, state, g, parent) < 0:
+    if _search(cost.ravel(), width, height, s, t, factor, config.allow_diagonal, state, g, parent) < 0:
         raise NoPathFound(f"no traversable path from {describe(start)} to {describe(goal)}")
     path: npt.NDArray[np.int64] = _trace(parent, width, s, t)
     return path

@@ -78,11 +78,11 @@ class RobotProcess:
     def start(self) -> None:
         """Start the robot and wait until it listens."""
         self.starts += 1
-        log = (self.folder / f"robot-{self.starts}.log").open("wb")
         argv = [sys.executable, "-m", "birs_core", "robot", "--listen", self.endpoint,
                 "--site", str(self.folder / "site.json"), "--speed", str(self.speed)]  # fmt: skip
-        self.process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                        start_new_session=True)  # fmt: skip
+        with (self.folder / f"robot-{self.starts}.log").open("wb") as log:
+            self.process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                            start_new_session=True)  # fmt: skip
         wait_for_port(self.port, 60.0, self.process)
 
     def kill(self) -> None:

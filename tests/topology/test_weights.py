@@ -141,7 +141,7 @@ def test_numbers_are_normalised_and_shapes_checked() -> None:
     config = WeightsConfig(hazard_active=np.int64(3), area_weights=[1, 2, 3])  # type: ignore[arg-type]
     assert config == WeightsConfig(hazard_active=3.0, area_weights=(1.0, 2.0, 3.0))
     assert isinstance(config.hazard_active, float)
-    with pytest.raises(WeightsError, match="material.glass: expected a number"):
+    with pytest.raises(WeightsError, match=r"material\.glass: expected a number"):
         WeightsConfig(material_glass=(1.0, 2.0))  # type: ignore[arg-type]
-    with pytest.raises(WeightsError, match="scan.weights: expected a list"):
+    with pytest.raises(WeightsError, match=r"scan\.weights: expected a list"):
         WeightsConfig(scan_weights=3.0)  # type: ignore[arg-type]

@@ -1,0 +1,229 @@
+"""The dashboard in a real browser: Debian's Chromium, a real Voila server and a real robot process.
+
+One page serves the whole module, as one supervisor would use it; each test leaves the robot
+and the page as it found them (no hazard, default weights, robot stopped). Screenshots go to
+each test's temporary folder.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tests.gui.conftest import RobotProcess
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
+
+ROBOT_ARROW = 'path[stroke="#000080"]'  # MapStyle.estimate
+PATH_LINE = 'path[stroke="#1f77b4"]'  # MapStyle.path
+WAYPOINT = 'path[fill="#ffd700"]'  # MapStyle.waypoint
+TIMEOUT_MS = 30_000
+
+
+@pytest.fixture(scope="module")
+def page(browser: Any, voila: str, robot: RobotProcess) -> Iterator[Any]:
+    """The dashboard, opened once, with the robot online and the map drawn."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1000})
+    page = context.new_page()
+    page.requests = []
+    page.on("request", lambda request: page.requests.append(request.url))
+    page.goto(voila)
+    page.wait_for_selector(".birs-connection-online", timeout=60_000)
+    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+    yield page
+    context.close()
+
+
+def shot(page: Any, folder: Path, name: str) -> None:
+    page.screenshot(path=str(folder / f"{name}.png"), full_page=True)
+
+
+def choose_destination(page: Any, name: str) -> None:
+    field = page.locator(".birs-destination input")
+    field.fill(name)
+    field.press("Enter")
+    page.wait_for_function(
+        "name => document.querySelector('.birs-room-title')?.textContent === name", arg=name, timeout=TIMEOUT_MS
+    )
+
+
+def generate(page: Any) -> str:
+    """Click Generate path; the rooms of path 1 as the summary lists them."""
+    before = page.locator(".birs-summary").inner_text()
+    page.locator("button.birs-generate").click()
+    page.wait_for_function(
+        "before => { const s = document.querySelector('.birs-summary');"
+        " return s && s.innerText !== before && s.querySelector('.birs-path-1'); }",
+        arg=before,
+        timeout=TIMEOUT_MS,
+    )
+    return str(page.locator(".birs-path-1 .birs-path-rooms").inner_text())
+
+
+def click_room_on_map(page: Any, name: str) -> None:
+    """Click the room's footprint where its name is written (labels let clicks through)."""
+    label = page.locator(".birs-room-label", has_text=name).first
+    box = label.bounding_box()
+    assert box is not None
+    page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] + 6)
+    page.wait_for_function(
+        "name => document.querySelector('.birs-room-title')?.textContent === name", arg=name, timeout=TIMEOUT_MS
+    )
+
+
+def save_hazard(page: Any, on: bool) -> None:
+    """Tick or untick the hazard box, save, and wait for the robot's acknowledgement."""
+    box = page.locator(".birs-hazard-toggle input")
+    if box.is_checked() != on:
+        box.click()
+    page.locator("button.birs-site-save").click()
+    page.wait_for_selector(".birs-site-saved", timeout=TIMEOUT_MS)
+
+
+def arrow(page: Any) -> str:
+    return str(page.locator(ROBOT_ARROW).get_attribute("d"))
+
+
+def wait_state(page: Any, state: str, timeout_ms: int = TIMEOUT_MS) -> None:
+    page.wait_for_selector(f".birs-state-{state}", timeout=timeout_ms)
+
+
+def test_page_renders_the_grid_and_rooms_without_web_tiles(page: Any, tmp_path: Path) -> None:
+    overlay = page.locator(".birs-map img.leaflet-image-layer")
+    assert overlay.get_attribute("src").startswith("data:image/png;base64,")
+    box = overlay.bounding_box()
+    assert box is not None and box["width"] > 300 and box["height"] > 150
+    labels = page.locator(".birs-room-label").all_inner_texts()
+    assert len(labels) == 11
+    assert {"CORRIDOR OUEST", "CORRIDOR EST", "CORRIDOR VITRE", "ARCHIVES 105"} <= set(labels)
+    assert page.locator(".leaflet-tile").count() == 0
+    assert page.locator(".leaflet-tile-pane img").count() == 0
+    tiles = [u for u in page.requests if "tile" in u or "openstreetmap" in u or "{z}" in u]
+    assert tiles == []
+    assert page.locator(ROBOT_ARROW).count() == 1
+    shot(page, tmp_path, "map")
+
+
+def test_generate_path_to_corridor_est_lists_the_rooms_and_draws_the_path(page: Any, tmp_path: Path) -> None:
+    choose_destination(page, "CORRIDOR EST")
+    assert generate(page) == "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST"
+    assert "W = 40" in page.locator(".birs-path-1").inner_text()
+    assert page.locator(PATH_LINE).count() == 1
+    assert page.locator(WAYPOINT).count() == 5  # 3 room centres, 2 passages
+    assert page.locator(".birs-path-2").count() == 1  # an alternative beside it
+    assert not page.locator(".birs-warning").is_visible()
+    shot(page, tmp_path, "path")
+
+
+def test_hazard_on_the_central_corridor_routes_along_the_curtain_wall(page: Any, tmp_path: Path) -> None:
+    choose_destination(page, "CORRIDOR EST")
+    click_room_on_map(page, "CORRIDOR CENTRAL")
+    save_hazard(page, True)
+    page.wait_for_selector(".birs-room-label.birs-room-hazard", timeout=TIMEOUT_MS)
+    try:
+        assert generate(page) == "CORRIDOR OUEST → CORRIDOR VITRE → CORRIDOR EST"
+        assert "W = 48" in page.locator(".birs-path-1").inner_text()
+        assert not page.locator(".birs-warning").is_visible()
+        shot(page, tmp_path, "curtain-wall")
+    finally:
+        click_room_on_map(page, "CORRIDOR CENTRAL")
+        save_hazard(page, False)
+
+
+def test_a_destination_behind_a_hazard_shows_the_warning_banner(page: Any, tmp_path: Path) -> None:
+    click_room_on_map(page, "BUREAU 104")
+    save_hazard(page, True)
+    try:
+        choose_destination(page, "ARCHIVES 105")
+        rooms = generate(page)
+        assert rooms.endswith("BUREAU 104 → ARCHIVES 105")
+        banner = page.locator(".birs-warning")
+        banner.wait_for(state="visible", timeout=TIMEOUT_MS)
+        assert page.locator(".birs-warning-rooms").inner_text() == "BUREAU 104"
+        assert page.locator("button.birs-go-anyway").is_visible()
+        shot(page, tmp_path, "warning")
+        page.locator("button.birs-pick-another").click()
+        banner.wait_for(state="hidden", timeout=TIMEOUT_MS)
+        assert page.locator(".birs-destination input").input_value() == ""
+    finally:
+        click_room_on_map(page, "BUREAU 104")
+        save_hazard(page, False)
+
+
+def test_move_robot_moves_the_marker_until_the_status_says_arrived(page: Any, tmp_path: Path) -> None:
+    choose_destination(page, "BUREAU 104")
+    start = arrow(page)
+    page.locator("button.birs-move").click()
+    wait_state(page, "moving")
+    page.wait_for_function(f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start,
+                           timeout=TIMEOUT_MS)  # fmt: skip
+    assert "leg 1 of" in page.locator(".birs-status").inner_text() or "leg" in page.locator(".birs-status").inner_text()
+    shot(page, tmp_path, "moving")
+    wait_state(page, "arrived", 120_000)
+    assert "in BUREAU 104" in page.locator(".birs-status").inner_text()
+    assert arrow(page) != start
+    shot(page, tmp_path, "arrived")
+
+
+def test_stop_halts_the_robot(page: Any, tmp_path: Path) -> None:
+    choose_destination(page, "CORRIDOR EST")
+    page.locator("button.birs-move").click()
+    wait_state(page, "moving")
+    time.sleep(1.5)
+    page.locator("button.birs-stop").click()
+    wait_state(page, "stopped")
+    time.sleep(0.5)  # the last poses in flight
+    halted = arrow(page)
+    time.sleep(1.5)
+    assert arrow(page) == halted
+    shot(page, tmp_path, "stopped")
+
+
+def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(page: Any, tmp_path: Path) -> None:
+    glass = page.locator(".birs-weight-material-glass input")
+    save = page.locator("button.birs-weights-save")
+    for bad in ("-3", "abc", ""):
+        glass.fill(bad)
+        page.wait_for_selector(".birs-weight-material-glass.birs-weight-invalid", timeout=TIMEOUT_MS)
+        assert save.is_disabled()
+        assert "material.glass" in page.locator(".birs-weight-errors").inner_text()
+    shot(page, tmp_path, "refused")
+    page.locator(".birs-weight-area-thresholds_m2 input").fill("100, 50")
+    glass.fill("12")
+    page.wait_for_selector(".birs-weight-area-thresholds_m2.birs-weight-invalid", timeout=TIMEOUT_MS)
+    assert "strictly increasing" in page.locator(".birs-weight-errors").inner_text()
+    page.locator("button.birs-weights-reset").click()
+    page.wait_for_function("() => !document.querySelector('.birs-weight-invalid')", timeout=TIMEOUT_MS)
+    assert not save.is_disabled()
+    # glass no dearer than plaster: the curtain-wall corridor becomes the lighter way
+    glass.fill("0")
+    save.click()
+    page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
+    try:
+        choose_destination(page, "CORRIDOR EST")
+        assert "CORRIDOR VITRE" in generate(page)
+    finally:
+        page.locator("button.birs-weights-reset").click()
+        save.click()
+        page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
+
+
+def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload(
+    page: Any, robot: RobotProcess, tmp_path: Path
+) -> None:
+    page.evaluate("() => { window.birsSamePage = true; }")
+    robot.kill()
+    page.wait_for_selector(".birs-connection-offline", timeout=TIMEOUT_MS)
+    assert "offline" in page.locator(".birs-status").inner_text()
+    shot(page, tmp_path, "offline")
+    robot.start()
+    page.wait_for_selector(".birs-connection-online", timeout=60_000)
+    assert page.evaluate("() => window.birsSamePage === true")
+    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+    choose_destination(page, "CORRIDOR EST")
+    assert generate(page).startswith("CORRIDOR OUEST")
+    shot(page, tmp_path, "back")
