@@ -15,9 +15,9 @@ inflated as Nav2's inflation layer does) and an open floor (no obstacles, the ea
 from __future__ import annotations
 
 import argparse
-import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 import numpy.typing as npt
@@ -86,7 +86,7 @@ def timed(fn: Callable[[], object], repeat: int) -> tuple[float, object]:
         t0 = time.perf_counter()
         result = fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
+    return min(times), result
 
 
 def free_corner(cost: npt.NDArray[np.uint8], corner: tuple[int, int]) -> tuple[int, int]:
@@ -102,31 +102,30 @@ def main(repeat: int, seed: int) -> None:
     config = AStarConfig()
     factor = (1.0 + config.cost_weight * np.arange(256) / 252.0).astype(np.float32)
     factor[config.lethal_threshold :] = np.inf
-    print(f"A* corner to corner, {SIZE} x {SIZE} cells at {RESOLUTION} m, median of {repeat} runs")
-    print(f"{'map':<10} {'planner':<22} {'time [ms]':>10} {'cells':>7} {'cost':>9} {'ratio':>7}")
+    print(f"A* corner to corner, {SIZE} x {SIZE} cells at {RESOLUTION} m, best of {repeat} runs (wall clock)")
+    print(f"{'map':<10} {'planner':<22} {'time [ms]':>10} {'points':>7} {'cost':>9} {'ratio':>7}")
     for name, cost in (("building", building_floor(seed)), ("open", open_floor())):
         start = free_corner(cost, (0, 0))
         goal = free_corner(cost, (SIZE - 1, SIZE - 1))
         astar_cells(cost, start, goal, config)  # JIT warm-up (cached on disk after the first run)
+        s_ij, g_ij = (start[1], start[0]), (goal[1], goal[0])  # pyastar2d takes (row, column)
         weights = factor[cost]
-        t_base, base = timed(
-            lambda w=weights, s=start, g=goal: pyastar2d.astar_path(w, s[::-1], g[::-1], allow_diagonal=True),
-            repeat,
-        )
-        t_ours, ours = timed(lambda c=cost, s=start, g=goal: astar_cells(c, s, g, config), repeat)
+        t_base, base = timed(partial(pyastar2d.astar_path, weights, s_ij, g_ij, allow_diagonal=True), repeat)
+        t_ours, ours = timed(partial(astar_cells, cost, start, goal, config), repeat)
         xy0 = (np.asarray(start) + 0.5) * RESOLUTION
         xy1 = (np.asarray(goal) + 0.5) * RESOLUTION
-        t_world, _ = timed(lambda c=cost: plan_world(c, RESOLUTION, (0.0, 0.0), xy0, xy1, config), repeat)
+        t_world, world = timed(partial(plan_world, cost, RESOLUTION, (0.0, 0.0), xy0, xy1, config), repeat)
         base_cells = np.asarray(base)[:, ::-1]
         ours_cells = np.asarray(ours)
         rows = (
-            ("pyastar2d (baseline)", t_base, base_cells),
-            ("birs astar_cells", t_ours, ours_cells),
-            ("birs plan_world+smooth", t_world, ours_cells),
+            ("pyastar2d (baseline)", t_base, base_cells, len(base_cells)),
+            ("birs astar_cells", t_ours, ours_cells, len(ours_cells)),
+            ("birs plan_world+smooth", t_world, ours_cells, len(np.asarray(world))),
         )
-        for label, t, cells in rows:
+        for label, t, cells, points in rows:
             c = path_cost(cost, cells, config)
-            print(f"{name:<10} {label:<22} {t * 1e3:10.1f} {len(cells):7d} {c:9.1f} {t_base / t:7.2f}")
+            print(f"{name:<10} {label:<22} {t * 1e3:10.1f} {points:7d} {c:9.1f} {t_base / t:7.2f}")
+    print("cost: of the A* cell path under BIRS's model [cells]; points: path length in cells or waypoints")
     print("ratio = baseline time / this time (> 1 is faster than pyastar2d); goal: < 100 ms and ratio >= 1")
 
 

@@ -57,7 +57,11 @@ class App:
     """Header on top; attributes, map and weight editor side by side; summary and status below."""
 
     def __init__(
-        self, state: DashboardState, actions: Actions, style: MapStyle | None = None, client: RobotClient | None = None
+        self,
+        state: DashboardState,
+        actions: Actions,
+        style: MapStyle | None = None,
+        client: RobotClient | None = None,
     ) -> None:
         self.state = state
         self.client = client
@@ -68,10 +72,14 @@ class App:
         self.weights = WeightEditor(state, actions)
         self.summary = PathSummary(state, actions, (style.path, *style.alternatives))
         self.status = StatusLine(state)
-        centre = w.VBox([self.map.widget, self.summary.widget, self.status.widget],
-                        layout=w.Layout(flex="1 1 auto", min_width="440px"))
-        body = w.HBox([self.attributes.widget, centre, self.weights.widget],
-                      layout=w.Layout(align_items="flex-start", width="100%"))
+        centre = w.VBox(
+            [self.map.widget, self.summary.widget, self.status.widget],
+            layout=w.Layout(flex="1 1 auto", min_width="440px"),
+        )
+        body = w.HBox(
+            [self.attributes.widget, centre, self.weights.widget],
+            layout=w.Layout(align_items="flex-start", width="100%"),
+        )
         self.widget = w.VBox([w.HTML(CSS), self.header.widget, body], layout=w.Layout(width="100%"))
         self.widget.add_class("birs-app")
 

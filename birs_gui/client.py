@@ -21,11 +21,10 @@ import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-import numpy as np
 import zenoh
 
 from birs_core.protocol import keys
-from birs_core.protocol.errors import MessageError
+from birs_core.protocol.errors import InvalidKeyError, MessageError
 from birs_core.protocol.messages import (
     VERSION,
     BuildingReply,
@@ -89,7 +88,9 @@ def zenoh_config(config: DashboardConfig) -> zenoh.Config:
         period_ms = int(config.reconnect_period_s * 1000)
         conf.insert_json5(
             "connect/retry",
-            json.dumps({"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}),
+            json.dumps(
+                {"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}
+            ),
         )
     except (zenoh.ZError, ValueError) as exc:
         raise DashboardConfigError(f"Zenoh configuration refused: {exc}") from exc
@@ -99,7 +100,9 @@ def zenoh_config(config: DashboardConfig) -> zenoh.Config:
 class RobotClient:
     """One Zenoh session serving one dashboard state; use as a context manager or :meth:`close`."""
 
-    def __init__(self, session: zenoh.Session, state: DashboardState, config: DashboardConfig, post: Post) -> None:
+    def __init__(
+        self, session: zenoh.Session, state: DashboardState, config: DashboardConfig, post: Post
+    ) -> None:
         self.session = session
         self.state = state
         self.config = config
@@ -142,14 +145,14 @@ class RobotClient:
         self._closed = True
         self.state.unobserve(self._on_robot, names=["robot_id"])
         self.state.unobserve(self._on_storey, names=["storey"])
-        self.session.close()
+        self.session.close()  # type: ignore[no-untyped-call]
 
     # -- presence ----------------------------------------------------------------------------
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
         try:
             robot = keys.robot_id_of(str(sample.key_expr))
-        except keys.InvalidKeyError:
+        except InvalidKeyError:
             return
         alive = sample.kind == zenoh.SampleKind.PUT
         self._post(lambda: self._apply_alive(robot, alive))
@@ -190,7 +193,7 @@ class RobotClient:
         with self.state.hold_trait_notifications():
             self.state.online = robot in self.state.robots
             for name in ("building", "weights", "plan", "path", "pose", "status", "scan"):
-                setattr(self.state, name, None)
+                self.state.set_trait(name, None)
             self.state.maps = {}
         if self.state.online:
             self._query_robot(robot)
@@ -226,12 +229,15 @@ class RobotClient:
 
     # -- subscriptions -----------------------------------------------------------------------
 
-    def _decoded(self, robot: str, kind: type[T], apply: Callable[[T], None]) -> Callable[[zenoh.Sample], None]:
+    def _decoded(
+        self, robot: str, kind: type[T], apply: Callable[[T], None]
+    ) -> Callable[[zenoh.Sample], None]:
         def callback(sample: zenoh.Sample) -> None:
             try:
                 message = decode(sample.payload.to_bytes(), kind)
             except MessageError as exc:
-                self._post(lambda: self.state.add_message(f"bad message on {sample.key_expr}: {exc}"))
+                text = f"bad message on {sample.key_expr}: {exc}"
+                self._post(lambda: self.state.add_message(text))
                 return
             self._post(lambda: self._if_following(robot, lambda: apply(message)))
 
@@ -345,13 +351,7 @@ class RobotClient:
             return
         query: PlanQuery = {"v": VERSION, "from": start, "to": to, "alternatives": self.config.alternatives}
 
-        def fail(text: str) -> None:
-            with self.state.hold_trait_notifications():
-                self.state.plan = None
-                self.state.warning_open = False
-                self.state.plan_error = text
-
-        self._query(keys.plan(robot), dict(query), PlanReply, self.state.apply_plan, fail)
+        self._query(keys.plan(robot), dict(query), PlanReply, self.state.apply_plan, self.state.clear_plan)
 
     def send_goal(self, to: str) -> str | None:
         """Move Robot: plan from the robot's room to ``to`` (a GlobalId) and go; the command id."""

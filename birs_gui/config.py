@@ -50,7 +50,9 @@ class DashboardConfig:
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise DashboardConfigError(f"DashboardConfig.{name} must be an integer >= 1, got {value!r}")
         if not self.connect.strip():
-            raise DashboardConfigError("DashboardConfig.connect must be a Zenoh endpoint such as tcp/127.0.0.1:7447")
+            raise DashboardConfigError(
+                "DashboardConfig.connect must be a Zenoh endpoint such as tcp/127.0.0.1:7447"
+            )
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None) -> DashboardConfig:

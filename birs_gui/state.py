@@ -45,8 +45,11 @@ class DashboardState(t.HasTraits):
     selected_room = t.Unicode(None, allow_none=True, help="GlobalId of the room in the attribute panel")
     plan = t.Dict(default_value=None, allow_none=True, help="the PlanReply of the last Generate path")
     plan_error = t.Unicode("", help="why the last Generate path failed")
+    plans = t.Int(0, help="plans received since the page opened (each redraws the summary)")
     warning_open = t.Bool(False, help="the hazard banner waits for go anyway / pick another")
-    path = t.Dict(default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs")
+    path = t.Dict(
+        default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
+    )
     pose = t.Dict(default_value=None, allow_none=True, help="the robot's last Pose")
     pose_count = t.Int(0, help="poses drawn since the page opened")
     scan = t.Instance(np.ndarray, allow_none=True, help="(n, 2) lidar hits in the map frame [m]")
@@ -122,8 +125,16 @@ class DashboardState(t.HasTraits):
         """Generate path's answer: the paths, and the banner if path 1 warns."""
         with self.hold_trait_notifications():
             self.plan = cast(dict[str, Any], reply)
+            self.plans += 1
             self.plan_error = ""
             self.warning_open = bool(reply["warning"]["active"])
+
+    def clear_plan(self, error: str = "") -> None:
+        """Forget the last Generate path (a new destination, a failed plan): no paths, no banner."""
+        with self.hold_trait_notifications():
+            self.set_trait("plan", None)
+            self.warning_open = False
+            self.plan_error = error
 
     def apply_pose(self, pose: Pose) -> None:
         """A pose drawn."""

@@ -117,8 +117,8 @@ def validate(texts: Mapping[str, str]) -> FormResult:
     try:
         config = WeightsConfig(**values)  # type: ignore[arg-type]
     except WeightsError as exc:
-        spec = _BY_PATH.get(exc.field)
-        return FormResult(None, {spec.name if spec else FIELDS[0].name: str(exc)})
+        named = _BY_PATH.get(exc.field)
+        return FormResult(None, {named.name if named else FIELDS[0].name: str(exc)})
     return FormResult(config, {})
 
 

@@ -53,8 +53,16 @@ def dashboard_notebook() -> Path:
         return here
     folder = Path(tempfile.mkdtemp(prefix="birs-dashboard-"))
     notebook = {
-        "cells": [{"cell_type": "code", "execution_count": None, "id": "birs-app", "metadata": {},
-                   "outputs": [], "source": _NOTEBOOK_SOURCE}],
+        "cells": [
+            {
+                "cell_type": "code",
+                "execution_count": None,
+                "id": "birs-app",
+                "metadata": {},
+                "outputs": [],
+                "source": _NOTEBOOK_SOURCE,
+            }
+        ],
         "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
         "nbformat": 4,
         "nbformat_minor": 5,
@@ -65,10 +73,15 @@ def dashboard_notebook() -> Path:
 
 
 def voila_command(notebook: Path, port: int) -> list[str]:
-    """Voila serving ``notebook`` on 127.0.0.1:``port``, no browser, tracebacks shown."""
+    """Voila serving ``notebook`` on 127.0.0.1:``port``, no browser, tracebacks shown.
+
+    One kernel is kept pre-heated (the notebook already run, the Zenoh session already open), so
+    a page opens without waiting for a kernel to start: the map is drawn seconds sooner.
+    """
     return [
         sys.executable, "-m", "voila", str(notebook),
         f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1", "--show_tracebacks=True",
+        "--preheat_kernel=True", "--pool_size=1",
     ]  # fmt: skip
 
 
@@ -145,10 +158,19 @@ def supervise(commands: Sequence[tuple[str, list[str]]], env: Mapping[str, str],
         try:
             for name, argv in commands:
                 try:
-                    processes.append((name, subprocess.Popen(argv, env=dict(env), stdin=subprocess.DEVNULL, start_new_session=True)))
+                    processes.append(
+                        (
+                            name,
+                            subprocess.Popen(
+                                argv, env=dict(env), stdin=subprocess.DEVNULL, start_new_session=True
+                            ),
+                        )
+                    )
                 except OSError as exc:
                     raise DashboardError(f"cannot start the {name}: {exc}") from exc
-            print(f"BIRS dashboard: {url}  (Ctrl-C stops {' and '.join(n for n, _ in processes)})", flush=True)
+            print(
+                f"BIRS dashboard: {url}  (Ctrl-C stops {' and '.join(n for n, _ in processes)})", flush=True
+            )
             while True:
                 for name, process in processes:
                     code = process.poll()
@@ -171,16 +193,29 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="serve the supervisor dashboard (Voila) for robots that run elsewhere",
         description=(
             "Serve the Voila supervisor dashboard on http://127.0.0.1:PORT/. It joins the robots "
-            "reachable at --connect (default %s) or through a Zenoh configuration file, and follows "
-            "them as they come and go. Ctrl-C stops it." % DEFAULT_CONNECT
+            f"reachable at --connect (default {DEFAULT_CONNECT}) or through a Zenoh configuration "
+            "file, and follows them as they come and go. Ctrl-C stops it."
         ),
     )
-    parser.add_argument("--port", type=port_number, default=DEFAULT_PORT, metavar="N",
-                        help="HTTP port of the dashboard (default: %(default)s)")
-    parser.add_argument("--zenoh-config", type=Path, metavar="FILE",
-                        help="Zenoh JSON5 configuration file (a router, TLS...); replaces --connect")
-    parser.add_argument("--connect", default=DEFAULT_CONNECT, metavar="ENDPOINT",
-                        help="Zenoh endpoint of the robot (default: %(default)s)")
+    parser.add_argument(
+        "--port",
+        type=port_number,
+        default=DEFAULT_PORT,
+        metavar="N",
+        help="HTTP port of the dashboard (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--zenoh-config",
+        type=Path,
+        metavar="FILE",
+        help="Zenoh JSON5 configuration file (a router, TLS...); replaces --connect",
+    )
+    parser.add_argument(
+        "--connect",
+        default=DEFAULT_CONNECT,
+        metavar="ENDPOINT",
+        help="Zenoh endpoint of the robot (default: %(default)s)",
+    )
     parser.add_argument("--robot-id", metavar="ID", help="the robot to follow when several are up")
     parser.set_defaults(func=run)
 
@@ -189,7 +224,8 @@ def run(args: argparse.Namespace) -> int:
     """Serve the dashboard until Ctrl-C."""
     if args.zenoh_config is not None and not args.zenoh_config.is_file():
         raise DashboardError(f"{args.zenoh_config}: no such Zenoh configuration file")
-    env = dashboard_environment(os.environ, connect=args.connect, zenoh_config=args.zenoh_config,
-                                robot_id=args.robot_id)
+    env = dashboard_environment(
+        os.environ, connect=args.connect, zenoh_config=args.zenoh_config, robot_id=args.robot_id
+    )
     command = voila_command(dashboard_notebook(), args.port)
     return supervise([("dashboard", command)], env, f"http://127.0.0.1:{args.port}/")

@@ -61,14 +61,32 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_model_argument(parser)
-    parser.add_argument("--port", type=port_number, default=DEFAULT_PORT, metavar="N",
-                        help="HTTP port of the dashboard (default: %(default)s)")
-    parser.add_argument("--robot-id", type=robot_id, default="jackal", metavar="ID",
-                        help="the robot's id (default: %(default)s)")
-    parser.add_argument("--endpoint", default=DEFAULT_CONNECT, metavar="ENDPOINT",
-                        help="Zenoh endpoint the robot listens on and the dashboard joins (default: %(default)s)")
-    parser.add_argument("--speed", type=float, metavar="FACTOR",
-                        help="simulated time over wall time (default: the robot's, real time)")
+    parser.add_argument(
+        "--port",
+        type=port_number,
+        default=DEFAULT_PORT,
+        metavar="N",
+        help="HTTP port of the dashboard (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--robot-id",
+        type=robot_id,
+        default="jackal",
+        metavar="ID",
+        help="the robot's id (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--endpoint",
+        default=DEFAULT_CONNECT,
+        metavar="ENDPOINT",
+        help="Zenoh endpoint the robot listens on and the dashboard joins (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--speed",
+        type=float,
+        metavar="FACTOR",
+        help="simulated time over wall time (default: the robot's, real time)",
+    )
     parser.set_defaults(func=run)
 
 

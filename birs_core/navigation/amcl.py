@@ -4,8 +4,12 @@ Thrun, Burgard & Fox, *Probabilistic Robotics* (2005): the odometry motion model
 :mod:`~birs_core.navigation.motion_model`), the likelihood-field laser model (table 6.3,
 :mod:`~birs_core.navigation.likelihood_field`) and augmented MCL (table 8.3): short- and long-term
 averages of the measurement likelihood (``recovery_alpha_fast`` / ``recovery_alpha_slow``) and, when
-the short one falls below the long one, poses drawn uniformly over the free space, which is how a
-kidnapped robot is found again. The sample count adapts by KLD sampling (Fox 2003) with
+the short one falls below the long one, a share ``1 - w_fast / w_slow`` of each resampling drawn
+uniformly over the free space, which is how a kidnapped robot is found again. As in Thrun's table
+(and unlike Nav2 and Beluga, which zero both averages after every injection and so inject once per
+fall) the averages run on; instead they restart at every sensor update for the first
+``ceil(1 / recovery_alpha_fast)`` updates after an initialisation, while the initial cloud spreads
+out and its likelihood falls to its working level. The sample count adapts by KLD sampling (Fox 2003) with
 low-variance resampling (:mod:`~birs_core.navigation.kld`). Parameter names and defaults are Nav2's
 ``nav2_amcl``.
 
@@ -34,7 +38,11 @@ __all__ = ["MOTION_MODELS", "SENSOR_MODELS", "Amcl", "AmclConfig", "MotionModel"
 
 @dataclass(frozen=True, slots=True)
 class AmclConfig:
-    """Parameters of :class:`Amcl`, with Nav2 ``nav2_amcl`` names and defaults unless noted."""
+    """Parameters of :class:`Amcl`, with Nav2 ``nav2_amcl`` names and defaults unless noted.
+
+    The recovery rates default to the values Nav2's documentation recommends (0.001, 0.1), so
+    augmented MCL is on; Nav2 itself ships them at 0, which switches recovery off.
+    """
 
     min_particles: int = 500  # fewest particles KLD sampling keeps
     max_particles: int = 2000  # most particles; also the count of a (re)initialisation
@@ -55,8 +63,8 @@ class AmclConfig:
     update_min_d: float = 0.25  # travel before a filter update [m]
     update_min_a: float = 0.2  # rotation before a filter update [rad]
     resample_interval: int = 1  # sensor updates between resamplings
-    recovery_alpha_slow: float = 0.001  # decay of the long-term likelihood average (0 disables recovery)
-    recovery_alpha_fast: float = 0.1  # decay of the short-term likelihood average (0 disables recovery)
+    recovery_alpha_slow: float = 0.001  # long-term likelihood average's rate (Nav2 ships 0 = off)
+    recovery_alpha_fast: float = 0.1  # short-term likelihood average's rate (Nav2 ships 0 = off)
     bin_size_x: float = 0.5  # KLD histogram bin along x [m]
     bin_size_y: float = 0.5  # KLD histogram bin along y [m]
     bin_size_yaw: float = math.radians(10.0)  # KLD histogram bin in heading [rad]
@@ -200,10 +208,13 @@ class Amcl:
         self._motion = MOTION_MODELS[c.robot_model_type]
         self._particles = np.zeros((0, 3))
         self._weights = np.zeros(0)
+        self._injected = np.zeros(0, np.bool_)  # which particles the last resampling drew at random
         self._odom: npt.NDArray[np.float64] | None = None  # odometry at the last filter update
         self._w_slow = 0.0
         self._w_fast = 0.0
         self._sensor_updates = 0
+        # sensor updates after an initialisation before recovery may start: the fast average's span
+        self._warm_up = math.ceil(1.0 / c.recovery_alpha_fast) if c.recovery_alpha_fast > 0.0 else 0
         self._estimate: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None = None
 
     # -- state -------------------------------------------------------------------------------------
@@ -225,13 +236,15 @@ class Amcl:
     @property
     def recovery_probability(self) -> float:
         """Share of the next resampling drawn uniformly over the free space, ``1 - w_fast / w_slow``."""
-        if self._w_slow <= 0.0 or self.config.recovery_alpha_slow == 0.0:
+        c = self.config
+        if self._w_slow <= 0.0 or c.recovery_alpha_slow == 0.0 or c.recovery_alpha_fast == 0.0:
             return 0.0
         return max(0.0, 1.0 - self._w_fast / self._w_slow)
 
     def _reset(self, particles: npt.NDArray[np.float64]) -> None:
         self._particles = particles
         self._weights = np.full(particles.shape[0], 1.0 / particles.shape[0])
+        self._injected = np.zeros(particles.shape[0], np.bool_)
         self._odom = None
         self._w_slow = 0.0
         self._w_fast = 0.0
@@ -305,19 +318,26 @@ class Amcl:
 
     def _sensor_update(self, ranges: npt.NDArray[np.float64], angles: npt.NDArray[np.float64]) -> None:
         likelihood = self.sensor.weigh(self._particles, ranges, angles)
-        weighted = self._weights * likelihood
+        prior = self._weights
+        weighted = prior * likelihood
         total = float(weighted.sum())
         if not (math.isfinite(total) and total > 0.0):
             raise LocalisationError(f"the particle weights collapsed (total {total})")
         self._weights = weighted / total
-        w_avg = total  # prior weights sum to 1: the expected likelihood of the scan
+        # the expected likelihood of the scan under the tracked belief; the poses injected at random
+        # in the last resampling are left out, or their poor fit would lower the short average,
+        # which would inject more of them, and so on
+        tracked = ~self._injected
+        tracked_prior = float(prior[tracked].sum())
+        w_avg = float(weighted[tracked].sum()) / tracked_prior if tracked_prior > 0.0 else total
         c = self.config
-        self._w_slow = (
-            w_avg if self._w_slow == 0.0 else self._w_slow + c.recovery_alpha_slow * (w_avg - self._w_slow)
-        )
-        self._w_fast = (
-            w_avg if self._w_fast == 0.0 else self._w_fast + c.recovery_alpha_fast * (w_avg - self._w_fast)
-        )
+        if self._sensor_updates < self._warm_up:
+            # a fresh cloud scores higher than the spread-out cloud the motion model settles to:
+            # restart both averages until it has settled, or the fall would read as a kidnapping
+            self._w_slow = self._w_fast = w_avg
+        else:
+            self._w_slow += c.recovery_alpha_slow * (w_avg - self._w_slow)
+            self._w_fast += c.recovery_alpha_fast * (w_avg - self._w_fast)
 
     def _resample(self) -> None:
         c = self.config
@@ -330,10 +350,13 @@ class Amcl:
             count = int(inject.sum())
             if count:
                 candidates[inject] = self._uniform_poses(count)
+        else:
+            inject = np.zeros(m, np.bool_)
         keys = kld.bin_keys(candidates, (c.bin_size_x, c.bin_size_y), c.bin_size_yaw)
         n = kld.kld_count(keys, c.min_particles, c.max_particles, c.pf_err, c.pf_z)
         self._particles = np.ascontiguousarray(candidates[:n])
         self._weights = np.full(n, 1.0 / n)
+        self._injected = inject[:n]
 
     # -- the estimate ------------------------------------------------------------------------------
 

@@ -4,14 +4,16 @@ Hart, Nilsson & Raphael (1968), "A Formal Basis for the Heuristic Determination 
 Paths"; the traversal cost is Nav2 Smac Planner 2D's (``Node2D::getTraversalCost``): a step of
 length ``l`` (1 or sqrt 2 cells) into a cell of cost ``c`` costs ``l * (1 + cost_weight * c / 252)``,
 so a path keeps away from walls in proportion to the inflation cost. Every step costs at least its
-length, hence the octile distance is admissible and consistent and the search never reopens a
-closed cell. A diagonal step is refused when either cell it cuts past is blocked, so a path never
-squeezes between two obstacles that touch at a corner.
+length, hence the octile distance is admissible and consistent. A diagonal step is refused when
+either cell it cuts past is blocked, so a path never squeezes between two obstacles that touch at a
+corner.
 
-The search runs in one compiled kernel (numba ``@njit(cache=True)``) over a binary heap held in
-arrays (lazy deletion; ties broken towards the goal), never cell by cell in Python. The smoother
-is greedy line-of-sight shortcutting (string pulling) along an exact supercover line, which only
-accepts a shortcut whose cells are no costlier than the costliest cell of the stretch it replaces.
+The search runs in one compiled kernel (numba ``@njit(cache=True)``; the first call of a fresh
+install compiles for a few seconds, later processes load the cache) over a 4-ary heap of packed
+``int64`` entries held in one preallocated array, never cell by cell in Python. The path is optimal
+up to a relative 1e-6 (the tie-breaking nudge towards the goal). The smoother is greedy
+line-of-sight shortcutting (string pulling) along an exact supercover line, which only accepts a
+shortcut whose cells are no costlier than the costliest cell of the stretch it replaces.
 
 Costmap values are Nav2's (``uint8``): 0 free .. 252, 253 inscribed, 254 lethal, 255 unknown.
 Cells are indexed ``cost[iy, ix]`` with row 0 at the south edge (:mod:`birs_core.mapping.grid`).
@@ -207,10 +209,7 @@ def _search(
                 continue
             dx = abs(nx - gx)
             dy = abs(ny - gy)
-            if diagonal:
-                h = dx + dy + (sqrt2 - 2.0) * min(dx, dy)
-            else:
-                h = float(dx + dy)
+            h = dx + dy + (sqrt2 - 2.0) * min(dx, dy) if diagonal else float(dx + dy)
             g[nb] = ng
             parent[nb] = cur
             state[nb] = 1
@@ -290,29 +289,47 @@ def _segment_max_cost(cost2d: np.ndarray, ax: int, ay: int, bx: int, by: int, li
 
 
 @numba.njit(cache=True, nogil=True)
+def _shortcut_ok(cells: np.ndarray, cost2d: np.ndarray, a: int, b: int) -> bool:  # pragma: no cover
+    """Whether the segment from path cell ``a`` to ``b`` is no costlier than the stretch ``a..b``."""
+    limit = 0
+    for k in range(a, b + 1):
+        limit = max(limit, cost2d[cells[k, 1], cells[k, 0]])
+    return _segment_max_cost(cost2d, cells[a, 0], cells[a, 1], cells[b, 0], cells[b, 1], limit)
+
+
+@numba.njit(cache=True, nogil=True)
 def _smooth(cells: np.ndarray, cost2d: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
-    """Indices into ``cells`` kept by greedy line-of-sight shortcutting."""
+    """Indices into ``cells`` kept by greedy line-of-sight shortcutting.
+
+    From each corner, gallop (doubling the reach) while the shortcut holds, then bisect between the
+    last good and the first bad reach: O(N log N) segment checks rather than O(N^2) cells.
+    """
     n = cells.shape[0]
     keep = np.empty(n, np.int64)
     keep[0] = 0
     m = 1
     anchor = 0
     while anchor < n - 1:
-        best = anchor + 1
-        run_max = max(cost2d[cells[anchor, 1], cells[anchor, 0]], cost2d[cells[best, 1], cells[best, 0]])
-        j = anchor + 2
-        while j < n:
-            run_max = max(run_max, cost2d[cells[j, 1], cells[j, 0]])
-            if _segment_max_cost(
-                cost2d, cells[anchor, 0], cells[anchor, 1], cells[j, 0], cells[j, 1], run_max
-            ):
-                best = j
-                j += 1
+        good = anchor + 1
+        bad = n
+        step = 1
+        while good < n - 1:
+            j = min(anchor + 1 + step, n - 1)
+            if _shortcut_ok(cells, cost2d, anchor, j):
+                good = j
+                step *= 2
             else:
+                bad = j
                 break
-        keep[m] = best
+        while bad - good > 1:
+            mid = (good + bad) // 2
+            if _shortcut_ok(cells, cost2d, anchor, mid):
+                good = mid
+            else:
+                bad = mid
+        keep[m] = good
         m += 1
-        anchor = best
+        anchor = good
     return keep[:m]
 
 
@@ -437,12 +454,14 @@ def plan_world(
     o = np.asarray(origin, dtype=np.float64)
     ends = np.floor((np.array([start_xy, goal_xy], dtype=np.float64) - o) / resolution).astype(np.int64)
 
-    def describe(cell: tuple[int, int]) -> str:
-        x, y = o + (np.asarray(cell, dtype=np.float64) + 0.5) * resolution
-        return f"({x:.2f}, {y:.2f}) m [cell {cell}]"
-
     a = (int(ends[0, 0]), int(ends[0, 1]))
     b = (int(ends[1, 0]), int(ends[1, 1]))
+    asked = {a: np.asarray(start_xy, dtype=np.float64), b: np.asarray(goal_xy, dtype=np.float64)}
+
+    def describe(cell: tuple[int, int]) -> str:
+        x, y = asked[cell]
+        return f"({x:.2f}, {y:.2f}) m [cell {cell}]"
+
     cells = _search_or_raise(costmap, a, b, config, describe)
     if config.smooth:
         cells = smooth_cells(costmap, cells)

@@ -99,8 +99,8 @@ def _cast(
             continue
         sx = gx + t_enter * dx
         sy = gy + t_enter * dy
-        ix = min(max(int(math.floor(sx)), 0), width - 1)
-        iy = min(max(int(math.floor(sy)), 0), height - 1)
+        ix = min(max(math.floor(sx), 0), width - 1)
+        iy = min(max(math.floor(sy), 0), height - 1)
         if visible[iy, ix]:
             out[b] = t_enter * resolution
             continue

@@ -62,10 +62,7 @@ class LikelihoodField:
         [2.0, 1.0, 0.0, 1.0, 2.0]
         """
         occ = np.asarray(occupied, dtype=np.bool_)
-        if occ.any():
-            d = ndimage.distance_transform_edt(~occ) * resolution
-        else:
-            d = np.full(occ.shape, max_dist)
+        d = ndimage.distance_transform_edt(~occ) * resolution if occ.any() else np.full(occ.shape, max_dist)
         distance = np.minimum(np.asarray(d, dtype=np.float64), max_dist)
         z_rand_mult = z_rand / range_max
 

@@ -167,6 +167,7 @@ class MissionConfig:
     snap_radius: float = 1.0  # a start or waypoint in a lethal cell moves to free space this near [m]
     replan_period: float = 1.0  # retry period while blocked [s]
     max_blocked_time: float = 20.0  # blocked this long: the mission fails [s]
+    clear_after: float = 2.0  # blocked this long: clear the local layer once per leg and retry [s]
     max_replans: int = 40  # more replans than this: the mission fails
     estop_replan_time: float = 1.0  # an emergency stop held this long marks the obstacle and replans [s]
     backup_time: float = 1.0  # after that, back away for this long [s]
@@ -176,7 +177,8 @@ class MissionConfig:
     lost_std: float = 0.5  # position standard deviation above which the robot stops to re-localise [m]
     min_mode_weight: float = 0.5  # the estimate's mode holding less of the particle weight: lost [-]
     relocalise_angular_vel: float = 0.8  # turn in place at this rate while re-localising [rad/s]
-    max_relocalise_time: float = 40.0  # re-localising this long: the mission fails [s]
+    max_relocalise_time: float = 60.0  # re-localising this long: the mission fails [s]
+    settle_time: float = 3.0  # after re-localising, keep turning this long before trusting the estimate [s]
     max_mission_time: float = 1800.0  # [s]
 
     def __post_init__(self) -> None:
@@ -196,7 +198,14 @@ class MissionConfig:
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"MissionConfig.{name} must be > 0")
-        for name in ("known_margin", "block_margin", "snap_radius", "backup_time", "backup_speed"):
+        for name in (
+            "settle_time",
+            "known_margin",
+            "block_margin",
+            "snap_radius",
+            "backup_time",
+            "backup_speed",
+        ):
             if getattr(self, name) < 0.0:
                 raise ValueError(f"MissionConfig.{name} must be >= 0")
         if not 0.0 <= self.min_mode_weight <= 1.0:
@@ -274,6 +283,8 @@ class MissionExecutor:
         self._estop_since: float | None = None
         self._backup_until = -math.inf
         self._lost_since: float | None = None
+        self._found_since: float | None = None
+        self._cleared_leg = -1  # the leg whose local layer was last cleared by the recovery
         self._local_dirty = False
 
     # -- commands from the supervisor -------------------------------------------------------------
@@ -291,6 +302,9 @@ class MissionExecutor:
         self._blocked_since = None
         self._estop_since = None
         self._lost_since = None
+        self._found_since = None
+        self._backup_until = -math.inf
+        self._cleared_leg = -1
         self._leg_index = 0
         self._set(MissionState.PLANNING, "planning leg 1")
 
@@ -387,7 +401,15 @@ class MissionExecutor:
             return self._relocalise(std, mode_weight)
         self._track_room(pose)
         if self._lost_since is not None:
+            if self._found_since is None:
+                self._found_since = self.time
+            if self.time - self._found_since < self.config.settle_time:  # keep turning: make sure
+                self._set(MissionState.BLOCKED, "re-localising: checking the estimate")
+                return Command(0.0, self.config.relocalise_angular_vel)
             self._lost_since = None
+            self._found_since = None
+            self.local[:] = False  # start the local layer afresh from the new estimate
+            self._local_dirty = True
             self._replan("re-localised")
             if self.done:
                 return Command(0.0, 0.0)
@@ -413,6 +435,7 @@ class MissionExecutor:
         return Command(0.0, 0.0)
 
     def _relocalise(self, std: float, mode_weight: float) -> Command:
+        self._found_since = None
         if self._lost_since is None:
             self._lost_since = self.time
             self.counters.relocalisations += 1
@@ -492,7 +515,20 @@ class MissionExecutor:
         except (StartOccupied, GoalOccupied, NoPathFound) as exc:
             if self._blocked_since is None:
                 self._blocked_since = self.time
-            if self.time - self._blocked_since > self.config.max_blocked_time:
+            waited = self.time - self._blocked_since
+            if (
+                waited >= self.config.clear_after
+                and self.local.any()
+                and self._cleared_leg != self._leg_index
+            ):
+                # Nav2's ClearEntireCostmap recovery, once per leg: marks from a wrong estimate go,
+                # real obstacles come back with the next scans
+                self._cleared_leg = self._leg_index
+                self.local[:] = False
+                self._local_dirty = True
+                self._plan(pose)
+                return
+            if waited > self.config.max_blocked_time:
                 self._fail(f"leg {self._leg_index + 1} of {self.legs} is blocked: {exc}")
             else:
                 self._set(MissionState.BLOCKED, f"leg {self._leg_index + 1} of {self.legs} is blocked: {exc}")

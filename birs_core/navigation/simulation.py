@@ -82,7 +82,7 @@ class SimulationConfig:
     jackal: JackalConfig = field(default_factory=JackalConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig.fused)  # the paper's T265 + wheels
     lidar: LidarConfig = field(default_factory=LidarConfig)
-    amcl: AmclConfig | None = None  # None: default_amcl(odometry)
+    amcl: AmclConfig | None = None  # None: default_amcl(odometry), filled in at construction
     depth: DepthCameraConfig = field(default_factory=DepthCameraConfig)
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
     astar: AStarConfig = field(default_factory=AStarConfig)
@@ -94,11 +94,13 @@ class SimulationConfig:
     convergence_time: float = 5.0  # localisation errors count after this [s]
     max_sim_time: float = 900.0  # give up after this much simulated time [s]
     record_particles: int = 200  # particles kept per recorded frame
-    fit_distance: float = 0.3  # a scan hit this close to a mapped obstacle fits the map [m]
-    reinit_fit: float = 0.3  # a scan with fewer of its hits fitting (from the estimate) is unfit [-]
+    fit_distance: float = 0.2  # a scan hit this close to a mapped obstacle fits the map [m]
+    reinit_fit: float = 0.7  # a scan with fewer of its hits fitting (from the estimate) is unfit [-]
     reinit_scans: int = 20  # this many unfit scans in a row: re-initialise AMCL globally (0: never)
 
     def __post_init__(self) -> None:
+        if self.amcl is None:  # resolved once here, so every consumer of the config sees the same filter
+            object.__setattr__(self, "amcl", default_amcl(self.odometry))
         if not 0.0 < self.lidar_rate <= self.jackal.control_rate:
             raise ValueError("SimulationConfig.lidar_rate must be in (0, control_rate] [Hz]")
         if any(s < 0.0 for s in self.initial_std):
@@ -184,6 +186,7 @@ class Recorder:
         self._t: list[float] = []
         self._truth: list[npt.NDArray[np.float64]] = []
         self._estimate: list[npt.NDArray[np.float64]] = []
+        self._odometry: list[npt.NDArray[np.float64]] = []
         self._particles: list[npt.NDArray[np.float32]] = []
         self._scans: list[npt.NDArray[np.float32]] = []
 
@@ -197,11 +200,18 @@ class Recorder:
         estimate: npt.NDArray[np.float64],
         particles: npt.NDArray[np.float64],
         ranges: npt.NDArray[np.float64],
+        odometry: npt.NDArray[np.float64] | None = None,
     ) -> None:
-        """One frame; ``particles`` ``(N, 3)`` are thinned to ``self.particles`` evenly spaced ones."""
+        """One frame; ``particles`` ``(N, 3)`` are thinned to ``self.particles`` evenly spaced ones.
+
+        ``odometry`` ``(3,)`` is the raw odometry pose, in the odometry frame (NaN when not given).
+        """
         self._t.append(float(t))
         self._truth.append(np.array(truth, dtype=np.float64))
         self._estimate.append(np.array(estimate, dtype=np.float64))
+        self._odometry.append(
+            np.full(3, np.nan) if odometry is None else np.array(odometry, dtype=np.float64)
+        )
         k = min(self.particles, particles.shape[0])
         pick = (
             np.linspace(0, particles.shape[0] - 1, self.particles).astype(np.int64) if k else np.zeros(0, int)
@@ -213,13 +223,16 @@ class Recorder:
         self._scans.append(np.asarray(ranges, dtype=np.float32))
 
     def arrays(self) -> dict[str, npt.NDArray[np.generic]]:
-        """``t (T,)``, ``truth (T, 3)``, ``estimate (T, 3)``, ``particles (T, P, 3)``, ``scans (T, B)``, ``angles (B,)``."""
+        """``t (T,)``, ``truth``, ``estimate``, ``odometry (T, 3)``, ``particles (T, P, 3)``, ``scans (T, B)``, ``angles (B,)``."""
         n_beams = self.angles.shape[0]
         return {
             "t": np.asarray(self._t, dtype=np.float64),
             "truth": np.asarray(self._truth, dtype=np.float64).reshape(-1, 3),
             "estimate": np.asarray(self._estimate, dtype=np.float64).reshape(-1, 3),
-            "particles": np.asarray(self._particles, dtype=np.float32).reshape(-1, self.particles, 3),
+            "odometry": np.asarray(self._odometry, dtype=np.float64).reshape(-1, 3),
+            "particles": np.asarray(self._particles, dtype=np.float32).reshape(
+                len(self._t), self.particles, 3
+            ),
             "scans": np.asarray(self._scans, dtype=np.float32).reshape(-1, n_beams),
             "angles": self.angles,
         }
@@ -358,7 +371,7 @@ def run_mission(
                 yaw_err2.append(wrap_angle(float(pose_est[2] - robot.pose[2])) ** 2)
                 max_err = max(max_err, math.sqrt(e2))
             if recorder is not None:
-                recorder.add(t, robot.pose, pose_est, amcl.particles, ranges)
+                recorder.add(t, robot.pose, pose_est, amcl.particles, ranges, odom.pose)
         blocked = obstacle_ahead(world, robot.pose, stop_zone)
         if blocked and not blocked_before:
             estops += 1

@@ -5,7 +5,8 @@ has a JSON Schema (draft 2020-12) in ``schemas/<name>.json`` beside this module;
 checks a payload against it and raises :class:`~birs_core.protocol.errors.MessageError` naming
 the offending field, so the robot can answer a bad command with an error that says what was
 wrong. The ``TypedDict`` classes below give the same fields to the type checker; a test keeps
-the two in step. ``docs/protocol.md`` tells which key carries which message.
+the two in step (this module does without ``from __future__ import annotations``, under which
+Python 3.11 cannot see ``NotRequired`` in a class body). ``docs/protocol.md`` tells which key carries which message.
 
 Coordinates are the building's world frame (x east, y north) [m], angles [rad], times [s] on the
 robot's mission clock. The map PNG travels base64-encoded inside its JSON reply
@@ -20,8 +21,6 @@ Traceback (most recent call last):
 ...
 birs_core.protocol.errors.MessageError: goal command: to: 101 is not of type 'string'
 """
-
-from __future__ import annotations
 
 import base64
 import functools
@@ -477,8 +476,15 @@ def decode(payload: bytes | bytearray | memoryview | str, kind: type[T]) -> T:
 
 
 def encode(message: Mapping[str, Any]) -> bytes:
-    """A message as compact UTF-8 JSON (not re-checked: the sender builds it from typed values)."""
-    return json.dumps(message, ensure_ascii=False, separators=(",", ":"), allow_nan=False).encode("utf-8")
+    """A message as compact UTF-8 JSON (not re-checked: the sender builds it from typed values).
+
+    NaN and infinities have no JSON spelling and are refused rather than sent as ``NaN``.
+    """
+    try:
+        text = json.dumps(message, ensure_ascii=False, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise MessageError(f"cannot encode the message: {exc}") from exc
+    return text.encode("utf-8")
 
 
 def png_from_map(reply: MapReply) -> bytes:

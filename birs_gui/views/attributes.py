@@ -46,7 +46,10 @@ def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: flo
         ("Walls", f"<ul class='birs-walls'>{''.join(walls) or '<li>none found</li>'}</ul>"),
         ("Last scan", f'<span class="birs-scan-{condition}">{e(scan)}</span>'),
         ("Hazard", hazard),
-        ("Weight W_V", f"{room['weight']:g} = " + " + ".join(f"{k} {v:g}" for k, v in room["weight_terms"].items())),
+        (
+            "Weight W_V",
+            f"{room['weight']:g} = " + " + ".join(f"{k} {v:g}" for k, v in room["weight_terms"].items()),
+        ),
     ]
     body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
     return f'<h3 class="birs-room-title">{e(room["display_name"])}</h3><table class="birs-room-table">{body}</table>'
@@ -62,16 +65,18 @@ class AttributePanel:
         self.table.add_class("birs-attributes")
         self.hazard = w.Checkbox(description="construction hazard", indent=False)
         self.hazard.add_class("birs-hazard-toggle")
-        self.description = w.Text(placeholder="what is going on", description="Activity")
+        self.description = w.Text(
+            placeholder="what is going on", description="Activity", layout=w.Layout(width="270px")
+        )
         self.description.add_class("birs-hazard-description")
-        self.scan_date = w.DatePicker(description="Scanned on")
+        self.scan_date = w.DatePicker(description="Scanned on", layout=w.Layout(width="270px"))
         self.scan_date.add_class("birs-scan-date")
         self.save = w.Button(description="Save site status", icon="save")
         self.save.add_class("birs-site-save")
         self.feedback = w.HTML()
         self.feedback.add_class("birs-site-state")
         self.controls = w.VBox([self.hazard, self.description, self.scan_date, self.save, self.feedback])
-        self.widget = w.VBox([self.table, self.controls], layout=w.Layout(width="300px"))
+        self.widget = w.VBox([self.table, self.controls], layout=w.Layout(width="290px", min_width="290px"))
         self.widget.add_class("birs-left")
         self.save.on_click(lambda _: self.on_save())
         state.observe(self._on_room, names=["selected_room", "building", "weights", "today"])
@@ -84,7 +89,9 @@ class AttributePanel:
         self.controls.layout.display = "none" if room is None else None
         if room is None:
             return
-        self.table.value = room_table(room, state.storey_name(room["storey"]), state.today, state.stale_days())
+        self.table.value = room_table(
+            room, state.storey_name(room["storey"]), state.today, state.stale_days()
+        )
         self.hazard.value = room["hazard"]
         self.description.value = room["hazard_description"]
         day = room["last_scan_date"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import ipywidgets as w
@@ -15,7 +16,7 @@ OFFLINE = "offline"
 """What the robot selector shows while no robot's liveliness token is up."""
 
 
-def room_labels(rooms: list[dict[str, Any]]) -> dict[str, str]:
+def room_labels(rooms: Sequence[Mapping[str, Any]]) -> dict[str, str]:
     """Drop-down label → room GlobalId, sorted by label; a display name used twice gets its Name.
 
     >>> room_labels([{"display_name": "B", "name": "2", "global_id": "g2"},
@@ -90,7 +91,9 @@ class Header:
         self.robot.disabled = not robots
         up = state.online
         label = f"online: {state.robot_id}" if up else OFFLINE
-        self.connection.value = f'<span class="birs-connection-{"online" if up else "offline"}">{label}</span>'
+        self.connection.value = (
+            f'<span class="birs-connection-{"online" if up else "offline"}">{label}</span>'
+        )
         for button in (self.generate, self.move):
             button.disabled = not up
 
@@ -125,8 +128,7 @@ class Header:
             with self.state.hold_trait_notifications():
                 self.state.destination = room
                 self.state.selected_room = room
-                self.state.plan = None
-                self.state.warning_open = False
+                self.state.clear_plan()
 
     def on_generate(self) -> None:
         """Ask the planner for the path to the destination."""

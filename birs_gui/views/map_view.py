@@ -10,7 +10,7 @@ from __future__ import annotations
 import html
 from typing import Any
 
-import ipyleaflet as L
+import ipyleaflet as leaflet
 import ipywidgets as w
 
 from birs_core.protocol.messages import MapReply, png_from_map
@@ -35,8 +35,8 @@ class MapView:
     def __init__(self, state: DashboardState, style: MapStyle | None = None) -> None:
         self.state = state
         self.style = s = style or MapStyle()
-        self.map = L.Map(
-            crs=L.projections.Simple,
+        self.map = leaflet.Map(
+            crs=leaflet.projections.Simple,
             layers=(),
             center=(12.0, 20.0),
             zoom=3,
@@ -48,42 +48,82 @@ class MapView:
             layout=w.Layout(height="560px", width="100%"),
         )
         self.map.add_class("birs-map")
-        self.grid = L.ImageOverlay(url="", bounds=((0.0, 0.0), (1.0, 1.0)), name="occupancy grid")
-        self.rooms = L.LayerGroup(name="rooms")
-        self.labels = L.LayerGroup(name="room names")
-        self.doors = L.LayerGroup(name="doors")
-        self.alternatives = L.LayerGroup(name="alternatives")
-        self.route = L.Polyline(locations=[], color=s.path, weight=5, opacity=0.85, fill=False, name="path")
-        self.waypoints = L.LayerGroup(name="waypoints")
-        self.legs = L.Polyline(locations=[], color=s.astar, weight=2, fill=False, dash_array="4 3", name="A* legs")
-        self.lidar = L.GeoJSON(
+        self.grid = leaflet.ImageOverlay(url="", bounds=((0.0, 0.0), (1.0, 1.0)), name="occupancy grid")
+        self.rooms = leaflet.LayerGroup(name="rooms")
+        self.labels = leaflet.LayerGroup(name="room names")
+        self.doors = leaflet.LayerGroup(name="doors")
+        self.alternatives = leaflet.LayerGroup(name="alternatives")
+        self.route = leaflet.Polyline(
+            locations=[], color=s.path, weight=5, opacity=0.85, fill=False, name="path"
+        )
+        self.waypoints = leaflet.LayerGroup(name="waypoints")
+        self.legs = leaflet.Polyline(
+            locations=[], color=s.astar, weight=2, fill=False, dash_array="4 3", name="A* legs"
+        )
+        self.lidar = leaflet.GeoJSON(
             data=_points([]),
-            point_style={"radius": s.lidar_radius_px, "color": s.lidar, "fillColor": s.lidar, "weight": 0,
-                         "fillOpacity": 0.9},
+            point_style={
+                "radius": s.lidar_radius_px,
+                "color": s.lidar,
+                "fillColor": s.lidar,
+                "weight": 0,
+                "fillOpacity": 0.9,
+            },
             name="lidar",
         )
-        self.truth = L.Polygon(locations=[], color=s.truth, fill_color=s.truth, fill_opacity=0.4, weight=1,
-                               name="ground truth")
-        self.robot = L.Polygon(locations=[], color=s.estimate, fill_color=s.estimate, fill_opacity=0.85,
-                               weight=2, name="robot (AMCL)")
-        for layer in (self.grid, self.rooms, self.doors, self.alternatives, self.route, self.legs,
-                      self.waypoints, self.labels, self.lidar, self.truth, self.robot):
+        self.truth = leaflet.Polygon(
+            locations=[], color=s.truth, fill_color=s.truth, fill_opacity=0.4, weight=1, name="ground truth"
+        )
+        self.robot = leaflet.Polygon(
+            locations=[],
+            color=s.estimate,
+            fill_color=s.estimate,
+            fill_opacity=0.85,
+            weight=2,
+            name="robot (AMCL)",
+        )
+        for layer in (
+            self.grid,
+            self.rooms,
+            self.doors,
+            self.alternatives,
+            self.route,
+            self.legs,
+            self.waypoints,
+            self.labels,
+            self.lidar,
+            self.truth,
+            self.robot,
+        ):
             self.map.add(layer)
         self.truth_toggle = w.Checkbox(description="ground truth", value=state.show_truth, indent=False)
         self.truth_toggle.add_class("birs-truth-toggle")
         w.link((self.truth_toggle, "value"), (state, "show_truth"))
-        legend = [("path 1", s.path), ("alternatives", s.alternatives[0]), ("A* legs", s.astar),
-                  ("waypoints", s.waypoint), ("doors", s.door), ("hazard room", s.room_hazard),
-                  ("stale room", s.room_stale), ("robot (AMCL)", s.estimate), ("ground truth", s.truth),
-                  ("lidar", s.lidar)]
-        self.legend = w.HTML("".join(
-            f'<span class="birs-legend-item"><span style="background:{colour}"></span>{name}</span>'
-            for name, colour in legend))
+        legend = [
+            ("path 1", s.path),
+            ("alternatives", s.alternatives[0]),
+            ("A* legs", s.astar),
+            ("waypoints", s.waypoint),
+            ("doors", s.door),
+            ("hazard room", s.room_hazard),
+            ("stale room", s.room_stale),
+            ("robot (AMCL)", s.estimate),
+            ("ground truth", s.truth),
+            ("lidar", s.lidar),
+        ]
+        self.legend = w.HTML(
+            "".join(
+                f'<span class="birs-legend-item"><span style="background:{colour}"></span>{name}</span>'
+                for name, colour in legend
+            )
+        )
         self.legend.add_class("birs-legend")
-        self.widget = w.VBox([self.map, w.HBox([self.truth_toggle, self.legend])],
-                             layout=w.Layout(flex="1 1 auto", min_width="420px"))
+        self.widget = w.VBox(
+            [self.map, w.HBox([self.truth_toggle, self.legend])],
+            layout=w.Layout(flex="1 1 auto", min_width="420px"),
+        )
         self.widget.add_class("birs-centre")
-        self._room_layers: dict[str, L.Polygon] = {}
+        self._room_layers: dict[str, leaflet.Polygon] = {}
         self._fitted: str | None = None
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
 
@@ -110,29 +150,51 @@ class MapView:
 
     def _on_rooms(self, _: object = None) -> None:
         state, s = self.state, self.style
-        rooms, labels, doors = [], [], []
+        rooms, labels = [], []
         self._room_layers = {}
         stale = state.stale_days()
         for room in state.rooms_on(state.storey):
             condition = room_condition(room, state.today, stale)
             colour = colour_of(condition, s)
-            polygon = L.Polygon(locations=ring(room["footprint"]), color=colour, weight=2, fill_color=colour,
-                                fill_opacity=0.25 if condition == "hazard" else 0.08, name=room["display_name"])
+            polygon = leaflet.Polygon(
+                locations=ring(room["footprint"]),
+                color=colour,
+                weight=2,
+                fill_color=colour,
+                fill_opacity=0.25 if condition == "hazard" else 0.08,
+                name=room["display_name"],
+            )
             polygon.on_click(self._clicker(room["global_id"]))
             self._room_layers[room["global_id"]] = polygon
             rooms.append(polygon)
             name = html.escape(room["display_name"])
-            labels.append(L.Marker(
-                location=(room["center"][1], room["center"][0]),
-                icon=L.DivIcon(html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
-                               icon_size=(110, 28), icon_anchor=(55, 14)),
-                draggable=False, keyboard=False, title=room["display_name"]))
+            labels.append(
+                leaflet.Marker(
+                    location=(room["center"][1], room["center"][0]),
+                    icon=leaflet.DivIcon(
+                        html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
+                        icon_size=(110, 28),
+                        icon_anchor=(55, 14),
+                    ),
+                    draggable=False,
+                    keyboard=False,
+                    title=room["display_name"],
+                )
+            )
         building = state.building
-        for door in [] if building is None else building["doors"]:
-            if door["storey"] == state.storey:
-                doors.append(L.CircleMarker(location=(door["center"][1], door["center"][0]), radius=4,
-                                            color=s.door, fill_color=s.door, fill_opacity=1.0, weight=1,
-                                            name=door["name"]))
+        doors = [
+            leaflet.CircleMarker(
+                location=(door["center"][1], door["center"][0]),
+                radius=4,
+                color=s.door,
+                fill_color=s.door,
+                fill_opacity=1.0,
+                weight=1,
+                name=door["name"],
+            )
+            for door in ([] if building is None else building["doors"])
+            if door["storey"] == state.storey
+        ]
         self.rooms.layers = tuple(rooms)
         self.labels.layers = tuple(labels)
         self.doors.layers = tuple(doors)
@@ -173,13 +235,27 @@ class MapView:
             return
         self.route.locations = latlngs(plan["waypoints"])
         self.alternatives.layers = tuple(
-            L.Polyline(locations=latlngs(alt["waypoints"]), color=s.alternatives[i % len(s.alternatives)],
-                       weight=3, opacity=0.8, dash_array="10 6", fill=False, name=f"path {i + 2}")
+            leaflet.Polyline(
+                locations=latlngs(alt["waypoints"]),
+                color=s.alternatives[i % len(s.alternatives)],
+                weight=3,
+                opacity=0.8,
+                dash_array="10 6",
+                fill=False,
+                name=f"path {i + 2}",
+            )
             for i, alt in enumerate(plan["alternatives"])
         )
         self.waypoints.layers = tuple(
-            L.CircleMarker(location=(y, x), radius=s.waypoint_radius_px, color="#333333", weight=1,
-                           fill_color=s.waypoint, fill_opacity=1.0, name="waypoint")
+            leaflet.CircleMarker(
+                location=(y, x),
+                radius=s.waypoint_radius_px,
+                color="#333333",
+                weight=1,
+                fill_color=s.waypoint,
+                fill_opacity=1.0,
+                name="waypoint",
+            )
             for x, y in plan["waypoints"]
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
@@ -207,7 +283,11 @@ class MapView:
 
 def _points(points: list[list[float]]) -> dict[str, Any]:
     """Lidar hits ``[[x, y], ...]`` [m] as one GeoJSON MultiPoint (GeoJSON is [lng, lat] = [x, y])."""
-    return {"type": "FeatureCollection",
-            "features": [{"type": "Feature", "properties": {},
-                          "geometry": {"type": "MultiPoint", "coordinates": points}}] if points else []}
-
+    return {
+        "type": "FeatureCollection",
+        "features": [
+            {"type": "Feature", "properties": {}, "geometry": {"type": "MultiPoint", "coordinates": points}}
+        ]
+        if points
+        else [],
+    }

@@ -46,7 +46,13 @@ class StatusLine:
 
     def _on_change(self, _: object = None) -> None:
         state = self.state
-        css = state.status["state"] if state.online and state.status is not None else "offline" if not state.online else "online"
+        css = (
+            state.status["state"]
+            if state.online and state.status is not None
+            else "offline"
+            if not state.online
+            else "online"
+        )
         text = f'<span class="birs-state birs-state-{css}">{html.escape(status_text(state))}</span>'
         if self.line.value != text:
             self.line.value = text

@@ -17,12 +17,12 @@ from birs_gui.views import Actions
 __all__ = ["PathSummary", "path_html"]
 
 
-def path_html(number: int, path: dict[str, Any], colour: str) -> str:
-    """One path as a line of room names, its weight and breakdown."""
+def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0) -> str:
+    """One path as a line of room names, its weight and breakdown; ``plan`` numbers the reply."""
     rooms = " → ".join(html.escape(r) for r in path["rooms"])
     terms = " + ".join(f"{k} {v:g}" for k, v in path["breakdown"].items())
     return (
-        f'<div class="birs-path-{number}"><span style="color:{colour}">■</span> <b>path {number}</b>: '
+        f'<div class="birs-path-{number}" data-plan="{plan}"><span style="color:{colour}">■</span> <b>path {number}</b>: '
         f'<span class="birs-path-rooms">{rooms}</span><br>'
         f'<span class="birs-path-weight">W = {path["total_weight"]:g}</span> = {terms}</div>'
     )
@@ -47,7 +47,7 @@ class PathSummary:
         self.widget = w.VBox([self.banner, self.text])
         self.go_anyway.on_click(lambda _: self.on_go_anyway())
         self.pick_another.on_click(lambda _: self.on_pick_another())
-        state.observe(self._on_plan, names=["plan", "plan_error", "warning_open"])
+        state.observe(self._on_plan, names=["plan", "plans", "plan_error", "warning_open"])
         self._on_plan()
 
     def _on_plan(self, _: object = None) -> None:
@@ -55,12 +55,15 @@ class PathSummary:
         plan = state.plan
         if plan is None:
             self.text.value = (
-                f'<div class="birs-plan-error">{html.escape(state.plan_error)}</div>' if state.plan_error else ""
+                f'<div class="birs-plan-error">{html.escape(state.plan_error)}</div>'
+                if state.plan_error
+                else ""
             )
         else:
             paths = [plan, *plan["alternatives"]]
             self.text.value = "".join(
-                path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)]) for i, p in enumerate(paths)
+                path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)], state.plans)
+                for i, p in enumerate(paths)
             )
         warning = None if plan is None else plan["warning"]
         show = bool(state.warning_open and warning is not None and warning["active"])
@@ -84,6 +87,5 @@ class PathSummary:
     def on_pick_another(self) -> None:
         """Drop this destination so the supervisor chooses another."""
         with self.state.hold_trait_notifications():
-            self.state.warning_open = False
-            self.state.plan = None
+            self.state.clear_plan()
             self.state.destination = None

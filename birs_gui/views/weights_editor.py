@@ -29,8 +29,13 @@ class WeightEditor:
         self.boxes: dict[str, w.Text] = {}
         rows: list[w.Widget] = []
         for spec in FIELDS:
-            box = w.Text(description=spec.path, continuous_update=True,
-                         style={"description_width": "150px"}, layout=w.Layout(width="280px"))
+            box = w.Text(
+                description=spec.path,
+                description_allow_html=False,
+                continuous_update=True,
+                style={"description_width": "145px"},
+                layout=w.Layout(width="255px"),
+            )
             box.add_class("birs-weight")
             box.add_class("birs-weight-" + spec.path.replace(".", "-"))
             box.observe(self._on_typed, names=["value"])
@@ -38,15 +43,17 @@ class WeightEditor:
             rows.append(box)
         self.errors = w.HTML()
         self.errors.add_class("birs-weight-errors")
-        self.save = w.Button(description="Save", icon="save", button_style="primary")
+        self.save = w.Button(
+            description="Save", icon="save", button_style="primary", layout=w.Layout(width="90px")
+        )
         self.save.add_class("birs-weights-save")
-        self.reset = w.Button(description="Reset to defaults", icon="undo")
+        self.reset = w.Button(description="Reset to defaults", icon="undo", layout=w.Layout(width="auto"))
         self.reset.add_class("birs-weights-reset")
         self.feedback = w.HTML()
         self.feedback.add_class("birs-weights-state")
         self.widget = w.VBox(
             [w.HTML("<b>Weights</b>"), *rows, self.errors, w.HBox([self.save, self.reset]), self.feedback],
-            layout=w.Layout(width="300px"),
+            layout=w.Layout(width="270px", min_width="270px"),
         )
         self.widget.add_class("birs-right")
         self.save.on_click(lambda _: self.on_save())
@@ -78,7 +85,8 @@ class WeightEditor:
                 box.remove_class("birs-weight-invalid")
         self.save.disabled = result.config is None
         self.errors.value = "".join(
-            f'<div class="birs-weight-error">{html.escape(message)}</div>' for message in result.errors.values()
+            f'<div class="birs-weight-error">{html.escape(message)}</div>'
+            for message in result.errors.values()
         )
 
     def _on_weights(self, change: dict[str, Any]) -> None:

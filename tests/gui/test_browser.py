@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from tests.gui.conftest import RobotProcess
+from tests.gui.processes import RobotProcess
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
 
@@ -47,17 +47,18 @@ def choose_destination(page: Any, name: str) -> None:
     field.fill(name)
     field.press("Enter")
     page.wait_for_function(
-        "name => document.querySelector('.birs-room-title')?.textContent === name", arg=name, timeout=TIMEOUT_MS
+        "name => document.querySelector('.birs-room-title')?.textContent === name",
+        arg=name,
+        timeout=TIMEOUT_MS,
     )
 
 
 def generate(page: Any) -> str:
     """Click Generate path; the rooms of path 1 as the summary lists them."""
-    before = page.locator(".birs-summary").inner_text()
+    before = page.evaluate("() => document.querySelector('.birs-path-1')?.dataset.plan ?? ''")
     page.locator("button.birs-generate").click()
     page.wait_for_function(
-        "before => { const s = document.querySelector('.birs-summary');"
-        " return s && s.innerText !== before && s.querySelector('.birs-path-1'); }",
+        "before => { const p = document.querySelector('.birs-path-1'); return p && p.dataset.plan !== before; }",
         arg=before,
         timeout=TIMEOUT_MS,
     )
@@ -71,7 +72,9 @@ def click_room_on_map(page: Any, name: str) -> None:
     assert box is not None
     page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] + 6)
     page.wait_for_function(
-        "name => document.querySelector('.birs-room-title')?.textContent === name", arg=name, timeout=TIMEOUT_MS
+        "name => document.querySelector('.birs-room-title')?.textContent === name",
+        arg=name,
+        timeout=TIMEOUT_MS,
     )
 
 
@@ -82,6 +85,12 @@ def save_hazard(page: Any, on: bool) -> None:
         box.click()
     page.locator("button.birs-site-save").click()
     page.wait_for_selector(".birs-site-saved", timeout=TIMEOUT_MS)
+
+
+def path_weight(page: Any) -> float:
+    """W of path 1 as the summary shows it."""
+    text = str(page.locator(".birs-path-1 .birs-path-weight").inner_text())
+    return float(text.removeprefix("W = "))
 
 
 def arrow(page: Any) -> str:
@@ -161,7 +170,10 @@ def test_move_robot_moves_the_marker_until_the_status_says_arrived(page: Any, tm
     wait_state(page, "moving")
     page.wait_for_function(f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start,
                            timeout=TIMEOUT_MS)  # fmt: skip
-    assert "leg 1 of" in page.locator(".birs-status").inner_text() or "leg" in page.locator(".birs-status").inner_text()
+    assert (
+        "leg 1 of" in page.locator(".birs-status").inner_text()
+        or "leg" in page.locator(".birs-status").inner_text()
+    )
     shot(page, tmp_path, "moving")
     wait_state(page, "arrived", 120_000)
     assert "in BUREAU 104" in page.locator(".birs-status").inner_text()
@@ -183,7 +195,9 @@ def test_stop_halts_the_robot(page: Any, tmp_path: Path) -> None:
     shot(page, tmp_path, "stopped")
 
 
-def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(page: Any, tmp_path: Path) -> None:
+def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(
+    page: Any, tmp_path: Path
+) -> None:
     glass = page.locator(".birs-weight-material-glass input")
     save = page.locator("button.birs-weights-save")
     for bad in ("-3", "abc", ""):
@@ -199,17 +213,22 @@ def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(p
     page.locator("button.birs-weights-reset").click()
     page.wait_for_function("() => !document.querySelector('.birs-weight-invalid')", timeout=TIMEOUT_MS)
     assert not save.is_disabled()
-    # glass no dearer than plaster: the curtain-wall corridor becomes the lighter way
-    glass.fill("0")
+    # rooms of ordinary walls dearer: the same trip weighs more once the robot has the new weights
+    choose_destination(page, "CORRIDOR EST")
+    generate(page)
+    before = path_weight(page)
+    page.locator(".birs-weight-material-other input").fill("10")
     save.click()
     page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
     try:
-        choose_destination(page, "CORRIDOR EST")
-        assert "CORRIDOR VITRE" in generate(page)
+        generate(page)
+        assert path_weight(page) > before
     finally:
         page.locator("button.birs-weights-reset").click()
         save.click()
         page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
+        generate(page)
+        assert path_weight(page) == before
 
 
 def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload(
@@ -218,6 +237,7 @@ def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload
     page.evaluate("() => { window.birsSamePage = true; }")
     robot.kill()
     page.wait_for_selector(".birs-connection-offline", timeout=TIMEOUT_MS)
+    page.wait_for_selector(".birs-state-offline", timeout=TIMEOUT_MS)
     assert "offline" in page.locator(".birs-status").inner_text()
     shot(page, tmp_path, "offline")
     robot.start()

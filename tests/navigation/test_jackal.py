@@ -171,10 +171,16 @@ def test_obstacles_are_rasterised_rotated() -> None:
 
 def test_obstacles_document_gives_defaults_and_rejects_bad_entries() -> None:
     obs = obstacles_from_document(
-        {"obstacles": [{"kind": "lift", "center": [1, 2], "yaw": 0.5}, {"center": [3.0, 4.0], "size": [0.5, 0.5]}]}
+        {
+            "obstacles": [
+                {"kind": "lift", "center": [1, 2], "yaw": 0.5},
+                {"center": [3.0, 4.0], "size": [0.5, 0.5]},
+            ]
+        }
     )
     assert obs[0].size == (2.5, 1.2) and obs[0].yaw == 0.5
     assert obs[1].kind == "box" and obs[1].size == (0.5, 0.5)
+    bad: object
     for bad in (
         [],
         {"obstacles": {}},

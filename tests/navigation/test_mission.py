@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+from typing import Any
 
 import numpy as np
 import pytest
@@ -92,9 +93,9 @@ def test_an_unknown_obstacle_on_the_path_makes_the_executor_replan_around_it() -
     pallet = np.column_stack([np.full(31, 6.0), np.linspace(1.0, 2.5, 31)])  # fills the south gap
     marked = executor.observe(pallet, np.array([4.5, 1.75]))
     assert marked > 0
-    assert executor.state == MissionState.PLANNING
+    assert executor.status().state == MissionState.PLANNING
     executor.step(0.02, np.array([2.0, 1.75, 0.0]), GOOD_COV)
-    assert executor.state == MissionState.MOVING
+    assert executor.status().state == MissionState.MOVING
     second = executor.path
     assert second is not None and second[:, 1].max() > 5.0  # through the north gap now
     assert executor.counters.replans == 1
@@ -127,7 +128,10 @@ def test_a_fully_blocked_mission_fails_cleanly_after_the_blocked_time() -> None:
     grid = two_gap_grid()
     world = make_world(
         grid,
-        [Obstacle("lift", (6.0, 1.75), (2.5, 1.2), np.pi / 2), Obstacle("lift", (6.0, 6.25), (2.5, 1.2), np.pi / 2)],
+        [
+            Obstacle("lift", (6.0, 1.75), (2.5, 1.2), np.pi / 2),
+            Obstacle("lift", (6.0, 6.25), (2.5, 1.2), np.pi / 2),
+        ],
     )
     executor = MissionExecutor(grid, config=MissionConfig(max_blocked_time=5.0))
     executor.start([(2.0, 4.0), (10.0, 4.0)])
@@ -148,9 +152,10 @@ def test_a_lost_estimate_stops_the_robot_turning_in_place_then_resumes() -> None
     assert executor.state == MissionState.BLOCKED and "re-localising" in executor.message
     assert cmd.v == 0.0 and cmd.w == executor.config.relocalise_angular_vel
     cmd = executor.step(0.02, pose, GOOD_COV, mode_weight=0.2)  # recovery spread the particles
-    assert executor.state == MissionState.BLOCKED
-    executor.step(0.02, pose, GOOD_COV)
-    assert executor.state == MissionState.MOVING
+    assert executor.status().state == MissionState.BLOCKED
+    for _ in range(round(executor.config.settle_time / 0.02) + 1):  # good again: settles, then plans
+        cmd = executor.step(0.02, pose, GOOD_COV)
+    assert executor.status().state == MissionState.MOVING
     assert executor.counters.relocalisations == 1
 
 
@@ -189,7 +194,10 @@ def test_label_rooms_marks_each_cell_with_its_room() -> None:
 
 def test_visited_rooms_get_the_mission_day_as_last_scan_date() -> None:
     day = dt.date(2026, 12, 13)
-    before = {"W": SpaceStatus(dt.date(2026, 11, 1), hazard=True, hazard_description="dust"), "E": SpaceStatus()}
+    before = {
+        "W": SpaceStatus(dt.date(2026, 11, 1), hazard=True, hazard_description="dust"),
+        "E": SpaceStatus(),
+    }
     visits = [RoomVisit("W", "WEST ROOM", 0.0, 12.0), RoomVisit("E", "EAST ROOM", 12.0, 12.5)]
     after = scanned_status(before, visits, day, min_stay=1.0)
     assert after["W"] == SpaceStatus(day, hazard=True, hazard_description="dust")
@@ -197,7 +205,9 @@ def test_visited_rooms_get_the_mission_day_as_last_scan_date() -> None:
     assert scanned_status(before, visits, day)["E"].last_scan_date == day
 
 
-@pytest.mark.parametrize("kwargs", [{"goal_tolerance": 0.0}, {"waypoint_tolerance": 0.1}, {"min_mode_weight": 2.0}])
-def test_mission_config_rejects_invalid_values(kwargs: dict[str, float]) -> None:
+@pytest.mark.parametrize(
+    "kwargs", [{"goal_tolerance": 0.0}, {"waypoint_tolerance": 0.1}, {"min_mode_weight": 2.0}]
+)
+def test_mission_config_rejects_invalid_values(kwargs: dict[str, Any]) -> None:
     with pytest.raises(ValueError, match="MissionConfig"):
         MissionConfig(**kwargs)

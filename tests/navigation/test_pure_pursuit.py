@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -74,11 +76,13 @@ def test_curvature_regulation_slows_only_below_the_minimum_radius() -> None:
 def test_proximity_regulation_slows_more_the_higher_the_cost() -> None:
     speeds = [cost_regulated_speed(1.0, c, CFG) for c in (0, 1, 20, 60, 120, 200, 252, 253)]
     assert speeds[0] == 1.0
-    assert all(a >= b for a, b in zip(speeds, speeds[1:], strict=False))
+    assert all(a >= b for a, b in itertools.pairwise(speeds))
     # cost 252 is the inscribed radius itself: speed scales with inscribed / cost_scaling_dist
     assert speeds[-2] == pytest.approx(CFG.inscribed_radius / CFG.cost_scaling_dist)
     # a cost whose distance is past cost_scaling_dist does not slow down
-    far = 252 * math.exp(-CFG.inflation_cost_scaling_factor * (CFG.cost_scaling_dist + 0.05 - CFG.inscribed_radius))
+    far = 252 * math.exp(
+        -CFG.inflation_cost_scaling_factor * (CFG.cost_scaling_dist + 0.05 - CFG.inscribed_radius)
+    )
     assert cost_regulated_speed(1.0, int(far), CFG) == 1.0
 
 
@@ -110,9 +114,14 @@ def test_turn_rate_is_capped_by_slowing_down() -> None:
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"desired_linear_vel": 0.0}, {"max_lookahead_dist": 0.1}, {"cost_scaling_gain": 1.5}, {"goal_tolerance": -1.0}],
+    [
+        {"desired_linear_vel": 0.0},
+        {"max_lookahead_dist": 0.1},
+        {"cost_scaling_gain": 1.5},
+        {"goal_tolerance": -1.0},
+    ],
 )
-def test_rpp_config_rejects_invalid_values(kwargs: dict[str, float]) -> None:
+def test_rpp_config_rejects_invalid_values(kwargs: dict[str, Any]) -> None:
     with pytest.raises(ValueError, match="RPPConfig"):
         RPPConfig(**kwargs)
 

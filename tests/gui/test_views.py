@@ -1,0 +1,325 @@
+"""The dashboard's panels without a browser: state in, widgets and actions out."""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Any
+
+import pytest
+
+from birs_core.topology.weights import WeightsConfig
+from birs_gui.app import App
+from birs_gui.state import DashboardState
+from birs_gui.views.header import OFFLINE
+from birs_gui.views.status import status_text
+from tests.gui import replies
+
+ROBOT = "jackal"
+
+
+class Recorder:
+    """Actions that only record what the buttons asked for."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[str, tuple[Any, ...], dict[str, Any]]] = []
+
+    def _record(self, name: str, *args: Any, **kwargs: Any) -> None:
+        self.calls.append((name, args, kwargs))
+
+    def request_plan(self, to: str) -> None:
+        self._record("request_plan", to)
+
+    def send_goal(self, to: str) -> str | None:
+        self._record("send_goal", to)
+        return "g1"
+
+    def stop(self) -> None:
+        self._record("stop")
+
+    def save_weights(self, config: WeightsConfig) -> None:
+        self._record("save_weights", config)
+
+    def save_site(self, room: str, **kwargs: Any) -> None:
+        self._record("save_site", room, **kwargs)
+
+    def names(self) -> list[str]:
+        return [c[0] for c in self.calls]
+
+
+@pytest.fixture(scope="module")
+def building(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    return dict(replies.building_reply(tmp_path_factory.mktemp("site") / "site.json"))
+
+
+@pytest.fixture
+def app(building: dict[str, Any]) -> tuple[App, DashboardState, Recorder]:
+    state = DashboardState(today=replies.TODAY)
+    actions = Recorder()
+    application = App(state, actions)
+    state.set_robot_alive(ROBOT, True)
+    state.apply_building(building)  # type: ignore[arg-type]
+    state.apply_pose(replies.pose(1.5, 12.0, 0.0))
+    return application, state, actions
+
+
+def gid(state: DashboardState, name: str) -> str:
+    return next(r["global_id"] for r in state.rooms() if r["display_name"] == name)
+
+
+def test_the_robot_selector_shows_offline_until_a_token_appears() -> None:
+    state = DashboardState()
+    application = App(state, Recorder())
+    header = application.header
+    assert header.robot.options == (OFFLINE,)
+    assert header.robot.disabled
+    assert "offline" in header.connection.value
+    assert header.generate.disabled
+    state.set_robot_alive("jackal-2", True)
+    assert header.robot.value == "jackal-2"
+    assert "online: jackal-2" in header.connection.value
+    state.set_robot_alive("jackal-2", False)
+    assert "offline" in header.connection.value
+    assert status_text(state).startswith("offline")
+
+
+def test_the_destination_drop_down_lists_every_room_sorted(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, _ = app
+    options = list(application.header.destination.options)
+    assert len(options) == 11
+    assert options == sorted(options, key=str.casefold)
+    assert options[0] == "ARCHIVES 105"
+    application.header.destination.value = "CORRIDOR EST"
+    assert state.destination == gid(state, "CORRIDOR EST")
+    assert state.selected_room == state.destination
+
+
+def test_generate_path_asks_the_planner_for_the_destination(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    application.header.on_generate()
+    assert actions.calls == []
+    assert state.plan_error == "choose a destination first"
+    application.header.destination.value = "CORRIDOR EST"
+    application.header.generate.click()
+    assert actions.calls == [("request_plan", (gid(state, "CORRIDOR EST"),), {})]
+
+
+def test_the_summary_lists_the_rooms_in_order_with_the_weight(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    application.header.destination.value = "CORRIDOR EST"
+    state.apply_plan(replies.plan_reply("CORRIDOR OUEST", "CORRIDOR EST"))
+    text = application.summary.text.value
+    assert "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST" in text
+    assert "W = 40" in text
+    assert "path 2" in text
+    assert application.summary.banner.layout.display == "none"
+    assert len(application.map.waypoints.layers) == 5
+    assert len(application.map.route.locations) == 5
+    assert len(application.map.alternatives.layers) == len(state.plan["alternatives"])
+
+
+def test_a_path_through_a_hazard_opens_the_banner_naming_the_rooms(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    application.header.destination.value = "ARCHIVES 105"
+    state.apply_plan(replies.plan_reply("CORRIDOR OUEST", "ARCHIVES 105", hazards=("BUREAU 104",)))
+    summary = application.summary
+    assert summary.banner.layout.display is None
+    assert '<span class="birs-warning-rooms">BUREAU 104</span>' in summary.message.value
+    application.header.move.click()
+    assert "send_goal" not in actions.names()  # the banner decides
+    summary.go_anyway.click()
+    assert actions.calls[-1] == ("send_goal", (gid(state, "ARCHIVES 105"),), {})
+    assert summary.banner.layout.display == "none"
+
+
+def test_pick_another_destination_clears_the_choice(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, actions = app
+    application.header.destination.value = "ARCHIVES 105"
+    state.apply_plan(replies.plan_reply("CORRIDOR OUEST", "ARCHIVES 105", hazards=("BUREAU 104",)))
+    application.summary.pick_another.click()
+    assert state.destination is None
+    assert application.header.destination.value == ""
+    assert application.summary.banner.layout.display == "none"
+    assert "send_goal" not in actions.names()
+
+
+def test_move_robot_without_a_path_plans_first_and_goes_when_it_does_not_warn(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    application.header.destination.value = "CORRIDOR EST"
+    application.header.move.click()
+    assert actions.names() == ["request_plan"]
+    state.apply_plan(replies.plan_reply("CORRIDOR OUEST", "CORRIDOR EST"))
+    assert actions.calls[-1] == ("send_goal", (gid(state, "CORRIDOR EST"),), {})
+    application.header.stop.click()
+    assert actions.names()[-1] == "stop"
+
+
+def test_the_attribute_panel_shows_the_room_and_highlights_glass(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    state.selected_room = gid(state, "CORRIDOR VITRE")
+    table = application.attributes.table.value
+    for text in (
+        "CORRIDOR VITRE",
+        "C03",
+        "Rez-de-chaussée",
+        "69.8 m²",
+        "never scanned",
+        'class="birs-glass"',
+        "Verre",
+    ):
+        assert text in table
+    state.selected_room = gid(state, "SALLE DE REUNION 106")
+    table = application.attributes.table.value
+    assert "2026-12-01 (12 d ago)" in table
+    assert 'class="birs-glass"' not in table
+    assert application.attributes.scan_date.value == dt.date(2026, 12, 1)
+
+
+def test_a_hazard_is_shown_saved_only_after_the_robots_acknowledgement(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    room = gid(state, "CORRIDOR CENTRAL")
+    state.selected_room = room
+    panel = application.attributes
+    panel.hazard.value = True
+    panel.description.value = "plastering"
+    panel.save.click()
+    name, args, kwargs = actions.calls[-1]
+    assert (name, args) == ("save_site", ("CORRIDOR CENTRAL",))
+    assert kwargs == {"hazard": True, "description": "plastering", "last_scan_date": None, "set_scan": False}
+    state.site_pending = {"c7": room}
+    state.site_state = "saving…"
+    assert "saved" not in panel.feedback.value.replace("saving", "")
+    state.apply_event(replies.event("ack", "weights", "other"))
+    assert state.site_state == "saving…"
+    state.apply_event(replies.event("ack", "site", "c7"))
+    assert state.site_state == "saved"
+    assert "birs-site-saved" in panel.feedback.value
+
+
+def test_a_refused_site_command_says_why(app: tuple[App, DashboardState, Recorder]) -> None:
+    _, state, _ = app
+    state.site_pending = {"c8": "x"}
+    state.apply_event(replies.event("error", "site", "c8", "room: no room named 'x'"))
+    assert state.site_state == "not saved: room: no room named 'x'"
+    assert state.messages[0] == "error: room: no room named 'x'"
+
+
+@pytest.mark.parametrize(
+    ("path", "text", "needle"),
+    [
+        ("material.glass", "-3", "-3 is not a finite number"),
+        ("material.glass", "twelve", "is not a number"),
+        ("area.weights", "2, 8", "needs 3 values"),
+        ("scan.thresholds_days", "14, 7", "strictly increasing"),
+        ("hazard.active", "", "is not a number"),
+    ],
+)
+def test_the_weight_editor_refuses_a_bad_value_as_typed(
+    app: tuple[App, DashboardState, Recorder], path: str, text: str, needle: str
+) -> None:
+    application, _, actions = app
+    editor = application.weights
+    box = next(b for b in editor.boxes.values() if b.description == path)
+    box.value = text
+    assert "birs-weight-invalid" in box._dom_classes
+    assert editor.save.disabled
+    assert needle in editor.errors.value
+    editor.on_save()
+    assert "save_weights" not in actions.names()
+    editor.reset.click()
+    assert "birs-weight-invalid" not in box._dom_classes
+    assert not editor.save.disabled
+
+
+def test_save_sends_the_weights_and_reset_restores_the_papers(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, _, actions = app
+    editor = application.weights
+    editor.boxes["hazard_active"].value = "1000"
+    editor.boxes["area_thresholds_m2"].value = "40, 90"
+    editor.save.click()
+    name, (config,), _ = actions.calls[-1]
+    assert name == "save_weights"
+    assert config == WeightsConfig(hazard_active=1000.0, area_thresholds_m2=(40.0, 90.0))
+    editor.reset.click()
+    assert editor.config() == WeightsConfig()
+
+
+def test_the_editor_shows_the_robots_weights_unless_being_edited(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    editor = application.weights
+    state.weights = {"hazard": {"active": 900.0}}
+    assert editor.boxes["hazard_active"].value == "900"
+    editor.boxes["material_glass"].value = "20"
+    state.weights = {"hazard": {"active": 800.0}}
+    assert editor.boxes["hazard_active"].value == "900"  # the supervisor's edit is kept
+
+
+def test_the_map_has_no_tiles_and_draws_the_grid_rooms_and_doors(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    view = application.map
+    assert not any(type(layer).__name__ == "TileLayer" for layer in view.map.layers)
+    assert view.map.crs["name"] == "Simple"
+    state.apply_map(replies.map_reply(state.storey))
+    assert view.grid.url.startswith("data:image/png;base64,")
+    assert [tuple(corner) for corner in view.grid.bounds] == [(-0.5, -0.5), (23.5, 39.5)]
+    assert len(view.rooms.layers) == 11
+    assert len(view.labels.layers) == 11
+    assert len(view.doors.layers) == 10
+
+
+def test_hazard_and_stale_rooms_are_coloured(
+    app: tuple[App, DashboardState, Recorder], building: dict[str, Any]
+) -> None:
+    application, state, _ = app
+    style = application.map.style
+    rooms = [dict(r) for r in building["rooms"]]
+    central = next(r for r in rooms if r["display_name"] == "CORRIDOR CENTRAL")
+    central["hazard"] = True
+    state.apply_building({**building, "rooms": rooms})  # type: ignore[typeddict-item]
+    colours = {layer.name: layer.color for layer in application.map.rooms.layers}
+    assert colours["CORRIDOR CENTRAL"] == style.room_hazard
+    assert colours["CORRIDOR VITRE"] == style.room_stale  # never scanned
+    assert colours["SALLE DE REUNION 106"] == style.room  # scanned 12 days ago, under 14
+
+
+def test_the_robot_arrow_moves_in_place_and_truth_is_optional(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    view = application.map
+    robot = view.robot
+    first = list(robot.locations)
+    state.apply_pose(replies.pose(5.0, 11.5, 1.5708))
+    assert view.robot is robot
+    assert robot.locations != first
+    tip_lat, tip_lng = robot.locations[0]
+    assert tip_lat == pytest.approx(11.5 + 0.45, abs=1e-3) and tip_lng == pytest.approx(5.0, abs=1e-3)
+    assert view.truth.locations == []
+    state.show_truth = True
+    assert view.truth.locations[0][1] == pytest.approx(5.1, abs=1e-3)
+
+
+def test_the_status_line_shows_state_leg_and_room(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, _ = app
+    state.apply_status(replies.status("moving", 2, 4, "CORRIDOR CENTRAL"))
+    assert status_text(state) == "moving · leg 2 of 4 · in CORRIDOR CENTRAL"
+    assert "birs-state-moving" in application.status.line.value
+    state.apply_event(replies.event("arrived", None, None, "arrived at CORRIDOR EST"))
+    assert "arrived: arrived at CORRIDOR EST" in application.status.messages.value

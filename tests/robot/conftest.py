@@ -1,0 +1,193 @@
+"""A real ``birs robot`` process and a separate Zenoh session to talk to it, on loopback TCP only.
+
+Each test module passes its own port (17447 and up). The process is started and stopped by its
+pid; readiness is its liveliness token, awaited with a timeout, never a blind sleep.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import zenoh
+
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from tests.conftest import sample_path
+
+START_TIMEOUT = 90.0  # a cold process reads the model and loads its compiled kernels [s]
+
+
+def endpoint(port: int) -> str:
+    """The loopback TCP endpoint of ``port``."""
+    return f"tcp/127.0.0.1:{port}"
+
+
+@contextmanager
+def client_session(*ports: int) -> Iterator[zenoh.Session]:
+    """A peer session that connects to the robots on ``ports`` and listens nowhere."""
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("listen/endpoints", "[]")
+    conf.insert_json5("connect/endpoints", json.dumps([endpoint(p) for p in ports]))
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    with zenoh.open(conf) as session:
+        yield session
+
+
+class Inbox:
+    """Every message received on one key, decoded, with its wall-clock arrival time [s]."""
+
+    def __init__(self, session: zenoh.Session, key: str, kind: type[Any]) -> None:
+        self.kind = kind
+        self.items: list[tuple[float, dict[str, Any]]] = []
+        self._cond = threading.Condition()
+        self._sub = session.declare_subscriber(key, self._on)
+
+    def _on(self, sample: zenoh.Sample) -> None:
+        message = msg.decode(sample.payload.to_bytes(), self.kind)
+        with self._cond:
+            self.items.append((time.monotonic(), message))
+            self._cond.notify_all()
+
+    @property
+    def messages(self) -> list[dict[str, Any]]:
+        with self._cond:
+            return [m for _, m in self.items]
+
+    def wait_for(self, predicate: Callable[[dict[str, Any]], bool], timeout: float, since: int = 0) -> dict[str, Any]:
+        """The first message from index ``since`` on satisfying ``predicate``; AssertionError after ``timeout``."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for _, m in self.items[since:]:
+                    if predicate(m):
+                        return m
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    tail = [m for _, m in self.items[-5:]]
+                    raise AssertionError(f"no matching message within {timeout} s; last ones: {tail}")
+                self._cond.wait(left)
+
+    def __len__(self) -> int:
+        with self._cond:
+            return len(self.items)
+
+
+class Presence:
+    """Liveliness of the robots: the latest sample kind per robot id."""
+
+    def __init__(self, session: zenoh.Session) -> None:
+        self.state: dict[str, str] = {}
+        self._cond = threading.Condition()
+        self._sub = session.liveliness().declare_subscriber(keys.ALIVE_ANY, self._on, history=True)
+
+    def _on(self, sample: zenoh.Sample) -> None:
+        with self._cond:
+            alive = sample.kind == zenoh.SampleKind.PUT
+            self.state[keys.robot_id_of(str(sample.key_expr))] = "alive" if alive else "gone"
+            self._cond.notify_all()
+
+    def wait(self, robot_id: str, state: str, timeout: float) -> None:
+        """Block until ``robot_id`` is ``alive`` or ``gone``."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while self.state.get(robot_id, "gone") != state:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError(f"robot {robot_id} not {state} within {timeout} s")
+                self._cond.wait(left)
+
+
+class RobotProcess:
+    """One ``birs robot`` subprocess on the sample building."""
+
+    def __init__(self, robot_id: str, port: int, site: Path, *extra: str, speed: float = 4.0) -> None:
+        self.robot_id = robot_id
+        self.port = port
+        self.site = site
+        self.args = [
+            sys.executable,
+            "-m",
+            "birs_core",
+            "robot",
+            str(sample_path()),
+            "--robot-id",
+            robot_id,
+            "--listen",
+            endpoint(port),
+            "--site",
+            str(site),
+            "--speed",
+            str(speed),
+            *extra,
+        ]
+        self.proc: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+
+    def signal(self, signum: int) -> None:
+        assert self.proc is not None
+        os.kill(self.proc.pid, signum)
+
+    def wait(self, timeout: float = 20.0) -> int:
+        assert self.proc is not None
+        return self.proc.wait(timeout)
+
+    def stop(self) -> None:
+        """SIGTERM, then SIGKILL if it lingers; by pid only."""
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        self.signal(signal.SIGTERM)
+        try:
+            self.proc.wait(15.0)
+        except subprocess.TimeoutExpired:
+            self.signal(signal.SIGKILL)
+            self.proc.wait(5.0)
+
+    def stderr(self) -> str:
+        assert self.proc is not None and self.proc.stderr is not None
+        return self.proc.stderr.read().decode("utf-8", "replace") if self.proc.poll() is not None else ""
+
+
+@contextmanager
+def running_robot(
+    session: zenoh.Session, presence: Presence, robot_id: str, port: int, site: Path, *extra: str
+) -> Iterator[RobotProcess]:
+    """A started robot, alive on ``session``; stopped on exit."""
+    robot = RobotProcess(robot_id, port, site, *extra)
+    robot.start()
+    try:
+        try:
+            presence.wait(robot_id, "alive", START_TIMEOUT)
+        except AssertionError:
+            robot.stop()
+            raise AssertionError(f"robot {robot_id} did not come up: {robot.stderr()}") from None
+        yield robot
+    finally:
+        robot.stop()
+
+
+def query(session: zenoh.Session, key: str, payload: dict[str, Any] | bytes | None = None) -> zenoh.Reply:
+    """The one reply to a query (an ok or an err reply)."""
+    data = payload if isinstance(payload, bytes | None) else msg.encode(payload)
+    replies = list(session.get(key, payload=data, timeout=15.0))
+    assert len(replies) == 1, f"{len(replies)} replies to {key}"
+    return replies[0]
+
+
+def put(session: zenoh.Session, robot_id: str, command: str, payload: dict[str, Any] | bytes) -> None:
+    """Send a command."""
+    data = payload if isinstance(payload, bytes) else msg.encode(payload)
+    session.put(keys.cmd(robot_id, command), data)
