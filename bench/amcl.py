@@ -4,8 +4,10 @@ Baseline, measured in the same run: a straightforward numpy implementation of th
 written here — the odometry motion model on ``(N, 3)`` arrays, the likelihood field evaluated as
 ``(N, K)`` arrays of beam endpoints with the Gaussian computed per endpoint, systematic
 resampling by ``searchsorted`` and the KLD count over bins found with ``np.unique``. BIRS's
-:class:`~birs_core.navigation.amcl.Amcl` precomputes the cubed beam score per cell and weighs all
-particles in one compiled pass. The map is a 40 m x 24 m floor at 0.05 m (the sample building's
+:class:`~birs_core.navigation.amcl.Amcl` precomputes each cell's nearest obstacle and a table of
+the beam term and weighs all particles in one compiled pass. Both use the laser model the
+simulation runs, Nav2's ``likelihood_field_prob`` (the product over beams) with the distance from
+each endpoint to the nearest occupied cell's square. The map is a 40 m x 24 m floor at 0.05 m (the sample building's
 size) with rooms; the particle count is held at 2000 (``min_particles = max_particles``).
 
     python bench/amcl.py [--repeat 200] [--seed 0]
@@ -51,9 +53,31 @@ class NumpyAmcl:
     def __init__(self, occ: npt.NDArray[np.bool_], config: AmclConfig, rng: np.random.Generator) -> None:
         self.c = config
         self.rng = rng
-        self.dist = np.minimum(ndimage.distance_transform_edt(~occ) * RES, config.laser_likelihood_max_dist)
+        self.nearest = ndimage.distance_transform_edt(~occ, return_distances=False, return_indices=True)
         self.free = np.flatnonzero(~occ)
         self.w_slow = self.w_fast = 0.0
+
+    def likelihood(
+        self, p: npt.NDArray[np.float64], r: npt.NDArray[np.float64], a: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]:
+        """``(N,)`` product over beams of ``z_hit N(d) + z_rand / range_max``, relative to a perfect scan."""
+        c = self.c
+        theta = p[:, 2:3] + a[None, :]
+        gx = (p[:, 0:1] + r * np.cos(theta)) / RES  # (N, K) endpoints [cells]
+        gy = (p[:, 1:2] + r * np.sin(theta)) / RES
+        h, w = self.nearest.shape[1:]
+        inside = (gx >= 0) & (gy >= 0) & (gx < w) & (gy < h)
+        ix, iy = np.clip(gx.astype(np.int64), 0, w - 1), np.clip(gy.astype(np.int64), 0, h - 1)
+        dx = np.maximum(np.abs(gx - (self.nearest[1][iy, ix] + 0.5)) - 0.5, 0.0)
+        dy = np.maximum(np.abs(gy - (self.nearest[0][iy, ix] + 0.5)) - 0.5, 0.0)
+        z = np.where(
+            inside,
+            np.minimum(np.hypot(dx, dy) * RES, c.laser_likelihood_max_dist),
+            c.laser_likelihood_max_dist,
+        )
+        z_rand = c.laser_z_rand / c.laser_max_range
+        pz = c.laser_z_hit * np.exp(-(z**2) / (2 * c.laser_sigma_hit**2)) + z_rand
+        return np.exp(np.sum(np.log(pz / (c.laser_z_hit + z_rand)), axis=1))
 
     def update(
         self,
@@ -83,17 +107,9 @@ class NumpyAmcl:
         p[:, 0] += trans_hat * np.cos(p[:, 2] + rot1_hat)
         p[:, 1] += trans_hat * np.sin(p[:, 2] + rot1_hat)
         p[:, 2] = (p[:, 2] + rot1_hat + rot2_hat + math.pi) % (2 * math.pi) - math.pi
-        # likelihood field over (N, K) endpoints
         r, a = beam_subset(ranges, angles, c.max_beams, c.laser_min_range, c.laser_max_range)
-        theta = p[:, 2:3] + a[None, :]
-        ix = np.floor((p[:, 0:1] + r * np.cos(theta)) / RES).astype(np.int64)
-        iy = np.floor((p[:, 1:2] + r * np.sin(theta)) / RES).astype(np.int64)
-        h, w = self.dist.shape
-        inside = (ix >= 0) & (iy >= 0) & (ix < w) & (iy < h)
-        z = np.full(ix.shape, c.laser_likelihood_max_dist)
-        z[inside] = self.dist[iy[inside], ix[inside]]
-        pz = c.laser_z_hit * np.exp(-(z**2) / (2 * c.laser_sigma_hit**2)) + c.laser_z_rand / c.laser_max_range
-        likelihood = 1.0 + np.sum(pz**3, axis=1)
+        likelihood = self.likelihood(p, r, a)
+        w = self.nearest.shape[2]
         weighted = weights * likelihood
         total = weighted.sum()
         weights = weighted / total
@@ -128,7 +144,7 @@ class NumpyAmcl:
 
 def main(repeat: int, seed: int) -> None:
     occ = floor_map()
-    config = AmclConfig(min_particles=2000, max_particles=2000)
+    config = AmclConfig(min_particles=2000, max_particles=2000, laser_model_type="likelihood_field_prob")
     lidar = LidarConfig()
     angles = beam_angles(lidar)
     rng = np.random.default_rng(seed)
@@ -161,13 +177,7 @@ def main(repeat: int, seed: int) -> None:
     # the same likelihood for the same particles and scan
     r, a = beam_subset(scans[1], angles, config.max_beams, config.laser_min_range, config.laser_max_range)
     ref = amcl.sensor.weigh(amcl.particles, r, a)
-    theta = amcl.particles[:, 2:3] + a
-    ix = np.floor((amcl.particles[:, 0:1] + r * np.cos(theta)) / RES).astype(int)
-    iy = np.floor((amcl.particles[:, 1:2] + r * np.sin(theta)) / RES).astype(int)
-    inside = (ix >= 0) & (iy >= 0) & (ix < occ.shape[1]) & (iy < occ.shape[0])
-    z = np.where(inside, base.dist[np.clip(iy, 0, occ.shape[0] - 1), np.clip(ix, 0, occ.shape[1] - 1)], 2.0)
-    pz = 0.5 * np.exp(-(z**2) / 0.08) + 0.5 / 30.0
-    gap = float(np.max(np.abs(ref - (1 + np.sum(pz**3, axis=1))) / ref))
+    gap = float(np.max(np.abs(ref - base.likelihood(np.asarray(amcl.particles), r, a)) / ref))
 
     t_base, t_ours = float(np.median(theirs)), float(np.median(ours))
     n, k = config.max_particles, config.max_beams

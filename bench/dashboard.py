@@ -162,13 +162,12 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         time.sleep(0.5)
         page.locator("button.birs-move").click()
         page.wait_for_selector(".birs-state-moving", timeout=60_000)
-        time.sleep(1.0)
-        if screenshot is not None:
-            page.screenshot(path=str(screenshot))
         before = published[0]
         drawn = count_pose_updates(page, window)
         received = published[0] - before
         state = page.locator(".birs-status").inner_text()
+        if screenshot is not None:
+            page.screenshot(path=str(screenshot))
         page.locator("button.birs-stop").click()
         browser.close()
 

@@ -75,23 +75,19 @@ def event_loop_post() -> Post:
 
 
 def zenoh_config(config: DashboardConfig) -> zenoh.Config:
-    """A peer that connects to ``config.connect`` (or the given file), multicast scouting off."""
+    """The Zenoh configuration of the dashboard: the file's as it is, or a peer that connects to
+    ``config.connect`` with multicast scouting off and retries every ``reconnect_period_s``."""
     try:
         if config.zenoh_config is not None:
-            conf = zenoh.Config.from_file(str(config.zenoh_config))
-        else:
-            conf = zenoh.Config()
-            conf.insert_json5("mode", json.dumps("peer"))
-            conf.insert_json5("connect/endpoints", json.dumps([config.connect]))
-            conf.insert_json5("listen/endpoints", "[]")
+            return zenoh.Config.from_file(str(config.zenoh_config))
+        conf = zenoh.Config()
+        conf.insert_json5("mode", json.dumps("peer"))
+        conf.insert_json5("connect/endpoints", json.dumps([config.connect]))
+        conf.insert_json5("listen/endpoints", "[]")
         conf.insert_json5("scouting/multicast/enabled", "false")
         period_ms = int(config.reconnect_period_s * 1000)
-        conf.insert_json5(
-            "connect/retry",
-            json.dumps(
-                {"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}
-            ),
-        )
+        retry = {"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}
+        conf.insert_json5("connect/retry", json.dumps(retry))
     except (zenoh.ZError, ValueError) as exc:
         raise DashboardConfigError(f"Zenoh configuration refused: {exc}") from exc
     return conf
@@ -170,6 +166,7 @@ class RobotClient:
             state.add_message(f"robot {robot} is up")
             self._query_robot(robot)
         elif not alive:
+            state.set_trait("status", None)  # its mission state is unknown until it is back
             state.add_message(f"robot {robot} is offline")
 
     def _on_robot(self, change: dict[str, Any]) -> None:

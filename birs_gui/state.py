@@ -89,11 +89,11 @@ class DashboardState(t.HasTraits):
         return next((s["name"] for s in storeys if s["global_id"] == global_id), "")
 
     def current_room(self) -> str | None:
-        """Display name of the room the robot is in: its status, else its last pose."""
-        if self.status is not None and self.status.get("current_room"):
-            return cast(Status, self.status)["current_room"]
-        if self.pose is not None:
+        """Display name of the room the robot is in: its last pose (20 Hz), else its status (1 Hz)."""
+        if self.pose is not None and self.pose.get("room"):
             return cast(Pose, self.pose)["room"]
+        if self.status is not None:
+            return cast(Status, self.status)["current_room"]
         return None
 
     def stale_days(self) -> float:

@@ -20,6 +20,7 @@ particle. The lidar is taken to sit at the robot's pose.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -45,7 +46,8 @@ class AmclConfig:
     """
 
     min_particles: int = 500  # fewest particles KLD sampling keeps
-    max_particles: int = 2000  # most particles; also the count of a (re)initialisation
+    max_particles: int = 2000  # most particles kept after a resampling
+    global_particles: int = 20000  # poses drawn by a global (re)initialisation, before KLD trims them
     pf_err: float = 0.05  # KLD bound on the Kullback-Leibler error of the sample set
     pf_z: float = 0.99  # probability that the KLD error stays below pf_err (z = its normal quantile)
     alpha1: float = 0.2  # rotation noise from rotation
@@ -155,7 +157,10 @@ def _differential(
 MOTION_MODELS: dict[str, MotionModel] = {"differential": _differential}
 """Motion models by ``AmclConfig.robot_model_type``."""
 
-SENSOR_MODELS: dict[str, Callable[..., SensorModel]] = {"likelihood_field": LikelihoodField.from_map}
+SENSOR_MODELS: dict[str, Callable[..., SensorModel]] = {
+    "likelihood_field": LikelihoodField.from_map,
+    "likelihood_field_prob": functools.partial(LikelihoodField.from_map, product=True),
+}
 """Laser model factories by ``AmclConfig.laser_model_type``, each built once per map from
 ``(occupied, resolution, origin, *, z_hit, z_rand, sigma_hit, max_dist, range_max)``."""
 
@@ -272,8 +277,13 @@ class Amcl:
         self._reset(particles)
 
     def init_global(self) -> None:
-        """Start from ``max_particles`` poses uniform over the free cells and every heading."""
-        self._reset(self._uniform_poses(self.config.max_particles))
+        """Start from ``global_particles`` poses uniform over the free cells and every heading.
+
+        A 2000-particle cloud over a whole storey leaves the true pose without a particle near
+        it often enough to settle on a mirrored one; ten times as many for the first scan (Thrun
+        et al. ch. 8.3) and the first resampling trims the set back to ``max_particles``.
+        """
+        self._reset(self._uniform_poses(max(self.config.global_particles, self.config.max_particles)))
 
     def _uniform_poses(self, n: int) -> npt.NDArray[np.float64]:
         cells = self._free_index[self._rng.integers(0, self._free_index.size, n)]

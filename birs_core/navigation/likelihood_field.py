@@ -3,12 +3,21 @@
 Thrun, Burgard & Fox, *Probabilistic Robotics* (2005), table 6.3 ``likelihood_field_range_finder_model``:
 a beam endpoint ``d`` metres from the nearest obstacle scores ``z_hit * N(d; 0, sigma_hit) +
 z_rand / range_max``, with ``d`` capped at ``laser_likelihood_max_dist`` and off-map endpoints
-counting as that far. Beams are combined as Nav2's ``LikelihoodFieldModel`` does,
-``p = 1 + sum(pz ** 3)``, rather than the textbook product, which over 60 beams is so peaked that
-the filter starves; max-range readings are skipped.
+counting as that far. Beams are combined either as Nav2's ``LikelihoodFieldModel`` does,
+``p = 1 + sum(pz ** 3)`` (``likelihood_field``, AmclConfig's default), or as the textbook product
+of Nav2's ``LikelihoodFieldModelProb`` (``likelihood_field_prob``), kept relative to a perfect
+scan so that it neither overflows nor underflows. The sum is so flat along a corridor that the
+estimate trails the robot; the simulation uses the product (see ``simulation.default_amcl``).
+Max-range readings are skipped.
 
-The per-cell score ``pz ** 3`` is precomputed once from ``scipy.ndimage.distance_transform_edt`` so
-that weighting ``N`` particles by ``K`` beams is one compiled pass of ``N K`` table look-ups.
+``d`` is the distance from the endpoint itself to the nearest occupied *cell square*, not from
+the centre of the endpoint's cell to the nearest cell centre: the lidar measures to the face of
+the first occupied cell, and the centre-to-centre distance scores an endpoint on a face facing
++x or +y (which rounds into the occupied cell) better than one on a face facing -x or -y (which
+rounds into the free cell beside it). On the sample building that asymmetry pulled the estimate
+4 cm off along the corridors. The nearest occupied cell of every cell is precomputed once with
+``scipy.ndimage.distance_transform_edt``, so weighting ``N`` particles by ``K`` beams is one
+compiled pass of ``N K`` look-ups.
 """
 
 from __future__ import annotations
@@ -21,23 +30,28 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-__all__ = ["LikelihoodField", "beam_subset"]
+__all__ = ["TABLE_STEPS", "LikelihoodField", "beam_subset"]
+
+TABLE_STEPS = 64  # table entries per cell of endpoint distance (0.8 mm at 0.05 m cells)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class LikelihoodField:
     """The precomputed per-cell beam score of one map.
 
-    ``distance`` is ``(H, W) float64`` [m] to the nearest occupied cell centre, capped at
-    ``max_dist``; ``score`` is ``(H, W) float32``, the cubed beam likelihood ``pz ** 3`` of an
-    endpoint in that cell; ``outside`` the score of an endpoint off the map.
+    ``distance`` is ``(H, W) float64`` [m] from each cell centre to the nearest occupied cell
+    centre, capped at ``max_dist`` (for inspection); ``nearest`` is ``(2, H, W) int32``, the
+    ``(iy, ix)`` of that nearest occupied cell, from which the beam model measures the exact
+    distance of an endpoint to the cell's square; ``outside`` the score of an endpoint off the map.
     """
 
     resolution: float  # cell size [m]
     origin: tuple[float, float]  # lower-left corner [m]
     distance: npt.NDArray[np.float64]
-    score: npt.NDArray[np.float32]
+    nearest: npt.NDArray[np.int32]
+    table: npt.NDArray[np.float64]  # beam term by endpoint distance, TABLE_STEPS entries per cell
     outside: float
+    product: bool = False  # combine beams as the textbook product (Nav2's likelihood_field_prob)
 
     @classmethod
     def from_map(
@@ -51,6 +65,7 @@ class LikelihoodField:
         sigma_hit: float,
         max_dist: float,
         range_max: float,
+        product: bool = False,
     ) -> LikelihoodField:
         """Build the field of an ``(H, W) bool`` occupancy (True = obstacle the lidar sees).
 
@@ -62,18 +77,30 @@ class LikelihoodField:
         [2.0, 1.0, 0.0, 1.0, 2.0]
         """
         occ = np.asarray(occupied, dtype=np.bool_)
-        d = ndimage.distance_transform_edt(~occ) * resolution if occ.any() else np.full(occ.shape, max_dist)
-        distance = np.minimum(np.asarray(d, dtype=np.float64), max_dist)
+        if occ.any():
+            d, index = ndimage.distance_transform_edt(~occ, return_indices=True)
+            nearest = np.asarray(index, dtype=np.int32)
+            distance = np.minimum(np.asarray(d, dtype=np.float64) * resolution, max_dist)
+        else:  # no obstacle: every endpoint is max_dist away (a far, impossible cell)
+            far = -(10 * max(occ.shape) + 10)
+            nearest = np.full((2, *occ.shape), far, dtype=np.int32)
+            distance = np.full(occ.shape, max_dist)
         z_rand_mult = z_rand / range_max
-
-        def cube(z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-            pz = z_hit * np.exp(-(z * z) / (2.0 * sigma_hit**2)) + z_rand_mult
-            cubed: npt.NDArray[np.float64] = pz**3
-            return cubed
-
-        score = cube(distance).astype(np.float32)
-        outside = float(cube(np.array(max_dist)))
-        return cls(float(resolution), (float(origin[0]), float(origin[1])), distance, score, outside)
+        # the beam term as a function of the endpoint's distance, tabulated to 1/TABLE_STEPS cell
+        d = np.minimum(
+            np.arange(math.ceil(max_dist / resolution * TABLE_STEPS) + 2) / TABLE_STEPS * resolution, max_dist
+        )
+        pz = z_hit * np.exp(-(d * d) / (2.0 * sigma_hit**2)) + z_rand_mult
+        table = np.log(pz / (z_hit + z_rand_mult)) if product else pz**3
+        return cls(
+            float(resolution),
+            (float(origin[0]), float(origin[1])),
+            distance,
+            nearest,
+            np.ascontiguousarray(table, dtype=np.float64),
+            float(table[-1]),
+            product,
+        )
 
     def weigh(
         self,
@@ -88,11 +115,13 @@ class LikelihoodField:
             p,
             np.ascontiguousarray(ranges * np.cos(angles)),
             np.ascontiguousarray(ranges * np.sin(angles)),
-            self.score,
+            self.nearest,
+            self.table,
             self.resolution,
             self.origin[0],
             self.origin[1],
             self.outside,
+            self.product,
             out,
         )
         return out
@@ -103,30 +132,40 @@ def _weigh(
     particles: np.ndarray,
     bx: np.ndarray,
     by: np.ndarray,
-    score: np.ndarray,
+    nearest: np.ndarray,
+    table: np.ndarray,
     resolution: float,
     ox: float,
     oy: float,
     outside: float,
+    product: bool,
     out: np.ndarray,
 ) -> None:  # pragma: no cover - compiled
-    height, width = score.shape
+    height, width = nearest.shape[1], nearest.shape[2]
     inv = 1.0 / resolution
+    last = table.shape[0] - 1
     for i in range(particles.shape[0]):
         x = particles[i, 0]
         y = particles[i, 1]
         c = math.cos(particles[i, 2])
         s = math.sin(particles[i, 2])
-        p = 1.0
+        p = 0.0 if product else 1.0
         for k in range(bx.shape[0]):
             # endpoint of beam k in the sensor frame (bx, by), rotated and shifted into the map
             gx = (x + c * bx[k] - s * by[k] - ox) * inv
             gy = (y + s * bx[k] + c * by[k] - oy) * inv
             if gx >= 0.0 and gy >= 0.0 and gx < width and gy < height:
-                p += score[int(gy), int(gx)]
+                cy = int(gy)
+                cx = int(gx)
+                # distance [cells] from the endpoint to the nearest occupied cell's square
+                dx = max(abs(gx - (nearest[1, cy, cx] + 0.5)) - 0.5, 0.0)
+                dy = max(abs(gy - (nearest[0, cy, cx] + 0.5)) - 0.5, 0.0)
+                t = min(math.sqrt(dx * dx + dy * dy) * TABLE_STEPS, last - 1.0)
+                j = int(t)
+                p += table[j] + (t - j) * (table[j + 1] - table[j])  # linear between entries
             else:
                 p += outside
-        out[i] = p
+        out[i] = math.exp(p) if product else p
 
 
 def beam_subset(

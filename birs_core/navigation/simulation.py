@@ -55,7 +55,10 @@ __all__ = [
 def default_amcl(odometry: OdometryConfig) -> AmclConfig:
     """AMCL for the simulation: Nav2's defaults, its motion noise matched to the odometry source.
 
-    The filter's ``alpha1..4`` are the odometry's own (0.2 for wheels) or, for the fused tracking
+    The laser model is Nav2's ``likelihood_field_prob``, the textbook product over the beams:
+    Nav2's default ``1 + sum(pz ** 3)`` is so flat along a corridor that the estimate trailed the
+    robot by 0.1-0.2 m there (RMSE 0.08-0.09 m on the sample mission against 0.027 m with the
+    product; ``bench/localisation.py``). The filter's ``alpha1..4`` are the odometry's own (0.2 for wheels) or, for the fused tracking
     camera, 0.02, ten times the simulated value since the filter applies them per 0.25 m update
     rather than per 50 Hz increment. Augmented recovery is off, as Nav2 ships it
     (``recovery_alpha_* = 0``); a kidnapped robot is found again by :func:`run_mission`'s global
@@ -72,6 +75,7 @@ def default_amcl(odometry: OdometryConfig) -> AmclConfig:
         alpha4=alpha,
         recovery_alpha_slow=0.0,
         recovery_alpha_fast=0.0,
+        laser_model_type="likelihood_field_prob",
     )
 
 

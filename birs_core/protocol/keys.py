@@ -20,6 +20,30 @@ import re
 
 from birs_core.protocol.errors import InvalidKeyError
 
+__all__ = [
+    "ALIVE_ANY",
+    "COMMANDS",
+    "ROOT",
+    "InvalidKeyError",
+    "alive",
+    "building",
+    "check_robot_id",
+    "cmd",
+    "cmd_any",
+    "events",
+    "map_",
+    "map_any",
+    "path",
+    "plan",
+    "pose",
+    "robot_id_of",
+    "scan",
+    "status",
+    "storey_id",
+    "storey_key",
+    "weights",
+]
+
 ROOT = "birs"
 ALIVE_ANY = f"{ROOT}/*/alive"
 """Liveliness tokens of every robot: a dashboard watches this to see robots come and go."""

@@ -1,8 +1,8 @@
 """The robot process's configuration: one frozen record with every default in one place.
 
 Zenoh settings follow Zenoh's own configuration: without ``zenoh_config`` the robot is a peer
-listening on ``tcp/127.0.0.1:7447`` only, with multicast scouting off (nothing leaves the
-machine unless asked); with it, the JSON5 file decides everything and ``listen``/``connect``, when
+listening on ``tcp/127.0.0.1:7447`` only, with multicast and gossip scouting off (nothing leaves
+the machine, and the robot meets only the peers that connect to it or that it is told to connect to); with it, the JSON5 file decides everything and ``listen``/``connect``, when
 given, replace its endpoints.
 """
 

@@ -33,7 +33,7 @@ from birs_core.navigation.jackal import Jackal
 from birs_core.navigation.lidar import beam_angles, scan, scan_points
 from birs_core.navigation.mission import MissionExecutor, MissionStatus, RoomMap
 from birs_core.navigation.odometry import Odometry, compose, inverse
-from birs_core.navigation.simulation import SimulationConfig, mode_weight, scan_fit
+from birs_core.navigation.simulation import SimulationConfig, default_amcl, mode_weight, scan_fit
 from birs_core.navigation.world import Obstacle, make_world
 
 __all__ = ["Driver", "StepResult", "heading_towards"]
@@ -83,8 +83,9 @@ class Driver:
             raise NavigationError(f"the start ({x:.2f}, {y:.2f}) m is inside an obstacle")
         self.odom = Odometry(self.robot.pose, cfg.odometry)
         self.angles = beam_angles(cfg.lidar)  # (B,) [rad]
+        amcl_config = cfg.amcl or default_amcl(cfg.odometry)
         self.amcl = Amcl(
-            grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, cfg.amcl, amcl_rng
+            grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, amcl_config, amcl_rng
         )
         self.executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
         self._fit_field = (
@@ -97,7 +98,11 @@ class Driver:
         self._unfit = 0
         self.reinitialisations = 0
         self.k = 0  # control cycles done
-        self.set_pose(self.robot.pose, cfg.initial_std, noisy=True)
+        if cfg.global_localisation:
+            self.amcl.init_global()
+            self._refilter()
+        else:
+            self.set_pose(self.robot.pose, cfg.initial_std, noisy=True)
 
     # -- the supervisor's commands ----------------------------------------------------------------
 

@@ -76,6 +76,7 @@ def zenoh_config(config: RobotConfig) -> zenoh.Config:
             conf = zenoh.Config()
             conf.insert_json5("mode", '"peer"')
             conf.insert_json5("scouting/multicast/enabled", "false")
+            conf.insert_json5("scouting/gossip/enabled", "false")  # talk only to the peers named
             listen, connect = config.listen or DEFAULT_LISTEN, config.connect
         if listen is not None:
             conf.insert_json5("listen/endpoints", json.dumps(list(listen)))

@@ -13,7 +13,7 @@ from typing import Any
 import ipyleaflet as leaflet
 import ipywidgets as w
 
-from birs_core.protocol.messages import MapReply, png_from_map
+from birs_core.protocol.messages import MapReply, RoomJson, png_from_map
 from birs_gui.geometry import (
     MapStyle,
     arrow,
@@ -123,7 +123,8 @@ class MapView:
             layout=w.Layout(flex="1 1 auto", min_width="420px"),
         )
         self.widget.add_class("birs-centre")
-        self._room_layers: dict[str, leaflet.Polygon] = {}
+        # room GlobalId -> (outline, name marker, (what they were drawn from, condition))
+        self._room_layers: dict[str, tuple[leaflet.Polygon, leaflet.Marker, tuple[Any, str]]] = {}
         self._fitted: str | None = None
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
 
@@ -149,38 +150,30 @@ class MapView:
             self.map.fit_bounds(list(self.grid.bounds))
 
     def _on_rooms(self, _: object = None) -> None:
+        """Room outlines and names; a room already drawn keeps its layers and only changes colour."""
         state, s = self.state, self.style
-        rooms, labels = [], []
-        self._room_layers = {}
         stale = state.stale_days()
+        rooms, labels = [], []
+        drawn = self._room_layers
+        self._room_layers = {}
         for room in state.rooms_on(state.storey):
+            key = (room["global_id"], tuple(map(tuple, room["footprint"])), room["display_name"])
             condition = room_condition(room, state.today, stale)
             colour = colour_of(condition, s)
-            polygon = leaflet.Polygon(
-                locations=ring(room["footprint"]),
-                color=colour,
-                weight=2,
-                fill_color=colour,
-                fill_opacity=0.25 if condition == "hazard" else 0.08,
-                name=room["display_name"],
-            )
-            polygon.on_click(self._clicker(room["global_id"]))
-            self._room_layers[room["global_id"]] = polygon
-            rooms.append(polygon)
-            name = html.escape(room["display_name"])
-            labels.append(
-                leaflet.Marker(
-                    location=(room["center"][1], room["center"][0]),
-                    icon=leaflet.DivIcon(
-                        html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
-                        icon_size=(110, 28),
-                        icon_anchor=(55, 14),
-                    ),
-                    draggable=False,
-                    keyboard=False,
-                    title=room["display_name"],
+            polygon, label, was = drawn.get(room["global_id"], (None, None, None))
+            if polygon is None or label is None or was is None or was[0] != key:
+                polygon = leaflet.Polygon(
+                    locations=ring(room["footprint"]), weight=2, name=room["display_name"]
                 )
-            )
+                polygon.on_click(self._clicker(room["global_id"]))
+                label = None
+            polygon.color = polygon.fill_color = colour
+            polygon.fill_opacity = 0.25 if condition == "hazard" else 0.08
+            if label is None or was is None or was[1] != condition:
+                label = self._label(room, condition)
+            self._room_layers[room["global_id"]] = (polygon, label, (key, condition))
+            rooms.append(polygon)
+            labels.append(label)
         building = state.building
         doors = [
             leaflet.CircleMarker(
@@ -200,6 +193,22 @@ class MapView:
         self.doors.layers = tuple(doors)
         self._on_highlight()
 
+    @staticmethod
+    def _label(room: RoomJson, condition: str) -> leaflet.Marker:
+        """The room's name at its centre, styled by its condition (``hazard``, ``stale``, ``ok``)."""
+        name = html.escape(room["display_name"])
+        return leaflet.Marker(
+            location=(room["center"][1], room["center"][0]),
+            icon=leaflet.DivIcon(
+                html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
+                icon_size=(110, 28),
+                icon_anchor=(55, 14),
+            ),
+            draggable=False,
+            keyboard=False,
+            title=room["display_name"],
+        )
+
     def _clicker(self, room: str) -> Any:
         def on_click(**_: Any) -> None:
             self.state.selected_room = room
@@ -207,7 +216,7 @@ class MapView:
         return on_click
 
     def _on_highlight(self, _: object = None) -> None:
-        for room, polygon in self._room_layers.items():
+        for room, (polygon, _, _) in self._room_layers.items():
             polygon.weight = 5 if room == self.state.destination else 2
             polygon.dash_array = "8 4" if room == self.state.destination else None
 

@@ -68,6 +68,7 @@ def generate(page: Any) -> str:
 def click_room_on_map(page: Any, name: str) -> None:
     """Click the room's footprint where its name is written (labels let clicks through)."""
     label = page.locator(".birs-room-label", has_text=name).first
+    label.wait_for(state="visible", timeout=TIMEOUT_MS)
     box = label.bounding_box()
     assert box is not None
     page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] + 6)

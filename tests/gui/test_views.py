@@ -292,7 +292,17 @@ def test_hazard_and_stale_rooms_are_coloured(
     rooms = [dict(r) for r in building["rooms"]]
     central = next(r for r in rooms if r["display_name"] == "CORRIDOR CENTRAL")
     central["hazard"] = True
+    before = dict(
+        zip([r.name for r in application.map.rooms.layers], application.map.labels.layers, strict=True)
+    )
+    polygons = list(application.map.rooms.layers)
     state.apply_building({**building, "rooms": rooms})  # type: ignore[typeddict-item]
+    assert list(application.map.rooms.layers) == polygons  # outlines recoloured in place
+    after = dict(
+        zip([r.name for r in application.map.rooms.layers], application.map.labels.layers, strict=True)
+    )
+    assert after["CORRIDOR CENTRAL"] is not before["CORRIDOR CENTRAL"]  # its name turns red
+    assert after["CORRIDOR VITRE"] is before["CORRIDOR VITRE"]
     colours = {layer.name: layer.color for layer in application.map.rooms.layers}
     assert colours["CORRIDOR CENTRAL"] == style.room_hazard
     assert colours["CORRIDOR VITRE"] == style.room_stale  # never scanned
@@ -323,3 +333,20 @@ def test_the_status_line_shows_state_leg_and_room(app: tuple[App, DashboardState
     assert "birs-state-moving" in application.status.line.value
     state.apply_event(replies.event("arrived", None, None, "arrived at CORRIDOR EST"))
     assert "arrived: arrived at CORRIDOR EST" in application.status.messages.value
+
+
+def test_a_new_scan_date_is_sent_with_the_hazard_box(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, actions = app
+    state.selected_room = gid(state, "BUREAU 101")
+    panel = application.attributes
+    panel.scan_date.value = dt.date(2026, 12, 10)
+    panel.save.click()
+    assert actions.calls[-1] == (
+        "save_site",
+        ("BUREAU 101",),
+        {"hazard": False, "description": "", "last_scan_date": "2026-12-10", "set_scan": True},
+    )
+    panel.scan_date.value = None
+    panel.save.click()
+    assert actions.calls[-1][2]["last_scan_date"] is None
+    assert actions.calls[-1][2]["set_scan"] is False  # BUREAU 101 was never scanned: nothing to change

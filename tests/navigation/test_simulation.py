@@ -116,14 +116,10 @@ def test_the_same_seed_gives_the_same_mission() -> None:
     assert other["localisation"] != runs[0]["localisation"]
 
 
-@pytest.mark.xfail(
-    reason="AMCL's Nav2 likelihood (1 + sum of cubes) is too flat to reject a mirrored mode: from a global "
-    "start it settles 180 deg off in most seeds; the mission then fails cleanly (see docs/navigation.md)",
-    strict=False,
-)
-def test_global_localisation_converges_in_a_distinctive_hall() -> None:
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_global_localisation_converges_in_a_distinctive_hall(seed: int) -> None:
     report = run_mission(
-        hall(), HALL_ROUTE, np.random.default_rng(1), config=SimulationConfig(global_localisation=True)
+        hall(), HALL_ROUTE, np.random.default_rng(seed), config=SimulationConfig(global_localisation=True)
     )
     assert report.reached
     assert report.final_error_m < 0.5
@@ -208,14 +204,19 @@ def test_a_lift_across_the_planned_corridor_makes_the_robot_replan_and_still_arr
 
 
 def test_a_kidnapped_robot_is_found_again_or_the_mission_fails_cleanly() -> None:
+    """Teleported from the corridor into BUREAU 101, whose twin SALLE 103 can fool it."""
     kidnap = Kidnap(time=8.0, pose=(6.5, 17.0, 1.0))  # from CORRIDOR CENTRAL into BUREAU 101
-    _, report = simulate_building(sample_building(), "CORRIDOR OUEST", "CORRIDOR EST", kidnap=kidnap)
-    assert report.state in ("arrived", "failed")
-    assert report.reinitialisations >= 1  # the scans stopped fitting the map and AMCL was re-initialised
-    if report.reached:
-        assert report.final_error_m < 0.5
-    else:
-        assert report.message
+    reports = [
+        simulate_building(sample_building(), "CORRIDOR OUEST", "CORRIDOR EST", seed=seed, kidnap=kidnap)[1]
+        for seed in range(3)
+    ]
+    for report in reports:
+        assert report.reinitialisations >= 1  # the scans stopped fitting the map and AMCL was re-initialised
+        assert report.state in ("arrived", "failed") and report.message
+        assert report.collisions == 0
+    arrived = [r for r in reports if r.reached]
+    assert len(arrived) >= 2  # seeds 0 and 1 arrive; seed 2 settles in SALLE 103 and fails cleanly
+    assert all(r.final_error_m < 0.5 for r in arrived)
 
 
 def test_a_data_collection_mission_dates_the_rooms_it_passed() -> None:

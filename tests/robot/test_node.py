@@ -1,6 +1,6 @@
 """A real ``birs robot`` process, talked to only through the documented keys (docs/protocol.md).
 
-One robot (``jackal``, port 17447, four times real time) serves the whole module; the tests run
+One robot (``t-node``, port 17447, six times real time) serves the whole module; the tests run
 in file order and each leaves it idle or stopped. The kill-and-restart test has its own process.
 """
 
@@ -19,7 +19,7 @@ import zenoh
 from birs_core.mapping.grid import FREE
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
-from tests.robot.conftest import (
+from tests.robot.harness import (
     Inbox,
     Presence,
     RobotProcess,
@@ -31,7 +31,7 @@ from tests.robot.conftest import (
 
 PORT = 17447
 RESTART_PORT = 17448
-RID = "jackal"
+RID = "t-node"  # not the default id: other suites on this machine run robots called jackal
 START = "CORRIDOR CENTRAL"
 
 pytestmark = pytest.mark.timeout(300)
@@ -120,7 +120,8 @@ def test_map_query_for_an_unknown_storey_is_an_error_reply(robot: Robot) -> None
 
 def test_plan_query_answers_as_birs_plan_json(robot: Robot) -> None:
     plan = _ok(
-        query(robot.session, keys.plan(RID), {"v": 1, "from": "corridor ouest", "to": "CORRIDOR EST"}), msg.PlanReply
+        query(robot.session, keys.plan(RID), {"v": 1, "from": "corridor ouest", "to": "CORRIDOR EST"}),
+        msg.PlanReply,
     )
     assert plan["rooms"] == ["CORRIDOR OUEST", "CORRIDOR CENTRAL", "CORRIDOR EST"]
     assert plan["total_weight"] == 40.0
@@ -132,7 +133,10 @@ def test_plan_query_answers_as_birs_plan_json(robot: Robot) -> None:
     [
         (b'{"v": 1, "from": "CORRIDOR OUEST"}', "to"),
         (b'{"v": 1, "from": "NOWHERE", "to": "CORRIDOR EST"}', "from"),
-        (b'{"v": 1, "from": "CORRIDOR OUEST", "to": "CORRIDOR EST", "weights": {"hazard": {"active": -5}}}', "weights.hazard.active"),
+        (
+            b'{"v": 1, "from": "CORRIDOR OUEST", "to": "CORRIDOR EST", "weights": {"hazard": {"active": -5}}}',
+            "weights.hazard.active",
+        ),
         (b"not json", ""),
         (None, ""),
     ],
@@ -225,12 +229,20 @@ def test_new_goal_while_moving_replaces_the_old_one(robot: Robot) -> None:
 
 def test_site_command_is_persisted_before_it_is_acknowledged(robot: Robot) -> None:
     e0 = len(robot.events)
-    put(robot.session, RID, "site", {"v": 1, "id": "h1", "room": "CORRIDOR CENTRAL", "hazard": True, "hazard_description": "Ponçage"})
+    put(
+        robot.session,
+        RID,
+        "site",
+        {"v": 1, "id": "h1", "room": "CORRIDOR CENTRAL", "hazard": True, "hazard_description": "Ponçage"},
+    )
     robot.event(e0, "h1", "ack")
     document = json.loads(robot.process.site.read_text(encoding="utf-8"))
     entry = next(iter(document["spaces"].values()))
     assert entry["hazard"] is True and entry["hazard_description"] == "Ponçage"
-    plan = _ok(query(robot.session, keys.plan(RID), {"v": 1, "from": "CORRIDOR OUEST", "to": "CORRIDOR EST"}), msg.PlanReply)
+    plan = _ok(
+        query(robot.session, keys.plan(RID), {"v": 1, "from": "CORRIDOR OUEST", "to": "CORRIDOR EST"}),
+        msg.PlanReply,
+    )
     assert plan["rooms"] == ["CORRIDOR OUEST", "CORRIDOR VITRE", "CORRIDOR EST"]
     put(robot.session, RID, "site", {"v": 1, "id": "h2", "room": "CORRIDOR CENTRAL", "hazard": False})
     robot.event(e0, "h2", "ack")
@@ -251,7 +263,12 @@ def test_initial_pose_moves_the_estimate(robot: Robot) -> None:
     e0 = len(robot.events)
     last = robot.poses.messages[-1]
     x, y = last["truth"]["x"], last["truth"]["y"]
-    put(robot.session, RID, "initialpose", {"v": 1, "id": "p1", "x": x, "y": y, "yaw": last["truth"]["yaw"], "std": [0.05, 0.05, 0.02]})
+    put(
+        robot.session,
+        RID,
+        "initialpose",
+        {"v": 1, "id": "p1", "x": x, "y": y, "yaw": last["truth"]["yaw"], "std": [0.05, 0.05, 0.02]},
+    )
     robot.event(e0, "p1", "ack")
     pose = robot.poses.wait_for(lambda p: True, 5.0, len(robot.poses))
     assert math.hypot(pose["estimate"]["x"] - x, pose["estimate"]["y"] - y) < 0.5
@@ -269,11 +286,11 @@ def test_sigterm_shuts_down_cleanly_and_flushes_the_site_status(robot: Robot) ->
 def test_killed_robot_vanishes_and_returns_when_restarted(tmp_path: Path) -> None:
     with client_session(RESTART_PORT) as session:
         presence = Presence(session)
-        with running_robot(session, presence, "phoenix", RESTART_PORT, tmp_path / "site.json") as process:
+        with running_robot(session, presence, "t-phoenix", RESTART_PORT, tmp_path / "site.json") as process:
             process.signal(signal.SIGKILL)
             process.wait(10.0)
-            presence.wait("phoenix", "gone", 30.0)
-        with running_robot(session, presence, "phoenix", RESTART_PORT, tmp_path / "site.json"):
-            presence.wait("phoenix", "alive", 30.0)
-            building = _ok(query(session, keys.building("phoenix")), msg.BuildingReply)
-            assert building["robot_id"] == "phoenix"
+            presence.wait("t-phoenix", "gone", 30.0)
+        with running_robot(session, presence, "t-phoenix", RESTART_PORT, tmp_path / "site.json"):
+            presence.wait("t-phoenix", "alive", 30.0)
+            building = _ok(query(session, keys.building("t-phoenix")), msg.BuildingReply)
+            assert building["robot_id"] == "t-phoenix"

@@ -40,6 +40,7 @@ def client_session(*ports: int) -> Iterator[zenoh.Session]:
     conf.insert_json5("listen/endpoints", "[]")
     conf.insert_json5("connect/endpoints", json.dumps([endpoint(p) for p in ports]))
     conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("scouting/gossip/enabled", "false")
     with zenoh.open(conf) as session:
         yield session
 
@@ -64,7 +65,9 @@ class Inbox:
         with self._cond:
             return [m for _, m in self.items]
 
-    def wait_for(self, predicate: Callable[[dict[str, Any]], bool], timeout: float, since: int = 0) -> dict[str, Any]:
+    def wait_for(
+        self, predicate: Callable[[dict[str, Any]], bool], timeout: float, since: int = 0
+    ) -> dict[str, Any]:
         """The first message from index ``since`` on satisfying ``predicate``; AssertionError after ``timeout``."""
         deadline = time.monotonic() + timeout
         with self._cond:
@@ -111,7 +114,7 @@ class Presence:
 class RobotProcess:
     """One ``birs robot`` subprocess on the sample building."""
 
-    def __init__(self, robot_id: str, port: int, site: Path, *extra: str, speed: float = 4.0) -> None:
+    def __init__(self, robot_id: str, port: int, site: Path, *extra: str, speed: float = 6.0) -> None:
         self.robot_id = robot_id
         self.port = port
         self.site = site
@@ -132,10 +135,14 @@ class RobotProcess:
             *extra,
         ]
         self.proc: subprocess.Popen[bytes] | None = None
+        self.log = site.parent / f"{robot_id}.log"  # the process's stderr
+        self.starts = 0
 
     def start(self) -> None:
         env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-        self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+        self.starts += 1
+        with self.log.open("ab") as log:  # the child keeps its own copy of the descriptor
+            self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=log, env=env)
 
     def signal(self, signum: int) -> None:
         assert self.proc is not None
@@ -157,8 +164,8 @@ class RobotProcess:
             self.proc.wait(5.0)
 
     def stderr(self) -> str:
-        assert self.proc is not None and self.proc.stderr is not None
-        return self.proc.stderr.read().decode("utf-8", "replace") if self.proc.poll() is not None else ""
+        """What the process wrote on stderr so far."""
+        return self.log.read_text(encoding="utf-8", errors="replace") if self.log.exists() else ""
 
 
 @contextmanager
