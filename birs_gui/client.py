@@ -163,7 +163,10 @@ class RobotClient:
         if robot != state.robot_id:
             return
         if alive and not was_online:
-            state.add_message(f"robot {robot} is up")
+            with state.hold_trait_notifications():
+                state.set_trait("pose", None)  # a restarted robot is wherever it starts: wait for its pose
+                state.set_trait("status", None)
+                state.add_message(f"robot {robot} is up")
             self._query_robot(robot)
         elif not alive:
             state.set_trait("status", None)  # its mission state is unknown until it is back

@@ -16,6 +16,7 @@ for the lidar, the odometry and the filter, so a seed fixes the whole run. Wall-
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import time
@@ -29,22 +30,34 @@ from scipy import ndimage
 from birs_core.mapping.costmap import CostmapConfig
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.navigation.amcl import Amcl, AmclConfig
-from birs_core.navigation.astar import AStarConfig
+from birs_core.navigation.astar import AStarConfig, plan_world
 from birs_core.navigation.depth_camera import DepthCameraConfig, detection_samples, obstacle_ahead
 from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.jackal import Jackal, JackalConfig
 from birs_core.navigation.lidar import LidarConfig, beam_angles, scan, scan_points
-from birs_core.navigation.mission import MissionConfig, MissionExecutor, MissionState, RoomMap, RoomVisit
+from birs_core.navigation.mission import (
+    MissionConfig,
+    MissionExecutor,
+    MissionState,
+    MissionStatus,
+    RoomMap,
+    RoomVisit,
+)
 from birs_core.navigation.odometry import Odometry, OdometryConfig, compose, inverse, wrap_angle
 from birs_core.navigation.pure_pursuit import RPPConfig
 from birs_core.navigation.world import Obstacle, make_world
+
+FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
     "Kidnap",
     "LocalisationReport",
     "MissionReport",
     "Recorder",
+    "SensedScan",
+    "SimulatedRobot",
     "SimulationConfig",
+    "StepResult",
     "default_amcl",
     "mode_weight",
     "run_mission",
@@ -282,6 +295,234 @@ def scan_fit(near: npt.NDArray[np.bool_], grid: OccupancyGrid, hits: npt.NDArray
     return float(good.mean())
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class SensedScan:
+    """One lidar scan and the poses at the instant it was taken, before the cycle's motion."""
+
+    t: float  # robot clock [s]
+    truth: FloatArray  # (3,) true pose [m, m, rad]
+    estimate: FloatArray  # (3,) the estimate after the filter saw this scan [m, m, rad]
+    odometry: FloatArray  # (3,) raw odometry pose, in the odometry frame
+    ranges: FloatArray  # (B,) [m]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class StepResult:
+    """What one control cycle produced, for the node to publish."""
+
+    t: float  # robot clock after the step [s]
+    truth: FloatArray  # (3,) true pose [m, m, rad]
+    estimate: FloatArray  # (3,) the pose the robot drives on [m, m, rad]
+    covariance: FloatArray  # (3, 3) AMCL's covariance of the estimate
+    hits: FloatArray | None  # (M, 2) lidar hits placed with the estimate [m]; None without a scan
+    emergency_stop: bool  # the depth camera's stop zone just became occupied
+    v: float  # commanded linear speed [m/s]
+    w: float  # commanded angular speed [rad/s]
+    scan: SensedScan | None = None  # the scan of this cycle and the poses at its instant
+
+
+class SimulatedRobot:
+    """The simulated robot on one storey's ``grid``, one control cycle per :meth:`step`.
+
+    The one stepper of the cascade: :func:`run_mission` drives it through a whole mission, the
+    robot process (``robot.node``) one cycle at a time with missions that start, stop and
+    replace each other and a pose the supervisor can set.
+
+    ``start_pose`` ``(3,)`` is where the robot stands [m, m, rad]; AMCL starts around it with the
+    configuration's ``initial_std``. ``obstacles`` are in the world but not in the robot's map.
+    """
+
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        start_pose: npt.ArrayLike,
+        rng: np.random.Generator,
+        *,
+        rooms: RoomMap | None = None,
+        obstacles: tuple[Obstacle, ...] = (),
+        config: SimulationConfig | None = None,
+    ) -> None:
+        self.config = cfg = config or SimulationConfig()
+        self.grid = grid
+        self.rooms = rooms
+        self._lidar_rng, self._odom_rng, amcl_rng, self._init_rng = rng.spawn(4)
+        self.world = make_world(grid, obstacles)
+        self.robot = Jackal(np.asarray(start_pose, dtype=np.float64), cfg.jackal)
+        if self.robot.collides(self.world):
+            x, y, _ = self.robot.pose
+            raise NavigationError(f"the start ({x:.2f}, {y:.2f}) m is inside an obstacle")
+        self.odom = Odometry(self.robot.pose, cfg.odometry)
+        self.angles = beam_angles(cfg.lidar)  # (B,) [rad]
+        amcl_config = cfg.amcl or default_amcl(cfg.odometry)
+        self.amcl = Amcl(
+            grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, amcl_config, amcl_rng
+        )
+        self.executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
+        self._fit_field = (
+            ndimage.distance_transform_edt(~(grid.occupied & ~grid.glass)) * grid.resolution
+            <= cfg.fit_distance
+        )  # (H, W) bool: cells near a mapped wall the lidar sees
+        self._stop_zone = detection_samples(cfg.depth, cfg.jackal)
+        self._scan_every = max(round(cfg.jackal.control_rate / cfg.lidar_rate), 1)
+        self._blocked_before = False
+        self._unfit = 0
+        self.reinitialisations = 0
+        self.k = 0  # control cycles done
+        if cfg.global_localisation:
+            self.amcl.init_global()
+            self._refilter()
+        else:
+            self.set_pose(self.robot.pose, cfg.initial_std, noisy=True)
+
+    # -- the supervisor's commands ----------------------------------------------------------------
+
+    def set_pose(
+        self, pose: npt.ArrayLike, std: tuple[float, float, float] | FloatArray, *, noisy: bool = False
+    ) -> None:
+        """Restart AMCL around ``pose`` ``(3,)`` with standard deviations ``std`` [m, m, rad].
+
+        ``noisy`` draws the guess around ``pose`` (the start: the robot is really there and the
+        supervisor's click is not exact); otherwise ``pose`` is the supervisor's guess itself.
+        """
+        s = np.asarray(std, dtype=np.float64)
+        guess = np.asarray(pose, dtype=np.float64).copy()
+        if noisy:
+            guess += s * self._init_rng.standard_normal(3)
+        self.amcl.set_pose(guess, np.diag(np.maximum(s, 1e-6) ** 2))
+        self._refilter()
+        self._unfit = 0
+
+    def start(self, waypoints: npt.ArrayLike) -> None:
+        """Drive through ``waypoints`` ``(K, 2) [m]`` from where the robot is; replaces any mission.
+
+        The first waypoint is replaced by the estimate's position, so a mission planned from a
+        room's centre starts where the robot actually stands.
+        """
+        wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
+        if wp.shape[0] == 0:
+            raise NavigationError("a mission needs at least one waypoint")
+        here = self.estimate[:2][None, :]
+        rest = wp[1:] if wp.shape[0] > 1 else wp
+        self.executor.start(np.vstack([here, rest]), now=self.time)
+
+    def stop(self) -> None:
+        """Stop the mission; the next step commands zero velocity."""
+        self.executor.stop()
+
+    def teleport(self, pose: npt.ArrayLike) -> None:
+        """Move the robot to ``pose`` ``(3,)`` behind its sensors' back (a kidnapping, for tests)."""
+        self.robot.teleport(np.asarray(pose, dtype=np.float64))
+        self.odom.reset_truth(self.robot.pose)
+
+    # -- state ------------------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """The robot clock [s]."""
+        return self.k * self.config.jackal.dt
+
+    @property
+    def estimate(self) -> FloatArray:
+        """The pose ``(3,)`` the robot drives on: the last AMCL pose carried by the odometry."""
+        return compose(self._map_from_odom, self.odom.pose)
+
+    def status(self) -> MissionStatus:
+        """The executor's status."""
+        return self.executor.status()
+
+    def room_at(self, xy: npt.ArrayLike) -> int:
+        """Index into ``rooms`` of the room of point ``xy`` ``(2,) [m]``; -1 outside every room."""
+        if self.rooms is None:
+            return -1
+        ix, iy = self.grid.world_to_cell(xy)
+        h, w = self.grid.shape
+        if not (0 <= ix < w and 0 <= iy < h):
+            return -1
+        return int(self.rooms.labels[iy, ix])
+
+    def leg_paths(self, waypoints: npt.ArrayLike) -> list[FloatArray]:
+        """A* paths ``(N, 2) [m]`` of every leg of ``waypoints`` ``(K, 2)`` on the current costmap.
+
+        A leg A* cannot join (a waypoint in a lethal cell) is drawn straight, for display only: the
+        executor plans each leg itself when it gets there.
+        """
+        wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
+        cost = self.executor.cost
+        out: list[FloatArray] = []
+        for a, b in itertools.pairwise(wp):
+            try:
+                out.append(plan_world(cost, self.grid.resolution, self.grid.origin, a, b, self.config.astar))
+            except NavigationError:
+                out.append(np.vstack([a, b]))
+        return out
+
+    # -- the control cycle ------------------------------------------------------------------------
+
+    def step(self) -> StepResult:
+        """One control period: sense, localise, command and move the simulated robot."""
+        cfg = self.config
+        hits: FloatArray | None = None
+        sensed: SensedScan | None = None
+        pose_est = self.estimate
+        if self.k % self._scan_every == 0:
+            ranges = scan(
+                self.world.visible,
+                self.world.resolution,
+                self.world.origin,
+                self.robot.pose,
+                cfg.lidar,
+                self._lidar_rng,
+            )
+            if self.amcl.update(self.odom.pose, ranges, self.angles):
+                self._refilter()
+                pose_est = self.estimate
+            hits = scan_points(pose_est, self.angles, ranges, cfg.lidar.range_max)
+            self.executor.observe(hits, pose_est[:2])
+            self._check_fit(hits)
+            sensed = SensedScan(
+                self.time, self.robot.pose.copy(), pose_est.copy(), self.odom.pose.copy(), ranges
+            )
+        blocked = obstacle_ahead(self.world, self.robot.pose, self._stop_zone)
+        estop = blocked and not self._blocked_before
+        self._blocked_before = blocked
+        cmd = self.executor.step(cfg.jackal.dt, pose_est, self._cov, self.robot.v, blocked, self._share)
+        self.robot.step(cmd.v, cmd.w, cfg.jackal.dt, self.world, forward_blocked=blocked)
+        self.odom.update(self.robot.pose, self._odom_rng)
+        self.k += 1
+        return StepResult(
+            t=self.time,
+            truth=self.robot.pose.copy(),
+            estimate=self.estimate,
+            covariance=self._cov.copy(),
+            hits=hits,
+            emergency_stop=estop,
+            v=float(cmd.v),
+            w=float(cmd.w),
+            scan=sensed,
+        )
+
+    def _refilter(self) -> None:
+        """Take AMCL's estimate as the new map→odom correction."""
+        est, cov = self.amcl.estimate()
+        self._cov: FloatArray = cov
+        self._share = mode_weight(self.amcl.particles, self.amcl.weights, est)
+        self._map_from_odom: FloatArray = compose(est, inverse(self.odom.pose))
+
+    def _check_fit(self, hits: FloatArray) -> None:
+        """Re-initialise AMCL globally after enough scans in a row stop fitting the map (Nav2's recovery)."""
+        cfg = self.config
+        if not cfg.reinit_scans or self._share < cfg.mission.min_mode_weight:
+            return
+        self._unfit = self._unfit + 1 if scan_fit(self._fit_field, self.grid, hits) < cfg.reinit_fit else 0
+        if self._unfit >= cfg.reinit_scans:
+            self.amcl.init_global()
+            self.reinitialisations += 1
+            self._unfit = 0
+            est, cov = self.amcl.estimate()
+            self._cov = cov
+            self._share = mode_weight(self.amcl.particles, self.amcl.weights, est)
+
+
 def run_mission(
     grid: OccupancyGrid,
     waypoints: npt.ArrayLike,
@@ -308,88 +549,47 @@ def run_mission(
     wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
     if wp.shape[0] < 2:
         raise NavigationError(f"a mission needs at least two waypoints, got {wp.shape[0]}")
-    lidar_rng, odom_rng, amcl_rng, init_rng = rng.spawn(4)
-    world = make_world(grid, obstacles)
     heading = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
-    robot = Jackal((wp[0, 0], wp[0, 1], heading), cfg.jackal)
-    if robot.collides(world):
-        raise NavigationError(f"the start ({wp[0, 0]:.2f}, {wp[0, 1]:.2f}) m is inside an obstacle")
-    odom = Odometry(robot.pose, cfg.odometry)
-    angles = beam_angles(cfg.lidar)
-    amcl_config = cfg.amcl or default_amcl(cfg.odometry)
-    amcl = Amcl(grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, amcl_config, amcl_rng)
-    std = np.asarray(cfg.initial_std)
-    if cfg.global_localisation:
-        amcl.init_global()
-    else:
-        guess = robot.pose + std * init_rng.standard_normal(3)  # the supervisor's "2D pose estimate"
-        amcl.set_pose(guess, np.diag(std**2))
-    est, cov = amcl.estimate()
-    share = mode_weight(amcl.particles, amcl.weights, est)
-    map_from_odom = compose(est, inverse(odom.pose))
-    fit_field = (
-        ndimage.distance_transform_edt(~(grid.occupied & ~grid.glass)) * grid.resolution <= cfg.fit_distance
+    sim = SimulatedRobot(
+        grid, (wp[0, 0], wp[0, 1], heading), rng, rooms=rooms, obstacles=tuple(obstacles), config=cfg
     )
-    unfit = 0
-    reinits = 0
-    executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
-    executor.start(wp)
-    stop_zone = detection_samples(cfg.depth, cfg.jackal)
-    dt = cfg.jackal.dt
-    scan_every = max(round(cfg.jackal.control_rate / cfg.lidar_rate), 1)
+    sim.start(wp)
     pos_err2: list[float] = []
     yaw_err2: list[float] = []
     max_err = 0.0
     estops = 0
-    blocked_before = False
     kidnapped = False
-    t = 0.0
-    k = 0
     wall0 = clock()
-    while not executor.done and t < cfg.max_sim_time:
-        if kidnap is not None and not kidnapped and t >= kidnap.time:
-            robot.teleport(kidnap.pose)
-            odom.reset_truth(robot.pose)
+    while not sim.executor.done and sim.time < cfg.max_sim_time:
+        if kidnap is not None and not kidnapped and sim.time >= kidnap.time:
+            sim.teleport(kidnap.pose)
             kidnapped = True
-        pose_est = compose(map_from_odom, odom.pose)
-        if k % scan_every == 0:
-            ranges = scan(world.visible, world.resolution, world.origin, robot.pose, cfg.lidar, lidar_rng)
-            if amcl.update(odom.pose, ranges, angles):
-                est, cov = amcl.estimate()
-                share = mode_weight(amcl.particles, amcl.weights, est)
-                map_from_odom = compose(est, inverse(odom.pose))
-                pose_est = compose(map_from_odom, odom.pose)
-            hits = scan_points(pose_est, angles, ranges, cfg.lidar.range_max)
-            executor.observe(hits, pose_est[:2])
-            if cfg.reinit_scans and share >= cfg.mission.min_mode_weight:
-                unfit = unfit + 1 if scan_fit(fit_field, grid, hits) < cfg.reinit_fit else 0
-                if unfit >= cfg.reinit_scans:  # Nav2's reinitialize_global_localization
-                    amcl.init_global()
-                    reinits += 1
-                    unfit = 0
-                    est, cov = amcl.estimate()
-                    share = mode_weight(amcl.particles, amcl.weights, est)
-            if t >= cfg.convergence_time:
-                e2 = float((pose_est[0] - robot.pose[0]) ** 2 + (pose_est[1] - robot.pose[1]) ** 2)
+        result = sim.step()
+        estops += result.emergency_stop
+        sensed = result.scan
+        if sensed is not None:
+            if sensed.t >= cfg.convergence_time:
+                e2 = float(
+                    (sensed.estimate[0] - sensed.truth[0]) ** 2 + (sensed.estimate[1] - sensed.truth[1]) ** 2
+                )
                 pos_err2.append(e2)
-                yaw_err2.append(wrap_angle(float(pose_est[2] - robot.pose[2])) ** 2)
+                yaw_err2.append(wrap_angle(float(sensed.estimate[2] - sensed.truth[2])) ** 2)
                 max_err = max(max_err, math.sqrt(e2))
             if recorder is not None:
-                recorder.add(t, robot.pose, pose_est, amcl.particles, ranges, odom.pose)
-        blocked = obstacle_ahead(world, robot.pose, stop_zone)
-        if blocked and not blocked_before:
-            estops += 1
-        blocked_before = blocked
-        cmd = executor.step(dt, pose_est, cov, robot.v, blocked, share)
-        robot.step(cmd.v, cmd.w, dt, world, forward_blocked=blocked)
-        odom.update(robot.pose, odom_rng)
-        k += 1
-        t = k * dt
+                recorder.add(
+                    sensed.t,
+                    sensed.truth,
+                    sensed.estimate,
+                    sim.amcl.particles,
+                    sensed.ranges,
+                    sensed.odometry,
+                )
         if speed is not None:
-            ahead = t / speed - (clock() - wall0)
+            ahead = sim.time / speed - (clock() - wall0)
             if ahead > 0.0:
                 sleep(ahead)
     wall = clock() - wall0
+    executor = sim.executor
     if not executor.done:
         executor.stop()
         state, message = MissionState.FAILED.value, f"no arrival within {cfg.max_sim_time:.0f} s"
@@ -404,12 +604,13 @@ def run_mission(
         samples=n,
     )
     visits = tuple(executor.visits)
+    robot = sim.robot
     return MissionReport(
         reached=executor.state == MissionState.ARRIVED,
         state=state,
         message=message,
         final_error_m=float(math.hypot(robot.pose[0] - goal[0], robot.pose[1] - goal[1])),
-        sim_time_s=t,
+        sim_time_s=sim.time,
         wall_time_s=wall,
         path_length_m=robot.distance,
         rooms_visited=tuple(v.name for v in visits),
@@ -417,6 +618,6 @@ def run_mission(
         emergency_stops=estops,
         replans=executor.counters.replans,
         localisation=loc,
-        reinitialisations=reinits,
+        reinitialisations=sim.reinitialisations,
         visits=visits,
     )

@@ -7,7 +7,7 @@ control loop in a background thread, and :meth:`RobotNode.close` stops the loop,
 status and undeclares everything, the liveliness token first. :func:`main` is the ``birs robot``
 process around it: it opens the session, serves until SIGINT or SIGTERM and closes.
 
-Threads: the control loop owns the :class:`~birs_core.robot.driver.Driver`; Zenoh callbacks
+Threads: the control loop owns the :class:`~birs_core.navigation.simulation.SimulatedRobot`; Zenoh callbacks
 decode and check commands, plan goals and answer queries on Zenoh's threads, and hand anything
 that touches the robot (goal, stop, initial pose) to the loop through a queue, which the loop
 drains at the start of every control cycle, so a stop is obeyed within one cycle. The site
@@ -49,11 +49,11 @@ from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.preview import grid_png
 from birs_core.mapping.rasterize import rasterize_building
 from birs_core.navigation.mission import MissionState, RoomMap, label_rooms
+from birs_core.navigation.simulation import SimulatedRobot, StepResult
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
-from birs_core.robot.driver import Driver, StepResult
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
@@ -164,7 +164,9 @@ class RobotNode:
         )
         self._room_spaces: tuple[Space, ...] = spaces
         rng = np.random.default_rng(config.seed)
-        self.driver = Driver(grid, (*start.center, 0.0), rng, rooms=self.rooms, config=config.simulation)
+        self.driver = SimulatedRobot(
+            grid, (*start.center, 0.0), rng, rooms=self.rooms, config=config.simulation
+        )
         self._maps = {gid: self._map_reply(g) for gid, g in self.grids.items()}
         self._commands: queue.SimpleQueue[_Goal | _Stop | _InitialPose] = queue.SimpleQueue()
         self._wake = threading.Event()

@@ -169,8 +169,10 @@ class MapView:
                 label = None
             polygon.color = polygon.fill_color = colour
             polygon.fill_opacity = 0.25 if condition == "hazard" else 0.08
-            if label is None or was is None or was[1] != condition:
+            if label is None:
                 label = self._label(room, condition)
+            elif was is not None and was[1] != condition:
+                label.icon = self._icon(room, condition)  # the marker stays: no layer is re-created
             self._room_layers[room["global_id"]] = (polygon, label, (key, condition))
             rooms.append(polygon)
             labels.append(label)
@@ -194,16 +196,20 @@ class MapView:
         self._on_highlight()
 
     @staticmethod
-    def _label(room: RoomJson, condition: str) -> leaflet.Marker:
-        """The room's name at its centre, styled by its condition (``hazard``, ``stale``, ``ok``)."""
+    def _icon(room: RoomJson, condition: str) -> leaflet.DivIcon:
+        """The room's name, styled by its condition (``hazard``, ``stale``, ``ok``)."""
         name = html.escape(room["display_name"])
+        return leaflet.DivIcon(
+            html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
+            icon_size=(110, 28),
+            icon_anchor=(55, 14),
+        )
+
+    def _label(self, room: RoomJson, condition: str) -> leaflet.Marker:
+        """A marker at the room's centre showing its name."""
         return leaflet.Marker(
             location=(room["center"][1], room["center"][0]),
-            icon=leaflet.DivIcon(
-                html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
-                icon_size=(110, 28),
-                icon_anchor=(55, 14),
-            ),
+            icon=self._icon(room, condition),
             draggable=False,
             keyboard=False,
             title=room["display_name"],

@@ -245,6 +245,8 @@ def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload
     page.wait_for_selector(".birs-connection-online", timeout=60_000)
     assert page.evaluate("() => window.birsSamePage === true")
     page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+    wait_state(page, "idle")  # the new robot's first status: it starts again in CORRIDOR OUEST
+    assert "in CORRIDOR OUEST" in page.locator(".birs-status").inner_text()
     choose_destination(page, "CORRIDOR EST")
     assert generate(page).startswith("CORRIDOR OUEST")
     shot(page, tmp_path, "back")

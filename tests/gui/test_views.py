@@ -301,8 +301,9 @@ def test_hazard_and_stale_rooms_are_coloured(
     after = dict(
         zip([r.name for r in application.map.rooms.layers], application.map.labels.layers, strict=True)
     )
-    assert after["CORRIDOR CENTRAL"] is not before["CORRIDOR CENTRAL"]  # its name turns red
-    assert after["CORRIDOR VITRE"] is before["CORRIDOR VITRE"]
+    assert after == before  # the name markers stay too
+    assert "birs-room-hazard" in after["CORRIDOR CENTRAL"].icon.html  # its name turns red
+    assert "birs-room-stale" in after["CORRIDOR VITRE"].icon.html
     colours = {layer.name: layer.color for layer in application.map.rooms.layers}
     assert colours["CORRIDOR CENTRAL"] == style.room_hazard
     assert colours["CORRIDOR VITRE"] == style.room_stale  # never scanned

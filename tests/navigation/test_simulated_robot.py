@@ -1,4 +1,4 @@
-"""The steppable simulated robot, without Zenoh: missions run, stop, are replaced; the pose can be set."""
+"""The steppable simulated robot (the stepper the robot process drives), without Zenoh: missions run, stop, are replaced; the pose can be set."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.mission import MissionState, RoomMap, label_rooms
-from birs_core.robot.driver import Driver
+from birs_core.navigation.simulation import SimulatedRobot as Driver
 from tests.conftest import sample_building
 
 # CORRIDOR CENTRAL's centre, then door D-101, then BUREAU 101's centre [m]
