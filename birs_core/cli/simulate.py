@@ -10,17 +10,14 @@ suffix, as JSON lines.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from birs_core.bim.rooms import resolve_space
-from birs_core.bim.site_file import default_site_path
-from birs_core.cli.common import add_model_argument, open_model
-from birs_core.cli.plan import parse_date, site_status
+from birs_core.cli.common import add_model_argument
+from birs_core.cli.route import add_route_arguments, plan_route
 from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.lidar import beam_angles
@@ -28,10 +25,6 @@ from birs_core.navigation.mission import storey_rooms
 from birs_core.navigation.odometry import OdometryConfig
 from birs_core.navigation.simulation import MissionReport, Recorder, SimulationConfig, run_mission
 from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
-from birs_core.topology.build import build_hypergraph
-from birs_core.topology.planner import PlannerConfig, plan
-from birs_core.topology.weights import WeightsConfig, compute_weights
-from birs_core.topology.weights_file import load_weights
 
 __all__ = ["format_report", "parse_speed", "register", "run"]
 
@@ -76,11 +69,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_model_argument(parser)
-    parser.add_argument("--from", dest="start", required=True, metavar="ROOM", help="start room")
-    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM", help="destination room")
-    parser.add_argument(
-        "--hazard", nargs="+", action="extend", default=[], metavar="ROOM", help="rooms with an active hazard"
-    )
+    add_route_arguments(parser)
     clutter = parser.add_mutually_exclusive_group()
     clutter.add_argument(
         "--obstacles", type=Path, metavar="FILE", help="JSON file of obstacles the BIM lacks"
@@ -101,13 +90,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         choices=("fused", "wheel"),
         default="fused",
         help="odometry source: wheels fused with the tracking camera, or wheels alone (default: %(default)s)",
-    )
-    parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
-    parser.add_argument(
-        "--site", type=Path, metavar="FILE", help="site-status file (default: beside the model)"
-    )
-    parser.add_argument(
-        "--now", type=parse_date, metavar="DATE", help="reference date for scan ages (default: today)"
     )
     parser.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     parser.add_argument(
@@ -158,15 +140,8 @@ def _write_record(recorder: Recorder, path: Path) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, simulate and print; exit code 0 when the robot arrived, 1 when it did not."""
-    weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
-    path, building = open_model(args)
-    site_file = default_site_path(path) if args.site is None else args.site
-    status = site_status(building, site_file, args.hazard, [], explicit=args.site is not None)
-    start = resolve_space(building, args.start)
-    goal = resolve_space(building, args.goal)
-    graph = build_hypergraph(building, status)
-    weights = compute_weights(graph, weights_config, args.now or dt.date.today())
-    semantic = plan(graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=1)).paths[0]
+    _, building, result = plan_route(args, alternatives=1)
+    semantic = result.paths[0]
     storeys = {room.storey for room in semantic.rooms}
     if len(storeys) != 1 or None in storeys:
         raise NavigationError("the path crosses storeys; the simulation drives on one storey only")

@@ -1,0 +1,121 @@
+"""What ``birs plan`` and ``birs simulate`` share: the route arguments and planning from them."""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+from pathlib import Path
+
+from birs_core.bim.errors import SiteStatusError
+from birs_core.bim.model import Building, SpaceStatus
+from birs_core.bim.rooms import resolve_space
+from birs_core.bim.site_file import default_site_path, load_site_status
+from birs_core.bim.site_status import effective_status, with_hazard, with_scan
+from birs_core.cli.common import open_model
+from birs_core.topology.build import build_hypergraph
+from birs_core.topology.planner import Plan, PlannerConfig, plan
+from birs_core.topology.weights import WeightsConfig, compute_weights
+from birs_core.topology.weights_file import load_weights
+
+__all__ = ["add_route_arguments", "parse_count", "parse_date", "parse_room_date", "plan_route", "site_status"]
+
+
+def parse_date(text: str) -> dt.date:
+    """A ``YYYY-MM-DD`` date, for argparse.
+
+    >>> parse_date("2026-12-01")
+    datetime.date(2026, 12, 1)
+    """
+    try:
+        if len(text) != 10:
+            raise ValueError(text)
+        return dt.date.fromisoformat(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a date YYYY-MM-DD") from None
+
+
+def parse_room_date(text: str) -> tuple[str, dt.date]:
+    """``ROOM=YYYY-MM-DD`` (the room may itself hold ``=``: the date is after the last one).
+
+    >>> parse_room_date("BUREAU 101=2026-12-10")
+    ('BUREAU 101', datetime.date(2026, 12, 10))
+    """
+    room, sep, day = text.rpartition("=")
+    if not sep or not room.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is not ROOM=YYYY-MM-DD")
+    return room.strip(), parse_date(day.strip())
+
+
+def parse_count(text: str) -> int:
+    """A whole number >= 1, for argparse."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return value
+
+
+def add_route_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--from``, ``--to``, ``--weights``, ``--site``, ``--hazard`` and ``--now``."""
+    parser.add_argument("--from", dest="start", required=True, metavar="ROOM", help="start room")
+    parser.add_argument("--to", dest="goal", required=True, metavar="ROOM", help="destination room")
+    parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
+    parser.add_argument(
+        "--site",
+        type=Path,
+        metavar="FILE",
+        help="site-status file (default: <model stem>.site.json beside it)",
+    )
+    parser.add_argument(
+        "--hazard",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="ROOM",
+        help="treat these rooms as having an active construction hazard",
+    )
+    parser.add_argument(
+        "--now", type=parse_date, metavar="DATE", help="reference date for scan ages (default: today)"
+    )
+
+
+def site_status(
+    building: Building,
+    site_file: Path,
+    hazards: list[str],
+    scans: list[tuple[str, dt.date]],
+    *,
+    explicit: bool,
+) -> dict[str, SpaceStatus]:
+    """The status of every space: IFC, then the site file, then ``--hazard`` and ``--scanned``."""
+    if explicit and not site_file.is_file():
+        raise SiteStatusError(f"{site_file}: no such site file")
+    status = effective_status(building, load_site_status(site_file))
+    for room in hazards:
+        space = resolve_space(building, room)
+        status = with_hazard(
+            status, space.global_id, status[space.global_id].hazard_description or "set with --hazard"
+        )
+    for room, day in scans:
+        status = with_scan(status, resolve_space(building, room).global_id, day)
+    return status
+
+
+def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Building, Plan]:
+    """Read the model and plan between ``--from`` and ``--to`` with the weights and site status asked for."""
+    weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
+    path, building = open_model(args)
+    site_file = default_site_path(path) if args.site is None else args.site
+    scans = getattr(args, "scanned", [])
+    status = site_status(building, site_file, args.hazard, scans, explicit=args.site is not None)
+    start = resolve_space(building, args.start)
+    goal = resolve_space(building, args.goal)
+    graph = build_hypergraph(building, status)
+    weights = compute_weights(graph, weights_config, args.now or dt.date.today())
+    return (
+        path,
+        building,
+        plan(graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=alternatives)),
+    )
