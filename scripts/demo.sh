@@ -1,9 +1,7 @@
 #!/usr/bin/env bash
-# The main job on the bundled sample building (or MODEL.ifc given as first argument).
+# The main job: the simulated robot process and the Voila dashboard on the bundled sample
+# building (or on MODEL.ifc, the first argument), bound to 127.0.0.1. Ctrl-C stops both.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BIRS_EXTRAS="${BIRS_EXTRAS:-dashboard}" bash scripts/setup.sh
-export PATH="$PWD/.venv/bin:$PATH"
-model="${1:-$(birs sample)}"
-echo "== building model: $model"
-birs extract "$model"
+exec .venv/bin/birs demo "$@"
