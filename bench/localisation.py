@@ -12,33 +12,18 @@ start pose. Goal: AMCL RMSE under 0.05 m after convergence (Nav2 AMCL and Beluga
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import math
 
 import numpy as np
+from sample_mission import sample_mission
 
-from birs_core.bim.load import load_building
-from birs_core.bim.rooms import resolve_space
-from birs_core.bim.sample import default_sample_path
-from birs_core.bim.site_status import effective_status
-from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.lidar import beam_angles
-from birs_core.navigation.mission import storey_rooms
 from birs_core.navigation.odometry import OdometryConfig, compose
 from birs_core.navigation.simulation import Recorder, SimulationConfig, run_mission
-from birs_core.topology.build import build_hypergraph
-from birs_core.topology.planner import PlannerConfig, plan
-from birs_core.topology.weights import WeightsConfig, compute_weights
 
 
 def main(seeds: int) -> None:
-    building = load_building(default_sample_path())
-    graph = build_hypergraph(building, effective_status(building, {}))
-    weights = compute_weights(graph, WeightsConfig(), dt.date(2026, 12, 13))
-    a, b = resolve_space(building, "CORRIDOR OUEST"), resolve_space(building, "CORRIDOR EST")
-    path = plan(graph, weights, a.global_id, b.global_id, PlannerConfig(alternatives=1)).paths[0]
-    grid = rasterize_storey(building, str(path.rooms[0].storey))
-    rooms = storey_rooms(building, grid)
+    grid, waypoints, rooms = sample_mission()
     print(
         f"{'odometry':<8} {'seed':>4} {'reached':>7} {'AMCL rmse m':>11} {'max m':>7} {'yaw deg':>7} "
         f"{'dead-reck. rmse m':>17} {'ratio':>6}"
@@ -50,7 +35,7 @@ def main(seeds: int) -> None:
             recorder = Recorder(beam_angles(config.lidar), 0)
             report = run_mission(
                 grid,
-                path.waypoints,
+                waypoints,
                 np.random.default_rng(seed),
                 rooms=rooms,
                 config=config,

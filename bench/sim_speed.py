@@ -16,41 +16,26 @@ than real time.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import statistics
 
 import numpy as np
+from sample_mission import sample_mission
 
-from birs_core.bim.load import load_building
-from birs_core.bim.rooms import resolve_space
-from birs_core.bim.sample import default_sample_path
-from birs_core.bim.site_status import effective_status
-from birs_core.mapping.rasterize import rasterize_storey
-from birs_core.navigation.mission import storey_rooms
 from birs_core.navigation.simulation import SimulationConfig, run_mission
-from birs_core.topology.build import build_hypergraph
-from birs_core.topology.planner import PlannerConfig, plan
-from birs_core.topology.weights import WeightsConfig, compute_weights
 
 
 def main(repeat: int) -> None:
-    building = load_building(default_sample_path())
-    graph = build_hypergraph(building, effective_status(building, {}))
-    weights = compute_weights(graph, WeightsConfig(), dt.date(2026, 12, 13))
-    a, b = resolve_space(building, "CORRIDOR OUEST"), resolve_space(building, "CORRIDOR EST")
-    path = plan(graph, weights, a.global_id, b.global_id, PlannerConfig(alternatives=1)).paths[0]
-    grid = rasterize_storey(building, str(path.rooms[0].storey))
-    rooms = storey_rooms(building, grid)
+    grid, waypoints, rooms = sample_mission()
     variants = {
         "birs (lidar 10 Hz)": SimulationConfig(),
         "baseline: lidar every step (50 Hz)": SimulationConfig(lidar_rate=50.0),
     }
-    run_mission(grid, path.waypoints, np.random.default_rng(0), rooms=rooms)  # warm-up
+    run_mission(grid, waypoints, np.random.default_rng(0), rooms=rooms)  # warm-up
     results: dict[str, tuple[float, float, bool]] = {}
     for name, config in variants.items():
         walls, sims, ok = [], [], True
         for k in range(repeat):
-            report = run_mission(grid, path.waypoints, np.random.default_rng(k), rooms=rooms, config=config)
+            report = run_mission(grid, waypoints, np.random.default_rng(k), rooms=rooms, config=config)
             walls.append(report.wall_time_s)
             sims.append(report.sim_time_s)
             ok = ok and report.reached
