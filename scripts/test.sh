@@ -10,4 +10,5 @@ fi
 bash scripts/setup.sh
 export PATH="$PWD/.venv/bin:$PATH"
 ruff check .
+mypy birs_core birs_gui
 python -m pytest "$@"

@@ -230,41 +230,14 @@ def test_a_data_collection_mission_dates_the_rooms_it_passed() -> None:
 # -- the command line -------------------------------------------------------------------------
 
 
+ROUTE_ARGS = ["simulate", "--from", "CORRIDOR OUEST", "--to", "CORRIDOR EST"]
+
+
 def test_birs_simulate_prints_the_report_as_json(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     record = tmp_path / "run.npz"
-    code = main(
-        [
-            "simulate",
-            str(sample_path()),
-            "--from",
-            "CORRIDOR OUEST",
-            "--to",
-            "CORRIDOR EST",
-            "--json",
-            "--record",
-            str(record),
-            "--site",
-            str(tmp_path / "none.site.json"),
-        ]
-    )
+    code = main([*ROUTE_ARGS, str(sample_path()), "--json", "--record", str(record)])
     out = capsys.readouterr()
-    if code == 2:  # --site must exist when given explicitly
-        assert "no such site file" in out.err
-        code = main(
-            [
-                "simulate",
-                str(sample_path()),
-                "--from",
-                "CORRIDOR OUEST",
-                "--to",
-                "CORRIDOR EST",
-                "--json",
-                "--record",
-                str(record),
-            ]
-        )
-        out = capsys.readouterr()
-    assert code == 0
+    assert code == 0, out.err
     summary = json.loads(out.out)
     assert list(summary)[: len(ISSUE_KEYS)] == ISSUE_KEYS
     assert summary["reached"] is True and summary["collisions"] == 0
@@ -272,12 +245,20 @@ def test_birs_simulate_prints_the_report_as_json(capsys: pytest.CaptureFixture[s
         assert data["truth"].shape[1] == 3 and data["scans"].shape[1] == 720
 
 
+def test_birs_simulate_refuses_a_site_file_that_is_not_there(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code = main([*ROUTE_ARGS, str(sample_path()), "--site", str(tmp_path / "none.site.json")])
+    assert code == 2
+    assert "no such site file" in capsys.readouterr().err
+
+
 def test_birs_simulate_reads_an_obstacles_file_and_rejects_a_bad_one(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     good = tmp_path / "clutter.json"
     good.write_text(json.dumps({"obstacles": [{"kind": "pallet", "center": [20.0, 12.4]}]}), encoding="utf-8")
-    args = ["simulate", str(sample_path()), "--from", "CORRIDOR OUEST", "--to", "CORRIDOR EST"]
+    args = [*ROUTE_ARGS, str(sample_path())]
     assert main([*args, "--obstacles", str(good)]) == 0
     assert "reached" in capsys.readouterr().out
     bad = tmp_path / "bad.json"
