@@ -71,6 +71,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
     parser.add_argument("--seed", type=int, default=defaults.seed, help="noise seed (default: %(default)s)")
+    parser.add_argument(
+        "--no-scan-dates",
+        dest="record_scans",
+        action="store_false",
+        help="do not date the rooms a mission passes through as scanned (default: they are)",
+    )
     parser.set_defaults(func=run)
 
 
@@ -87,6 +93,7 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
         speed=args.speed,
         start_room=args.start,
         seed=args.seed,
+        record_scans=args.record_scans,
     )
 
 

@@ -109,11 +109,13 @@ EventKind = Literal[
     "replanned",
     "emergency_stop",
     "hazard_warning",
+    "scanned",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
 happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replanned``,
-``emergency_stop``, ``hazard_warning``)."""
+``emergency_stop``, ``hazard_warning``), and ``scanned`` when a mission's end has dated the rooms it
+collected data in (already saved to the site-status file)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------

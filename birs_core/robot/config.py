@@ -42,11 +42,21 @@ class RobotConfig:
     scan_points: int = 120  # lidar hits kept in a scan message
     max_lag: float = 0.5  # a loop this far behind the wall clock stops catching up [s]
     query_timeout: float = 10.0  # how long queries from this process wait (benchmarks, tests) [s]
+    record_scans: bool = True  # a mission dates the rooms it stayed in as scanned (data collection)
+    scan_min_stay: float = 1.0  # simulated time in a room that counts as scanning it [s]
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
 
     def __post_init__(self) -> None:
         check_robot_id(self.robot_id)
-        for name in ("speed", "pose_rate", "scan_rate", "status_period", "max_lag", "query_timeout"):
+        for name in (
+            "speed",
+            "pose_rate",
+            "scan_rate",
+            "status_period",
+            "max_lag",
+            "query_timeout",
+            "scan_min_stay",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise RobotConfigError(f"RobotConfig.{name} must be a finite number > 0, got {value!r}")

@@ -48,7 +48,7 @@ from birs_core.errors import BirsError
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.preview import grid_png
 from birs_core.mapping.rasterize import rasterize_building
-from birs_core.navigation.mission import MissionState, RoomMap, label_rooms
+from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_status
 from birs_core.navigation.simulation import SimulatedRobot, StepResult
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
@@ -336,6 +336,34 @@ class RobotNode:
         kind = kinds.get(after)
         if kind is not None and before != after:
             self._event(kind, message, command_id=goal_id, room=self._room_name())
+        if after in {MissionState.ARRIVED, MissionState.FAILED, MissionState.STOPPED} and before != after:
+            self._record_scans(goal_id)
+
+    def _record_scans(self, goal_id: msg.CommandId | None) -> None:
+        """Date the rooms the mission stayed in as scanned today: saved first, then announced.
+
+        The paper's missions collect data on the way, and stale rooms weigh less so that later
+        missions pass through them (w_s); the dates are what keeps that loop going.
+        """
+        if not self.config.record_scans:
+            return
+        visits = self.driver.executor.visits
+        with self._lock:
+            site = self._site
+            scanned = scanned_status(site.status, visits, self._today(), self.config.scan_min_stay)
+            changed = {gid: s for gid, s in scanned.items() if s != site.status.get(gid)}
+            if not changed:
+                return
+            overrides = {**site.overrides, **changed}
+            save_site_status(self.site_path, overrides, self._names())
+            self._site = self._weigh(overrides, site.weights_config)
+        names = sorted(self.building.space(gid).display_name for gid in changed)
+        self._event(
+            "scanned",
+            f"scanned {self._today().isoformat()}: {', '.join(names)} (saved to {self.site_path.name})",
+            command_id=goal_id,
+            room=self._room_name(),
+        )
 
     # -- publications -----------------------------------------------------------------------------
 

@@ -6,6 +6,7 @@ in file order and each leaves it idle or stopped. The kill-and-restart test has 
 
 from __future__ import annotations
 
+import datetime as dt
 import json
 import math
 import signal
@@ -173,6 +174,14 @@ def test_goal_drives_to_the_room_publishing_poses_status_and_path(robot: Robot) 
     assert states.index("moving") < states.index("arrived")
     scans = robot.scans.messages
     assert scans and all(len(s["points"]) > 10 for s in scans[-3:])
+    # a data-collection mission: the rooms it stayed in are dated, saved before the event
+    scanned = robot.event(e0, "g1", "scanned")
+    assert "BUREAU 101" in scanned["message"]
+    saved = json.loads(robot.process.site.read_text(encoding="utf-8"))["spaces"]
+    dated = {
+        entry["name"] for entry in saved.values() if entry["last_scan_date"] == dt.date.today().isoformat()
+    }
+    assert {"CORRIDOR CENTRAL", "BUREAU 101"} <= dated
 
 
 def test_stop_mid_mission_halts_the_robot(robot: Robot) -> None:
