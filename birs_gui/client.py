@@ -200,7 +200,7 @@ class RobotClient:
 
     def _apply_event(self, event: Event) -> None:
         self.state.apply_event(event)
-        if event["kind"] == "ack" and event["command"] in ("site", "weights"):
+        if event["kind"] == "scanned" or (event["kind"] == "ack" and event["command"] in ("site", "weights")):
             self.refresh_building()  # the rooms' hazard, scan date and weights changed
             if event["command"] == "weights":
                 robot = self.state.robot_id
