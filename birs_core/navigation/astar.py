@@ -9,9 +9,15 @@ either cell it cuts past is blocked, so a path never squeezes between two obstac
 corner.
 
 The search runs in one compiled kernel (numba ``@njit(cache=True)``; the first call of a fresh
-install compiles for a few seconds, later processes load the cache) over a 4-ary heap of packed
-``int64`` entries held in one preallocated array, never cell by cell in Python. The path is optimal
-up to a relative 1e-6 (the tie-breaking nudge towards the goal). The smoother is greedy
+install compiles for a few seconds, later processes load the cache), never cell by cell in Python,
+on a copy of the costmap with a blocked border and rows a power of two wide (no bounds checks, no
+division). The heuristic being consistent, the popped priorities (quantised ``int64``) never
+decrease (but for the quantum and the nudge below), and every open one lies within one costliest
+step plus the change of ``h`` over it above the last popped one, so the open list is a monotone
+two-level bucket queue (Dial 1969, "Algorithm 360: Shortest-path forest with topological ordering";
+Denardo & Fox 1979, "Shortest-route methods: 1. Reaching, pruning, and buckets"): a ring of narrow
+buckets over that window, and a small 4-ary heap that orders the current bucket exactly. The path
+is optimal up to a relative 1e-6 (the tie-breaking nudge towards the goal). The smoother is greedy
 line-of-sight shortcutting (string pulling) along an exact supercover line, which only accepts a
 shortcut whose cells are no costlier than the costliest cell of the stretch it replaces.
 
@@ -35,6 +41,7 @@ __all__ = ["AStarConfig", "astar_cells", "path_cost", "plan_world", "smooth_cell
 
 _UNKNOWN = 255  # Nav2 NO_INFORMATION
 _MAX_NON_LETHAL = 252.0  # Nav2 MAX_NON_OBSTACLE: the cost normaliser of Smac 2D
+_SENTINEL = np.int64(0x7FFFFFFFFFFFFFFF)  # an empty slot of the search's heap: never the smallest
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,49 +71,128 @@ def _step_factors(config: AStarConfig) -> npt.NDArray[np.float64]:
 
 @numba.njit(cache=True, nogil=True)
 def _compact(heap: np.ndarray, size: int, state: np.ndarray, cell_mask: int) -> int:  # pragma: no cover
-    """Drop the stale entries of a full heap in place; returns the new size (a sorted array is a heap).
+    """Drop the stale entries of a full queue in place; returns the new size (a sorted array is a heap).
 
-    Keeps one entry, the smallest, per open cell: at most one per cell, so it always fits.
+    Keeps one entry, the smallest, per open cell (``state & 3 == 1``): at most one per cell, so it
+    always fits.
     """
     live = np.sort(heap[:size])
     m = 0
     for e in live:
         c = e & cell_mask
-        if state[c] == 1:
+        if (state[c] & 3) == 1:
             heap[m] = e
             m += 1
-            state[c] = 3  # kept: later (larger) duplicates of this cell are dropped
+            state[c] |= 2  # kept: later (larger) duplicates of this cell are dropped
     for i in range(m):
-        state[heap[i] & cell_mask] = 1
+        state[heap[i] & cell_mask] ^= 2  # unmark
     return m
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _heap_push(heap: np.ndarray, size: int, entry: int) -> int:  # pragma: no cover - compiled
+    """Sift ``entry`` up into the 4-ary heap ``heap[:size]``; returns the new size.
+
+    Keeps the invariant that ``heap[size : size + 4]`` are sentinels (missing children never win).
+    """
+    i = size
+    size += 1
+    while i > 0:
+        up = (i - 1) >> 2
+        if entry < heap[up]:
+            heap[i] = heap[up]
+            i = up
+        else:
+            break
+    heap[i] = entry
+    heap[size + 3] = _SENTINEL
+    return size
+
+
+@numba.njit(cache=True, nogil=True)
+def _rebuild(
+    hot: np.ndarray,
+    size: int,
+    pool: np.ndarray,
+    head: np.ndarray,
+    state: np.ndarray,
+    cell_mask: int,
+    cell_bits: int,
+    width_shift: int,
+    bucket: int,
+) -> tuple[int, int]:  # pragma: no cover - compiled
+    """Compact a full queue: gather every entry, keep the smallest per open cell, and requeue them.
+
+    Returns the new ``(size, listed)``; the pool's free list is empty and its first ``listed``
+    nodes are in use afterwards.
+    """
+    total = size
+    for slot in range(head.size):
+        node = head[slot]
+        while node >= 0:
+            hot[total] = pool[2 * node]
+            total += 1
+            node = pool[2 * node + 1]
+        head[slot] = -1
+    m = _compact(hot, total, state, cell_mask)
+    if m + 5 >= hot.size - 4:  # only with a capacity below the number of cells (a test's)
+        raise MemoryError("the A* queue holds more open cells than its capacity")
+    entries = hot[:m].copy()
+    hot[: m + 4] = _SENTINEL
+    size = 0
+    listed = 0
+    slot_mask = head.size - 1
+    for entry in entries:
+        kb = (entry >> cell_bits) >> width_shift
+        if kb <= bucket:
+            size = _heap_push(hot, size, entry)
+        else:
+            slot = kb & slot_mask
+            pool[2 * listed] = entry
+            pool[2 * listed + 1] = head[slot]
+            head[slot] = listed
+            listed += 1
+    return size, listed
 
 
 @numba.njit(cache=True, nogil=True)
 def _search(
     cost: np.ndarray,
-    width: int,
-    height: int,
+    shift: int,
     start: int,
     goal: int,
     factor: np.ndarray,
     diagonal: bool,
     state: np.ndarray,
     g: np.ndarray,
-    parent: np.ndarray,
+    capacity: int = 0,
 ) -> int:  # pragma: no cover - compiled
-    """A* over the flat costmap; fills ``parent``; returns the number of expansions, -1 if unreachable.
+    """A* over the padded flat costmap; marks each reached cell's step in ``state``; returns the
+    number of expansions, -1 if the goal is unreachable.
 
-    ``state`` must come in zeroed (0 unseen, 1 open, 2 closed); ``g`` and ``parent`` are only read
-    where ``state > 0``, so they may come in uninitialised (untouched pages cost nothing).
+    ``cost`` is the costmap padded with a blocked border: cell ``(ix, iy)`` sits at
+    ``(iy + 1) << shift | ix`` and ``1 << shift > W`` (so the row and column indices are bit fields
+    and the border needs no bounds checks). ``state`` must come in zeroed: bit 0 reached, bit 1
+    closed, bits 2-4 the direction of the step that reached the cell (the parent pointer, in the
+    same byte). ``g`` is only read where ``state > 0``, so it may come in uninitialised.
 
-    The open list is a 4-ary min-heap of single ``int64`` entries, the priority quantised in the
-    high bits and the cell in the low bits, so that one integer comparison orders two entries and
-    four children share a cache line. The priority is ``g + h (1 + 1e-6)``: at equal ``f`` the cell
-    nearer the goal comes first. A closed cell reached more cheaply (the quantisation can pop a
-    cell a hair early) is reopened, so the path is optimal up to the quantum and the nudge
-    (a relative 1e-6).
+    The priority is ``g + h (1 + 1e-6)`` (at equal ``f`` the cell nearer the goal comes first),
+    quantised in the high bits of an ``int64`` entry whose low bits hold the cell. The heuristic is
+    consistent up to the nudge, so the popped priorities never decrease by more than a quantum, and
+    every open priority lies less than ``span`` quanta (the costliest diagonal step plus the most h
+    can change over it) above the last popped one. The open list is therefore a two-level bucket
+    queue (Dial 1969; Denardo & Fox 1979): a ring of ``nbuckets`` linked lists of ``2 **
+    width_shift`` quanta each, covering twice that window, and a 4-ary heap of the current bucket,
+    so entries are ordered exactly but only a few at a time are sifted. A new entry below the
+    last popped priority (by the quantum or the nudge) joins the current bucket at that priority.
+    Stale entries are dropped when their bucket moves into the heap or when popped (lazy deletion),
+    and a closed cell reached more cheaply is reopened, so the path is optimal up to a relative
+    1e-6. ``capacity`` (default: one more entry than cells) bounds the live entries before the
+    queue is compacted; only tests lower it.
     """
-    n = width * height
+    n = cost.size
+    wp = 1 << shift
+    xmask = wp - 1
     sqrt2 = math.sqrt(2.0)
     tie = 1.0 + 1e-6
     cell_bits = 1
@@ -116,136 +202,185 @@ def _search(
     max_factor = 1.0
     for v in range(256):
         max_factor = max(max_factor, factor[v])
-    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * (width + height)
+    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * n
     scale = float((1 << (62 - cell_bits)) - 1) / f_bound  # priority quanta per unit of cost
-    sentinel = np.int64(0x7FFFFFFFFFFFFFFF)
+    # step cost per cost value: straight (column 0) and diagonal (column 1); negative = blocked
+    step = np.empty((256, 2), np.float64)
+    for v in range(256):
+        step[v, 0] = factor[v]
+        step[v, 1] = sqrt2 * factor[v] if factor[v] >= 0.0 else -1.0
     # neighbour offsets: 4 orthogonal, then 4 diagonal
     ox = (1, -1, 0, 0, 1, -1, 1, -1)
     oy = (0, 0, 1, -1, 1, 1, -1, -1)
-    offsets = (1, -1, width, -width, width + 1, width - 1, -width + 1, -width - 1)
+    offsets = (1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1)
     needs = (1, 2, 4, 8, 1 | 4, 2 | 4, 1 | 8, 2 | 8)
     n_nb = 8 if diagonal else 4
-    gx = goal % width
-    gy = goal // width
+    gx = goal & xmask
+    gy = goal >> shift
 
-    # one allocation for the whole search (reassigning an array in the loop would cost a reference
-    # count update per access); pages are committed only as the heap grows into them
-    cap = n + 16
-    heap = np.empty(cap, np.int64)
-    heap[:5] = sentinel  # invariant: heap[size : size + 4] are sentinels
+    # the bucket ring: twice the window in buckets of a power of two quanta
+    nbuckets = 16384
+    span = math.ceil(sqrt2 * (max_factor + tie) * scale) + 2
+    width_shift = 0
+    while ((nbuckets - 2) << width_shift) < 2 * span:
+        width_shift += 1
+    slot_mask = nbuckets - 1
+    head = np.full(nbuckets, -1, np.int64)  # first pool node of each bucket, -1 if empty
+    # one allocation each for the whole search (reassigning an array in the loop would cost a
+    # reference count update per access); pages are committed only as the queue grows into them
+    cap = capacity if capacity > 0 else n + 16  # live entries before a compaction (tests set it)
+    pool = np.empty(2 * cap, np.int64)  # list nodes: (entry, next node)
+    hot = np.empty(cap + 4, np.int64)  # the current bucket's heap, four sentinels after it
+    hot[:5] = _SENTINEL
+    free = -1  # free list of pool nodes
+    top = 0  # pool nodes [top, cap) never used yet
+    listed = 0  # entries in the ring
+    dx = abs((start & xmask) - gx)
+    dy = abs((start >> shift) - gy)
+    h = max(dx, dy) + (sqrt2 - 1.0) * min(dx, dy) if diagonal else float(dx + dy)
+    last = int(h * tie * scale)  # the last popped priority
+    bucket = last >> width_shift  # the current bucket (absolute; its slot is bucket & slot_mask)
     g[start] = 0.0
-    parent[start] = start
     state[start] = 1
-    heap[0] = start
-    size = 1
+    size = _heap_push(hot, 0, (last << cell_bits) | start)
     expansions = 0
-    while size > 0:
-        cur = heap[0] & cell_mask
-        # pop the root (Floyd): walk the hole down to a leaf along the smallest children without
-        # comparing against the moved entry, then sift the last entry up from there
+    while True:
+        while size == 0:
+            # the current bucket is done: move the next non-empty one into the heap
+            if listed == 0:
+                return -1
+            bucket += 1
+            node = head[bucket & slot_mask]
+            while node < 0:
+                bucket += 1
+                node = head[bucket & slot_mask]
+            head[bucket & slot_mask] = -1
+            while node >= 0:
+                entry = pool[2 * node]
+                if not state[entry & cell_mask] & 2:  # drop entries of cells closed meanwhile
+                    size = _heap_push(hot, size, entry)
+                nxt = pool[2 * node + 1]
+                pool[2 * node + 1] = free
+                free = node
+                listed -= 1
+                node = nxt
+        # pop the root (Floyd; written out here, a helper returning the entry was 20 % slower): walk
+        # the hole down to a leaf along the smallest children without comparing against the moved
+        # last entry, then sift that entry up from there
+        entry = hot[0]
         size -= 1
-        last = heap[size]
-        heap[size] = sentinel  # missing children never win
+        lst = hot[size]
+        hot[size] = _SENTINEL
         i = 0
         child = 1
         while child < size:
             # smallest of the four children by selects, not branches (the order is random)
-            a = heap[child]
-            b = heap[child + 1]
-            c = heap[child + 2]
-            d = heap[child + 3]
+            a = hot[child]
+            b = hot[child + 1]
+            c = hot[child + 2]
+            d = hot[child + 3]
             i_ab = child + 1 if b < a else child
             v_ab = min(a, b)
             i_cd = child + 3 if d < c else child + 2
             v_cd = min(c, d)
             best = i_cd if v_cd < v_ab else i_ab
-            heap[i] = min(v_ab, v_cd)
+            hot[i] = min(v_ab, v_cd)
             i = best
             child = 4 * i + 1
         while i > 0:
             up = (i - 1) >> 2
-            if last < heap[up]:
-                heap[i] = heap[up]
+            if lst < hot[up]:
+                hot[i] = hot[up]
                 i = up
             else:
                 break
-        heap[i] = last
+        hot[i] = lst
         if i == size:
-            heap[size] = sentinel
-        if state[cur] == 2:
+            hot[size] = _SENTINEL
+        cur = entry & cell_mask
+        sc = state[cur]
+        if sc & 2:
             continue  # a stale duplicate (lazy deletion)
-        state[cur] = 2
+        last = max(last, entry >> cell_bits)
+        state[cur] = sc | 2
         expansions += 1
         if cur == goal:
             return expansions
         cur_g = g[cur]
-        cx = cur % width
-        cy = cur // width
-        # which orthogonal neighbours are open (in the map and not blocked), as 4 bits
+        dx0 = (cur & xmask) - gx
+        dy0 = (cur >> shift) - gy
+        # which orthogonal neighbours are open (not blocked; the border is), as 4 bits
         m = 0
-        if cx + 1 < width and factor[cost[cur + 1]] >= 0.0:
+        if factor[cost[cur + 1]] >= 0.0:
             m |= 1
-        if cx > 0 and factor[cost[cur - 1]] >= 0.0:
+        if factor[cost[cur - 1]] >= 0.0:
             m |= 2
-        if cy + 1 < height and factor[cost[cur + width]] >= 0.0:
+        if factor[cost[cur + wp]] >= 0.0:
             m |= 4
-        if cy > 0 and factor[cost[cur - width]] >= 0.0:
+        if factor[cost[cur - wp]] >= 0.0:
             m |= 8
         for k in range(n_nb):
-            # a diagonal needs both orthogonal cells it passes between open (no corner cutting),
-            # which also keeps it inside the map
+            # a diagonal needs both orthogonal cells it passes between open (no corner cutting)
             need = needs[k]
             if (m & need) != need:
                 continue
             nb = cur + offsets[k]
-            f = factor[cost[nb]]
+            un = np.uint64(nb)  # an unsigned index skips numba's negative-index wrap (7 % faster)
+            f = step[cost[un], k >> 2]
             if f < 0.0:
                 continue
-            ng = cur_g + (sqrt2 * f if k >= 4 else f)
-            nx = cx + ox[k]
-            ny = cy + oy[k]
-            st = state[nb]
-            if st != 0 and ng >= g[nb] - 1e-12 * ng:
+            ng = cur_g + f
+            old = g[un] if state[un] != 0 else np.inf
+            if ng >= old - 1e-12 * ng:
                 continue
-            dx = abs(nx - gx)
-            dy = abs(ny - gy)
-            h = dx + dy + (sqrt2 - 2.0) * min(dx, dy) if diagonal else float(dx + dy)
-            g[nb] = ng
-            parent[nb] = cur
-            state[nb] = 1
-            if size + 5 >= cap:
-                size = _compact(heap, size, state, cell_mask)
-                heap[size : size + 4] = sentinel
-            # push: sift the new entry up
-            entry = (np.int64((ng + h * tie) * scale) << cell_bits) | nb
-            i = size
-            size += 1
-            while i > 0:
-                up = (i - 1) >> 2
-                if entry < heap[up]:
-                    heap[i] = heap[up]
-                    i = up
-                else:
-                    break
-            heap[i] = entry
-            heap[size + 3] = sentinel  # keep four sentinels after the last entry
-    return -1
+            dx = abs(dx0 + ox[k])
+            dy = abs(dy0 + oy[k])
+            h = max(dx, dy) + (sqrt2 - 1.0) * min(dx, dy) if diagonal else float(dx + dy)
+            g[un] = ng
+            state[un] = 1 | (k << 2)
+            key = max(int((ng + h * tie) * scale), last)
+            entry = (key << cell_bits) | nb
+            if size + listed + 5 >= cap:  # full of stale entries: compact (never on a real map)
+                size, listed = _rebuild(
+                    hot, size, pool, head, state, cell_mask, cell_bits, width_shift, bucket
+                )
+                free = -1
+                top = listed
+            kb = key >> width_shift
+            if kb <= bucket:
+                size = _heap_push(hot, size, entry)
+                continue
+            if free >= 0:
+                node = free
+                free = pool[2 * node + 1]
+            else:
+                node = top
+                top += 1
+            slot = kb & slot_mask
+            pool[2 * node] = entry
+            pool[2 * node + 1] = head[slot]
+            head[slot] = node
+            listed += 1
 
 
 @numba.njit(cache=True, nogil=True)
-def _trace(parent: np.ndarray, width: int, start: int, goal: int) -> np.ndarray:  # pragma: no cover
-    """The ``(N, 2)`` cells ``(ix, iy)`` from start to goal, following ``parent`` back from the goal."""
+def _trace(state: np.ndarray, shift: int, start: int, goal: int) -> np.ndarray:  # pragma: no cover
+    """The ``(N, 2)`` cells ``(ix, iy)`` from start to goal, stepping back along the directions in
+    ``state`` (bits 2-4, the step that reached each cell) from the goal."""
+    wp = 1 << shift
+    offsets = (1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1)
     n = 1
     c = goal
     while c != start:
-        c = parent[c]
+        c -= offsets[state[c] >> 2]
         n += 1
     out = np.empty((n, 2), np.int64)
     c = goal
     for i in range(n - 1, -1, -1):
-        out[i, 0] = c % width
-        out[i, 1] = c // width
-        c = parent[c]
+        out[i, 0] = c & (wp - 1)
+        out[i, 1] = (c >> shift) - 1
+        if i > 0:
+            c -= offsets[state[c] >> 2]
     return out
 
 
@@ -340,6 +475,21 @@ def _as_costmap(cost: npt.ArrayLike) -> npt.NDArray[np.uint8]:
     return arr
 
 
+def _pad(cost: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.uint8], int]:
+    """The flat costmap with a border of unknown cells and rows ``1 << shift > W`` wide, and ``shift``.
+
+    Cell ``(ix, iy)`` lands at ``(iy + 1) << shift | ix``: the search needs no bounds checks and
+    no division.
+    """
+    height, width = cost.shape
+    shift = width.bit_length()
+    padded = np.empty((height + 2, 1 << shift), np.uint8)
+    padded[[0, -1]] = _UNKNOWN
+    padded[1:-1, width:] = _UNKNOWN
+    padded[1:-1, :width] = cost
+    return padded.ravel(), shift
+
+
 def _search_or_raise(
     cost: npt.NDArray[np.uint8],
     start: tuple[int, int],
@@ -357,15 +507,14 @@ def _search_or_raise(
         if factor[value] < 0.0:
             kind = "unknown" if value == _UNKNOWN else "lethal"
             raise error(f"the {what} {describe(cell)} is in a {kind} cell (cost {value})")
-    n = height * width
-    state = np.zeros(n, np.uint8)  # calloc: pages the search never touches are never paid for
-    g = np.empty(n, np.float64)
-    parent = np.empty(n, np.int32)
-    s = start[1] * width + start[0]
-    t = goal[1] * width + goal[0]
-    if _search(cost.ravel(), width, height, s, t, factor, config.allow_diagonal, state, g, parent) < 0:
+    padded, shift = _pad(cost)
+    state = np.zeros(padded.size, np.uint8)  # calloc: pages the search never touches are never paid for
+    g = np.empty(padded.size, np.float64)
+    s = ((start[1] + 1) << shift) | start[0]
+    t = ((goal[1] + 1) << shift) | goal[0]
+    if _search(padded, shift, s, t, factor, config.allow_diagonal, state, g) < 0:
         raise NoPathFound(f"no traversable path from {describe(start)} to {describe(goal)}")
-    path: npt.NDArray[np.int64] = _trace(parent, width, s, t)
+    path: npt.NDArray[np.int64] = _trace(state, shift, s, t)
     return path
 
 

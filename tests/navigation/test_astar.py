@@ -11,8 +11,18 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from birs_core.navigation.astar import AStarConfig, astar_cells, path_cost, plan_world, smooth_cells
-from birs_core.navigation.astar import _compact as compact_heap  # the compiled search's private helper
+from birs_core.navigation.astar import (
+    AStarConfig,
+    _pad,
+    _search,
+    _step_factors,
+    _trace,
+    astar_cells,
+    path_cost,
+    plan_world,
+    smooth_cells,
+)
+from birs_core.navigation.astar import _compact as compact_heap  # the compiled search's private helpers
 from birs_core.navigation.errors import GoalOccupied, NavigationError, NoPathFound, StartOccupied
 
 
@@ -227,7 +237,7 @@ def test_unsmoothed_world_path_is_every_cell_centre() -> None:
 
 
 def test_heap_compaction_keeps_the_smallest_entry_of_each_open_cell() -> None:
-    """When the preallocated heap fills up, stale entries go and one entry per open cell stays."""
+    """When the preallocated queue fills up, stale entries go and one entry per open cell stays."""
     bits = 3  # cells 0..7 in the low bits
     state = np.array([1, 2, 1, 0, 1, 1, 2, 1], np.uint8)  # 1 open, 2 closed
     entries = [(5, 0), (3, 0), (9, 1), (4, 2), (8, 4), (7, 4), (1, 6), (2, 7), (6, 7)]
@@ -236,3 +246,33 @@ def test_heap_compaction_keeps_the_smallest_entry_of_each_open_cell() -> None:
     kept = [(int(e) >> bits, int(e) & 7) for e in heap[:size]]
     assert kept == [(2, 7), (3, 0), (4, 2), (7, 4)]
     assert state.tolist() == [1, 2, 1, 0, 1, 1, 2, 1]  # the marks are undone
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize(
+    ("config", "capacity"), [(AStarConfig(), 96), (AStarConfig(cost_weight=5.0, allow_diagonal=False), 64)]
+)
+def test_a_queue_compacted_when_full_still_finds_the_least_cost_path(
+    seed: int, config: AStarConfig, capacity: int
+) -> None:
+    """A capacity a little above the open cells forces compactions (4 to 7 on these maps); one below
+    them is refused."""
+    rng = np.random.default_rng(seed)
+    cost = rng.integers(0, 200, (30, 40)).astype(np.uint8)
+    cost[rng.random((30, 40)) < 0.15] = 254
+    cost[0, 0] = cost[-1, -1] = 0
+    padded, shift = _pad(cost)
+    start, goal = 1 << shift, (30 << shift) | 39  # cells (0, 0) and (39, 29)
+    factor = _step_factors(config)
+
+    def search(capacity: int) -> npt.NDArray[np.int64]:
+        state = np.zeros(padded.size, np.uint8)
+        g = np.empty(padded.size, np.float64)
+        assert _search(padded, shift, start, goal, factor, config.allow_diagonal, state, g, capacity) > 0
+        path: npt.NDArray[np.int64] = _trace(state, shift, start, goal)
+        return path
+
+    best = dijkstra_cost(cost, (0, 0), (39, 29), config)
+    assert path_cost(cost, search(capacity), config) == pytest.approx(best, rel=2e-6)
+    with pytest.raises(MemoryError):
+        search(16)
