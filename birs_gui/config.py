@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+from birs_core.protocol.keys import DEFAULT_ENDPOINT
 from birs_gui.errors import DashboardConfigError
 
 __all__ = ["ENVIRONMENT", "DashboardConfig"]
@@ -29,7 +30,7 @@ ENVIRONMENT = {
 class DashboardConfig:
     """How the dashboard reaches its robots and how often it redraws."""
 
-    connect: str = "tcp/127.0.0.1:7447"  # Zenoh endpoint of the robot process (peer mode, no scouting)
+    connect: str = DEFAULT_ENDPOINT  # Zenoh endpoint of the robot process (peer mode, no scouting)
     zenoh_config: Path | None = None  # a Zenoh JSON5 configuration file, used instead of ``connect``
     robot_id: str | None = None  # the robot to select when several are up; None: the first one
     query_timeout_s: float = 5.0  # how long a query to the robot may take [s]

@@ -23,6 +23,7 @@ from pathlib import Path
 from types import FrameType
 
 from birs_core.errors import BirsError
+from birs_core.protocol.keys import DEFAULT_ENDPOINT
 
 __all__ = [
     "DEFAULT_CONNECT",
@@ -36,7 +37,7 @@ __all__ = [
 ]
 
 DEFAULT_PORT = 8866  # Voila's own default HTTP port
-DEFAULT_CONNECT = "tcp/127.0.0.1:7447"  # where `birs robot` listens by default
+DEFAULT_CONNECT = DEFAULT_ENDPOINT  # where `birs robot` listens by default
 _STOP_GRACE_S = 10.0  # how long a child may take to stop after SIGTERM before SIGKILL [s]
 
 _NOTEBOOK_SOURCE = "from birs_gui.app import App\n\napp = App.from_env()\napp.widget"
@@ -186,6 +187,17 @@ def supervise(commands: Sequence[tuple[str, list[str]]], env: Mapping[str, str],
                 _stop(process)
 
 
+def add_port_argument(parser: argparse.ArgumentParser) -> None:
+    """``--port N``: the dashboard's HTTP port on 127.0.0.1."""
+    parser.add_argument(
+        "--port",
+        type=port_number,
+        default=DEFAULT_PORT,
+        metavar="N",
+        help="HTTP port of the dashboard (default: %(default)s)",
+    )
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``birs dashboard``."""
     parser = subparsers.add_parser(
@@ -197,13 +209,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "file, and follows them as they come and go. Ctrl-C stops it."
         ),
     )
-    parser.add_argument(
-        "--port",
-        type=port_number,
-        default=DEFAULT_PORT,
-        metavar="N",
-        help="HTTP port of the dashboard (default: %(default)s)",
-    )
+    add_port_argument(parser)
     parser.add_argument(
         "--zenoh-config",
         type=Path,

@@ -14,15 +14,15 @@ import sys
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.dashboard import (
     DEFAULT_CONNECT,
-    DEFAULT_PORT,
+    add_port_argument,
     dashboard_environment,
     dashboard_notebook,
-    port_number,
     supervise,
     voila_command,
 )
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import check_robot_id
+from birs_core.robot.config import RobotConfig
 
 __all__ = ["register", "robot_command", "run"]
 
@@ -61,17 +61,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
     )
     add_model_argument(parser)
-    parser.add_argument(
-        "--port",
-        type=port_number,
-        default=DEFAULT_PORT,
-        metavar="N",
-        help="HTTP port of the dashboard (default: %(default)s)",
-    )
+    add_port_argument(parser)
     parser.add_argument(
         "--robot-id",
         type=robot_id,
-        default="jackal",
+        default=RobotConfig().robot_id,
         metavar="ID",
         help="the robot's id (default: %(default)s)",
     )

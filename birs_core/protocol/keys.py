@@ -45,6 +45,8 @@ __all__ = [
 ]
 
 ROOT = "birs"
+DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
+"""Where a robot listens, and a dashboard connects, when nobody says otherwise (loopback only)."""
 ALIVE_ANY = f"{ROOT}/*/alive"
 """Liveliness tokens of every robot: a dashboard watches this to see robots come and go."""
 

@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from birs_core.navigation.simulation import SimulationConfig
-from birs_core.protocol.keys import check_robot_id
+from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
 
 __all__ = ["DEFAULT_LISTEN", "RobotConfig"]
 
-DEFAULT_LISTEN = ("tcp/127.0.0.1:7447",)
+DEFAULT_LISTEN = (DEFAULT_ENDPOINT,)
 """Where a robot listens when neither ``--listen`` nor a Zenoh config file says otherwise."""
 
 
