@@ -21,7 +21,7 @@ import ifcopenshell.util.unit as ifc_unit
 import numpy as np
 import shapely
 from shapely import STRtree
-from shapely.geometry import Point
+from shapely.geometry import MultiPolygon, Point, Polygon
 
 from birs_core.bim.bounds import bounding_walls
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door
@@ -133,9 +133,9 @@ class _Reader:
         doors_ifc = ifc.by_type("IfcDoor")
         openings = {d.GlobalId: self._opening_of(d) for d in doors_ifc}
         verticals_ifc = self._vertical_elements()
+        parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
-        to_mesh += [p for ps in parts.values() for p in ps]
-        to_mesh += [e for v in verticals_ifc for e in (v, *self._parts(v))]
+        to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
         meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress)
         # a door whose own geometry fails is located from the opening it fills
         failed = [o for d, o in openings.items() if o is not None and d not in meshes]
@@ -159,7 +159,7 @@ class _Reader:
         passages = find_passages(
             spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
         )
-        verticals = self._verticals(verticals_ifc, meshes, storeys, spaces)
+        verticals = self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
         return Building(
             name=self._building_name(),
             schema=str(ifc.schema),
@@ -238,10 +238,7 @@ class _Reader:
                 )
             )
         for element in curtain_ifc:
-            own = meshes.get(element.GlobalId)
-            pieces = [
-                m for m in [own, *(meshes.get(p.GlobalId) for p in parts[element.GlobalId])] if m is not None
-            ]
+            pieces = _meshes_of(element, parts, meshes)
             if not pieces:
                 self.warn(
                     f"curtain wall {element.GlobalId} ({text(element.Name) or ''}): no geometry, not mapped"
@@ -258,8 +255,7 @@ class _Reader:
         materials: tuple[str, ...],
         glass: bool,
     ) -> Wall:
-        footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in meshes]))
-        z = np.array([m.z_range for m in meshes])
+        footprint, (z_min, z_max) = _plan_of(meshes)
         return Wall(
             global_id=str(element.GlobalId),
             ifc_class=element.is_a(),
@@ -268,8 +264,8 @@ class _Reader:
             materials=materials,
             is_glass=glass,
             footprint=footprint,
-            z_min=float(z[:, 0].min()),
-            z_max=float(z[:, 1].max()),
+            z_min=z_min,
+            z_max=z_max,
         )
 
     def _spaces(
@@ -398,19 +394,17 @@ class _Reader:
     def _verticals(
         self,
         elements: Sequence[ifcopenshell.entity_instance],
+        parts: dict[str, Sequence[ifcopenshell.entity_instance]],
         meshes: dict[str, Mesh],
         storeys: tuple[Storey, ...],
         spaces: tuple[Space, ...],
     ) -> tuple[VerticalConnection, ...]:
         found: list[VerticalConnection] = []
         for element in elements:
-            pieces = [
-                m for m in (meshes.get(e.GlobalId) for e in (element, *self._parts(element))) if m is not None
-            ]
+            pieces = _meshes_of(element, parts, meshes)
             if not pieces or not storeys:
                 continue
-            footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in pieces]))
-            z = np.array([m.z_range for m in pieces])
+            footprint, z_range = _plan_of(pieces)
             found.append(
                 vertical_connection(
                     global_id=str(element.GlobalId),
@@ -418,7 +412,7 @@ class _Reader:
                     name=text(element.Name) or element.is_a(),
                     predefined_type=text(getattr(element, "PredefinedType", None)),
                     footprint=footprint,
-                    z_range=(float(z[:, 0].min()), float(z[:, 1].max())),
+                    z_range=z_range,
                     storeys=storeys,
                     spaces=spaces,
                 )
@@ -500,3 +494,20 @@ def _clear_center(
     if free.is_empty:
         return space.center
     return interior_point(largest_polygon(free))
+
+
+def _meshes_of(
+    element: ifcopenshell.entity_instance,
+    parts: dict[str, Sequence[ifcopenshell.entity_instance]],
+    meshes: dict[str, Mesh],
+) -> list[Mesh]:
+    """The meshes of an element and its parts (a curtain wall's plates, a stair's flights)."""
+    members = (element, *parts.get(element.GlobalId, ()))
+    return [m for m in (meshes.get(e.GlobalId) for e in members) if m is not None]
+
+
+def _plan_of(meshes: Sequence[Mesh]) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:
+    """The united plan footprint [m] and the height range [m] of several meshes."""
+    footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in meshes]))
+    z = np.array([m.z_range for m in meshes])
+    return footprint, (float(z[:, 0].min()), float(z[:, 1].max()))
