@@ -53,6 +53,15 @@ class DoorInput:
     operation_source: str  # "element", "type" or "none" (see elements.operation_type)
     boundary_spaces: frozenset[str]  # spaces IfcRelSpaceBoundary ties to the door (a hint)
 
+    @property
+    def label(self) -> str:
+        """``door GID (name)`` for warnings; the name only when it is not the GlobalId itself."""
+        return (
+            f"door {self.global_id}"
+            if self.name == self.global_id
+            else f"door {self.global_id} ({self.name})"
+        )
+
 
 @dataclass(frozen=True, slots=True)
 class SpaceIndex:
@@ -110,7 +119,7 @@ def locate_door(
         depth = DEFAULT_DEPTH
     if source != "body":
         what = "the opening it fills" if source == "opening" else "its placement and OverallWidth"
-        warnings.append(f"door {door.global_id} ({door.name}): no body geometry; located from {what}")
+        warnings.append(f"{door.label}: no body geometry; located from {what}")
     width = door.overall_width if door.overall_width else extent
     if door.overall_width and extent > 0:
         width = min(door.overall_width, extent)
@@ -174,9 +183,7 @@ def build_door(
         sides.append(found)
     plus, minus = sides
     if plus is not None and minus is not None and plus.global_id == minus.global_id:
-        warnings.append(
-            f"door {door.global_id} ({door.name}): the same space {plus.display_name!r} on both sides"
-        )
+        warnings.append(f"{door.label}: the same space {plus.display_name!r} on both sides")
     ids = [None if s is None else s.global_id for s in sides]
     hints = [h for h in sorted(door.boundary_spaces) if h not in ids]
     for hint in hints:
@@ -194,7 +201,7 @@ def build_door(
         )
         ids[side] = hint
     if ids[0] is None and ids[1] is None:
-        warnings.append(f"door {door.global_id} ({door.name}): no space found on either side")
+        warnings.append(f"{door.label}: no space found on either side")
         connects: tuple[str, ...] = ()
     else:
         plus_id, minus_id = (i if i is not None else OUTSIDE for i in ids)
