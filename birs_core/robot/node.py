@@ -339,6 +339,14 @@ class RobotNode:
         if after in {MissionState.ARRIVED, MissionState.FAILED, MissionState.STOPPED} and before != after:
             self._record_scans(goal_id)
 
+    def _commit_site(self, overrides: dict[str, SpaceStatus]) -> None:
+        """Save ``overrides`` to the site file, then plan with them; the caller holds ``_lock``.
+
+        Saved first: what the robot acts on is never ahead of what survives a crash.
+        """
+        save_site_status(self.site_path, overrides, self._names())
+        self._site = self._weigh(overrides, self._site.weights_config)
+
     def _record_scans(self, goal_id: msg.CommandId | None) -> None:
         """Date the rooms the mission stayed in as scanned today: saved first, then announced.
 
@@ -354,9 +362,7 @@ class RobotNode:
             changed = {gid: s for gid, s in scanned.items() if s != site.status.get(gid)}
             if not changed:
                 return
-            overrides = {**site.overrides, **changed}
-            save_site_status(self.site_path, overrides, self._names())
-            self._site = self._weigh(overrides, site.weights_config)
+            self._commit_site({**site.overrides, **changed})
         names = sorted(self.building.space(gid).display_name for gid in changed)
         self._event(
             "scanned",
@@ -558,9 +564,7 @@ class RobotNode:
                         f"last_scan_date: {day!r} is not a date YYYY-MM-DD", "last_scan_date"
                     ) from None
                 new = dataclasses.replace(new, last_scan_date=parsed)
-            overrides = {**site.overrides, space.global_id: new}
-            save_site_status(self.site_path, overrides, self._names())  # before the acknowledgement
-            self._site = self._weigh(overrides, site.weights_config)
+            self._commit_site({**site.overrides, space.global_id: new})  # before the acknowledgement
         self._event(
             "ack",
             f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
