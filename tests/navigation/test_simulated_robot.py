@@ -11,7 +11,7 @@ import pytest
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.mission import MissionState, RoomMap, label_rooms
-from birs_core.navigation.simulation import SimulatedRobot as Driver
+from birs_core.navigation.simulation import SimulatedRobot
 from tests.conftest import sample_building
 
 # CORRIDOR CENTRAL's centre, then door D-101, then BUREAU 101's centre [m]
@@ -29,12 +29,12 @@ def _maps() -> tuple[OccupancyGrid, RoomMap]:
     return grid, rooms
 
 
-def _driver(seed: int = 3) -> Driver:
+def _driver(seed: int = 3) -> SimulatedRobot:
     grid, rooms = _maps()
-    return Driver(grid, (15.5, 11.5, math.pi), np.random.default_rng(seed), rooms=rooms)
+    return SimulatedRobot(grid, (15.5, 11.5, math.pi), np.random.default_rng(seed), rooms=rooms)
 
 
-def _run(driver: Driver, seconds: float) -> None:
+def _run(driver: SimulatedRobot, seconds: float) -> None:
     for _ in range(round(seconds / driver.config.jackal.dt)):
         driver.step()
         if driver.executor.done:
@@ -104,4 +104,4 @@ def test_a_start_inside_a_wall_is_refused() -> None:
     from birs_core.navigation.errors import NavigationError
 
     with pytest.raises(NavigationError, match="inside an obstacle"):
-        Driver(grid, (0.0, 12.0, 0.0), np.random.default_rng(0), rooms=rooms)
+        SimulatedRobot(grid, (0.0, 12.0, 0.0), np.random.default_rng(0), rooms=rooms)
