@@ -345,8 +345,8 @@ def local_search(cost: FloatArray, path: IntArray) -> IntArray:
 
 
 def _tolerance(cost: FloatArray) -> float:
-    """The least gain a move must bring: rounding noise of the largest cost."""
-    return 1e-9 * max(float(np.max(cost, initial=0.0)), 1.0)
+    """The least gain a move must bring: rounding noise of the largest finite cost."""
+    return 1e-9 * max(float(np.max(cost, where=np.isfinite(cost), initial=0.0)), 1.0)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -369,7 +369,7 @@ def _iterated_kernel(
         candidate = np.concatenate((best[:a], best[b:c], best[a:b], best[c:]))
         candidate = _local_search_kernel(cost, candidate, tolerance)
         weight = _path_cost(cost, candidate)
-        if weight < best_cost - tolerance:
+        if weight <= best_cost + tolerance:  # equal weight too: walk the plateau
             best, best_cost = candidate, weight
     return best
 
