@@ -56,6 +56,13 @@ SHARED_IFC = Path(os.environ.get("BIRS_SHARED_IFC", Path(__file__).resolve().par
 INSTITUTE = SHARED_IFC / "AC20-Institute-Var-2.ifc"
 
 
+def speed(time_ms: float, baseline_ms: float) -> str:
+    """The ratio to the baseline in words."""
+    if time_ms <= baseline_ms:
+        return f"{baseline_ms / time_ms:.1f}x faster"
+    return f"{time_ms / baseline_ms:.1f}x slower"
+
+
 def timed(call: Callable[[], object]) -> tuple[float, object]:
     """(wall time [ms], result) of one call."""
     t0 = time.perf_counter()
@@ -118,7 +125,7 @@ def bench_building(
                 raise SystemExit(f"{name}: Held–Karp and brute force disagree on a round of 8")
             tb, te = statistics.median(t_brute), statistics.median(t_exact)
             rows.append((name, "8", "Held–Karp", f"{te:.3f}", "brute force (numpy, 8! orders)", f"{tb:.1f}",
-                         f"{tb / te:.0f}x faster, same weight in {sets}/{sets}"))  # fmt: skip
+                         f"{speed(te, tb)}, same weight in {sets}/{sets}"))  # fmt: skip
         if k == 12:
             config = TourConfig()
             plan_tour(graph, weights, rounds[0][0], rounds[0][1:], config)
@@ -130,7 +137,7 @@ def bench_building(
                          f"{1000 / tt:.0f}x under the goal; worst {max(t_tour):.1f} ms"))  # fmt: skip
         th, te = statistics.median(t_heur), statistics.median(t_exact)
         rows.append((name, str(k), "heuristic (NN + ILS 2-opt/Or-opt)", f"{th:.3f}", "Held–Karp", f"{te:.3f}",
-                     f"{te / th:.1f}x faster; {gap}"))  # fmt: skip
+                     f"{speed(th, te)}; {gap}"))  # fmt: skip
     k = 60
     if k + 1 <= len(part):
         rounds = draws(part, k, sets, rng)
@@ -143,7 +150,7 @@ def bench_building(
         gains = [1.0 - h / p[1] for h, p in zip(w_heur, plain, strict=True)]  # type: ignore[operator]
         th, tp = statistics.median(t_heur), statistics.median(t_plain)
         rows.append((name, str(k), "heuristic (NN + ILS 2-opt/Or-opt)", f"{th:.1f}", "NN + 2-opt/Or-opt, no kicks",
-                     f"{tp:.1f}", f"{th / tp:.0f}x slower; {100 * statistics.mean(gains):.1f} % lighter on average"))  # fmt: skip
+                     f"{tp:.1f}", f"{speed(th, tp)}; {100 * statistics.mean(gains):.1f} % lighter on average"))  # fmt: skip
     for row in rows:
         print(" | ".join(row))
 

@@ -223,6 +223,10 @@ def test_the_local_search_ends_where_no_2_opt_or_or_opt_move_helps(seed: int) ->
     assert path[0] == 0 and path[-1] == 14
     assert improving_moves(cost, path) == []
     assert order_weight(cost, path) <= order_weight(cost, start.tolist())
+    _, heuristic = heuristic_order(cost, 20, np.random.default_rng(seed))
+    best = iterated_local_search(cost, start, 20, np.random.default_rng(seed)).tolist()
+    assert improving_moves(cost, best) == []
+    assert order_weight(cost, best) == heuristic <= order_weight(cost, path)
 
 
 @pytest.mark.parametrize(("k", "back"), [(10, False), (12, False), (14, False), (12, True)])
