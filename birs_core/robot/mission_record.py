@@ -31,14 +31,16 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import Any, TypedDict
+from typing import TYPE_CHECKING, Any, TypedDict
 
 from birs_core.atomic import _fsync_directory  # the one helper that makes a new directory entry durable
-from birs_core.navigation.mission import RoomVisit
-from birs_core.protocol.messages import CommandId, Event
 from birs_core.robot.errors import RobotError
-from birs_core.topology.hypergraph import Hypergraph
-from birs_core.topology.planner import SemanticPath
+
+if TYPE_CHECKING:  # types only: ``birs missions`` reads records without loading the planner
+    from birs_core.navigation.mission import RoomVisit
+    from birs_core.protocol.messages import CommandId, Event
+    from birs_core.topology.hypergraph import Hypergraph
+    from birs_core.topology.planner import SemanticPath
 
 __all__ = [
     "MAX_LINE_BYTES",
@@ -191,6 +193,7 @@ def missions_path(site_path: Path) -> Path:
 def room_stays(visits: Sequence[RoomVisit], clock_start: float) -> tuple[RoomStay, ...]:
     """The executor's visits (mission clock [s]) as stays timed from ``clock_start``.
 
+    >>> from birs_core.navigation.mission import RoomVisit
     >>> room_stays([RoomVisit("A", "SALLE A", 10.0, 12.5), RoomVisit("B", "SALLE B", 12.5, None)], 10.0)[1]
     RoomStay(room=RoomRef(global_id='B', name='SALLE B'), entered=2.5, left=None)
     """

@@ -82,15 +82,20 @@ class TourConfig:
 
     exact_max_rooms: int = 12  # Held–Karp up to this many rooms (2^k · k² steps), the heuristic beyond
     kicks: int = 200  # the heuristic's segment swaps, each followed by a local search
+    max_rooms: int = 200  # the most rooms a round takes: the heuristic needs ~2 s for 200 (O(k³))
     return_to_start: bool = False  # end the round back in the start room
     # how each leg is planned and warns: the optimal path only
     leg_planner: PlannerConfig = field(default_factory=lambda: PlannerConfig(alternatives=1))
 
     def __post_init__(self) -> None:
-        for name, top in (("exact_max_rooms", EXACT_LIMIT), ("kicks", 100_000)):
+        for name, low, top in (
+            ("exact_max_rooms", 0, EXACT_LIMIT),
+            ("kicks", 0, 100_000),
+            ("max_rooms", 1, 10_000),
+        ):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= top:
-                raise TopologyError(f"TourConfig.{name} must be an integer in 0..{top}, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= top:
+                raise TopologyError(f"TourConfig.{name} must be an integer in {low}..{top}, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -457,7 +462,8 @@ def plan_tour(
     Repeated rooms and the start itself are visited once (the start is where the round begins).
     ``rng`` draws the heuristic's kicks (default: seeded, so a round is reproducible).
     Raises :class:`UnknownNodeError` for a GlobalId the map lacks and :class:`TourError` when no
-    room is left to visit, none can be reached, or no order visits all the reachable ones.
+    room is left to visit, more than ``config.max_rooms`` are asked for, none can be reached, or
+    no order visits all the reachable ones.
     """
     config = config or TourConfig()
     s = _node(graph, start)
@@ -465,6 +471,11 @@ def plan_tour(
     if not targets:
         raise TourError(
             f"no rooms to visit from {graph.nodes[s].display_name}: name at least one room besides the start"
+        )
+    if len(targets) > config.max_rooms:
+        raise TourError(
+            f"a scan round visits at most {config.max_rooms} rooms, {len(targets)} were asked for: "
+            "split it (by storey, or fewer stale days)"
         )
     nodes = [s, *targets]
     cost = leg_costs(graph, weights, nodes)

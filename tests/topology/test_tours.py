@@ -326,6 +326,13 @@ def test_a_round_with_nothing_to_visit_besides_the_start_is_refused(rooms: list[
         plan_tour(graph, weights, gid("A"), rooms)
 
 
+def test_a_round_of_more_rooms_than_the_limit_is_refused(sample: Building) -> None:
+    graph, weights = weigh(sample)
+    ids = [n.global_id for n in graph.nodes]
+    with pytest.raises(TourError, match="at most 3 rooms, 10 were asked for"):
+        plan_tour(graph, weights, ids[0], ids[1:], TourConfig(max_rooms=3))
+
+
 def test_repeated_rooms_are_visited_once() -> None:
     graph, weights = weigh(island_building())
     tour = plan_tour(graph, weights, gid("A"), [gid("B"), gid("B"), gid("A")])
@@ -343,6 +350,12 @@ def test_an_unknown_global_id_is_refused() -> None:
 def test_the_tour_config_refuses_a_bad_exact_limit(bad: object) -> None:
     with pytest.raises(TopologyError, match="exact_max_rooms"):
         TourConfig(exact_max_rooms=bad)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("name", "bad"), [("kicks", -1), ("max_rooms", 0), ("max_rooms", 1.0)])
+def test_the_tour_config_refuses_bad_kicks_and_room_limits(name: str, bad: object) -> None:
+    with pytest.raises(TopologyError, match=name):
+        TourConfig(**{name: bad})  # type: ignore[arg-type]
 
 
 def test_the_round_json_has_the_order_legs_total_and_warning(sample: Building) -> None:
