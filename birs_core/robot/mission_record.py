@@ -552,7 +552,10 @@ def _decode(document: object) -> MissionRecord:
 
 
 def _line(record: MissionRecord) -> bytes:
-    text = json.dumps(encode_record(record), ensure_ascii=False, separators=(",", ":"), allow_nan=False)
+    try:
+        text = json.dumps(encode_record(record), ensure_ascii=False, separators=(",", ":"), allow_nan=False)
+    except ValueError as exc:  # a NaN or infinite time or weight: the reader would refuse the line
+        raise MissionRecordError(f"a mission record cannot hold {exc}") from None
     return text.encode("utf-8") + b"\n"
 
 

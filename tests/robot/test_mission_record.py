@@ -6,6 +6,7 @@ skips damaged lines and says why; and ``birs missions`` listing them.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 import json
 import os
@@ -192,6 +193,13 @@ def test_a_record_too_long_for_a_line_drops_entries_from_its_middle(missions: Pa
     assert 0 < len(kept.events) < len(record.events)
     assert kept.events[0] == record.events[0] and kept.events[-1] == record.events[-1]
     assert kept.stays == record.stays
+
+
+def test_a_record_with_a_weight_json_cannot_carry_is_refused_before_writing(missions: Path) -> None:
+    record, _, _ = sample_mission()
+    with pytest.raises(MissionRecordError, match="cannot hold"):
+        append_mission(missions, dataclasses.replace(record, planned_weight=float("nan")))
+    assert not missions.exists()
 
 
 def test_a_missions_file_that_cannot_be_opened_is_one_error(tmp_path: Path) -> None:
