@@ -136,6 +136,23 @@ def test_stale_days_picks_the_rooms_not_scanned_for_that_long_or_never(
     assert len(recent["order"]) == 8
 
 
+def test_a_room_scanned_after_the_reference_date_is_not_stale(
+    model: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    document = tour_json(
+        capsys,
+        str(model),
+        "--from",
+        "CORRIDOR OUEST",
+        "--stale-days",
+        "1",
+        "--scanned",
+        "SALLE 103=2026-12-20",
+    )
+    assert "SALLE 103" not in document["order"]
+    assert "BUREAU 101" in document["order"]
+
+
 def test_stale_days_reads_the_site_file(
     model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
