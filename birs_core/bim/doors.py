@@ -5,21 +5,29 @@ probing both sides of the door along the wall normal against the space footprint
 boundaries only fill in a side the probes leave empty. The leaf opens towards the door
 placement's +Y axis (IFC's convention for swinging doors), so for a single-swing door the
 space on the +Y side is the one it swings into.
+
+A door joins only spaces on its own floor: a space whose floor lies within FLOOR_TOLERANCE of
+the threshold, or a shaft open from below to headroom above it. A side whose probes meet only
+the spaces of other floors (the car park under an exterior door) is OUTSIDE, or UNKNOWN when
+``Pset_DoorCommon.IsExternal`` says the door is internal, with a warning. IsExternal True also
+keeps an empty side OUTSIDE where the space boundaries would fill it with some other space.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 import shapely
+from scipy.spatial import KDTree
 from shapely import STRtree
 from shapely.geometry import Point
 
 from birs_core.bim.geometry import chord_through
-from birs_core.bim.model import OUTSIDE, DirectionSource, Door, Space, Wall
+from birs_core.bim.model import OUTSIDE, UNKNOWN, DirectionSource, Door, Space, Wall
 
 SINGLE_SWING = frozenset(
     {
@@ -36,6 +44,8 @@ DEFAULT_DEPTH = 0.2  # wall thickness assumed when no wall crosses the door [m]
 WALL_REACH = 1.0  # how far across the door to look for its wall [m]
 BLOCKING_BAND = (0.1, 1.8)  # heights above the floor where a wall blocks a wheeled robot [m]
 FLOOR_TOLERANCE = 1.0  # a space counts on the door's floor when their floors are this close [m]
+HEADROOM = 2.0  # a space spanning storeys opens at a door with at least this much of it above [m]
+DUPLICATE_DISTANCE = 0.3  # two doors whose centres are this close, on one floor, are one door [m]
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,6 +62,8 @@ class DoorInput:
     operation_type: str
     operation_source: str  # "element", "type" or "none" (see elements.operation_type)
     boundary_spaces: frozenset[str]  # spaces IfcRelSpaceBoundary ties to the door (a hint)
+    is_external: bool | None = None  # Pset_DoorCommon.IsExternal, when the file says
+    part_of: str | None = None  # GlobalId of the element it is aggregated into (a curtain wall)
 
     @property
     def label(self) -> str:
@@ -75,16 +87,45 @@ class SpaceIndex:
         """Index ``spaces`` by footprint."""
         return cls(spaces, STRtree([s.footprint for s in spaces]))
 
-    def at(self, xy: npt.NDArray[np.float64], storey: str | None, floor_z: float | None) -> Space | None:
-        """The space whose footprint contains ``xy`` on the door's floor, if any."""
+    def at(self, xy: npt.NDArray[np.float64], storey: str | None, floor_z: float) -> Space | None:
+        """The space whose footprint contains ``xy`` on the floor at ``floor_z`` [m], if any.
+
+        Spaces whose floor is at ``floor_z`` come first, then shafts open at that height; among
+        them those of the door's ``storey``, and the smallest footprint (a room inside a hall).
+        Spaces of other floors never count.
+        """
+        candidates = self._containing(xy)
+        level = [s for s in candidates if on_floor(s, floor_z)]
+        level = level or [s for s in candidates if opens_at(s, floor_z)]
+        same = [s for s in level if storey is not None and s.storey == storey]
+        level = same or level
+        return min(level, key=lambda s: s.footprint.area) if level else None
+
+    def elsewhere(self, xy: npt.NDArray[np.float64], floor_z: float) -> Space | None:
+        """A space containing ``xy`` on another floor than ``floor_z`` (what a warning names)."""
+        candidates = [s for s in self._containing(xy) if not on_floor(s, floor_z)]
+        return min(candidates, key=lambda s: abs(s.floor_z - floor_z)) if candidates else None
+
+    def _containing(self, xy: npt.NDArray[np.float64]) -> list[Space]:
         hits = self.tree.query(Point(float(xy[0]), float(xy[1])), predicate="within")
-        candidates = [self.spaces[i] for i in hits]
-        if storey is not None:
-            same = [s for s in candidates if s.storey == storey]
-            candidates = same or candidates
-        if floor_z is not None:
-            candidates = [s for s in candidates if abs(s.floor_z - floor_z) <= FLOOR_TOLERANCE] or candidates
-        return min(candidates, key=lambda s: s.footprint.area) if candidates else None
+        return [self.spaces[i] for i in hits]
+
+
+def on_floor(space: Space, floor_z: float) -> bool:
+    """Whether ``space`` has its floor at ``floor_z`` [m], within FLOOR_TOLERANCE."""
+    return abs(space.floor_z - floor_z) <= FLOOR_TOLERANCE
+
+
+def opens_at(space: Space, floor_z: float) -> bool:
+    """Whether ``space`` is open at a floor ``floor_z`` [m]: on it, or spanning it with headroom.
+
+    A lift shaft filed under the ground floor opens at its doors on every storey it spans; an
+    ordinary room does not reach the floor above by HEADROOM.
+    """
+    if on_floor(space, floor_z):
+        return True
+    top = space.top_z
+    return top is not None and space.floor_z - FLOOR_TOLERANCE <= floor_z <= top - HEADROOM
 
 
 def _unit(v: npt.NDArray[np.float64], fallback: tuple[float, float]) -> npt.NDArray[np.float64]:
@@ -174,37 +215,41 @@ def build_door(
     center, width, depth, axis, normal, warnings = locate_door(door, walls, wall_records)
     floor_z = door_floor_z(door)
     sides: list[Space | None] = []
+    elsewhere: list[Space | None] = []
     for sign in (1.0, -1.0):
-        found = None
+        found = other = None
         for d in probe_distances:
-            found = spaces.at(center + sign * normal * (depth / 2 + d), door.storey, floor_z)
+            probe = center + sign * normal * (depth / 2 + d)
+            found = spaces.at(probe, door.storey, floor_z)
             if found is not None:
                 break
+            other = other or spaces.elsewhere(probe, floor_z)
         sides.append(found)
+        elsewhere.append(None if found is not None else other)
     plus, minus = sides
     if plus is not None and minus is not None and plus.global_id == minus.global_id:
         warnings.append(f"{door.label}: the same space {plus.display_name!r} on both sides")
     ids = [None if s is None else s.global_id for s in sides]
-    hints = [h for h in sorted(door.boundary_spaces) if h not in ids]
-    for hint in hints:
-        free = [i for i, s in enumerate(ids) if s is None]
-        if not free:
-            break
-        hint_space = next((s for s in spaces.spaces if s.global_id == hint), None)
-        if hint_space is None:
-            continue
-        side = min(
-            free,
-            key=lambda i: hint_space.footprint.distance(
-                Point(*(center + (1.0 if i == 0 else -1.0) * normal * depth))
-            ),
-        )
-        ids[side] = hint
+    if door.is_external is not True or all(i is None for i in ids):
+        _fill_from_boundaries(door, ids, spaces, center, normal, depth, floor_z)
+    if door.is_external is True and all(i is not None for i in ids) and OUTSIDE not in ids:
+        warnings.append(f"{door.label}: IsExternal, yet spaces on both sides; kept both")
     if ids[0] is None and ids[1] is None:
         warnings.append(f"{door.label}: no space found on either side")
         connects: tuple[str, ...] = ()
     else:
-        plus_id, minus_id = (i if i is not None else OUTSIDE for i in ids)
+        far = UNKNOWN if door.is_external is False else OUTSIDE
+        for i, other in enumerate(elsewhere):
+            if ids[i] is None and other is not None:
+                warnings.append(
+                    f"{door.label}: on one side only {other.display_name!r}, whose floor is "
+                    f"{other.floor_z - floor_z:+.2f} m from the door's; that side is {far}"
+                )
+        if far == UNKNOWN and None in ids:
+            warnings.append(
+                f"{door.label}: IsExternal is false, yet one side has no space; that side is UNKNOWN"
+            )
+        plus_id, minus_id = (i if i is not None else far for i in ids)
         connects = (plus_id,) if plus_id == minus_id else (plus_id, minus_id)
     if door.operation_type in SINGLE_SWING and connects:
         swings_into: str | None = connects[0]
@@ -226,5 +271,90 @@ def build_door(
         swings_into=swings_into,
         operation_type=door.operation_type,
         direction_source=source,
+        floor_z=floor_z,
     )
     return record, warnings
+
+
+def _fill_from_boundaries(
+    door: DoorInput,
+    ids: list[str | None],
+    spaces: SpaceIndex,
+    center: npt.NDArray[np.float64],
+    normal: npt.NDArray[np.float64],
+    depth: float,
+    floor_z: float,
+) -> None:
+    """Fill the sides the probes left empty (``ids`` in place) with the boundaries' spaces on this floor."""
+    by_id = {s.global_id: s for s in spaces.spaces}
+    for hint in sorted(door.boundary_spaces):
+        free = [i for i, s in enumerate(ids) if s is None]
+        hint_space = by_id.get(hint)
+        if not free:
+            break
+        if hint in ids or hint_space is None or not opens_at(hint_space, floor_z):
+            continue  # a space of another floor is no side of this door
+        side = min(
+            free,
+            key=lambda i: hint_space.footprint.distance(
+                Point(*(center + (1.0 if i == 0 else -1.0) * normal * depth))
+            ),
+        )
+        ids[side] = hint
+
+
+def merge_duplicates(doors: Sequence[Door], inputs: Sequence[DoorInput]) -> tuple[list[Door], list[str]]:
+    """The doors with each group standing at one place merged into one, and a warning per merge.
+
+    Some exports hold two IfcDoor in one opening (one of them aggregated into a curtain wall).
+    Doors whose centres lie within DUPLICATE_DISTANCE on one floor, with parallel axes, are one;
+    the one standing on its own is kept (then the one whose spaces and swing are known, then the
+    lowest GlobalId), and it takes the other's spaces when it found none itself.
+    ``inputs[i]`` is what ``doors[i]`` was built from.
+    """
+    if len(doors) < 2:
+        return list(doors), []
+    xyz = np.array([(*d.center, 0.0 if d.floor_z is None else d.floor_z) for d in doors])
+    xyz[:, 2] *= DUPLICATE_DISTANCE / FLOOR_TOLERANCE  # a floor apart counts as far apart
+    pairs = KDTree(xyz).query_pairs(DUPLICATE_DISTANCE, output_type="ndarray")
+    axes = np.array([d.axis for d in doors])
+    if len(pairs):
+        parallel = np.abs(np.einsum("ij,ij->i", axes[pairs[:, 0]], axes[pairs[:, 1]])) > 0.9
+        pairs = pairs[parallel]
+    parent = np.arange(len(doors))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            i = int(parent[i])
+        return i
+
+    for a, b in pairs.tolist():
+        ra, rb = root(a), root(b)
+        parent[max(ra, rb)] = min(ra, rb)
+    groups: dict[int, list[int]] = {}
+    for i in range(len(doors)):
+        groups.setdefault(root(i), []).append(i)
+    kept: list[Door] = []
+    warnings: list[str] = []
+    for members in groups.values():
+        if len(members) == 1:
+            kept.append(doors[members[0]])
+            continue
+        members.sort(
+            key=lambda i: (
+                inputs[i].part_of is not None,
+                not doors[i].connects,
+                doors[i].swings_into is None,
+                doors[i].global_id,
+            )
+        )
+        best = doors[members[0]]
+        if not best.connects:
+            donor = next((doors[i] for i in members if doors[i].connects), None)
+            if donor is not None:
+                best = dataclasses.replace(best, connects=donor.connects)
+        others = ", ".join(inputs[i].label for i in members[1:])
+        warnings.append(f"{inputs[members[0]].label}: {others} stands at the same place; merged into it")
+        kept.append(best)
+    order = {d.global_id: i for i, d in enumerate(doors)}
+    return sorted(kept, key=lambda d: order[d.global_id]), warnings

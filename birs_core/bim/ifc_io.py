@@ -24,7 +24,7 @@ from shapely import STRtree
 from shapely.geometry import MultiPolygon, Point, Polygon
 
 from birs_core.bim.bounds import bounding_walls
-from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door
+from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
     material_names,
     operation_type,
@@ -50,7 +50,7 @@ from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
-from birs_core.bim.vertical import vertical_connection
+from birs_core.bim.vertical import find_shafts, vertical_connection
 
 SUPPORTED_SCHEMAS = ("IFC2X3", "IFC4", "IFC4X3")
 WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
@@ -159,7 +159,10 @@ class _Reader:
         passages = find_passages(
             spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
         )
-        verticals = self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
+        verticals, notes = find_shafts(
+            spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
+        )
+        self.warnings.extend(notes)
         return Building(
             name=self._building_name(),
             schema=str(ifc.schema),
@@ -310,6 +313,7 @@ class _Reader:
                     floor_z=mesh.z_range[0],
                     walls=(),
                     bounds_method=BoundsMethod.NONE,
+                    top_z=mesh.z_range[1],
                 )
             )
         return tuple(spaces)
@@ -367,6 +371,7 @@ class _Reader:
         index = SpaceIndex.build(spaces)
         tree = STRtree([w.footprint for w in walls])
         doors: list[Door] = []
+        inputs: list[DoorInput] = []
         for element in doors_ifc:
             gid = str(element.GlobalId)
             mesh = meshes.get(gid)
@@ -385,11 +390,16 @@ class _Reader:
                 operation_type=op,
                 operation_source=source,
                 boundary_spaces=hints.get(gid, frozenset()),
+                is_external=_is_external(element),
+                part_of=_aggregate_id(element),
             )
             door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
             doors.append(door)
-        return tuple(doors)
+            inputs.append(door_input)
+        merged, notes = merge_duplicates(doors, inputs)
+        self.warnings.extend(notes)
+        return tuple(merged)
 
     def _verticals(
         self,
@@ -430,6 +440,20 @@ class _Reader:
             if props:
                 statuses.append((str(element.GlobalId), status_from_properties(props)))
         return tuple(sorted(statuses))
+
+
+def _is_external(door: ifcopenshell.entity_instance) -> bool | None:
+    """Pset_DoorCommon.IsExternal of the door (or its type), None when the file does not say."""
+    value = ifc_element.get_pset(door, "Pset_DoorCommon", "IsExternal")
+    return value if isinstance(value, bool) else None
+
+
+def _aggregate_id(element: ifcopenshell.entity_instance) -> str | None:
+    """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""
+    for rel in getattr(element, "Decomposes", None) or ():
+        whole = rel.RelatingObject
+        return None if whole is None or whole.is_a("IfcSpatialStructureElement") else str(whole.GlobalId)
+    return None
 
 
 def _unique(elements: Iterable[ifcopenshell.entity_instance]) -> list[ifcopenshell.entity_instance]:

@@ -1,4 +1,9 @@
-"""The building model as plain JSON-ready data, for ``birs extract --json`` and the robot's queries."""
+"""The building model as plain JSON-ready data, for ``birs extract --json`` and the robot's queries.
+
+``door_json`` and ``vertical_json`` are the shapes the robot protocol's building reply fixes;
+``building_json`` (the extract) adds what the protocol does not carry yet: a space's ``top_z``,
+a door's ``floor_z``, a vertical connection's ``kind``, ``shaft`` and ``doors``.
+"""
 
 from __future__ import annotations
 
@@ -43,6 +48,7 @@ def space_json(space: Space, walls: dict[str, Wall]) -> dict[str, Any]:
         "stored_area_m2": None if space.stored_area_m2 is None else round(space.stored_area_m2, 3),
         "center": [round(space.center[0], 4), round(space.center[1], 4)],
         "floor_z": round(space.floor_z, 4),
+        "top_z": None if space.top_z is None else round(space.top_z, 4),
         "footprint": rings(space.footprint)[0],
         "walls": [wall_json(w) for w in bounding],
         "has_glass_wall": any(w.is_glass for w in bounding),
@@ -101,8 +107,14 @@ def building_json(building: Building) -> dict[str, Any]:
             {"global_id": s.global_id, "name": s.name, "elevation": s.elevation} for s in building.storeys
         ],
         "spaces": [space_json(s, walls) for s in building.spaces],
-        "doors": [door_json(d) for d in building.doors],
+        "doors": [
+            {**door_json(d), "floor_z": None if d.floor_z is None else round(d.floor_z, 4)}
+            for d in building.doors
+        ],
         "passages": [passage_json(p) for p in building.passages],
-        "vertical_connections": [vertical_json(v) for v in building.verticals],
+        "vertical_connections": [
+            {**vertical_json(v), "kind": v.kind, "shaft": v.shaft, "doors": list(v.doors)}
+            for v in building.verticals
+        ],
         "warnings": list(building.warnings),
     }

@@ -20,6 +20,9 @@ Point2 = tuple[float, float]
 OUTSIDE = "OUTSIDE"
 """The pseudo space id on the far side of an exterior door."""
 
+UNKNOWN = "UNKNOWN"
+"""The pseudo space id on a side of an interior door where no space on the door's floor was found."""
+
 
 class BoundsMethod(StrEnum):
     """How the bounding walls of a space were found."""
@@ -79,6 +82,7 @@ class Space:
     floor_z: float  # lowest point of the space body [m]
     walls: tuple[str, ...]  # GlobalIds of the bounding walls
     bounds_method: BoundsMethod
+    top_z: float | None = None  # highest point of the space body [m]; a lift shaft spans storeys
 
 
 @dataclass(frozen=True, slots=True)
@@ -97,6 +101,7 @@ class Door:
     swings_into: str | None  # the space on the leaf's side; None when there is no push/pull side
     operation_type: str  # SINGLE_SWING_LEFT, DOUBLE_SWING_RIGHT, SLIDING_TO_LEFT, NOTDEFINED, ...
     direction_source: DirectionSource
+    floor_z: float | None = None  # height of the threshold [m]: which floor of a shaft it opens on
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,15 +116,36 @@ class Passage:
 
 @dataclass(frozen=True, slots=True)
 class VerticalConnection:
-    """A stair, ramp or elevator and the storeys it joins."""
+    """A stair, ramp or elevator and the storeys it joins.
+
+    A lift is either an IfcTransportElement or a shaft: an IfcSpace spanning storeys with doors
+    on several of them (how Revit models lifts); ``shaft`` names that space, which is then no
+    room of the map, and ``doors`` the doors the robot waits at.
+    """
 
     global_id: str
-    ifc_class: str  # IfcStair, IfcStairFlight, IfcRamp, IfcRampFlight, IfcTransportElement
+    ifc_class: str  # IfcStair, IfcStairFlight, IfcRamp, IfcRampFlight, IfcTransportElement, IfcSpace
     name: str
     storeys: tuple[str, ...]  # GlobalIds of the storeys it reaches, lowest first
-    spaces: tuple[str, ...]  # the spaces it opens into, one per storey where found
+    spaces: tuple[str, ...]  # the spaces it opens into, lowest storey first
     center: Point2  # [m]
     passable: bool  # can a wheeled robot use it (ramps, elevators: yes; stairs: no)
+    shaft: str | None = None  # GlobalId of the IfcSpace that is its shaft, if any
+    doors: tuple[str, ...] = ()  # GlobalIds of the doors into its shaft, lowest storey first
+
+    @property
+    def kind(self) -> str:
+        """``ramp``, ``stairs``, ``lift``, ``escalator`` or ``void``: what a supervisor calls it.
+
+        A ``void`` is a space open over several storeys that nothing marks as a lift (an atrium).
+        """
+        if self.ifc_class.startswith("IfcRamp"):
+            return "ramp"
+        if self.ifc_class.startswith("IfcStair"):
+            return "stairs"
+        if self.ifc_class == "IfcTransportElement":
+            return "lift" if self.passable else "escalator"
+        return "lift" if self.passable else "void"
 
 
 @dataclass(frozen=True, slots=True)

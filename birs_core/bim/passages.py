@@ -2,19 +2,23 @@
 
 Corridor segments, open areas and virtual boundaries leave two space footprints sharing an
 edge with no wall along it. A pair counts when the open part of that shared edge is at least
-``min_width`` long.
+``min_width`` long, and only when the two floors are at one height (within
+``doors.FLOOR_TOLERANCE``): tools file spaces of several floors under one storey, and two
+footprints stacked 3 m apart share edges in plan without any way between them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
 import shapely
 from shapely import STRtree
 from shapely.geometry import LineString, MultiLineString
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import linemerge
 
+from birs_core.bim.doors import FLOOR_TOLERANCE
 from birs_core.bim.model import Passage, Space
 
 
@@ -44,13 +48,14 @@ def find_passages(
     min_width: float,
     tolerance: float,
 ) -> list[Passage]:
-    """Every pair of spaces on one storey joined by an open edge of at least ``min_width`` [m]."""
+    """Every pair of spaces of one storey and one floor height joined by an open edge of at least
+    ``min_width`` [m]."""
     tree = STRtree([s.footprint for s in spaces])
     left, right = tree.query([s.footprint.buffer(tolerance) for s in spaces], predicate="intersects")
+    floors = np.fromiter((s.floor_z for s in spaces), dtype=np.float64, count=len(spaces))
+    level = (left < right) & (np.abs(floors[left] - floors[right]) <= FLOOR_TOLERANCE)
     passages: list[Passage] = []
-    for i, j in zip(left.tolist(), right.tolist(), strict=True):
-        if i >= j:
-            continue
+    for i, j in zip(left[level].tolist(), right[level].tolist(), strict=True):
         a, b = spaces[i], spaces[j]
         if a.storey != b.storey:
             continue

@@ -186,6 +186,7 @@ def _export_tree(b: Building) -> Element:
             area_m2=sp.area_m2,
             stored_area_m2=sp.stored_area_m2,
             floor_z=sp.floor_z,
+            top_z=sp.top_z,
             bounds_method=BoundsMethod(sp.bounds_method).value,
         )
         _put_point(el, "center", sp.center)
@@ -227,6 +228,7 @@ def _export_tree(b: Building) -> Element:
             swings_into=d.swings_into,
             operation_type=d.operation_type,
             direction_source=DirectionSource(d.direction_source).value,
+            floor_z=d.floor_z,
         )
         _put_point(el, "center", d.center)
         _put_point(el, "axis", d.axis)
@@ -245,10 +247,19 @@ def _export_tree(b: Building) -> Element:
     for v in b.verticals:
         what = f"vertical {v.global_id!r}"
         el = etree.SubElement(verticals, "vertical")
-        _put_attrs(el, what, global_id=v.global_id, ifc_class=v.ifc_class, name=v.name, passable=v.passable)
+        _put_attrs(
+            el,
+            what,
+            global_id=v.global_id,
+            ifc_class=v.ifc_class,
+            name=v.name,
+            passable=v.passable,
+            shaft=v.shaft,
+        )
         _put_point(el, "center", v.center)
         _put_refs(el, "storeys", v.storeys, what)
         _put_refs(el, "spaces", v.spaces, what)
+        _put_refs(el, "doors", v.doors, what)
 
     statuses = etree.SubElement(root, "site_status")
     for gid, status in b.site_status:
@@ -399,6 +410,7 @@ def _space(el: Element) -> Space:
         floor_z=_float(el, "floor_z"),
         walls=_ref_ids(el, "bounding_walls"),
         bounds_method=BoundsMethod(_req(el, "bounds_method")),
+        top_z=_opt_float(el, "top_z"),
     )
 
 
@@ -437,6 +449,7 @@ def _door(el: Element) -> Door:
         swings_into=_opt(el, "swings_into"),
         operation_type=_req(el, "operation_type"),
         direction_source=DirectionSource(_req(el, "direction_source")),
+        floor_z=_opt_float(el, "floor_z"),
     )
 
 
@@ -456,6 +469,8 @@ def _vertical(el: Element) -> VerticalConnection:
         spaces=_ref_ids(el, "spaces"),
         center=_point(el, "center"),
         passable=_flag(el, "passable"),
+        shaft=_opt(el, "shaft"),
+        doors=_ref_ids(el, "doors") if el.find("doors") is not None else (),
     )
 
 

@@ -14,6 +14,7 @@ from birs_core.topology.errors import (
     WeightsError,
 )
 from birs_core.topology.hypergraph import (
+    Barrier,
     Crossing,
     HyperEdge,
     HyperEdgeKind,
@@ -21,11 +22,20 @@ from birs_core.topology.hypergraph import (
     SpaceNode,
     WallInfo,
 )
-from birs_core.topology.planner import Breakdown, PathWarning, Plan, PlannerConfig, SemanticPath, plan
+from birs_core.topology.planner import (
+    Breakdown,
+    PathWarning,
+    Plan,
+    PlannerConfig,
+    SemanticPath,
+    StoreyChange,
+    plan,
+)
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
 from birs_core.topology.weights_file import default_weights_text, dump_weights, load_weights, parse_weights
 
 __all__ = [
+    "Barrier",
     "Breakdown",
     "Crossing",
     "HyperEdge",
@@ -38,6 +48,7 @@ __all__ = [
     "PlannerConfig",
     "SemanticPath",
     "SpaceNode",
+    "StoreyChange",
     "TopologyError",
     "UnknownNodeError",
     "WallInfo",

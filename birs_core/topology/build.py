@@ -4,15 +4,23 @@ The direction of a door decides its weight: crossing from A into B is a push whe
 swings into B and a pull when it swings into A (Karimi et al., §III); a door whose swing side is
 unknown gets the neutral weight. Exterior doors (one side ``OUTSIDE``) and doors tied to spaces
 the model does not have give no hyperarc: the map has no outside node. A passable vertical
-connection gives one F-arc per space it opens into, from that space to all the others.
+connection gives one F-arc per space it opens into, from that space to all the others; its
+centre is the landing on the tail's side (a lift's door there), where the robot waits.
+
+Across floors only vertical connections lead: the shaft of a lift (``VerticalConnection.shaft``)
+is no node, a door or passage joins only spaces whose floors lie at its threshold (within
+``bim.doors.FLOOR_TOLERANCE``), and stairs become :class:`Barrier` records that only explain a
+refusal ("only stairs join Keller and Erdgeschoss").
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
-from birs_core.bim.model import Building, SpaceStatus
+from birs_core.bim.doors import FLOOR_TOLERANCE
+from birs_core.bim.model import Building, Door, Point2, SpaceStatus, VerticalConnection
 from birs_core.topology.hypergraph import (
+    Barrier,
     HyperEdge,
     HyperEdgeKind,
     Hypergraph,
@@ -46,8 +54,13 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
     """
     known = dict(building.site_status) if status is None else dict(status)
     walls = {w.global_id: w for w in building.walls}
+    storey_names = {s.global_id: s.name for s in building.storeys}
+    shafts = {v.shaft for v in building.verticals if v.shaft is not None}
+    floors = {s.global_id: s.floor_z for s in building.spaces}
     nodes: list[SpaceNode] = []
     for space in building.spaces:
+        if space.global_id in shafts:
+            continue  # a lift shaft or stairwell: a way between storeys, no room
         infos = tuple(
             WallInfo(w.global_id, w.name, w.ifc_class, w.materials, w.is_glass)
             for w in (walls.get(gid) for gid in space.walls)
@@ -68,12 +81,13 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                 last_scan_date=st.last_scan_date,
                 hazard=st.hazard,
                 hazard_description=st.hazard_description,
+                storey_name=storey_names.get(space.storey or "", ""),
             )
         )
     index = {node.global_id: i for i, node in enumerate(nodes)}
     edges: list[HyperEdge] = []
     for door in building.doors:
-        sides = list(dict.fromkeys(s for s in door.connects if s in index))
+        sides = list(dict.fromkeys(s for s in door.connects if s in index and _at_threshold(door, floors[s])))
         for a in sides:
             for b in sides:
                 if a == b:
@@ -91,7 +105,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                 )
     for passage in building.passages:
         a, b = passage.spaces
-        if a not in index or b not in index or a == b:
+        if a not in index or b not in index or a == b or abs(floors[a] - floors[b]) > FLOOR_TOLERANCE:
             continue
         for tail, head in ((a, b), (b, a)):
             name = f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
@@ -100,10 +114,23 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                     HyperEdgeKind.PASSAGE, None, name, (index[tail],), (index[head],), passage.center, None
                 )
             )
+    doors = {d.global_id: d for d in building.doors}
+    barriers: list[Barrier] = []
     for vertical in building.verticals:
         served = list(dict.fromkeys(s for s in vertical.spaces if s in index))
-        if not vertical.passable or len(served) < 2:
+        if len(served) < 2:
             continue
+        if not vertical.passable:
+            barriers.append(
+                Barrier(
+                    vertical.global_id,
+                    vertical.name or vertical.global_id,
+                    vertical.kind,
+                    tuple(index[s] for s in served),
+                )
+            )
+            continue
+        landings = tuple((index[s], _landing(vertical, s, doors)) for s in served)
         for tail in served:
             heads = tuple(index[s] for s in served if s != tail)
             edges.append(
@@ -113,8 +140,24 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                     vertical.name or vertical.global_id,
                     (index[tail],),
                     heads,
-                    vertical.center,
+                    _landing(vertical, tail, doors),
                     None,
+                    landings,
+                    vertical.kind,
                 )
             )
-    return make_hypergraph(nodes, edges)
+    return make_hypergraph(nodes, edges, barriers)
+
+
+def _at_threshold(door: Door, floor_z: float) -> bool:
+    """Whether a space with its floor at ``floor_z`` [m] lies on the door's floor (True when unknown)."""
+    return door.floor_z is None or abs(door.floor_z - floor_z) <= FLOOR_TOLERANCE
+
+
+def _landing(vertical: VerticalConnection, space: str, doors: dict[str, Door]) -> Point2:
+    """Where the robot meets ``vertical`` from ``space``: the shaft's door into it, else its centre [m]."""
+    for gid in vertical.doors:
+        door = doors.get(gid)
+        if door is not None and space in door.connects:
+            return door.center
+    return vertical.center

@@ -35,7 +35,16 @@ import numpy.typing as npt
 from birs_core.bim.model import Point2
 from birs_core.topology.errors import HypergraphError
 
-__all__ = ["Crossing", "HyperEdge", "HyperEdgeKind", "Hypergraph", "SpaceNode", "WallInfo", "make_hypergraph"]
+__all__ = [
+    "Barrier",
+    "Crossing",
+    "HyperEdge",
+    "HyperEdgeKind",
+    "Hypergraph",
+    "SpaceNode",
+    "WallInfo",
+    "make_hypergraph",
+]
 
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
@@ -87,6 +96,7 @@ class SpaceNode:
     last_scan_date: dt.date | None  # None: never scanned
     hazard: bool  # an active construction activity (w_h)
     hazard_description: str = ""
+    storey_name: str = ""  # the storey's name, for what a supervisor reads ("Erdgeschoss")
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,8 +108,14 @@ class HyperEdge:
     name: str
     tails: tuple[int, ...]
     heads: tuple[int, ...]
-    center: Point2  # the door's, passage's or vertical's centre: a waypoint [m]
+    center: Point2  # the door's or passage's centre, a vertical's landing on the tail's side [m]
     push: bool | None  # doors: True push, False pull, None neutral (unknown or double-acting)
+    landings: tuple[tuple[int, Point2], ...] = ()  # verticals: (node, where the robot waits there [m])
+    vertical_kind: str = ""  # verticals: lift or ramp (``VerticalConnection.kind``)
+
+    def landing(self, node: int) -> Point2:
+        """Where this hyperarc is entered or left on ``node``'s side [m]: a lift's door; else its centre."""
+        return next((xy for i, xy in self.landings if i == node), self.center)
 
     @property
     def crossing(self) -> Crossing:
@@ -109,6 +125,16 @@ class HyperEdge:
         if self.kind is HyperEdgeKind.VERTICAL:
             return Crossing.VERTICAL
         return Crossing.NEUTRAL if self.push is None else Crossing.PUSH if self.push else Crossing.PULL
+
+
+@dataclass(frozen=True, slots=True)
+class Barrier:
+    """A vertical connection a wheeled robot cannot take (stairs), kept to explain a refusal."""
+
+    global_id: str
+    name: str
+    kind: str  # stairs, escalator, void (``VerticalConnection.kind``)
+    nodes: tuple[int, ...]  # the spaces it opens into, lowest storey first
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -130,6 +156,7 @@ class Hypergraph:
     hazard: BoolArray  # (n,)
     scan_day: FloatArray  # (n,) last scan as a proleptic Gregorian ordinal [d]; nan: never
     crossing: IntArray  # (m,) Crossing of each hyperarc
+    barriers: tuple[Barrier, ...] = ()  # stairs and other ways between storeys closed to the robot
 
     @property
     def n_nodes(self) -> int:
@@ -156,7 +183,9 @@ def _frozen(array: npt.NDArray[Any]) -> npt.NDArray[Any]:
     return array
 
 
-def make_hypergraph(nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge]) -> Hypergraph:
+def make_hypergraph(
+    nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge], barriers: Sequence[Barrier] = ()
+) -> Hypergraph:
     """Check the hyperarcs and lay the incidence out as CSR arrays.
 
     Raises :class:`HypergraphError` for an arc without tails or heads, a node repeated within
@@ -186,6 +215,9 @@ def make_hypergraph(nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge]) -> H
             raise HypergraphError(f"{label} has a node that is both tail and head")
         if any(not 0 <= i < n for i in (*edge.tails, *edge.heads)):
             raise HypergraphError(f"{label} refers to a node outside 0..{n - 1}")
+    for barrier in barriers:
+        if any(not 0 <= i < n for i in barrier.nodes):
+            raise HypergraphError(f"{barrier.kind} {barrier.name!r} refers to a node outside 0..{n - 1}")
     tail_ptr, tail_idx = _csr([edge.tails for edge in edges])
     head_ptr, head_idx = _csr([edge.heads for edge in edges])
     tail_count = np.diff(tail_ptr)
@@ -216,4 +248,5 @@ def make_hypergraph(nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge]) -> H
             )
         ),
         crossing=_frozen(np.fromiter((e.crossing for e in edges), dtype=np.int64, count=len(edges))),
+        barriers=tuple(barriers),
     )

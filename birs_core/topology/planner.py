@@ -12,6 +12,11 @@ start, the optimal path to the destination as
 and up to k - 1 alternatives with distinct room sequences (``topology.kpaths``, Yen 1971), so
 the supervisor sees "path 1" and "path 2" side by side. Names are resolved to GlobalIds before
 (``bim.rooms.resolve_space``); the planner speaks GlobalIds only.
+
+Across storeys the path goes through passable vertical connections only (lifts, ramps: the map
+has no other hyperarc between floors), and each path lists its :class:`StoreyChange` steps, so
+that a mission stops at the lift door and asks the supervisor. When the destination is cut off
+and only stairs lead there, the refusal says so.
 """
 
 from __future__ import annotations
@@ -25,12 +30,12 @@ from scipy.sparse.csgraph import connected_components
 
 from birs_core.bim.model import Point2
 from birs_core.topology.errors import NoPathError, TopologyError, UnknownNodeError
-from birs_core.topology.hypergraph import HyperEdge, Hypergraph, SpaceNode
+from birs_core.topology.hypergraph import HyperEdge, HyperEdgeKind, Hypergraph, SpaceNode
 from birs_core.topology.kpaths import k_best_hyperpaths
 from birs_core.topology.sbt import HyperPath, additive_weight, hyperpath, shortest_sum_b_tree
 from birs_core.topology.weights import TERMS, Weights
 
-__all__ = ["Breakdown", "PathWarning", "Plan", "PlannerConfig", "SemanticPath", "plan"]
+__all__ = ["Breakdown", "PathWarning", "Plan", "PlannerConfig", "SemanticPath", "StoreyChange", "plan"]
 
 IntArray = npt.NDArray[np.int64]
 
@@ -75,6 +80,30 @@ class PathWarning:
 
 
 @dataclass(frozen=True, slots=True)
+class StoreyChange:
+    """Where a path changes storey: ``hyperedges[step]`` of its path, a lift or a ramp."""
+
+    step: int  # index into SemanticPath.hyperedges; rooms[step] → rooms[step + 1]
+    vertical_id: str  # GlobalId of the lift or ramp
+    vertical_name: str
+    kind: str  # lift | ramp
+    from_storey: str | None  # storey GlobalIds
+    to_storey: str | None
+    from_storey_name: str
+    to_storey_name: str
+    enter: Point2  # where the robot stops to get on: the lift door on the storey it leaves [m]
+    leave: Point2  # where it gets off on the storey it reaches [m]
+
+    @property
+    def message(self) -> str:
+        """What the supervisor is asked: ``take the robot to Erdgeschoss by lift A``."""
+        name = self.vertical_name
+        via = name if self.kind.lower() in name.lower() else f"{self.kind} {name}"
+        verb = "take the robot" if self.kind == "lift" else "the robot drives"
+        return f"{verb} to {self.to_storey_name or self.to_storey} by {via}"
+
+
+@dataclass(frozen=True, slots=True)
 class SemanticPath:
     """One path: ``hyperedges[i]`` leads from ``rooms[i]``'s side into ``rooms[i + 1]``."""
 
@@ -85,6 +114,7 @@ class SemanticPath:
     breakdown: Breakdown
     warning: PathWarning
     hyperpath: HyperPath  # the same path as node and hyperarc indices
+    storey_changes: tuple[StoreyChange, ...] = ()  # the lifts and ramps taken, in order
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,6 +157,30 @@ def _unreached_part(graph: Hypergraph, reached: npt.NDArray[np.bool_], goal: int
     return np.flatnonzero((component == component[goal]) & ~reached)
 
 
+def _storey_label(node: SpaceNode) -> str:
+    return node.storey_name or node.storey or "no storey"
+
+
+def _barrier_reason(graph: Hypergraph, reached: npt.NDArray[np.bool_], part: IntArray) -> str | None:
+    """``only stairs join A and B; ...`` when impassable connections alone join the start's side to
+    the goal's part, else None."""
+    beyond = np.zeros(graph.n_nodes, dtype=np.bool_)
+    beyond[part] = True
+    for barrier in graph.barriers:
+        here = [i for i in barrier.nodes if reached[i]]
+        there = [i for i in barrier.nodes if beyond[i]]
+        if here and there:
+            low, high = sorted((here[0], there[0]), key=barrier.nodes.index)
+            names = [_storey_label(graph.nodes[low]), _storey_label(graph.nodes[high])]
+            what = (
+                "only stairs join"
+                if barrier.kind == "stairs"
+                else f"only a {barrier.kind} ({barrier.name}) joins"
+            )
+            return f"{what} {names[0]} and {names[1]}; a wheeled robot cannot take {'them' if barrier.kind == 'stairs' else 'it'}"
+    return None
+
+
 def _no_path(
     graph: Hypergraph, reached: npt.NDArray[np.bool_], start: int, goal: int, listed: int
 ) -> NoPathError:
@@ -134,14 +188,48 @@ def _no_path(
     names = tuple(graph.nodes[int(i)].display_name for i in part)
     shown = ", ".join(names[:listed]) + (f" and {len(names) - listed} more" if len(names) > listed else "")
     s, g = graph.nodes[start], graph.nodes[goal]
+    reason = _barrier_reason(graph, reached, part)
+    if reason is None and s.storey != g.storey:
+        reason = (
+            f"no lift or ramp joins {_storey_label(s)} to the part of {_storey_label(g)} "
+            f"where {g.display_name} lies"
+        )
+    cut_off = (
+        f"{g.display_name} lies in a part of the building that {s.display_name} does not reach "
+        f"({len(names)} space{'' if len(names) == 1 else 's'}: {shown})"
+    )
     return NoPathError(
-        f"no path from {s.display_name} to {g.display_name}: {g.display_name} lies in a part of the "
-        f"building that {s.display_name} does not reach ({len(names)} space"
-        f"{'' if len(names) == 1 else 's'}: {shown})",
+        f"no path from {s.display_name} to {g.display_name}: "
+        + (f"{reason}; {cut_off}" if reason else cut_off),
         s.global_id,
         g.global_id,
         names,
     )
+
+
+def _storey_changes(
+    rooms: tuple[SpaceNode, ...], edges: tuple[HyperEdge, ...], path: HyperPath
+) -> tuple[StoreyChange, ...]:
+    changes = []
+    for step, edge in enumerate(edges):
+        if edge.kind is not HyperEdgeKind.VERTICAL:
+            continue
+        here, there = rooms[step], rooms[step + 1]
+        changes.append(
+            StoreyChange(
+                step=step,
+                vertical_id=edge.global_id or "",
+                vertical_name=edge.name,
+                kind=edge.vertical_kind or "lift",
+                from_storey=here.storey,
+                to_storey=there.storey,
+                from_storey_name=_storey_label(here),
+                to_storey_name=_storey_label(there),
+                enter=edge.landing(path.nodes[step]),
+                leave=edge.landing(path.nodes[step + 1]),
+            )
+        )
+    return tuple(changes)
 
 
 def _warning(
@@ -197,6 +285,7 @@ def _describe(graph: Hypergraph, weights: Weights, path: HyperPath, listed: int)
         breakdown=breakdown,
         warning=_warning(rooms, room_weights, total, weights, listed),
         hyperpath=path,
+        storey_changes=_storey_changes(rooms, edges, path),
     )
 
 
