@@ -21,6 +21,7 @@ and only stairs lead there, the refusal says so.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,7 +99,9 @@ class StoreyChange:
     def message(self) -> str:
         """What the supervisor is asked: ``take the robot to Erdgeschoss by lift A``."""
         name = self.vertical_name
-        via = name if self.kind.lower() in name.lower() else f"{self.kind} {name}"
+        via = (
+            name if re.search(rf"\b{re.escape(self.kind)}\b", name, re.IGNORECASE) else f"{self.kind} {name}"
+        )
         verb = "take the robot" if self.kind == "lift" else "the robot drives"
         return f"{verb} to {self.to_storey_name or self.to_storey} by {via}"
 
@@ -162,22 +165,25 @@ def _storey_label(node: SpaceNode) -> str:
 
 
 def _barrier_reason(graph: Hypergraph, reached: npt.NDArray[np.bool_], part: IntArray) -> str | None:
-    """``only stairs join A and B; ...`` when impassable connections alone join the start's side to
-    the goal's part, else None."""
+    """``only stairs join A and B; ...`` when impassable connections are all that lead from the
+    start's side towards the goal, else None.
+
+    A barrier from the reached part into the goal's part is named first; else one from the
+    reached part to any space it does not reach (the goal lies further on).
+    """
     beyond = np.zeros(graph.n_nodes, dtype=np.bool_)
     beyond[part] = True
-    for barrier in graph.barriers:
-        here = [i for i in barrier.nodes if reached[i]]
-        there = [i for i in barrier.nodes if beyond[i]]
-        if here and there:
+    for target in (beyond, ~reached):
+        for barrier in graph.barriers:
+            here = [i for i in barrier.nodes if reached[i]]
+            there = [i for i in barrier.nodes if target[i]]
+            if not here or not there:
+                continue
             low, high = sorted((here[0], there[0]), key=barrier.nodes.index)
-            names = [_storey_label(graph.nodes[low]), _storey_label(graph.nodes[high])]
-            what = (
-                "only stairs join"
-                if barrier.kind == "stairs"
-                else f"only a {barrier.kind} ({barrier.name}) joins"
-            )
-            return f"{what} {names[0]} and {names[1]}; a wheeled robot cannot take {'them' if barrier.kind == 'stairs' else 'it'}"
+            storeys = f"{_storey_label(graph.nodes[low])} and {_storey_label(graph.nodes[high])}"
+            if barrier.kind == "stairs":
+                return f"only stairs join {storeys}; a wheeled robot cannot take them"
+            return f"only the {barrier.kind} {barrier.name} joins {storeys}; a wheeled robot cannot take it"
     return None
 
 

@@ -55,7 +55,12 @@ class StoreysModel:
             storey = run("root.create_entity", self.ifc, ifc_class="IfcBuildingStorey", name=name)
             storey.Elevation = elevation
             run("aggregate.assign_object", self.ifc, relating_object=building, products=[storey])
-            run("geometry.edit_object_placement", self.ifc, product=storey, matrix=_frame((0.0, 0.0, elevation)))
+            run(
+                "geometry.edit_object_placement",
+                self.ifc,
+                product=storey,
+                matrix=_frame((0.0, 0.0, elevation)),
+            )
             self.storeys[name] = storey
 
     def _box(
@@ -171,3 +176,37 @@ class StoreysModel:
         """Write the model to ``path`` and return it."""
         self.ifc.write(str(path))
         return path
+
+
+def cafe_model() -> StoreysModel:
+    """A café and a foyer on the ground floor over a car park 2.7 m below that reaches past the façade."""
+    m = StoreysModel({"Tiefgarage": -2.7, "Erdgeschoss": 0.0})
+    m.space("Parking", "Tiefgarage", (-5.0, -10.0, 20.0, 10.0), -2.7, height=2.5)
+    m.space("Cafe", "Erdgeschoss", (0.0, 0.0, 8.0, 6.0), 0.0, height=3.0)
+    m.space("Foyer", "Erdgeschoss", (8.2, 0.0, 14.0, 6.0), 0.0, height=3.0)
+    m.door("D-street", "Erdgeschoss", (4.0, -0.1), (0.0, 1.0), 0.0)  # the café's exterior door
+    m.door("D-foyer", "Erdgeschoss", (8.1, 3.0), (1.0, 0.0), 0.0)
+    return m
+
+
+def two_corridors(ifc_class: str | None = None, name: str = "") -> StoreysModel:
+    """A corridor on Keller (-3 m) and one above it on Erdgeschoss, and optionally an ``ifc_class``
+    element (IfcRamp, IfcStair) beside them spanning both floors."""
+    m = StoreysModel({"Keller": -3.0, "Erdgeschoss": 0.0})
+    m.space("Flur KG", "Keller", (0.0, 0.0, 6.0, 4.0), -3.0)
+    m.space("Flur EG", "Erdgeschoss", (0.0, 0.0, 6.0, 4.0), 0.0)
+    if ifc_class is not None:
+        m.element(ifc_class, name, "Keller", (0.0, 4.2, 6.0, 6.0), (-3.0, 0.0))
+    return m
+
+
+def shaft_model(transport: bool = False) -> StoreysModel:
+    """:func:`two_corridors` and a 2 m × 2 m shaft "Schacht 1" filed under Keller spanning both
+    floors, with a door from each corridor; optionally an IfcTransportElement (the car) in it."""
+    m = two_corridors()
+    m.space("Schacht 1", "Keller", (6.2, 1.0, 8.2, 3.0), -3.0, height=5.8)
+    m.door("D-KG", "Keller", (6.1, 2.0), (1.0, 0.0), -3.0)
+    m.door("D-EG", "Erdgeschoss", (6.1, 2.0), (1.0, 0.0), 0.0)
+    if transport:
+        m.element("IfcTransportElement", "Aufzug A", "Keller", (6.4, 1.2, 8.0, 2.8), (-3.0, -0.6), "ELEVATOR")
+    return m

@@ -10,7 +10,7 @@ import pytest
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import OUTSIDE, UNKNOWN, Building
 from birs_core.bim.xml_db import export_building, import_building
-from tests.bim.storeys_ifc import StoreysModel
+from tests.bim.storeys_ifc import StoreysModel, cafe_model, shaft_model, two_corridors
 
 
 def by_name(building: Building, name: str) -> str:
@@ -29,14 +29,7 @@ def door_named(building: Building, name: str) -> tuple[str, ...]:
 
 
 def cafe_over_car_park(tmp_path: Path) -> Building:
-    """A café and a foyer on the ground floor over a car park 2.7 m below that reaches past the façade."""
-    m = StoreysModel({"Tiefgarage": -2.7, "Erdgeschoss": 0.0})
-    m.space("Parking", "Tiefgarage", (-5.0, -10.0, 20.0, 10.0), -2.7, height=2.5)
-    m.space("Cafe", "Erdgeschoss", (0.0, 0.0, 8.0, 6.0), 0.0, height=3.0)
-    m.space("Foyer", "Erdgeschoss", (8.2, 0.0, 14.0, 6.0), 0.0, height=3.0)
-    m.door("D-street", "Erdgeschoss", (4.0, -0.1), (0.0, 1.0), 0.0)  # the café's exterior door
-    m.door("D-foyer", "Erdgeschoss", (8.1, 3.0), (1.0, 0.0), 0.0)
-    return read_building(m.write(tmp_path / "cafe.ifc"))
+    return read_building(cafe_model().write(tmp_path / "cafe.ifc"))
 
 
 def test_an_exterior_door_over_a_car_park_leads_outside_not_into_the_car_park(tmp_path: Path) -> None:
@@ -71,18 +64,8 @@ def test_spaces_of_two_floors_filed_under_one_storey_share_no_passage(tmp_path: 
 # -- class 4: lifts and ramps ----------------------------------------------------------------
 
 
-def shaft_building(tmp_path: Path, transport: bool = False, name: str = "Schacht 1") -> Building:
-    """A corridor on Keller and on Erdgeschoss, and a 2 m × 2 m shaft filed under Keller spanning both,
-    with a door from each corridor; optionally an IfcTransportElement (the car) in the shaft."""
-    m = StoreysModel({"Keller": -3.0, "Erdgeschoss": 0.0})
-    m.space("Flur KG", "Keller", (0.0, 0.0, 6.0, 4.0), -3.0)
-    m.space("Flur EG", "Erdgeschoss", (0.0, 0.0, 6.0, 4.0), 0.0)
-    m.space(name, "Keller", (6.2, 1.0, 8.2, 3.0), -3.0, height=5.8)
-    m.door("D-KG", "Keller", (6.1, 2.0), (1.0, 0.0), -3.0)
-    m.door("D-EG", "Erdgeschoss", (6.1, 2.0), (1.0, 0.0), 0.0)
-    if transport:
-        m.element("IfcTransportElement", "Aufzug A", "Keller", (6.4, 1.2, 8.0, 2.8), (-3.0, -0.6), "ELEVATOR")
-    return read_building(m.write(tmp_path / "shaft.ifc"))
+def shaft_building(tmp_path: Path, transport: bool = False) -> Building:
+    return read_building(shaft_model(transport).write(tmp_path / "shaft.ifc"))
 
 
 def test_a_space_spanning_storeys_with_doors_on_both_is_a_lift_shaft(tmp_path: Path) -> None:
@@ -123,11 +106,7 @@ def test_a_large_space_open_over_two_floors_is_no_lift(tmp_path: Path) -> None:
 
 
 def test_a_ramp_joins_the_storeys_it_spans(tmp_path: Path) -> None:
-    m = StoreysModel({"Keller": -3.0, "Erdgeschoss": 0.0})
-    m.space("Flur KG", "Keller", (0.0, 0.0, 6.0, 4.0), -3.0)
-    m.space("Flur EG", "Erdgeschoss", (0.0, 0.0, 6.0, 4.0), 0.0)
-    m.element("IfcRamp", "Rampe", "Keller", (0.0, 4.2, 6.0, 6.0), (-3.0, 0.0))
-    building = read_building(m.write(tmp_path / "ramp.ifc"))
+    building = read_building(two_corridors("IfcRamp", "Rampe").write(tmp_path / "ramp.ifc"))
     (ramp,) = building.verticals
     assert (ramp.kind, ramp.passable) == ("ramp", True)
     assert ramp.spaces == (by_name(building, "Flur KG"), by_name(building, "Flur EG"))
@@ -169,7 +148,9 @@ def test_two_doors_at_one_place_are_merged_into_the_one_standing_alone(tmp_path:
     assert "D-alone" in note and "D-in-CW" in note
 
 
-def test_is_external_keeps_a_side_outside_where_the_space_boundaries_name_another_room(tmp_path: Path) -> None:
+def test_is_external_keeps_a_side_outside_where_the_space_boundaries_name_another_room(
+    tmp_path: Path,
+) -> None:
     m = StoreysModel({"Erdgeschoss": 0.0})
     a = m.space("A", "Erdgeschoss", (0.0, 0.0, 4.0, 4.0), 0.0)
     far = m.space("Far", "Erdgeschoss", (20.0, 0.0, 24.0, 4.0), 0.0)
