@@ -78,6 +78,7 @@ def tiny_building() -> Building:
         floor_z=3.0,
         walls=(),
         bounds_method=BoundsMethod.GEOMETRY,
+        top_z=9.000000000000002,  # spans storeys: a lift shaft
     )
     nowhere = Space(
         "NOFOOT", "", None, "NOFOOT", "S1", Polygon(), (0.0, 0.0), 0.0, None, 0.0, (), BoundsMethod.NONE
@@ -106,6 +107,7 @@ def tiny_building() -> Building:
         swings_into="0xScRe$Reunion0000000a",
         direction_source=DirectionSource.OPERATION_TYPE,
         connects=("2O2Fr$t4X7Zf8NOew3FLOH", "0xScRe$Reunion0000000a", "NOFOOT"),
+        floor_z=-0.1,
     )
     return Building(
         name="Bâtiment d'essai",
@@ -118,6 +120,17 @@ def tiny_building() -> Building:
         passages=(Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),),
         verticals=(
             VerticalConnection("V1", "IfcStair", "Escalier", ("S0", "S1"), ("NOFOOT",), (9.0, 9.0), False),
+            VerticalConnection(
+                "V2",
+                "IfcTransportElement",
+                "Ascenseur A",
+                ("S0", "S1"),
+                ("2O2Fr$t4X7Zf8NOew3FLOH", "NOFOOT"),
+                (1.0, 1.5),
+                True,
+                shaft="0xScRe$Reunion0000000a",
+                doors=("D2", "D1"),
+            ),
         ),
         site_status=(
             ("0xScRe$Reunion0000000a", SpaceStatus(dt.date(2026, 12, 1), False, "")),
@@ -252,6 +265,12 @@ def _tampered(old: str, new: str) -> bytes:
     text = export_building(tiny_building()).decode("utf-8")
     assert old in text, old
     return text.replace(old, new, 1).encode("utf-8")
+
+
+def test_a_vertical_without_doors_from_an_earlier_database_reads_with_none() -> None:
+    again = import_building(_tampered("<doors/>", ""))
+    assert again.verticals[0].doors == ()
+    assert again == tiny_building()
 
 
 @pytest.mark.parametrize(
