@@ -16,7 +16,7 @@ keeps an empty side OUTSIDE where the space boundaries would fill it with some o
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,11 +81,12 @@ class SpaceIndex:
 
     spaces: Sequence[Space]
     tree: STRtree
+    by_id: Mapping[str, Space]
 
     @classmethod
     def build(cls, spaces: Sequence[Space]) -> SpaceIndex:
-        """Index ``spaces`` by footprint."""
-        return cls(spaces, STRtree([s.footprint for s in spaces]))
+        """Index ``spaces`` by footprint and GlobalId."""
+        return cls(spaces, STRtree([s.footprint for s in spaces]), {s.global_id: s for s in spaces})
 
     def at(self, xy: npt.NDArray[np.float64], storey: str | None, floor_z: float) -> Space | None:
         """The space whose footprint contains ``xy`` on the floor at ``floor_z`` [m], if any.
@@ -232,20 +233,19 @@ def build_door(
     ids = [None if s is None else s.global_id for s in sides]
     if door.is_external is not True or all(i is None for i in ids):
         _fill_from_boundaries(door, ids, spaces, center, normal, depth, floor_z)
-    if door.is_external is True and all(i is not None for i in ids) and OUTSIDE not in ids:
-        warnings.append(f"{door.label}: IsExternal, yet spaces on both sides; kept both")
     if ids[0] is None and ids[1] is None:
         warnings.append(f"{door.label}: no space found on either side")
         connects: tuple[str, ...] = ()
     else:
         far = UNKNOWN if door.is_external is False else OUTSIDE
-        for i, other in enumerate(elsewhere):
-            if ids[i] is None and other is not None:
-                warnings.append(
-                    f"{door.label}: on one side only {other.display_name!r}, whose floor is "
-                    f"{other.floor_z - floor_z:+.2f} m from the door's; that side is {far}"
-                )
-        if far == UNKNOWN and None in ids:
+        side = ids.index(None) if None in ids else None
+        other = None if side is None else elsewhere[side]
+        if other is not None:
+            warnings.append(
+                f"{door.label}: on one side only {other.display_name!r}, whose floor is "
+                f"{other.floor_z - floor_z:+.2f} m from the door's; that side is {far}"
+            )
+        elif side is not None and far == UNKNOWN:
             warnings.append(
                 f"{door.label}: IsExternal is false, yet one side has no space; that side is UNKNOWN"
             )
@@ -286,10 +286,9 @@ def _fill_from_boundaries(
     floor_z: float,
 ) -> None:
     """Fill the sides the probes left empty (``ids`` in place) with the boundaries' spaces on this floor."""
-    by_id = {s.global_id: s for s in spaces.spaces}
     for hint in sorted(door.boundary_spaces):
         free = [i for i, s in enumerate(ids) if s is None]
-        hint_space = by_id.get(hint)
+        hint_space = spaces.by_id.get(hint)
         if not free:
             break
         if hint in ids or hint_space is None or not opens_at(hint_space, floor_z):
