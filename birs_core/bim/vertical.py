@@ -127,7 +127,8 @@ def find_shafts(
     It becomes the vertical connection of the IfcTransportElement or IfcStair it holds (which
     then reaches the shaft's storeys and landings), else a lift of its own when its name says
     so or its footprint is at most SHAFT_MAX_AREA, else an impassable ``void`` with a warning.
-    Its landings are the spaces on the far side of its doors, lowest floor first.
+    Its landings are the spaces on the far side of its doors, lowest floor first. A lift or ramp
+    that joins fewer than two spaces is warned about: no route can use it.
     """
     if not storeys:
         return tuple(verticals), []
@@ -172,4 +173,10 @@ def find_shafts(
         found.append(
             dataclasses.replace(shaft, shaft=space.global_id, doors=tuple(d.global_id for d in ordered))
         )
+    warnings.extend(
+        f"{v.kind} {v.global_id} ({v.name}): reaches {len(set(v.spaces))} space(s) on "
+        f"{len(v.storeys)} storey(s), so it joins no storeys"
+        for v in found
+        if v.passable and len(set(v.spaces)) < 2
+    )
     return tuple(found), warnings

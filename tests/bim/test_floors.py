@@ -172,3 +172,19 @@ def test_an_internal_door_with_no_space_on_one_side_leaves_it_unknown(tmp_path: 
     building = read_building(m.write(tmp_path / "internal.ifc"))
     assert set(door_named(building, "D-int")) == {by_name(building, "A"), UNKNOWN}
     assert any("D-int" in w and "UNKNOWN" in w for w in building.warnings)
+
+
+def test_a_transport_element_spanning_two_floors_without_a_shaft_is_a_lift(tmp_path: Path) -> None:
+    m = two_corridors()
+    m.element("IfcTransportElement", "Aufzug B", "Keller", (6.2, 1.0, 8.2, 3.0), (-3.0, 2.8), "ELEVATOR")
+    building = read_building(m.write(tmp_path / "car.ifc"))
+    (lift,) = building.verticals
+    assert (lift.kind, lift.shaft) == ("lift", None)
+    assert lift.spaces == (by_name(building, "Flur KG"), by_name(building, "Flur EG"))
+
+
+def test_a_lift_reaching_one_storey_is_reported(tmp_path: Path) -> None:
+    m = two_corridors()
+    m.element("IfcTransportElement", "Aufzug C", "Keller", (6.2, 1.0, 8.2, 3.0), (-3.0, -0.6), "ELEVATOR")
+    building = read_building(m.write(tmp_path / "stub.ifc"))
+    assert any("Aufzug C" in w and "joins no storeys" in w for w in building.warnings)
