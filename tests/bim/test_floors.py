@@ -188,3 +188,16 @@ def test_a_lift_reaching_one_storey_is_reported(tmp_path: Path) -> None:
     m.element("IfcTransportElement", "Aufzug C", "Keller", (6.2, 1.0, 8.2, 3.0), (-3.0, -0.6), "ELEVATOR")
     building = read_building(m.write(tmp_path / "stub.ifc"))
     assert any("Aufzug C" in w and "joins no storeys" in w for w in building.warnings)
+
+
+def test_a_stairwell_spanning_storeys_is_the_stair_and_no_lift(tmp_path: Path) -> None:
+    m = two_corridors()
+    m.space("Treppenhaus", "Keller", (6.2, 0.0, 9.2, 4.0), -3.0, height=5.8)
+    m.door("D-KG", "Keller", (6.1, 2.0), (1.0, 0.0), -3.0)
+    m.door("D-EG", "Erdgeschoss", (6.1, 2.0), (1.0, 0.0), 0.0)
+    m.element("IfcStair", "Treppe", "Keller", (6.5, 0.5, 8.9, 3.5), (-3.0, 0.0))
+    building = read_building(m.write(tmp_path / "stairwell.ifc"))
+    (stairs,) = building.verticals
+    assert (stairs.kind, stairs.passable, stairs.name) == ("stairs", False, "Treppe")
+    assert stairs.shaft == by_name(building, "Treppenhaus")
+    assert stairs.spaces == (by_name(building, "Flur KG"), by_name(building, "Flur EG"))

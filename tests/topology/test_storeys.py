@@ -96,3 +96,14 @@ def test_a_door_record_across_floors_gives_no_hyperarc(tmp_path: Path) -> None:
     forged = dataclasses.replace(street, connects=(gid(building, "Cafe"), gid(building, "Parking")))
     graph = build_hypergraph(dataclasses.replace(building, doors=(forged,)))
     assert graph.n_edges == 0
+
+
+def test_a_stairwell_is_no_room_and_its_stairs_are_refused(tmp_path: Path) -> None:
+    m = two_corridors()
+    m.space("Treppenhaus", "Keller", (6.2, 0.0, 9.2, 4.0), -3.0, height=5.8)
+    m.door("D-KG", "Keller", (6.1, 2.0), (1.0, 0.0), -3.0)
+    m.door("D-EG", "Erdgeschoss", (6.1, 2.0), (1.0, 0.0), 0.0)
+    m.element("IfcStair", "Treppe", "Keller", (6.5, 0.5, 8.9, 3.5), (-3.0, 0.0))
+    building = read(m, tmp_path)
+    with pytest.raises(NoPathError, match="only stairs join Keller and Erdgeschoss"):
+        route(building, "Flur EG", "Flur KG")
