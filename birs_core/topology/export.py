@@ -1,7 +1,9 @@
 """The map and the plans as networkx graphs and JSON documents, for users and the command line.
 
 JSON documents are plain dicts typed by the ``TypedDict`` schemas below (``json.dumps`` them);
-``birs plan --json`` prints a :class:`PlanJson`.
+``birs plan --json`` prints a :class:`PlanJson`. A path's storey changes have their document
+(:func:`storey_change_to_json`) but are not in :class:`PathJson` yet: the robot protocol's
+``plan_reply`` schema fixes that shape, and the lift missions will extend both together.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from typing import TypedDict
 import networkx as nx
 
 from birs_core.topology.hypergraph import HyperEdge, Hypergraph
-from birs_core.topology.planner import Plan, SemanticPath
+from birs_core.topology.planner import Plan, SemanticPath, StoreyChange
 from birs_core.topology.weights import Weights
 
 __all__ = [
@@ -21,10 +23,12 @@ __all__ = [
     "NodeJson",
     "PathJson",
     "PlanJson",
+    "StoreyChangeJson",
     "WarningJson",
     "hypergraph_to_json",
     "path_to_json",
     "plan_to_json",
+    "storey_change_to_json",
     "to_networkx",
 ]
 
@@ -37,6 +41,22 @@ class HyperEdgeJson(TypedDict):
     name: str
     center: list[float]  # [x, y] [m]
     push: bool | None  # doors: true push, false pull, null neutral; null off doors
+
+
+class StoreyChangeJson(TypedDict):
+    """Where a path changes storey, and what the supervisor is asked."""
+
+    step: int  # index into the path's hyperedges
+    vertical_id: str
+    vertical_name: str
+    kind: str  # lift | ramp
+    from_storey: str | None
+    to_storey: str | None
+    from_storey_name: str
+    to_storey_name: str
+    enter: list[float]  # [x, y] [m]: the lift door on the storey left
+    leave: list[float]  # [x, y] [m]: where the robot gets off
+    message: str  # "take the robot to Erdgeschoss by lift A"
 
 
 class WarningJson(TypedDict):
@@ -135,6 +155,23 @@ def path_to_json(path: SemanticPath) -> PathJson:
             "message": path.warning.message,
             "rooms": list(path.warning.rooms),
         },
+    }
+
+
+def storey_change_to_json(change: StoreyChange) -> StoreyChangeJson:
+    """The JSON document of one storey change of a path."""
+    return {
+        "step": change.step,
+        "vertical_id": change.vertical_id,
+        "vertical_name": change.vertical_name,
+        "kind": change.kind,
+        "from_storey": change.from_storey,
+        "to_storey": change.to_storey,
+        "from_storey_name": change.from_storey_name,
+        "to_storey_name": change.to_storey_name,
+        "enter": [float(change.enter[0]), float(change.enter[1])],
+        "leave": [float(change.leave[0]), float(change.leave[1])],
+        "message": change.message,
     }
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import json
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,7 @@ from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import NoPathError
+from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
 from birs_core.topology.hypergraph import HyperEdgeKind
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
@@ -107,3 +109,12 @@ def test_a_stairwell_is_no_room_and_its_stairs_are_refused(tmp_path: Path) -> No
     building = read(m, tmp_path)
     with pytest.raises(NoPathError, match="only stairs join Keller and Erdgeschoss"):
         route(building, "Flur EG", "Flur KG")
+
+
+def test_a_storey_change_has_a_json_document_with_every_field(tmp_path: Path) -> None:
+    building = read(shaft_model(transport=True), tmp_path)
+    (change,) = route(building, "Flur KG", "Flur EG").best.storey_changes
+    document = json.loads(json.dumps(storey_change_to_json(change)))
+    assert set(document) == set(StoreyChangeJson.__annotations__)
+    assert document["message"] == "take the robot to Erdgeschoss by lift Aufzug A"
+    assert document["enter"] == list(change.enter) and document["to_storey"] == change.to_storey
