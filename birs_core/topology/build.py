@@ -55,7 +55,9 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
     known = dict(building.site_status) if status is None else dict(status)
     walls = {w.global_id: w for w in building.walls}
     storey_names = {s.global_id: s.name for s in building.storeys}
-    shafts = {v.shaft for v in building.verticals if v.shaft is not None}
+    shafts = {
+        v.shaft: f"the shaft of the {v.kind} {v.name}" for v in building.verticals if v.shaft is not None
+    }
     floors = {s.global_id: s.floor_z for s in building.spaces}
     nodes: list[SpaceNode] = []
     for space in building.spaces:
@@ -146,7 +148,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                     vertical.kind,
                 )
             )
-    return make_hypergraph(nodes, edges, barriers)
+    return make_hypergraph(nodes, edges, barriers, shafts)
 
 
 def _at_threshold(door: Door, floor_z: float) -> bool:

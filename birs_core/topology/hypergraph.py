@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import datetime as dt
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import IntEnum, StrEnum
 from types import MappingProxyType
 from typing import Any
@@ -157,6 +157,9 @@ class Hypergraph:
     scan_day: FloatArray  # (n,) last scan as a proleptic Gregorian ordinal [d]; nan: never
     crossing: IntArray  # (m,) Crossing of each hyperarc
     barriers: tuple[Barrier, ...] = ()  # stairs and other ways between storeys closed to the robot
+    shafts: Mapping[str, str] = field(
+        default_factory=lambda: MappingProxyType({})
+    )  # shaft GlobalId → what it is
 
     @property
     def n_nodes(self) -> int:
@@ -184,7 +187,10 @@ def _frozen(array: npt.NDArray[Any]) -> npt.NDArray[Any]:
 
 
 def make_hypergraph(
-    nodes: Sequence[SpaceNode], edges: Sequence[HyperEdge], barriers: Sequence[Barrier] = ()
+    nodes: Sequence[SpaceNode],
+    edges: Sequence[HyperEdge],
+    barriers: Sequence[Barrier] = (),
+    shafts: Mapping[str, str] | None = None,
 ) -> Hypergraph:
     """Check the hyperarcs and lay the incidence out as CSR arrays.
 
@@ -249,4 +255,5 @@ def make_hypergraph(
         ),
         crossing=_frozen(np.fromiter((e.crossing for e in edges), dtype=np.int64, count=len(edges))),
         barriers=tuple(barriers),
+        shafts=MappingProxyType(dict(shafts or {})),
     )

@@ -141,6 +141,12 @@ def _node(graph: Hypergraph, global_id: str, role: str) -> int:
     try:
         return graph.index[global_id]
     except KeyError:
+        shaft = graph.shafts.get(global_id)
+        if shaft is not None:
+            raise UnknownNodeError(
+                f"the {role} {global_id!r} is {shaft}, not a room the robot can drive to; "
+                "name a room beside it"
+            ) from None
         raise UnknownNodeError(f"the {role} {global_id!r} is no space of the map") from None
 
 

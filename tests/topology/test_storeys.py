@@ -14,7 +14,7 @@ import pytest
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
 from birs_core.topology.build import build_hypergraph
-from birs_core.topology.errors import NoPathError
+from birs_core.topology.errors import NoPathError, UnknownNodeError
 from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
 from birs_core.topology.hypergraph import HyperEdgeKind
 from birs_core.topology.planner import Plan, PlannerConfig, plan
@@ -118,3 +118,9 @@ def test_a_storey_change_has_a_json_document_with_every_field(tmp_path: Path) ->
     assert set(document) == set(StoreyChangeJson.__annotations__)
     assert document["message"] == "take the robot to Erdgeschoss by lift Aufzug A"
     assert document["enter"] == list(change.enter) and document["to_storey"] == change.to_storey
+
+
+def test_sending_the_robot_into_a_lift_shaft_is_refused_naming_the_lift(tmp_path: Path) -> None:
+    building = read(shaft_model(transport=True), tmp_path)
+    with pytest.raises(UnknownNodeError, match="is the shaft of the lift Aufzug A, not a room"):
+        route(building, "Flur KG", "Schacht 1")
