@@ -170,16 +170,18 @@ def _storey_label(node: SpaceNode) -> str:
     return node.storey_name or node.storey or "no storey"
 
 
-def _barrier_reason(graph: Hypergraph, reached: npt.NDArray[np.bool_], part: IntArray) -> str | None:
+def _barrier_reason(
+    graph: Hypergraph, reached: npt.NDArray[np.bool_], part: IntArray, other_storey: bool
+) -> str | None:
     """``only stairs join A and B; ...`` when impassable connections are all that lead from the
     start's side towards the goal, else None.
 
-    A barrier from the reached part into the goal's part is named first; else one from the
-    reached part to any space it does not reach (the goal lies further on).
+    A barrier from the reached part into the goal's part is named first; else, when the goal is
+    on another storey, one from the reached part to any space it does not reach.
     """
     beyond = np.zeros(graph.n_nodes, dtype=np.bool_)
     beyond[part] = True
-    for target in (beyond, ~reached):
+    for target in (beyond, ~reached) if other_storey else (beyond,):
         for barrier in graph.barriers:
             here = [i for i in barrier.nodes if reached[i]]
             there = [i for i in barrier.nodes if target[i]]
@@ -200,7 +202,7 @@ def _no_path(
     names = tuple(graph.nodes[int(i)].display_name for i in part)
     shown = ", ".join(names[:listed]) + (f" and {len(names) - listed} more" if len(names) > listed else "")
     s, g = graph.nodes[start], graph.nodes[goal]
-    reason = _barrier_reason(graph, reached, part)
+    reason = _barrier_reason(graph, reached, part, s.storey != g.storey)
     if reason is None and s.storey != g.storey:
         reason = (
             f"no lift or ramp joins {_storey_label(s)} to the part of {_storey_label(g)} "
