@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import asyncio
 import itertools
-import json
 import threading
 import time
 from collections.abc import Callable
@@ -46,8 +45,8 @@ from birs_core.protocol.messages import (
     encode,
 )
 from birs_core.topology.weights import WeightsConfig
-from birs_gui.config import DashboardConfig
-from birs_gui.errors import DashboardConfigError, RobotUnreachable
+from birs_gui.config import DashboardConfig, session_zenoh_config
+from birs_gui.errors import RobotUnreachable
 from birs_gui.geometry import subsample
 from birs_gui.state import DashboardState
 from birs_gui.weights_form import config_to_json
@@ -75,22 +74,8 @@ def event_loop_post() -> Post:
 
 
 def zenoh_config(config: DashboardConfig) -> zenoh.Config:
-    """The Zenoh configuration of the dashboard: the file's as it is, or a peer that connects to
-    ``config.connect`` with multicast scouting off and retries every ``reconnect_period_s``."""
-    try:
-        if config.zenoh_config is not None:
-            return zenoh.Config.from_file(str(config.zenoh_config))
-        conf = zenoh.Config()
-        conf.insert_json5("mode", json.dumps("peer"))
-        conf.insert_json5("connect/endpoints", json.dumps([config.connect]))
-        conf.insert_json5("listen/endpoints", "[]")
-        conf.insert_json5("scouting/multicast/enabled", "false")
-        period_ms = int(config.reconnect_period_s * 1000)
-        retry = {"period_init_ms": period_ms, "period_max_ms": period_ms, "period_increase_factor": 1.0}
-        conf.insert_json5("connect/retry", json.dumps(retry))
-    except (zenoh.ZError, ValueError) as exc:
-        raise DashboardConfigError(f"Zenoh configuration refused: {exc}") from exc
-    return conf
+    """The Zenoh configuration of the dashboard (:func:`birs_gui.config.session_zenoh_config`)."""
+    return session_zenoh_config(config)
 
 
 class RobotClient:

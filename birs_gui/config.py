@@ -13,10 +13,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from pathlib import Path
 
+import zenoh
+
 from birs_core.protocol.keys import DEFAULT_ENDPOINT
+from birs_core.protocol.session import SessionConfigError, session_config
 from birs_gui.errors import DashboardConfigError
 
-__all__ = ["ENVIRONMENT", "DashboardConfig"]
+__all__ = ["ENVIRONMENT", "DashboardConfig", "session_zenoh_config"]
 
 ENVIRONMENT = {
     "connect": "BIRS_ZENOH_CONNECT",
@@ -31,7 +34,7 @@ class DashboardConfig:
     """How the dashboard reaches its robots and how often it redraws."""
 
     connect: str = DEFAULT_ENDPOINT  # Zenoh endpoint of the robot process (peer mode, no scouting)
-    zenoh_config: Path | None = None  # a Zenoh JSON5 configuration file, used instead of ``connect``
+    zenoh_config: Path | None = None  # a Zenoh JSON5 file (TLS...); its endpoints replace ``connect``
     robot_id: str | None = None  # the robot to select when several are up; None: the first one
     query_timeout_s: float = 5.0  # how long a query to the robot may take [s]
     reconnect_period_s: float = 0.5  # Zenoh's retry period while the robot is away [s]
@@ -76,3 +79,21 @@ class DashboardConfig:
         if config.zenoh_config is not None and not config.zenoh_config.is_file():
             raise DashboardConfigError(f"{config.zenoh_config}: no such Zenoh configuration file")
         return config
+
+
+def session_zenoh_config(config: DashboardConfig) -> zenoh.Config:
+    """The dashboard's Zenoh configuration, built as the robot's is (``birs_core.protocol.session``).
+
+    BIRS's safe defaults hold for what ``config.zenoh_config`` does not set: a peer that listens
+    nowhere, without scouting, connecting to ``config.connect`` and retrying every
+    ``reconnect_period_s`` while the robot is away.
+    """
+    try:
+        return session_config(
+            config.zenoh_config,
+            default_connect=(config.connect,),
+            retry_period_s=config.reconnect_period_s,
+            insecure_flag=None,
+        )
+    except SessionConfigError as exc:
+        raise DashboardConfigError(str(exc)) from exc

@@ -27,6 +27,7 @@ COMMAND_MODULES = (
     "birs_core.cli.simulate",
     "birs_core.cli.demo",
     "birs_core.cli.dashboard",
+    "birs_core.cli.secure",
 )
 """Subcommand modules, in the order ``birs --help`` lists them."""
 

@@ -24,6 +24,7 @@ from types import FrameType
 
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import DEFAULT_ENDPOINT
+from birs_core.protocol.session import session_config
 
 __all__ = [
     "DEFAULT_CONNECT",
@@ -214,7 +215,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--zenoh-config",
         type=Path,
         metavar="FILE",
-        help="Zenoh JSON5 configuration file (a router, TLS...); replaces --connect",
+        help="Zenoh JSON5 configuration file (a router, TLS: e.g. DIR/supervisor.json5 of birs secure "
+        "init); its endpoints replace --connect, BIRS's safe defaults hold for what it does not set",
     )
     parser.add_argument(
         "--connect",
@@ -226,10 +228,15 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.set_defaults(func=run)
 
 
+def check_zenoh_config(path: Path | None, connect: str) -> None:
+    """Refuse a missing, broken or unsafe Zenoh configuration in one line, before Voila starts."""
+    if path is not None:
+        session_config(path, default_connect=(connect,), insecure_flag=None)
+
+
 def run(args: argparse.Namespace) -> int:
     """Serve the dashboard until Ctrl-C."""
-    if args.zenoh_config is not None and not args.zenoh_config.is_file():
-        raise DashboardError(f"{args.zenoh_config}: no such Zenoh configuration file")
+    check_zenoh_config(args.zenoh_config, args.connect)
     env = dashboard_environment(
         os.environ, connect=args.connect, zenoh_config=args.zenoh_config, robot_id=args.robot_id
     )

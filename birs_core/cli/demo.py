@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.dashboard import (
@@ -22,7 +23,8 @@ from birs_core.cli.dashboard import (
 )
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import check_robot_id
-from birs_core.robot.config import RobotConfig
+from birs_core.protocol.session import session_config
+from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
 
 __all__ = ["register", "robot_command", "run"]
 
@@ -35,8 +37,10 @@ def robot_id(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def robot_command(model: str | None, robot: str, endpoint: str, speed: float | None = None) -> list[str]:
-    """``birs robot`` with this model, id and listen endpoint, run by this interpreter.
+def robot_command(
+    model: str | None, robot: str, endpoint: str | None, speed: float | None = None
+) -> list[str]:
+    """``birs robot`` with this model, id and listen endpoint (None: its own), run by this interpreter.
 
     >>> robot_command(None, "jackal", "tcp/127.0.0.1:7447")[-4:]
     ['--robot-id', 'jackal', '--listen', 'tcp/127.0.0.1:7447']
@@ -46,7 +50,42 @@ def robot_command(model: str | None, robot: str, endpoint: str, speed: float | N
         argv.append(model)
     if speed is not None:
         argv += ["--speed", f"{speed:g}"]
-    return [*argv, "--robot-id", robot, "--listen", endpoint]
+    return [*argv, "--robot-id", robot, *(["--listen", endpoint] if endpoint is not None else [])]
+
+
+def add_zenoh_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--zenoh-config`` for the robot and ``--dashboard-zenoh-config``, as ``birs secure init`` writes them."""
+    parser.add_argument(
+        "--zenoh-config",
+        type=Path,
+        metavar="FILE",
+        help="the robot's Zenoh JSON5 configuration (e.g. DIR/robot.json5 of birs secure init); "
+        "its endpoints hold unless --endpoint is given",
+    )
+    parser.add_argument(
+        "--dashboard-zenoh-config",
+        type=Path,
+        metavar="FILE",
+        help="the dashboard's Zenoh JSON5 configuration (e.g. DIR/supervisor.json5)",
+    )
+
+
+def zenoh_config_options(args: argparse.Namespace) -> tuple[str | None, list[str], Path | None]:
+    """The robot's listen endpoint (None: its file's), its extra arguments and the dashboard's file.
+
+    Both files are checked here, so that a broken or unsafe one is one line before anything starts.
+    """
+    endpoint = args.endpoint if args.endpoint is not None or args.zenoh_config else DEFAULT_CONNECT
+    robot_args: list[str] = []
+    if args.zenoh_config is not None:
+        listen = None if endpoint is None else [endpoint]
+        session_config(args.zenoh_config, default_listen=DEFAULT_LISTEN, listen=listen, insecure_flag=None)
+        robot_args = ["--zenoh-config", str(args.zenoh_config.resolve())]
+    if args.dashboard_zenoh_config is not None:
+        session_config(
+            args.dashboard_zenoh_config, default_connect=(endpoint or DEFAULT_CONNECT,), insecure_flag=None
+        )
+    return endpoint, robot_args, args.dashboard_zenoh_config
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -71,10 +110,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--endpoint",
-        default=DEFAULT_CONNECT,
         metavar="ENDPOINT",
-        help="Zenoh endpoint the robot listens on and the dashboard joins (default: %(default)s)",
+        help=f"Zenoh endpoint the robot listens on and the dashboard joins (default: {DEFAULT_CONNECT}, "
+        "or the --zenoh-config file's)",
     )
+    add_zenoh_config_arguments(parser)
     parser.add_argument(
         "--speed",
         type=float,
@@ -87,9 +127,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def run(args: argparse.Namespace) -> int:
     """Run robot and dashboard until Ctrl-C."""
     model = None if args.model is None else str(args.model.resolve())
-    env = dashboard_environment(os.environ, connect=args.endpoint, zenoh_config=None, robot_id=args.robot_id)
+    endpoint, robot_args, dashboard_config = zenoh_config_options(args)
+    env = dashboard_environment(
+        os.environ, connect=endpoint or DEFAULT_CONNECT, zenoh_config=dashboard_config, robot_id=args.robot_id
+    )
     commands = [
-        ("robot", robot_command(model, args.robot_id, args.endpoint, args.speed)),
+        ("robot", robot_command(model, args.robot_id, endpoint, args.speed) + robot_args),
         ("dashboard", voila_command(dashboard_notebook(), args.port)),
     ]
     return supervise(commands, env, f"http://127.0.0.1:{args.port}/")

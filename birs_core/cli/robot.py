@@ -51,7 +51,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--zenoh-config",
         type=Path,
         metavar="FILE",
-        help="Zenoh JSON5 configuration (router, TLS, access control)",
+        help="Zenoh JSON5 configuration (router, TLS, access control; see birs secure init); "
+        "BIRS's safe defaults hold for what it does not set",
+    )
+    parser.add_argument(
+        "--insecure",
+        action="store_true",
+        help="allow listening beyond loopback without TLS mutual authentication (anyone on the network "
+        "could command the robot; docs/security.md)",
     )
     parser.add_argument(
         "--listen",
@@ -90,6 +97,7 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
         zenoh_config=args.zenoh_config,
         listen=None if args.listen is None else tuple(args.listen),
         connect=None if args.connect is None else tuple(args.connect),
+        insecure=args.insecure,
         speed=args.speed,
         start_room=args.start,
         seed=args.seed,
@@ -99,6 +107,8 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
 
 def run(args: argparse.Namespace) -> int:
     """Serve the robot until it is told to stop."""
-    from birs_core.robot.node import main
+    from birs_core.robot.node import main, zenoh_config
 
-    return main(config_from_args(args))
+    config = config_from_args(args)
+    zenoh_config(config)  # an unsafe or broken Zenoh configuration is refused before the model loads
+    return main(config)

@@ -1,9 +1,11 @@
 """The robot process's configuration: one frozen record with every default in one place.
 
-Zenoh settings follow Zenoh's own configuration: without ``zenoh_config`` the robot is a peer
-listening on ``tcp/127.0.0.1:7447`` only, with multicast and gossip scouting off (nothing leaves
-the machine, and the robot meets only the peers that connect to it or that it is told to connect to); with it, the JSON5 file decides everything and ``listen``/``connect``, when
-given, replace its endpoints.
+Zenoh settings: the robot is a peer listening on ``tcp/127.0.0.1:7447`` only, with multicast
+and gossip scouting off (nothing leaves the machine, and the robot meets only the peers that
+connect to it or that it is told to connect to). A ``zenoh_config`` JSON5 file changes what it
+sets and nothing else; ``listen``/``connect``, when given, replace the endpoints. A listener
+beyond loopback without TLS mutual authentication is refused unless ``insecure``
+(``birs_core.protocol.session``, docs/security.md).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ class RobotConfig:
     zenoh_config: Path | None = None  # Zenoh JSON5 configuration file
     listen: tuple[str, ...] | None = None  # Zenoh listen endpoints; None: DEFAULT_LISTEN or the file's
     connect: tuple[str, ...] | None = None  # Zenoh connect endpoints; None: none or the file's
+    insecure: bool = False  # accept a listener beyond loopback without authentication
     speed: float = 1.0  # simulated time over wall time [-]
     start_room: str | None = None  # where the robot starts; None: the first room of the first storey
     seed: int = 0  # seeds the lidar, odometry and filter noise

@@ -53,6 +53,7 @@ from birs_core.navigation.simulation import SimulatedRobot, StepResult
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
+from birs_core.protocol.session import session_config
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
 from birs_core.topology.build import build_hypergraph
@@ -67,24 +68,9 @@ __all__ = ["RobotNode", "main", "zenoh_config"]
 
 
 def zenoh_config(config: RobotConfig) -> zenoh.Config:
-    """The Zenoh configuration of the robot: the file's, or a loopback peer; then the endpoints given."""
-    try:
-        if config.zenoh_config is not None:
-            conf = zenoh.Config.from_file(str(config.zenoh_config))
-            listen, connect = config.listen, config.connect
-        else:
-            conf = zenoh.Config()
-            conf.insert_json5("mode", '"peer"')
-            conf.insert_json5("scouting/multicast/enabled", "false")
-            conf.insert_json5("scouting/gossip/enabled", "false")  # talk only to the peers named
-            listen, connect = config.listen or DEFAULT_LISTEN, config.connect
-        if listen is not None:
-            conf.insert_json5("listen/endpoints", json.dumps(list(listen)))
-        if connect is not None:
-            conf.insert_json5("connect/endpoints", json.dumps(list(connect)))
-    except zenoh.ZError as exc:
-        raise RobotConfigError(f"Zenoh configuration refused: {exc}") from exc
-    return conf
+    """The robot's Zenoh configuration: BIRS's safe defaults, the file's settings, the endpoints given."""
+    return session_config(config.zenoh_config, default_listen=DEFAULT_LISTEN, listen=config.listen,
+                          connect=config.connect, insecure=config.insecure)  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
