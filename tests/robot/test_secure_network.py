@@ -123,6 +123,27 @@ def test_a_revoked_supervisor_with_a_valid_certificate_can_do_nothing(site: Site
     assert site.site_bytes() == before
 
 
+_DASHBOARD = """
+import json, sys, time
+from pathlib import Path
+from birs_gui.client import RobotClient
+from birs_gui.config import DashboardConfig
+from birs_gui.state import DashboardState
+state = DashboardState()
+with RobotClient.open(state, DashboardConfig(zenoh_config=Path(sys.argv[1]))):
+    deadline = time.monotonic() + float(sys.argv[2])
+    while not (state.online and state.building and state.weights) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    print(json.dumps({"online": state.online, "robot": state.robot_id, "building": bool(state.building)}))
+"""
+
+
+def test_the_dashboard_follows_the_robot_with_the_supervisors_file_as_it_is(site: Site) -> None:
+    done = site.netns.python("-c", _DASHBOARD, str(site.folder / "supervisor.json5"), str(WAIT_S))
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout) == {"online": True, "robot": RID, "building": True}
+
+
 def _write(path: Path, config: dict[str, Any]) -> Path:
     path.write_text(json.dumps(config), encoding="utf-8")
     return path
