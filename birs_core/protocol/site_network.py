@@ -221,6 +221,8 @@ def init_site(folder: Path, hosts: Iterable[str] = (), port: int = DEFAULT_PORT)
         raise SiteNetworkError(
             f"{folder} already holds a site authority: to reissue everything, use a new folder"
         )
+    if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+        raise SiteNetworkError(f"{folder} exists and is not an empty folder: name a new one")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         (folder / "authority").mkdir(mode=0o700)

@@ -142,6 +142,8 @@ def test_a_revoked_name_is_never_issued_again(site: Path, capsys: pytest.Capture
         (["init", "{site}"], "already holds a site authority"),
         (["add", "{missing}", "bob"], "run birs secure init first"),
         (["init", "{missing}", "--host", "bad host!"], "not a host name"),
+        (["init", "{site}/certs"], "not an empty folder"),
+        (["init", "{site}/people.json"], "not an empty folder"),
     ],
 )
 def test_bad_requests_are_one_line_errors(
