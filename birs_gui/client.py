@@ -45,12 +45,11 @@ from birs_core.protocol.messages import (
     decode,
     encode,
 )
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import WeightsConfig, weights_json
 from birs_gui.config import DashboardConfig
 from birs_gui.errors import DashboardConfigError, RobotUnreachable
 from birs_gui.geometry import subsample
 from birs_gui.state import DashboardState
-from birs_gui.weights_form import config_to_json
 
 __all__ = ["Post", "RobotClient", "event_loop_post", "zenoh_config"]
 
@@ -374,7 +373,7 @@ class RobotClient:
         robot = self._robot()
         if robot is None:
             return
-        command: WeightsCommand = {"v": VERSION, "id": self._next_id(), "weights": config_to_json(config)}
+        command: WeightsCommand = {"v": VERSION, "id": self._next_id(), "weights": weights_json(config)}
         with self.state.hold_trait_notifications():
             self.state.weights_pending = str(command["id"])
             self.state.weights_state = "saving…"

@@ -26,7 +26,7 @@ from birs_core.protocol.messages import (
     Status,
     WeightsJson,
 )
-from birs_gui.weights_form import config_from_json
+from birs_core.protocol.weights import config_from_tables
 
 __all__ = ["DashboardState"]
 
@@ -99,7 +99,7 @@ class DashboardState(t.HasTraits):
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
         weights = cast(WeightsJson | None, self.weights) or {}
-        return float(config_from_json(weights).scan_thresholds_days[-1])
+        return float(config_from_tables(weights).scan_thresholds_days[-1])
 
     # -- writing (from the client) -----------------------------------------------------------
 

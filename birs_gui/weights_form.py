@@ -1,10 +1,12 @@
 """The weight editor's logic without widgets: every weight and threshold as text, checked as typed.
 
-Each :class:`~birs_core.topology.weights.WeightsConfig` field is one text box: a number
-(``12``) or a comma-separated list (``50, 100``). A box is refused when it does not parse, and
-the whole form when the config refuses it (thresholds that do not increase, one weight too few),
-with the error on the box it names, so the supervisor never sends the robot a file it rejects.
-On the wire the weights travel as the weights file lays them out (``WeightsJson``).
+Each :class:`~birs_core.protocol.weights.WeightsConfig` field is one text box: a number
+(``12``) or a comma-separated list (``50, 100``), labelled in words (:mod:`birs_gui.words`). A
+box is refused when it does not parse, and the whole form when the config refuses it (thresholds
+that do not increase, one weight too few, a value too large to add up), with the error on the box
+it names, so the supervisor never sends the robot a file it rejects. On the wire the weights
+travel through the protocol's one codec (``protocol.weights.weights_json`` and
+``config_from_tables``), the same that reads the weights file.
 """
 
 from __future__ import annotations
@@ -13,16 +15,14 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
-from birs_core.protocol.messages import WeightsJson
-from birs_core.topology.errors import WeightsError
-from birs_core.topology.weights import WeightsConfig, field_path
+from birs_core.protocol.errors import WeightsError
+from birs_core.protocol.weights import WeightsConfig, field_path, is_plural
+from birs_gui.words import WEIGHTS, WeightWords
 
 __all__ = [
     "FIELDS",
     "FieldSpec",
     "FormResult",
-    "config_from_json",
-    "config_to_json",
     "default_texts",
     "format_value",
     "parse_value",
@@ -38,11 +38,11 @@ class FieldSpec:
     name: str  # the WeightsConfig field, ``area_weights``
     path: str  # its place in the weights file, ``area.weights``
     plural: bool  # a list of numbers rather than one
+    words: WeightWords  # its label, unit and help in words
 
 
 FIELDS: tuple[FieldSpec, ...] = tuple(
-    FieldSpec(f.name, field_path(f.name), isinstance(getattr(WeightsConfig(), f.name), tuple))
-    for f in fields(WeightsConfig)
+    FieldSpec(f.name, field_path(f.name), is_plural(f.name), WEIGHTS[f.name]) for f in fields(WeightsConfig)
 )
 """Every weight and threshold, in the weights file's order."""
 
@@ -70,7 +70,7 @@ def parse_value(text: str, spec: FieldSpec) -> float | tuple[float, ...]:
     >>> parse_value("-1", FIELDS[0])
     Traceback (most recent call last):
     ...
-    birs_core.topology.errors.WeightsError: material.glass: -1 is not a finite number >= 0
+    birs_core.protocol.errors.WeightsError: material.glass: -1 is not a finite number >= 0
     """
     parts = [p.strip() for p in text.split(",")] if spec.plural else [text.strip()]
     if spec.plural and parts == [""]:
@@ -130,36 +130,3 @@ def texts_of(config: WeightsConfig) -> dict[str, str]:
 def default_texts() -> dict[str, str]:
     """Every box's text for the paper's defaults."""
     return texts_of(WeightsConfig())
-
-
-def config_to_json(config: WeightsConfig) -> WeightsJson:
-    """The weights as the protocol and the weights file lay them out.
-
-    >>> config_to_json(WeightsConfig())["area"]["weights"]
-    [2.0, 8.0, 12.0]
-    """
-    document: WeightsJson = {}
-    for spec in FIELDS:
-        table, _, key = spec.path.partition(".")
-        value = getattr(config, spec.name)
-        document.setdefault(table, {})[key] = list(value) if spec.plural else float(value)
-    return document
-
-
-def config_from_json(document: WeightsJson) -> WeightsConfig:
-    """The config of a weights document (as the robot's weights reply carries it).
-
-    >>> config_from_json({"hazard": {"active": 900}}).hazard_active
-    900.0
-    """
-    values: dict[str, float | tuple[float, ...]] = {}
-    for table, body in document.items():
-        for key, value in body.items():
-            spec = _BY_PATH.get(f"{table}.{key}")
-            if spec is None:
-                raise WeightsError(f"unknown field {table}.{key}", f"{table}.{key}")
-            if isinstance(value, list):
-                values[spec.name] = tuple(float(v) for v in value)
-            else:
-                values[spec.name] = float(value)
-    return WeightsConfig(**values)  # type: ignore[arg-type]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from birs_core.errors import BirsError
 
-__all__ = ["InvalidKeyError", "MessageError", "ProtocolError"]
+__all__ = ["InvalidKeyError", "MessageError", "ProtocolError", "WeightsError"]
 
 
 class ProtocolError(BirsError):
@@ -23,5 +23,17 @@ class MessageError(ProtocolError):
     """
 
     def __init__(self, message: str, field: str = "") -> None:
+        super().__init__(message)
+        self.field = field
+
+
+class WeightsError(ProtocolError):
+    """A weights file or configuration is refused; ``field`` names the offending entry (``area.weights``).
+
+    Raised by :mod:`birs_core.protocol.weights`, the one reader of weights, and re-exported by
+    ``birs_core.topology.errors`` for the planner's callers.
+    """
+
+    def __init__(self, message: str, field: str) -> None:
         super().__init__(message)
         self.field = field

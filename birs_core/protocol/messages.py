@@ -27,7 +27,6 @@ import functools
 import json
 import typing
 from collections.abc import Mapping
-from dataclasses import fields
 from importlib import resources
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar
 
@@ -35,10 +34,9 @@ import jsonschema
 import referencing
 from referencing.jsonschema import DRAFT202012
 
+from birs_core.protocol.documents import NodeJson, PlanJson
 from birs_core.protocol.errors import MessageError
-from birs_core.topology.errors import WeightsError
-from birs_core.topology.export import NodeJson, PlanJson
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import WeightsJson, weights_config, weights_json
 
 __all__ = [
     "EVENT_KINDS",
@@ -88,13 +86,6 @@ SCHEMA_BASE = "https://birs.invalid/protocol/v1/"
 
 CommandId = str | int
 """The optional ``id`` of a command, echoed in the events that acknowledge it."""
-
-WeightsJson = dict[str, dict[str, float | list[float]]]
-"""The weights as the weights file lays them out: ``{"area": {"weights": [2, 8, 12]}, ...}``.
-
-Tables and keys are those of ``birs weights`` (``topology/weights_file.py``); a key left out keeps
-the paper's default.
-"""
 
 STATES = ("idle", "planning", "moving", "blocked", "arrived", "failed", "stopped")
 """The robot's ``status.state`` values (the mission executor's states)."""
@@ -499,50 +490,3 @@ def png_from_map(reply: MapReply) -> bytes:
         return base64.b64decode(reply["png"], validate=True)
     except (KeyError, ValueError) as exc:
         raise MessageError("map reply: png: not base64", "png") from exc
-
-
-def weights_json(config: WeightsConfig) -> WeightsJson:
-    """Every weight of ``config`` laid out as the weights file's tables.
-
-    >>> weights_json(WeightsConfig())["area"]["weights"]
-    [2.0, 8.0, 12.0]
-    """
-    out: WeightsJson = {}
-    for f in fields(config):
-        table, _, key = f.name.partition("_")
-        value = getattr(config, f.name)
-        out.setdefault(table, {})[key] = (
-            [float(v) for v in value] if isinstance(value, tuple) else float(value)
-        )
-    return out
-
-
-def weights_config(
-    document: Mapping[str, Mapping[str, float | list[float]]], where: str = "weights"
-) -> WeightsConfig:
-    """The configuration a schema-checked weights object describes (missing keys: the defaults).
-
-    Raises :class:`MessageError` with ``field`` under ``where`` (``weights.area.weights``) when
-    the values break the configuration's rules (thresholds that do not increase, ...).
-
-    >>> weights_config({"hazard": {"active": 1000}}).hazard_active
-    1000.0
-    >>> weights_config({"area": {"thresholds_m2": [100, 50]}})
-    Traceback (most recent call last):
-    ...
-    birs_core.protocol.errors.MessageError: weights.area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]
-    """
-    values: dict[str, Any] = {}
-    known = {f.name for f in fields(WeightsConfig)}
-    for table, body in document.items():
-        for key, value in body.items():
-            name = f"{table}_{key}"
-            if name not in known:
-                raise MessageError(f"{where}.{table}.{key}: no such weight", f"{where}.{table}.{key}")
-            values[name] = tuple(float(v) for v in value) if isinstance(value, list) else float(value)
-    try:
-        return WeightsConfig(**values)
-    except WeightsError as exc:
-        field = f"{where}.{exc.field}" if exc.field else where
-        message = str(exc).removeprefix(f"{exc.field}: ")
-        raise MessageError(f"{field}: {message}", field) from exc

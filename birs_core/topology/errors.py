@@ -1,8 +1,9 @@
-"""Errors of the topology stage: the hypergraph, its weights and the planner."""
+"""Errors of the topology stage: the hypergraph and the planner (``WeightsError`` is the protocol's)."""
 
 from __future__ import annotations
 
 from birs_core.errors import BirsError
+from birs_core.protocol.errors import WeightsError
 
 __all__ = ["HypergraphError", "NoPathError", "TopologyError", "UnknownNodeError", "WeightsError"]
 
@@ -13,14 +14,6 @@ class TopologyError(BirsError):
 
 class HypergraphError(TopologyError):
     """A hyperarc is malformed: no tail, no head, a repeated node or an index out of range."""
-
-
-class WeightsError(TopologyError):
-    """A weights file or configuration is refused; ``field`` names the offending entry (``area.weights``)."""
-
-    def __init__(self, message: str, field: str) -> None:
-        super().__init__(message)
-        self.field = field
 
 
 class UnknownNodeError(TopologyError):

@@ -1,7 +1,8 @@
 """The map and the plans as networkx graphs and JSON documents, for users and the command line.
 
-JSON documents are plain dicts typed by the ``TypedDict`` schemas below (``json.dumps`` them);
-``birs plan --json`` prints a :class:`PlanJson`.
+JSON documents are plain dicts typed by ``TypedDict`` schemas (``json.dumps`` them): those that
+travel to the dashboard are the protocol's (``protocol.documents``, re-exported here), the whole
+map's are below; ``birs plan --json`` prints a :class:`PlanJson`.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from typing import TypedDict
 
 import networkx as nx
 
+from birs_core.protocol.documents import HyperEdgeJson, NodeJson, PathJson, PlanJson, WallJson, WarningJson
 from birs_core.topology.hypergraph import HyperEdge, Hypergraph
 from birs_core.topology.planner import Plan, SemanticPath
 from birs_core.topology.weights import Weights
@@ -21,75 +23,13 @@ __all__ = [
     "NodeJson",
     "PathJson",
     "PlanJson",
+    "WallJson",
     "WarningJson",
     "hypergraph_to_json",
     "path_to_json",
     "plan_to_json",
     "to_networkx",
 ]
-
-
-class HyperEdgeJson(TypedDict):
-    """A hyperedge on a path."""
-
-    kind: str  # door | passage | vertical
-    global_id: str | None  # None for a passage
-    name: str
-    center: list[float]  # [x, y] [m]
-    push: bool | None  # doors: true push, false pull, null neutral; null off doors
-
-
-class WarningJson(TypedDict):
-    """The planner's warning."""
-
-    active: bool
-    message: str
-    rooms: list[str]  # display names
-
-
-class PathJson(TypedDict):
-    """One path of a plan."""
-
-    rooms: list[str]  # display names
-    room_ids: list[str]  # GlobalIds
-    hyperedges: list[HyperEdgeJson]
-    waypoints: list[list[float]]  # [[x, y], ...] [m]
-    total_weight: float
-    breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
-    warning: WarningJson
-
-
-class PlanJson(PathJson):
-    """The optimal path, and the alternatives to it (paths 2..k)."""
-
-    alternatives: list[PathJson]
-
-
-class WallJson(TypedDict):
-    """A bounding wall of a node."""
-
-    global_id: str
-    name: str
-    ifc_class: str
-    materials: list[str]
-    is_glass: bool
-
-
-class NodeJson(TypedDict):
-    """A node of the map with every attribute it carries."""
-
-    global_id: str
-    name: str
-    long_name: str | None
-    display_name: str
-    storey: str | None
-    center: list[float]  # [x, y] [m]
-    area_m2: float
-    walls: list[WallJson]
-    has_glass: bool
-    last_scan_date: str | None  # YYYY-MM-DD
-    hazard: bool
-    hazard_description: str
 
 
 class ArcJson(TypedDict):

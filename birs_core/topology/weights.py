@@ -2,25 +2,24 @@
 
 A path's weight is W = Σ W_V over every space on it, start and end included, + Σ W_E over its
 hyperarcs. The defaults are the paper's; every value and threshold is editable through the
-weights file (``topology.weights_file``). Bands are half-open: a value equal to a threshold falls
-in the band above it (an area of exactly 50 m² is "from 50 to 100").
+weights file (``topology.weights_file``). :class:`WeightsConfig` itself is the protocol's
+(``protocol.weights``, re-exported here), bounded so that no path sum overflows. Bands are
+half-open: a value equal to a threshold falls in the band above it (an area of exactly 50 m² is
+"from 50 to 100").
 """
 
 from __future__ import annotations
 
 import datetime as dt
-import itertools
-import math
-from dataclasses import dataclass, fields
-from numbers import Real
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from birs_core.topology.errors import WeightsError
+from birs_core.protocol.weights import MAX_WEIGHT, WeightsConfig, field_path
 from birs_core.topology.hypergraph import Crossing, Hypergraph
 
-__all__ = ["NODE_TERMS", "TERMS", "Weights", "WeightsConfig", "compute_weights", "field_path"]
+__all__ = ["MAX_WEIGHT", "NODE_TERMS", "TERMS", "Weights", "WeightsConfig", "compute_weights", "field_path"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -28,72 +27,6 @@ NODE_TERMS = ("w_m", "w_a", "w_s", "w_h")
 """The node terms, in the column order of :attr:`Weights.node_terms`."""
 TERMS = (*NODE_TERMS, "w_d")
 """Every term of a path's breakdown."""
-
-
-@dataclass(frozen=True, slots=True)
-class WeightsConfig:
-    """Every weight and threshold, named ``<table>_<key>`` after its place in the weights file."""
-
-    material_glass: float = 12.0  # w_m when any bounding wall is glass: invisible to the lidar
-    material_other: float = 4.0  # w_m otherwise
-    area_thresholds_m2: tuple[float, ...] = (50.0, 100.0)  # band edges of the floor area [m²]
-    area_weights: tuple[float, ...] = (2.0, 8.0, 12.0)  # w_a per band, one more than thresholds
-    scan_thresholds_days: tuple[float, ...] = (7.0, 14.0)  # band edges of the scan age [d]
-    scan_weights: tuple[float, ...] = (10.0, 6.0, 0.0)  # w_s per band: fresh rooms cost more
-    scan_never: float = 0.0  # w_s of a space never scanned: as stale as can be
-    hazard_active: float = 500.0  # w_h of a space with an active construction activity
-    hyperedge_push: float = 2.0  # w_d to push a door: enter the side its leaf swings into
-    hyperedge_pull: float = 6.0  # w_d to pull a door
-    hyperedge_neutral: float = 4.0  # w_d of a door with no push/pull side (not in the paper)
-    hyperedge_passage: float = 0.0  # w_d of an open passage: nothing to open
-    hyperedge_vertical: float = 0.0  # w_d of a passable ramp or lift (not in the paper)
-    warning_max_path_weight: float = 500.0  # a path heavier than this warns, as a hazard does
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            plural = isinstance(f.default, tuple)  # thresholds and band weights
-            if plural != isinstance(value, tuple | list):
-                raise WeightsError(
-                    f"{field_path(f.name)}: expected {'a list of numbers' if plural else 'a number'}, got {value!r}",
-                    field_path(f.name),
-                )
-            values = tuple(value) if plural else (value,)
-            for v in values:
-                if isinstance(v, bool | np.bool_) or not isinstance(v, Real) or not math.isfinite(v) or v < 0:
-                    raise WeightsError(
-                        f"{field_path(f.name)}: every value must be a finite number >= 0, got {v!r}",
-                        field_path(f.name),
-                    )
-            # numpy scalars and ints become floats, so configs compare and print alike
-            normal = tuple(float(v) for v in values) if plural else float(value)
-            object.__setattr__(self, f.name, normal)
-        for name in ("area", "scan"):
-            thresholds_name = "area_thresholds_m2" if name == "area" else "scan_thresholds_days"
-            thresholds: tuple[float, ...] = getattr(self, thresholds_name)
-            weights: tuple[float, ...] = getattr(self, f"{name}_weights")
-            if any(b <= a for a, b in itertools.pairwise(thresholds)):
-                raise WeightsError(
-                    f"{field_path(thresholds_name)}: thresholds must be strictly increasing, "
-                    f"got {list(thresholds)}",
-                    field_path(thresholds_name),
-                )
-            if len(weights) != len(thresholds) + 1:
-                raise WeightsError(
-                    f"{field_path(name + '_weights')}: needs {len(thresholds) + 1} values, one per band "
-                    f"of {field_path(thresholds_name)}, got {len(weights)}",
-                    field_path(name + "_weights"),
-                )
-
-
-def field_path(name: str) -> str:
-    """The weights-file path of a :class:`WeightsConfig` field.
-
-    >>> field_path("area_thresholds_m2")
-    'area.thresholds_m2'
-    """
-    table, _, key = name.partition("_")
-    return f"{table}.{key}"
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -1,8 +1,9 @@
 """The weights file: TOML, one table per term, checked against :class:`WeightsConfig` field by field.
 
-Its schema is the config itself: table ``area`` key ``weights`` is the field ``area_weights``. A
-missing key keeps the paper's default; an unknown table or key, a wrong type, a negative or
-non-finite value, or thresholds that do not increase is refused with a message naming the field
+Its schema is the config itself: table ``area`` key ``weights`` is the field ``area_weights``,
+read by the protocol's one weights codec (``protocol.weights.config_from_tables``). A missing key
+keeps the paper's default; an unknown table or key, a wrong type, a negative, non-finite or too
+large value, or thresholds that do not increase is refused with a message naming the field
 (``area.thresholds_m2``), because a typo silently ignored would plan through a hazard.
 ``default_weights.toml`` beside this module is the paper's file; it is what
 :func:`dump_weights` writes for the defaults, and a test keeps the two identical.
@@ -12,15 +13,11 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import fields
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
-from birs_core.topology.errors import WeightsError
-from birs_core.topology.weights import WeightsConfig
-
-_DEFAULTS = WeightsConfig()
+from birs_core.protocol.errors import WeightsError
+from birs_core.protocol.weights import MAX_WEIGHT, TABLES, WeightsConfig, config_from_tables
 
 __all__ = ["default_weights_text", "dump_weights", "load_weights", "parse_weights"]
 
@@ -34,15 +31,6 @@ _COMMENTS = {
 }
 
 
-def _tables() -> dict[str, list[str]]:
-    """Table name → its keys, in the order of the config's fields."""
-    tables: dict[str, list[str]] = {}
-    for f in fields(WeightsConfig):
-        table, _, key = f.name.partition("_")
-        tables.setdefault(table, []).append(key)
-    return tables
-
-
 def parse_weights(text: str, source: str = "weights file") -> WeightsConfig:
     """The configuration a weights file's text describes; ``source`` prefixes every error.
 
@@ -51,49 +39,19 @@ def parse_weights(text: str, source: str = "weights file") -> WeightsConfig:
     >>> parse_weights("[area]\\nthresholds_m2 = [100, 50]")
     Traceback (most recent call last):
     ...
-    birs_core.topology.errors.WeightsError: weights file: area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]
+    birs_core.protocol.errors.WeightsError: weights file: area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]
     """
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise WeightsError(f"{source}: not valid TOML: {exc}", "") from exc
-    tables = _tables()
-    values: dict[str, Any] = {}
-    for table, body in document.items():
-        if table not in tables:
-            raise WeightsError(
-                f"{source}: unknown table [{table}]; expected one of {', '.join(tables)}", table
-            )
-        if not isinstance(body, dict):
-            raise WeightsError(f"{source}: {table} must be a table [{table}], got {body!r}", table)
-        for key, value in body.items():
-            where = f"{table}.{key}"
-            if key not in tables[table]:
-                raise WeightsError(
-                    f"{source}: unknown field {where}; [{table}] has {', '.join(tables[table])}", where
-                )
-            name = f"{table}_{key}"
-            plural = isinstance(getattr(_DEFAULTS, name), tuple)
-            values[name] = _number_or_list(value, where, source, plural=plural)
+    except (ValueError, RecursionError) as exc:  # an integer of thousands of digits, arrays nested too deep
+        reason = "too deeply nested" if isinstance(exc, RecursionError) else str(exc).split(";")[0]
+        raise WeightsError(f"{source}: not a usable weights file: {reason}", "") from None
     try:
-        return WeightsConfig(**values)
+        return config_from_tables(document)
     except WeightsError as exc:
         raise WeightsError(f"{source}: {exc}", exc.field) from None
-
-
-def _number_or_list(value: object, where: str, source: str, *, plural: bool) -> float | tuple[float, ...]:
-    """A TOML number as float, or an array of numbers as a tuple of floats."""
-
-    def number(v: object) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise WeightsError(f"{source}: {where}: expected a number, got {v!r}", where)
-        return float(v)
-
-    if plural:
-        if not isinstance(value, list):
-            raise WeightsError(f"{source}: {where}: expected an array of numbers, got {value!r}", where)
-        return tuple(number(v) for v in value)
-    return number(value)
 
 
 def load_weights(path: Path) -> WeightsConfig:
@@ -122,10 +80,10 @@ def dump_weights(config: WeightsConfig) -> str:
         "# BIRS site weights (Karimi et al., Semantic Navigation Using Building Information on",
         "# Construction Sites): W_V = w_m + w_a + w_s + w_h per space, W_E = w_d per hyperedge,",
         "# path weight W = sum of W_V over every space (start and end included) + sum of W_E.",
-        "# Values are finite and >= 0; thresholds increase; a value equal to a threshold falls in",
-        "# the band above it. A missing key keeps its default.",
+        f"# Values are finite, >= 0 and at most {MAX_WEIGHT:g}; thresholds increase; a value equal to",
+        "# a threshold falls in the band above it. A missing key keeps its default.",
     ]
-    for table, keys in _tables().items():
+    for table, keys in TABLES.items():
         lines += ["", f"# {_COMMENTS[table]}", f"[{table}]"]
         lines += [f"{key} = {_format(getattr(config, f'{table}_{key}'))}" for key in keys]
     return "\n".join(lines) + "\n"

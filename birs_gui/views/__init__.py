@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import WeightsConfig
 
 __all__ = ["Actions"]
 

@@ -12,35 +12,59 @@ from typing import Any
 
 import ipywidgets as w
 
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.errors import WeightsError
+from birs_core.protocol.weights import WeightsConfig, config_from_tables
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
-from birs_gui.weights_form import FIELDS, config_from_json, default_texts, texts_of, validate
+from birs_gui.weights_form import FIELDS, default_texts, parse_value, texts_of, validate
+from birs_gui.words import band_names, plain
 
 __all__ = ["WeightEditor"]
 
 
 class WeightEditor:
-    """One text box per :class:`~birs_core.topology.weights.WeightsConfig` field."""
+    """One text box per :class:`~birs_core.protocol.weights.WeightsConfig` field."""
 
     def __init__(self, state: DashboardState, actions: Actions) -> None:
         self.state = state
         self.actions = actions
         self.boxes: dict[str, w.Text] = {}
+        self.bands: dict[str, w.HTML] = {}  # band weights: what each value of the list is for
         rows: list[w.Widget] = []
         for spec in FIELDS:
-            box = w.Text(
-                description=spec.path,
-                description_allow_html=False,
-                continuous_update=True,
-                style={"description_width": "145px"},
-                layout=w.Layout(width="255px"),
+            words = spec.words
+            label = w.HTML(
+                f'<span class="birs-weight-label" title="{html.escape(words.help)}">{html.escape(words.label)}</span>'
+                f' <span class="birs-weight-unit">[{html.escape(words.unit)}]</span>'
             )
+            box = w.Text(continuous_update=True, layout=w.Layout(width="250px"), tooltip=words.help)
             box.add_class("birs-weight")
             box.add_class("birs-weight-" + spec.path.replace(".", "-"))
             box.observe(self._on_typed, names=["value"])
             self.boxes[spec.name] = box
-            rows.append(box)
+            help_line = w.HTML(f'<div class="birs-weight-help">{html.escape(words.help)}</div>')
+            parts: list[w.Widget] = [label, box]
+            if spec.name in ("area_weights", "scan_weights"):
+                self.bands[spec.name] = w.HTML()
+                self.bands[spec.name].add_class("birs-weight-bands")
+                parts.append(self.bands[spec.name])
+            parts.append(help_line)
+            row = w.VBox(parts, layout=w.Layout(margin="0 0 4px 0"))
+            row.add_class("birs-weight-row")
+            rows.append(row)
+        self.expert = w.Checkbox(description="show file keys (expert)", value=False, indent=False)
+        self.expert.add_class("birs-weights-expert")
+        self.keys = w.HTML(
+            "<div class='birs-weight-keys'>"
+            + "".join(
+                f"<div>{html.escape(spec.words.label)}: <code>{spec.path}</code></div>" for spec in FIELDS
+            )
+            + "</div>"
+        )
+        self.keys.layout.display = "none"
+        self.expert.observe(
+            lambda c: setattr(self.keys.layout, "display", None if c["new"] else "none"), names=["value"]
+        )
         self.errors = w.HTML()
         self.errors.add_class("birs-weight-errors")
         self.save = w.Button(
@@ -52,7 +76,18 @@ class WeightEditor:
         self.feedback = w.HTML()
         self.feedback.add_class("birs-weights-state")
         self.widget = w.VBox(
-            [w.HTML("<b>Weights</b>"), *rows, self.errors, w.HBox([self.save, self.reset]), self.feedback],
+            [
+                w.HTML(
+                    "<b>How the route is chosen</b><div class='birs-weight-help'>Each room and door costs "
+                    "points; the robot takes the route of least total cost.</div>"
+                ),
+                *rows,
+                self.errors,
+                w.HBox([self.save, self.reset]),
+                self.feedback,
+                self.expert,
+                self.keys,
+            ],
             layout=w.Layout(width="270px", min_width="270px"),
         )
         self.widget.add_class("birs-right")
@@ -85,16 +120,19 @@ class WeightEditor:
                 box.remove_class("birs-weight-invalid")
         self.save.disabled = result.config is None
         self.errors.value = "".join(
-            f'<div class="birs-weight-error">{html.escape(message)}</div>'
+            f'<div class="birs-weight-error">{html.escape(plain(message))}</div>'
             for message in result.errors.values()
         )
+        for name, bands in self.bands.items():
+            thresholds_name = "area_thresholds_m2" if name == "area_weights" else "scan_thresholds_days"
+            bands.value = _bands_html(name, self.boxes[thresholds_name].value, self.boxes[name].value)
 
     def _on_weights(self, change: dict[str, Any]) -> None:
         """The robot's weights in force arrived: show them unless the supervisor is editing."""
         if change["new"] is None:
             return
-        in_force = texts_of(config_from_json(change["new"]))
-        previous = None if change["old"] is None else texts_of(config_from_json(change["old"]))
+        in_force = texts_of(config_from_tables(change["new"]))
+        previous = None if change["old"] is None else texts_of(config_from_tables(change["old"]))
         if previous is None or self.texts() == previous:
             self.fill(in_force)
 
@@ -108,3 +146,19 @@ class WeightEditor:
         config = self.config()
         if config is not None:
             self.actions.save_weights(config)
+
+
+def _bands_html(name: str, thresholds_text: str, weights_text: str) -> str:
+    """Each band of a band-weights box in words with the value typed for it ("Not scanned for
+    1–2 weeks: 6"), or nothing while either box does not parse."""
+    specs = {spec.name: spec for spec in FIELDS}
+    thresholds_name = "area_thresholds_m2" if name == "area_weights" else "scan_thresholds_days"
+    try:
+        thresholds = parse_value(thresholds_text, specs[thresholds_name])
+        weights = parse_value(weights_text, specs[name])
+    except WeightsError:
+        return ""
+    assert isinstance(thresholds, tuple) and isinstance(weights, tuple)
+    names = band_names(name, thresholds)
+    items = [f"<li>{html.escape(n)}: <b>{v:g}</b></li>" for n, v in zip(names, weights, strict=False)]
+    return f"<ul class='birs-weight-band-list'>{''.join(items)}</ul>"

@@ -5,9 +5,10 @@ from __future__ import annotations
 import datetime as dt
 from typing import Any
 
+import ipywidgets as w
 import pytest
 
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import WeightsConfig
 from birs_gui.app import App
 from birs_gui.state import DashboardState
 from birs_gui.views.header import OFFLINE
@@ -230,7 +231,7 @@ def test_the_weight_editor_refuses_a_bad_value_as_typed(
 ) -> None:
     application, _, actions = app
     editor = application.weights
-    box = next(b for b in editor.boxes.values() if b.description == path)
+    box = next(b for b in editor.boxes.values() if "birs-weight-" + path.replace(".", "-") in b._dom_classes)
     box.value = text
     assert "birs-weight-invalid" in box._dom_classes
     assert editor.save.disabled
@@ -351,3 +352,28 @@ def test_a_new_scan_date_is_sent_with_the_hazard_box(app: tuple[App, DashboardSt
     panel.save.click()
     assert actions.calls[-1][2]["last_scan_date"] is None
     assert actions.calls[-1][2]["set_scan"] is False  # BUREAU 101 was never scanned: nothing to change
+
+
+def test_the_weight_editor_speaks_in_words_and_shows_file_keys_only_to_experts(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    editor = app[0].weights
+    shown = " ".join(
+        child.value
+        for row in editor.widget.children
+        if isinstance(row, w.VBox)
+        for child in row.children
+        if isinstance(child, w.HTML)
+    )
+    assert "Room has a glass wall" in shown
+    assert "Door opens towards the robot (pull)" in shown
+    assert "Not scanned for 1–2 weeks: <b>6</b>" in shown
+    assert "[m²]" in shown and "[days]" in shown
+    assert "hyperedge.push" not in shown and "scan.never" not in shown
+    assert editor.keys.layout.display == "none"
+    editor.expert.value = True
+    assert editor.keys.layout.display is None
+    assert "hyperedge.push" in editor.keys.value
+    editor.boxes["scan_thresholds_days"].value = "3, 10"
+    bands = editor.bands["scan_weights"].value
+    assert "Scanned less than 3 days ago" in bands and "Not scanned for over 10 days" in bands

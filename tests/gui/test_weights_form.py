@@ -7,17 +7,10 @@ import dataclasses
 import pytest
 
 from birs_core.protocol import messages
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import MAX_WEIGHT, WeightsConfig, config_from_tables, weights_json
 from birs_core.topology.weights_file import parse_weights
-from birs_gui.weights_form import (
-    FIELDS,
-    config_from_json,
-    config_to_json,
-    default_texts,
-    parse_value,
-    texts_of,
-    validate,
-)
+from birs_gui.weights_form import FIELDS, default_texts, parse_value, texts_of, validate
+from birs_gui.words import WEIGHTS, plain
 
 
 def test_the_editor_has_a_box_for_every_weight_and_threshold() -> None:
@@ -44,15 +37,15 @@ def test_the_defaults_are_the_papers() -> None:
 )
 def test_text_and_json_round_trip(config: WeightsConfig) -> None:
     assert validate(texts_of(config)).config == config
-    document = config_to_json(config)
-    assert config_from_json(document) == config
+    document = weights_json(config)
+    assert config_from_tables(document) == config
     messages.check({"v": 1, "weights": document}, messages.WeightsReply)
 
 
 def test_the_json_matches_the_weights_file() -> None:
     text = "[scan]\nthresholds_days = [3.0, 9.0]\nweights = [1.0, 2.0, 3.0]\n[hazard]\nactive = 42.0\n"
     config = parse_weights(text)
-    document = config_to_json(config)
+    document = weights_json(config)
     assert document["scan"] == {"thresholds_days": [3.0, 9.0], "weights": [1.0, 2.0, 3.0], "never": 0.0}
     assert document["hazard"] == {"active": 42.0}
 
@@ -65,6 +58,7 @@ def test_the_json_matches_the_weights_file() -> None:
         ("area_weights", "", "area.weights: needs at least one number"),
         ("area_weights", "1, x, 3", "area.weights: 'x' is not a number"),
         ("scan_thresholds_days", "7, 7", "scan.thresholds_days: thresholds must be strictly increasing"),
+        ("material_glass", "1e308", "material.glass: 1e+308 is too large: every value must be at most 1e+09"),
         (
             "scan_weights",
             "10, 6",
@@ -82,3 +76,22 @@ def test_a_refused_box_names_its_field(name: str, text: str, message: str) -> No
 def test_a_list_box_takes_spaces_and_integers() -> None:
     spec = next(s for s in FIELDS if s.name == "area_thresholds_m2")
     assert parse_value(" 40 ,90 ", spec) == (40.0, 90.0)
+
+
+def test_every_box_has_a_label_a_unit_and_help_in_words() -> None:
+    assert set(WEIGHTS) == {spec.name for spec in FIELDS}
+    for spec in FIELDS:
+        assert spec.words.label and spec.words.unit and spec.words.help
+        assert "." not in spec.words.label and "_" not in spec.words.label
+
+
+def test_a_refused_box_is_explained_in_words() -> None:
+    result = validate({**default_texts(), "scan_weights": "10, 6"})
+    assert plain(result.errors["scan_weights"]).startswith(
+        "“Cost by time since the last scan”: needs 3 values"
+    )
+
+
+def test_the_largest_weight_the_form_takes_is_the_codecs() -> None:
+    assert validate({"hazard_active": f"{MAX_WEIGHT:g}"}).config == WeightsConfig(hazard_active=MAX_WEIGHT)
+    assert validate({"hazard_active": f"{MAX_WEIGHT * 10:g}"}).config is None

@@ -12,7 +12,7 @@ import pytest
 
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
-from birs_core.topology.weights import WeightsConfig
+from birs_core.protocol.weights import WeightsConfig
 
 PLAN: dict[str, Any] = {
     "rooms": ["CORRIDOR OUEST", "CORRIDOR CENTRAL"],
@@ -265,3 +265,20 @@ def test_mutating_a_decoded_message_leaves_the_schema_intact() -> None:
         msg.check(broken, msg.GoalCommand)
     assert caught.value.field == "to"
     assert msg.check(decoded, msg.GoalCommand) == EXAMPLES["cmd_goal"]
+
+
+def test_a_weight_too_large_to_add_up_is_refused_and_says_why() -> None:
+    with pytest.raises(MessageError) as caught:
+        msg.weights_config(
+            msg.decode(b'{"v": 1, "weights": {"material": {"glass": 1e308}}}', msg.WeightsCommand)["weights"]
+        )
+    assert caught.value.field == "weights.material.glass"
+    assert "cannot overflow" in str(caught.value)
+
+
+def test_the_messages_module_reexports_the_one_weights_codec() -> None:
+    from birs_core.protocol import weights
+
+    assert msg.weights_config is weights.weights_config
+    assert msg.weights_json is weights.weights_json
+    assert msg.WeightsJson is weights.WeightsJson

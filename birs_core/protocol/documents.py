@@ -1,0 +1,74 @@
+"""The JSON documents of a building's rooms and of a plan, as ``birs plan --json`` and the robot send them.
+
+``topology.export`` builds them from the planner's results; the robot's replies
+(``protocol.messages``) carry them; the dashboard reads them. They live here, in the protocol, so
+that a reader needs no planner to know their fields. (No ``from __future__ import annotations``:
+``protocol.messages`` extends these classes and reads their keys at run time.)
+"""
+
+from typing import TypedDict
+
+__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "WallJson", "WarningJson"]
+
+
+class HyperEdgeJson(TypedDict):
+    """A hyperedge on a path."""
+
+    kind: str  # door | passage | vertical
+    global_id: str | None  # None for a passage
+    name: str
+    center: list[float]  # [x, y] [m]
+    push: bool | None  # doors: true push, false pull, null neutral; null off doors
+
+
+class WarningJson(TypedDict):
+    """The planner's warning."""
+
+    active: bool
+    message: str
+    rooms: list[str]  # display names
+
+
+class PathJson(TypedDict):
+    """One path of a plan."""
+
+    rooms: list[str]  # display names
+    room_ids: list[str]  # GlobalIds
+    hyperedges: list[HyperEdgeJson]
+    waypoints: list[list[float]]  # [[x, y], ...] [m]
+    total_weight: float
+    breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
+    warning: WarningJson
+
+
+class PlanJson(PathJson):
+    """The optimal path, and the alternatives to it (paths 2..k)."""
+
+    alternatives: list[PathJson]
+
+
+class WallJson(TypedDict):
+    """A bounding wall of a node."""
+
+    global_id: str
+    name: str
+    ifc_class: str
+    materials: list[str]
+    is_glass: bool
+
+
+class NodeJson(TypedDict):
+    """A node of the map with every attribute it carries."""
+
+    global_id: str
+    name: str
+    long_name: str | None
+    display_name: str
+    storey: str | None
+    center: list[float]  # [x, y] [m]
+    area_m2: float
+    walls: list[WallJson]
+    has_glass: bool
+    last_scan_date: str | None  # YYYY-MM-DD
+    hazard: bool
+    hazard_description: str
