@@ -35,10 +35,18 @@ CSS = """
 .birs-room-table th { text-align: left; padding-right: 6px; vertical-align: top; }
 .birs-walls { margin: 0; padding-left: 14px; }
 .birs-room-label { font-size: 11px; font-weight: bold; text-align: center; color: #1b2a49;
-  text-shadow: 0 0 3px #fff, 0 0 3px #fff; white-space: normal; line-height: 12px; }
+  text-shadow: 0 0 3px #fff, 0 0 3px #fff; white-space: normal; line-height: 13px; max-height: 26px;
+  overflow: hidden; overflow-wrap: anywhere; pointer-events: auto; cursor: pointer; }
+.birs-room-label-small { color: #6b7a99; }
 .birs-room-hazard { color: #b00000; }
 .birs-room-stale { color: #8a4b00; }
 .leaflet-div-icon { background: transparent; border: none; pointer-events: none !important; }
+.birs-destination-hint { font-size: 13px; margin: 0 8px 0 90px; }
+.birs-destination-none, .birs-destination-ambiguous { color: #b00000; font-weight: bold; }
+.birs-weight-label { font-size: 13px; font-weight: bold; }
+.birs-weight-unit, .birs-weight-help { font-size: 11px; color: #555; }
+.birs-weight-band-list { margin: 0; padding-left: 16px; font-size: 11px; color: #333; }
+.birs-weight-keys { font-size: 11px; color: #555; }
 .birs-legend { font-size: 12px; }
 .birs-legend-item { margin-right: 10px; white-space: nowrap; }
 .birs-legend-item span { display: inline-block; width: 10px; height: 10px; margin-right: 3px; }

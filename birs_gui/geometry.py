@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import base64
 import datetime as dt
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -17,15 +18,19 @@ import numpy.typing as npt
 from birs_core.protocol.messages import MapReply, RoomJson
 
 __all__ = [
+    "Bounds",
     "LatLng",
     "MapStyle",
     "arrow",
     "colour_of",
+    "fit_view",
     "grid_bounds",
+    "label_fit",
     "latlngs",
     "png_data_url",
     "ring",
     "room_condition",
+    "rooms_bounds",
     "scan_age_days",
     "subsample",
 ]
@@ -113,16 +118,87 @@ def scan_age_days(room: RoomJson, today: dt.date) -> int | None:
 
 
 def room_condition(room: RoomJson, today: dt.date, stale_days: float) -> str:
-    """``hazard``, ``stale`` (never scanned, or ``stale_days`` [d] ago or more) or ``ok``."""
+    """``hazard``, ``stale`` (scanned ``stale_days`` [d] ago or more), ``never`` (never scanned) or ``ok``.
+
+    Only a scan past the threshold that matters (the last scan threshold of the weights in force)
+    is ``stale``: at the start of a site no room has been scanned, and colouring every room orange
+    would say nothing. A room never scanned gets a quieter, dotted outline instead.
+    """
     if room["hazard"]:
         return "hazard"
     age = scan_age_days(room, today)
-    return "stale" if age is None or age >= stale_days else "ok"
+    if age is None:
+        return "never"
+    return "stale" if age >= stale_days else "ok"
 
 
 def colour_of(condition: str, style: MapStyle) -> str:
     """The outline colour of a room in ``condition`` (see :func:`room_condition`)."""
     return {"hazard": style.room_hazard, "stale": style.room_stale}.get(condition, style.room)
+
+
+Bounds = tuple[LatLng, LatLng]
+"""``((south, west), (north, east))`` [m]."""
+
+
+def rooms_bounds(footprints: Sequence[Sequence[Sequence[float]]]) -> Bounds | None:
+    """The box around every footprint ``[[x, y], ...]`` [m], or None without any.
+
+    >>> rooms_bounds([[[0, 0], [4, 0], [4, 2]], [[-1, 5], [2, 6]]])
+    ((0.0, -1.0), (6.0, 4.0))
+    """
+    points = [p for f in footprints for p in f]
+    if not points:
+        return None
+    xy = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    (x0, y0), (x1, y1) = xy.min(axis=0), xy.max(axis=0)
+    return (float(y0), float(x0)), (float(y1), float(x1))
+
+
+def fit_view(
+    bounds: Bounds, view_px: tuple[float, float], margin: float = 0.92, snap: float = 0.25
+) -> tuple[LatLng, float]:
+    """The centre and zoom that show ``bounds`` as large as a ``(width, height)`` [px] view allows.
+
+    In the Simple CRS a metre is ``2 ** zoom`` pixels; the zoom is rounded down to ``snap`` (the
+    map's ``zoom_snap``) and leaves ``1 - margin`` of the view free around the storey.
+
+    >>> fit_view(((0.0, 0.0), (24.0, 40.0)), (900.0, 560.0))
+    ((12.0, 20.0), 4.25)
+    """
+    (south, west), (north, east) = bounds
+    width_m, height_m = max(east - west, 1e-3), max(north - south, 1e-3)
+    scale = min(view_px[0] * margin / width_m, view_px[1] * margin / height_m)  # [px/m]
+    zoom = math.floor(math.log2(scale) / snap) * snap
+    return ((south + north) / 2, (west + east) / 2), zoom
+
+
+LABEL_CHAR_PX = 6.5  # width of one character of a room label [px] (11 px bold sans-serif)
+LABEL_LINE_PX = 13.0  # height of one line of a room label [px]
+
+
+def label_fit(name: str, width_m: float, height_m: float, zoom: float) -> tuple[str, int, int]:
+    """What a room's label can show at ``zoom``: the name (on up to two lines), shortened with "…",
+    or "" (hidden); its width [px] and lines. Labels never spill over their room, so neighbours'
+    names cannot run together ("Labor K5Labor K4"); the full name is on hover.
+
+    >>> label_fit("SALLE DE REUNION 106", 6.0, 4.0, 4.0)
+    ('SALLE DE REUNION 106', 86, 2)
+    >>> label_fit("Labor K5 Nord", 3.0, 1.0, 4.0)
+    ('Labor…', 43, 1)
+    >>> label_fit("Labor K5", 1.0, 0.5, 4.0)
+    ('', 0, 0)
+    """
+    scale = 2.0**zoom  # [px/m]
+    room_w, room_h = width_m * scale * 0.9, height_m * scale * 0.9
+    lines = min(2, int(room_h // LABEL_LINE_PX))
+    per_line = int(room_w // LABEL_CHAR_PX)
+    if lines < 1 or per_line < 3:
+        return "", 0, 0
+    room = per_line * lines
+    text = name if len(name) <= room else name[: room - 1] + "…"
+    width = int(min(room_w, len(text) * LABEL_CHAR_PX + 4))
+    return text, width, 1 if len(text) <= per_line else lines
 
 
 def ring(footprint: Sequence[Sequence[float]]) -> list[LatLng]:

@@ -61,6 +61,7 @@ class DashboardState(t.HasTraits):
     weights_state = t.Unicode("", help="the weight editor's feedback: saving..., saved, or the error")
     weights_pending = t.Unicode(None, allow_none=True, help="id of the weights command awaiting its ack")
     show_truth = t.Bool(False, help="draw the simulator's ground truth beside the AMCL estimate")
+    expert = t.Bool(False, help="show what only a robotics engineer needs: A* legs, ground truth, file keys")
     today = t.Instance(dt.date, help="the reference date of scan ages")
 
     @t.default("today")

@@ -20,8 +20,11 @@ writers of ``bim`` (the XML database, the IFC write-back).
 
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
+import hashlib
 import json
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypedDict
@@ -66,14 +69,49 @@ _FILE_FIELDS = frozenset(SiteFile.__annotations__)
 
 
 def default_site_path(model_path: Path) -> Path:
-    """Where the site file of a model lives: beside it, ``<stem>.site.json``.
+    """Where the site file of a model lives: beside it, ``<stem>.site.json``, when BIRS may write there.
 
-    An IFC and the XML database exported from it share one site file when they share a stem.
+    An IFC and the XML database exported from it share one site file when they share a stem. Two
+    exceptions, so that a hazard set in one place never changes plans elsewhere:
+
+    - the sample building cached in ``~/.cache/birs`` is shared by every checkout, so its site
+      file is kept in the checkout's own ``.birs/`` folder (the per-user data folder when BIRS runs
+      from an installed package);
+    - a model in a folder BIRS cannot write keeps its site file in the per-user data folder
+      (``$XDG_DATA_HOME/birs/site``, else ``~/.local/share/birs/site``), named after the model's
+      stem and a hash of its full path, so two models with one name do not share it.
+
+    Those two folders are created when missing (the site file is written atomically beside itself).
 
     >>> default_site_path(Path("/site/tour-b.ifc")).as_posix()
     '/site/tour-b.site.json'
     """
-    return model_path.with_name(f"{model_path.stem}.site.json")
+    name = f"{model_path.stem}.site.json"
+    folder = model_path.resolve().parent
+    if folder == Path.home().resolve() / ".cache" / "birs":  # the shared sample cache
+        checkout = Path(__file__).resolve().parents[2]
+        if (checkout / "pyproject.toml").is_file() and os.access(checkout, os.W_OK):
+            return _made(checkout / ".birs") / name
+        return _made(_user_site_folder()) / name
+    if folder.is_dir() and not os.access(folder, os.W_OK | os.X_OK):
+        digest = hashlib.sha1(str(model_path.resolve()).encode("utf-8"), usedforsecurity=False).hexdigest()[
+            :10
+        ]
+        return _made(_user_site_folder()) / f"{model_path.stem}-{digest}.site.json"
+    return model_path.with_name(name)
+
+
+def _user_site_folder() -> Path:
+    """The per-user data folder for site files: ``$XDG_DATA_HOME/birs/site`` or ``~/.local/share/birs/site``."""
+    base = os.environ.get("XDG_DATA_HOME")
+    return (Path(base) if base else Path.home() / ".local" / "share") / "birs" / "site"
+
+
+def _made(folder: Path) -> Path:
+    """``folder``, created if missing (an error is left to the first write, which names it)."""
+    with contextlib.suppress(OSError):
+        folder.mkdir(parents=True, exist_ok=True)
+    return folder
 
 
 def encode_site_status(status: Mapping[str, SpaceStatus], names: Mapping[str, str] | None = None) -> SiteFile:

@@ -1,24 +1,40 @@
 """``birs dashboard``: the Voila supervisor dashboard alone, to join robots that run elsewhere.
 
-Voila serves ``notebooks/dashboard.ipynb`` bound to 127.0.0.1; the notebook's kernel reads the
-robot's endpoint from the environment (``BIRS_ZENOH_CONNECT``, ``BIRS_ZENOH_CONFIG``,
-``BIRS_ROBOT_ID``: ``birs_gui.config``). The helpers here also serve ``birs demo``, which
-starts a robot beside it. Children run in their own process groups and are stopped in order,
-SIGTERM first, on Ctrl-C or SIGTERM, so that no Voila kernel or robot outlives the command.
+Voila serves ``notebooks/dashboard.ipynb`` bound to 127.0.0.1 (``--ip`` elsewhere, then only
+with the printed token); the notebook's kernel reads the robot's endpoint from the environment
+(``BIRS_ZENOH_CONNECT``, ``BIRS_ZENOH_CONFIG``, ``BIRS_ROBOT_ID``: ``birs_gui.config``). The
+helpers here also serve ``birs demo``, which starts a robot beside it.
+
+- The port is free or the command fails in one line: the default 8866 gives way to a free port
+  when taken, and Voila never moves to another port by itself, so the printed URL is the one that
+  answers; it is printed only once it answers (and, for the demo, once the robot listens).
+- A kernel no page is connected to is shut down after ``CULL_AFTER_S`` (``birs_gui.culling``).
+- The page is Voila's lab template without its CDN links (``birs_gui/voila/templates/birs``):
+  nothing is asked of the internet.
+
+Children run in their own process groups and are stopped in order, SIGTERM first, on Ctrl-C or
+SIGTERM, so that no Voila kernel or robot outlives the command.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import errno
+import ipaddress
 import json
 import os
+import secrets
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Iterator, Mapping, Sequence
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
@@ -26,19 +42,30 @@ from birs_core.errors import BirsError
 from birs_core.protocol.keys import DEFAULT_ENDPOINT
 
 __all__ = [
+    "CULL_AFTER_S",
     "DEFAULT_CONNECT",
     "DEFAULT_PORT",
+    "Served",
+    "choose_port",
     "dashboard_environment",
     "dashboard_notebook",
+    "http_answers",
+    "port_free",
     "register",
     "run",
+    "serve_at",
     "supervise",
+    "tcp_answers",
     "voila_command",
 ]
 
 DEFAULT_PORT = 8866  # Voila's own default HTTP port
 DEFAULT_CONNECT = DEFAULT_ENDPOINT  # where `birs robot` listens by default
 _STOP_GRACE_S = 10.0  # how long a child may take to stop after SIGTERM before SIGKILL [s]
+CULL_AFTER_S = 60  # a kernel no page is connected to is shut down after this [s]
+CULL_EVERY_S = 10  # how often the kernels are checked [s]
+# a JUPYTER_PATH entry: holds voila/templates/birs
+_JUPYTER_DATA = Path(__file__).resolve().parents[2] / "birs_gui"
 
 _NOTEBOOK_SOURCE = "from birs_gui.app import App\n\napp = App.from_env()\napp.widget"
 
@@ -73,17 +100,139 @@ def dashboard_notebook() -> Path:
     return path
 
 
-def voila_command(notebook: Path, port: int) -> list[str]:
-    """Voila serving ``notebook`` on 127.0.0.1:``port``, no browser, tracebacks shown.
+def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "") -> list[str]:
+    """Voila serving ``notebook`` on ``ip:port``, no browser, tracebacks shown.
 
     One kernel is kept pre-heated (the notebook already run, the Zenoh session already open), so
-    a page opens without waiting for a kernel to start: the map is drawn seconds sooner.
+    a page opens without waiting for a kernel to start: the map is drawn seconds sooner. Voila
+    may not try another port (the printed URL must be the one that answers); a kernel whose page
+    has gone is shut down (:data:`CULL_AFTER_S`); ``token`` (required beyond loopback) guards
+    every request.
     """
     return [
         sys.executable, "-m", "voila", str(notebook),
-        f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1", "--show_tracebacks=True",
-        "--preheat_kernel=True", "--pool_size=1",
+        f"--port={port}", "--no-browser", f"--Voila.ip={ip}", "--show_tracebacks=True",
+        "--preheat_kernel=True", "--pool_size=1", "--Voila.port_retries=0", "--template=birs",
+        "--VoilaConfiguration.multi_kernel_manager_class=birs_gui.culling.DisconnectedKernelCuller",
+        f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}",
+        f"--MappingKernelManager.cull_interval={CULL_EVERY_S}",
+        f"--Voila.token={token}",
     ]  # fmt: skip
+
+
+def voila_environment(env: Mapping[str, str]) -> dict[str, str]:
+    """``env`` with the birs Voila template on ``JUPYTER_PATH`` and the checkout importable (the
+    culling kernel manager runs in the Voila server)."""
+    out = dict(env)
+    out["JUPYTER_PATH"] = os.pathsep.join(p for p in (str(_JUPYTER_DATA), env.get("JUPYTER_PATH", "")) if p)
+    root = str(_JUPYTER_DATA.parent)
+    out["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
+    return out
+
+
+# -- the port and the URL ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Served:
+    """Where the dashboard answers."""
+
+    ip: str  # the address Voila listens on
+    port: int
+    token: str  # "" on loopback
+    url: str  # what to open, with the token
+
+    @property
+    def probe(self) -> str:
+        """A cheap URL of the same server that answers 200 once it is up (no kernel started)."""
+        query = f"?token={self.token}" if self.token else ""
+        return f"http://{_url_host(self.ip)}:{self.port}/voila/static/voila.js{query}"
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` is this machine only.
+
+    >>> is_loopback("127.0.0.1"), is_loopback("localhost"), is_loopback("0.0.0.0"), is_loopback("::1")
+    (True, True, False, True)
+    """
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def _url_host(ip: str) -> str:
+    if ip in ("0.0.0.0", "::", ""):  # every interface: name the machine
+        return socket.gethostname()
+    return f"[{ip}]" if ":" in ip else ip
+
+
+def serve_at(ip: str, port: int) -> Served:
+    """The dashboard's address: beyond loopback a fresh token guards it and the URL carries it."""
+    token = "" if is_loopback(ip) else secrets.token_urlsafe(24)
+    url = f"http://{_url_host(ip)}:{port}/" + (f"?token={token}" if token else "")
+    return Served(ip, port, token, url)
+
+
+def port_free(host: str, port: int) -> bool:
+    """Whether a TCP server could listen on ``host:port`` now."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        try:
+            probe.bind((host, port))
+        except OSError as exc:
+            if exc.errno in (errno.EADDRINUSE, errno.EACCES):
+                return False
+            raise DashboardError(f"cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+    return True
+
+
+def free_port(host: str) -> int:
+    """A TCP port nothing listens on at ``host``, chosen by the system."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.bind((host, 0))
+        port: int = probe.getsockname()[1]
+    return port
+
+
+def choose_port(requested: int | None, host: str, default: int, what: str, option: str) -> tuple[int, str]:
+    """The port to use and a note for the user ("" if none).
+
+    A port asked for and taken is a one-line :class:`DashboardError`; the default, taken, gives
+    way to a free port, with a note saying so.
+    """
+    if requested is not None:
+        if not port_free(host, requested):
+            raise DashboardError(
+                f"port {requested} on {host} is in use (another dashboard or demo?): choose another "
+                f"with {option}, or leave {option} out to take a free one"
+            )
+        return requested, ""
+    if port_free(host, default):
+        return default, ""
+    port = free_port(host)
+    return port, f"birs: port {default} is in use (another dashboard or demo?): the {what} uses {port}"
+
+
+def http_answers(url: str) -> bool:
+    """Whether ``url`` answers 200 within a second."""
+    try:
+        with urllib.request.urlopen(url, timeout=1.0) as reply:
+            return int(reply.status) == 200
+    except (OSError, urllib.error.URLError, ValueError):
+        return False
+
+
+def tcp_answers(host: str, port: int) -> bool:
+    """Whether something accepts TCP connections on ``host:port``."""
+    try:
+        with socket.create_connection((host, port), timeout=1.0):
+            return True
+    except OSError:
+        return False
 
 
 def dashboard_environment(
@@ -148,13 +297,20 @@ def _stop(process: subprocess.Popen[bytes]) -> None:
         process.wait()
 
 
-def supervise(commands: Sequence[tuple[str, list[str]]], env: Mapping[str, str], url: str) -> int:
-    """Start each ``(name, argv)`` in its own process group, print ``url``, wait for Ctrl-C.
+def supervise(
+    commands: Sequence[tuple[str, list[str]]],
+    env: Mapping[str, str],
+    url: str,
+    ready: Callable[[], bool] | None = None,
+) -> int:
+    """Start each ``(name, argv)`` in its own process group; once ``ready()`` print ``url``; wait for Ctrl-C.
 
-    If a child exits by itself the others are stopped too and its exit code returned; Ctrl-C
-    (or SIGTERM) stops them all, the last started first, and returns 0.
+    If a child exits by itself the others are stopped too and its exit code returned (before the
+    URL is printed: nothing is printed that does not answer); Ctrl-C (or SIGTERM) stops them all,
+    the last started first, and returns 0.
     """
     processes: list[tuple[str, subprocess.Popen[bytes]]] = []
+    names = " and ".join(n for n, _ in commands)
     with _interruptible():
         try:
             for name, argv in commands:
@@ -169,15 +325,17 @@ def supervise(commands: Sequence[tuple[str, list[str]]], env: Mapping[str, str],
                     )
                 except OSError as exc:
                     raise DashboardError(f"cannot start the {name}: {exc}") from exc
-            print(
-                f"BIRS dashboard: {url}  (Ctrl-C stops {' and '.join(n for n, _ in processes)})", flush=True
-            )
+            print(f"birs: starting the {names}...", file=sys.stderr, flush=True)
+            announced = False
             while True:
                 for name, process in processes:
                     code = process.poll()
                     if code is not None:
                         print(f"birs: the {name} exited with code {code}", file=sys.stderr, flush=True)
                         return code or 1
+                if not announced and (ready is None or ready()):
+                    print(f"BIRS dashboard: {url}  (Ctrl-C stops the {names})", flush=True)
+                    announced = True
                 time.sleep(0.2)
         except KeyboardInterrupt:
             print("birs: stopping", file=sys.stderr, flush=True)
@@ -188,14 +346,32 @@ def supervise(commands: Sequence[tuple[str, list[str]]], env: Mapping[str, str],
 
 
 def add_port_argument(parser: argparse.ArgumentParser) -> None:
-    """``--port N``: the dashboard's HTTP port on 127.0.0.1."""
+    """``--port N`` and ``--ip ADDRESS``: where the dashboard's HTTP server listens."""
     parser.add_argument(
         "--port",
         type=port_number,
-        default=DEFAULT_PORT,
         metavar="N",
-        help="HTTP port of the dashboard (default: %(default)s)",
+        help=f"HTTP port of the dashboard; taken, it is an error (default: {DEFAULT_PORT}, or a free port when taken)",
     )
+    parser.add_argument(
+        "--ip",
+        default="127.0.0.1",
+        metavar="ADDRESS",
+        help="address the dashboard listens on (default: %(default)s); beyond loopback it requires "
+        "the token the printed URL carries",
+    )
+
+
+def dashboard_server(
+    args: argparse.Namespace, env: Mapping[str, str]
+) -> tuple[Served, list[str], dict[str, str]]:
+    """Where the dashboard answers, its Voila command and environment, from ``--port``/``--ip``."""
+    port, note = choose_port(args.port, args.ip, DEFAULT_PORT, "dashboard", "--port")
+    if note:
+        print(note, file=sys.stderr, flush=True)
+    served = serve_at(args.ip, port)
+    command = voila_command(dashboard_notebook(), port, ip=args.ip, token=served.token)
+    return served, command, voila_environment(env)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -204,7 +380,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "dashboard",
         help="serve the supervisor dashboard (Voila) for robots that run elsewhere",
         description=(
-            "Serve the Voila supervisor dashboard on http://127.0.0.1:PORT/. It joins the robots "
+            "Serve the Voila supervisor dashboard on http://127.0.0.1:PORT/ (beyond loopback with --ip, "
+            "then guarded by a token the printed URL carries). It joins the robots "
             f"reachable at --connect (default {DEFAULT_CONNECT}) or through a Zenoh configuration "
             "file, and follows them as they come and go. Ctrl-C stops it."
         ),
@@ -233,5 +410,5 @@ def run(args: argparse.Namespace) -> int:
     env = dashboard_environment(
         os.environ, connect=args.connect, zenoh_config=args.zenoh_config, robot_id=args.robot_id
     )
-    command = voila_command(dashboard_notebook(), args.port)
-    return supervise([("dashboard", command)], env, f"http://127.0.0.1:{args.port}/")
+    served, command, env = dashboard_server(args, env)
+    return supervise([("dashboard", command)], env, served.url, lambda: http_answers(served.probe))

@@ -1,8 +1,10 @@
 """``birs demo``: the whole main job on one building, a robot process and the dashboard beside it.
 
 It starts ``birs robot MODEL`` (listening on 127.0.0.1 only) and ``birs dashboard``'s Voila
-server connected to it, prints the URL, and stops both cleanly on Ctrl-C: the dashboard first,
-then the robot, which writes its site-status file as it stops.
+server connected to it, says where the site file is, prints the URL once the robot listens and
+the page answers, and stops both cleanly on Ctrl-C: the dashboard first, then the robot, which
+writes its site-status file as it stops. A second demo beside the first takes free ports for
+both (the Zenoh endpoint and the HTTP port) instead of failing on them.
 """
 
 from __future__ import annotations
@@ -10,15 +12,21 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from pathlib import Path
 
+from birs_core.bim.sample import default_sample_path
+from birs_core.bim.site_file import default_site_path
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.dashboard import (
     DEFAULT_CONNECT,
+    DashboardError,
     add_port_argument,
+    choose_port,
     dashboard_environment,
-    dashboard_notebook,
+    dashboard_server,
+    http_answers,
     supervise,
-    voila_command,
+    tcp_answers,
 )
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import check_robot_id
@@ -71,9 +79,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument(
         "--endpoint",
-        default=DEFAULT_CONNECT,
         metavar="ENDPOINT",
-        help="Zenoh endpoint the robot listens on and the dashboard joins (default: %(default)s)",
+        help=f"Zenoh endpoint the robot listens on and the dashboard joins; taken, it is an error "
+        f"(default: {DEFAULT_CONNECT}, or a free port when taken)",
     )
     parser.add_argument(
         "--speed",
@@ -87,9 +95,51 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def run(args: argparse.Namespace) -> int:
     """Run robot and dashboard until Ctrl-C."""
     model = None if args.model is None else str(args.model.resolve())
-    env = dashboard_environment(os.environ, connect=args.endpoint, zenoh_config=None, robot_id=args.robot_id)
+    endpoint, host, port = robot_endpoint(args.endpoint)
+    print(
+        site_file_note(Path(model) if model is not None else default_sample_path()),
+        file=sys.stderr,
+        flush=True,
+    )
+    env = dashboard_environment(os.environ, connect=endpoint, zenoh_config=None, robot_id=args.robot_id)
+    served, voila, env = dashboard_server(args, env)
     commands = [
-        ("robot", robot_command(model, args.robot_id, args.endpoint, args.speed)),
-        ("dashboard", voila_command(dashboard_notebook(), args.port)),
+        ("robot", robot_command(model, args.robot_id, endpoint, args.speed)),
+        ("dashboard", voila),
     ]
-    return supervise(commands, env, f"http://127.0.0.1:{args.port}/")
+    return supervise(
+        commands, env, served.url, lambda: tcp_answers(host, port) and http_answers(served.probe)
+    )
+
+
+def robot_endpoint(requested: str | None) -> tuple[str, str, int]:
+    """The robot's Zenoh endpoint and its host and port: the default, or a free port when it is
+    taken (said on stderr); an endpoint asked for and taken is a one-line error."""
+    text = requested or DEFAULT_CONNECT
+    protocol, _, address = text.partition("/")
+    host, _, port_text = address.rpartition(":")
+    if protocol != "tcp" or not host or not port_text.isdigit() or not 0 < int(port_text) < 65536:
+        raise DashboardError(f"--endpoint {text!r}: expected tcp/HOST:PORT, e.g. {DEFAULT_CONNECT}")
+    host = host.strip("[]")
+    port, note = choose_port(
+        None if requested is None else int(port_text),
+        host,
+        int(port_text),
+        "robot's Zenoh endpoint",
+        "--endpoint",
+    )
+    if note:
+        print(note, file=sys.stderr, flush=True)
+    return f"tcp/{host}:{port}" if ":" not in host else f"tcp/[{host}]:{port}", host, port
+
+
+def site_file_note(model: Path) -> str:
+    """Where the robot keeps the site status of ``model``, and why when it is not beside it."""
+    site = default_site_path(model)
+    if site.parent == model.resolve().parent:
+        return f"birs: site status of {model.name}: {site}"
+    if site.parent.name == ".birs":
+        why = "the sample building is shared by every checkout, so its site status stays in this one"
+    else:
+        why = f"{model.parent} is not writable, so site status is kept in your data folder"
+    return f"birs: site status of {model.name}: {site} ({why})"

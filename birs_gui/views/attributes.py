@@ -16,6 +16,7 @@ from birs_core.protocol.messages import RoomJson
 from birs_gui.geometry import room_condition, scan_age_days
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
+from birs_gui.words import cost_words
 
 __all__ = ["AttributePanel", "room_table"]
 
@@ -29,7 +30,7 @@ def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: flo
         css = ' class="birs-glass"' if wall["is_glass"] else ""
         walls.append(f"<li{css}>{e(wall['name'] or wall['ifc_class'])}: {e(materials)}</li>")
     age = scan_age_days(room, today)
-    scan = "never scanned" if age is None else f"{room['last_scan_date']} ({age} d ago)"
+    scan = "never scanned" if age is None else f"{room['last_scan_date']} ({age} days ago)"
     condition = room_condition(room, today, stale_days)
     hazard = (
         f'<span class="birs-hazard-on">yes{": " + e(room["hazard_description"]) if room["hazard_description"] else ""}</span>'
@@ -47,8 +48,8 @@ def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: flo
         ("Last scan", f'<span class="birs-scan-{condition}">{e(scan)}</span>'),
         ("Hazard", hazard),
         (
-            "Weight W_V",
-            f"{room['weight']:g} = " + " + ".join(f"{k} {v:g}" for k, v in room["weight_terms"].items()),
+            "Cost to cross",
+            f'<span class="birs-room-cost">{e(cost_words(room["weight"], room["weight_terms"]))}</span>',
         ),
     ]
     body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)

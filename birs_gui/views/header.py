@@ -1,12 +1,19 @@
-"""The header: robot selector, storey selector, destination drop-down and the three mission buttons."""
+"""The header: robot selector, storey selector, destination drop-down and the three mission buttons.
+
+**Go to** takes a room in any case, by display name, Name, LongName or number
+(:func:`birs_gui.rooms.match_room`): one room is chosen at once, several are offered as buttons,
+none is said so under the box. Nothing typed is silently ignored.
+"""
 
 from __future__ import annotations
 
+import html
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import ipywidgets as w
 
+from birs_gui.rooms import match_room
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 
@@ -43,6 +50,7 @@ class Header:
         self.actions = actions
         self._labels: dict[str, str] = {}
         self._move_when_planned = False  # Move Robot pressed before any path to this destination
+        self._typing = False  # the destination is being cleared because of what is typed
         self.robot = w.Dropdown(description="Robot", options=[OFFLINE], value=OFFLINE, disabled=True)
         self.robot.add_class("birs-robot")
         self.connection = w.HTML()
@@ -50,18 +58,28 @@ class Header:
         self.storey = w.Dropdown(description="Storey", options=[])
         self.storey.add_class("birs-storey")
         self.destination = w.Combobox(
-            description="Go to", placeholder="type a room name", ensure_option=True, continuous_update=True
+            description="Go to",
+            placeholder="room name or number",
+            ensure_option=False,
+            continuous_update=True,
         )
         self.destination.add_class("birs-destination")
+        self.hint = w.HTML()
+        self.hint.add_class("birs-destination-hint")
+        self.candidates = w.HBox(layout=w.Layout(flex_flow="row wrap"))
+        self.candidates.add_class("birs-candidates")
         self.generate = w.Button(description="Generate path", icon="route", button_style="info")
         self.generate.add_class("birs-generate")
         self.move = w.Button(description="Move Robot", icon="play", button_style="success")
         self.move.add_class("birs-move")
         self.stop = w.Button(description="Stop", icon="stop", button_style="danger")
         self.stop.add_class("birs-stop")
-        self.widget = w.HBox(
+        buttons = w.HBox(
             [self.robot, self.connection, self.storey, self.destination, self.generate, self.move, self.stop],
             layout=w.Layout(flex_flow="row wrap", align_items="center"),
+        )
+        self.widget = w.VBox(
+            [buttons, w.HBox([self.hint, self.candidates], layout=w.Layout(align_items="center"))]
         )
         self.widget.add_class("birs-header")
 
@@ -108,8 +126,12 @@ class Header:
         self._on_destination()
 
     def _on_destination(self, _: object = None) -> None:
+        if self._typing:  # the text typed stays in the box, with what it matches under it
+            return
         target = self.state.destination
         label = next((k for k, v in self._labels.items() if v == target), "")
+        self.hint.value = ""
+        self.candidates.children = ()
         if self.destination.value != label:
             self.destination.value = label
 
@@ -123,12 +145,48 @@ class Header:
             self.state.storey = change["new"]
 
     def _on_destination_typed(self, change: dict[str, Any]) -> None:
-        room = self._labels.get(change["new"])
-        if room is not None and room != self.state.destination:
-            with self.state.hold_trait_notifications():
-                self.state.destination = room
-                self.state.selected_room = room
-                self.state.clear_plan()
+        text = str(change["new"] or "")
+        found = match_room(text, self.state.rooms(), self._labels)
+        self._offer(text, found.candidates, exact=found.exact)
+        if found.room is not None and found.room != self.state.destination:
+            self.choose(found.room)
+        elif found.room is None and self.state.destination is not None:
+            self._typing = True  # no room, or several: no destination until one is chosen
+            try:
+                with self.state.hold_trait_notifications():
+                    self.state.destination = None
+                    self.state.clear_plan()
+            finally:
+                self._typing = False
+
+    def choose(self, room: str) -> None:
+        """Make ``room`` (GlobalId) the destination; the box then shows its label."""
+        with self.state.hold_trait_notifications():
+            self.state.destination = room
+            self.state.selected_room = room
+            self.state.clear_plan()
+
+    def _offer(self, text: str, candidates: tuple[str, ...], *, exact: bool) -> None:
+        """Say under the box what the text matches: several rooms (buttons), or none."""
+        typed = html.escape(text.strip())
+        if not typed or (not candidates and exact):  # empty, or one room: nothing to say
+            self.hint.value = ""
+        elif not candidates:
+            self.hint.value = (
+                f'<span class="birs-destination-none">No room matches “{typed}”: type a room\'s name, '
+                "long name or number.</span>"
+            )
+        elif exact:
+            self.hint.value = f'<span class="birs-destination-ambiguous">“{typed}” is {len(candidates)} rooms; which one?</span>'
+        else:
+            self.hint.value = '<span class="birs-destination-partial">Did you mean:</span>'
+        buttons = []
+        for label in candidates:
+            button = w.Button(description=label, layout=w.Layout(width="auto"), tooltip=f"go to {label}")
+            button.add_class("birs-candidate")
+            button.on_click(lambda _, room=self._labels[label]: self.choose(room))
+            buttons.append(button)
+        self.candidates.children = tuple(buttons)
 
     def on_generate(self) -> None:
         """Ask the planner for the path to the destination."""

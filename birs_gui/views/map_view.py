@@ -3,6 +3,11 @@
 ``crs=projections.Simple`` with no tile layer: a ``(lat, lng)`` is the world ``(y, x)`` [m]
 (``birs_gui.geometry``). Layers are created once and updated in place (``locations``, ``url``,
 ``data``), so the robot's arrow moves at the pose rate without re-creating anything.
+
+The view is fitted to the storey's rooms (at the map's real size once the page reports it); room
+names are sized to their room at each zoom, shortened or hidden when it is small, the full name
+on hover. The legend speaks the supervisor's words; the A* legs and the simulator's ground truth
+are for engineers, behind the **expert** switch.
 """
 
 from __future__ import annotations
@@ -18,11 +23,14 @@ from birs_gui.geometry import (
     MapStyle,
     arrow,
     colour_of,
+    fit_view,
     grid_bounds,
+    label_fit,
     latlngs,
     png_data_url,
     ring,
     room_condition,
+    rooms_bounds,
 )
 from birs_gui.state import DashboardState
 
@@ -99,42 +107,63 @@ class MapView:
         self.truth_toggle = w.Checkbox(description="ground truth", value=state.show_truth, indent=False)
         self.truth_toggle.add_class("birs-truth-toggle")
         w.link((self.truth_toggle, "value"), (state, "show_truth"))
-        legend = [
-            ("path 1", s.path),
-            ("alternatives", s.alternatives[0]),
-            ("A* legs", s.astar),
-            ("waypoints", s.waypoint),
-            ("doors", s.door),
-            ("hazard room", s.room_hazard),
-            ("stale room", s.room_stale),
-            ("robot (AMCL)", s.estimate),
-            ("ground truth", s.truth),
-            ("lidar", s.lidar),
-        ]
-        self.legend = w.HTML(
-            "".join(
-                f'<span class="birs-legend-item"><span style="background:{colour}"></span>{name}</span>'
-                for name, colour in legend
-            )
+        self.expert = w.Checkbox(
+            description="expert", value=state.expert, indent=False, layout=w.Layout(width="80px")
         )
+        self.expert.add_class("birs-expert")
+        w.link((self.expert, "value"), (state, "expert"))
+        self.legend = w.HTML()
         self.legend.add_class("birs-legend")
         self.widget = w.VBox(
-            [self.map, w.HBox([self.truth_toggle, self.legend])],
+            [self.map, w.HBox([self.expert, self.truth_toggle, self.legend])],
             layout=w.Layout(flex="1 1 auto", min_width="420px"),
         )
         self.widget.add_class("birs-centre")
         # room GlobalId -> (outline, name marker, (what they were drawn from, condition))
         self._room_layers: dict[str, tuple[leaflet.Polygon, leaflet.Marker, tuple[Any, str]]] = {}
-        self._fitted: str | None = None
+        self._fitted: str | None = None  # the storey the view was fitted to
+        self._refit = False  # fitted before the page reported the map's size: fit again once it does
+        self._label_zoom: float | None = None  # the zoom the labels were sized for
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
 
         state.observe(self._on_grid, names=["maps", "storey"])
         state.observe(self._on_rooms, names=["building", "storey", "weights", "today"])
         state.observe(self._on_highlight, names=["destination"])
-        state.observe(self._on_paths, names=["plan", "path", "storey", "status"])
-        state.observe(self._on_pose, names=["pose", "show_truth"])
+        state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert"])
+        state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
+        state.observe(self._on_expert, names=["expert", "weights"])
+        self.map.observe(self._on_zoom, names=["zoom"])
+        self.map.observe(self._on_map_size, names=["bounds"])
         self._on_rooms()
+        self._on_expert()
+
+    # -- the legend ----------------------------------------------------------------------------
+
+    def legend_items(self) -> list[tuple[str, str]]:
+        """The legend's ``(words, colour)``: what a supervisor needs, plus the engineers' in expert mode."""
+        s = self.style
+        items = [
+            ("planned route", s.path),
+            ("other routes", s.alternatives[0]),
+            ("route points", s.waypoint),
+            ("doors", s.door),
+            ("hazard", s.room_hazard),
+            (f"not scanned for {self.state.stale_days():g} days or more", s.room_stale),
+            ("never scanned (dotted)", s.room),
+            ("robot", s.estimate),
+            ("what the lidar sees", s.lidar),
+        ]
+        if self.state.expert:
+            items += [("A* legs", s.astar), ("ground truth (simulator)", s.truth)]
+        return items
+
+    def _on_expert(self, _: object = None) -> None:
+        self.legend.value = "".join(
+            f'<span class="birs-legend-item"><span style="background:{colour}"></span>{html.escape(name)}</span>'
+            for name, colour in self.legend_items()
+        )
+        self.truth_toggle.layout.display = None if self.state.expert else "none"
 
     # -- the storey ----------------------------------------------------------------------------
 
@@ -147,7 +176,47 @@ class MapView:
         self.grid.url = png_data_url(png_from_map(reply))
         if self._fitted != reply["storey"]:
             self._fitted = reply["storey"]
-            self.map.fit_bounds(list(self.grid.bounds))
+            self.fit_storey()
+
+    def fit_storey(self) -> None:
+        """Centre and zoom the view on the storey's rooms (the grid when it has none)."""
+        state = self.state
+        bounds = rooms_bounds([r["footprint"] for r in state.rooms_on(state.storey)])
+        if bounds is None:
+            if not self.grid.url:
+                return
+            (s0, w0), (n0, e0) = self.grid.bounds
+            bounds = ((s0, w0), (n0, e0))
+        size = self._view_px()
+        self._refit = size is None
+        centre, zoom = fit_view(bounds, size or (900.0, 560.0))
+        self.map.center = centre
+        self.map.zoom = zoom
+
+    def _view_px(self) -> tuple[float, float] | None:
+        """The map's size on the page [px], from the view's bounds the page reports; None before."""
+        view = self.map.bounds
+        if not view:
+            return None
+        (south, west), (north, east) = view
+        scale = 2.0 ** float(self.map.zoom)
+        width, height = (east - west) * scale, (north - south) * scale
+        return (width, height) if width > 50 and height > 50 else None
+
+    def _on_map_size(self, _: object = None) -> None:
+        if self._refit and self._view_px() is not None:
+            self.fit_storey()
+
+    def _on_zoom(self, _: object = None) -> None:
+        """Labels resized to their rooms at the new zoom (markers stay; only their icons change)."""
+        zoom = float(self.map.zoom)
+        if zoom == self._label_zoom:
+            return
+        self._label_zoom = zoom
+        for room_id, (_, label, (_, condition)) in self._room_layers.items():
+            room = self.state.room(room_id)
+            if room is not None:
+                label.icon = self._icon(room, condition)
 
     def _on_rooms(self, _: object = None) -> None:
         """Room outlines and names; a room already drawn keeps its layers and only changes colour."""
@@ -169,6 +238,7 @@ class MapView:
                 label = None
             polygon.color = polygon.fill_color = colour
             polygon.fill_opacity = 0.25 if condition == "hazard" else 0.08
+            polygon.dash_array = "2 5" if condition == "never" else None
             if label is None:
                 label = self._label(room, condition)
             elif was is not None and was[1] != condition:
@@ -195,25 +265,36 @@ class MapView:
         self.doors.layers = tuple(doors)
         self._on_highlight()
 
-    @staticmethod
-    def _icon(room: RoomJson, condition: str) -> leaflet.DivIcon:
-        """The room's name, styled by its condition (``hazard``, ``stale``, ``ok``)."""
-        name = html.escape(room["display_name"])
+    def _icon(self, room: RoomJson, condition: str) -> leaflet.DivIcon:
+        """The room's name sized to the room at the current zoom, styled by its condition
+        (``hazard``, ``stale``, ``never``, ``ok``); the full name on hover."""
+        xy = [p for p in room["footprint"]]
+        xs, ys = [p[0] for p in xy], [p[1] for p in xy]
+        text, width, lines = label_fit(
+            room["display_name"], max(xs) - min(xs), max(ys) - min(ys), float(self.map.zoom)
+        )
+        full = html.escape(room["display_name"], quote=True)
+        shown = html.escape(text) if text else "·"
+        css = f"birs-room-label birs-room-{condition}" + ("" if text else " birs-room-label-small")
+        width = max(width, 10)
+        height = 13 * max(lines, 1)
         return leaflet.DivIcon(
-            html=f'<div class="birs-room-label birs-room-{condition}">{name}</div>',
-            icon_size=(110, 28),
-            icon_anchor=(55, 14),
+            html=f'<div class="{css}" title="{full}" style="width:{width}px">{shown}</div>',
+            icon_size=(width, height),
+            icon_anchor=(width // 2, height // 2),
         )
 
     def _label(self, room: RoomJson, condition: str) -> leaflet.Marker:
-        """A marker at the room's centre showing its name."""
-        return leaflet.Marker(
+        """A marker at the room's centre showing its name; clicking it selects the room."""
+        marker = leaflet.Marker(
             location=(room["center"][1], room["center"][0]),
             icon=self._icon(room, condition),
             draggable=False,
             keyboard=False,
             title=room["display_name"],
         )
+        marker.on_click(self._clicker(room["global_id"]))
+        return marker
 
     def _clicker(self, room: str) -> Any:
         def on_click(**_: Any) -> None:
@@ -222,23 +303,25 @@ class MapView:
         return on_click
 
     def _on_highlight(self, _: object = None) -> None:
-        for room, (polygon, _, _) in self._room_layers.items():
+        for room, (polygon, _, (_, condition)) in self._room_layers.items():
             polygon.weight = 5 if room == self.state.destination else 2
-            polygon.dash_array = "8 4" if room == self.state.destination else None
+            dotted = "2 5" if condition == "never" else None
+            polygon.dash_array = "8 4" if room == self.state.destination else dotted
 
     # -- the paths -----------------------------------------------------------------------------
 
     def _on_paths(self, _: object = None) -> None:
-        """The robot's path while it has one for the destination, else the last generated plan."""
+        """The robot's path while it drives one, else the last generated plan; nothing after a
+        refused plan (an old path left drawn would look like the new route)."""
         state, s = self.state, self.style
         path_message = state.path
         plan = state.plan
         legs: list[list[list[float]]] = []
         under_way = state.status is not None and state.status["state"] in ("planning", "moving", "blocked")
-        if path_message is not None and (plan is None or under_way):
+        if path_message is not None and (under_way or (plan is None and not state.plan_error)):
             plan = path_message["plan"]
-            legs = path_message["legs"]
-        key = (id(plan), id(legs))
+            legs = path_message["legs"] if state.expert else []
+        key = (id(plan), id(legs), state.expert)
         if key == self._drawn:
             return
         self._drawn = key
@@ -285,7 +368,7 @@ class MapView:
             return
         e = pose["estimate"]
         self.robot.locations = arrow(e["x"], e["y"], e["yaw"], s.arrow_length_m, s.arrow_width_m)
-        if self.state.show_truth:
+        if self.state.show_truth and self.state.expert:
             g = pose["truth"]
             self.truth.locations = arrow(g["x"], g["y"], g["yaw"], s.arrow_length_m, s.arrow_width_m)
         elif self.truth.locations:

@@ -13,18 +13,28 @@ import ipywidgets as w
 
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
+from birs_gui.words import TERMS, cost_words
 
 __all__ = ["PathSummary", "path_html"]
 
 
 def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0) -> str:
-    """One path as a line of room names, its weight and breakdown; ``plan`` numbers the reply."""
+    """One path as a line of room names and its cost in words (the full sum on hover); ``plan``
+    numbers the reply. The planner chooses the route of least cost: path 1."""
     rooms = " → ".join(html.escape(r) for r in path["rooms"])
-    terms = " + ".join(f"{k} {v:g}" for k, v in path["breakdown"].items())
+    total = path["total_weight"]
+    words = cost_words(total, path["breakdown"])
+    parts = ", ".join(f"{TERMS.get(k, k)} {v:g}" for k, v in path["breakdown"].items() if v)
+    what = "the planned route, the cheapest" if number == 1 else "another route"
+    title = html.escape(
+        f"{what}: {words}. Each room and door adds the points set in the weights panel.", quote=True
+    )
     return (
-        f'<div class="birs-path-{number}" data-plan="{plan}"><span style="color:{colour}">■</span> <b>path {number}</b>: '
+        f'<div class="birs-path-{number}" data-plan="{plan}" data-weight="{total:g}" title="{title}">'
+        f'<span style="color:{colour}">■</span> <b>{"planned route" if number == 1 else f"route {number}"}</b>: '
         f'<span class="birs-path-rooms">{rooms}</span><br>'
-        f'<span class="birs-path-weight">W = {path["total_weight"]:g}</span> = {terms}</div>'
+        f'<span class="birs-path-weight">cost {total:g}</span>'
+        f'<span class="birs-path-terms">{": " + html.escape(parts) if parts else ""}</span></div>'
     )
 
 

@@ -114,8 +114,11 @@ def test_the_summary_lists_the_rooms_in_order_with_the_weight(
     state.apply_plan(replies.plan_reply("CORRIDOR OUEST", "CORRIDOR EST"))
     text = application.summary.text.value
     assert "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST" in text
-    assert "W = 40" in text
-    assert "path 2" in text
+    assert "cost 40" in text and 'data-weight="40"' in text
+    assert "W =" not in text and "w_m" not in text  # words, not the paper's symbols
+    assert 'title="the planned route, the cheapest: cost 40 = ' in text  # explained on hover
+    assert "room sizes" in text
+    assert "route 2" in text
     assert application.summary.banner.layout.display == "none"
     assert len(application.map.waypoints.layers) == 5
     assert len(application.map.route.locations) == 5
@@ -180,7 +183,8 @@ def test_the_attribute_panel_shows_the_room_and_highlights_glass(
         assert text in table
     state.selected_room = gid(state, "SALLE DE REUNION 106")
     table = application.attributes.table.value
-    assert "2026-12-01 (12 d ago)" in table
+    assert "2026-12-01 (12 days ago)" in table
+    assert "Cost to cross" in table and "W_V" not in table
     assert 'class="birs-glass"' not in table
     assert application.attributes.scan_date.value == dt.date(2026, 12, 1)
 
@@ -293,6 +297,8 @@ def test_hazard_and_stale_rooms_are_coloured(
     rooms = [dict(r) for r in building["rooms"]]
     central = next(r for r in rooms if r["display_name"] == "CORRIDOR CENTRAL")
     central["hazard"] = True
+    archives = next(r for r in rooms if r["display_name"] == "ARCHIVES 105")
+    archives["last_scan_date"] = "2026-11-20"  # 23 days before TODAY: past the 14-day threshold
     before = dict(
         zip([r.name for r in application.map.rooms.layers], application.map.labels.layers, strict=True)
     )
@@ -304,10 +310,14 @@ def test_hazard_and_stale_rooms_are_coloured(
     )
     assert after == before  # the name markers stay too
     assert "birs-room-hazard" in after["CORRIDOR CENTRAL"].icon.html  # its name turns red
-    assert "birs-room-stale" in after["CORRIDOR VITRE"].icon.html
+    assert "birs-room-never" in after["CORRIDOR VITRE"].icon.html
     colours = {layer.name: layer.color for layer in application.map.rooms.layers}
+    dashes = {layer.name: layer.dash_array for layer in application.map.rooms.layers}
     assert colours["CORRIDOR CENTRAL"] == style.room_hazard
-    assert colours["CORRIDOR VITRE"] == style.room_stale  # never scanned
+    assert colours["CORRIDOR VITRE"] == style.room  # never scanned: not orange, dotted
+    assert dashes["CORRIDOR VITRE"] == "2 5"
+    assert colours["ARCHIVES 105"] == style.room_stale
+    assert "birs-room-stale" in after["ARCHIVES 105"].icon.html
     assert colours["SALLE DE REUNION 106"] == style.room  # scanned 12 days ago, under 14
 
 
@@ -325,6 +335,8 @@ def test_the_robot_arrow_moves_in_place_and_truth_is_optional(
     assert tip_lat == pytest.approx(11.5 + 0.45, abs=1e-3) and tip_lng == pytest.approx(5.0, abs=1e-3)
     assert view.truth.locations == []
     state.show_truth = True
+    assert view.truth.locations == []  # ground truth is for experts
+    state.expert = True
     assert view.truth.locations[0][1] == pytest.approx(5.1, abs=1e-3)
 
 
@@ -377,3 +389,115 @@ def test_the_weight_editor_speaks_in_words_and_shows_file_keys_only_to_experts(
     editor.boxes["scan_thresholds_days"].value = "3, 10"
     bands = editor.bands["scan_weights"].value
     assert "Scanned less than 3 days ago" in bands and "Not scanned for over 10 days" in bands
+
+
+@pytest.mark.parametrize("typed", ["corridor est", "CORRIDOR EST", "  Corridor   Est "])
+def test_go_to_accepts_any_case(app: tuple[App, DashboardState, Recorder], typed: str) -> None:
+    application, state, _ = app
+    application.header.destination.value = typed
+    assert state.destination == gid(state, "CORRIDOR EST")
+    assert application.header.destination.value == "CORRIDOR EST"
+    assert application.header.hint.value == ""
+
+
+def test_go_to_accepts_a_rooms_number(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, _ = app
+    room = next(r for r in state.rooms() if r["display_name"] == "ARCHIVES 105")
+    application.header.destination.value = room["name"].lower()
+    assert state.destination == room["global_id"]
+
+
+def test_go_to_offers_the_candidates_of_an_ambiguous_name_and_one_click_chooses(
+    app: tuple[App, DashboardState, Recorder], building: dict[str, Any]
+) -> None:
+    application, state, _ = app
+    rooms = [dict(r) for r in building["rooms"]]
+    for r in rooms[:2]:
+        r["display_name"] = r["long_name"] = "WC Damen"
+    state.apply_building({**building, "rooms": rooms})  # type: ignore[typeddict-item]
+    header = application.header
+    header.destination.value = "wc damen"
+    assert state.destination is None
+    assert "is 2 rooms" in header.hint.value
+    buttons = header.candidates.children
+    assert [b.description for b in buttons] == sorted(f"WC Damen ({r['name']})" for r in rooms[:2])
+    chosen = buttons[1].description
+    buttons[1].click()
+    assert state.destination == next(r["global_id"] for r in rooms if f"WC Damen ({r['name']})" == chosen)
+    assert header.destination.value == chosen
+    assert header.candidates.children == ()
+    assert header.hint.value == ""
+
+
+def test_go_to_says_when_nothing_matches_and_keeps_no_old_destination(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    header = application.header
+    header.destination.value = "CORRIDOR EST"
+    assert state.destination is not None
+    header.destination.value = "Küche"
+    assert state.destination is None
+    assert header.destination.value == "Küche"  # the text typed stays
+    assert "No room matches “Küche”" in header.hint.value
+    header.on_generate()
+    assert state.plan_error == "choose a destination first"
+    assert "request_plan" not in actions.names()
+
+
+def test_a_refused_plan_clears_the_path_drawn_before(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, _ = app
+    view = application.map
+    application.header.destination.value = "CORRIDOR EST"
+    plan: dict[str, Any] = dict(replies.plan_reply("CORRIDOR OUEST", "CORRIDOR EST"))
+    plan.pop("v")
+    state.apply_path({"v": 1, "t": 0.0, "goal_id": None, "plan": plan, "legs": [], "leg": 1})  # type: ignore[typeddict-item]
+    assert view.route.locations != []  # the robot's last path, drawn while nothing else is
+    state.clear_plan("no path from CORRIDOR OUEST to ARCHIVES 105")
+    assert view.route.locations == []
+    assert view.alternatives.layers == ()
+    assert "no path" in application.summary.text.value
+
+
+def test_the_legend_is_in_words_and_engineers_things_need_the_expert_switch(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    view = application.map
+    names = [name for name, _ in view.legend_items()]
+    assert "planned route" in names and "robot" in names
+    assert "not scanned for 14 days or more" in names
+    assert "A* legs" not in view.legend.value and "ground truth" not in view.legend.value
+    assert view.truth_toggle.layout.display == "none"
+    view.expert.value = True
+    assert state.expert
+    assert "A* legs" in view.legend.value and "ground truth" in view.legend.value
+    assert view.truth_toggle.layout.display is None
+
+
+def test_the_map_is_fitted_to_the_storeys_rooms(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, _, _ = app
+    view = application.map
+    view.fit_storey()
+    (south, west), (north, east) = ((0.0, 0.0), (24.0, 40.0))
+    assert view.map.center[0] == pytest.approx((south + north) / 2, abs=1.0)
+    assert view.map.center[1] == pytest.approx((west + east) / 2, abs=1.0)
+    assert view.map.zoom >= 4.0  # 40 m wide fills most of a 900 px view, not a third
+    view.map.zoom = 4.0
+    view.map.set_trait("bounds", ((0.0, 0.0), (62.5, 100.0)))  # the page reports a 1600 x 1000 px map
+    assert view.map.zoom == 5.0  # refitted at once to the map's real size
+
+
+def test_room_names_fit_their_room_and_shrink_or_hide_when_zoomed_out(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, _, _ = app
+    view = application.map
+    view.map.zoom = 5.0
+    near = {m.title: m.icon.html for m in view.labels.layers}
+    assert ">CORRIDOR OUEST<" in near["CORRIDOR OUEST"]
+    view.map.zoom = 1.0
+    far = {m.title: m.icon.html for m in view.labels.layers}
+    assert all('title="' + name + '"' in html for name, html in far.items())  # full name on hover
+    assert all(">" + name + "<" not in html for name, html in far.items())  # none spills over its room
+    assert sum("birs-room-label-small" in html for html in far.values()) >= 1
