@@ -1,13 +1,18 @@
 """Fixtures shared by every test: the real IFC models beside the checkout, read once each.
 
 The shared models live in ``../shared/ifc`` next to the repository (CI lays the same folder);
-``BIRS_SHARED_IFC`` points elsewhere. Reading a model takes up to a few seconds, so every
-model is read at most once per test session through :func:`shared_building`.
+``BIRS_SHARED_IFC`` points elsewhere. ``tests/data/shared_models.json`` lists them with their
+sources, licences and sha256; ``bash scripts/fetch-models.sh`` fetches and checks them. Without
+them the session says so once at the start and the tests that read them are skipped, each
+naming the missing file (``BIRS_REQUIRE_SHARED_IFC=1``, as CI sets, makes them fail instead).
+Reading a model takes up to a few seconds, so every model is read at most once per test session
+through :func:`shared_building`.
 """
 
 from __future__ import annotations
 
 import functools
+import json
 import os
 from pathlib import Path
 
@@ -18,23 +23,37 @@ from birs_core.bim.model import Building
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED_IFC = Path(os.environ.get("BIRS_SHARED_IFC", REPO.parent / "shared" / "ifc"))
-SHARED_MODELS = (
-    "smallhouse_revit2016.ifc",
-    "AC20-FZK-Haus.ifc",
-    "Duplex_A_20110907.ifc",
-    "Ifc4_SampleHouse.ifc",
-    "AC22-Space-CurtainWall-01.ifc",
-    "AC20-Institute-Var-2.ifc",
-    "Office_A_20110811.ifc",
-    "xbim_House_broken_door_geometry.ifc",
+MANIFEST = REPO / "tests" / "data" / "shared_models.json"
+SHARED_MODELS: tuple[str, ...] = tuple(
+    m["file"] for m in json.loads(MANIFEST.read_text(encoding="utf-8"))["models"]
 )
+_HOW = "fetch them with `bash scripts/fetch-models.sh`, or set BIRS_SHARED_IFC to their folder"
+
+
+def missing_models() -> list[str]:
+    """The shared models not in :data:`SHARED_IFC`."""
+    return [name for name in SHARED_MODELS if not (SHARED_IFC / name).is_file()]
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """One line once the tests are collected (even under ``-q``) when shared models are missing."""
+    missing = missing_models()
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    if missing and reporter is not None:
+        reporter.write_line(
+            f"shared IFC models: {len(missing)} of {len(SHARED_MODELS)} missing in {SHARED_IFC}; "
+            f"the tests that read them are skipped: {_HOW}"
+        )
 
 
 def shared_model(name: str) -> Path:
-    """Path of one shared model; fails loudly when the shared folder is missing."""
+    """Path of one shared model; a missing one skips the test (fails under BIRS_REQUIRE_SHARED_IFC)."""
     path = SHARED_IFC / name
-    if not path.exists():
-        pytest.fail(f"shared IFC model {path} is missing (set BIRS_SHARED_IFC)")
+    if not path.is_file():
+        message = f"shared IFC model {name} is not in {SHARED_IFC}: {_HOW}"
+        if os.environ.get("BIRS_REQUIRE_SHARED_IFC"):
+            pytest.fail(message)
+        pytest.skip(message)
     return path
 
 
