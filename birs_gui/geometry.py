@@ -9,6 +9,7 @@ from __future__ import annotations
 import base64
 import datetime as dt
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -183,22 +184,28 @@ def label_fit(name: str, width_m: float, height_m: float, zoom: float) -> tuple[
     names cannot run together ("Labor K5Labor K4"); the full name is on hover.
 
     >>> label_fit("SALLE DE REUNION 106", 6.0, 4.0, 4.0)
-    ('SALLE DE REUNION 106', 86, 2)
+    ('SALLE DE REUNION 106', 75, 2)
     >>> label_fit("Labor K5 Nord", 3.0, 1.0, 4.0)
     ('Labor…', 43, 1)
+    >>> label_fit("CORRIDOR OUEST", 2.75, 23.7, 4.25)
+    ('CORRID… OUEST', 47, 2)
     >>> label_fit("Labor K5", 1.0, 0.5, 4.0)
     ('', 0, 0)
     """
     scale = 2.0**zoom  # [px/m]
     room_w, room_h = width_m * scale * 0.9, height_m * scale * 0.9
-    lines = min(2, int(room_h // LABEL_LINE_PX))
+    most = min(2, int(room_h // LABEL_LINE_PX))
     per_line = int(room_w // LABEL_CHAR_PX)
-    if lines < 1 or per_line < 3:
+    if most < 1 or per_line < 3:
         return "", 0, 0
-    room = per_line * lines
-    text = name if len(name) <= room else name[: room - 1] + "…"
-    width = int(min(room_w, len(text) * LABEL_CHAR_PX + 4))
-    return text, width, 1 if len(text) <= per_line else lines
+    lines = textwrap.wrap(name, per_line, break_long_words=False) or [""]
+    cut = len(lines) > most
+    lines = lines[:most]
+    if cut:
+        lines[-1] = lines[-1] + "…"
+    lines = [line if len(line) <= per_line else line[: per_line - 1].rstrip() + "…" for line in lines]
+    widest = max(len(line) for line in lines)
+    return " ".join(lines), int(min(room_w, widest * LABEL_CHAR_PX + 4)), len(lines)
 
 
 def ring(footprint: Sequence[Sequence[float]]) -> list[LatLng]:

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from birs_core.cli.dashboard import voila_command
+from birs_core.cli.dashboard import voila_command, voila_environment
 from tests.gui.processes import (
     CHROMIUM,
     CHROMIUM_ARGS,
@@ -34,18 +34,26 @@ def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RobotProcess]:
 
 
 @pytest.fixture(scope="module")
-def voila(robot: RobotProcess, tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """A Voila server serving the dashboard notebook, joined to ``robot``; yields its URL."""
+def voila_process(
+    robot: RobotProcess, tmp_path_factory: pytest.TempPathFactory
+) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
+    """A Voila server as ``birs dashboard`` runs it, joined to ``robot``; yields its URL and process."""
     port = free_port()
     folder = tmp_path_factory.mktemp("voila")
-    env = {**os.environ, "BIRS_ZENOH_CONNECT": robot.endpoint, "BIRS_ROBOT_ID": "jackal"}
+    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": robot.endpoint, "BIRS_ROBOT_ID": "jackal"})
     argv = voila_command(NOTEBOOK, port)
     with (folder / "voila.log").open("wb") as log:
         process = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                    start_new_session=True)  # fmt: skip
     wait_for_port(port, 60.0, process)
-    yield f"http://127.0.0.1:{port}/"
+    yield f"http://127.0.0.1:{port}/", process
     stop(process)
+
+
+@pytest.fixture(scope="module")
+def voila(voila_process: tuple[str, subprocess.Popen[bytes]]) -> str:
+    """The URL of the Voila server."""
+    return voila_process[0]
 
 
 @pytest.fixture(scope="module")

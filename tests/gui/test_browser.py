@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 
+from birs_core.cli.dashboard import CULL_AFTER_S, CULL_EVERY_S
 from tests.gui.processes import RobotProcess
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
@@ -31,6 +32,7 @@ def page(browser: Any, voila: str, robot: RobotProcess) -> Iterator[Any]:
     page = context.new_page()
     page.requests = []
     page.on("request", lambda request: page.requests.append(request.url))
+    page.on("websocket", lambda socket: page.requests.append(socket.url))
     page.goto(voila)
     page.wait_for_selector(".birs-connection-online", timeout=60_000)
     page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
@@ -66,12 +68,10 @@ def generate(page: Any) -> str:
 
 
 def click_room_on_map(page: Any, name: str) -> None:
-    """Click the room's footprint where its name is written (labels let clicks through)."""
-    label = page.locator(".birs-room-label", has_text=name).first
+    """Click the room's name on the map (its full name is the label's hover title)."""
+    label = page.locator(f'.birs-room-label[title="{name}"]').first
     label.wait_for(state="visible", timeout=TIMEOUT_MS)
-    box = label.bounding_box()
-    assert box is not None
-    page.mouse.click(box["x"] + box["width"] / 2, box["y"] + box["height"] + 6)
+    label.click()
     page.wait_for_function(
         "name => document.querySelector('.birs-room-title')?.textContent === name",
         arg=name,
@@ -89,9 +89,9 @@ def save_hazard(page: Any, on: bool) -> None:
 
 
 def path_weight(page: Any) -> float:
-    """W of path 1 as the summary shows it."""
+    """The cost of the planned route as the summary shows it ("cost 40")."""
     text = str(page.locator(".birs-path-1 .birs-path-weight").inner_text())
-    return float(text.removeprefix("W = "))
+    return float(text.removeprefix("cost "))
 
 
 def arrow(page: Any) -> str:
@@ -107,8 +107,8 @@ def test_page_renders_the_grid_and_rooms_without_web_tiles(page: Any, tmp_path: 
     assert overlay.get_attribute("src").startswith("data:image/png;base64,")
     box = overlay.bounding_box()
     assert box is not None and box["width"] > 300 and box["height"] > 150
-    labels = page.locator(".birs-room-label").all_inner_texts()
-    assert len(labels) == 11
+    labels = [page.locator(".birs-room-label").nth(i).get_attribute("title") for i in range(11)]
+    assert page.locator(".birs-room-label").count() == 11
     assert {"CORRIDOR OUEST", "CORRIDOR EST", "CORRIDOR VITRE", "ARCHIVES 105"} <= set(labels)
     assert page.locator(".leaflet-tile").count() == 0
     assert page.locator(".leaflet-tile-pane img").count() == 0
@@ -121,7 +121,7 @@ def test_page_renders_the_grid_and_rooms_without_web_tiles(page: Any, tmp_path: 
 def test_generate_path_to_corridor_est_lists_the_rooms_and_draws_the_path(page: Any, tmp_path: Path) -> None:
     choose_destination(page, "CORRIDOR EST")
     assert generate(page) == "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST"
-    assert "W = 40" in page.locator(".birs-path-1").inner_text()
+    assert "cost 40" in page.locator(".birs-path-1").inner_text()
     assert page.locator(PATH_LINE).count() == 1
     assert page.locator(WAYPOINT).count() == 5  # 3 room centres, 2 passages
     assert page.locator(".birs-path-2").count() == 1  # an alternative beside it
@@ -136,7 +136,7 @@ def test_hazard_on_the_central_corridor_routes_along_the_curtain_wall(page: Any,
     page.wait_for_selector(".birs-room-label.birs-room-hazard", timeout=TIMEOUT_MS)
     try:
         assert generate(page) == "CORRIDOR OUEST → CORRIDOR VITRE → CORRIDOR EST"
-        assert "W = 48" in page.locator(".birs-path-1").inner_text()
+        assert "cost 48" in page.locator(".birs-path-1").inner_text()
         assert not page.locator(".birs-warning").is_visible()
         shot(page, tmp_path, "curtain-wall")
     finally:
@@ -205,7 +205,7 @@ def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(
         glass.fill(bad)
         page.wait_for_selector(".birs-weight-material-glass.birs-weight-invalid", timeout=TIMEOUT_MS)
         assert save.is_disabled()
-        assert "material.glass" in page.locator(".birs-weight-errors").inner_text()
+        assert "Room has a glass wall" in page.locator(".birs-weight-errors").inner_text()
     shot(page, tmp_path, "refused")
     page.locator(".birs-weight-area-thresholds_m2 input").fill("100, 50")
     glass.fill("12")
@@ -230,6 +230,124 @@ def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(
         page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
         generate(page)
         assert path_weight(page) == before
+
+
+def test_the_weights_panel_and_the_legend_are_in_words(page: Any, tmp_path: Path) -> None:
+    panel = str(page.locator(".birs-right").inner_text())
+    for words in ("Room has a glass wall", "Door opens towards the robot (pull)", "Not scanned for 1–2 weeks",
+                  "Construction activity in the room (hazard)", "[m²]", "[days]"):  # fmt: skip
+        assert words in panel
+    for key in ("hyperedge.push", "scan.never", "warning.max_path_weight", "material.glass"):
+        assert key not in panel
+    legend = page.locator(".birs-legend")
+    assert "planned route" in legend.inner_text() and "robot" in legend.inner_text()
+    assert "ground truth" not in legend.inner_text() and "A* legs" not in legend.inner_text()
+    assert not page.locator(".birs-truth-toggle").is_visible()
+    expert = page.locator(".birs-expert input")
+    expert.click()
+    try:
+        page.wait_for_function(
+            "() => document.querySelector('.birs-legend').innerText.includes('A* legs')", timeout=TIMEOUT_MS
+        )
+        assert "ground truth" in legend.inner_text()
+        assert page.locator(".birs-truth-toggle").is_visible()
+        shot(page, tmp_path, "expert")
+    finally:
+        expert.click()
+    page.wait_for_function(
+        "() => !document.querySelector('.birs-legend').innerText.includes('A* legs')", timeout=TIMEOUT_MS
+    )
+    choose_destination(page, "CORRIDOR EST")
+    generate(page)
+    title = page.locator(".birs-path-1").get_attribute("title")
+    weight = page.locator(".birs-path-1").get_attribute("data-weight")
+    assert title is not None and title.startswith(f"the planned route, the cheapest: cost {weight} = ")
+    assert " for room sizes" in title  # the sum in words
+    assert "w_m" not in page.locator(".birs-summary").inner_text()
+
+
+def test_go_to_finds_a_lower_case_name_and_offers_the_candidates_of_an_ambiguous_one(
+    page: Any, tmp_path: Path
+) -> None:
+    field = page.locator(".birs-destination input")
+    field.fill("corridor est")
+    page.wait_for_function(
+        "() => document.querySelector('.birs-room-title')?.textContent === 'CORRIDOR EST'", timeout=TIMEOUT_MS
+    )
+    page.wait_for_function(
+        "() => document.querySelector('.birs-destination input').value === 'CORRIDOR EST'", timeout=TIMEOUT_MS
+    )
+    field.fill("corridor")
+    page.wait_for_selector(".birs-destination-partial", timeout=TIMEOUT_MS)
+    candidates = page.locator("button.birs-candidate")
+    assert sorted(candidates.all_inner_texts()) == ["CORRIDOR CENTRAL", "CORRIDOR EST", "CORRIDOR OUEST",
+                                                    "CORRIDOR VITRE"]  # fmt: skip
+    assert field.input_value() == "corridor"  # what was typed stays
+    shot(page, tmp_path, "candidates")
+    page.locator("button.birs-candidate", has_text="CORRIDOR VITRE").click()
+    page.wait_for_function(
+        "() => document.querySelector('.birs-room-title')?.textContent === 'CORRIDOR VITRE'",
+        timeout=TIMEOUT_MS,
+    )
+    assert page.locator("button.birs-candidate").count() == 0
+    field.fill("cuisine")
+    page.wait_for_selector(".birs-destination-none", timeout=TIMEOUT_MS)
+    assert "No room matches “cuisine”" in page.locator(".birs-destination-hint").inner_text()
+    page.locator("button.birs-generate").click()
+    page.wait_for_selector(".birs-plan-error", timeout=TIMEOUT_MS)
+    assert "choose a destination first" in page.locator(".birs-plan-error").inner_text()
+
+
+def test_no_request_leaves_the_machine(page: Any) -> None:
+    assert page.requests, "the page made no request at all"
+    local = ("http://127.0.0.1:", "ws://127.0.0.1:", "data:", "blob:")
+    assert [u for u in page.requests if not u.startswith(local)] == []
+    assert any(u.startswith("ws://127.0.0.1:") for u in page.requests)  # the kernel's websocket was seen
+
+
+def kernels(voila_pid: int) -> set[int]:
+    """The kernel processes of a Voila server (its children running ipykernel)."""
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            command = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        if int(stat.rsplit(")", 1)[1].split()[1]) == voila_pid and b"ipykernel" in command:
+            found.add(int(entry.name))
+    return found
+
+
+def test_a_closed_pages_kernel_is_shut_down_within_the_cull_timeout(
+    browser: Any, voila_process: tuple[str, Any], page: Any
+) -> None:
+    url, process = voila_process
+    deadline = time.monotonic() + 60
+    while len(kernels(process.pid)) < 2 and time.monotonic() < deadline:  # the module's page + the pool
+        time.sleep(0.5)
+    before = kernels(process.pid)
+    context = browser.new_context(viewport={"width": 1200, "height": 900})
+    second = context.new_page()
+    second.goto(url)
+    second.wait_for_selector(".birs-connection-online", timeout=60_000)
+    while len(kernels(process.pid)) <= len(before) and time.monotonic() < deadline + 60:  # the pool refills
+        time.sleep(0.5)
+    opened = kernels(process.pid)
+    assert len(opened) == len(before) + 1
+    context.close()
+    closed_at = time.monotonic()
+    limit = CULL_AFTER_S + 2 * CULL_EVERY_S + 15  # the timeout, the check interval, the kernel's shutdown
+    while len(kernels(process.pid)) > len(before) and time.monotonic() - closed_at < limit:
+        time.sleep(1.0)
+    after = kernels(process.pid)
+    assert len(after) == len(before), (
+        f"{len(after)} kernels {time.monotonic() - closed_at:.0f} s after closing"
+    )
+    assert page.locator(".birs-connection-online").count() == 1  # the open page keeps its kernel
+    assert after <= opened
 
 
 def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload(
