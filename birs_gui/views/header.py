@@ -150,6 +150,8 @@ class Header:
         self._offer(text, found.candidates, exact=found.exact)
         if found.room is not None and found.room != self.state.destination:
             self.choose(found.room)
+        elif found.room is not None:
+            self._on_destination()  # the same room, typed another way: show its label
         elif found.room is None and self.state.destination is not None:
             self._typing = True  # no room, or several: no destination until one is chosen
             try:

@@ -2,22 +2,38 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import re
 import signal
+import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
 from birs_core.cli import build_parser
-from birs_core.cli.dashboard import dashboard_environment, voila_command
-from birs_core.cli.demo import robot_command
+from birs_core.cli import demo as demo_cli
+from birs_core.cli.dashboard import (
+    CULL_AFTER_S,
+    DEFAULT_PORT,
+    DashboardError,
+    dashboard_environment,
+    serve_at,
+    voila_command,
+    voila_environment,
+)
+from birs_core.cli.demo import robot_command, robot_endpoint
 from tests.gui.processes import free_port, stop, wait_for_port
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(180)]
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def children(pid: int) -> list[int]:
@@ -58,6 +74,9 @@ def test_both_commands_are_registered_with_their_options() -> None:
 def test_voila_is_bound_to_localhost_and_told_where_the_robot_is() -> None:
     argv = voila_command(Path("nb.ipynb"), 8999)
     assert "--Voila.ip=127.0.0.1" in argv and "--port=8999" in argv and "--no-browser" in argv
+    assert "--Voila.port_retries=0" in argv  # Voila may not move to another port than the one printed
+    assert "--template=birs" in argv and "--Voila.token=" in argv
+    assert f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}" in argv
     env = dashboard_environment({"BIRS_ROBOT_ID": "old", "PATH": "/bin"}, connect="tcp/127.0.0.1:1",
                                 zenoh_config=None, robot_id=None)  # fmt: skip
     assert env == {"PATH": "/bin", "BIRS_ZENOH_CONNECT": "tcp/127.0.0.1:1"}
@@ -93,8 +112,11 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
                                 start_new_session=True, cwd=tmp_path)  # fmt: skip
     try:
         wait_for_port(port, 60.0, demo)
-        assert f"BIRS dashboard: http://127.0.0.1:{port}/" in log.read_text()
         wait_for_port(zenoh_port, 60.0, demo)
+        deadline = time.monotonic() + 60
+        while "BIRS dashboard:" not in log.read_text() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert f"BIRS dashboard: http://127.0.0.1:{port}/" in log.read_text()
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/voila/static/voila.js", timeout=30) as response:
             assert response.status == 200
         spawned = children(demo.pid)
@@ -107,3 +129,122 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         assert not [p for p in spawned if alive(p)]
     finally:
         stop(demo)
+
+
+@contextlib.contextmanager
+def listening(port: int) -> Iterator[bool]:
+    """Hold ``127.0.0.1:port`` with a listening socket; yields False when someone else holds it already."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as holder:
+        try:
+            holder.bind(("127.0.0.1", port))
+        except OSError:
+            yield False
+            return
+        holder.listen()
+        yield True
+
+
+def test_a_port_asked_for_and_taken_is_one_line_and_exit_code_2() -> None:
+    port = free_port()
+    with listening(port):
+        result = subprocess.run(
+            [sys.executable, "-m", "birs_core", "dashboard", "--port", str(port)],
+            capture_output=True, text=True, timeout=60, check=False,
+        )  # fmt: skip
+    assert result.returncode == 2
+    assert result.stderr.count("\n") == 1
+    assert f"port {port} on 127.0.0.1 is in use" in result.stderr and "--port" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_taken_zenoh_endpoint_asked_for_is_refused_and_the_default_gives_way(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    port = free_port()
+    with listening(port):
+        with pytest.raises(DashboardError, match=f"port {port} on 127.0.0.1 is in use"):
+            robot_endpoint(f"tcp/127.0.0.1:{port}")
+        monkeypatch.setattr(demo_cli, "DEFAULT_CONNECT", f"tcp/127.0.0.1:{port}")
+        endpoint, host, chosen = robot_endpoint(None)
+    assert host == "127.0.0.1" and chosen != port and endpoint == f"tcp/127.0.0.1:{chosen}"
+    assert f"port {port} is in use" in capsys.readouterr().err
+    with pytest.raises(DashboardError, match="expected tcp/HOST:PORT"):
+        robot_endpoint("udp/1.2.3.4")
+
+
+def test_beyond_loopback_the_dashboard_needs_a_token_that_the_url_carries() -> None:
+    local = serve_at("127.0.0.1", 8866)
+    assert local.token == "" and local.url == "http://127.0.0.1:8866/"
+    site = serve_at("192.0.2.7", 8866)
+    assert len(site.token) >= 32 and site.url == f"http://192.0.2.7:8866/?token={site.token}"
+    assert serve_at("192.0.2.7", 8866).token != site.token  # fresh each time
+    argv = voila_command(Path("nb.ipynb"), 8866, ip="192.0.2.7", token=site.token)
+    assert f"--Voila.token={site.token}" in argv and "--Voila.ip=192.0.2.7" in argv
+
+
+def test_voila_refuses_a_request_without_the_token(tmp_path: Path) -> None:
+    port = free_port()
+    token = serve_at("192.0.2.7", port).token
+    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": f"tcp/127.0.0.1:{free_port()}"})
+    argv = voila_command(
+        REPO / "notebooks" / "dashboard.ipynb", port, token=token
+    )  # on loopback: tests stay here
+    with (tmp_path / "voila.log").open("wb") as log:
+        voila = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                 start_new_session=True)  # fmt: skip
+    try:
+        wait_for_port(port, 60.0, voila)
+        static = f"http://127.0.0.1:{port}/voila/static/voila.js"
+        with urllib.request.urlopen(f"{static}?token={token}", timeout=30) as response:
+            assert response.status == 200
+        opener = urllib.request.build_opener(NoRedirect)
+        with pytest.raises(urllib.error.HTTPError) as refused:
+            opener.open(f"http://127.0.0.1:{port}/", timeout=30)
+        refused.value.close()
+        assert refused.value.code in (302, 401, 403)
+        with pytest.raises(urllib.error.HTTPError) as wrong:
+            opener.open(f"http://127.0.0.1:{port}/?token=not-{token}", timeout=30)
+        wrong.value.close()
+        assert wrong.value.code in (302, 401, 403)
+    finally:
+        stop(voila)
+
+
+class NoRedirect(urllib.request.HTTPRedirectHandler):
+    """Report a redirect (to a login page) as what it is."""
+
+    def redirect_request(self, *args: object, **kwargs: object) -> None:
+        return None
+
+
+def test_with_the_default_port_taken_the_demo_prints_a_url_that_answers_once_the_robot_is_up(
+    tmp_path: Path,
+) -> None:
+    zenoh_port = free_port()
+    log = tmp_path / "demo.log"
+    with listening(DEFAULT_PORT):  # taken: by us, or already by another dashboard
+        with log.open("wb") as out:
+            demo = subprocess.Popen(
+                [sys.executable, "-m", "birs_core", "demo", "--endpoint", f"tcp/127.0.0.1:{zenoh_port}"],
+                stdout=out, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True, cwd=tmp_path,
+            )  # fmt: skip
+        try:
+            deadline = time.monotonic() + 120
+            while "BIRS dashboard:" not in log.read_text() and time.monotonic() < deadline:
+                assert demo.poll() is None, log.read_text()
+                time.sleep(0.5)
+            text = log.read_text()
+            printed = re.findall(r"BIRS dashboard: (http://127\.0\.0\.1:(\d+)/)", text)
+            assert len(printed) == 1, text
+            url, port = printed[0]
+            assert int(port) != DEFAULT_PORT
+            assert f"port {DEFAULT_PORT} is in use" in text
+            assert "site status of" in text
+            assert text.index("serving birs/") < text.index("BIRS dashboard:")  # printed once the robot is up
+            with urllib.request.urlopen(url, timeout=60) as response:
+                assert response.status == 200
+                page = response.read().decode("utf-8", "replace")
+            assert "dashboard.ipynb" in page or "voila" in page.lower()
+            assert "cdn.jsdelivr.net" not in page  # no Font Awesome from a CDN
+        finally:
+            stop(demo)

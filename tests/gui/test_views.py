@@ -392,8 +392,11 @@ def test_the_weight_editor_speaks_in_words_and_shows_file_keys_only_to_experts(
 
 
 @pytest.mark.parametrize("typed", ["corridor est", "CORRIDOR EST", "  Corridor   Est "])
-def test_go_to_accepts_any_case(app: tuple[App, DashboardState, Recorder], typed: str) -> None:
+@pytest.mark.parametrize("twice", [False, True])
+def test_go_to_accepts_any_case(app: tuple[App, DashboardState, Recorder], typed: str, twice: bool) -> None:
     application, state, _ = app
+    if twice:  # the destination already, typed again another way
+        application.header.destination.value = "CORRIDOR EST"
     application.header.destination.value = typed
     assert state.destination == gid(state, "CORRIDOR EST")
     assert application.header.destination.value == "CORRIDOR EST"
