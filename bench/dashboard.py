@@ -34,7 +34,7 @@ from pathlib import Path
 import zenoh
 from playwright.sync_api import Page, sync_playwright
 
-from birs_core.cli.dashboard import voila_command
+from birs_core.cli.dashboard import voila_command, voila_environment
 from birs_core.protocol import keys
 
 REPO = Path(__file__).resolve().parents[1]
@@ -112,7 +112,7 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
                    "source": BARE_MAP}],
         "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
         "nbformat": 4, "nbformat_minor": 5}), encoding="utf-8")  # fmt: skip
-    env = {**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal"}
+    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal"})
     robot_argv = [sys.executable, "-m", "birs_core", "robot", "--listen", endpoint,
                   "--site", str(folder / "site.json")]  # fmt: skip
     conf = zenoh.Config()

@@ -14,6 +14,7 @@ import urllib.error
 import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -218,7 +219,7 @@ class NoRedirect(urllib.request.HTTPRedirectHandler):
 
 
 def test_with_the_default_port_taken_the_demo_prints_a_url_that_answers_once_the_robot_is_up(
-    tmp_path: Path,
+    tmp_path: Path, browser: Any
 ) -> None:
     zenoh_port = free_port()
     log = tmp_path / "demo.log"
@@ -246,5 +247,13 @@ def test_with_the_default_port_taken_the_demo_prints_a_url_that_answers_once_the
                 page = response.read().decode("utf-8", "replace")
             assert "dashboard.ipynb" in page or "voila" in page.lower()
             assert "cdn.jsdelivr.net" not in page  # no Font Awesome from a CDN
+            context = browser.new_context()
+            try:
+                tab = context.new_page()
+                tab.goto(url)  # the dashboard itself, in Chromium, from the printed URL
+                tab.wait_for_selector(".birs-connection-online", timeout=90_000)
+                tab.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=60_000)
+            finally:
+                context.close()
         finally:
             stop(demo)
