@@ -10,10 +10,11 @@ from pathlib import Path
 import pytest
 import zenoh
 
+from birs_core.protocol import keys
+from birs_core.protocol.weights import WeightsConfig
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.node import RobotNode
 from birs_core.robot.node import zenoh_config as robot_zenoh_config
-from birs_core.topology.weights import WeightsConfig
 from birs_gui.client import RobotClient, zenoh_config
 from birs_gui.config import DashboardConfig
 from birs_gui.state import DashboardState
@@ -89,6 +90,28 @@ def test_the_client_follows_the_robot_and_its_saves_are_acknowledged(node: tuple
         client.request_plan("NO SUCH ROOM")
         until(lambda: state.plan_error != "")
         assert "NO SUCH ROOM" in state.plan_error
+
+
+def test_the_robot_refuses_a_weight_too_large_to_add_up_naming_the_field(node: tuple[RobotNode, str]) -> None:
+    _, endpoint = node
+    conf = zenoh_config(DashboardConfig(connect=endpoint))
+    events: list[dict[str, object]] = []
+    with zenoh.open(conf) as session:
+        session.declare_subscriber(
+            keys.events("jackal"), lambda s: events.append(json.loads(s.payload.to_bytes()))
+        )
+        time.sleep(0.5)  # the subscription reaches the robot
+        payload = b'{"v": 1, "id": "huge", "weights": {"material": {"glass": 1e308}}}'
+        deadline = time.monotonic() + 20
+        while not any(e["id"] == "huge" for e in events) and time.monotonic() < deadline:
+            session.put(keys.cmd("jackal", "weights"), payload)
+            time.sleep(0.5)
+        answer = next(e for e in events if e["id"] == "huge")
+        assert answer["kind"] == "error" and answer["command"] == "weights"
+        assert answer["field"] == "weights.material.glass"
+        assert "overflow" in str(answer["message"])
+        reply = next(iter(session.get(keys.weights("jackal"), timeout=10.0)))
+        assert json.loads(reply.ok.payload.to_bytes())["weights"]["material"]["glass"] == 12.0  # unchanged
 
 
 def test_the_client_shows_offline_when_the_robot_undeclares_its_token(node: tuple[RobotNode, str]) -> None:
