@@ -26,7 +26,7 @@ from birs_core.protocol.messages import (
     Status,
     WeightsJson,
 )
-from birs_gui.weights_form import config_from_json
+from birs_core.protocol.weights import config_from_tables
 
 __all__ = ["DashboardState"]
 
@@ -61,6 +61,7 @@ class DashboardState(t.HasTraits):
     weights_state = t.Unicode("", help="the weight editor's feedback: saving..., saved, or the error")
     weights_pending = t.Unicode(None, allow_none=True, help="id of the weights command awaiting its ack")
     show_truth = t.Bool(False, help="draw the simulator's ground truth beside the AMCL estimate")
+    expert = t.Bool(False, help="show what only a robotics engineer needs: A* legs, ground truth, file keys")
     today = t.Instance(dt.date, help="the reference date of scan ages")
 
     @t.default("today")
@@ -99,7 +100,7 @@ class DashboardState(t.HasTraits):
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
         weights = cast(WeightsJson | None, self.weights) or {}
-        return float(config_from_json(weights).scan_thresholds_days[-1])
+        return float(config_from_tables(weights).scan_thresholds_days[-1])
 
     # -- writing (from the client) -----------------------------------------------------------
 

@@ -1,9 +1,8 @@
 """The map and the plans as networkx graphs and JSON documents, for users and the command line.
 
-JSON documents are plain dicts typed by the ``TypedDict`` schemas below (``json.dumps`` them);
-``birs plan --json`` prints a :class:`PlanJson`. A path's storey changes have their document
-(:func:`storey_change_to_json`) but are not in :class:`PathJson` yet: the robot protocol's
-``plan_reply`` schema fixes that shape, and the lift missions will extend both together.
+JSON documents are plain dicts typed by ``TypedDict`` schemas (``json.dumps`` them): those that
+travel to the dashboard are the protocol's (``protocol.documents``, re-exported here), the whole
+map's are below; ``birs plan --json`` prints a :class:`PlanJson`.
 """
 
 from __future__ import annotations
@@ -13,6 +12,7 @@ from typing import TypedDict
 
 import networkx as nx
 
+from birs_core.protocol.documents import HyperEdgeJson, NodeJson, PathJson, PlanJson, WallJson, WarningJson
 from birs_core.topology.hypergraph import HyperEdge, Hypergraph
 from birs_core.topology.planner import Plan, SemanticPath, StoreyChange
 from birs_core.topology.weights import Weights
@@ -24,6 +24,7 @@ __all__ = [
     "PathJson",
     "PlanJson",
     "StoreyChangeJson",
+    "WallJson",
     "WarningJson",
     "hypergraph_to_json",
     "path_to_json",
@@ -31,16 +32,6 @@ __all__ = [
     "storey_change_to_json",
     "to_networkx",
 ]
-
-
-class HyperEdgeJson(TypedDict):
-    """A hyperedge on a path."""
-
-    kind: str  # door | passage | vertical
-    global_id: str | None  # None for a passage
-    name: str
-    center: list[float]  # [x, y] [m]
-    push: bool | None  # doors: true push, false pull, null neutral; null off doors
 
 
 class StoreyChangeJson(TypedDict):
@@ -57,59 +48,6 @@ class StoreyChangeJson(TypedDict):
     enter: list[float]  # [x, y] [m]: the lift door on the storey left
     leave: list[float]  # [x, y] [m]: where the robot gets off
     message: str  # "take the robot to Erdgeschoss by lift A"
-
-
-class WarningJson(TypedDict):
-    """The planner's warning."""
-
-    active: bool
-    message: str
-    rooms: list[str]  # display names
-
-
-class PathJson(TypedDict):
-    """One path of a plan."""
-
-    rooms: list[str]  # display names
-    room_ids: list[str]  # GlobalIds
-    hyperedges: list[HyperEdgeJson]
-    waypoints: list[list[float]]  # [[x, y], ...] [m]
-    total_weight: float
-    breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
-    warning: WarningJson
-
-
-class PlanJson(PathJson):
-    """The optimal path, and the alternatives to it (paths 2..k)."""
-
-    alternatives: list[PathJson]
-
-
-class WallJson(TypedDict):
-    """A bounding wall of a node."""
-
-    global_id: str
-    name: str
-    ifc_class: str
-    materials: list[str]
-    is_glass: bool
-
-
-class NodeJson(TypedDict):
-    """A node of the map with every attribute it carries."""
-
-    global_id: str
-    name: str
-    long_name: str | None
-    display_name: str
-    storey: str | None
-    center: list[float]  # [x, y] [m]
-    area_m2: float
-    walls: list[WallJson]
-    has_glass: bool
-    last_scan_date: str | None  # YYYY-MM-DD
-    hazard: bool
-    hazard_description: str
 
 
 class ArcJson(TypedDict):
