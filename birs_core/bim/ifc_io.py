@@ -136,12 +136,13 @@ class _Reader:
         parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
         to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
-        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress)
+        storeys = self._storeys()
+        floors = [s.elevation for s in storeys]
+        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
         # a door whose own geometry fails is located from the opening it fills
         failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-        meshes.update(triangulate(ifc, failed, self.options.threads))
+        meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
 
-        storeys = self._storeys()
         walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
         spaces = self._spaces(spaces_ifc, meshes)
         if not spaces:

@@ -16,10 +16,14 @@ def load_building(
     path: Path | str,
     options: ExtractOptions | None = None,
     progress: Callable[[int, int], None] | None = None,
+    *,
+    cache: bool = True,
 ) -> Building:
     """Read ``path`` as a BIRS XML database (``.xml``) or else as IFC.
 
-    ``progress(done, total)`` is called while IFC geometry is processed.
+    An IFC model comes from the per-user cache (:mod:`birs_core.bim.cache`) when this file's
+    content was read before by this version of BIRS with these options, unless ``cache`` is
+    False. ``progress(done, total)`` is called while IFC geometry is processed.
     """
     path = Path(path)
     if not path.exists():
@@ -32,4 +36,9 @@ def load_building(
         return read_building_xml(path)
     from birs_core.bim.ifc_io import read_building
 
-    return read_building(path, options=options, progress=progress)
+    options = options or ExtractOptions()
+    if not cache:
+        return read_building(path, options=options, progress=progress)
+    from birs_core.bim.cache import cached_building
+
+    return cached_building(path, repr(options), lambda: read_building(path, options=options, progress=progress))

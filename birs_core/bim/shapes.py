@@ -3,18 +3,38 @@
 Only the listed elements are meshed, and without opening subtractions: a footprint does not
 need the holes of windows and doors (door openings are cleared by the metric map from the
 doors themselves), and the booleans are what makes a naive full iteration slow.
+
+Meshing runs in up to three passes, because a plan footprint and a height range are all BIRS
+reads from a body (profiled on the shared models: Open CASCADE spent 0.8 s of AC20-Institute's
+1.5 s of meshing on ten walls clipped by the roof, and 4 s of xbim House on doors it then fails):
+
+1. CGAL's simple kernel (``cgal-simple``: extrusions and boundary representations, no solid
+   booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
+   Open CASCADE, with the same footprint and height range on every shared model;
+2. what it cannot build (walls clipped by a roof, some mullions) goes to Open CASCADE with
+   boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
+   its footprint unchanged on every shared model, only its top is too high;
+3. a body from pass 2 whose unclipped height crosses a storey floor above its base (where a too
+   high top would make it block the next storey's height band) is meshed exactly.
+
+ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
+sets up both kernels for every element.
 """
 
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import ifcopenshell
 import ifcopenshell.geom
 import numpy as np
 import numpy.typing as npt
+
+FAST_KERNEL = "cgal-simple"
+EXACT_KERNEL = "opencascade"
+FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -23,6 +43,7 @@ class Mesh:
 
     verts: npt.NDArray[np.float64]
     faces: npt.NDArray[np.int64]
+    unclipped: bool = False  # boolean results were skipped: the footprint is right, the top may be high
 
     @property
     def z_range(self) -> tuple[float, float]:
@@ -30,16 +51,19 @@ class Mesh:
         return float(self.verts[:, 2].min()), float(self.verts[:, 2].max())
 
 
-def geometry_settings() -> ifcopenshell.geom.settings:
+def geometry_settings(*, booleans: bool = True) -> ifcopenshell.geom.settings:
     """World coordinates in metres, triangulated, no opening booleans, no vertex welding.
 
     Welding costs a third of the meshing time and footprints do not need it: they snap
-    coordinates before their union (``geometry.mesh_footprint``).
+    coordinates before their union (``geometry.mesh_footprint``). Without ``booleans`` the
+    first operand of every boolean result stands for the result.
     """
     settings = ifcopenshell.geom.settings()
     settings.set("use-world-coords", True)
     settings.set("disable-opening-subtractions", True)
     settings.set("weld-vertices", False)
+    if not booleans:
+        settings.set("disable-boolean-result", True)
     return settings
 
 
@@ -48,31 +72,71 @@ def triangulate(
     elements: Iterable[ifcopenshell.entity_instance],
     threads: int = 0,
     progress: Callable[[int, int], None] | None = None,
+    storey_elevations: Sequence[float] = (),
 ) -> dict[str, Mesh]:
     """Mesh ``elements``; returns GlobalId → Mesh for every element whose geometry succeeded.
 
     Elements without a body, or whose geometry ifcopenshell cannot build, are simply absent: the
-    caller decides what a missing shape means for that class.
+    caller decides what a missing shape means for that class. ``storey_elevations`` [m] decide
+    which bodies whose booleans were skipped are meshed exactly (pass 3 above).
     """
     chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
     total = len(chosen)
     meshes: dict[str, Mesh] = {}
-    if not chosen:
-        return meshes
-    iterator = ifcopenshell.geom.iterator(
-        geometry_settings(), ifc, threads or multiprocessing.cpu_count(), include=chosen
-    )
+    threads = threads or multiprocessing.cpu_count()
+
+    def report(done: int) -> None:
+        if progress is not None:
+            progress(done, total)
+
+    _mesh_into(meshes, ifc, chosen, threads, FAST_KERNEL, geometry_settings(), report)
+    rest = [e for e in chosen if e.GlobalId not in meshes]
+    _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
+    floors = np.asarray(storey_elevations, dtype=np.float64)
+    refine = [
+        e
+        for e in rest
+        if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)
+    ]
+    exact: dict[str, Mesh] = {}
+    _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, geometry_settings(), lambda _: None)
+    meshes.update(exact)
+    return meshes
+
+
+def crosses_storey(z_range: tuple[float, float], floors: npt.NDArray[np.float64]) -> bool:
+    """Whether a body spanning ``z_range`` [m] reaches over a storey floor above its base.
+
+    >>> crosses_storey((0.0, 4.0), np.array([0.0, 3.0])), crosses_storey((0.0, 2.9), np.array([0.0, 3.0]))
+    (True, False)
+    """
+    low, high = z_range
+    return bool(np.any((floors > low + FLOOR_TOLERANCE) & (floors < high)))
+
+
+def _mesh_into(
+    meshes: dict[str, Mesh],
+    ifc: ifcopenshell.file,
+    elements: list[ifcopenshell.entity_instance],
+    threads: int,
+    kernel: str,
+    settings: ifcopenshell.geom.settings,
+    report: Callable[[int], None],
+) -> None:
+    """Add the meshes of ``elements`` that ``kernel`` can build to ``meshes``."""
+    if not elements:
+        return
+    unclipped = bool(settings.get("disable-boolean-result"))
+    iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
     if not iterator.initialize():
-        return meshes
+        return
     while True:
         shape = iterator.get()
         geometry = shape.geometry
         verts = np.asarray(geometry.verts, dtype=np.float64).reshape(-1, 3)
         faces = np.asarray(geometry.faces, dtype=np.int64).reshape(-1, 3)
         if len(verts):
-            meshes[shape.guid] = Mesh(verts, faces)
-        if progress is not None:
-            progress(len(meshes), total)
+            meshes[shape.guid] = Mesh(verts, faces, unclipped)
+        report(len(meshes))
         if not iterator.next():
             break
-    return meshes

@@ -9,16 +9,17 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from birs_core.bim.model import Storey
+from birs_core.bim.model import Building, Storey
 from birs_core.cli.common import add_model_argument, open_model
 from birs_core.mapping.errors import EmptyStoreyError
-from birs_core.mapping.map_server import write_map, write_preview
-from birs_core.mapping.preview import render_preview
 from birs_core.mapping.rasterize import GridConfig, find_storey, rasterize_storey
+
+__all__ = ["drivable_model", "register", "run", "storey_stems"]
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -59,10 +60,14 @@ def run(args: argparse.Namespace) -> int:
     config = GridConfig(
         resolution=args.resolution, band_min=args.band[0], band_max=args.band[1], furniture=args.furniture
     )
-    _, building = open_model(args)
+    from birs_core.mapping.map_server import write_map, write_preview  # PyYAML, Pillow: only when mapping
+    from birs_core.mapping.preview import render_preview
+
+    path, building = open_model(args)
+    start = time.perf_counter()
+    building = drivable_model(path, building, config)
     storeys = (find_storey(building, args.storey),) if args.storey else building.storeys
     stems = storey_stems(building.storeys)
-    start = time.perf_counter()
     for storey in storeys:
         tic = time.perf_counter()
         try:
@@ -83,6 +88,20 @@ def run(args: argparse.Namespace) -> int:
         )
     print(f"total {time.perf_counter() - start:.3f} s")
     return 0
+
+
+def drivable_model(path: Path, building: Building, grid_config: GridConfig | None = None) -> Building:
+    """``building`` (read from ``path``) without the doors and passages the robot cannot drive.
+
+    Each removal, and each room centre moved onto the floor its doors reach, is a warning on
+    stderr (``birs_core.mapping.drivable``); the result comes from the model cache when it can.
+    """
+    from birs_core.mapping.drivable import cached_drivable_building
+
+    checked = cached_drivable_building(path, building, grid_config)
+    for note in checked.warnings:
+        print(f"birs: warning: {note}", file=sys.stderr)
+    return checked.building
 
 
 def storey_stems(storeys: Sequence[Storey]) -> dict[str, str]:

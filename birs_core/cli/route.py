@@ -12,6 +12,7 @@ from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status
 from birs_core.bim.site_status import effective_status, with_hazard, with_scan
 from birs_core.cli.common import open_model
+from birs_core.cli.map import drivable_model
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
@@ -107,6 +108,7 @@ def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Build
     """Read the model and plan between ``--from`` and ``--to`` with the weights and site status asked for."""
     weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
     path, building = open_model(args)
+    building = drivable_model(path, building)  # only doors and passages the robot can drive
     site_file = default_site_path(path) if args.site is None else args.site
     scans = getattr(args, "scanned", [])
     status = site_status(building, site_file, args.hazard, scans, explicit=args.site is not None)

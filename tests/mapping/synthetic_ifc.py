@@ -1,0 +1,190 @@
+"""Small synthetic IFC buildings for the metric-map tests, written with ``ifcopenshell.api``.
+
+Every body is an axis-aligned box or an extruded polygon in world coordinates [m] on one storey
+at elevation 0, so a test reads like its plan. Doors and glazing fill openings that void their
+host walls (IfcRelVoidsElement / IfcRelFillsElement), as Revit and ArchiCAD export them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.api.aggregate
+import ifcopenshell.api.context
+import ifcopenshell.api.feature
+import ifcopenshell.api.geometry
+import ifcopenshell.api.material
+import ifcopenshell.api.project
+import ifcopenshell.api.root
+import ifcopenshell.api.spatial
+import ifcopenshell.api.unit
+import numpy as np
+
+Box = tuple[float, float, float, float]  # min x, min y, max x, max y [m]
+
+
+class PlanModel:
+    """One storey of walls, spaces, doors and glazing, built up call by call."""
+
+    def __init__(self, name: str = "Synthetic") -> None:
+        ifc = ifcopenshell.api.project.create_file(version="IFC4")
+        self.ifc = ifc
+        project = ifcopenshell.api.root.create_entity(ifc, ifc_class="IfcProject", name=name)
+        length = ifcopenshell.api.unit.add_si_unit(ifc, unit_type="LENGTHUNIT")
+        ifcopenshell.api.unit.assign_unit(ifc, units=[length])
+        model = ifcopenshell.api.context.add_context(ifc, context_type="Model")
+        self.body = ifcopenshell.api.context.add_context(
+            ifc, context_type="Model", context_identifier="Body", target_view="MODEL_VIEW", parent=model
+        )
+        site = ifcopenshell.api.root.create_entity(ifc, ifc_class="IfcSite", name="Site")
+        building = ifcopenshell.api.root.create_entity(ifc, ifc_class="IfcBuilding", name=name)
+        self.storey = ifcopenshell.api.root.create_entity(ifc, ifc_class="IfcBuildingStorey", name="Ground")
+        ifcopenshell.api.aggregate.assign_object(ifc, relating_object=project, products=[site])
+        ifcopenshell.api.aggregate.assign_object(ifc, relating_object=site, products=[building])
+        ifcopenshell.api.aggregate.assign_object(ifc, relating_object=building, products=[self.storey])
+        self.glass = ifcopenshell.api.material.add_material(ifc, name="Glass")
+        self.aluminium = ifcopenshell.api.material.add_material(ifc, name="Aluminium")
+
+    # -- geometry -----------------------------------------------------------------------
+
+    def _solid(self, points: Sequence[tuple[float, float]], z: tuple[float, float]) -> ifcopenshell.entity_instance:
+        ifc = self.ifc
+        ring = [ifc.createIfcCartesianPoint((float(x), float(y))) for x, y in points]
+        profile = ifc.createIfcArbitraryClosedProfileDef("AREA", None, ifc.createIfcPolyline([*ring, ring[0]]))
+        position = ifc.createIfcAxis2Placement3D(ifc.createIfcCartesianPoint((0.0, 0.0, float(z[0]))))
+        solid = ifc.createIfcExtrudedAreaSolid(
+            profile, position, ifc.createIfcDirection((0.0, 0.0, 1.0)), float(z[1] - z[0])
+        )
+        return ifc.createIfcShapeRepresentation(self.body, "Body", "SweptSolid", [solid])
+
+    def _element(
+        self,
+        ifc_class: str,
+        name: str,
+        points: Sequence[tuple[float, float]],
+        z: tuple[float, float],
+        *,
+        contained: bool = True,
+        matrix: np.ndarray | None = None,
+    ) -> ifcopenshell.entity_instance:
+        element = ifcopenshell.api.root.create_entity(self.ifc, ifc_class=ifc_class, name=name)
+        ifcopenshell.api.geometry.edit_object_placement(
+            self.ifc, product=element, matrix=np.eye(4) if matrix is None else matrix
+        )
+        ifcopenshell.api.geometry.assign_representation(
+            self.ifc, product=element, representation=self._solid(points, z)
+        )
+        if contained:
+            ifcopenshell.api.spatial.assign_container(self.ifc, relating_structure=self.storey, products=[element])
+        return element
+
+    # -- building elements -----------------------------------------------------------------
+
+    def wall(self, name: str, box: Box, height: float = 3.0) -> ifcopenshell.entity_instance:
+        """An opaque wall filling ``box`` from the floor to ``height`` [m]."""
+        return self._element("IfcWall", name, _corners(box), (0.0, height))
+
+    def space(self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0) -> ifcopenshell.entity_instance:
+        """An IfcSpace whose footprint is the polygon ``outline`` [m]."""
+        space = ifcopenshell.api.root.create_entity(self.ifc, ifc_class="IfcSpace", name=name)
+        ifcopenshell.api.aggregate.assign_object(self.ifc, relating_object=self.storey, products=[space])
+        ifcopenshell.api.geometry.edit_object_placement(self.ifc, product=space, matrix=np.eye(4))
+        ifcopenshell.api.geometry.assign_representation(
+            self.ifc, product=space, representation=self._solid(outline, (0.0, height))
+        )
+        return space
+
+    def opening(self, host: ifcopenshell.entity_instance, name: str, box: Box, z: tuple[float, float]) -> ifcopenshell.entity_instance:
+        """An IfcOpeningElement voiding ``host`` over ``box`` and heights ``z`` [m]."""
+        opening = self._element("IfcOpeningElement", name, _corners(box), z, contained=False)
+        ifcopenshell.api.feature.add_feature(self.ifc, feature=opening, element=host)
+        return opening
+
+    def door(
+        self,
+        host: ifcopenshell.entity_instance,
+        name: str,
+        center: tuple[float, float],
+        width: float,
+        thickness: float,
+        along_x: bool,
+    ) -> ifcopenshell.entity_instance:
+        """A 2.1 m door of ``width`` [m] in the wall ``host`` of ``thickness`` [m], filling its opening."""
+        cx, cy = center
+        hw, ht = width / 2, thickness / 2 + 0.05
+        box = (cx - hw, cy - ht, cx + hw, cy + ht) if along_x else (cx - ht, cy - hw, cx + ht, cy + hw)
+        opening = self.opening(host, f"Opening {name}", box, (0.0, 2.1))
+        x_axis = np.array([1.0, 0.0]) if along_x else np.array([0.0, 1.0])
+        normal = np.array([-x_axis[1], x_axis[0]])
+        corner = np.asarray(center) - hw * x_axis - thickness / 2 * normal
+        matrix = np.eye(4)
+        matrix[:2, 0], matrix[:2, 1], matrix[:2, 3] = x_axis, normal, corner
+        door = self._element(
+            "IfcDoor", name, [(0.0, 0.0), (width, 0.0), (width, thickness), (0.0, thickness)], (0.0, 2.1), matrix=matrix
+        )
+        door.OverallWidth, door.OverallHeight = width, 2.1
+        ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=door)
+        return door
+
+    def curtain_wall(self, host: ifcopenshell.entity_instance | None, name: str, box: Box, *, fill: bool = True) -> ifcopenshell.entity_instance:
+        """A curtain wall of one glass plate between two mullions over ``box``, floor to 3 m.
+
+        With ``host`` it sits in an opening cut through that wall over ``box``, filling it when ``fill``.
+        """
+        along_x = box[2] - box[0] >= box[3] - box[1]
+        curtain = ifcopenshell.api.root.create_entity(self.ifc, ifc_class="IfcCurtainWall", name=name)
+        ifcopenshell.api.spatial.assign_container(self.ifc, relating_structure=self.storey, products=[curtain])
+        ifcopenshell.api.geometry.edit_object_placement(self.ifc, product=curtain, matrix=np.eye(4))
+        x0, y0, x1, y1 = box
+        m = 0.05  # mullion size along the facade [m]
+        if along_x:
+            mid = (y0 + y1) / 2
+            pieces = [
+                ("IfcMember", (x0, y0, x0 + m, y1)),
+                ("IfcPlate", (x0 + m, mid - 0.01, x1 - m, mid + 0.01)),
+                ("IfcMember", (x1 - m, y0, x1, y1)),
+            ]
+        else:
+            mid = (x0 + x1) / 2
+            pieces = [
+                ("IfcMember", (x0, y0, x1, y0 + m)),
+                ("IfcPlate", (mid - 0.01, y0 + m, mid + 0.01, y1 - m)),
+                ("IfcMember", (x0, y1 - m, x1, y1)),
+            ]
+        for i, (ifc_class, piece) in enumerate(pieces):
+            part = self._element(ifc_class, f"{name} part {i}", _corners(piece), (0.0, 3.0), contained=False)
+            ifcopenshell.api.aggregate.assign_object(self.ifc, relating_object=curtain, products=[part])
+            material = self.glass if ifc_class == "IfcPlate" else self.aluminium
+            ifcopenshell.api.material.assign_material(self.ifc, products=[part], type="IfcMaterial", material=material)
+        if host is not None:
+            opening = self.opening(host, f"Opening {name}", box, (0.0, 3.0))
+            if fill:
+                ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=curtain)
+        return curtain
+
+    def window(
+        self, host: ifcopenshell.entity_instance, name: str, box: Box, z: tuple[float, float]
+    ) -> ifcopenshell.entity_instance:
+        """A glazed window over ``box`` and heights ``z`` [m], filling an opening of ``host``."""
+        opening = self.opening(host, f"Opening {name}", box, z)
+        window = self._element("IfcWindow", name, _corners(box), z)
+        ifcopenshell.api.material.assign_material(self.ifc, products=[window], type="IfcMaterial", material=self.glass)
+        ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=window)
+        return window
+
+    def write(self, path: Path) -> Path:
+        """Write the model as IFC-SPF to ``path``."""
+        self.ifc.write(str(path))
+        return path
+
+
+def _corners(box: Box) -> list[tuple[float, float]]:
+    x0, y0, x1, y1 = box
+    return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
+def rectangle(x0: float, y0: float, x1: float, y1: float) -> list[tuple[float, float]]:
+    """A space outline [m]."""
+    return _corners((x0, y0, x1, y1))
