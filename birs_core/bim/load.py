@@ -34,11 +34,15 @@ def load_building(
         from birs_core.bim.xml_db import read_building_xml
 
         return read_building_xml(path)
-    from birs_core.bim.ifc_io import read_building
-
     options = options or ExtractOptions()
-    if not cache:
+
+    def extract() -> Building:
+        from birs_core.bim.ifc_io import read_building  # ifcopenshell: 0.2 s to import, not on a cache hit
+
         return read_building(path, options=options, progress=progress)
+
+    if not cache:
+        return extract()
     from birs_core.bim.cache import cached_building
 
-    return cached_building(path, repr(options), lambda: read_building(path, options=options, progress=progress))
+    return cached_building(path, repr(options), extract)

@@ -31,23 +31,29 @@ COMMAND_MODULES = (
 """Subcommand modules, in the order ``birs --help`` lists them."""
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every subcommand registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser with every subcommand registered, or only ``command`` when it names one.
+
+    Each command module imports its stages (robot, dashboard, IFC writing: half a second in all),
+    so ``main`` registers only the command it runs; ``birs --help`` and typos get them all.
+    """
     parser = argparse.ArgumentParser(
         prog="birs",
         description="Building Information Robotic System: send a robot to a room by name.",
     )
     parser.add_argument("--version", action="version", version=f"birs {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name in COMMAND_MODULES:
+    only = f"{__name__}.{command}"
+    for name in (only,) if only in COMMAND_MODULES else COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one ``birs`` command; returns the process exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(words[0] if words else None)
+    args = parser.parse_args(words)
     try:
         code: int = args.func(args)
     except BirsError as exc:

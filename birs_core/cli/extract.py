@@ -9,7 +9,6 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from birs_core.bim.json_view import building_json
 from birs_core.bim.model import OUTSIDE, Building
 from birs_core.cli.common import add_extract_options, add_model_argument, open_model
 
@@ -70,6 +69,8 @@ def run(args: argparse.Namespace) -> int:
 
         write_building(building, args.output)
     if args.json:
+        from birs_core.bim.json_view import building_json
+
         json.dump(building_json(building), sys.stdout, ensure_ascii=False, indent=1)
         sys.stdout.write("\n")
     else:

@@ -38,7 +38,6 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from birs_core.bim.model import OUTSIDE, Building, Door, Space
 from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostmapConfig, inflate
@@ -181,6 +180,8 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
             result.claimed.setdefault(o.global_id, set()).update((o.a, o.b))
     if not openings and not spaces:
         return result
+    from scipy import ndimage  # 0.2 s to import: not on the path of a cached check
+
     cost = inflate(grid, config.costmap).cost
     drivable = (cost < config.lethal_threshold) & (cost != NO_INFORMATION)
     labels, _ = ndimage.label(drivable)  # 4-connected pieces of drivable floor
@@ -231,9 +232,11 @@ def _openings(building: Building, grid: OccupancyGrid, spaces: Mapping[str, Spac
     for door in storey_doors(building, storey):
         sides = [s for s in dict.fromkeys(door.connects) if s in spaces and s != OUTSIDE]
         label = f"door {door.name}" + ("" if door.name == door.global_id else f" [{door.global_id}]")
-        for k, a in enumerate(sides):
-            for b in sides[k + 1 :]:
-                found.append(_Opening(door.global_id, label, a, b, door.center, door.width))
+        found.extend(
+            _Opening(door.global_id, label, a, b, door.center, door.width)
+            for k, a in enumerate(sides)
+            for b in sides[k + 1 :]
+        )
     for passage in building.passages:
         a, b = passage.spaces
         if a in spaces and b in spaces and a != b:
@@ -290,6 +293,8 @@ def _joins_locally(
     rows, cols, origin, shape = _window(grid, (cx - reach, cy - reach, cx + reach, cy + reach))
     if 0 in shape:
         return False
+    from scipy import ndimage
+
     window = labels[rows, cols]
     local, _ = ndimage.label(window > 0)
     # the local component(s) of the global piece that hold the snapped centre: pick the one nearest it
@@ -346,6 +351,8 @@ def _place_node(
     cells = inside & (window == best)
     if not cells.any():
         return here, None  # the piece only touches the space through snapping: nowhere to move to
+    from scipy import ndimage
+
     clearance = ndimage.distance_transform_edt(np.pad(cells, 1))[1:-1, 1:-1]
     clearance = clearance - cost[rows, cols] / 1000.0  # ties: the cheaper cell
     iy, ix = np.unravel_index(int(np.argmax(np.where(cells, clearance, -np.inf))), shape)

@@ -30,7 +30,6 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import shapely
-from scipy import ndimage
 from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.model import Building, Door, Passage, Space, Storey, Wall
@@ -221,6 +220,8 @@ def _rasterize(
     space = geometry_mask([s.footprint for s in spaces], origin, res, shape)
     door = _door_mask(storey_doors(building, storey), origin, shape, config)
     passage = _passage_mask(building, storey, spaces, origin, shape, config) & ~wall
+
+    from scipy import ndimage  # 0.2 s to import: not on the path of a cached `birs plan`
 
     free = (space & ~wall) | door | passage
     rest = ~free & ~wall
