@@ -36,6 +36,7 @@ from birs_core.bim.elements import (
 )
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
+from birs_core.bim.glazing import GlassOpening, uncover_glass
 from birs_core.bim.model import (
     BoundsMethod,
     Building,
@@ -62,6 +63,8 @@ MIN_SPACE_AREA = 0.05
 CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
+Hosted = tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance, ifcopenshell.entity_instance | None]
+"""A host wall, one of its openings, and what fills it (None: nothing does)."""
 
 
 def open_ifc(path: Path) -> ifcopenshell.file:
@@ -136,6 +139,8 @@ class _Reader:
         parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
         to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
+        hosted = self._hosted_glass(walls_ifc)
+        to_mesh += [opening for _, opening, _ in hosted]
         storeys = self._storeys()
         floors = [s.elevation for s in storeys]
         meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
@@ -161,6 +166,13 @@ class _Reader:
             spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
         )
         verticals = self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
+        # only now: bounding walls, doors and passages keep the whole host (glazing.py)
+        walls, _ = uncover_glass(
+            walls,
+            self._glass_openings(hosted, meshes, walls, elevations),
+            (self.options.band_min, self.options.band_max),
+            self.options.glass_tolerance,
+        )
         return Building(
             name=self._building_name(),
             schema=str(ifc.schema),
@@ -193,6 +205,83 @@ class _Reader:
             opening: ifcopenshell.entity_instance = rel.RelatingOpeningElement
             return opening
         return None
+
+    def _hosted_glass(
+        self, walls_ifc: Sequence[ifcopenshell.entity_instance]
+    ) -> list[Hosted]:
+        """``(host, opening, filling)`` for every opening of a wall that may hold glass.
+
+        Glazing: a curtain wall, a window, a glazed door or a glass plate; an opening that nothing
+        fills may hold a curtain wall Revit forgot to relate (:meth:`_glass_openings` decides).
+        """
+        found: list[Hosted] = []
+        for host in _unique(walls_ifc):
+            for rel in getattr(host, "HasOpenings", None) or ():
+                opening = rel.RelatedOpeningElement
+                fillings = [f.RelatedBuildingElement for f in getattr(opening, "HasFillings", None) or ()]
+                if not fillings:
+                    found.append((host, opening, None))
+                found.extend((host, opening, f) for f in fillings if self._holds_glass(f))
+        return found
+
+    def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:
+        if element.is_a("IfcCurtainWall") or element.is_a("IfcWindow"):
+            return True
+        if element.is_a("IfcDoor") or element.is_a("IfcPlate"):
+            if any(self.options.is_glass_material(m) for m in material_names(element)):
+                return True
+            glazing = property_set(element, "Pset_DoorCommon").get("GlazingAreaFraction")
+            return isinstance(glazing, int | float) and glazing > 0
+        return False
+
+    def _glass_openings(
+        self,
+        hosted: Sequence[Hosted],
+        meshes: dict[str, Mesh],
+        walls: Sequence[Wall],
+        elevations: dict[str | None, float],
+    ) -> list[GlassOpening]:
+        """The openings that hold glass, in plan and height; an unfilled one when a curtain wall sits in it."""
+        records = {w.global_id: w for w in walls}
+        curtains = [w for w in walls if w.ifc_class == "IfcCurtainWall" and w.footprint.area > 0]
+        found: list[GlassOpening] = []
+        for host, opening, filling in hosted:
+            mesh = meshes.get(opening.GlobalId)
+            if mesh is None:
+                continue
+            footprint = mesh_footprint(mesh.verts, mesh.faces)
+            if footprint.is_empty:
+                continue
+            z_range = mesh.z_range
+            host_storey = storey_id(host)
+            floor = elevations.get(host_storey, z_range[0])
+            window = None
+            filled: Wall | None
+            if filling is None:
+                held = [c for c in curtains if c.footprint.intersection(footprint).area >= 0.5 * c.footprint.area]
+                if not held:
+                    continue
+                filled = held[0]
+            else:
+                filled = records.get(str(filling.GlobalId))
+            if filled is not None:  # a curtain wall: glass only where its parts are
+                z_range = (max(z_range[0], filled.z_min), min(z_range[1], filled.z_max))
+            elif filling is not None and filling.is_a("IfcWindow"):
+                host_record = records.get(str(host.GlobalId))
+                plan = footprint if host_record is None else as_areal(footprint.intersection(host_record.footprint))
+                window = Wall(
+                    global_id=str(filling.GlobalId),
+                    ifc_class=filling.is_a(),
+                    name=text(filling.Name) or "",
+                    storey=storey_id(filling) or host_storey,
+                    materials=material_names(filling),
+                    is_glass=True,
+                    footprint=plan,
+                    z_min=z_range[0],
+                    z_max=z_range[1],
+                )
+            found.append(GlassOpening(str(host.GlobalId), footprint, z_range, floor, window))
+        return found
 
     def _vertical_elements(self) -> Sequence[ifcopenshell.entity_instance]:
         """Stairs and ramps as wholes (flights only when they stand alone), and transport elements."""

@@ -41,6 +41,9 @@ class ExtractOptions:
     door_probe_distances: tuple[float, ...] = (0.25, 0.5, 0.8, 1.2)  # beyond the wall face [m]
     area_tolerance: float = 0.05  # relative footprint vs NetFloorArea disagreement worth a warning
     threads: int = 0  # geometry threads; 0 means one per CPU
+    band_min: float = 0.1  # bottom of the robot's height band above a storey's floor (as the map's) [m]
+    band_max: float = 1.8  # top of the height band [m]
+    glass_tolerance: float = 0.3  # host wall left in the band by a glass opening that still reads as glass [m]
 
     def __post_init__(self) -> None:
         for pattern in (*self.glass_patterns, *self.not_glass_patterns):
@@ -59,6 +62,8 @@ class ExtractOptions:
         for name, value in positives.items():
             if not value > 0:
                 raise IfcImportError(f"extract option {name} must be positive, got {value}")
+        if not 0 <= self.band_min < self.band_max or self.glass_tolerance < 0:
+            raise IfcImportError("extract options need 0 <= band_min < band_max and glass_tolerance >= 0")
         if self.adjacency_tolerance < 0 or self.threads < 0:
             raise IfcImportError("extract options adjacency_tolerance and threads must not be negative")
         if not self.door_probe_distances or min(self.door_probe_distances) <= 0:

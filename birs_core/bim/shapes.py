@@ -26,14 +26,16 @@ from __future__ import annotations
 import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import ifcopenshell
 import ifcopenshell.geom
 import numpy as np
 import numpy.typing as npt
 
-FAST_KERNEL = "cgal-simple"
-EXACT_KERNEL = "opencascade"
+Kernel = Literal["cgal-simple", "opencascade"]
+FAST_KERNEL: Kernel = "cgal-simple"
+EXACT_KERNEL: Kernel = "opencascade"
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
@@ -119,7 +121,7 @@ def _mesh_into(
     ifc: ifcopenshell.file,
     elements: list[ifcopenshell.entity_instance],
     threads: int,
-    kernel: str,
+    kernel: Kernel,
     settings: ifcopenshell.geom.settings,
     report: Callable[[int], None],
 ) -> None:

@@ -205,14 +205,14 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
             )
 
     for i, o in enumerate(openings):
-        piece = through.get(i)
-        if piece is not None and node[o.a] == piece == node[o.b]:
+        reached = through.get(i)
+        if reached is not None and node[o.a] == reached == node[o.b]:
             if o.global_id is not None:
                 result.joined[o.global_id].update((o.a, o.b))
             continue
         why = (
             "the opening does not join them on the map"
-            if piece is None
+            if reached is None
             else "a room's centre is on floor the opening does not reach"
         )
         a, b = spaces[o.a].display_name, spaces[o.b].display_name

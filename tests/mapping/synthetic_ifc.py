@@ -188,3 +188,57 @@ def _corners(box: Box) -> list[tuple[float, float]]:
 def rectangle(x0: float, y0: float, x1: float, y1: float) -> list[tuple[float, float]]:
     """A space outline [m]."""
     return _corners((x0, y0, x1, y1))
+
+
+def drivability_model(path: Path) -> Path:
+    """Three rooms in a row, written to ``path``; what a real export gets wrong about driving::
+
+        y=4  +-----------+----:----------+-----------+
+             |           |    :          |           |
+             |     A    D1 B  :  (B)   ->|     C     |    B's footprint pokes 0.28 m
+             |           |    :          |           |    through the wall into C
+        y=0  +-----------+----:----------+-----------+
+            x=0          4   4.95        8           12
+
+    A door D1 joins A and B; a partition at x = 4.95 cuts B into the strip the door opens into
+    and a closed-off piece holding B's centroid; B and C share no opening, only a footprint
+    that pokes past the wall between them (so the extraction finds a passage B-C).
+    """
+    m = PlanModel("Drivability")
+    t = 0.2
+    m.wall("south", (-t, -t, 12 + t, 0))
+    m.wall("north", (-t, 4, 12 + t, 4 + t))
+    m.wall("west", (-t, 0, 0, 4))
+    m.wall("east", (12, 0, 12 + t, 4))
+    x4 = m.wall("x4", (3.9, 0, 4.1, 4))
+    m.wall("x8", (7.9, 0, 8.1, 4))
+    m.wall("closet", (4.95, 0, 5.05, 4))
+    m.space("A", rectangle(0, 0, 3.9, 4))
+    m.space("B", rectangle(4.1, 0, 8.38, 4))
+    m.space("C", rectangle(8.1, 0, 12, 4))
+    m.door(x4, "D1", (4.0, 1.5), 0.9, 0.2, along_x=False)
+    return m.write(path)
+
+
+def glazing_model(path: Path) -> Path:
+    """A 12 m x 4 m shop whose glazing sits in openings of its walls, written to ``path``::
+
+        y=4.2 +==storefront==+--------+==curtain (unfilled)==+----+   north wall, 3 m
+              |                 Shop                             |
+        y=0   +-------+==window 0.9-2.1 m==+---------------------+   south wall
+             x=0      2                    4                     12
+
+    The storefront (x 1-5) fills its opening; the second curtain wall (x 7-11) sits in an
+    opening nothing fills, as Revit exports them; the window has a 0.9 m sill.
+    """
+    m = PlanModel("Glazing")
+    t = 0.2
+    north = m.wall("north", (-t, 4, 12 + t, 4 + t))
+    south = m.wall("south", (-t, -t, 12 + t, 0))
+    m.wall("west", (-t, 0, 0, 4))
+    m.wall("east", (12, 0, 12 + t, 4))
+    m.space("Shop", rectangle(0, 0, 12, 4))
+    m.curtain_wall(north, "Storefront", (1.0, 4.0, 5.0, 4.2))
+    m.curtain_wall(north, "Revit curtain wall", (7.0, 4.0, 11.0, 4.2), fill=False)
+    m.window(south, "Sill window", (2.0, -0.2, 4.0, 0.0), (0.9, 2.1))
+    return m.write(path)
