@@ -57,7 +57,7 @@ def fills_band(opening: GlassOpening, band_min: float, band_max: float, toleranc
     if z1 <= low or z0 >= high:
         return False
     left = max(z0 - low, 0.0) + max(high - z1, 0.0)  # host wall still in the band [m]
-    return left <= tolerance
+    return left <= tolerance + 1e-9  # a sill exactly at the tolerance counts
 
 
 def uncover_glass(

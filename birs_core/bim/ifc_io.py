@@ -63,7 +63,9 @@ MIN_SPACE_AREA = 0.05
 CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
-Hosted = tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance, ifcopenshell.entity_instance | None]
+Hosted = tuple[
+    ifcopenshell.entity_instance, ifcopenshell.entity_instance, ifcopenshell.entity_instance | None
+]
 """A host wall, one of its openings, and what fills it (None: nothing does)."""
 
 
@@ -206,9 +208,7 @@ class _Reader:
             return opening
         return None
 
-    def _hosted_glass(
-        self, walls_ifc: Sequence[ifcopenshell.entity_instance]
-    ) -> list[Hosted]:
+    def _hosted_glass(self, walls_ifc: Sequence[ifcopenshell.entity_instance]) -> list[Hosted]:
         """``(host, opening, filling)`` for every opening of a wall that may hold glass.
 
         Glazing: a curtain wall, a window, a glazed door or a glass plate; an opening that nothing
@@ -258,7 +258,9 @@ class _Reader:
             window = None
             filled: Wall | None
             if filling is None:
-                held = [c for c in curtains if c.footprint.intersection(footprint).area >= 0.5 * c.footprint.area]
+                held = [
+                    c for c in curtains if c.footprint.intersection(footprint).area >= 0.5 * c.footprint.area
+                ]
                 if not held:
                     continue
                 filled = held[0]
@@ -268,7 +270,11 @@ class _Reader:
                 z_range = (max(z_range[0], filled.z_min), min(z_range[1], filled.z_max))
             elif filling is not None and filling.is_a("IfcWindow"):
                 host_record = records.get(str(host.GlobalId))
-                plan = footprint if host_record is None else as_areal(footprint.intersection(host_record.footprint))
+                plan = (
+                    footprint
+                    if host_record is None
+                    else as_areal(footprint.intersection(host_record.footprint))
+                )
                 window = Wall(
                     global_id=str(filling.GlobalId),
                     ifc_class=filling.is_a(),

@@ -43,7 +43,9 @@ class ExtractOptions:
     threads: int = 0  # geometry threads; 0 means one per CPU
     band_min: float = 0.1  # bottom of the robot's height band above a storey's floor (as the map's) [m]
     band_max: float = 1.8  # top of the height band [m]
-    glass_tolerance: float = 0.3  # host wall left in the band by a glass opening that still reads as glass [m]
+    glass_tolerance: float = (
+        0.3  # host wall left in the band by a glass opening that still reads as glass [m]
+    )
 
     def __post_init__(self) -> None:
         for pattern in (*self.glass_patterns, *self.not_glass_patterns):

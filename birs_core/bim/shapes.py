@@ -95,11 +95,7 @@ def triangulate(
     rest = [e for e in chosen if e.GlobalId not in meshes]
     _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
     floors = np.asarray(storey_elevations, dtype=np.float64)
-    refine = [
-        e
-        for e in rest
-        if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)
-    ]
+    refine = [e for e in rest if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)]
     exact: dict[str, Mesh] = {}
     _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, geometry_settings(), lambda _: None)
     meshes.update(exact)

@@ -104,9 +104,16 @@ def cached_drivable_building(
     from birs_core.bim.cache import cached_building
 
     variant = "\n".join(
-        ("drivable", repr(grid_config or GridConfig()), repr(config or DrivabilityConfig()), *building.warnings)
+        (
+            "drivable",
+            repr(grid_config or GridConfig()),
+            repr(config or DrivabilityConfig()),
+            *building.warnings,
+        )
     )
-    checked = cached_building(path, variant, lambda: drivable_building(building, grid_config, config).building)
+    checked = cached_building(
+        path, variant, lambda: drivable_building(building, grid_config, config).building
+    )
     return Drivability(checked, checked.warnings[len(building.warnings) :])
 
 
@@ -135,7 +142,9 @@ def check_drivable(
         dataclasses.replace(s, center=centres[s.global_id]) if s.global_id in centres else s
         for s in building.spaces
     )
-    doors = tuple(_cut_door(d, judged_doors.get(d.global_id), door_sides.get(d.global_id)) for d in building.doors)
+    doors = tuple(
+        _cut_door(d, judged_doors.get(d.global_id), door_sides.get(d.global_id)) for d in building.doors
+    )
     passages = tuple(p for p in building.passages if p.spaces not in dropped)
     checked = dataclasses.replace(
         building, spaces=spaces, doors=doors, passages=passages, warnings=(*building.warnings, *notes)
@@ -147,7 +156,9 @@ def _cut_door(door: Door, claimed: set[str] | None, joined: set[str] | None) -> 
     """The door joining only the judged spaces it really joins (others, OUTSIDE included, kept)."""
     if not claimed or joined is None or joined >= claimed:
         return door
-    return dataclasses.replace(door, connects=tuple(s for s in door.connects if s not in claimed or s in joined))
+    return dataclasses.replace(
+        door, connects=tuple(s for s in door.connects if s not in claimed or s in joined)
+    )
 
 
 @dataclass(slots=True)
@@ -196,7 +207,9 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
     node: dict[str, int] = {}
     for gid, space in spaces.items():
         mine = [i for i, o in enumerate(openings) if gid in (o.a, o.b)]
-        node[gid], moved = _place_node(labels, cost, grid, space, [through[i] for i in mine if i in through], snap)
+        node[gid], moved = _place_node(
+            labels, cost, grid, space, [through[i] for i in mine if i in through], snap
+        )
         if moved is not None:
             result.centres[gid] = moved
             result.notes.append(

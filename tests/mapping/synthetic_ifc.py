@@ -49,10 +49,14 @@ class PlanModel:
 
     # -- geometry -----------------------------------------------------------------------
 
-    def _solid(self, points: Sequence[tuple[float, float]], z: tuple[float, float]) -> ifcopenshell.entity_instance:
+    def _solid(
+        self, points: Sequence[tuple[float, float]], z: tuple[float, float]
+    ) -> ifcopenshell.entity_instance:
         ifc = self.ifc
         ring = [ifc.createIfcCartesianPoint((float(x), float(y))) for x, y in points]
-        profile = ifc.createIfcArbitraryClosedProfileDef("AREA", None, ifc.createIfcPolyline([*ring, ring[0]]))
+        profile = ifc.createIfcArbitraryClosedProfileDef(
+            "AREA", None, ifc.createIfcPolyline([*ring, ring[0]])
+        )
         position = ifc.createIfcAxis2Placement3D(ifc.createIfcCartesianPoint((0.0, 0.0, float(z[0]))))
         solid = ifc.createIfcExtrudedAreaSolid(
             profile, position, ifc.createIfcDirection((0.0, 0.0, 1.0)), float(z[1] - z[0])
@@ -77,7 +81,9 @@ class PlanModel:
             self.ifc, product=element, representation=self._solid(points, z)
         )
         if contained:
-            ifcopenshell.api.spatial.assign_container(self.ifc, relating_structure=self.storey, products=[element])
+            ifcopenshell.api.spatial.assign_container(
+                self.ifc, relating_structure=self.storey, products=[element]
+            )
         return element
 
     # -- building elements -----------------------------------------------------------------
@@ -86,7 +92,9 @@ class PlanModel:
         """An opaque wall filling ``box`` from the floor to ``height`` [m]."""
         return self._element("IfcWall", name, _corners(box), (0.0, height))
 
-    def space(self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0) -> ifcopenshell.entity_instance:
+    def space(
+        self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0
+    ) -> ifcopenshell.entity_instance:
         """An IfcSpace whose footprint is the polygon ``outline`` [m]."""
         space = ifcopenshell.api.root.create_entity(self.ifc, ifc_class="IfcSpace", name=name)
         ifcopenshell.api.aggregate.assign_object(self.ifc, relating_object=self.storey, products=[space])
@@ -96,7 +104,9 @@ class PlanModel:
         )
         return space
 
-    def opening(self, host: ifcopenshell.entity_instance, name: str, box: Box, z: tuple[float, float]) -> ifcopenshell.entity_instance:
+    def opening(
+        self, host: ifcopenshell.entity_instance, name: str, box: Box, z: tuple[float, float]
+    ) -> ifcopenshell.entity_instance:
         """An IfcOpeningElement voiding ``host`` over ``box`` and heights ``z`` [m]."""
         opening = self._element("IfcOpeningElement", name, _corners(box), z, contained=False)
         ifcopenshell.api.feature.add_feature(self.ifc, feature=opening, element=host)
@@ -122,20 +132,28 @@ class PlanModel:
         matrix = np.eye(4)
         matrix[:2, 0], matrix[:2, 1], matrix[:2, 3] = x_axis, normal, corner
         door = self._element(
-            "IfcDoor", name, [(0.0, 0.0), (width, 0.0), (width, thickness), (0.0, thickness)], (0.0, 2.1), matrix=matrix
+            "IfcDoor",
+            name,
+            [(0.0, 0.0), (width, 0.0), (width, thickness), (0.0, thickness)],
+            (0.0, 2.1),
+            matrix=matrix,
         )
         door.OverallWidth, door.OverallHeight = width, 2.1
         ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=door)
         return door
 
-    def curtain_wall(self, host: ifcopenshell.entity_instance | None, name: str, box: Box, *, fill: bool = True) -> ifcopenshell.entity_instance:
+    def curtain_wall(
+        self, host: ifcopenshell.entity_instance | None, name: str, box: Box, *, fill: bool = True
+    ) -> ifcopenshell.entity_instance:
         """A curtain wall of one glass plate between two mullions over ``box``, floor to 3 m.
 
         With ``host`` it sits in an opening cut through that wall over ``box``, filling it when ``fill``.
         """
         along_x = box[2] - box[0] >= box[3] - box[1]
         curtain = ifcopenshell.api.root.create_entity(self.ifc, ifc_class="IfcCurtainWall", name=name)
-        ifcopenshell.api.spatial.assign_container(self.ifc, relating_structure=self.storey, products=[curtain])
+        ifcopenshell.api.spatial.assign_container(
+            self.ifc, relating_structure=self.storey, products=[curtain]
+        )
         ifcopenshell.api.geometry.edit_object_placement(self.ifc, product=curtain, matrix=np.eye(4))
         x0, y0, x1, y1 = box
         m = 0.05  # mullion size along the facade [m]
@@ -157,7 +175,9 @@ class PlanModel:
             part = self._element(ifc_class, f"{name} part {i}", _corners(piece), (0.0, 3.0), contained=False)
             ifcopenshell.api.aggregate.assign_object(self.ifc, relating_object=curtain, products=[part])
             material = self.glass if ifc_class == "IfcPlate" else self.aluminium
-            ifcopenshell.api.material.assign_material(self.ifc, products=[part], type="IfcMaterial", material=material)
+            ifcopenshell.api.material.assign_material(
+                self.ifc, products=[part], type="IfcMaterial", material=material
+            )
         if host is not None:
             opening = self.opening(host, f"Opening {name}", box, (0.0, 3.0))
             if fill:
@@ -170,7 +190,9 @@ class PlanModel:
         """A glazed window over ``box`` and heights ``z`` [m], filling an opening of ``host``."""
         opening = self.opening(host, f"Opening {name}", box, z)
         window = self._element("IfcWindow", name, _corners(box), z)
-        ifcopenshell.api.material.assign_material(self.ifc, products=[window], type="IfcMaterial", material=self.glass)
+        ifcopenshell.api.material.assign_material(
+            self.ifc, products=[window], type="IfcMaterial", material=self.glass
+        )
         ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=window)
         return window
 

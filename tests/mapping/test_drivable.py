@@ -38,7 +38,9 @@ def space_id(building: Building, name: str) -> str:
     return next(s.global_id for s in building.spaces if s.name == name)
 
 
-def test_the_extraction_sees_a_passage_through_the_wall_and_a_centre_in_the_closet(extracted: Building) -> None:
+def test_the_extraction_sees_a_passage_through_the_wall_and_a_centre_in_the_closet(
+    extracted: Building,
+) -> None:
     """The defects as the building model has them, before the check."""
     b, c = space_id(extracted, "B"), space_id(extracted, "C")
     assert [p.spaces for p in extracted.passages] == [tuple(sorted((b, c)))]
@@ -82,7 +84,8 @@ def test_every_opening_of_the_sample_building_is_drivable() -> None:
 
 
 @pytest.mark.parametrize(
-    "field", [{"lethal_threshold": 0}, {"snap_radius": -1.0}, {"local_radius": float("nan")}, {"min_side_cells": 0}]
+    "field",
+    [{"lethal_threshold": 0}, {"snap_radius": -1.0}, {"local_radius": float("nan")}, {"min_side_cells": 0}],
 )
 def test_drivability_config_rejects_nonsense(field: dict[str, float]) -> None:
     with pytest.raises(MapConfigError):
