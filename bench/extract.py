@@ -1,27 +1,38 @@
-"""Benchmark: ``birs extract`` against a naive full-geometry ifcopenshell iteration.
+"""Benchmark: reading a building model, cold and warm, against a naive full-geometry iteration.
 
-The baseline meshes the same elements one by one with ``ifcopenshell.geom.create_shape``,
-opening subtractions on (ifcopenshell's defaults), single-threaded: what a first script
-would do. Both run in this process, one after the other, on the same file; the ratio is
-what the goal is stated in (at most 0.5 of the naive baseline on AC20-Institute).
+The baseline meshes the elements of the classes BIRS reads one by one with
+``ifcopenshell.geom.create_shape``, opening subtractions on (ifcopenshell's defaults),
+single-threaded: what a first script would do. Against it, on the same file in this process:
 
-    python bench/extract.py [--repeat N] [MODEL.ifc ...]
+* **cold**: ``read_building``, the whole building model from the IFC (walls, doors, passages,
+  glazing), as ``birs extract`` does on a file it has not seen;
+* **warm**: ``load_building`` once the model is in the per-user cache (``bim.cache``): the file's
+  SHA-256 and the XML database, as every later ``birs`` command on the same file does.
+
+Each time is the median of ``--repeat`` runs, wall clock and process CPU (a busy machine
+disturbs CPU time less; the geometry threads add theirs to it). The goal is a ratio of at most
+0.3 of the naive baseline on every model.
+
+    python bench/extract.py [--repeat N] [MODEL.ifc ...]      (default: every model in ../shared/ifc)
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import ifcopenshell
 import ifcopenshell.geom
 
 from birs_core.bim.ifc_io import read_building
+from birs_core.bim.load import load_building
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "ifc"
-DEFAULT_MODELS = ("AC20-Institute-Var-2.ifc", "Office_A_20110811.ifc")
 CLASSES = (
     "IfcSpace",
     "IfcWall",
@@ -35,7 +46,7 @@ CLASSES = (
     "IfcRamp",
     "IfcTransportElement",
 )
-GOAL_RATIO = 0.5
+GOAL_RATIO = 0.3
 
 
 def naive(path: Path) -> int:
@@ -56,19 +67,27 @@ def naive(path: Path) -> int:
     return count
 
 
-def birs(path: Path) -> int:
-    """What ``birs extract`` does: the whole building model, walls, doors and passages included."""
+def cold(path: Path) -> int:
+    """What ``birs extract`` does on a new file: the whole building model from the IFC."""
     building = read_building(path)
     return len(building.spaces) + len(building.walls) + len(building.doors)
 
 
-def timed(fn, path: Path, repeat: int) -> float:  # type: ignore[no-untyped-def]
-    runs = []
+def warm(path: Path) -> int:
+    """What every later command does: the model from the per-user cache."""
+    building = load_building(path)
+    return len(building.spaces) + len(building.walls) + len(building.doors)
+
+
+def timed(fn: Callable[[Path], int], path: Path, repeat: int) -> tuple[float, float]:
+    """Median wall-clock and process-CPU seconds of ``repeat`` runs."""
+    walls, cpus = [], []
     for _ in range(repeat):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         fn(path)
-        runs.append(time.perf_counter() - start)
-    return statistics.median(runs)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -76,14 +95,27 @@ def main() -> None:
     parser.add_argument("models", nargs="*", type=Path)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    models = args.models or [SHARED / m for m in DEFAULT_MODELS]
-    print(f"{'model':32} {'naive [s]':>10} {'birs extract [s]':>17} {'ratio':>7}  goal <= {GOAL_RATIO}")
-    for path in models:
-        base = timed(naive, path, args.repeat)
-        ours = timed(birs, path, args.repeat)
-        ratio = ours / base
-        verdict = "ok" if ratio <= GOAL_RATIO else "MISSED"
-        print(f"{path.name:32} {base:10.2f} {ours:17.2f} {ratio:7.2f}  {verdict}")
+    models = args.models or sorted(SHARED.glob("*.ifc"))
+    repeat = max(args.repeat, 1)
+    with tempfile.TemporaryDirectory(prefix="birs-bench-cache-") as cache:
+        os.environ["BIRS_CACHE_DIR"] = cache  # a cold cache of our own, removed afterwards
+        print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; median of {repeat}")
+        header = (
+            f"{'model':36} {'MB':>5} {'naive [s]':>10} {'cold [s]':>9} {'ratio':>6} "
+            f"{'warm [s]':>9} {'ratio':>7}  {'cpu: naive':>10} {'cold':>6} {'warm':>6}  goal <= {GOAL_RATIO}"
+        )
+        print(header)
+        print("-" * len(header))
+        for path in models:
+            base, base_cpu = timed(naive, path, repeat)
+            ours, ours_cpu = timed(cold, path, repeat)
+            warm(path)  # fill the cache
+            again, again_cpu = timed(warm, path, repeat)
+            verdict = "ok" if ours / base <= GOAL_RATIO else "MISSED (cold)"
+            print(
+                f"{path.name[:36]:36} {path.stat().st_size / 1e6:5.1f} {base:10.2f} {ours:9.2f} {ours / base:6.2f} "
+                f"{again:9.3f} {again / base:7.3f}  {base_cpu:10.2f} {ours_cpu:6.2f} {again_cpu:6.3f}  {verdict}"
+            )
 
 
 if __name__ == "__main__":

@@ -51,8 +51,12 @@ def summary(building: Building, seconds: float) -> str:
         f"  doors: {interior} between two spaces, {exterior} to the outside, "
         f"{len(building.doors) - interior - exterior} unresolved"
     )
-    glass = sum(1 for w in building.walls if w.is_glass)
-    lines.append(f"  glass walls: {glass}")
+    glass = sum(1 for w in building.walls if w.is_glass and w.ifc_class != "IfcWindow")
+    windows = sum(1 for w in building.walls if w.is_glass and w.ifc_class == "IfcWindow")
+    lines.append(
+        f"  glass walls: {glass}"
+        + (f", and {windows} windows glazed through the height band" if windows else "")
+    )
     if building.warnings:
         lines.append(f"  warnings ({len(building.warnings)}):")
         lines.extend(f"    - {w}" for w in building.warnings)
