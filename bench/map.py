@@ -4,6 +4,9 @@
   baseline on the same input: a Python loop over cell centres asking shapely whether each lies in
   the walls, the spaces and the door openings (prepared geometries). With ``--stride N`` the
   baseline visits every N-th row and its time is scaled by N (marked ``~``).
+* ``birs map`` after the model is read, on every shared model: the drivability check (cold, and
+  from the model cache as a second run has it), then per storey the grid, both map files and
+  the preview (goal: under 2 s in all; there is no naive baseline for the whole command).
 * Inflation of a 2000 x 2000 grid (Office_A's first storey tiled), with and without a glass band,
   against the straightforward numpy baseline: ``scipy.ndimage.distance_transform_edt`` and Nav2's
   formula, whose costs must agree cell for cell. Nav2's own inflation layer needs about 49 ms
@@ -125,6 +128,56 @@ def tiled(grid: OccupancyGrid, side: int, glass_rows: bool) -> OccupancyGrid:
     return OccupancyGrid(grid.storey, grid.storey_name, grid.resolution, (0.0, 0.0), cells, glass)
 
 
+def map_command(building: Building, out: Path, check: Callable[[Building], Building]) -> None:
+    """What ``birs map`` does once the model is read: check, rasterise, write maps and previews."""
+    from birs_core.cli.map import storey_stems
+    from birs_core.mapping.map_server import write_map, write_preview
+    from birs_core.mapping.preview import render_preview
+
+    building = check(building)
+    stems = storey_stems(building.storeys)
+    for storey in building.storeys:
+        if not building.spaces_on(storey.global_id) and not band_walls(building, storey, GridConfig()):
+            continue
+        grid = rasterize_storey(building, storey.global_id)
+        write_map(grid, out, stems[storey.global_id])
+        write_preview(render_preview(grid, building), out, stems[storey.global_id])
+
+
+def map_table(shared: Path, repeat: int) -> None:
+    """The ``birs map`` table: wall and CPU seconds per model, cold and cached drivability check."""
+    import tempfile
+
+    from birs_core.mapping.drivable import cached_drivable_building, drivable_building
+
+    print("birs map after the model is read (drivability check, grids, map files, previews)")
+    header = f"{'model':36} {'storeys':>7} {'cold [s]':>9} {'cpu [s]':>8} {'cached [s]':>11} {'cpu [s]':>8}"
+    print(header)
+    print("-" * len(header))
+    with tempfile.TemporaryDirectory(prefix="birs-bench-map-") as tmp:
+        os.environ["BIRS_CACHE_DIR"] = str(Path(tmp) / "cache")
+        for path in sorted(shared.glob("*.ifc")):
+            building = load_building(path)
+            out = Path(tmp) / path.stem
+
+            def cold(b: Building) -> Building:
+                return drivable_building(b).building
+
+            def cached(b: Building, path: Path = path) -> Building:
+                return cached_drivable_building(path, b).building
+
+            times = [
+                best_of(repeat, functools.partial(map_command, building, out, check), clock)
+                for check in (cold, cached)
+                for clock in (time.perf_counter, time.process_time)
+            ]
+            print(
+                f"{path.name[:36]:36} {len(building.storeys):7} {times[0]:9.2f} {times[1]:8.2f} "
+                f"{times[2]:11.2f} {times[3]:8.2f}"
+            )
+    print("Goal: under 2 s after the model is read, on every model.\n")
+
+
 def main(shared: Path, repeat: int, stride: int) -> None:
     """Print the two tables."""
     config = GridConfig(resolution=0.05)
@@ -169,6 +222,7 @@ def main(shared: Path, repeat: int, stride: int) -> None:
             f"{total_naive / total_birs:6.0f}x   (model read in {load_time:.1f} s, not counted)"
         )
     print("Goal: Office_A's storeys in under 2 s in all.\n")
+    map_table(shared, repeat)
 
     assert first_grid is not None
     costmap_config = CostmapConfig()

@@ -144,7 +144,8 @@ class _Reader:
         hosted = self._hosted_glass(walls_ifc)
         to_mesh += [opening for _, opening, _ in hosted]
         storeys = self._storeys()
-        floors = [s.elevation for s in storeys]
+        with_rooms = {storey_id(space) for space in spaces_ifc}
+        floors = [s.elevation for s in storeys if s.global_id in with_rooms]  # where a robot drives
         meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
         # a door whose own geometry fails is located from the opening it fills
         failed = [o for d, o in openings.items() if o is not None and d not in meshes]

@@ -14,8 +14,9 @@ reads from a body (profiled on the shared models: Open CASCADE spent 0.8 s of AC
 2. what it cannot build (walls clipped by a roof, some mullions) goes to Open CASCADE with
    boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
    its footprint unchanged on every shared model, only its top is too high;
-3. a body from pass 2 whose unclipped height crosses a storey floor above its base (where a too
-   high top would make it block the next storey's height band) is meshed exactly.
+3. a body from pass 2 whose unclipped height crosses the floor of a storey with rooms above its
+   base (where a too high top could make it block that storey's height band) is meshed exactly;
+   gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
 
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
 sets up both kernels for every element.
@@ -79,8 +80,9 @@ def triangulate(
     """Mesh ``elements``; returns GlobalId → Mesh for every element whose geometry succeeded.
 
     Elements without a body, or whose geometry ifcopenshell cannot build, are simply absent: the
-    caller decides what a missing shape means for that class. ``storey_elevations`` [m] decide
-    which bodies whose booleans were skipped are meshed exactly (pass 3 above).
+    caller decides what a missing shape means for that class. ``storey_elevations`` [m], the
+    floors of the storeys with rooms, decide which bodies whose booleans were skipped are meshed
+    exactly (pass 3 above).
     """
     chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
     total = len(chosen)
