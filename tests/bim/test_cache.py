@@ -7,8 +7,7 @@ from pathlib import Path
 
 import pytest
 
-import birs_core.bim.cache as cache
-import birs_core.bim.ifc_io as ifc_io
+from birs_core.bim import cache, ifc_io
 from birs_core.bim.load import load_building
 from birs_core.bim.model import Building
 from birs_core.bim.options import ExtractOptions
