@@ -13,7 +13,8 @@ Each time is the median of ``--repeat`` runs, wall clock and process CPU (a busy
 disturbs CPU time less; the geometry threads add theirs to it). The goal is a ratio of at most
 0.3 of the naive baseline on every model.
 
-    python bench/extract.py [--repeat N] [MODEL.ifc ...]      (default: every model in ../shared/ifc)
+    python bench/extract.py [--repeat N] [MODEL.ifc ...]
+        (default: every model in ../shared/ifc, or in $BIRS_SHARED_IFC)
 """
 
 from __future__ import annotations
@@ -32,7 +33,9 @@ import ifcopenshell.geom
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.load import load_building
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "ifc"
+SHARED = Path(
+    os.environ.get("BIRS_SHARED_IFC", Path(__file__).resolve().parents[1].parent / "shared" / "ifc")
+)
 CLASSES = (
     "IfcSpace",
     "IfcWall",
@@ -96,6 +99,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     models = args.models or sorted(SHARED.glob("*.ifc"))
+    if not models:
+        parser.error(f"no IFC models in {SHARED}: name them or set BIRS_SHARED_IFC")
     repeat = max(args.repeat, 1)
     with tempfile.TemporaryDirectory(prefix="birs-bench-cache-") as cache:
         os.environ["BIRS_CACHE_DIR"] = cache  # a cold cache of our own, removed afterwards

@@ -31,7 +31,7 @@ from birs_core.bim.elements import (
     placement_matrix,
     property_set,
     quantity,
-    storey_id,
+    storey_index,
     text,
 )
 from birs_core.bim.errors import IfcImportError
@@ -123,6 +123,11 @@ class _Reader:
         self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
+        self._storeys_of = storey_index(ifc)
+
+    def storey_id(self, element: ifcopenshell.entity_instance) -> str | None:
+        """GlobalId of the storey the element is contained or aggregated in (``elements.storey_index``)."""
+        return self._storeys_of.get(element.id())
 
     def warn(self, message: str) -> None:
         self.warnings.append(message)
@@ -141,10 +146,10 @@ class _Reader:
         parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
         to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
-        hosted = self._hosted_glass(walls_ifc)
+        hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
         to_mesh += [opening for _, opening, _ in hosted]
         storeys = self._storeys()
-        with_rooms = {storey_id(space) for space in spaces_ifc}
+        with_rooms = {self.storey_id(space) for space in spaces_ifc}
         floors = [s.elevation for s in storeys if s.global_id in with_rooms]  # where a robot drives
         meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
         # a door whose own geometry fails is located from the opening it fills
@@ -209,30 +214,31 @@ class _Reader:
             return opening
         return None
 
-    def _hosted_glass(self, walls_ifc: Sequence[ifcopenshell.entity_instance]) -> list[Hosted]:
+    def _hosted_glass(
+        self, walls_ifc: Sequence[ifcopenshell.entity_instance], curtains: bool
+    ) -> list[Hosted]:
         """``(host, opening, filling)`` for every opening of a wall that may hold glass.
 
-        Glazing: a curtain wall, a window, a glazed door or a glass plate; an opening that nothing
-        fills may hold a curtain wall Revit forgot to relate (:meth:`_glass_openings` decides).
+        Glazing: a curtain wall, a window or a glass plate; an opening that nothing fills may hold
+        a curtain wall Revit forgot to relate (:meth:`_glass_openings` decides).
         """
         found: list[Hosted] = []
         for host in _unique(walls_ifc):
             for rel in getattr(host, "HasOpenings", None) or ():
                 opening = rel.RelatedOpeningElement
                 fillings = [f.RelatedBuildingElement for f in getattr(opening, "HasFillings", None) or ()]
-                if not fillings:
+                if not fillings and curtains:  # only a curtain wall can sit in it unrelated
                     found.append((host, opening, None))
                 found.extend((host, opening, f) for f in fillings if self._holds_glass(f))
         return found
 
     def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:
+        """Curtain walls, windows and glass plates. Not doors: a glazed door's glass is its leaf,
+        which the map frees as the door's opening whatever the host says."""
         if element.is_a("IfcCurtainWall") or element.is_a("IfcWindow"):
             return True
-        if element.is_a("IfcDoor") or element.is_a("IfcPlate"):
-            if any(self.options.is_glass_material(m) for m in material_names(element)):
-                return True
-            glazing = property_set(element, "Pset_DoorCommon").get("GlazingAreaFraction")
-            return isinstance(glazing, int | float) and glazing > 0
+        if element.is_a("IfcPlate"):
+            return any(self.options.is_glass_material(m) for m in material_names(element))
         return False
 
     def _glass_openings(
@@ -254,7 +260,7 @@ class _Reader:
             if footprint.is_empty:
                 continue
             z_range = mesh.z_range
-            host_storey = storey_id(host)
+            host_storey = self.storey_id(host)
             floor = elevations.get(host_storey, z_range[0])
             window = None
             filled: Wall | None
@@ -280,7 +286,7 @@ class _Reader:
                     global_id=str(filling.GlobalId),
                     ifc_class=filling.is_a(),
                     name=text(filling.Name) or "",
-                    storey=storey_id(filling) or host_storey,
+                    storey=self.storey_id(filling) or host_storey,
                     materials=material_names(filling),
                     is_glass=True,
                     footprint=plan,
@@ -357,7 +363,7 @@ class _Reader:
             global_id=str(element.GlobalId),
             ifc_class=element.is_a(),
             name=text(element.Name) or "",
-            storey=storey_id(element),
+            storey=self.storey_id(element),
             materials=materials,
             is_glass=glass,
             footprint=footprint,
@@ -399,7 +405,7 @@ class _Reader:
                     name=name,
                     long_name=long_name,
                     display_name=label,
-                    storey=storey_id(element),
+                    storey=self.storey_id(element),
                     footprint=footprint,
                     center=interior_point(footprint),
                     area_m2=area,
@@ -474,7 +480,7 @@ class _Reader:
             door_input = DoorInput(
                 global_id=gid,
                 name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
-                storey=storey_id(element),
+                storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale),
                 mesh_verts=None if mesh is None else mesh.verts,
                 opening_verts=None if opening_mesh is None else opening_mesh.verts,

@@ -19,7 +19,9 @@ reads from a body (profiled on the shared models: Open CASCADE spent 0.8 s of AC
    gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
 
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
-sets up both kernels for every element.
+sets up both kernels for every element. Pass 1 runs on one thread: its elements are so cheap that
+the iterator's threads cost more than they save (Office_A: 0.16 s CPU on one thread, 0.7-1.0 s
+on two); the Open CASCADE passes use ``threads``.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ import numpy.typing as npt
 Kernel = Literal["cgal-simple", "opencascade"]
 FAST_KERNEL: Kernel = "cgal-simple"
 EXACT_KERNEL: Kernel = "opencascade"
+FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more than they save (profiled)
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
@@ -93,7 +96,7 @@ def triangulate(
         if progress is not None:
             progress(done, total)
 
-    _mesh_into(meshes, ifc, chosen, threads, FAST_KERNEL, geometry_settings(), report)
+    _mesh_into(meshes, ifc, chosen, FAST_THREADS, FAST_KERNEL, geometry_settings(), report)
     rest = [e for e in chosen if e.GlobalId not in meshes]
     _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
     floors = np.asarray(storey_elevations, dtype=np.float64)
