@@ -43,7 +43,7 @@ from birs_core.bim.model import OUTSIDE, Building, Door, Space
 from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostmapConfig, inflate
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import OccupancyGrid
-from birs_core.mapping.rasterize import GridConfig, geometry_mask, rasterize_building, storey_doors
+from birs_core.mapping.rasterize import GridConfig, geometry_mask, rasterize_building
 
 __all__ = [
     "Drivability",
@@ -239,10 +239,12 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
 
 
 def _openings(building: Building, grid: OccupancyGrid, spaces: Mapping[str, Space]) -> list[_Opening]:
-    """Every door and passage of the storey between two of its spaces, one per pair of spaces."""
-    storey = building.storey(grid.storey)
+    """Every door and passage between two spaces of the storey, one per pair of spaces.
+
+    Every door counts, whichever storey contains it: the planner joins its spaces all the same.
+    """
     found: list[_Opening] = []
-    for door in storey_doors(building, storey):
+    for door in building.doors:
         sides = [s for s in dict.fromkeys(door.connects) if s in spaces and s != OUTSIDE]
         label = f"door {door.name}" + ("" if door.name == door.global_id else f" [{door.global_id}]")
         found.extend(

@@ -116,13 +116,21 @@ def band_walls(building: Building, storey: Storey, config: GridConfig) -> tuple[
 
 
 def storey_doors(building: Building, storey: Storey) -> tuple[Door, ...]:
-    """The doors of a storey: contained in it, or uncontained and opening into one of its spaces."""
-    space_ids = {s.global_id for s in building.spaces_on(storey.global_id)}
-    return tuple(
-        d
-        for d in building.doors
-        if d.storey == storey.global_id or (d.storey is None and space_ids.intersection(d.connects))
-    )
+    """The doors of a storey: contained in it, uncontained and opening into one of its spaces, or
+    joining only spaces of it whatever storey contains them (xbim House files a ground-floor door
+    under the floor above)."""
+    here = {s.global_id for s in building.spaces_on(storey.global_id)}
+    known = {s.global_id for s in building.spaces}
+
+    def belongs(door: Door) -> bool:
+        sides = {c for c in door.connects if c in known}
+        if door.storey == storey.global_id:
+            return True
+        if door.storey is None:
+            return bool(here & sides)
+        return bool(sides) and sides <= here
+
+    return tuple(d for d in building.doors if belongs(d))
 
 
 def rasterize_storey(building: Building, storey_id: str, config: GridConfig | None = None) -> OccupancyGrid:

@@ -7,6 +7,7 @@ partition with its centre in the piece its door does not reach.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -19,8 +20,9 @@ from birs_core.cli import main
 from birs_core.mapping.costmap import CostmapConfig
 from birs_core.mapping.drivable import DrivabilityConfig, check_drivable, drivable_building
 from birs_core.mapping.errors import MapConfigError
-from birs_core.mapping.rasterize import rasterize_building
+from birs_core.mapping.rasterize import rasterize_building, storey_doors
 from tests.conftest import sample_building
+from tests.mapping.buildings import GROUND
 from tests.mapping.synthetic_ifc import drivability_model
 
 
@@ -115,3 +117,20 @@ def test_birs_map_draws_the_map_of_the_checked_building(
     assert main(["map", str(model), "-o", str(tmp_path), "--resolution", "0.1"]) == 0
     assert "removed from the topological map" in capsys.readouterr().err
     assert (tmp_path / "Ground.yaml").is_file()
+
+
+def test_a_door_filed_under_another_storey_is_cut_and_judged_on_the_storey_of_its_spaces(
+    building: Building,
+) -> None:
+    """xbim House files a ground-floor door under the floor above; its spaces decide its map."""
+    misfiled = dataclasses.replace(
+        building,
+        doors=tuple(
+            dataclasses.replace(d, storey="storey-empty") if d.global_id == "D1" else d
+            for d in building.doors
+        ),
+    )
+    assert "D1" in {d.global_id for d in storey_doors(misfiled, misfiled.storey(GROUND))}
+    checked = drivable_building(misfiled)
+    assert checked.warnings == ()
+    assert set(checked.building.doors[1].connects) == {"A", "B1"}
