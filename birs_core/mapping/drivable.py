@@ -30,6 +30,7 @@ the per-user model cache, as the check rasterises and inflates every storey.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 from collections import defaultdict
 from collections.abc import Mapping, Sequence
@@ -98,8 +99,9 @@ def cached_drivable_building(
 ) -> Drivability:
     """:func:`drivable_building` of the model read from ``path``, through the per-user model cache.
 
-    The entry is keyed by the file's content, BIRS's version, the building's own warnings (which
-    differ with the extraction options) and both configurations.
+    The entry is keyed by the file's content, BIRS's version, both configurations and a
+    fingerprint of ``building`` itself (the same file read with other extraction options is
+    another building).
     """
     from birs_core.bim.cache import cached_building
 
@@ -108,13 +110,28 @@ def cached_drivable_building(
             "drivable",
             repr(grid_config or GridConfig()),
             repr(config or DrivabilityConfig()),
-            *building.warnings,
+            _fingerprint(building),
         )
     )
     checked = cached_building(
         path, variant, lambda: drivable_building(building, grid_config, config).building
     )
     return Drivability(checked, checked.warnings[len(building.warnings) :])
+
+
+def _fingerprint(building: Building) -> str:
+    """SHA-256 of what the check reads: spaces, walls, doors and passages, compactly."""
+    parts = (
+        [(s.global_id, s.storey, s.center, round(s.footprint.area, 6)) for s in building.spaces],
+        [
+            (w.global_id, w.is_glass, w.z_min, w.z_max, w.footprint.bounds, round(w.footprint.area, 6))
+            for w in building.walls
+        ],
+        [(d.global_id, d.storey, d.center, d.width, d.depth, d.axis, d.connects) for d in building.doors],
+        [(p.spaces, p.center, p.width) for p in building.passages],
+        building.warnings,
+    )
+    return hashlib.sha256(repr(parts).encode()).hexdigest()
 
 
 def check_drivable(
