@@ -31,11 +31,12 @@ from birs_core.bim.elements import (
     placement_matrix,
     property_set,
     quantity,
-    storey_id,
+    storey_index,
     text,
 )
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
+from birs_core.bim.glazing import GlassOpening, uncover_glass
 from birs_core.bim.model import (
     BoundsMethod,
     Building,
@@ -62,6 +63,10 @@ MIN_SPACE_AREA = 0.05
 CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
+Hosted = tuple[
+    ifcopenshell.entity_instance, ifcopenshell.entity_instance, ifcopenshell.entity_instance | None
+]
+"""A host wall, one of its openings, and what fills it (None: nothing does)."""
 
 
 def open_ifc(path: Path) -> ifcopenshell.file:
@@ -118,6 +123,11 @@ class _Reader:
         self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
+        self._storeys_of = storey_index(ifc)
+
+    def storey_id(self, element: ifcopenshell.entity_instance) -> str | None:
+        """GlobalId of the storey the element is contained or aggregated in (``elements.storey_index``)."""
+        return self._storeys_of.get(element.id())
 
     def warn(self, message: str) -> None:
         self.warnings.append(message)
@@ -136,12 +146,16 @@ class _Reader:
         parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
         to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
-        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress)
+        hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
+        to_mesh += [opening for _, opening, _ in hosted]
+        storeys = self._storeys()
+        with_rooms = {self.storey_id(space) for space in spaces_ifc}
+        floors = [s.elevation for s in storeys if s.global_id in with_rooms]  # where a robot drives
+        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
         # a door whose own geometry fails is located from the opening it fills
         failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-        meshes.update(triangulate(ifc, failed, self.options.threads))
+        meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
 
-        storeys = self._storeys()
         walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
         spaces = self._spaces(spaces_ifc, meshes)
         if not spaces:
@@ -163,6 +177,13 @@ class _Reader:
             spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
         )
         self.warnings.extend(notes)
+        # only now: bounding walls, doors and passages keep the whole host (glazing.py)
+        walls, _ = uncover_glass(
+            walls,
+            self._glass_openings(hosted, meshes, walls, elevations),
+            (self.options.band_min, self.options.band_max),
+            self.options.glass_tolerance,
+        )
         return Building(
             name=self._building_name(),
             schema=str(ifc.schema),
@@ -195,6 +216,88 @@ class _Reader:
             opening: ifcopenshell.entity_instance = rel.RelatingOpeningElement
             return opening
         return None
+
+    def _hosted_glass(
+        self, walls_ifc: Sequence[ifcopenshell.entity_instance], curtains: bool
+    ) -> list[Hosted]:
+        """``(host, opening, filling)`` for every opening of a wall that may hold glass.
+
+        Glazing: a curtain wall, a window or a glass plate; an opening that nothing fills may hold
+        a curtain wall Revit forgot to relate (:meth:`_glass_openings` decides).
+        """
+        found: list[Hosted] = []
+        for host in _unique(walls_ifc):
+            for rel in getattr(host, "HasOpenings", None) or ():
+                opening = rel.RelatedOpeningElement
+                fillings = [f.RelatedBuildingElement for f in getattr(opening, "HasFillings", None) or ()]
+                if not fillings and curtains:  # only a curtain wall can sit in it unrelated
+                    found.append((host, opening, None))
+                found.extend((host, opening, f) for f in fillings if self._holds_glass(f))
+        return found
+
+    def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:
+        """Curtain walls, windows and glass plates. Not doors: a glazed door's glass is its leaf,
+        which the map frees as the door's opening whatever the host says."""
+        if element.is_a("IfcCurtainWall") or element.is_a("IfcWindow"):
+            return True
+        if element.is_a("IfcPlate"):
+            return any(self.options.is_glass_material(m) for m in material_names(element))
+        return False
+
+    def _glass_openings(
+        self,
+        hosted: Sequence[Hosted],
+        meshes: dict[str, Mesh],
+        walls: Sequence[Wall],
+        elevations: dict[str | None, float],
+    ) -> list[GlassOpening]:
+        """The openings that hold glass, in plan and height; an unfilled one when a curtain wall sits in it."""
+        records = {w.global_id: w for w in walls}
+        curtains = [w for w in walls if w.ifc_class == "IfcCurtainWall" and w.footprint.area > 0]
+        found: list[GlassOpening] = []
+        for host, opening, filling in hosted:
+            mesh = meshes.get(opening.GlobalId)
+            if mesh is None:
+                continue
+            footprint = mesh_footprint(mesh.verts, mesh.faces)
+            if footprint.is_empty:
+                continue
+            z_range = mesh.z_range
+            host_storey = self.storey_id(host)
+            floor = elevations.get(host_storey, z_range[0])
+            window = None
+            filled: Wall | None
+            if filling is None:
+                held = [
+                    c for c in curtains if c.footprint.intersection(footprint).area >= 0.5 * c.footprint.area
+                ]
+                if not held:
+                    continue
+                filled = held[0]
+            else:
+                filled = records.get(str(filling.GlobalId))
+            if filled is not None:  # a curtain wall: glass only where its parts are
+                z_range = (max(z_range[0], filled.z_min), min(z_range[1], filled.z_max))
+            elif filling is not None and filling.is_a("IfcWindow"):
+                host_record = records.get(str(host.GlobalId))
+                plan = (
+                    footprint
+                    if host_record is None
+                    else as_areal(footprint.intersection(host_record.footprint))
+                )
+                window = Wall(
+                    global_id=str(filling.GlobalId),
+                    ifc_class=filling.is_a(),
+                    name=text(filling.Name) or "",
+                    storey=self.storey_id(filling) or host_storey,
+                    materials=material_names(filling),
+                    is_glass=True,
+                    footprint=plan,
+                    z_min=z_range[0],
+                    z_max=z_range[1],
+                )
+            found.append(GlassOpening(str(host.GlobalId), footprint, z_range, floor, window))
+        return found
 
     def _vertical_elements(self) -> Sequence[ifcopenshell.entity_instance]:
         """Stairs and ramps as wholes (flights only when they stand alone), and transport elements."""
@@ -263,7 +366,7 @@ class _Reader:
             global_id=str(element.GlobalId),
             ifc_class=element.is_a(),
             name=text(element.Name) or "",
-            storey=storey_id(element),
+            storey=self.storey_id(element),
             materials=materials,
             is_glass=glass,
             footprint=footprint,
@@ -305,7 +408,7 @@ class _Reader:
                     name=name,
                     long_name=long_name,
                     display_name=label,
-                    storey=storey_id(element),
+                    storey=self.storey_id(element),
                     footprint=footprint,
                     center=interior_point(footprint),
                     area_m2=area,
@@ -382,7 +485,7 @@ class _Reader:
             door_input = DoorInput(
                 global_id=gid,
                 name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
-                storey=storey_id(element),
+                storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale),
                 mesh_verts=None if mesh is None else mesh.verts,
                 opening_verts=None if opening_mesh is None else opening_mesh.verts,

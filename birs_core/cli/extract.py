@@ -9,7 +9,6 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from birs_core.bim.json_view import building_json
 from birs_core.bim.model import OUTSIDE, Building
 from birs_core.cli.common import add_extract_options, add_model_argument, open_model
 
@@ -52,8 +51,12 @@ def summary(building: Building, seconds: float) -> str:
         f"  doors: {interior} between two spaces, {exterior} to the outside, "
         f"{len(building.doors) - interior - exterior} unresolved"
     )
-    glass = sum(1 for w in building.walls if w.is_glass)
-    lines.append(f"  glass walls: {glass}")
+    glass = sum(1 for w in building.walls if w.is_glass and w.ifc_class != "IfcWindow")
+    windows = sum(1 for w in building.walls if w.is_glass and w.ifc_class == "IfcWindow")
+    lines.append(
+        f"  glass walls: {glass}"
+        + (f", and {windows} windows glazed through the height band" if windows else "")
+    )
     if building.warnings:
         lines.append(f"  warnings ({len(building.warnings)}):")
         lines.extend(f"    - {w}" for w in building.warnings)
@@ -70,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
 
         write_building(building, args.output)
     if args.json:
+        from birs_core.bim.json_view import building_json
+
         json.dump(building_json(building), sys.stdout, ensure_ascii=False, indent=1)
         sys.stdout.write("\n")
     else:
