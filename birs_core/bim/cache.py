@@ -1,8 +1,9 @@
 """The per-user cache of building models, keyed by the IFC file's content.
 
 Reading a large IFC takes seconds; the building model it yields depends only on the file's
-bytes, BIRS's version (and the source of the code that reads it) and the extraction options. So every model read from IFC is kept as its
-XML database (:mod:`birs_core.bim.xml_db`, which reads back exactly) in
+bytes, BIRS's version (and the source of the code that reads it) and the extraction options.
+So every model read from IFC is kept as its XML database (:mod:`birs_core.bim.xml_db`, which
+reads back exactly) in
 ``$BIRS_CACHE_DIR/buildings`` (else ``~/.cache/birs/buildings``), named by a SHA-256 of those
 three. Editing the file, upgrading BIRS (or, between releases, editing the reading code itself:
 :func:`code_digest`) or changing an option makes a new name, so a stale entry is never read;
