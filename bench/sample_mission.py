@@ -7,13 +7,11 @@ import datetime as dt
 from birs_core.bim.load import load_building
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.sample import default_sample_path
-from birs_core.bim.site_status import effective_status
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.mission import RoomMap, storey_rooms
-from birs_core.topology.build import build_hypergraph
-from birs_core.topology.planner import PlannerConfig, plan
-from birs_core.topology.weights import WeightsConfig, compute_weights
+from birs_core.robot.service import plan_goal, weigh_site
+from birs_core.topology.weights import WeightsConfig
 
 REFERENCE_DAY = dt.date(2026, 12, 13)  # fixed, so the planned route never depends on the day it runs
 
@@ -21,9 +19,8 @@ REFERENCE_DAY = dt.date(2026, 12, 13)  # fixed, so the planned route never depen
 def sample_mission() -> tuple[OccupancyGrid, tuple[tuple[float, float], ...], RoomMap]:
     """The storey's grid, the planner's waypoints [m] and the room map of the sample mission."""
     building = load_building(default_sample_path())
-    graph = build_hypergraph(building, effective_status(building, {}))
-    weights = compute_weights(graph, WeightsConfig(), REFERENCE_DAY)
+    site = weigh_site(building, {}, WeightsConfig(), REFERENCE_DAY)
     a, b = resolve_space(building, "CORRIDOR OUEST"), resolve_space(building, "CORRIDOR EST")
-    path = plan(graph, weights, a.global_id, b.global_id, PlannerConfig(alternatives=1)).paths[0]
+    path = plan_goal(site, a, b, REFERENCE_DAY, alternatives=1).paths[0]
     grid = rasterize_storey(building, str(path.rooms[0].storey))
     return grid, tuple(path.waypoints), storey_rooms(building, grid)

@@ -1,4 +1,4 @@
-"""What ``birs plan`` and ``birs simulate`` share: the route arguments and planning from them."""
+"""What ``birs plan`` and ``birs simulate`` share: the route arguments, and planning from them with the robot service's own planning (``robot.service.weigh_site`` and ``plan_goal``)."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status
 from birs_core.bim.site_status import effective_status, with_hazard, with_scan
 from birs_core.cli.common import open_model
-from birs_core.topology.build import build_hypergraph
-from birs_core.topology.planner import Plan, PlannerConfig, plan
-from birs_core.topology.weights import WeightsConfig, compute_weights
+from birs_core.robot.service import plan_goal, weigh_site
+from birs_core.topology.planner import Plan
+from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import load_weights
 
 __all__ = ["add_route_arguments", "parse_count", "parse_date", "parse_room_date", "plan_route", "site_status"]
@@ -112,10 +112,6 @@ def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Build
     status = site_status(building, site_file, args.hazard, scans, explicit=args.site is not None)
     start = resolve_space(building, args.start)
     goal = resolve_space(building, args.goal)
-    graph = build_hypergraph(building, status)
-    weights = compute_weights(graph, weights_config, args.now or dt.date.today())
-    return (
-        path,
-        building,
-        plan(graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=alternatives)),
-    )
+    day = args.now or dt.date.today()
+    site = weigh_site(building, {}, weights_config, day, status=status)
+    return path, building, plan_goal(site, start, goal, day, alternatives=alternatives)

@@ -7,7 +7,7 @@ counting as that far. Beams are combined either as Nav2's ``LikelihoodFieldModel
 ``p = 1 + sum(pz ** 3)`` (``likelihood_field``, AmclConfig's default), or as the textbook product
 of Nav2's ``LikelihoodFieldModelProb`` (``likelihood_field_prob``), kept relative to a perfect
 scan so that it neither overflows nor underflows. The sum is so flat along a corridor that the
-estimate trails the robot; the simulation uses the product (see ``simulation.default_amcl``).
+estimate trails the robot; BIRS uses the product (see ``navigator.default_amcl``).
 Max-range readings are skipped.
 
 ``d`` is the distance from the endpoint itself to the nearest occupied *cell square*, not from

@@ -314,6 +314,11 @@ class MissionExecutor:
             self._set(MissionState.STOPPED, "stopped by the supervisor")
         self._close_visit()
 
+    def fail(self, message: str) -> None:
+        """End the mission under way as failed with ``message`` (the robot's data cannot be trusted)."""
+        if not self.done and self.state != MissionState.IDLE:
+            self._fail(message)
+
     # -- what the executor reports ----------------------------------------------------------------
 
     @property

@@ -1,22 +1,22 @@
-"""One simulated mission: world, Jackal, odometry, lidar, depth camera, AMCL and the mission executor.
+"""The simulated Jackal, one :class:`~birs_core.navigation.drive.Drive`, and whole simulated missions.
 
-The loop runs at the Jackal's control rate (50 Hz). Every step the depth camera looks ahead of
-the true pose, the executor turns the localisation's estimate into a command and the Jackal
-integrates it against the ground-truth world; the odometry accumulates noisy increments. At the
-lidar rate (10 Hz) a scan is cast from the true pose, AMCL is fed the odometry and the scan (it
-updates itself only after 0.25 m or 0.2 rad of motion, as Nav2's does) and the scan's hits,
-placed with the estimate, feed the executor's local obstacle layer. Between filter updates the
-estimate is the last AMCL pose carried forward by the odometry (the map→odom correction).
+:class:`SimulatedRobot` is the robot's body in a ground-truth world: the Jackal's dynamics, noisy
+odometry, a lidar blind to glass, and a depth camera that looks ahead of the true pose. It is
+read and commanded like any drive: :meth:`SimulatedRobot.read` gives the odometry, the depth
+camera's flag and, at the lidar rate (10 Hz), a scan cast from the true pose; each
+:meth:`SimulatedRobot.command` integrates the command for one control period (50 Hz) and advances
+the simulated clock. BIRS's navigation (AMCL, the obstacle layer, the mission executor) is the
+:class:`~birs_core.navigation.navigator.Navigator`, the same one that drives a ROS 2 robot; only
+the sensors cross from the world to it, never the true pose.
 
-Only the robot's sensors cross from the world to the navigation: the executor never sees the
-true pose. Randomness comes from one ``numpy.random.Generator``, split into independent streams
-for the lidar, the odometry and the filter, so a seed fixes the whole run. Wall-clock pacing
-(``speed``) uses the ``clock`` and ``sleep`` passed in; ``speed=None`` runs as fast as it can.
+:func:`run_mission` drives one mission to its end. Randomness comes from one
+``numpy.random.Generator``, split into independent streams for the lidar, the odometry and the
+filter, so a seed fixes the whole run. Wall-clock pacing (``speed``) uses the ``clock`` and
+``sleep`` passed in; ``speed=None`` runs as fast as it can.
 """
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import time
@@ -25,25 +25,27 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from birs_core.mapping.costmap import CostmapConfig
 from birs_core.mapping.grid import OccupancyGrid
-from birs_core.navigation.amcl import Amcl, AmclConfig
-from birs_core.navigation.astar import AStarConfig, plan_world
+from birs_core.navigation.amcl import AmclConfig
+from birs_core.navigation.astar import AStarConfig
 from birs_core.navigation.depth_camera import DepthCameraConfig, detection_samples, obstacle_ahead
+from birs_core.navigation.drive import LaserReading, Readings
 from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.jackal import Jackal, JackalConfig
-from birs_core.navigation.lidar import LidarConfig, beam_angles, scan, scan_points
-from birs_core.navigation.mission import (
-    MissionConfig,
-    MissionExecutor,
-    MissionState,
-    MissionStatus,
-    RoomMap,
-    RoomVisit,
+from birs_core.navigation.lidar import LidarConfig, beam_angles, scan
+from birs_core.navigation.mission import MissionConfig, MissionState, RoomMap, RoomVisit
+from birs_core.navigation.navigator import (
+    Navigator,
+    NavigatorConfig,
+    SensedScan,
+    StepResult,
+    default_amcl,
+    mode_weight,
+    scan_fit,
 )
-from birs_core.navigation.odometry import Odometry, OdometryConfig, compose, inverse, wrap_angle
+from birs_core.navigation.odometry import Odometry, OdometryConfig, wrap_angle
 from birs_core.navigation.pure_pursuit import RPPConfig
 from birs_core.navigation.world import Obstacle, make_world
 
@@ -63,33 +65,6 @@ __all__ = [
     "run_mission",
     "scan_fit",
 ]
-
-
-def default_amcl(odometry: OdometryConfig) -> AmclConfig:
-    """AMCL for the simulation: Nav2's defaults, its motion noise matched to the odometry source.
-
-    The laser model is Nav2's ``likelihood_field_prob``, the textbook product over the beams:
-    Nav2's default ``1 + sum(pz ** 3)`` is so flat along a corridor that the estimate trailed the
-    robot by 0.1-0.2 m there (RMSE 0.08-0.09 m on the sample mission against 0.027 m with the
-    product; ``bench/localisation.py``). The filter's ``alpha1..4`` are the odometry's own (0.2 for wheels) or, for the fused tracking
-    camera, 0.02, ten times the simulated value since the filter applies them per 0.25 m update
-    rather than per 50 Hz increment. Augmented recovery is off, as Nav2 ships it
-    (``recovery_alpha_* = 0``); a kidnapped robot is found again by :func:`run_mission`'s global
-    re-initialisation when the scans stop fitting the map (Nav2's
-    ``reinitialize_global_localization``). Pass an :class:`AmclConfig` with non-zero recovery
-    alphas to use augmented MCL instead.
-    """
-    fused = max(odometry.alpha1, odometry.alpha2, odometry.alpha3, odometry.alpha4) < 0.2
-    alpha = 0.02 if fused else 0.2
-    return AmclConfig(
-        alpha1=alpha,
-        alpha2=alpha,
-        alpha3=alpha,
-        alpha4=alpha,
-        recovery_alpha_slow=0.0,
-        recovery_alpha_fast=0.0,
-        laser_model_type="likelihood_field_prob",
-    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,6 +103,25 @@ class SimulationConfig:
             raise ValueError("SimulationConfig.record_particles and reinit_scans must be >= 0")
         if not self.fit_distance > 0.0 or not 0.0 <= self.reinit_fit <= 1.0:
             raise ValueError("SimulationConfig.fit_distance must be > 0 [m] and reinit_fit in [0, 1]")
+
+    @property
+    def navigator(self) -> NavigatorConfig:
+        """The navigation's part of the configuration, for :class:`~birs_core.navigation.navigator.Navigator`."""
+        assert self.amcl is not None
+        return NavigatorConfig(
+            amcl=self.amcl,
+            costmap=self.costmap,
+            astar=self.astar,
+            mission=self.mission,
+            rpp=self.rpp,
+            control_period=self.jackal.dt,
+            range_max=self.lidar.range_max,
+            initial_std=self.initial_std,
+            global_localisation=self.global_localisation,
+            fit_distance=self.fit_distance,
+            reinit_fit=self.reinit_fit,
+            reinit_scans=self.reinit_scans,
+        )
 
 
 @dataclass(frozen=True, slots=True)
@@ -271,65 +265,11 @@ class Recorder:
             )
 
 
-def mode_weight(
-    particles: npt.NDArray[np.float64], weights: npt.NDArray[np.float64], pose: npt.NDArray[np.float64]
-) -> float:
-    """Share of the weight of ``particles`` ``(N, 3)`` within 1 m of ``pose`` ``(3,)`` (AMCL's cluster size)."""
-    d = particles[:, :2] - pose[:2]
-    near = np.einsum("ij,ij->i", d, d) <= 1.0
-    return float(weights[near].sum() / max(float(weights.sum()), 1e-300))
-
-
-def scan_fit(near: npt.NDArray[np.bool_], grid: OccupancyGrid, hits: npt.NDArray[np.float64]) -> float:
-    """Share of scan hits ``(M, 2) [m]`` falling on ``near`` ``(H, W) bool`` (cells close to a mapped wall).
-
-    1.0 for a scan without hits: nothing contradicts the map.
-    """
-    if hits.shape[0] == 0:
-        return 1.0
-    cells = np.floor((hits - np.asarray(grid.origin)) / grid.resolution).astype(np.int64)
-    h, w = near.shape
-    inside = (cells[:, 0] >= 0) & (cells[:, 0] < w) & (cells[:, 1] >= 0) & (cells[:, 1] < h)
-    good = np.zeros(hits.shape[0], dtype=np.bool_)
-    good[inside] = near[cells[inside, 1], cells[inside, 0]]
-    return float(good.mean())
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class SensedScan:
-    """One lidar scan and the poses at the instant it was taken, before the cycle's motion."""
-
-    t: float  # robot clock [s]
-    truth: FloatArray  # (3,) true pose [m, m, rad]
-    estimate: FloatArray  # (3,) the estimate after the filter saw this scan [m, m, rad]
-    odometry: FloatArray  # (3,) raw odometry pose, in the odometry frame
-    ranges: FloatArray  # (B,) [m]
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class StepResult:
-    """What one control cycle produced, for the node to publish."""
-
-    t: float  # robot clock after the step [s]
-    truth: FloatArray  # (3,) true pose [m, m, rad]
-    estimate: FloatArray  # (3,) the pose the robot drives on [m, m, rad]
-    covariance: FloatArray  # (3, 3) AMCL's covariance of the estimate
-    hits: FloatArray | None  # (M, 2) lidar hits placed with the estimate [m]; None without a scan
-    emergency_stop: bool  # the depth camera's stop zone just became occupied
-    v: float  # commanded linear speed [m/s]
-    w: float  # commanded angular speed [rad/s]
-    scan: SensedScan | None = None  # the scan of this cycle and the poses at its instant
-
-
 class SimulatedRobot:
-    """The simulated robot on one storey's ``grid``, one control cycle per :meth:`step`.
+    """The simulated Jackal on one storey's ``grid``: a :class:`~birs_core.navigation.drive.Drive`.
 
-    The one stepper of the cascade: :func:`run_mission` drives it through a whole mission, the
-    robot process (``robot.node``) one cycle at a time with missions that start, stop and
-    replace each other and a pose the supervisor can set.
-
-    ``start_pose`` ``(3,)`` is where the robot stands [m, m, rad]; AMCL starts around it with the
-    configuration's ``initial_std``. ``obstacles`` are in the world but not in the robot's map.
+    ``start_pose`` ``(3,)`` is where the robot really stands [m, m, rad]; ``obstacles`` are in the
+    world but not in the robot's map. The clock advances one control period per :meth:`command`.
     """
 
     def __init__(
@@ -338,14 +278,12 @@ class SimulatedRobot:
         start_pose: npt.ArrayLike,
         rng: np.random.Generator,
         *,
-        rooms: RoomMap | None = None,
         obstacles: tuple[Obstacle, ...] = (),
         config: SimulationConfig | None = None,
     ) -> None:
         self.config = cfg = config or SimulationConfig()
         self.grid = grid
-        self.rooms = rooms
-        self._lidar_rng, self._odom_rng, amcl_rng, self._init_rng = rng.spawn(4)
+        self._lidar_rng, self._odom_rng = rng.spawn(2)
         self.world = make_world(grid, obstacles)
         self.robot = Jackal(np.asarray(start_pose, dtype=np.float64), cfg.jackal)
         if self.robot.collides(self.world):
@@ -353,117 +291,17 @@ class SimulatedRobot:
             raise NavigationError(f"the start ({x:.2f}, {y:.2f}) m is inside an obstacle")
         self.odom = Odometry(self.robot.pose, cfg.odometry)
         self.angles = beam_angles(cfg.lidar)  # (B,) [rad]
-        amcl_config = cfg.amcl or default_amcl(cfg.odometry)
-        self.amcl = Amcl(
-            grid.occupied & ~grid.glass, grid.free, grid.resolution, grid.origin, amcl_config, amcl_rng
-        )
-        self.executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
-        self._fit_field = (
-            ndimage.distance_transform_edt(~(grid.occupied & ~grid.glass)) * grid.resolution
-            <= cfg.fit_distance
-        )  # (H, W) bool: cells near a mapped wall the lidar sees
         self._stop_zone = detection_samples(cfg.depth, cfg.jackal)
         self._scan_every = max(round(cfg.jackal.control_rate / cfg.lidar_rate), 1)
-        self._blocked_before = False
-        self._unfit = 0
-        self.reinitialisations = 0
-        self.k = 0  # control cycles done
-        if cfg.global_localisation:
-            self.amcl.init_global()
-            self._refilter()
-        else:
-            self.set_pose(self.robot.pose, cfg.initial_std, noisy=True)
+        self._blocked = False
+        self.k = 0  # control periods done
 
-    # -- the supervisor's commands ----------------------------------------------------------------
+    # -- the drive --------------------------------------------------------------------------------
 
-    def set_pose(
-        self, pose: npt.ArrayLike, std: tuple[float, float, float] | FloatArray, *, noisy: bool = False
-    ) -> None:
-        """Restart AMCL around ``pose`` ``(3,)`` with standard deviations ``std`` [m, m, rad].
-
-        ``noisy`` draws the guess around ``pose`` (the start: the robot is really there and the
-        supervisor's click is not exact); otherwise ``pose`` is the supervisor's guess itself.
-        """
-        s = np.asarray(std, dtype=np.float64)
-        guess = np.asarray(pose, dtype=np.float64).copy()
-        if noisy:
-            guess += s * self._init_rng.standard_normal(3)
-        self.amcl.set_pose(guess, np.diag(np.maximum(s, 1e-6) ** 2))
-        self._refilter()
-        self._unfit = 0
-
-    def start(self, waypoints: npt.ArrayLike) -> None:
-        """Drive through ``waypoints`` ``(K, 2) [m]`` from where the robot is; replaces any mission.
-
-        The first waypoint is replaced by the estimate's position, so a mission planned from a
-        room's centre starts where the robot actually stands.
-        """
-        wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
-        if wp.shape[0] == 0:
-            raise NavigationError("a mission needs at least one waypoint")
-        here = self.estimate[:2][None, :]
-        rest = wp[1:] if wp.shape[0] > 1 else wp
-        self.executor.start(np.vstack([here, rest]), now=self.time)
-
-    def stop(self) -> None:
-        """Stop the mission; the next step commands zero velocity."""
-        self.executor.stop()
-
-    def teleport(self, pose: npt.ArrayLike) -> None:
-        """Move the robot to ``pose`` ``(3,)`` behind its sensors' back (a kidnapping, for tests)."""
-        self.robot.teleport(np.asarray(pose, dtype=np.float64))
-        self.odom.reset_truth(self.robot.pose)
-
-    # -- state ------------------------------------------------------------------------------------
-
-    @property
-    def time(self) -> float:
-        """The robot clock [s]."""
-        return self.k * self.config.jackal.dt
-
-    @property
-    def estimate(self) -> FloatArray:
-        """The pose ``(3,)`` the robot drives on: the last AMCL pose carried by the odometry."""
-        return compose(self._map_from_odom, self.odom.pose)
-
-    def status(self) -> MissionStatus:
-        """The executor's status."""
-        return self.executor.status()
-
-    def room_at(self, xy: npt.ArrayLike) -> int:
-        """Index into ``rooms`` of the room of point ``xy`` ``(2,) [m]``; -1 outside every room."""
-        if self.rooms is None:
-            return -1
-        ix, iy = self.grid.world_to_cell(xy)
-        h, w = self.grid.shape
-        if not (0 <= ix < w and 0 <= iy < h):
-            return -1
-        return int(self.rooms.labels[iy, ix])
-
-    def leg_paths(self, waypoints: npt.ArrayLike) -> list[FloatArray]:
-        """A* paths ``(N, 2) [m]`` of every leg of ``waypoints`` ``(K, 2)`` on the current costmap.
-
-        A leg A* cannot join (a waypoint in a lethal cell) is drawn straight, for display only: the
-        executor plans each leg itself when it gets there.
-        """
-        wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
-        cost = self.executor.cost
-        out: list[FloatArray] = []
-        for a, b in itertools.pairwise(wp):
-            try:
-                out.append(plan_world(cost, self.grid.resolution, self.grid.origin, a, b, self.config.astar))
-            except NavigationError:
-                out.append(np.vstack([a, b]))
-        return out
-
-    # -- the control cycle ------------------------------------------------------------------------
-
-    def step(self) -> StepResult:
-        """One control period: sense, localise, command and move the simulated robot."""
+    def read(self) -> Readings:
+        """The odometry and the depth camera now, and a scan from the true pose at the lidar rate."""
         cfg = self.config
-        hits: FloatArray | None = None
-        sensed: SensedScan | None = None
-        pose_est = self.estimate
+        laser = None
         if self.k % self._scan_every == 0:
             ranges = scan(
                 self.world.visible,
@@ -473,54 +311,57 @@ class SimulatedRobot:
                 cfg.lidar,
                 self._lidar_rng,
             )
-            if self.amcl.update(self.odom.pose, ranges, self.angles):
-                self._refilter()
-                pose_est = self.estimate
-            hits = scan_points(pose_est, self.angles, ranges, cfg.lidar.range_max)
-            self.executor.observe(hits, pose_est[:2])
-            self._check_fit(hits)
-            sensed = SensedScan(
-                self.time, self.robot.pose.copy(), pose_est.copy(), self.odom.pose.copy(), ranges
-            )
-        blocked = obstacle_ahead(self.world, self.robot.pose, self._stop_zone)
-        estop = blocked and not self._blocked_before
-        self._blocked_before = blocked
-        cmd = self.executor.step(cfg.jackal.dt, pose_est, self._cov, self.robot.v, blocked, self._share)
-        self.robot.step(cmd.v, cmd.w, cfg.jackal.dt, self.world, forward_blocked=blocked)
-        self.odom.update(self.robot.pose, self._odom_rng)
-        self.k += 1
-        return StepResult(
+            laser = LaserReading(self.time, ranges, self.angles)
+        self._blocked = obstacle_ahead(self.world, self.robot.pose, self._stop_zone)
+        return Readings(
             t=self.time,
+            odometry=self.odom.pose.copy(),
+            speed=float(self.robot.v),
+            scan=laser,
+            blocked=self._blocked,
             truth=self.robot.pose.copy(),
-            estimate=self.estimate,
-            covariance=self._cov.copy(),
-            hits=hits,
-            emergency_stop=estop,
-            v=float(cmd.v),
-            w=float(cmd.w),
-            scan=sensed,
         )
 
-    def _refilter(self) -> None:
-        """Take AMCL's estimate as the new map→odom correction."""
-        est, cov = self.amcl.estimate()
-        self._cov: FloatArray = cov
-        self._share = mode_weight(self.amcl.particles, self.amcl.weights, est)
-        self._map_from_odom: FloatArray = compose(est, inverse(self.odom.pose))
+    def command(self, v: float, w: float) -> None:
+        """Drive at ``v, w`` for one control period: the Jackal moves, the odometry follows, the clock ticks."""
+        dt = self.config.jackal.dt
+        self.robot.step(v, w, dt, self.world, forward_blocked=self._blocked)
+        self.odom.update(self.robot.pose, self._odom_rng)
+        self.k += 1
 
-    def _check_fit(self, hits: FloatArray) -> None:
-        """Re-initialise AMCL globally after enough scans in a row stop fitting the map (Nav2's recovery)."""
-        cfg = self.config
-        if not cfg.reinit_scans or self._share < cfg.mission.min_mode_weight:
-            return
-        self._unfit = self._unfit + 1 if scan_fit(self._fit_field, self.grid, hits) < cfg.reinit_fit else 0
-        if self._unfit >= cfg.reinit_scans:
-            self.amcl.init_global()
-            self.reinitialisations += 1
-            self._unfit = 0
-            est, cov = self.amcl.estimate()
-            self._cov = cov
-            self._share = mode_weight(self.amcl.particles, self.amcl.weights, est)
+    def stop(self) -> None:
+        """Nothing to do at once: the Jackal moves only inside :meth:`command`, which brakes on (0, 0)."""
+
+    # -- the simulator's own -----------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """The simulated clock [s]."""
+        return self.k * self.config.jackal.dt
+
+    @property
+    def truth(self) -> FloatArray:
+        """The true pose ``(3,)`` [m, m, rad]."""
+        return self.robot.pose.copy()
+
+    def teleport(self, pose: npt.ArrayLike) -> None:
+        """Move the robot to ``pose`` ``(3,)`` behind its sensors' back (a kidnapping, for tests)."""
+        self.robot.teleport(np.asarray(pose, dtype=np.float64))
+        self.odom.reset_truth(self.robot.pose)
+
+    def navigator(
+        self, rng: np.random.Generator, *, rooms: RoomMap | None = None, pose: npt.ArrayLike | None = None
+    ) -> Navigator:
+        """BIRS's navigation for this robot, believing it at ``pose`` (default: where it truly is)."""
+        return Navigator(
+            self.grid,
+            self.robot.pose if pose is None else pose,
+            rng,
+            rooms=rooms,
+            config=self.config.navigator,
+            odometry=self.odom.pose,
+        )
+
 
 
 def run_mission(
@@ -550,21 +391,22 @@ def run_mission(
     if wp.shape[0] < 2:
         raise NavigationError(f"a mission needs at least two waypoints, got {wp.shape[0]}")
     heading = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
-    sim = SimulatedRobot(
-        grid, (wp[0, 0], wp[0, 1], heading), rng, rooms=rooms, obstacles=tuple(obstacles), config=cfg
-    )
-    sim.start(wp)
+    # one generator for both: the robot spawns the lidar and odometry streams, the navigator the filter's
+    sim = SimulatedRobot(grid, (wp[0, 0], wp[0, 1], heading), rng, obstacles=tuple(obstacles), config=cfg)
+    nav = sim.navigator(rng, rooms=rooms)
+    nav.start(wp)
+    executor = nav.executor
     pos_err2: list[float] = []
     yaw_err2: list[float] = []
     max_err = 0.0
     estops = 0
     kidnapped = False
     wall0 = clock()
-    while not sim.executor.done and sim.time < cfg.max_sim_time:
+    while not executor.done and sim.time < cfg.max_sim_time:
         if kidnap is not None and not kidnapped and sim.time >= kidnap.time:
             sim.teleport(kidnap.pose)
             kidnapped = True
-        result = sim.step()
+        result = nav.cycle(sim)
         estops += result.emergency_stop
         sensed = result.scan
         if sensed is not None:
@@ -580,7 +422,7 @@ def run_mission(
                     sensed.t,
                     sensed.truth,
                     sensed.estimate,
-                    sim.amcl.particles,
+                    nav.amcl.particles,
                     sensed.ranges,
                     sensed.odometry,
                 )
@@ -589,7 +431,6 @@ def run_mission(
             if ahead > 0.0:
                 sleep(ahead)
     wall = clock() - wall0
-    executor = sim.executor
     if not executor.done:
         executor.stop()
         state, message = MissionState.FAILED.value, f"no arrival within {cfg.max_sim_time:.0f} s"
@@ -618,6 +459,6 @@ def run_mission(
         emergency_stops=estops,
         replans=executor.counters.replans,
         localisation=loc,
-        reinitialisations=sim.reinitialisations,
+        reinitialisations=nav.reinitialisations,
         visits=visits,
     )

@@ -9,6 +9,7 @@ given, replace its endpoints.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,10 +17,91 @@ from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
 
-__all__ = ["DEFAULT_LISTEN", "RobotConfig"]
+__all__ = ["DEFAULT_LISTEN", "RobotConfig", "Ros2Config", "check_ros_name"]
 
 DEFAULT_LISTEN = (DEFAULT_ENDPOINT,)
 """Where a robot listens when neither ``--listen`` nor a Zenoh config file says otherwise."""
+
+
+_ROS_NAME = re.compile(r"^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
+
+
+def check_ros_name(what: str, name: str, *, empty: bool = False) -> None:
+    """Refuse ``name`` unless it is a ROS 2 topic or namespace name (``/scan``, ``robot1/odom``).
+
+    >>> check_ros_name("--scan-topic", "/scan")
+    >>> check_ros_name("--scan-topic", "scan topic")
+    Traceback (most recent call last):
+    ...
+    birs_core.robot.errors.RobotConfigError: --scan-topic: 'scan topic' is not a ROS 2 name (letters, digits, _ and /, not starting with a digit)
+    """
+    if empty and name == "":
+        return
+    if not _ROS_NAME.match(name):
+        raise RobotConfigError(
+            f"{what}: {name!r} is not a ROS 2 name (letters, digits, _ and /, not starting with a digit)"
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Ros2Config:
+    """The ROS 2 face of the robot: the drive's topics and safety limits, and BIRS's own publications.
+
+    Topic names are relative to ``namespace`` unless they start with ``/`` after it is applied, as
+    in ROS 2: ``--ros-namespace robot1`` turns ``scan`` into ``/robot1/scan``; a leading ``/``
+    is kept relative here too, so ``/scan`` becomes ``/robot1/scan`` (``ros2 run ... --ros-args -r
+    __ns:=/robot1`` does the same for a node's own topics).
+    """
+
+    namespace: str = ""  # prefix of every topic; "" none
+    scan_topic: str = "/scan"  # sensor_msgs/LaserScan
+    odom_topic: str = "/odom"  # nav_msgs/Odometry
+    cmd_vel_topic: str = "/cmd_vel"  # geometry_msgs/Twist (TwistStamped with cmd_vel_stamped)
+    amcl_pose_topic: str = "/amcl_pose"  # PoseWithCovarianceStamped, read with localisation external
+    truth_topic: str = "/birs/truth"  # PoseStamped ground truth, read when a simulator publishes it
+    cmd_vel_stamped: bool = False  # publish TwistStamped instead of Twist
+    localisation: str = "amcl"  # "amcl": BIRS's AMCL on /scan; "external": the robot's /amcl_pose
+    laser_frame: str = ""  # accept scans only in this frame ("" any); others are rejected, logged
+    base_frame: str = "base_link"  # frame of the robot's base (TwistStamped, markers)
+    laser_mount: tuple[float, float, float] = (0.0, 0.0, 0.0)  # the laser on the base: x [m], y [m], yaw [rad]
+    control_rate: float = 20.0  # control cycles per second, as Nav2's controller_frequency [Hz]
+    silence_timeout: float = 0.5  # /scan or /odom silent this long: stop, fail the mission [s]
+    max_odom_jump: float = 1.0  # an odometry message this far from the last one is refused [m]
+    graph: bool = False  # publish /map, /birs/path, /birs/rooms, /birs/pose (always with the ros2 drive)
+    node_name: str = "birs_robot"  # the ROS 2 node's name
+
+    def __post_init__(self) -> None:
+        check_ros_name("--ros-namespace", self.namespace.strip("/") if self.namespace else "", empty=True)
+        for what, name in (
+            ("--scan-topic", self.scan_topic),
+            ("--odom-topic", self.odom_topic),
+            ("--cmd-vel-topic", self.cmd_vel_topic),
+            ("--amcl-pose-topic", self.amcl_pose_topic),
+            ("--truth-topic", self.truth_topic),
+        ):
+            check_ros_name(what, name, empty=what == "--truth-topic")
+        check_ros_name("--node-name", self.node_name)
+        if self.localisation not in ("amcl", "external"):
+            raise RobotConfigError(f"--localisation: amcl or external, got {self.localisation!r}")
+        if self.laser_frame:
+            check_ros_name("--laser-frame", self.laser_frame)
+        check_ros_name("--base-frame", self.base_frame)
+        if not all(math.isfinite(v) for v in self.laser_mount):
+            raise RobotConfigError(f"--laser-mount: three finite numbers x y yaw, got {self.laser_mount!r}")
+        for name in ("control_rate", "silence_timeout", "max_odom_jump"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise RobotConfigError(f"Ros2Config.{name} must be a finite number > 0, got {value!r}")
+
+    def topic(self, name: str) -> str:
+        """``name`` under the namespace.
+
+        >>> Ros2Config(namespace="robot1").topic("/scan")
+        '/robot1/scan'
+        """
+        ns = self.namespace.strip("/")
+        bare = name.lstrip("/")
+        return f"/{ns}/{bare}" if ns else f"/{bare}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +127,8 @@ class RobotConfig:
     record_scans: bool = True  # a mission dates the rooms it stayed in as scanned (data collection)
     scan_min_stay: float = 1.0  # simulated time in a room that counts as scanning it [s]
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics (robot.service.DRIVES)
+    ros2: Ros2Config = field(default_factory=Ros2Config)
 
     def __post_init__(self) -> None:
         check_robot_id(self.robot_id)

@@ -1,0 +1,769 @@
+"""The mission service: one robot's building, site status, planning and control loop, whatever carries it.
+
+:class:`MissionService` knows nothing of Zenoh or ROS 2. It owns the building and its storey maps,
+the site status and the weights (and the topological map weighed with them), plans goals, dates
+the rooms a mission scanned, and steps the control loop: each cycle it reads a
+:class:`~birs_core.navigation.drive.Drive` (the simulated Jackal, or a ROS 2 robot), lets the
+:class:`~birs_core.navigation.navigator.Navigator` compute a command from the readings and sends
+it to the drive. What it has to say goes out as ``protocol.messages`` documents to the
+:class:`Sink` objects attached to it: the Zenoh node (``robot/node.py``) puts them on their keys,
+the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as ROS messages.
+
+Threads. The control loop is one thread and owns the drive and the navigator. The transports'
+threads call :meth:`MissionService.goal`, :meth:`~MissionService.stop` and
+:meth:`~MissionService.initial_pose`, which check and plan on the caller's thread and put a
+command on one queue; the loop drains it at the start of every cycle and applies the commands in
+arrival order (:meth:`MissionService._apply`), so a stop is obeyed at the next cycle and a later
+goal replaces an earlier one. A command wakes a waiting loop, and so does a drive that says it
+has fresh data (``wake``, given to the drive factory: the ROS 2 drive calls it on every scan), so
+a scan is acted on at once. Site edits and weights are saved, then swapped whole under one lock;
+queries read the current swap without waiting for the loop.
+
+Seams for what a mission will grow (not implemented): a mission starts in exactly one place,
+:meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
+several rooms would queue its next leg, a lift wait would begin), and ends in exactly one place,
+:meth:`MissionService._end_mission` (loop thread, once per mission, with the final state: arrived,
+failed or stopped; where the record would close and the scan dates are written today). A new
+command kind is a new queued record and a branch of ``_apply``.
+
+Drives are chosen by name from :data:`DRIVES` (``sim``: :class:`SimulatedRobot`; ``ros2``: imported
+only when asked, so the library works without ``rclpy``).
+"""
+
+from __future__ import annotations
+
+import base64
+import dataclasses
+import datetime as dt
+import math
+import queue
+import sys
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
+from birs_core.bim.json_view import door_json, passage_json, rings, vertical_json
+from birs_core.bim.load import load_building
+from birs_core.bim.model import Building, Space, SpaceStatus
+from birs_core.bim.rooms import resolve_space
+from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
+from birs_core.bim.site_status import effective_status
+from birs_core.mapping.grid import OccupancyGrid
+from birs_core.mapping.preview import grid_png
+from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.drive import Drive
+from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_status
+from birs_core.navigation.navigator import Navigator, NavigatorConfig, StepResult
+from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from birs_core.robot.config import RobotConfig
+from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
+from birs_core.topology.build import build_hypergraph
+from birs_core.topology.errors import TopologyError
+from birs_core.topology.export import hypergraph_to_json, plan_to_json
+from birs_core.topology.hypergraph import Hypergraph
+from birs_core.topology.planner import Plan, PlannerConfig, plan
+from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
+from birs_core.topology.weights_file import load_weights
+
+FloatArray = npt.NDArray[np.float64]
+
+__all__ = [
+    "DRIVES",
+    "DriveFactory",
+    "DriveSite",
+    "MissionService",
+    "OpenedDrive",
+    "Pace",
+    "Sink",
+    "SiteWeights",
+    "open_drive",
+    "plan_goal",
+    "weigh_site",
+]
+
+
+class Sink(Protocol):
+    """Where the service's publications go: ``name`` is pose, status, path, scan or events (docs/protocol.md)."""
+
+    def publish(self, name: str, message: Mapping[str, object]) -> None:
+        """Send one ``protocol.messages`` document; called from the loop and the transports' threads."""
+        ...
+
+
+@dataclass(frozen=True, slots=True)
+class Pace:
+    """How the loop keeps time: its wall-clock period, and whether it catches up after a delay."""
+
+    period: float  # wall-clock time of one control cycle [s]
+    catch_up: bool  # True: cycles stay in step with the wall clock (a simulated clock); False: each wake realigns
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class DriveSite:
+    """What a drive factory gets: the robot's map, where it starts, its noise and the loop's waker."""
+
+    config: RobotConfig
+    grid: OccupancyGrid
+    start_pose: tuple[float, float, float]  # [m, m, rad]
+    rng: np.random.Generator
+    wake: Callable[[], None]  # wakes the control loop (fresh data)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OpenedDrive:
+    """A drive ready to be stepped, and what the service needs to know to step it."""
+
+    drive: Drive
+    pace: Pace
+    navigation: NavigatorConfig  # the navigation's configuration for this drive
+    odometry: FloatArray  # (3,) the drive's odometry pose now, where the start pose is anchored
+    close: Callable[[], None]  # releases the drive (joins its threads, closes its node)
+
+
+DriveFactory = Callable[[DriveSite], OpenedDrive]
+"""Builds a drive from the robot's site."""
+
+
+def _sim_drive(site: DriveSite) -> OpenedDrive:
+    cfg = site.config
+    robot = SimulatedRobot(site.grid, site.start_pose, site.rng, config=cfg.simulation)
+    pace = Pace(cfg.dt / cfg.speed, catch_up=True)
+    return OpenedDrive(robot, pace, cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
+
+
+DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive}
+"""The drives ``birs robot --drive`` offers."""
+
+
+def open_drive(name: str, site: DriveSite) -> OpenedDrive:
+    """The drive called ``name``; :class:`RobotConfigError` for an unknown one."""
+    factory = DRIVES.get(name)
+    if factory is None:
+        raise RobotConfigError(f"unknown drive {name!r} (drives: {', '.join(DRIVES)})")
+    return factory(site)
+
+
+@dataclass(frozen=True, slots=True)
+class SiteWeights:
+    """The site status, the weights and the map weighed with them: replaced whole, never mutated."""
+
+    overrides: dict[str, SpaceStatus]  # what the site file holds
+    status: dict[str, SpaceStatus]  # every space: IFC, then the file (then the command line's)
+    weights_config: WeightsConfig
+    graph: Hypergraph
+    weights: Weights
+
+
+def weigh_site(
+    building: Building,
+    overrides: dict[str, SpaceStatus],
+    weights_config: WeightsConfig,
+    day: dt.date,
+    *,
+    status: dict[str, SpaceStatus] | None = None,
+) -> SiteWeights:
+    """The topological map of ``building`` weighed for ``day``: ``status`` if given, else IFC then ``overrides``."""
+    status = effective_status(building, overrides) if status is None else status
+    graph = build_hypergraph(building, status)
+    return SiteWeights(overrides, status, weights_config, graph, compute_weights(graph, weights_config, day))
+
+
+def plan_goal(
+    site: SiteWeights,
+    start: Space,
+    goal: Space,
+    day: dt.date,
+    *,
+    alternatives: int = PlannerConfig().alternatives,
+    weights_config: WeightsConfig | None = None,
+) -> Plan:
+    """The path best for the site from ``start`` to ``goal`` (and ``alternatives - 1`` more).
+
+    ``weights_config`` weighs this query alone (a goal's or a plan query's own weights).
+    Raises :class:`~birs_core.topology.errors.TopologyError` when there is none.
+    """
+    weights = site.weights if weights_config is None else compute_weights(site.graph, weights_config, day)
+    return plan(site.graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=alternatives))
+
+
+@dataclass(frozen=True, slots=True)
+class _Goal:
+    """A planned goal on its way to the control loop."""
+
+    plan: Plan
+    destination: str  # display name
+    command_id: msg.CommandId | None
+
+
+@dataclass(frozen=True, slots=True)
+class _Stop:
+    command_id: msg.CommandId | None
+
+
+@dataclass(frozen=True, slots=True)
+class _InitialPose:
+    pose: tuple[float, float, float]  # [m, m, rad]
+    std: tuple[float, float, float]  # [m, m, rad]
+    command_id: msg.CommandId | None
+
+
+_Command = _Goal | _Stop | _InitialPose
+
+_ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
+
+
+class MissionService:
+    """One robot: the building, its maps, a drive and the loop that drives it. See the module docstring.
+
+    ``clock`` paces the loop in wall-clock time; ``today`` dates the scan ages.
+    """
+
+    def __init__(
+        self,
+        config: RobotConfig,
+        *,
+        clock: Callable[[], float] = time.monotonic,
+        today: Callable[[], dt.date] = dt.date.today,
+    ) -> None:
+        self.config = config
+        self.robot_id = config.robot_id
+        self._clock = clock
+        self._today = today
+        model = config.model
+        if model is None:
+            from birs_core.bim.sample import default_sample_path
+
+            model = default_sample_path()
+        self.model_path = Path(model)
+        self.building: Building = load_building(self.model_path)
+        self.site_path = config.site or default_site_path(self.model_path)
+        overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
+        weights_config = WeightsConfig() if config.weights is None else load_weights(config.weights)
+        self._lock = threading.Lock()
+        self._site = self._weigh(overrides, weights_config)
+        self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
+        if not self.grids:
+            raise RobotError(f"{self.model_path}: no storey has anything to map")
+        start = self._start_space()
+        assert start.storey is not None
+        self.storey = start.storey
+        self.grid = grid = self.grids[self.storey]
+        spaces = self.building.spaces_on(self.storey)
+        self.rooms: RoomMap = label_rooms(
+            grid,
+            [s.global_id for s in spaces],
+            [s.display_name for s in spaces],
+            [s.footprint for s in spaces],
+        )
+        self._room_spaces: tuple[Space, ...] = spaces
+        self._maps = {gid: self._map_reply(g) for gid, g in self.grids.items()}
+        self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
+        self._wake = threading.Event()
+        self._stopping = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._sinks: list[Sink] = []
+        rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
+        start_pose = (float(start.center[0]), float(start.center[1]), 0.0)
+        site = DriveSite(config, grid, start_pose, rng, self._wake.set)
+        opened = open_drive(config.drive, site)
+        self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
+        self._nav = Navigator(
+            grid, start_pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
+        )
+        self._estimate: tuple[float, float, float] = tuple(float(v) for v in self._nav.estimate)  # type: ignore[assignment]
+        self._room = self._nav.room_at(self._nav.estimate[:2])
+        self._goal: _Goal | None = None
+        self._path_due = False
+        self._await_motion: FloatArray | None = None  # the pose when a goal started
+        self._last_truth: FloatArray = np.asarray(start_pose, dtype=np.float64)
+        self._last_status: tuple[object, ...] = ()
+        self._last_status_wall = -math.inf
+        self._last_scan_wall = -math.inf
+        self._last_state = MissionState.IDLE
+        self._replans = 0
+        self._cycles = 0
+
+    # -- lifecycle --------------------------------------------------------------------------------
+
+    def attach(self, sink: Sink) -> None:
+        """Send every publication to ``sink`` from now on (before :meth:`start`)."""
+        self._sinks.append(sink)
+
+    def start(self) -> None:
+        """Start the control loop in a background thread."""
+        self._thread = threading.Thread(target=self._loop, name=f"birs-robot-{self.robot_id}", daemon=True)
+        self._thread.start()
+
+    def close(self) -> None:
+        """Stop the loop and the robot, close the drive, write the site status, publish a last status."""
+        self._stopping.set()
+        self._wake.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+        self._drive.stop()
+        self._close_drive()
+        with self._lock:
+            try:
+                save_site_status(self.site_path, self._site.overrides, self._names())
+            except SiteStatusError as exc:
+                print(f"birs robot: {exc}", file=sys.stderr)
+        self._publish_status(force=True)
+        self._sinks = []
+
+    @property
+    def time(self) -> float:
+        """The drive's clock at the last cycle [s]."""
+        return self._nav.time
+
+    # -- the control loop (its own thread) --------------------------------------------------------
+
+    def _loop(self) -> None:
+        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken."""
+        period = self.pace.period
+        wall0, k0 = self._clock(), self._cycles
+        while not self._stopping.is_set():
+            try:
+                self.cycle()
+            except Exception as exc:  # the process must outlive any bug in one cycle
+                self._drive.stop()
+                self._event("error", f"control loop: {type(exc).__name__}: {exc}")
+            ahead = wall0 + (self._cycles - k0) * period - self._clock()
+            if ahead > 0.0:
+                woke = self._wake.wait(ahead)
+                self._wake.clear()
+                if woke and not self.pace.catch_up:
+                    wall0, k0 = self._clock(), self._cycles  # realign on fresh data
+            elif -ahead > self.config.max_lag or not self.pace.catch_up:
+                wall0, k0 = self._clock(), self._cycles
+
+    def cycle(self) -> StepResult:
+        """One control cycle: apply the queued commands, read the drive, command it, publish."""
+        self._apply()
+        result = self._nav.cycle(self._drive)
+        self._cycles += 1
+        self._publish_step(result)
+        return result
+
+    def _apply(self) -> None:
+        """Apply the queued commands in arrival order."""
+        while True:
+            try:
+                command = self._commands.get_nowait()
+            except queue.Empty:
+                return
+            if isinstance(command, _Stop):
+                self._nav.stop()
+                self._drive.stop()
+                self._event("ack", "stopped", command_id=command.command_id, command="stop")
+            elif isinstance(command, _InitialPose):
+                self._nav.set_pose(command.pose, command.std)
+                self._event("ack", "pose estimate set", command_id=command.command_id, command="initialpose")
+            else:
+                self._start_mission(command)
+
+    def _start_mission(self, goal: _Goal) -> None:
+        """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
+        replaced = self._goal is not None and not self._nav.executor.done
+        self._nav.start(goal.plan.best.waypoints)
+        self._goal = goal
+        self._path_due = True
+        self._replans = 0
+        self._await_motion = self._last_truth.copy()
+        best = goal.plan.best
+        via = " → ".join(r.display_name for r in best.rooms)
+        self._event(
+            "ack",
+            f"going to {goal.destination} via {via}" + (" (replaces the previous goal)" if replaced else ""),
+            command_id=goal.command_id,
+            command="goal",
+            room=goal.destination,
+        )
+        if best.warning.active:
+            self._event("hazard_warning", best.warning.message, command_id=goal.command_id, command="goal")
+
+    def _end_mission(self, state: MissionState) -> None:
+        """The one place a mission ends (loop thread, once per mission): announce it, date the rooms scanned."""
+        goal_id = None if self._goal is None else self._goal.command_id
+        self._event(_ENDS[state], self._nav.executor.message, command_id=goal_id, room=self._room_name())
+        self._record_scans(goal_id)
+
+    def _publish_step(self, result: StepResult) -> None:
+        cfg = self.config
+        self._estimate = (float(result.estimate[0]), float(result.estimate[1]), float(result.estimate[2]))
+        self._room = self._nav.room_at(result.estimate[:2])
+        executor = self._nav.executor
+        state = executor.state
+        changed = state != self._last_state
+        moved = self._await_motion is not None and bool(
+            np.any(np.abs(result.truth - self._await_motion) > 1e-9)
+        )
+        if moved:
+            self._await_motion = None
+        self._last_truth = result.truth
+        pose_every = max(int(1.0 / (self.pace.period * cfg.pose_rate)), 1)
+        if changed or moved or self._cycles % pose_every == 0:
+            self._publish("pose", self._pose_message(result))
+        if result.hits is not None:
+            now = self._clock()
+            if now - self._last_scan_wall >= 1.0 / cfg.scan_rate - 1e-3:
+                self._last_scan_wall = now
+                self._publish_scan(result)
+        if result.emergency_stop:
+            self._event("emergency_stop", "the depth camera's stop zone is occupied", room=self._room_name())
+        replans = executor.counters.replans
+        if replans > self._replans and self._goal is not None:
+            self._replans = replans
+            self._event("replanned", executor.message, room=self._room_name())
+            self._path_due = True
+        if changed:
+            before, self._last_state = self._last_state, state
+            if state == MissionState.BLOCKED:
+                goal_id = None if self._goal is None else self._goal.command_id
+                self._event("blocked", executor.message, command_id=goal_id, room=self._room_name())
+            elif state in _ENDS and before != state:
+                self._end_mission(state)
+        self._publish_status()
+        if self._path_due and self._goal is not None:
+            self._path_due = False
+            self._publish("path", self._path_message(self._goal))
+
+    def _record_scans(self, goal_id: msg.CommandId | None) -> None:
+        """Date the rooms the mission stayed in as scanned today: saved first, then announced.
+
+        The paper's missions collect data on the way, and stale rooms weigh less so that later
+        missions pass through them (w_s); the dates are what keeps that loop going.
+        """
+        if not self.config.record_scans:
+            return
+        visits = self._nav.executor.visits
+        with self._lock:
+            site = self._site
+            scanned = scanned_status(site.status, visits, self._today(), self.config.scan_min_stay)
+            changed = {gid: s for gid, s in scanned.items() if s != site.status.get(gid)}
+            if not changed:
+                return
+            self._commit_site({**site.overrides, **changed})
+        names = sorted(self.building.space(gid).display_name for gid in changed)
+        self._event(
+            "scanned",
+            f"scanned {self._today().isoformat()}: {', '.join(names)} (saved to {self.site_path.name})",
+            command_id=goal_id,
+            room=self._room_name(),
+        )
+
+    # -- publications -----------------------------------------------------------------------------
+
+    def _publish(self, name: str, message: Mapping[str, object]) -> None:
+        for sink in self._sinks:
+            sink.publish(name, message)
+
+    def _room_name(self) -> str | None:
+        return None if self._room < 0 else self.rooms.names[self._room]
+
+    def _pose_message(self, r: StepResult) -> msg.Pose:
+        return {
+            "v": msg.VERSION,
+            "t": round(r.t, 4),
+            "estimate": {
+                "x": float(r.estimate[0]),
+                "y": float(r.estimate[1]),
+                "yaw": float(r.estimate[2]),
+                "cov": [[float(c) for c in row] for row in r.covariance],
+            },
+            "truth": {"x": float(r.truth[0]), "y": float(r.truth[1]), "yaw": float(r.truth[2])},
+            "room": self._room_name(),
+        }
+
+    def _publish_scan(self, r: StepResult) -> None:
+        assert r.hits is not None
+        hits = r.hits[np.isfinite(r.hits).all(axis=1)]
+        n = self.config.scan_points
+        if hits.shape[0] > n:
+            hits = hits[np.linspace(0, hits.shape[0] - 1, n).astype(np.int64)]
+        message: msg.Scan = {"v": msg.VERSION, "t": round(r.t, 4), "points": np.round(hits, 3).tolist()}
+        self._publish("scan", message)
+
+    def _publish_status(self, *, force: bool = False) -> None:
+        status = self._nav.status()
+        goal = self._goal
+        warning = goal.plan.best.warning.message if goal is not None and goal.plan.best.warning.active else ""
+        key = (status.state, status.leg, status.legs, self._room, None if goal is None else id(goal), warning)
+        now = self._clock()
+        if not force and key == self._last_status and now - self._last_status_wall < self.config.status_period:
+            return
+        self._last_status = key
+        self._last_status_wall = now
+        message: msg.Status = {
+            "v": msg.VERSION,
+            "t": round(self.time, 4),
+            "state": status.state.value,
+            "leg": status.leg,
+            "legs": status.legs,
+            "current_room": self._room_name(),
+            "goal": None if goal is None else goal.destination,
+            "goal_id": None if goal is None else goal.command_id,
+            "warning": warning,
+            "message": status.message,
+        }
+        self._publish("status", message)
+
+    def _path_message(self, goal: _Goal) -> msg.PathMessage:
+        executor = self._nav.executor
+        legs = self._nav.leg_paths(executor.waypoints)
+        current = executor.status().leg
+        if executor.path is not None and 1 <= current <= len(legs):
+            legs[current - 1] = executor.path
+        return {
+            "v": msg.VERSION,
+            "t": round(self.time, 4),
+            "goal_id": goal.command_id,
+            "plan": plan_to_json(goal.plan),
+            "legs": [np.round(leg, 3).tolist() for leg in legs],
+            "leg": current,
+        }
+
+    def event(
+        self,
+        kind: str,
+        message: str,
+        *,
+        command_id: msg.CommandId | None = None,
+        command: str | None = None,
+        field: str = "",
+        room: str | None = None,
+    ) -> None:
+        """Publish one event (``birs/<id>/events``); any thread."""
+        self._event(kind, message, command_id=command_id, command=command, field=field, room=room)
+
+    def _event(
+        self,
+        kind: str,
+        message: str,
+        *,
+        command_id: msg.CommandId | None = None,
+        command: str | None = None,
+        field: str = "",
+        room: str | None = None,
+    ) -> None:
+        event: msg.Event = {
+            "v": msg.VERSION,
+            "t": round(self.time, 4),
+            "kind": kind,
+            "message": message,
+            "id": command_id,
+            "command": command,
+            "field": field,
+            "room": room,
+        }
+        self._publish("events", event)
+
+    # -- commands (the transports' threads) -------------------------------------------------------
+
+    def goal(self, command: msg.GoalCommand) -> None:
+        """Plan ``command`` now; the loop starts the mission at its next cycle."""
+        goal = self._resolve(command["to"], "to")
+        start = self._resolve(command["from"], "from") if "from" in command else self._current_space()
+        own = msg.weights_config(command["weights"]) if "weights" in command else None
+        try:
+            result = plan_goal(self._site, start, goal, self._today(), weights_config=own)
+        except TopologyError as exc:
+            raise CommandError(str(exc), "to") from exc
+        off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
+        if off:
+            raise CommandError(
+                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
+                "to",
+            )
+        self._queue(_Goal(result, goal.display_name, command.get("id")))
+
+    def stop(self, command: msg.StopCommand) -> None:
+        """Stop at the next cycle."""
+        self._queue(_Stop(command.get("id")))
+
+    def initial_pose(self, command: msg.InitialPoseCommand) -> None:
+        """Restart the localisation around the pose given, at the next cycle."""
+        std = command.get("std", list(self.config.simulation.initial_std))
+        pose = (command["x"], command["y"], command["yaw"])
+        self._queue(_InitialPose(pose, (std[0], std[1], std[2]), command.get("id")))
+
+    def set_weights(self, command: msg.WeightsCommand) -> None:
+        """Replace the weights; acknowledged once in force."""
+        config = msg.weights_config(command["weights"])
+        with self._lock:
+            self._site = self._weigh(self._site.overrides, config)
+        self._event("ack", "weights replaced", command_id=command.get("id"), command="weights")
+
+    def set_site(self, command: msg.SiteCommand) -> None:
+        """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
+        space = self._resolve(command["room"], "room")
+        with self._lock:
+            site = self._site
+            new = site.status[space.global_id]
+            if "hazard" in command:
+                description = (
+                    command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
+                )
+                new = dataclasses.replace(new, hazard=command["hazard"], hazard_description=description)
+            elif "hazard_description" in command:
+                new = dataclasses.replace(new, hazard_description=command["hazard_description"])
+            if "last_scan_date" in command:
+                day = command["last_scan_date"]
+                try:
+                    parsed = None if day is None else dt.date.fromisoformat(day)
+                except ValueError:
+                    raise CommandError(
+                        f"last_scan_date: {day!r} is not a date YYYY-MM-DD", "last_scan_date"
+                    ) from None
+                new = dataclasses.replace(new, last_scan_date=parsed)
+            self._commit_site({**site.overrides, space.global_id: new})  # before the acknowledgement
+        self._event(
+            "ack",
+            f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
+            f"{new.last_scan_date.isoformat() if new.last_scan_date else 'never'} (saved to {self.site_path.name})",
+            command_id=command.get("id"),
+            command="site",
+            room=space.display_name,
+        )
+
+    def _queue(self, command: _Command) -> None:
+        self._commands.put(command)
+        self._wake.set()
+
+    # -- queries (the transports' threads) --------------------------------------------------------
+
+    def map_reply(self, chunk: str) -> msg.MapReply:
+        """The map of one storey, by its key chunk (``keys.storey_key``)."""
+        reply = self._maps.get(keys.storey_id(chunk))
+        if reply is None:
+            known = ", ".join(keys.storey_key(g) for g in self._maps)
+            raise CommandError(f"no map of storey {chunk!r} (maps: {known})", "storey")
+        return reply
+
+    def weights_reply(self) -> msg.WeightsReply:
+        """The weights in force."""
+        return {"v": msg.VERSION, "weights": msg.weights_json(self._site.weights_config)}
+
+    def plan_reply(self, request: msg.PlanQuery) -> msg.PlanReply:
+        """The plan ``birs/<id>/plan`` answers: the best path and its alternatives, not driven."""
+        start = self._resolve(request["from"], "from")
+        goal = self._resolve(request["to"], "to")
+        own = msg.weights_config(request["weights"]) if "weights" in request else None
+        alternatives = request.get("alternatives", PlannerConfig().alternatives)
+        try:
+            result = plan_goal(self._site, start, goal, self._today(), alternatives=alternatives, weights_config=own)
+        except TopologyError as exc:
+            raise CommandError(str(exc), "to") from exc
+        return {"v": msg.VERSION, **plan_to_json(result)}
+
+    def building_reply(self) -> msg.BuildingReply:
+        """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
+        site = self._site
+        nodes = hypergraph_to_json(site.graph)["nodes"]
+        rooms: list[msg.RoomJson] = []
+        for i, node in enumerate(nodes):
+            space = self.building.space(node["global_id"])
+            terms = site.weights.node_terms[i]
+            rooms.append(
+                {
+                    **node,
+                    "footprint": rings(space.footprint)[0][0],
+                    "floor_z": round(space.floor_z, 4),
+                    "weight": float(site.weights.node[i]),
+                    "weight_terms": {
+                        k: float(v) for k, v in zip(("w_m", "w_a", "w_s", "w_h"), terms, strict=True)
+                    },
+                }
+            )
+        b = self.building
+        return {
+            "v": msg.VERSION,
+            "robot_id": self.robot_id,
+            "name": b.name,
+            "schema": b.schema,
+            "storeys": [
+                {
+                    "global_id": s.global_id,
+                    "name": s.name,
+                    "elevation": s.elevation,
+                    "map_key": keys.storey_key(s.global_id),
+                }
+                for s in b.storeys
+            ],
+            "rooms": rooms,
+            "doors": [door_json(d) for d in b.doors],  # type: ignore[misc]
+            "passages": [passage_json(p) for p in b.passages],  # type: ignore[misc]
+            "vertical_connections": [vertical_json(v) for v in b.verticals],  # type: ignore[misc]
+            "warnings": list(b.warnings),
+        }
+
+    def hazards(self) -> frozenset[str]:
+        """GlobalIds of the rooms with an active construction hazard."""
+        return frozenset(gid for gid, s in self._site.status.items() if s.hazard)
+
+    # -- the building and its weights -------------------------------------------------------------
+
+    def _weigh(self, overrides: dict[str, SpaceStatus], weights_config: WeightsConfig) -> SiteWeights:
+        return weigh_site(self.building, overrides, weights_config, self._today())
+
+    def _commit_site(self, overrides: dict[str, SpaceStatus]) -> None:
+        """Save ``overrides`` to the site file, then plan with them; the caller holds ``_lock``.
+
+        Saved first: what the robot acts on is never ahead of what survives a crash.
+        """
+        save_site_status(self.site_path, overrides, self._names())
+        self._site = self._weigh(overrides, self._site.weights_config)
+
+    def _names(self) -> dict[str, str]:
+        return {s.global_id: s.display_name for s in self.building.spaces}
+
+    def _resolve(self, name: str, field: str) -> Space:
+        try:
+            return resolve_space(self.building, name)
+        except (UnknownSpaceError, AmbiguousSpaceError) as exc:
+            raise CommandError(f"{field}: {exc}", field) from exc
+
+    def _current_space(self) -> Space:
+        """The room the estimate is in, else the nearest room of the storey."""
+        if self._room >= 0:
+            return self.building.space(self.rooms.space_ids[self._room])
+        x, y, _ = self._estimate
+        point = shapely.Point(x, y)
+        return min(self._room_spaces, key=lambda s: s.footprint.distance(point))
+
+    def _start_space(self) -> Space:
+        if self.config.start_room is not None:
+            try:
+                space = resolve_space(self.building, self.config.start_room)
+            except (UnknownSpaceError, AmbiguousSpaceError) as exc:
+                raise RobotConfigError(f"--start: {exc}") from exc
+            if space.storey not in self.grids:
+                raise RobotConfigError(f"--start: {space.display_name} is on no mapped storey")
+            return space
+        for space in self.building.spaces:
+            if space.storey in self.grids:
+                return space
+        raise RobotError(f"{self.model_path}: no room on a mapped storey to start in")
+
+    def _map_reply(self, grid: OccupancyGrid) -> msg.MapReply:
+        h, w = grid.shape
+        return {
+            "v": msg.VERSION,
+            "storey": grid.storey,
+            "storey_name": grid.storey_name,
+            "resolution": grid.resolution,
+            "origin": [float(grid.origin[0]), float(grid.origin[1])],
+            "width": w,
+            "height": h,
+            "png": base64.b64encode(grid_png(grid)).decode("ascii"),
+        }
