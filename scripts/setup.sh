@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Set BIRS up on a fresh machine: a virtualenv in .venv with the package and the extras named
-# in $BIRS_EXTRAS (default "test,dashboard"). Safe to run again: it only installs what is missing.
+# in $BIRS_EXTRAS (default "test,dashboard,ros2"). Safe to run again: it only installs what is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-extras="${BIRS_EXTRAS:-test,dashboard}"
+extras="${BIRS_EXTRAS:-test,dashboard,ros2}"
 python="${PYTHON:-python3}"
 if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
     echo "setup: BIRS needs Python 3.11 or newer ($python is $("$python" --version 2>&1))" >&2
@@ -20,5 +20,10 @@ stamp=".venv/.birs-installed-$(sha1sum pyproject.toml | cut -c1-12)-${extras//,/
 if [ ! -e "$stamp" ]; then
     .venv/bin/python -m pip install -q --upgrade pip
     .venv/bin/python -m pip install -q -e ".[${extras}]"
+    if .venv/bin/python -m pip show -q lark-parser >/dev/null 2>&1; then
+        # the ROS 2 wheels' rosidl parser pulls in lark-parser 0.12, which installs over the same
+        # lark/ package as lark 1.x that ifcopenshell needs; nothing at run time needs the old one
+        .venv/bin/python -m pip install -q --force-reinstall --no-deps "$(.venv/bin/python -m pip show lark | sed -n 's/^Version: /lark==/p')"
+    fi
     touch "$stamp"
 fi

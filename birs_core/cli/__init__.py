@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "birs_core.cli.map",
     "birs_core.cli.robot",
     "birs_core.cli.simulate",
+    "birs_core.cli.ros2_sim",
     "birs_core.cli.demo",
     "birs_core.cli.dashboard",
 )

@@ -1,14 +1,23 @@
-"""``birs robot``: the headless robot process, one simulated Jackal served over Zenoh (docs/protocol.md)."""
+"""``birs robot``: the headless robot process, the simulated Jackal or a ROS 2 robot served over Zenoh (docs/protocol.md, docs/ros2.md)."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from birs_core.cli.common import add_model_argument
-from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
+from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, Ros2Config
 
-__all__ = ["config_from_args", "parse_speed", "register", "run"]
+__all__ = [
+    "add_ros_arguments",
+    "config_from_args",
+    "parse_laser_mount",
+    "parse_speed",
+    "register",
+    "ros2_config_from_args",
+    "run",
+]
 
 
 def parse_speed(text: str) -> float:
@@ -26,16 +35,99 @@ def parse_speed(text: str) -> float:
     return value
 
 
+def parse_laser_mount(text: str) -> float:
+    """One finite number of ``--laser-mount X Y YAW``, for argparse.
+
+    >>> parse_laser_mount("0.12")
+    0.12
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return value
+
+
+def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) -> None:
+    """The ROS 2 topic names and namespace; with ``robot`` also the drive's own options."""
+    d = Ros2Config()
+    group = parser.add_argument_group("ROS 2 (docs/ros2.md)")
+    group.add_argument("--ros-namespace", default=d.namespace, metavar="NS", help="prefix of every topic (default: none)")
+    group.add_argument("--scan-topic", default=d.scan_topic, metavar="TOPIC", help="LaserScan (default: %(default)s)")
+    group.add_argument("--odom-topic", default=d.odom_topic, metavar="TOPIC", help="Odometry (default: %(default)s)")
+    group.add_argument("--cmd-vel-topic", default=d.cmd_vel_topic, metavar="TOPIC", help="Twist (default: %(default)s)")
+    group.add_argument(
+        "--cmd-vel-stamped", action="store_true", help="geometry_msgs/TwistStamped on the cmd_vel topic instead of Twist"
+    )
+    if not robot:
+        return
+    group.add_argument(
+        "--localisation",
+        choices=("amcl", "external"),
+        default=d.localisation,
+        help="BIRS's AMCL on the scans, or the robot's own estimate on --amcl-pose-topic (default: %(default)s)",
+    )
+    group.add_argument(
+        "--amcl-pose-topic",
+        default=d.amcl_pose_topic,
+        metavar="TOPIC",
+        help="PoseWithCovarianceStamped of --localisation external (default: %(default)s)",
+    )
+    group.add_argument(
+        "--laser-mount",
+        nargs=3,
+        type=parse_laser_mount,
+        default=list(d.laser_mount),
+        metavar=("X", "Y", "YAW"),
+        help="the laser's position on the base [m, m, rad] (default: 0 0 0)",
+    )
+    group.add_argument("--laser-frame", default=d.laser_frame, metavar="FRAME", help="accept scans in this frame only")
+    group.add_argument(
+        "--ros2-graph",
+        action="store_true",
+        help="with --drive sim, also publish /map, /birs/rooms, /birs/path and /birs/pose (always with ros2)",
+    )
+
+
+def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ros2Config:
+    """The ROS 2 configuration from the arguments :func:`add_ros_arguments` added."""
+    d = Ros2Config()
+    if not robot:
+        return Ros2Config(
+            namespace=args.ros_namespace,
+            scan_topic=args.scan_topic,
+            odom_topic=args.odom_topic,
+            cmd_vel_topic=args.cmd_vel_topic,
+            cmd_vel_stamped=args.cmd_vel_stamped,
+        )
+    return Ros2Config(
+        namespace=args.ros_namespace,
+        scan_topic=args.scan_topic,
+        odom_topic=args.odom_topic,
+        cmd_vel_topic=args.cmd_vel_topic,
+        cmd_vel_stamped=args.cmd_vel_stamped,
+        localisation=args.localisation,
+        amcl_pose_topic=args.amcl_pose_topic,
+        laser_mount=(args.laser_mount[0], args.laser_mount[1], args.laser_mount[2]),
+        laser_frame=args.laser_frame,
+        graph=args.ros2_graph,
+        node_name=d.node_name,
+    )
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``birs robot``."""
     defaults = RobotConfig()
     parser = subparsers.add_parser(
         "robot",
-        help="run the simulated Jackal as a headless process served over Zenoh",
+        help="run the robot process (the simulated Jackal, or a ROS 2 robot) served over Zenoh",
         description=(
-            "Load the building, its topological and metric maps, start the simulated Jackal with AMCL and "
-            "serve it over Eclipse Zenoh under birs/<ID>/ (queries, commands and publications: "
-            "docs/protocol.md) until SIGINT or SIGTERM."
+            "Load the building, its topological and metric maps, drive the simulated Jackal (--drive sim) or a "
+            "ROS 2 robot (--drive ros2: /scan and /odom in, /cmd_vel out) with A*, AMCL and the mission executor, "
+            "and serve it over Eclipse Zenoh under birs/<ID>/ (queries, commands and publications: "
+            "docs/protocol.md) until SIGINT or SIGTERM. ROS_DOMAIN_ID and RMW_IMPLEMENTATION are honoured."
         ),
     )
     add_model_argument(parser)
@@ -70,6 +162,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="simulated time over wall time (default: %(default)s)",
     )
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
+    parser.add_argument(
+        "--drive",
+        choices=("sim", "ros2"),
+        default=defaults.drive,
+        help="sim: the simulated Jackal; ros2: a ROS 2 robot's /scan, /odom and /cmd_vel (default: %(default)s)",
+    )
     parser.add_argument("--seed", type=int, default=defaults.seed, help="noise seed (default: %(default)s)")
     parser.add_argument(
         "--no-scan-dates",
@@ -77,6 +175,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="store_false",
         help="do not date the rooms a mission passes through as scanned (default: they are)",
     )
+    add_ros_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -94,6 +193,8 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
         start_room=args.start,
         seed=args.seed,
         record_scans=args.record_scans,
+        drive=args.drive,
+        ros2=ros2_config_from_args(args),
     )
 
 

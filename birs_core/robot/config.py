@@ -17,10 +17,24 @@ from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
 
-__all__ = ["DEFAULT_LISTEN", "RobotConfig", "Ros2Config", "check_ros_name"]
+__all__ = ["DEFAULT_LISTEN", "RobotConfig", "Ros2Config", "check_ros_name", "require_ros2"]
 
 DEFAULT_LISTEN = (DEFAULT_ENDPOINT,)
 """Where a robot listens when neither ``--listen`` nor a Zenoh config file says otherwise."""
+
+
+def require_ros2(what: str) -> None:
+    """Refuse ``what`` with a one-line how-to when rclpy or the message packages cannot be imported."""
+    import importlib
+
+    for module in ("rclpy", "sensor_msgs.msg", "nav_msgs.msg", "geometry_msgs.msg", "visualization_msgs.msg", "rosgraph_msgs.msg"):
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            raise RobotConfigError(
+                f"{what} needs ROS 2 ({module} cannot be imported: {exc}): source a ROS 2 installation "
+                "or install the ros2 extra (pip install 'birs[ros2]')"
+            ) from None
 
 
 _ROS_NAME = re.compile(r"^/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")

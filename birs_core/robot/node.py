@@ -31,7 +31,7 @@ from birs_core.errors import BirsError
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
-from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
+from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, require_ros2
 from birs_core.robot.errors import CommandError, RobotConfigError
 from birs_core.robot.service import MissionService
 
@@ -206,8 +206,16 @@ def _reply_err(query: zenoh.Query, error: str, field: str) -> None:
 
 def main(config: RobotConfig) -> int:
     """Run the robot until SIGINT or SIGTERM; exit code 0 after a clean shutdown."""
+    if config.drive == "ros2" or config.ros2.graph:
+        require_ros2("--drive ros2" if config.drive == "ros2" else "--ros2-graph")
     service = MissionService(config)
     node = RobotNode(config, service=service)
+    graph = None
+    if config.drive == "ros2" or config.ros2.graph:
+        from birs_core.robot.ros2_graph import RosGraph  # rclpy only when asked for
+
+        graph = RosGraph(service, config.ros2)
+        service.attach(graph)
     done = threading.Event()
 
     def on_signal(signum: int, frame: FrameType | None) -> None:
@@ -232,6 +240,8 @@ def main(config: RobotConfig) -> int:
     except zenoh.ZError as exc:
         raise RobotConfigError(f"Zenoh: {exc}") from exc
     finally:
+        if graph is not None:
+            graph.close()
         for s, handler in previous.items():
             signal.signal(s, handler)
     return 0

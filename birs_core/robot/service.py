@@ -65,7 +65,7 @@ from birs_core.navigation.navigator import Navigator, NavigatorConfig, StepResul
 from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
-from birs_core.robot.config import RobotConfig
+from birs_core.robot.config import RobotConfig, require_ros2
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
@@ -88,6 +88,8 @@ __all__ = [
     "SiteWeights",
     "open_drive",
     "plan_goal",
+    "start_pose",
+    "start_space",
     "weigh_site",
 ]
 
@@ -141,7 +143,14 @@ def _sim_drive(site: DriveSite) -> OpenedDrive:
     return OpenedDrive(robot, pace, cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
 
 
-DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive}
+def _ros2_drive(site: DriveSite) -> OpenedDrive:
+    require_ros2("--drive ros2")
+    from birs_core.robot.ros2_drive import open_ros2_drive  # rclpy only when asked for
+
+    return open_ros2_drive(site)
+
+
+DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive, "ros2": _ros2_drive}
 """The drives ``birs robot --drive`` offers."""
 
 
@@ -194,6 +203,29 @@ def plan_goal(
     """
     weights = site.weights if weights_config is None else compute_weights(site.graph, weights_config, day)
     return plan(site.graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=alternatives))
+
+
+def start_space(
+    building: Building, grids: Mapping[str, OccupancyGrid], start_room: str | None, model: Path
+) -> Space:
+    """The room the robot starts in: ``start_room`` (``--start``), else the first room on a mapped storey."""
+    if start_room is not None:
+        try:
+            space = resolve_space(building, start_room)
+        except (UnknownSpaceError, AmbiguousSpaceError) as exc:
+            raise RobotConfigError(f"--start: {exc}") from exc
+        if space.storey not in grids:
+            raise RobotConfigError(f"--start: {space.display_name} is on no mapped storey")
+        return space
+    for space in building.spaces:
+        if space.storey in grids:
+            return space
+    raise RobotError(f"{model}: no room on a mapped storey to start in")
+
+
+def start_pose(space: Space) -> tuple[float, float, float]:
+    """Where a robot starting in ``space`` stands: its centre, facing east (+x) [m, m, rad]."""
+    return (float(space.center[0]), float(space.center[1]), 0.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -273,19 +305,19 @@ class MissionService:
         self._thread: threading.Thread | None = None
         self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
-        start_pose = (float(start.center[0]), float(start.center[1]), 0.0)
-        site = DriveSite(config, grid, start_pose, rng, self._wake.set)
+        pose = start_pose(start)
+        site = DriveSite(config, grid, pose, rng, self._wake.set)
         opened = open_drive(config.drive, site)
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._nav = Navigator(
-            grid, start_pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
+            grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
         self._estimate: tuple[float, float, float] = tuple(float(v) for v in self._nav.estimate)  # type: ignore[assignment]
         self._room = self._nav.room_at(self._nav.estimate[:2])
         self._goal: _Goal | None = None
         self._path_due = False
         self._await_motion: FloatArray | None = None  # the pose when a goal started
-        self._last_truth: FloatArray = np.asarray(start_pose, dtype=np.float64)
+        self._last_truth: FloatArray = np.asarray(pose, dtype=np.float64)
         self._last_status: tuple[object, ...] = ()
         self._last_status_wall = -math.inf
         self._last_scan_wall = -math.inf
@@ -707,10 +739,6 @@ class MissionService:
             "warnings": list(b.warnings),
         }
 
-    def hazards(self) -> frozenset[str]:
-        """GlobalIds of the rooms with an active construction hazard."""
-        return frozenset(gid for gid, s in self._site.status.items() if s.hazard)
-
     # -- the building and its weights -------------------------------------------------------------
 
     def _weigh(self, overrides: dict[str, SpaceStatus], weights_config: WeightsConfig) -> SiteWeights:
@@ -742,18 +770,7 @@ class MissionService:
         return min(self._room_spaces, key=lambda s: s.footprint.distance(point))
 
     def _start_space(self) -> Space:
-        if self.config.start_room is not None:
-            try:
-                space = resolve_space(self.building, self.config.start_room)
-            except (UnknownSpaceError, AmbiguousSpaceError) as exc:
-                raise RobotConfigError(f"--start: {exc}") from exc
-            if space.storey not in self.grids:
-                raise RobotConfigError(f"--start: {space.display_name} is on no mapped storey")
-            return space
-        for space in self.building.spaces:
-            if space.storey in self.grids:
-                return space
-        raise RobotError(f"{self.model_path}: no room on a mapped storey to start in")
+        return start_space(self.building, self.grids, self.config.start_room, self.model_path)
 
     def _map_reply(self, grid: OccupancyGrid) -> msg.MapReply:
         h, w = grid.shape

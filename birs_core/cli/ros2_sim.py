@@ -1,0 +1,76 @@
+"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot (``/scan``, ``/odom``, ``/clock``, ``/birs/truth``; ``/cmd_vel``)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from types import FrameType
+
+from birs_core.cli.common import add_model_argument
+from birs_core.cli.robot import add_ros_arguments, parse_speed, ros2_config_from_args
+from birs_core.robot.config import require_ros2
+
+__all__ = ["register", "run"]
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add ``birs ros2-sim``."""
+    parser = subparsers.add_parser(
+        "ros2-sim",
+        help="run the simulated Jackal as a ROS 2 robot (the test bed of birs robot --drive ros2)",
+        description=(
+            "Put the simulated Jackal (its dynamics, a lidar blind to glass, odometry noise) on ROS 2 as a "
+            "robot's drivers would: publish /scan, /odom, /clock and /birs/truth, obey /cmd_vel, until SIGINT "
+            "or SIGTERM. ROS_DOMAIN_ID and RMW_IMPLEMENTATION are honoured (docs/ros2.md)."
+        ),
+    )
+    add_model_argument(parser)
+    parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
+    parser.add_argument("--seed", type=int, default=0, metavar="N", help="noise seed (default: %(default)s)")
+    parser.add_argument(
+        "--speed",
+        type=parse_speed,
+        default=1.0,
+        metavar="FACTOR",
+        help="simulated time over wall time (default: %(default)s)",
+    )
+    parser.add_argument(
+        "--laser-frame", default="base_laser", metavar="FRAME", help="frame of the scans (default: %(default)s)"
+    )
+    add_ros_arguments(parser, robot=False)
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate until told to stop."""
+    require_ros2("birs ros2-sim")
+    from birs_core.robot.ros2_sim import Ros2Sim, Ros2SimConfig  # rclpy only for this command
+
+    config = Ros2SimConfig(
+        model=args.model,
+        start_room=args.start,
+        seed=args.seed,
+        speed=args.speed,
+        laser_frame=args.laser_frame,
+        ros2=ros2_config_from_args(args, robot=False),
+    )
+    sim = Ros2Sim(config)
+
+    def on_signal(signum: int, frame: FrameType | None) -> None:
+        sim.stop()
+
+    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        print(
+            f"birs ros2-sim: the simulated Jackal in {sim.start.display_name}, "
+            f"publishing {config.ros2.topic(config.ros2.scan_topic)} and {config.ros2.topic(config.ros2.odom_topic)}",
+            file=sys.stderr,
+            flush=True,
+        )
+        sim.run()
+    finally:
+        sim.close()
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+    return 0

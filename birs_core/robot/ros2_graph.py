@@ -1,0 +1,97 @@
+"""BIRS in the ROS 2 graph: its map, rooms, route and pose estimate as ROS messages, for RViz and Nav2.
+
+:class:`RosGraph` is a :class:`~birs_core.robot.service.Sink` of the mission service, with either
+drive. It publishes, in frame ``map`` (the building's world frame, metres):
+
+- ``/map`` (``nav_msgs/OccupancyGrid``): the robot's storey, 0 free, 100 occupied, -1 unknown, as
+  map_server publishes it, reliable and transient local (a late subscriber gets it);
+- ``/birs/glass_map`` (``nav_msgs/OccupancyGrid``): 100 on glass the lidar cannot see, 0 elsewhere;
+- ``/birs/rooms`` (``visualization_msgs/MarkerArray``): room footprints and labels, hazard rooms
+  red, republished when the site status changes (latched as ``/map``);
+- ``/birs/path`` (``nav_msgs/Path``): the mission's A* legs joined, through the semantic
+  waypoints, republished on every replan (latched);
+- ``/birs/pose`` (``geometry_msgs/PoseWithCovarianceStamped``): BIRS's estimate, at the pose rate.
+
+Stamps are the node's clock. Topics sit under ``--ros-namespace`` like the drive's.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid as GridMsg
+from nav_msgs.msg import Path
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from visualization_msgs.msg import MarkerArray
+
+from birs_core.robot import ros2_convert as conv
+from birs_core.robot.config import Ros2Config
+from birs_core.robot.ros2_session import RosSession
+from birs_core.robot.service import MissionService
+
+__all__ = ["LATCHED", "RosGraph", "room_shapes"]
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""map_server's QoS: reliable, and kept for subscribers that join later."""
+
+
+def room_shapes(building: Mapping[str, Any], storey: str) -> list[conv.RoomShape]:
+    """The rooms of ``storey`` in a ``birs/<id>/building`` reply, to draw."""
+    return [
+        conv.RoomShape(
+            name=str(room["display_name"]),
+            ring=room["footprint"],
+            center=(float(room["center"][0]), float(room["center"][1])),
+            hazard=bool(room.get("hazard", False)),
+        )
+        for room in building["rooms"]
+        if room.get("storey") == storey
+    ]
+
+
+class RosGraph:
+    """BIRS's publications on a ROS 2 node of its own; see the module docstring."""
+
+    def __init__(self, service: MissionService, config: Ros2Config) -> None:
+        self._service = service
+        self._config = config
+        self._session = RosSession(f"{config.node_name}_graph", config.namespace.strip("/"))
+        node = self._session.node
+        topic = config.topic
+        self._map = node.create_publisher(GridMsg, topic("/map"), LATCHED)
+        self._glass = node.create_publisher(GridMsg, topic("/birs/glass_map"), LATCHED)
+        self._rooms = node.create_publisher(MarkerArray, topic("/birs/rooms"), LATCHED)
+        self._path = node.create_publisher(Path, topic("/birs/path"), LATCHED)
+        self._pose = node.create_publisher(PoseWithCovarianceStamped, topic("/birs/pose"), 10)
+        now = self._now()
+        self._map.publish(conv.grid_to_msg(service.grid, now))
+        self._glass.publish(conv.grid_to_msg(service.grid, now, glass=True))
+        self._publish_rooms()
+
+    def _now(self) -> float:
+        return float(self._session.node.get_clock().now().nanoseconds) * 1e-9
+
+    def _publish_rooms(self) -> None:
+        shapes = room_shapes(self._service.building_reply(), self._service.storey)
+        self._rooms.publish(conv.room_markers(shapes, self._now()))
+
+    def publish(self, name: str, message: Mapping[str, object]) -> None:
+        """Republish the service's pose, path and site changes (a :class:`~birs_core.robot.service.Sink`)."""
+        if name == "pose":
+            est: Any = message["estimate"]
+            pose = (est["x"], est["y"], est["yaw"])
+            self._pose.publish(conv.pose_cov_msg(self._now(), pose, est["cov"]))
+        elif name == "path":
+            legs: Sequence[Sequence[Sequence[float]]] = message["legs"]  # type: ignore[assignment]
+            points = [np.asarray(leg, dtype=np.float64).reshape(-1, 2) for leg in legs if len(leg)]
+            joined = np.vstack(points) if points else np.zeros((0, 2))
+            self._path.publish(conv.path_msg(self._now(), joined))
+        elif name == "events" and message.get("command") == "site" and message.get("kind") == "ack":
+            self._publish_rooms()
+
+    def close(self) -> None:
+        """Destroy the node; safe to call twice."""
+        self._session.close()

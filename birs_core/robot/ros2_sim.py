@@ -1,0 +1,157 @@
+"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot, the test bed of the ROS 2 drive.
+
+The same :class:`~birs_core.navigation.simulation.SimulatedRobot` as ``birs robot`` drives (its
+dynamics, its lidar blind to glass, its odometry noise), put on ROS 2 as a robot's driver stack
+would put it: it publishes ``/scan`` (``sensor_msgs/LaserScan``, 10 Hz, no return = ``inf``),
+``/odom`` (``nav_msgs/Odometry``, 50 Hz, frame ``odom``, child ``base_link``), ``/clock``
+(``rosgraph_msgs/Clock``: its simulated time, for ``use_sim_time``) and ``/birs/truth``
+(``geometry_msgs/PoseStamped``: the true pose in frame ``map``), and obeys ``/cmd_vel``
+(``Twist``, or ``TwistStamped`` with ``cmd_vel_stamped``). A command older than
+``cmd_vel_timeout`` of simulated time is dropped and the robot brakes, as a base controller does.
+Every stamp is simulated time; ``speed`` runs it faster than the wall clock. All publishers are
+reliable (they match reliable and best-effort subscribers alike).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import LaserScan
+
+from birs_core.bim.load import load_building
+from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.simulation import SimulatedRobot, SimulationConfig
+from birs_core.robot import ros2_convert as conv
+from birs_core.robot.config import Ros2Config
+from birs_core.robot.errors import RobotConfigError, RobotError
+from birs_core.robot.ros2_session import RosSession
+from birs_core.robot.service import start_pose, start_space
+
+__all__ = ["Ros2Sim", "Ros2SimConfig"]
+
+
+@dataclass(frozen=True, slots=True)
+class Ros2SimConfig:
+    """What ``birs ros2-sim`` runs."""
+
+    model: Path | None = None  # IFC or XML database; None: the sample building
+    start_room: str | None = None  # where the robot starts; None: the first room of the first mapped storey
+    seed: int = 0  # seeds the lidar and odometry noise
+    speed: float = 1.0  # simulated time over wall time [-]
+    laser_frame: str = "base_laser"  # the scans' frame (mounted at the base centre)
+    cmd_vel_timeout: float = 0.5  # a command older than this is dropped [s of simulated time]
+    max_lag: float = 0.5  # this far behind the wall clock, stop catching up [s]
+    node_name: str = "birs_sim"
+    ros2: Ros2Config = field(default_factory=Ros2Config)  # namespace and topic names, as the robot's
+    simulation: SimulationConfig = field(default_factory=SimulationConfig)
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "cmd_vel_timeout", "max_lag"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise RobotConfigError(f"Ros2SimConfig.{name} must be a finite number > 0, got {value!r}")
+
+
+class Ros2Sim:
+    """The simulated Jackal on ROS 2; :meth:`run` steps it until :meth:`stop`. See the module docstring."""
+
+    def __init__(self, config: Ros2SimConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
+        self.config = config
+        self._clock = clock
+        model = config.model
+        if model is None:
+            from birs_core.bim.sample import default_sample_path
+
+            model = default_sample_path()
+        building = load_building(Path(model))
+        grids = rasterize_building(building)
+        if not grids:
+            raise RobotError(f"{model}: no storey has anything to map")
+        space = start_space(building, grids, config.start_room, Path(model))
+        assert space.storey is not None
+        self.start = space
+        self.robot = SimulatedRobot(
+            grids[space.storey], start_pose(space), np.random.default_rng(config.seed), config=config.simulation
+        )
+        cfg = config.ros2
+        self._session = RosSession(config.node_name, cfg.namespace.strip("/"))
+        node = self._session.node
+        self._scan = node.create_publisher(LaserScan, cfg.topic(cfg.scan_topic), 5)
+        self._odom = node.create_publisher(Odometry, cfg.topic(cfg.odom_topic), 10)
+        self._clock_pub = node.create_publisher(Clock, cfg.topic("/clock"), 10)
+        self._truth = node.create_publisher(PoseStamped, cfg.topic(cfg.truth_topic or "/birs/truth"), 10)
+        kind = TwistStamped if cfg.cmd_vel_stamped else Twist
+        node.create_subscription(kind, cfg.topic(cfg.cmd_vel_topic), self._on_cmd_vel, 10)
+        self._lock = threading.Lock()
+        self._cmd = (0.0, 0.0)
+        self._cmd_t = -math.inf  # simulated time the command arrived [s]
+        self._stop = threading.Event()
+        lidar = config.simulation.lidar
+        self._angle_min = float(self.robot.angles[0])
+        self._angle_increment = float(self.robot.angles[1] - self.robot.angles[0]) if lidar.beams > 1 else 0.0
+
+    def _on_cmd_vel(self, message: Twist | TwistStamped) -> None:
+        v, w = conv.twist_from_msg(message)
+        if not (math.isfinite(v) and math.isfinite(w)):
+            return
+        with self._lock:
+            self._cmd = (v, w)
+            self._cmd_t = self.robot.time
+
+    def step(self) -> None:
+        """One control period: publish what the robot senses, then move it with the newest command."""
+        robot = self.robot
+        readings = robot.read()
+        t = readings.t
+        lidar = self.config.simulation.lidar
+        if readings.scan is not None:
+            ranges = np.where(readings.scan.ranges >= lidar.range_max, np.inf, readings.scan.ranges)
+            self._scan.publish(
+                conv.laserscan_msg(
+                    t,
+                    self.config.laser_frame,
+                    ranges,
+                    self._angle_min,
+                    self._angle_increment,
+                    lidar.range_min,
+                    lidar.range_max,
+                    scan_time=1.0 / self.config.simulation.lidar_rate,
+                )
+            )
+        self._odom.publish(conv.odometry_msg(t, readings.odometry, robot.robot.v, robot.robot.w))
+        self._truth.publish(conv.pose_stamped_msg(t, robot.truth))
+        self._clock_pub.publish(conv.clock_msg(t))
+        with self._lock:
+            fresh = t - self._cmd_t <= self.config.cmd_vel_timeout
+            v, w = self._cmd if fresh else (0.0, 0.0)
+        robot.command(v, w)
+
+    def run(self) -> None:
+        """Step at ``speed`` times real time until :meth:`stop`."""
+        period = self.config.simulation.jackal.dt / self.config.speed
+        wall0, k0 = self._clock(), self.robot.k
+        while not self._stop.is_set():
+            self.step()
+            ahead = wall0 + (self.robot.k - k0) * period - self._clock()
+            if ahead > 0.0:
+                self._stop.wait(ahead)
+            elif -ahead > self.config.max_lag:
+                wall0, k0 = self._clock(), self.robot.k
+
+    def stop(self) -> None:
+        """Make :meth:`run` return after the current step (any thread, a signal handler)."""
+        self._stop.set()
+
+    def close(self) -> None:
+        """Destroy the node (after :meth:`run` returned)."""
+        self._stop.set()
+        self._session.close()
