@@ -124,11 +124,10 @@ class Ros2Drive:
         node.create_subscription(LaserScan, self.scan_topic, self._on_scan, sensor)
         node.create_subscription(Odometry, self.odom_topic, self._on_odom, sensor)
         if config.localisation == "external":
-            latched = QoSProfile(
-                depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-            )  # as Nav2's amcl publishes /amcl_pose
+            # reliable and volatile: matches Nav2's amcl (reliable, transient local) and plain publishers
+            reliable = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
             node.create_subscription(
-                PoseWithCovarianceStamped, config.topic(config.amcl_pose_topic), self._on_amcl_pose, latched
+                PoseWithCovarianceStamped, config.topic(config.amcl_pose_topic), self._on_amcl_pose, reliable
             )
         if config.truth_topic:
             node.create_subscription(PoseStamped, config.topic(config.truth_topic), self._on_truth, sensor)
@@ -246,7 +245,7 @@ class Ros2Drive:
             scan, self._scan = self._scan, None
             pose, self._pose = self._pose, None
             fault, self._pending_fault = self._pending_fault, ""
-            fault = fault or self._silence(now) or self._publishers_fault
+            fault = fault or self._publishers_fault or self._silence(now)
             truth = self._truth if now - self._truth_wall <= self.config.silence_timeout else None
             self._last_stamp = scan.t if scan is not None else max(self._odom_t, 0.0)
             return Readings(

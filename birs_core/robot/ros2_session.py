@@ -9,6 +9,7 @@ thread, never on the caller's.
 
 from __future__ import annotations
 
+import logging
 import threading
 
 import rclpy
@@ -20,6 +21,8 @@ from rclpy.signals import SignalHandlerOptions
 from birs_core.robot.errors import RobotConfigError
 
 __all__ = ["RosSession"]
+
+LOG = logging.getLogger("birs.ros2")
 
 
 class RosSession:
@@ -41,11 +44,13 @@ class RosSession:
         self._thread.start()
 
     def _spin(self) -> None:
-        try:
-            while not self._stop.is_set() and self.context.ok():
+        while not self._stop.is_set() and self.context.ok():
+            try:
                 self._executor.spin_once(timeout_sec=0.05)
-        except (ExternalShutdownException, rclpy.executors.ShutdownException):
-            return
+            except (ExternalShutdownException, rclpy.executors.ShutdownException):
+                return
+            except Exception:  # one bad callback must not silence the node
+                LOG.exception("ROS 2 callback failed")
 
     def close(self) -> None:
         """Stop the executor, destroy the node and shut the context down; safe to call twice."""

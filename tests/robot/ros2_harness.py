@@ -1,0 +1,136 @@
+"""Real rclpy over real DDS for the tests: a random ROS domain on loopback, and a peer node to talk to BIRS.
+
+Every test module takes its own random ``ROS_DOMAIN_ID`` and limits discovery to this machine
+(``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``; ``ROS_LOCALHOST_ONLY=1`` for older ROS 2), so no
+multicast leaves it and suites running side by side do not meet. :class:`Peer` is a node on its
+own rclpy context that publishes and records messages, as a robot's driver stack or an RViz would.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import threading
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import pytest
+
+pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+
+from rclpy.qos import QoSProfile
+
+from birs_core.robot.ros2_session import RosSession
+
+
+def random_domain() -> int:
+    """A ROS domain id nobody else on the machine is likely to use (1..100; Fast DDS allows up to 232)."""
+    return random.SystemRandom().randint(1, 100)
+
+
+def ros_env(domain: int) -> dict[str, str]:
+    """The environment of a ROS 2 process on ``domain``, discovering on this machine only."""
+    return {
+        **os.environ,
+        "ROS_DOMAIN_ID": str(domain),
+        "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+        "ROS_LOCALHOST_ONLY": "1",
+        "PYTHONUNBUFFERED": "1",
+    }
+
+
+@contextmanager
+def in_domain(domain: int) -> Iterator[None]:
+    """This process's rclpy contexts opened inside the block join ``domain``, on this machine only."""
+    keys = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOCALHOST_ONLY")
+    saved = {k: os.environ.get(k) for k in keys}
+    env = ros_env(domain)
+    os.environ.update({k: env[k] for k in keys})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class Inbox:
+    """Messages received on one topic, with their wall-clock arrival times [s]."""
+
+    def __init__(self) -> None:
+        self.items: list[tuple[float, Any]] = []
+        self._cond = threading.Condition()
+
+    def __call__(self, message: Any) -> None:
+        with self._cond:
+            self.items.append((time.monotonic(), message))
+            self._cond.notify_all()
+
+    def wait_for(self, predicate: Callable[[Any], bool], timeout: float, since: int = 0) -> Any:
+        """The first message from index ``since`` satisfying ``predicate``; AssertionError after ``timeout``."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for _, m in self.items[since:]:
+                    if predicate(m):
+                        return m
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise AssertionError(f"no matching message within {timeout} s ({len(self.items)} received)")
+                self._cond.wait(left)
+
+    def __len__(self) -> int:
+        with self._cond:
+            return len(self.items)
+
+    def snapshot(self) -> list[tuple[float, Any]]:
+        with self._cond:
+            return list(self.items)
+
+
+class Peer:
+    """A test node on its own context: publishers and recording subscriptions by topic."""
+
+    def __init__(self, name: str) -> None:
+        self.session = RosSession(name)
+        self.node = self.session.node
+        self.inboxes: dict[str, Inbox] = {}
+        self.pubs: dict[str, Any] = {}
+
+    def listen(self, kind: type[Any], topic: str, qos: QoSProfile | int = 10) -> Inbox:
+        inbox = Inbox()
+        self.inboxes[topic] = inbox
+        self.node.create_subscription(kind, topic, inbox, qos)
+        return inbox
+
+    def publisher(self, kind: type[Any], topic: str, qos: QoSProfile | int = 10) -> Any:
+        pub = self.node.create_publisher(kind, topic, qos)
+        self.pubs[topic] = pub
+        return pub
+
+    def wait_matched(self, topic: str, timeout: float = 20.0) -> None:
+        """Until the publisher on ``topic`` has a subscriber (discovery done)."""
+        deadline = time.monotonic() + timeout
+        while self.pubs[topic].get_subscription_count() < 1:
+            if time.monotonic() > deadline:
+                raise AssertionError(f"nobody subscribed to {topic} within {timeout} s")
+            time.sleep(0.02)
+
+    def close(self) -> None:
+        self.session.close()
+
+
+def until(condition: Callable[[], Any], timeout: float, what: str) -> Any:
+    """Poll ``condition`` until it is truthy; AssertionError naming ``what`` after ``timeout``."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{what}: not within {timeout} s")
+        time.sleep(0.01)
