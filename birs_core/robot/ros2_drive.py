@@ -266,7 +266,7 @@ class Ros2Drive:
                     return f"no message on {topic} yet: robot stopped"
                 return f"waiting for {topic}"
             if now - last > limit:
-                return f"{topic} silent for {now - last:.1f} s (more than {limit:g} s): robot stopped"
+                return f"{topic} silent for {now - last:.2f} s (more than {limit:g} s): robot stopped"
         return ""
 
     def _check_publishers(self, now: float) -> None:

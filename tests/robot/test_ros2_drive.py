@@ -14,6 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+
+pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
@@ -238,7 +241,7 @@ def test_a_silent_topic_stops_the_robot_with_a_fault_naming_it(rig: Rig) -> None
     until(lambda: rig.drive.read().t == 1.4, TIMEOUT, "fresh odometry")
     rig.wall.now += 0.2  # the scan is now 0.6 s old, the odometry 0.2 s
     fault = rig.drive.read().fault
-    assert fault.startswith("/scan silent for 0.6 s") and "robot stopped" in fault
+    assert fault.startswith("/scan silent for 0.60 s") and "robot stopped" in fault
 
 
 def test_a_drive_fault_fails_the_mission_and_commands_zero() -> None:

@@ -1,0 +1,100 @@
+"""Move Robot in a real browser with the ROS 2 drive: the dashboard works the same whichever drive.
+
+The module's robot is ``birs robot --drive ros2`` driving ``birs ros2-sim`` over real DDS on a
+random ROS domain (loopback only); Voila and Chromium are the fixtures of ``tests/gui/conftest.py``,
+with this module's ``robot`` in place of the simulated one. Processes are started and stopped by pid.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+
+from geometry_msgs.msg import PoseStamped
+from rclpy.qos import qos_profile_sensor_data
+
+from tests.gui.processes import free_port, stop, wait_for_port
+from tests.gui.test_browser import ROBOT_ARROW, TIMEOUT_MS, arrow, choose_destination, shot, wait_state
+from tests.robot.ros2_harness import Peer, in_domain, random_domain, ros_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(420)]
+
+START = "CORRIDOR CENTRAL"
+
+
+class Ros2Robot:
+    """``birs ros2-sim`` and ``birs robot --drive ros2`` on one ROS domain; ``endpoint`` is the robot's Zenoh."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.domain = random_domain()
+        self.port = free_port()
+        self.endpoint = f"tcp/127.0.0.1:{self.port}"
+        self.processes: list[subprocess.Popen[bytes]] = []
+
+    def _spawn(self, args: list[str], log: str) -> subprocess.Popen[bytes]:
+        with (self.folder / log).open("wb") as out:
+            process = subprocess.Popen([sys.executable, "-m", "birs_core", *args], stdout=out, stderr=subprocess.STDOUT,
+                                       stdin=subprocess.DEVNULL, env=ros_env(self.domain), start_new_session=True)  # fmt: skip
+        self.processes.append(process)
+        return process
+
+    def start(self) -> None:
+        with in_domain(self.domain):
+            watcher = Peer("birs_test_browser_watch")
+        try:
+            truth = watcher.listen(PoseStamped, "/birs/truth", qos_profile_sensor_data)
+            self._spawn(["ros2-sim", "--start", START], "sim.log")
+            truth.wait_for(lambda m: True, 90.0)
+        finally:
+            watcher.close()
+        robot = self._spawn(["robot", "--drive", "ros2", "--start", START, "--listen", self.endpoint,
+                             "--site", str(self.folder / "site.json")], "robot.log")  # fmt: skip
+        wait_for_port(self.port, 90.0, robot)
+
+    def stop(self) -> None:
+        for process in reversed(self.processes):
+            stop(process)
+
+
+@pytest.fixture(scope="module")
+def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Ros2Robot]:
+    """Replaces the conftest's simulated robot for this module's dashboard."""
+    pair = Ros2Robot(tmp_path_factory.mktemp("ros2-robot"))
+    try:
+        pair.start()
+        yield pair
+    finally:
+        pair.stop()
+
+
+@pytest.fixture(scope="module")
+def page(browser: Any, voila: str, robot: Ros2Robot) -> Iterator[Any]:
+    context = browser.new_context(viewport={"width": 1500, "height": 1000})
+    page = context.new_page()
+    page.goto(voila)
+    page.wait_for_selector(".birs-connection-online", timeout=60_000)
+    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+    yield page
+    context.close()
+
+
+def test_move_robot_works_with_the_ros2_drive(page: Any, tmp_path: Path) -> None:
+    choose_destination(page, "CORRIDOR EST")
+    start = arrow(page)
+    page.locator("button.birs-move").click()
+    wait_state(page, "moving")
+    page.wait_for_function(f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start,
+                           timeout=TIMEOUT_MS)  # fmt: skip
+    shot(page, tmp_path, "moving-ros2")
+    wait_state(page, "arrived", 240_000)
+    assert "in CORRIDOR EST" in page.locator(".birs-status").inner_text()
+    assert arrow(page) != start
+    shot(page, tmp_path, "arrived-ros2")

@@ -1,0 +1,278 @@
+"""``birs ros2-sim`` and ``birs robot --drive ros2`` on the sample building, over real DDS and real Zenoh.
+
+The module's pair runs on a random ROS domain, discovering on loopback only; the robot serves
+Zenoh on a free loopback port. A client Zenoh session sends the goals, as the dashboard does, and
+an observer node records what a ROS user would see (``/cmd_vel``, ``/birs/truth``, ``/birs/path``,
+``/birs/rooms``). Processes are started and stopped by pid. Tests run in file order; the last one
+kills the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import zenoh
+
+pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid as GridMsg
+from nav_msgs.msg import Path as PathMsg
+from rclpy.qos import qos_profile_sensor_data
+from visualization_msgs.msg import Marker, MarkerArray
+
+from birs_core.mapping.map_server import read_map
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from birs_core.robot import ros2_convert as conv
+from birs_core.robot.ros2_graph import LATCHED
+from tests.conftest import sample_path
+from tests.gui.processes import free_port
+from tests.robot.harness import START_TIMEOUT, Presence, client_session, put, query, running_robot
+from tests.robot.harness import Inbox as ZenohInbox
+from tests.robot.ros2_harness import Inbox, Peer, in_domain, random_domain, ros_env
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
+
+RID = "t-ros"
+START = "CORRIDOR CENTRAL"
+CYCLE = 1.0 / 20.0  # the ROS 2 drive's control period [s]
+
+
+class SimProcess:
+    """One ``birs ros2-sim`` on the sample building, in its own ROS domain."""
+
+    def __init__(self, domain: int, start: str, log: Path) -> None:
+        self.args = [sys.executable, "-m", "birs_core", "ros2-sim", str(sample_path()), "--start", start]
+        self.env = ros_env(domain)
+        self.log = log
+        self.proc: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> None:
+        with self.log.open("ab") as log:
+            self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=log, env=self.env)
+
+    def kill(self) -> None:
+        """SIGKILL by pid: the simulator vanishes mid-stream."""
+        if self.proc is not None and self.proc.poll() is None:
+            os.kill(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(10.0)
+
+    def stop(self) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        os.kill(self.proc.pid, signal.SIGTERM)
+        try:
+            self.proc.wait(15.0)
+        except subprocess.TimeoutExpired:
+            self.kill()
+
+
+@dataclass
+class Pair:
+    """The simulator, the robot, the Zenoh client and the ROS observer."""
+
+    domain: int
+    sim: SimProcess
+    robot: Any
+    session: zenoh.Session
+    observer: Peer
+    cmd_vel: Inbox
+    truth: Inbox
+    path: Inbox
+    rooms: Inbox
+    status: ZenohInbox
+    events: ZenohInbox
+    port: int
+
+    def room_center(self, name: str) -> tuple[float, float]:
+        reply = query(self.session, keys.building(RID))
+        assert reply.ok is not None
+        building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
+        room = next(r for r in building["rooms"] if r["display_name"] == name)
+        return float(room["center"][0]), float(room["center"][1])
+
+    def moving(self, since: int, timeout: float = 60.0) -> int:
+        """Index of the first non-zero ``/cmd_vel`` from ``since`` on."""
+        self.cmd_vel.wait_for(lambda m: conv.twist_from_msg(m) != (0.0, 0.0), timeout, since)
+        return len(self.cmd_vel)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
+    folder = tmp_path_factory.mktemp("ros2")
+    domain = random_domain()
+    port = free_port()
+    sim = SimProcess(domain, START, folder / "sim.log")
+    with in_domain(domain):
+        observer = Peer("birs_test_observer")
+        cmd_vel = observer.listen(Twist, "/cmd_vel")
+        truth = observer.listen(PoseStamped, "/birs/truth", qos_profile_sensor_data)
+        path = observer.listen(PathMsg, "/birs/path", LATCHED)
+        rooms = observer.listen(MarkerArray, "/birs/rooms", LATCHED)
+        sim.start()
+        try:
+            truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
+            with client_session(port) as session:
+                presence = Presence(session)
+                status = ZenohInbox(session, keys.status(RID), msg.Status)
+                events = ZenohInbox(session, keys.events(RID), msg.Event)
+                extra = ("--drive", "ros2", "--start", START)
+                with running_robot(session, presence, RID, port, folder / "site.json", *extra) as robot:
+                    yield Pair(domain, sim, robot, session, observer, cmd_vel, truth, path, rooms, status, events, port)
+        finally:
+            sim.stop()
+            observer.close()
+
+
+def _latest_truth(pair: Pair) -> np.ndarray[Any, np.dtype[np.float64]]:
+    _, message = pair.truth.snapshot()[-1]
+    return conv.pose_stamped_from_msg(message)[2]
+
+
+def test_a_late_joining_subscriber_gets_the_map_and_its_cells_equal_birs_maps_pgm(pair: Pair, tmp_path: Path) -> None:
+    with in_domain(pair.domain):
+        late = Peer("birs_test_late")  # joins long after /map was published
+    try:
+        maps = late.listen(GridMsg, "/map", LATCHED)
+        glass = late.listen(GridMsg, "/birs/glass_map", LATCHED)
+        grid_msg = maps.wait_for(lambda m: True, 30.0)
+        glass_msg = glass.wait_for(lambda m: True, 30.0)
+    finally:
+        late.close()
+    assert grid_msg.header.frame_id == "map"
+    grid = conv.grid_from_msg(grid_msg)
+    subprocess.run(
+        [sys.executable, "-m", "birs_core", "map", str(sample_path()), "-o", str(tmp_path)],
+        check=True, capture_output=True, timeout=300,
+    )  # fmt: skip
+    same = []
+    for yaml_path in sorted(tmp_path.glob("*.yaml")):
+        if yaml_path.stem.endswith("_glass"):
+            continue
+        pgm = read_map(yaml_path)  # as nav2's map_server reads the PGM
+        if pgm.cells.shape == grid.cells.shape and np.allclose(pgm.origin, grid.origin):
+            same.append(pgm)
+    assert len(same) == 1, "one storey's map matches the robot's"
+    assert set(np.unique(grid.cells).tolist()) <= {0, 100, -1}
+    assert np.array_equal(grid.cells, same[0].cells)
+    assert grid.resolution == pytest.approx(same[0].resolution)
+    glass_cells = conv.grid_from_msg(glass_msg).cells
+    assert np.array_equal(glass_cells == 100, same[0].glass)
+
+
+def test_the_rooms_arrive_as_footprints_and_labels(pair: Pair) -> None:
+    markers = pair.rooms.wait_for(lambda m: True, 30.0).markers
+    labels = {m.text for m in markers if m.type == Marker.TEXT_VIEW_FACING}
+    assert {"CORRIDOR CENTRAL", "CORRIDOR EST", "BUREAU 101"} <= labels
+    assert all(m.header.frame_id == "map" for m in markers)
+
+
+def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_metre_of_its_centre(pair: Pair) -> None:
+    goal = pair.room_center("CORRIDOR EST")
+    since, paths = len(pair.status), len(pair.path)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ros-g1"})
+    pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal_id"] == "ros-g1", 60.0, since)
+    route = pair.path.wait_for(lambda m: True, 30.0, paths)
+    points = conv.path_from_msg(route)
+    assert points.shape[0] >= 2 and math.dist(points[-1], goal) < 0.3  # the A* legs end at the room centre
+    pair.status.wait_for(lambda s: s["state"] == "arrived" and s["goal_id"] == "ros-g1", 240.0, since)
+    time.sleep(0.5)  # the truth of the robot at rest
+    x, y, _ = _latest_truth(pair)
+    assert math.hypot(x - goal[0], y - goal[1]) < 0.5
+
+
+def test_stop_gives_a_zero_cmd_vel_at_the_next_control_cycle(pair: Pair) -> None:
+    since = len(pair.status)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR CENTRAL", "id": "ros-g2"})
+    pair.moving(len(pair.cmd_vel))
+    time.sleep(1.0)
+    before = len(pair.cmd_vel)
+    sent = time.monotonic()
+    put(pair.session, RID, "stop", {"v": msg.VERSION, "id": "ros-s1"})
+    zero = pair.cmd_vel.wait_for(lambda m: conv.twist_from_msg(m) == (0.0, 0.0), 10.0, before)
+    after = pair.cmd_vel.snapshot()[before:]
+    index = next(i for i, (_, m) in enumerate(after) if m is zero)
+    arrived_at = after[index][0]
+    # at 20 Hz, 0.1 s is two cycles: at most the twists of the cycles already under way precede the zero
+    assert index <= 2, f"{index} twists after the stop before the zero one"
+    print(f"stop -> zero /cmd_vel: {1000 * (arrived_at - sent):.1f} ms ({index} twists in flight)")
+    pair.status.wait_for(lambda s: s["state"] == "stopped", 10.0, since)
+    time.sleep(1.0)
+    later = pair.cmd_vel.snapshot()[before + index + 1 :]
+    assert all(conv.twist_from_msg(m) == (0.0, 0.0) for _, m in later)  # and it stays stopped
+
+
+def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_path: Path) -> None:
+    other_domain = random_domain()
+    while other_domain == pair.domain:
+        other_domain = random_domain()
+    other_sim = SimProcess(other_domain, "BUREAU 101", tmp_path / "sim-b.log")
+    port = free_port()
+    with in_domain(other_domain):
+        watcher = Peer("birs_test_watcher_b")
+    try:
+        truth_b = watcher.listen(PoseStamped, "/birs/truth", qos_profile_sensor_data)
+        other_sim.start()
+        truth_b.wait_for(lambda m: True, START_TIMEOUT)
+        with client_session(port) as session:
+            presence = Presence(session)
+            events_b = ZenohInbox(session, keys.events("t-ros-b"), msg.Event)
+            status_b = ZenohInbox(session, keys.status("t-ros-b"), msg.Status)
+            extra = ("--drive", "ros2", "--start", "BUREAU 101")
+            env = ros_env(other_domain)
+            saved = dict(os.environ)
+            os.environ.update(env)
+            try:
+                robot_b = running_robot(session, presence, "t-ros-b", port, tmp_path / "site-b.json", *extra)
+                with robot_b:
+                    os.environ.clear()
+                    os.environ.update(saved)
+                    put(session, "t-ros-b", "goal", {"v": msg.VERSION, "to": "SALLE 103", "id": "b1"})
+                    status_b.wait_for(lambda s: s["state"] == "moving", 60.0)
+                    time.sleep(3.0)
+                    # each domain has one robot: neither sees the other's odometry as a second publisher
+                    assert pair.observer.node.count_publishers("/odom") == 1
+                    assert watcher.node.count_publishers("/odom") == 1
+                    recent_a = np.array([conv.pose_stamped_from_msg(m)[2][:2] for _, m in pair.truth.snapshot()[-100:]])
+                    assert float(np.ptp(recent_a, axis=0).max()) < 0.01  # A stood still while B drove
+                    moved_b = [conv.pose_stamped_from_msg(m)[2][:2] for _, m in truth_b.snapshot()]
+                    assert np.linalg.norm(moved_b[-1] - moved_b[0]) > 0.2  # B drove
+                    faults = [e for e in pair.events.messages + events_b.messages if "publishers" in e["message"]]
+                    assert not faults
+                    put(session, "t-ros-b", "stop", {"v": msg.VERSION, "id": "b2"})
+            finally:
+                os.environ.clear()
+                os.environ.update(saved)
+    finally:
+        other_sim.stop()
+        watcher.close()
+
+
+def test_killing_ros2_sim_mid_mission_fails_it_naming_the_topic_and_the_robot_stays_up(pair: Pair) -> None:
+    since_events = len(pair.events)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR OUEST", "id": "ros-g3"})
+    pair.moving(len(pair.cmd_vel))
+    time.sleep(1.0)
+    killed = time.monotonic()
+    pair.sim.kill()
+    failed = pair.events.wait_for(lambda e: e["kind"] == "failed" and e["id"] == "ros-g3", 15.0, since_events)
+    delay = time.monotonic() - killed
+    assert "silent" in failed["message"] and ("/odom" in failed["message"] or "/scan" in failed["message"])
+    print(f"simulator killed -> mission failed: {1000 * delay:.0f} ms ({failed['message']})")
+    assert pair.robot.proc.poll() is None  # the robot process stays up
+    reply = query(pair.session, keys.building(RID))
+    assert reply.ok is not None
+    zero = pair.cmd_vel.snapshot()[-1][1]
+    assert conv.twist_from_msg(zero) == (0.0, 0.0)  # the last word to the wheels was stop
