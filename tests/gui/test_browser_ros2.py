@@ -20,8 +20,11 @@ pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 from geometry_msgs.msg import PoseStamped
 from rclpy.qos import qos_profile_sensor_data
 
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
 from tests.gui.processes import free_port, stop, wait_for_port
 from tests.gui.test_browser import ROBOT_ARROW, TIMEOUT_MS, arrow, choose_destination, shot, wait_state
+from tests.robot.harness import Inbox, client_session
 from tests.robot.ros2_harness import Peer, in_domain, random_domain, ros_env
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(420)]
@@ -58,6 +61,8 @@ class Ros2Robot:
         robot = self._spawn(["robot", "--drive", "ros2", "--start", START, "--listen", self.endpoint,
                              "--site", str(self.folder / "site.json")], "robot.log")  # fmt: skip
         wait_for_port(self.port, 90.0, robot)
+        with client_session(self.port) as session:  # until the robot hears its drive: its clock runs
+            Inbox(session, keys.status("jackal"), msg.Status).wait_for(lambda s: s["t"] > 0.0, 90.0)
 
     def stop(self) -> None:
         for process in reversed(self.processes):

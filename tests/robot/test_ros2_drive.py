@@ -6,6 +6,7 @@ tests move, so silences are tested without waiting for them.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from collections.abc import Iterator
@@ -21,9 +22,10 @@ from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 
-from birs_core.navigation.drive import Readings
+from birs_core.navigation.drive import ExternalPose, Readings
 from birs_core.navigation.mission import MissionState
 from birs_core.navigation.navigator import Navigator
+from birs_core.navigation.simulation import SimulationConfig
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
 from birs_core.robot.ros2_drive import Ros2Drive
@@ -254,6 +256,19 @@ def test_a_drive_fault_fails_the_mission_and_commands_zero() -> None:
     assert nav.executor.state == MissionState.FAILED
     assert nav.executor.message == "/odom silent for 0.6 s"
     assert (result.v, result.w) == (0.0, 0.0)
+
+
+def test_external_localisation_drives_on_the_robots_estimate_carried_by_the_odometry() -> None:
+    grid, rooms = _maps()
+    config = dataclasses.replace(SimulationConfig().navigator, localisation="external")
+    nav = Navigator(grid, (15.5, 11.5, math.pi), np.random.default_rng(0), rooms=rooms, config=config)
+    cov = np.diag([0.01, 0.01, 0.001])
+    pose = ExternalPose(0.0, np.array([10.0, 11.5, 0.0]), cov, np.zeros(3))
+    nav.step(Readings(t=0.0, odometry=np.zeros(3), speed=0.0, pose=pose))
+    assert np.allclose(nav.estimate, (10.0, 11.5, 0.0))
+    nav.step(Readings(t=0.1, odometry=np.array([0.5, 0.0, 0.0]), speed=0.5))  # no new estimate: odometry carries it
+    assert np.allclose(nav.estimate, (10.5, 11.5, 0.0))
+    assert np.allclose(nav.covariance, cov)
 
 
 def test_two_robots_publishing_odometry_on_one_domain_is_a_fault(rig: Rig) -> None:

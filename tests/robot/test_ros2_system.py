@@ -26,7 +26,7 @@ import zenoh
 
 pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 
-from geometry_msgs.msg import PoseStamped, Twist
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import qos_profile_sensor_data
@@ -92,6 +92,7 @@ class Pair:
     truth: Inbox
     path: Inbox
     rooms: Inbox
+    poses: Inbox
     status: ZenohInbox
     events: ZenohInbox
     port: int
@@ -121,6 +122,7 @@ def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
         truth = observer.listen(PoseStamped, "/birs/truth", qos_profile_sensor_data)
         path = observer.listen(PathMsg, "/birs/path", LATCHED)
         rooms = observer.listen(MarkerArray, "/birs/rooms", LATCHED)
+        poses = observer.listen(PoseWithCovarianceStamped, "/birs/pose")
         sim.start()
         try:
             truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
@@ -130,10 +132,18 @@ def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
                 events = ZenohInbox(session, keys.events(RID), msg.Event)
                 extra = ("--drive", "ros2", "--start", START)
                 with running_robot(session, presence, RID, port, folder / "site.json", *extra) as robot:
-                    yield Pair(domain, sim, robot, session, observer, cmd_vel, truth, path, rooms, status, events, port)
+                    _hearing(status)
+                    yield Pair(
+                        domain, sim, robot, session, observer, cmd_vel, truth, path, rooms, poses, status, events, port
+                    )
         finally:
             sim.stop()
             observer.close()
+
+
+def _hearing(status: ZenohInbox) -> None:
+    """Until the robot hears its drive: its clock (the odometry's stamps) runs once discovery is done."""
+    status.wait_for(lambda s: s["t"] > 0.0, 60.0)
 
 
 def _latest_truth(pair: Pair) -> np.ndarray[Any, np.dtype[np.float64]]:
@@ -191,6 +201,9 @@ def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_met
     time.sleep(0.5)  # the truth of the robot at rest
     x, y, _ = _latest_truth(pair)
     assert math.hypot(x - goal[0], y - goal[1]) < 0.5
+    estimate = pair.poses.snapshot()[-1][1]  # BIRS's own estimate, as RViz shows it
+    _, frame, pose, cov = conv.pose_cov_from_msg(estimate)
+    assert frame == "map" and math.hypot(pose[0] - x, pose[1] - y) < 0.2 and cov[0, 0] > 0.0
 
 
 def test_stop_gives_a_zero_cmd_vel_at_the_next_control_cycle(pair: Pair) -> None:
@@ -239,6 +252,7 @@ def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_pa
                 with robot_b:
                     os.environ.clear()
                     os.environ.update(saved)
+                    _hearing(status_b)
                     put(session, "t-ros-b", "goal", {"v": msg.VERSION, "to": "SALLE 103", "id": "b1"})
                     status_b.wait_for(lambda s: s["state"] == "moving", 60.0)
                     time.sleep(3.0)

@@ -1,0 +1,67 @@
+"""The ROS 2 options of ``birs robot`` and ``birs ros2-sim``: names are checked, bad values refused in one line."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import pytest
+
+from birs_core.cli import main
+from birs_core.robot.config import RobotConfig, Ros2Config
+from birs_core.robot.errors import RobotConfigError
+
+
+def test_topics_go_under_the_namespace() -> None:
+    cfg = Ros2Config(namespace="/robot1/")
+    assert [cfg.topic(t) for t in (cfg.scan_topic, "odom", "/birs/path")] == [
+        "/robot1/scan",
+        "/robot1/odom",
+        "/robot1/birs/path",
+    ]
+    assert Ros2Config().topic("scan") == "/scan"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        ({"scan_topic": "scan topic"}, "--scan-topic: 'scan topic' is not a ROS 2 name"),
+        ({"odom_topic": "/2odom"}, "--odom-topic"),
+        ({"namespace": "robot-1"}, "--ros-namespace"),
+        ({"localisation": "gps"}, "--localisation: amcl or external"),
+        ({"laser_mount": (0.0, math.nan, 0.0)}, "--laser-mount"),
+        ({"silence_timeout": 0.0}, "silence_timeout"),
+        ({"control_rate": math.inf}, "control_rate"),
+    ],
+)
+def test_a_bad_ros2_setting_is_refused_naming_it(kwargs: dict[str, object], fragment: str) -> None:
+    with pytest.raises(RobotConfigError, match=fragment.replace("(", r"\(")):
+        Ros2Config(**kwargs)  # type: ignore[arg-type]
+
+
+def test_the_default_drive_is_the_simulated_jackal() -> None:
+    assert RobotConfig().drive == "sim"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["robot", "--drive", "ros2", "--scan-topic", "bad topic"],
+        ["ros2-sim", "--odom-topic", "9odom"],
+    ],
+)
+def test_a_bad_topic_on_the_command_line_is_one_line_and_exit_code_2(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("birs: error: ") and "is not a ROS 2 name" in err[0]
+
+
+@pytest.mark.parametrize("argv", [["robot", "--laser-mount", "0", "x", "0"], ["robot", "--drive", "ros3"]])
+def test_a_bad_drive_option_is_refused_by_the_parser(argv: list[str]) -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "birs_core", *argv], check=False, capture_output=True, text=True, timeout=120
+    )
+    assert result.returncode == 2 and "Traceback" not in result.stderr
