@@ -1,0 +1,93 @@
+"""BIRS in the ROS 2 graph with the simulated drive (``--ros2-graph``): map, rooms, route and estimate over real DDS.
+
+The mission service runs in this process and is stepped by hand; a peer node on the same random
+domain (loopback only) subscribes as RViz would.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Iterator
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid as GridMsg
+from nav_msgs.msg import Path as PathMsg
+from visualization_msgs.msg import Marker, MarkerArray
+
+from birs_core.protocol import messages as msg
+from birs_core.robot import ros2_convert as conv
+from birs_core.robot.config import RobotConfig, Ros2Config
+from birs_core.robot.ros2_graph import LATCHED, RosGraph
+from birs_core.robot.service import MissionService
+from tests.robot.ros2_harness import Peer, in_domain, random_domain
+
+pytestmark = pytest.mark.timeout(300)
+
+
+@pytest.fixture(scope="module")
+def graph(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[MissionService, Peer]]:
+    site = tmp_path_factory.mktemp("graph") / "site.json"
+    service = MissionService(
+        RobotConfig(site=site, start_room="CORRIDOR CENTRAL", ros2=Ros2Config(graph=True)),
+        today=lambda: dt.date(2026, 12, 15),
+    )
+    with in_domain(random_domain()):
+        publisher = RosGraph(service, service.config.ros2)
+        service.attach(publisher)
+        peer = Peer("birs_test_rviz")
+    try:
+        yield service, peer
+    finally:
+        peer.close()
+        service.close()
+        publisher.close()
+
+
+def _room_colour(markers: list[Marker], name: str) -> tuple[float, float, float]:
+    labels = [m for m in markers if m.type == Marker.TEXT_VIEW_FACING]
+    index = next(i for i, m in enumerate(labels) if m.text.startswith(name))
+    outline = [m for m in markers if m.type == Marker.LINE_STRIP][index]
+    return outline.color.r, outline.color.g, outline.color.b
+
+
+def test_the_map_is_the_robots_storey_in_map_server_values(graph: tuple[MissionService, Peer]) -> None:
+    service, peer = graph
+    message = peer.listen(GridMsg, "/map", LATCHED).wait_for(lambda m: True, 30.0)
+    grid = conv.grid_from_msg(message)
+    assert message.header.frame_id == "map"
+    assert np.array_equal(grid.cells, service.grid.cells)
+    assert grid.origin == pytest.approx(service.grid.origin)
+
+
+def test_a_hazard_set_on_site_turns_the_room_red_in_the_markers(graph: tuple[MissionService, Peer]) -> None:
+    service, peer = graph
+    rooms = peer.listen(MarkerArray, "/birs/rooms", LATCHED)
+    first = rooms.wait_for(lambda m: True, 30.0).markers
+    assert _room_colour(first, "BUREAU 104")[0] < 0.5
+    service.set_site({"v": msg.VERSION, "room": "BUREAU 104", "hazard": True, "id": "h1"})
+    red = rooms.wait_for(lambda m: any(k.text == "BUREAU 104 (hazard)" for k in m.markers), 30.0, 1).markers
+    r, g, _ = _room_colour(red, "BUREAU 104")
+    assert r > 0.8 and g < 0.2
+    service.set_site({"v": msg.VERSION, "room": "BUREAU 104", "hazard": False, "id": "h2"})
+
+
+def test_a_mission_publishes_its_route_and_the_estimate(graph: tuple[MissionService, Peer]) -> None:
+    service, peer = graph
+    paths = peer.listen(PathMsg, "/birs/path", LATCHED)
+    poses = peer.listen(PoseWithCovarianceStamped, "/birs/pose")
+    service.goal({"v": msg.VERSION, "to": "CORRIDOR EST", "id": "g1"})
+    for _ in range(100):  # 2 s of simulated time
+        service.cycle()
+    route = conv.path_from_msg(paths.wait_for(lambda m: True, 30.0))
+    east = service.building_reply()["rooms"]
+    centre = next(r["center"] for r in east if r["display_name"] == "CORRIDOR EST")
+    assert route.shape[0] > 2 and np.linalg.norm(route[-1] - np.asarray(centre)) < 0.3
+    message = poses.wait_for(lambda m: True, 30.0)
+    _, frame, pose, cov = conv.pose_cov_from_msg(message)
+    assert frame == "map" and np.isfinite(pose).all() and cov[0, 0] > 0.0
+
