@@ -8,10 +8,10 @@ Measured from a client session on loopback TCP:
 - ``plan query``: ``birs/<id>/plan`` CORRIDOR OUEST → CORRIDOR EST, decoded (the robot resolves
   the rooms, runs the SBT with three alternatives and encodes ``birs plan --json``);
 - ``goal → motion``: from ``session.put(cmd/goal)`` to the first ``birs/<id>/pose`` whose true
-  pose differs from the robot's at rest (the command's trip, the planning, the next control
-  cycle, the first A* leg and the first motion step). Between trials the robot is stopped and
-  left to stand still; goals alternate between rooms. The robot runs in real time (``--speed 1``),
-  so a command waits up to one 20 ms control period for the next cycle: the goal is < 50 ms p95.
+  pose differs from the robot's at rest (the command's trip, the planning, the cycle the command
+  wakes, the first A* leg, the first motion step and the cycle that reads it). Between trials the
+  robot is stopped and left to stand still; goals alternate between rooms. The robot runs in real
+  time (``--speed 1``) with 20 ms control periods: the goal is < 50 ms p95.
 
     python bench/zenoh_latency.py [--trials 30] [--port 17490]
 """

@@ -23,8 +23,12 @@ Seams for what a mission will grow (not implemented): a mission starts in exactl
 :meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
 several rooms would queue its next leg, a lift wait would begin), and ends in exactly one place,
 :meth:`MissionService._end_mission` (loop thread, once per mission, with the final state: arrived,
-failed or stopped; where the record would close and the scan dates are written today). A new
-command kind is a new queued record and a branch of ``_apply``.
+failed or stopped; where the record would close and the scan dates are written today). A goal
+that replaces a mission under way ends it without an end state (the new goal's ack says it
+replaces it): a mission record would close it in ``_start_mission``. A new command kind is a new
+queued record and a branch of ``_apply``. The cycle itself is ``Navigator.cycle(drive)``, the same
+one :func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks)
+steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
 
 Drives are chosen by name from :data:`DRIVES` (``sim``: :class:`SimulatedRobot`; ``ros2``: imported
 only when asked, so the library works without ``rclpy``).
@@ -324,6 +328,7 @@ class MissionService:
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
+        self._eager = False  # a command was just applied: run the next cycle without waiting
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -370,6 +375,11 @@ class MissionService:
             except Exception as exc:  # the process must outlive any bug in one cycle
                 self._drive.stop()
                 self._event("error", f"control loop: {type(exc).__name__}: {exc}")
+            if self._eager and self.pace.catch_up:
+                # a command was applied: a simulated clock can show its effect (motion, braking) at
+                # once, so the next cycle runs now; the absolute schedule makes up for it afterwards
+                self._eager = False
+                continue
             ahead = wall0 + (self._cycles - k0) * period - self._clock()
             if ahead > 0.0:
                 woke = self._wake.wait(ahead)
@@ -394,6 +404,7 @@ class MissionService:
                 command = self._commands.get_nowait()
             except queue.Empty:
                 return
+            self._eager = True
             if isinstance(command, _Stop):
                 self._nav.stop()
                 self._drive.stop()
