@@ -56,11 +56,11 @@ import shapely
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.json_view import door_json, passage_json, rings, vertical_json
 from birs_core.bim.load import load_building
-from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
 from birs_core.bim.site_status import effective_status
+from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.preview import grid_png
 from birs_core.mapping.rasterize import rasterize_building
