@@ -134,16 +134,17 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def run(args: argparse.Namespace) -> int:
     """Run robot and dashboard until Ctrl-C."""
     model = None if args.model is None else str(args.model.resolve())
-    print(
-        site_file_note(Path(model) if model is not None else default_sample_path()),
-        file=sys.stderr,
-        flush=True,
-    )
     listening: tuple[str, int] | None = None  # where the robot's readiness is checked
     if args.zenoh_config is None:  # the robot's endpoint is ours to choose (a free one)
         args.endpoint, host, port = robot_endpoint(args.endpoint)
         listening = (host, port)
     endpoint, robot_args, dashboard_config = zenoh_config_options(args)
+    # the files are checked first: a refusal is the only line
+    print(
+        site_file_note(Path(model) if model is not None else default_sample_path()),
+        file=sys.stderr,
+        flush=True,
+    )
     env = dashboard_environment(
         os.environ, connect=endpoint or DEFAULT_CONNECT, zenoh_config=dashboard_config, robot_id=args.robot_id
     )
