@@ -9,7 +9,6 @@ the element's GlobalId, and the rest of the building is still extracted.
 from __future__ import annotations
 
 import dataclasses
-import re
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -48,51 +47,20 @@ from birs_core.bim.model import (
 )
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
+from birs_core.bim.placements import check_placements
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
+from birs_core.bim.spf import open_ifc
 from birs_core.bim.vertical import vertical_connection
 
-SUPPORTED_SCHEMAS = ("IFC2X3", "IFC4", "IFC4X3")
 WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
 CURTAIN_WALL_PARTS = ("IfcPlate", "IfcMember")
 VERTICAL_CLASSES = ("IfcStair", "IfcStairFlight", "IfcRamp", "IfcRampFlight", "IfcTransportElement")
 STORED_AREA_NAMES = ("NetFloorArea", "GrossFloorArea")  # not Revit's "GSA BIM Area": measured to wall centres
-HEADER_BYTES = 4096  # the SPF header, where FILE_SCHEMA is declared
 MIN_SPACE_AREA = 0.05
 CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
-
-
-def open_ifc(path: Path) -> ifcopenshell.file:
-    """Open an IFC-SPF file, turning every way it can fail into one clear IfcImportError."""
-    if not path.exists():
-        raise IfcImportError(f"{path}: no such file")
-    if not path.is_file():
-        raise IfcImportError(f"{path}: not a file")
-    with path.open("rb") as handle:
-        head = handle.read(HEADER_BYTES)
-    if not head.lstrip(b"\xef\xbb\xbf \r\n\t").startswith(b"ISO-10303-21"):
-        raise IfcImportError(f"{path}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)")
-    declared = re.search(rb"FILE_SCHEMA\s*\(\s*\(\s*'([^']*)'", head)
-    if declared is not None:
-        name = declared.group(1).decode("ascii", "replace").upper()
-        if not any(name.startswith(s) for s in SUPPORTED_SCHEMAS):
-            raise IfcImportError(
-                f"{path}: IFC schema {name} is not supported (supported: IFC2X3, IFC4, IFC4X3)"
-            )
-    try:
-        ifc = ifcopenshell.open(str(path))
-    except Exception as exc:  # ifcopenshell raises bare RuntimeError / its own Error for bad files
-        raise IfcImportError(
-            f"{path}: cannot parse the IFC file, it may be truncated or corrupt ({exc})"
-        ) from exc
-    schema = str(ifc.schema).upper()
-    if not any(schema.startswith(s) for s in SUPPORTED_SCHEMAS):
-        raise IfcImportError(
-            f"{path}: IFC schema {ifc.schema} is not supported (supported: IFC2X3, IFC4, IFC4X3)"
-        )
-    return ifc
 
 
 def read_building(
@@ -105,6 +73,7 @@ def read_building(
     path = Path(path)
     options = options or ExtractOptions()
     ifc = open_ifc(path)
+    check_placements(ifc, path)  # a placement cycle crashes ifcopenshell's geometry
     return _Reader(ifc, path, options).read(progress)
 
 

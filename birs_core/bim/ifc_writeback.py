@@ -24,17 +24,16 @@ from birs_core.atomic import atomic_output
 from birs_core.bim.errors import IfcImportError, IfcWriteBackError, SiteStatusError
 from birs_core.bim.model import SpaceStatus
 from birs_core.bim.site_pset import CONSTRUCTION_ACTIVITY, HAZARD_ACTIVE, LAST_SCAN_DATE, PSET_NAME
+from birs_core.bim.spf import open_ifc
 
 __all__ = ["write_back"]
 
 
 def _open(ifc_path: Path) -> ifcopenshell.file:
+    """The model, refused when truncated or corrupt: writing it back would make the damage look whole."""
     if not ifc_path.is_file():
         raise IfcImportError(f"{ifc_path}: no such IFC file")
-    try:
-        return ifcopenshell.open(str(ifc_path))
-    except (OSError, RuntimeError, ValueError) as exc:
-        raise IfcImportError(f"{ifc_path}: cannot be read as IFC: {exc}") from exc
+    return open_ifc(ifc_path)
 
 
 def _own_pset(

@@ -8,10 +8,13 @@ from pathlib import Path
 
 import pytest
 
+from birs_core import cli
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import read_building
+from birs_core.bim.ifc_writeback import write_back
+from birs_core.bim.model import SpaceStatus
 from tests.bim.tiny_ifc import tiny_model
-from tests.conftest import shared_model
+from tests.conftest import sample_building, sample_path, shared_building, shared_model
 
 SMALLHOUSE = "smallhouse_revit2016.ifc"
 
@@ -32,10 +35,110 @@ def test_a_file_that_is_not_ifc(tmp_path: Path) -> None:
         read_building(_variant(tmp_path, "notes.ifc", b"Meeting notes, not a building\n"))
 
 
-def test_truncated_file(tmp_path: Path) -> None:
+@pytest.mark.parametrize("percent", [10, 50, 90])
+def test_a_truncated_file_is_refused_as_truncated(tmp_path: Path, percent: int) -> None:
     data = shared_model(SMALLHOUSE).read_bytes()
-    with pytest.raises(IfcImportError, match="truncated or corrupt"):
-        read_building(_variant(tmp_path, "cut.ifc", data[: len(data) // 3]))
+    with pytest.raises(IfcImportError, match="truncated or incomplete"):
+        read_building(_variant(tmp_path, "cut.ifc", data[: len(data) * percent // 100]))
+
+
+@pytest.mark.parametrize("percent", [10, 50, 90])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["extract"],
+        ["map"],
+        ["plan", "--from", "CORRIDOR OUEST", "--to", "BUREAU 101"],
+        ["simulate", "--from", "CORRIDOR OUEST", "--to", "BUREAU 101"],
+        ["robot"],
+        ["site", "show"],
+    ],
+)
+def test_every_command_refuses_a_truncated_model_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: list[str], percent: int
+) -> None:
+    data = sample_path().read_bytes()
+    cut = _variant(tmp_path, "cut.ifc", data[: len(data) * percent // 100])
+    position = 2 if command[0] == "site" else 1  # MODEL comes after the action of ``birs site``
+    assert cli.main([*command[:position], str(cut), *command[position:]]) == 2
+    captured = capsys.readouterr()
+    assert captured.err.splitlines() == [
+        f"birs: error: {cut}: the IFC file is truncated or incomplete: its {cut.stat().st_size} bytes "
+        "do not end with END-ISO-10303-21; (was the copy or the export interrupted?)"
+    ]
+    assert not (tmp_path / "cut.site.json").exists()
+
+
+def test_a_utf8_byte_order_mark_is_skipped(tmp_path: Path) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    marked = read_building(_variant(tmp_path, "bom.ifc", b"\xef\xbb\xbf" + data))
+    plain = shared_building(SMALLHOUSE)
+    assert [s.global_id for s in marked.spaces] == [s.global_id for s in plain.spaces]
+    assert len(marked.walls) == len(plain.walls) > 0
+    assert marked.source == str(tmp_path / "bom.ifc")
+
+
+def test_an_ifc4_file_whose_header_says_ifc2x3_is_refused_naming_the_mismatch(tmp_path: Path) -> None:
+    data = sample_path().read_bytes()
+    lying = data.replace(b"FILE_SCHEMA(('IFC4'));", b"FILE_SCHEMA(('IFC2X3'));", 1)
+    assert lying != data
+    with pytest.raises(IfcImportError, match=r"declares IFC2X3 but uses IFC\w+, which IFC2X3 does not have"):
+        read_building(_variant(tmp_path, "lying.ifc", lying))
+
+
+def test_a_reference_to_an_undefined_entity_is_refused(tmp_path: Path) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    dangling = data.replace(b"#111= IFCLOCALPLACEMENT(#32,#110);", b"#111= IFCLOCALPLACEMENT(#32,#999999);")
+    assert dangling != data
+    with pytest.raises(IfcImportError, match=r"corrupt .*#999999"):
+        read_building(_variant(tmp_path, "dangling.ifc", dangling))
+
+
+def _cyclic_model(tmp_path: Path, length: int) -> Path:
+    """The tiny model with the wall's placement relative to itself (1) or to a chain back to it."""
+    ifc = tiny_model()
+    wall = ifc.by_type("IfcWall")[0]
+    placement = wall.ObjectPlacement
+    origin = ifc.createIfcAxis2Placement3D(ifc.createIfcCartesianPoint((0.0, 0.0, 0.0)), None, None)
+    chain = [placement, *(ifc.createIfcLocalPlacement(None, origin) for _ in range(length - 1))]
+    for child, parent in zip(chain, [*chain[1:], chain[0]], strict=True):
+        child.PlacementRelTo = parent
+    path = tmp_path / f"cycle{length}.ifc"
+    ifc.write(str(path))
+    return path
+
+
+@pytest.mark.parametrize("length", [1, 2, 5])
+def test_a_placement_cycle_is_refused_before_geometry(tmp_path: Path, length: int) -> None:
+    path = _cyclic_model(tmp_path, length)
+    expected = (
+        "relative to itself" if length == 1 else f"{length} placements are placed relative to each other"
+    )
+    # in a child process: were the cycle to reach ifcopenshell's geometry, it would die of SIGSEGV
+    result = subprocess.run(
+        [sys.executable, "-m", "birs_core", "extract", str(path)], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1
+    assert lines[0].startswith(f"birs: error: {path}: ")
+    assert expected in lines[0]
+
+
+def test_a_placement_relative_to_no_placement_is_refused(tmp_path: Path) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    bad = data.replace(b"#111= IFCLOCALPLACEMENT(#32,#110);", b"#111= IFCLOCALPLACEMENT(#110,#110);")
+    with pytest.raises(IfcImportError, match=r"#111 \(IfcLocalPlacement\) is placed relative to #110"):
+        read_building(_variant(tmp_path, "rel.ifc", bad))
+
+
+def test_a_writeback_refuses_a_truncated_model(tmp_path: Path) -> None:
+    data = sample_path().read_bytes()
+    cut = _variant(tmp_path, "cut.ifc", data[: len(data) // 2])
+    space = sample_building().spaces[0].global_id
+    with pytest.raises(IfcImportError, match="truncated or incomplete"):
+        write_back(cut, {space: SpaceStatus(hazard=True)})
+    assert cut.read_bytes() == data[: len(data) // 2]
 
 
 def test_unsupported_schema(tmp_path: Path) -> None:
