@@ -13,9 +13,10 @@ there for the person reading the file and is ignored on load::
 
 A missing field takes its default (never scanned, no hazard); an unknown field, a wrong type or
 a bad date is an error naming it, because a typo (``"hazzard": true``) silently ignored would
-send the robot into a hazard. Writes are atomic (:func:`birs_core.atomic.write_atomically`): a crash or a full
-disk leaves the old file, never half a file. The module also lends that helper to the other
-writers of ``bim`` (the XML database, the IFC write-back).
+send the robot into a hazard; errors quote at most a short excerpt of what the file holds. Writes
+are atomic (:func:`birs_core.atomic.write_atomically`): a crash or a full disk leaves the old
+file, never half a file, and the temporary files of a writer killed mid-write are removed by the
+next :func:`load_site_status` (see :func:`birs_core.atomic.remove_stale_temporaries`).
 """
 
 from __future__ import annotations
@@ -26,9 +27,10 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypedDict
 
-from birs_core.atomic import write_atomically
+from birs_core.atomic import remove_stale_temporaries, write_atomically
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import SpaceStatus
+from birs_core.excerpt import excerpt, shorten
 
 __all__ = [
     "SITE_FILE_VERSION",
@@ -102,14 +104,14 @@ def decode_site_status(document: object, where: str = "site file") -> dict[str, 
         raise SiteStatusError(f"{where}: expected a JSON object at the top, found {_json_type(document)}")
     extra = sorted(set(document) - _FILE_FIELDS)
     if extra:
-        raise SiteStatusError(f"{where}: unknown top-level field(s) {', '.join(map(repr, extra))}")
+        raise SiteStatusError(f"{where}: unknown top-level field(s) {_names(extra)}")
     version = document.get("v")
     if version != SITE_FILE_VERSION or isinstance(version, bool):
-        raise SiteStatusError(f"{where}: field 'v' must be {SITE_FILE_VERSION}, found {version!r}")
+        raise SiteStatusError(f"{where}: field 'v' must be {SITE_FILE_VERSION}, found {excerpt(version)}")
     spaces = document.get("spaces", {})
     if not isinstance(spaces, dict):
         raise SiteStatusError(f"{where}: field 'spaces' must be an object, found {_json_type(spaces)}")
-    return {gid: _decode_entry(entry, f"{where}: spaces[{gid!r}]") for gid, entry in spaces.items()}
+    return {gid: _decode_entry(entry, f"{where}: spaces[{excerpt(gid)}]") for gid, entry in spaces.items()}
 
 
 def _decode_entry(entry: object, where: str) -> SpaceStatus:
@@ -118,8 +120,7 @@ def _decode_entry(entry: object, where: str) -> SpaceStatus:
     extra = sorted(set(entry) - _ENTRY_FIELDS)
     if extra:
         raise SiteStatusError(
-            f"{where}: unknown field(s) {', '.join(map(repr, extra))}; "
-            f"expected {', '.join(sorted(_ENTRY_FIELDS))}"
+            f"{where}: unknown field(s) {_names(extra)}; expected {', '.join(sorted(_ENTRY_FIELDS))}"
         )
     name = entry.get("name", "")
     if not isinstance(name, str):
@@ -137,7 +138,7 @@ def _decode_entry(entry: object, where: str) -> SpaceStatus:
             scan = dt.date.fromisoformat(raw_date)
         except ValueError:
             raise SiteStatusError(
-                f'{where}.last_scan_date: {raw_date!r} is not a date "YYYY-MM-DD"'
+                f'{where}.last_scan_date: {excerpt(raw_date)} is not a date "YYYY-MM-DD"'
             ) from None
     hazard = entry.get("hazard", False)
     if not isinstance(hazard, bool):
@@ -157,12 +158,22 @@ def _json_type(value: object) -> str:
     if isinstance(value, bool):
         return f"a boolean ({json.dumps(value)})"
     if isinstance(value, int | float):
-        return f"a number ({value!r})"
+        return f"a number ({excerpt(value)})"
     return names.get(type(value), type(value).__name__)
 
 
+def _names(names: list[str], shown: int = 5) -> str:
+    """Field names for a message: a few excerpts, then how many more."""
+    more = f" and {len(names) - shown} more" if len(names) > shown else ""
+    return ", ".join(excerpt(n) for n in names[:shown]) + more
+
+
 def load_site_status(path: Path) -> dict[str, SpaceStatus]:
-    """The statuses in the site file at ``path``; ``{}`` when there is no file yet."""
+    """The statuses in the site file at ``path``; ``{}`` when there is no file yet.
+
+    First removes the temporary files a writer of ``path`` killed mid-write left beside it.
+    """
+    remove_stale_temporaries(path)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
@@ -177,6 +188,12 @@ def load_site_status(path: Path) -> dict[str, SpaceStatus]:
         raise SiteStatusError(
             f"{path}: the site file is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
         ) from exc
+    except RecursionError:  # arrays nested thousands deep: no site file looks like that
+        raise SiteStatusError(
+            f"{path}: the site file is not a site file: its JSON is nested too deeply"
+        ) from None
+    except ValueError as exc:  # an integer of thousands of digits, beyond Python's conversion limit
+        raise SiteStatusError(f"{path}: the site file is not valid JSON: {shorten(str(exc))}") from exc
     return decode_site_status(document, str(path))
 
 

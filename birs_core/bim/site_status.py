@@ -14,10 +14,14 @@ from collections.abc import Iterable, Mapping
 
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import Building, SpaceStatus
+from birs_core.excerpt import excerpt, shorten
+
+SHOWN_IDS = 5  # unknown GlobalIds named in an error; the rest are counted
 
 __all__ = [
     "check_space_ids",
     "effective_status",
+    "parse_scan_date",
     "scan_age_days",
     "with_hazard",
     "with_scan",
@@ -30,10 +34,37 @@ def check_space_ids(building: Building, ids: Iterable[str]) -> None:
     known = {s.global_id for s in building.spaces}
     unknown = sorted({i for i in ids if i not in known})
     if unknown:
+        more = f" and {len(unknown) - SHOWN_IDS} more" if len(unknown) > SHOWN_IDS else ""
         raise SiteStatusError(
             f"{len(unknown)} site-status entr{'y' if len(unknown) == 1 else 'ies'} name no space of "
-            f"{building.name or 'the building'}: {', '.join(unknown)}"
+            f"{building.name or 'the building'}: {', '.join(shorten(i) for i in unknown[:SHOWN_IDS])}{more}"
         )
+
+
+def parse_scan_date(text: str, today: dt.date) -> dt.date:
+    """The day of a scan from ``"YYYY-MM-DD"``; :class:`SiteStatusError` if malformed or after ``today``.
+
+    The one check of a last scan date that a person or a client gives, shared by ``birs site set``
+    and the robot's ``cmd/site``: a scan in the future would make a room look freshly scanned for
+    months.
+
+    >>> import datetime as dt
+    >>> parse_scan_date("2026-12-01", dt.date(2026, 12, 13))
+    datetime.date(2026, 12, 1)
+    >>> parse_scan_date("2027-01-01", dt.date(2026, 12, 13))
+    Traceback (most recent call last):
+    ...
+    birs_core.bim.errors.SiteStatusError: 2027-01-01 is in the future (today is 2026-12-13)
+    """
+    try:
+        if len(text) != len("YYYY-MM-DD"):
+            raise ValueError(text)
+        day = dt.date.fromisoformat(text)
+    except ValueError:
+        raise SiteStatusError(f"{excerpt(text)} is not a date YYYY-MM-DD") from None
+    if day > today:
+        raise SiteStatusError(f"{day.isoformat()} is in the future (today is {today.isoformat()})")
+    return day
 
 
 def effective_status(building: Building, overrides: Mapping[str, SpaceStatus]) -> dict[str, SpaceStatus]:

@@ -20,6 +20,7 @@ from birs_core.bim.rooms import describe_space, resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
 from birs_core.bim.site_status import (
     effective_status,
+    parse_scan_date,
     scan_age_days,
     with_hazard,
     with_scan,
@@ -83,19 +84,14 @@ def _add_site_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def _scan_day(text: str) -> dt.date:
-    """``--scanned``: an ISO day or ``today``, not in the future."""
+    """``--scanned``: an ISO day or ``today``, not in the future (the robot's ``cmd/site`` check)."""
     today = dt.date.today()
     if text.strip().casefold() == "today":
         return today
     try:
-        if len(text.strip()) != 10:
-            raise ValueError(text)
-        day = dt.date.fromisoformat(text.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a day YYYY-MM-DD (or 'today')") from None
-    if day > today:
-        raise argparse.ArgumentTypeError(f"{text} is in the future")
-    return day
+        return parse_scan_date(text.strip(), today)
+    except SiteStatusError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (give YYYY-MM-DD or 'today')") from None
 
 
 def _description(text: str) -> str:

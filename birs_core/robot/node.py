@@ -43,7 +43,7 @@ from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
-from birs_core.bim.site_status import effective_status
+from birs_core.bim.site_status import effective_status, parse_scan_date
 from birs_core.errors import BirsError
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.preview import grid_png
@@ -558,11 +558,9 @@ class RobotNode:
             if "last_scan_date" in command:
                 day = command["last_scan_date"]
                 try:
-                    parsed = None if day is None else dt.date.fromisoformat(day)
-                except ValueError:
-                    raise CommandError(
-                        f"last_scan_date: {day!r} is not a date YYYY-MM-DD", "last_scan_date"
-                    ) from None
+                    parsed = None if day is None else parse_scan_date(day, self._today())
+                except SiteStatusError as exc:
+                    raise CommandError(f"last_scan_date: {exc}", "last_scan_date") from None
                 new = dataclasses.replace(new, last_scan_date=parsed)
             self._commit_site({**site.overrides, space.global_id: new})  # before the acknowledgement
         self._event(
