@@ -25,6 +25,7 @@ birs_core.protocol.errors.MessageError: goal command: to: 101 is not of type 'st
 import base64
 import functools
 import json
+import math
 import typing
 from collections.abc import Mapping
 from dataclasses import fields
@@ -35,6 +36,7 @@ import jsonschema
 import referencing
 from referencing.jsonschema import DRAFT202012
 
+from birs_core.excerpt import excerpt, shorten
 from birs_core.protocol.errors import MessageError
 from birs_core.topology.errors import WeightsError
 from birs_core.topology.export import NodeJson, PlanJson
@@ -42,6 +44,8 @@ from birs_core.topology.weights import WeightsConfig
 
 __all__ = [
     "EVENT_KINDS",
+    "INBOUND",
+    "LIMITS",
     "MESSAGES",
     "SCHEMA_BASE",
     "STATES",
@@ -53,6 +57,7 @@ __all__ = [
     "EventKind",
     "GoalCommand",
     "InitialPoseCommand",
+    "Limits",
     "MapReply",
     "PassageJson",
     "PathMessage",
@@ -71,6 +76,7 @@ __all__ = [
     "WeightsCommand",
     "WeightsJson",
     "WeightsReply",
+    "command_id",
     "decode",
     "encode",
     "message_name",
@@ -425,6 +431,75 @@ def _validator(name: str) -> jsonschema.Draft202012Validator:
     return jsonschema.Draft202012Validator(schema(name), registry=_registry())
 
 
+class Limits(typing.NamedTuple):
+    """The size caps of one message type, checked before its schema (``docs/protocol.md``)."""
+
+    payload_bytes: int  # the whole payload, UTF-8 [bytes]
+    string_chars: int  # any string value [characters]
+    unbounded: frozenset[str] = frozenset()  # top-level fields only the payload cap bounds
+
+
+KEY_CHARS = 64
+"""The longest field name in any message [characters]; every name a schema knows is shorter."""
+
+MAX_DEPTH = 16
+"""The deepest nesting of arrays and objects in any message; the deepest real one is 6."""
+
+MAX_INTEGER = 2**53 - 1
+"""The largest integer magnitude in any message: what a JavaScript dashboard holds exactly."""
+
+INBOUND = frozenset({*(name for name in MESSAGES if name.startswith("cmd_")), "plan_query"})
+"""What a robot receives from the network: commands and plan queries, capped tightly."""
+
+LIMITS: dict[str, Limits] = {
+    name: Limits(64 * 1024, 1024)
+    if name in INBOUND
+    else Limits(64 * 1024 * 1024, 1024 * 1024, frozenset({"png"}) if name == "map_reply" else frozenset())
+    for name in MESSAGES
+}
+"""Caps per message type: 64 KiB and 1024-character strings for what a robot receives; 64 MiB and
+1 MiB strings for what it sends (a building reply, a map's PNG, which only the payload cap bounds)."""
+
+
+def _check_values(document: object, name: str) -> None:
+    """Refuse depth, names, strings and numbers beyond the caps, naming the field, before the schema runs.
+
+    Python's ``json`` reads ``NaN``, ``Infinity`` and ``1e400`` (as inf), which JSON has no
+    spelling for and which would poison every sum they enter.
+    """
+    limits = LIMITS[name]
+    title = _title(name)
+    stack: list[tuple[object, tuple[str, ...]]] = [(document, ())]
+    while stack:
+        value, path = stack.pop()
+        field = ".".join(path)
+        where = f"{title}: {field}: " if field else f"{title}: "
+        if len(path) > MAX_DEPTH:
+            raise MessageError(f"{where}nested deeper than {MAX_DEPTH} levels", field)
+        if isinstance(value, dict):
+            for key, item in value.items():
+                if len(key) > KEY_CHARS:
+                    raise MessageError(
+                        f"{where}a field name of {len(key)} characters ({excerpt(key)}), at most {KEY_CHARS}",
+                        field,
+                    )
+                stack.append((item, (*path, key)))
+        elif isinstance(value, list):
+            stack.extend((item, (*path, str(i))) for i, item in enumerate(value))
+        elif isinstance(value, str):
+            if len(value) > limits.string_chars and not (len(path) == 1 and path[0] in limits.unbounded):
+                raise MessageError(
+                    f"{where}a string of {len(value)} characters ({excerpt(value)}), "
+                    f"at most {limits.string_chars}",
+                    field,
+                )
+        elif isinstance(value, float):
+            if not math.isfinite(value):
+                raise MessageError(f"{where}{value} is not a finite number", field)
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_INTEGER:
+            raise MessageError(f"{where}{excerpt(value)} is out of range (at most ±{MAX_INTEGER})", field)
+
+
 def _field(error: jsonschema.ValidationError) -> str:
     path = [str(p) for p in error.absolute_path]
     instance = error.instance
@@ -438,6 +513,54 @@ def _field(error: jsonschema.ValidationError) -> str:
     return ".".join(path)
 
 
+_BOUNDS = {
+    "minimum": "is less than the minimum of",
+    "maximum": "is greater than the maximum of",
+    "exclusiveMinimum": "is less than or equal to the minimum of",
+    "exclusiveMaximum": "is greater than or equal to the maximum of",
+}
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    """jsonschema's message for ``error``, with the offending value cut to an excerpt.
+
+    jsonschema quotes the whole instance (a 10 MB name, a whole command), which would go back to
+    the sender and into every log; this never quotes more than :func:`~birs_core.excerpt.excerpt`.
+    """
+    kind, expected, instance = error.validator, error.validator_value, error.instance
+    value = excerpt(instance)
+    if kind == "type":
+        types = [expected] if isinstance(expected, str) else list(expected)
+        return f"{value} is not of type {', '.join(repr(t) for t in types)}"
+    if kind == "required" and isinstance(instance, dict):
+        missing = [p for p in expected if p not in instance]
+        return f"{excerpt(missing[0] if missing else expected)} is a required property"
+    if kind == "additionalProperties" and isinstance(instance, dict):
+        known = error.schema.get("properties", {})
+        extra = sorted(p for p in instance if p not in known)
+        names = ", ".join(excerpt(p) for p in extra[:3]) + (
+            f" and {len(extra) - 3} more" if len(extra) > 3 else ""
+        )
+        return f"Additional properties are not allowed ({names} {'was' if len(extra) == 1 else 'were'} unexpected)"
+    if kind == "const":
+        return f"{excerpt(expected)} was expected, found {value}"
+    if kind == "enum":
+        return f"{value} is not one of {excerpt(expected, 200)}"
+    if kind in _BOUNDS:
+        return f"{value} {_BOUNDS[kind]} {expected}"
+    if kind in {"minLength", "maxLength"} and isinstance(instance, str):
+        return f"{value} has {len(instance)} characters, {'at least' if kind == 'minLength' else 'at most'} {expected}"
+    if kind in {"minItems", "maxItems"} and isinstance(instance, list):
+        return (
+            f"{value} has {len(instance)} items, {'at least' if kind == 'minItems' else 'at most'} {expected}"
+        )
+    if kind == "pattern":
+        return f"{value} does not match {expected!r}"
+    if kind in {"anyOf", "oneOf"}:
+        return f"{value} is not valid under any of the given schemas"
+    return shorten(error.message)
+
+
 def _title(name: str) -> str:
     """``cmd_goal`` → ``goal command``, ``plan_query`` → ``plan query``."""
     if name.startswith("cmd_"):
@@ -446,35 +569,72 @@ def _title(name: str) -> str:
 
 
 def check(document: object, kind: type[T]) -> T:
-    """``document`` as a ``kind`` message if it satisfies the schema, else :class:`MessageError`."""
+    """``document`` as a ``kind`` message if it is within the caps and the schema, else :class:`MessageError`."""
     name = message_name(kind)
+    _check_values(document, name)
     errors = list(_validator(name).iter_errors(document))
     if errors:
         error = jsonschema.exceptions.best_match(errors)
         assert error is not None
         field = _field(error)
         where = f"{field}: " if field else ""
-        raise MessageError(f"{_title(name)}: {where}{error.message}", field)
+        raise MessageError(f"{_title(name)}: {where}{_describe(error)}", field)
     return document  # type: ignore[return-value]
 
 
 def decode(payload: bytes | bytearray | memoryview | str, kind: type[T]) -> T:
-    """A payload read as UTF-8 JSON and checked against ``kind``'s schema.
+    """A payload read as UTF-8 JSON, checked against the caps of :data:`LIMITS` and ``kind``'s schema.
 
-    Raises :class:`MessageError` naming the field for a payload that is not UTF-8, not JSON or
-    out of the schema.
+    Raises :class:`MessageError` naming the field for a payload that is too large, not UTF-8, not
+    JSON, holds a non-finite number or breaks the schema; its message quotes an excerpt at most.
     """
     name = message_name(kind)
+    title = _title(name)
+    cap = LIMITS[name].payload_bytes
+    size = len(payload) if not isinstance(payload, memoryview) else payload.nbytes
+    if size > cap or (isinstance(payload, str) and len(payload.encode("utf-8", "surrogatepass")) > cap):
+        raise MessageError(f"{title}: a payload of {size} bytes, at most {cap}")
     try:
         text = payload if isinstance(payload, str) else bytes(payload).decode("utf-8")
         document = json.loads(text)
     except UnicodeDecodeError as exc:
-        raise MessageError(f"{_title(name)}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+        raise MessageError(f"{title}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
     except json.JSONDecodeError as exc:
-        raise MessageError(
-            f"{_title(name)}: not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
-        ) from exc
+        raise MessageError(f"{title}: not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
+    except RecursionError:
+        raise MessageError(f"{title}: nested deeper than {MAX_DEPTH} levels") from None
+    except ValueError as exc:  # an integer of more than 4300 digits, beyond Python's conversion limit
+        raise MessageError(f"{title}: not JSON a robot can read: {shorten(str(exc))}") from exc
     return check(document, kind)
+
+
+def command_id(payload: bytes | bytearray | memoryview | str) -> CommandId | None:
+    """The ``id`` of a command payload when it has a valid one, for the error event refusing it.
+
+    Checked as :func:`decode` checks an id (an integer within ±:data:`MAX_INTEGER`, or a string of
+    at most 128 characters); anything else, or a payload that is too large or not JSON, gives
+    None, so a refused command never makes the robot echo a huge or malformed id.
+
+    >>> command_id(b'{"v": 1, "id": "g1", "to": 7}')
+    'g1'
+    >>> command_id(b'{"id": "' + b"x" * 200 + b'"}') is None
+    True
+    """
+    size = len(payload) if not isinstance(payload, memoryview) else payload.nbytes
+    if size > max(LIMITS[n].payload_bytes for n in INBOUND):
+        return None
+    try:
+        document = json.loads(payload if isinstance(payload, str) else bytes(payload))
+    except (ValueError, RecursionError):
+        return None
+    found = document.get("id") if isinstance(document, dict) else None
+    if isinstance(found, bool) or not isinstance(found, str | int):
+        return None
+    try:
+        _validator("cmd_stop").validate({"v": VERSION, "id": found})
+    except jsonschema.ValidationError:
+        return None
+    return found
 
 
 def encode(message: Mapping[str, Any]) -> bytes:
