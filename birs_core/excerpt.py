@@ -49,6 +49,13 @@ def shorten(text: str, limit: int = 2 * EXCERPT_CHARS) -> str:
     'Unable to parse IFC SPF header'
     >>> shorten("a" * 200, 10)
     'aaaaaaaaa…'
+    >>> shorten("IFCWALL\\udca7\\x1b[2J")
+    'IFCWALL\\\\udca7\\\\x1b[2J'
     """
-    flat = " ".join(text[: 4 * limit].split())
+    flat = "".join(_printable(c) for c in " ".join(text[: 4 * limit].split()))
     return flat if len(flat) <= limit else flat[: limit - 1] + "…"
+
+
+def _printable(char: str) -> str:
+    """``char``, or its escape when printing it could garble a terminal (controls, lone surrogates)."""
+    return char if char.isprintable() else char.encode("unicode_escape", "backslashreplace").decode("ascii")

@@ -50,7 +50,7 @@ from birs_core.bim.passages import find_passages
 from birs_core.bim.placements import check_placements
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
-from birs_core.bim.spf import open_ifc
+from birs_core.bim.spf import open_spf
 from birs_core.bim.vertical import vertical_connection
 
 WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
@@ -61,6 +61,11 @@ MIN_SPACE_AREA = 0.05
 CENTER_CLEARANCE = 0.3  # a space centre closer than this to a wall inside the room is moved [m]  # a space footprint smaller than this is no floor at all [m²]
 
 Progress = Callable[[int, int], None]
+
+
+def open_ifc(path: Path) -> ifcopenshell.file:
+    """Open an IFC-SPF file, turning every way it can fail into one clear IfcImportError."""
+    return open_spf(path)
 
 
 def read_building(

@@ -24,7 +24,7 @@ from birs_core.atomic import atomic_output
 from birs_core.bim.errors import IfcImportError, IfcWriteBackError, SiteStatusError
 from birs_core.bim.model import SpaceStatus
 from birs_core.bim.site_pset import CONSTRUCTION_ACTIVITY, HAZARD_ACTIVE, LAST_SCAN_DATE, PSET_NAME
-from birs_core.bim.spf import open_ifc
+from birs_core.bim.spf import open_spf
 
 __all__ = ["write_back"]
 
@@ -33,7 +33,7 @@ def _open(ifc_path: Path) -> ifcopenshell.file:
     """The model, refused when truncated or corrupt: writing it back would make the damage look whole."""
     if not ifc_path.is_file():
         raise IfcImportError(f"{ifc_path}: no such IFC file")
-    return open_ifc(ifc_path)
+    return open_spf(ifc_path)
 
 
 def _own_pset(

@@ -11,7 +11,8 @@ reader. Every failure is therefore caught here, before the model is used, as one
 - it must end with ``END-ISO-10303-21;`` (optionally followed by comments or signature
   sections): a file without it is truncated or incomplete;
 - the parser must report no error (an entity its schema lacks, a reference to an entity the file
-  does not define) and no entity with the wrong number of attributes for the declared schema.
+  does not define) and no entity with the wrong number of attributes for the declared schema;
+- every reference must have the type the schema requires (:mod:`birs_core.bim.references`).
 """
 
 from __future__ import annotations
@@ -25,9 +26,10 @@ from pathlib import Path
 import ifcopenshell
 
 from birs_core.bim.errors import IfcImportError
+from birs_core.bim.references import check_references
 from birs_core.excerpt import shorten
 
-__all__ = ["SUPPORTED_SCHEMAS", "open_ifc"]
+__all__ = ["SUPPORTED_SCHEMAS", "open_spf"]
 
 SUPPORTED_SCHEMAS = ("IFC2X3", "IFC4", "IFC4X3")
 HEADER_BYTES = 4096  # the SPF header, where FILE_SCHEMA is declared
@@ -41,7 +43,7 @@ _DECLARED = re.compile(rb"FILE_SCHEMA\s*\(\s*\(\s*'([^']*)'")
 _UNKNOWN_ENTITY = re.compile(r"Entity with name '([^']*)' not found in schema '([^']*)'")
 
 
-def open_ifc(path: Path) -> ifcopenshell.file:
+def open_spf(path: Path) -> ifcopenshell.file:
     """The parsed IFC file at ``path``, or :class:`IfcImportError` saying in one line what is wrong."""
     if not path.exists():
         raise IfcImportError(f"{path}: no such file")
@@ -111,6 +113,7 @@ def _parse(path: Path, bom: bool) -> ifcopenshell.file:
     problems = _log_problems(ifcopenshell.get_log())
     if problems:
         raise IfcImportError(f"{path}: {_describe(problems, str(ifc.schema))}")
+    check_references(ifc, path)  # a reference of the wrong type crashes ifcopenshell's geometry
     return ifc
 
 
@@ -137,7 +140,7 @@ def _describe(problems: list[str], schema: str) -> str:
     """
     for message in problems:
         unknown = _UNKNOWN_ENTITY.search(message)
-        if unknown is not None:
+        if unknown is not None and _defined_elsewhere(unknown.group(1), schema):
             return (
                 f"the file declares {schema} but uses {shorten(unknown.group(1))}, which {schema} does not "
                 "have: its header's FILE_SCHEMA does not match its content"
@@ -147,3 +150,17 @@ def _describe(problems: list[str], schema: str) -> str:
         f"the IFC file is corrupt or does not match its declared schema {schema}: "
         f"{shorten(problems[0])}{more}"
     )
+
+
+def _defined_elsewhere(entity: str, schema: str) -> bool:
+    """Whether ``entity`` is a type of a supported schema other than ``schema`` (not a typo)."""
+    wrapper = ifcopenshell.ifcopenshell_wrapper
+    for other in wrapper.schema_names():
+        if other.upper() == schema.upper() or not other.upper().startswith(SUPPORTED_SCHEMAS):
+            continue
+        try:
+            wrapper.schema_by_name(other).declaration_by_name(entity)
+        except (RuntimeError, ValueError, TypeError):  # not there, or not text ifcopenshell takes
+            continue
+        return True
+    return False

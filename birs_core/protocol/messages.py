@@ -440,7 +440,9 @@ class Limits(typing.NamedTuple):
 
 
 KEY_CHARS = 64
-"""The longest field name in any message [characters]; every name a schema knows is shorter."""
+"""The longest field name in any message [characters]; every name a schema knows is shorter. A name
+is printable, never empty and holds no dot, which separates the steps of the path in
+``MessageError.field``."""
 
 MAX_DEPTH = 16
 """The deepest nesting of arrays and objects in any message; the deepest real one is 6."""
@@ -473,7 +475,7 @@ def _check_values(document: object, name: str) -> None:
     while stack:
         value, path = stack.pop()
         field = ".".join(path)
-        where = f"{title}: {field}: " if field else f"{title}: "
+        where = f"{title}: {shorten(field)}: " if field else f"{title}: "
         if len(path) > MAX_DEPTH:
             raise MessageError(f"{where}nested deeper than {MAX_DEPTH} levels", field)
         if isinstance(value, dict):
@@ -481,6 +483,11 @@ def _check_values(document: object, name: str) -> None:
                 if len(key) > KEY_CHARS:
                     raise MessageError(
                         f"{where}a field name of {len(key)} characters ({excerpt(key)}), at most {KEY_CHARS}",
+                        field,
+                    )
+                if not key or "." in key or not key.isprintable():  # a dot separates a path's steps
+                    raise MessageError(
+                        f"{where}a field name must be printable, not empty and without a dot: {excerpt(key)}",
                         field,
                     )
                 stack.append((item, (*path, key)))
@@ -577,7 +584,7 @@ def check(document: object, kind: type[T]) -> T:
         error = jsonschema.exceptions.best_match(errors)
         assert error is not None
         field = _field(error)
-        where = f"{field}: " if field else ""
+        where = f"{shorten(field)}: " if field else ""
         raise MessageError(f"{_title(name)}: {where}{_describe(error)}", field)
     return document  # type: ignore[return-value]
 

@@ -6,6 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import ifcopenshell
 import pytest
 
 from birs_core import cli
@@ -13,6 +14,7 @@ from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.ifc_writeback import write_back
 from birs_core.bim.model import SpaceStatus
+from birs_core.bim.placements import check_placements
 from tests.bim.tiny_ifc import tiny_model
 from tests.conftest import sample_building, sample_path, shared_building, shared_model
 
@@ -128,8 +130,40 @@ def test_a_placement_cycle_is_refused_before_geometry(tmp_path: Path, length: in
 def test_a_placement_relative_to_no_placement_is_refused(tmp_path: Path) -> None:
     data = shared_model(SMALLHOUSE).read_bytes()
     bad = data.replace(b"#111= IFCLOCALPLACEMENT(#32,#110);", b"#111= IFCLOCALPLACEMENT(#110,#110);")
-    with pytest.raises(IfcImportError, match=r"#111 \(IfcLocalPlacement\) is placed relative to #110"):
+    words = (
+        r"#111 \(IfcLocalPlacement\) has #110 \(IfcAxis2Placement3D\) as its PlacementRelTo, which must be"
+    )
+    with pytest.raises(IfcImportError, match=words):
         read_building(_variant(tmp_path, "rel.ifc", bad))
+
+
+@pytest.mark.parametrize(
+    ("original", "damaged", "words"),
+    [
+        (
+            b"#2179= IFCMAPPEDITEM(#2049,#1631);",
+            b"#2179= IFCMAPPEDITEM(#1954,#1631);",
+            "#2179 (IfcMappedItem) has #1954 (IfcCartesianPoint) as its MappingSource, which must be an IfcRepresentationMap",
+        ),
+        (
+            b"IFCRELAGGREGATES('3Zu5Bv0LOHrPC100A6FoQQ',#41,$,$,#113,",
+            b"IFCRELAGGREGATES('3Zu5Bv0LOHrPC100A6FoQQ',#41,$,$,#588,",
+            "#2559 (IfcRelAggregates) has #588 (IfcArbitraryOpenProfileDef) as its RelatingObject, which must be an IfcObjectDefinition",
+        ),
+    ],
+)
+def test_a_reference_of_the_wrong_type_is_refused_before_geometry(
+    tmp_path: Path, original: bytes, damaged: bytes, words: str
+) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    assert original in data
+    path = _variant(tmp_path, "damaged.ifc", data.replace(original, damaged))
+    # in a child process: ifcopenshell's geometry dies of SIGSEGV on such a reference
+    result = subprocess.run(
+        [sys.executable, "-m", "birs_core", "extract", str(path)], capture_output=True, text=True, check=False
+    )
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.splitlines() == [f"birs: error: {path}: {words}: the file is corrupt"]
 
 
 def test_a_writeback_refuses_a_truncated_model(tmp_path: Path) -> None:
@@ -182,3 +216,18 @@ def test_the_command_line_prints_one_line_and_exits_non_zero(tmp_path: Path) -> 
     assert result.stderr.strip().splitlines() == [
         f"birs: error: {bad}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)"
     ]
+
+
+def test_check_placements_on_its_own_names_a_placement_relative_to_no_placement(tmp_path: Path) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    path = _variant(
+        tmp_path,
+        "rel.ifc",
+        data.replace(b"#111= IFCLOCALPLACEMENT(#32,#110);", b"#111= IFCLOCALPLACEMENT(#110,#110);"),
+    )
+    ifc = ifcopenshell.open(str(path))  # without the reference check open_spf makes first
+    with pytest.raises(
+        IfcImportError,
+        match=r"#111 \(IfcLocalPlacement\) is placed relative to #110 \(IfcAxis2Placement3D\), which is no placement",
+    ):
+        check_placements(ifc, path)
