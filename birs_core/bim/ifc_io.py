@@ -35,6 +35,7 @@ from birs_core.bim.elements import (
 )
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
+from birs_core.bim.malformed import ifcopenshell_failures
 from birs_core.bim.model import (
     BoundsMethod,
     Building,
@@ -79,7 +80,8 @@ def read_building(
     options = options or ExtractOptions()
     ifc = open_ifc(path)
     check_placements(ifc, path)  # a placement cycle crashes ifcopenshell's geometry
-    return _Reader(ifc, path, options).read(progress)
+    with ifcopenshell_failures(path):  # ifcopenshell's helpers failing on a malformed model
+        return _Reader(ifc, path, options).read(progress)
 
 
 class _Reader:

@@ -13,6 +13,7 @@ from birs_core import cli
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.ifc_writeback import write_back
+from birs_core.bim.malformed import ifcopenshell_failures
 from birs_core.bim.model import SpaceStatus
 from birs_core.bim.placements import check_placements
 from tests.bim.tiny_ifc import tiny_model
@@ -231,3 +232,17 @@ def test_check_placements_on_its_own_names_a_placement_relative_to_no_placement(
         match=r"#111 \(IfcLocalPlacement\) is placed relative to #110 \(IfcAxis2Placement3D\), which is no placement",
     ):
         check_placements(ifc, path)
+
+
+def test_a_2d_point_placing_a_3d_axis_is_one_error_not_a_numpy_traceback(tmp_path: Path) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    original = b"#813= IFCCARTESIANPOINT((7815.9280719318,-9080.7288747893,0.));"
+    assert original in data
+    flat = data.replace(original, b"#813= IFCCARTESIANPOINT((7815.9280719318,-9080.7288747893));")
+    with pytest.raises(IfcImportError, match="breaks a rule of its schema that ifcopenshell relies on"):
+        read_building(_variant(tmp_path, "flat.ifc", flat))
+
+
+def test_an_error_in_birs_own_code_keeps_its_traceback() -> None:
+    with pytest.raises(ValueError, match="a bug in BIRS"), ifcopenshell_failures("model.ifc"):
+        raise ValueError("a bug in BIRS")
