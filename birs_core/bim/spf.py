@@ -12,7 +12,7 @@ reader. Every failure is therefore caught here, before the model is used, as one
   sections): a file without it is truncated or incomplete;
 - the parser must report no error (an entity its schema lacks, a reference to an entity the file
   does not define) and no entity with the wrong number of attributes for the declared schema;
-- every reference must have the type the schema requires (:mod:`birs_core.bim.references`).
+- every reference must have the type the schema requires (:mod:`birs_core.bim.typecheck`).
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from pathlib import Path
 import ifcopenshell
 
 from birs_core.bim.errors import IfcImportError
-from birs_core.bim.references import check_references
+from birs_core.bim.typecheck import check_types
 from birs_core.excerpt import shorten
 
 __all__ = ["SUPPORTED_SCHEMAS", "open_spf"]
@@ -113,7 +113,7 @@ def _parse(path: Path, bom: bool) -> ifcopenshell.file:
     problems = _log_problems(ifcopenshell.get_log())
     if problems:
         raise IfcImportError(f"{path}: {_describe(problems, str(ifc.schema))}")
-    check_references(ifc, path)  # a reference of the wrong type crashes ifcopenshell's geometry
+    check_types(ifc, path)  # a reference of the wrong type crashes ifcopenshell's geometry
     return ifc
 
 
