@@ -12,7 +12,7 @@ reader. Every failure is therefore caught here, before the model is used, as one
   sections): a file without it is truncated or incomplete;
 - the parser must report no error (an entity its schema lacks, a reference to an entity the file
   does not define) and no entity with the wrong number of attributes for the declared schema;
-- every reference must have the type the schema requires (:mod:`birs_core.bim.typecheck`).
+- every attribute value must have the type the schema declares (:mod:`birs_core.bim.typecheck`).
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def _parse(path: Path, bom: bool) -> ifcopenshell.file:
     problems = _log_problems(ifcopenshell.get_log())
     if problems:
         raise IfcImportError(f"{path}: {_describe(problems, str(ifc.schema))}")
-    check_types(ifc, path)  # a reference of the wrong type crashes ifcopenshell's geometry
+    check_types(ifc, path)  # a value of the wrong type crashes ifcopenshell's geometry or BIRS's reader
     return ifc
 
 

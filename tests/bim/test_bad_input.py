@@ -246,3 +246,22 @@ def test_a_2d_point_placing_a_3d_axis_is_one_error_not_a_numpy_traceback(tmp_pat
 def test_an_error_in_birs_own_code_keeps_its_traceback() -> None:
     with pytest.raises(ValueError, match="a bug in BIRS"), ifcopenshell_failures("model.ifc"):
         raise ValueError("a bug in BIRS")
+
+
+@pytest.mark.parametrize(
+    ("value", "found"),
+    [(b"#41", "#41 (IfcOwnerHistory)"), (b"'abc'", "a str ('abc')"), (b".T.", "a bool (True)")],
+)
+def test_a_value_of_the_wrong_type_is_refused_naming_the_attribute(
+    tmp_path: Path, value: bytes, found: str
+) -> None:
+    data = shared_model(SMALLHOUSE).read_bytes()
+    original = b"'309482',2134.,915.);"
+    assert original in data
+    path = _variant(tmp_path, "width.ifc", data.replace(original, b"'309482',2134.," + value + b");"))
+    with pytest.raises(IfcImportError) as caught:
+        read_building(path)
+    assert str(caught.value) == (
+        f"{path}: #2094 (IfcDoor) has {found} as its OverallWidth, which must be an "
+        "IfcPositiveLengthMeasure: the file is corrupt"
+    )

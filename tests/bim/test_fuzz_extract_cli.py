@@ -14,7 +14,7 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tests.conftest import shared_model
+from tests.conftest import sample_path, shared_model
 from tests.fuzzing import budget, run_cli, run_cli_forked
 
 SMALLHOUSE = "smallhouse_revit2016.ifc"
@@ -55,7 +55,7 @@ Edit = tuple[str, int, int]  # (kind, where: a byte offset or an index, argument
 
 @st.composite
 def edits(draw: st.DrawFn) -> list[Edit]:
-    """One to three edits of the small Revit house: bytes, ranges, references or attribute values."""
+    """One to three edits of a model: bytes, ranges, references or attribute values."""
     return [
         (
             draw(st.sampled_from(["bytes", "delete", "duplicate", "reference", "token"])),
@@ -94,3 +94,9 @@ def mutate(data: bytes, changes: list[Edit]) -> bytes:
 @given(changes=edits())
 def test_mutated_ifc_files_are_read_or_refused_in_one_line(changes: list[Edit]) -> None:
     _birs_extract(mutate(shared_model(SMALLHOUSE).read_bytes(), changes), forked=True)
+
+
+@budget(15, shrink=False)
+@given(changes=edits())
+def test_a_mutated_sample_building_is_read_or_refused_in_one_line(changes: list[Edit]) -> None:
+    _birs_extract(mutate(sample_path().read_bytes(), changes), forked=True)  # IFC4, from ifcopenshell.api
