@@ -27,7 +27,7 @@ import functools
 import json
 import math
 import typing
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import fields
 from importlib import resources
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar
@@ -470,6 +470,8 @@ def _check_values(document: object, name: str) -> None:
     spelling for and which would poison every sum they enter.
     """
     limits = LIMITS[name]
+    if _within_caps(document, limits):
+        return  # the common case, checked without building a single path
     title = _title(name)
     stack: list[tuple[object, tuple[str, ...]]] = [(document, ())]
     while stack:
@@ -505,6 +507,44 @@ def _check_values(document: object, name: str) -> None:
                 raise MessageError(f"{where}{value} is not a finite number", field)
         elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_INTEGER:
             raise MessageError(f"{where}{excerpt(value)} is out of range (at most ±{MAX_INTEGER})", field)
+
+
+def _within_caps(document: object, limits: Limits) -> bool:
+    """Whether ``document`` is within every cap: one pass over its values, scalars checked in place.
+
+    ``x - x != 0`` is true for NaN and the infinities only; keys and strings are checked for
+    length, keys also for the characters :func:`_check_values` refuses.
+    """
+    if not isinstance(document, dict | list):
+        return False  # a bare value: the slow walk says what is wrong with it
+    strings, unbounded = limits.string_chars, limits.unbounded
+    stack: list[tuple[dict[str, Any] | list[Any], int]] = [(document, 0)]
+    while stack:
+        container, depth = stack.pop()
+        if depth >= MAX_DEPTH:
+            return False
+        items: Iterable[Any] = container
+        if isinstance(container, dict):
+            for key in container:
+                if len(key) > KEY_CHARS or not key or "." in key or not key.isprintable():
+                    return False
+            items = container.values()
+            if depth == 0 and unbounded:
+                items = [v for k, v in container.items() if k not in unbounded]
+        for item in items:
+            kind = type(item)
+            if kind is float:
+                if item - item != 0:
+                    return False
+            elif kind is int:
+                if not -MAX_INTEGER <= item <= MAX_INTEGER:
+                    return False
+            elif kind is str:
+                if len(item) > strings:
+                    return False
+            elif kind is dict or kind is list:
+                stack.append((item, depth + 1))
+    return True
 
 
 def _field(error: jsonschema.ValidationError) -> str:

@@ -136,3 +136,14 @@ def mutated(draw: st.DrawFn, name: str) -> Any:
 def test_mutated_good_messages_decode_or_name_a_field(name: str, data: st.DataObject) -> None:
     document = data.draw(mutated(name))
     _decodes_or_names_a_field(json.dumps(document).encode(), name)
+
+
+@pytest.mark.parametrize("name", ["cmd_goal", "map_reply"])
+@budget(150)
+@given(value=json_values)
+def test_the_quick_cap_check_never_passes_what_the_full_walk_refuses(name: str, value: Any) -> None:
+    quick = msg._within_caps(value, msg.LIMITS[name])
+    try:
+        msg._check_values(value, name)
+    except MessageError:
+        assert not quick
