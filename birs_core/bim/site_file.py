@@ -46,6 +46,9 @@ __all__ = [
 SITE_FILE_VERSION = 1
 """The ``v`` this module writes and the only one it reads."""
 
+MAX_SITE_FILE_BYTES = 64 * 1024 * 1024
+"""The largest site file read; 100 000 rooms take about 20 MB."""
+
 
 class SiteFileEntry(TypedDict, total=False):
     """One space in the site file; every field is optional on load."""
@@ -175,11 +178,16 @@ def load_site_status(path: Path) -> dict[str, SpaceStatus]:
     """
     remove_stale_temporaries(path)
     try:
-        raw = path.read_bytes()
+        with path.open("rb") as handle:
+            raw = handle.read(MAX_SITE_FILE_BYTES + 1)
     except FileNotFoundError:
         return {}
     except OSError as exc:
         raise SiteStatusError(f"{path}: cannot read the site file: {exc.strerror or exc}") from exc
+    if len(raw) > MAX_SITE_FILE_BYTES:
+        raise SiteStatusError(
+            f"{path}: the site file is larger than {MAX_SITE_FILE_BYTES} bytes: not a site file"
+        )
     try:
         document: Any = json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as exc:

@@ -164,3 +164,15 @@ def test_kill_9_during_site_writes_leaves_a_valid_file_and_no_temporary_file(tmp
         assert load_site_status(site) in versions
         assert [p.name for p in tmp_path.iterdir()] == [site.name]
     print(f"{left} temporary files left by {KILLS} kills were removed")
+
+
+def test_a_site_file_larger_than_the_cap_is_refused_without_reading_it_whole(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from birs_core.bim import site_file
+
+    monkeypatch.setattr(site_file, "MAX_SITE_FILE_BYTES", 1000)
+    path = tmp_path / "big.site.json"
+    path.write_text(json.dumps({"v": 1, "spaces": {}, "pad": "x" * 2000}), encoding="utf-8")
+    with pytest.raises(SiteStatusError, match="larger than 1000 bytes"):
+        load_site_status(path)
