@@ -22,6 +22,7 @@ import shapely
 from shapely import STRtree
 from shapely.geometry import MultiPolygon, Point, Polygon
 
+from birs_core.bim import malformed, placements, spf
 from birs_core.bim.bounds import bounding_walls
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door
 from birs_core.bim.elements import (
@@ -35,7 +36,6 @@ from birs_core.bim.elements import (
 )
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
-from birs_core.bim.malformed import ifcopenshell_failures
 from birs_core.bim.model import (
     BoundsMethod,
     Building,
@@ -48,10 +48,8 @@ from birs_core.bim.model import (
 )
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
-from birs_core.bim.placements import check_placements
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
-from birs_core.bim.spf import open_spf
 from birs_core.bim.vertical import vertical_connection
 
 WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
@@ -66,7 +64,7 @@ Progress = Callable[[int, int], None]
 
 def open_ifc(path: Path) -> ifcopenshell.file:
     """Open an IFC-SPF file, turning every way it can fail into one clear IfcImportError."""
-    return open_spf(path)
+    return spf.open_spf(path)
 
 
 def read_building(
@@ -79,8 +77,8 @@ def read_building(
     path = Path(path)
     options = options or ExtractOptions()
     ifc = open_ifc(path)
-    check_placements(ifc, path)  # a placement cycle crashes ifcopenshell's geometry
-    with ifcopenshell_failures(path):  # ifcopenshell's helpers failing on a malformed model
+    placements.check_placements(ifc, path)  # a placement cycle crashes ifcopenshell's geometry
+    with malformed.ifcopenshell_failures(path):  # ifcopenshell's helpers failing on a malformed model
         return _Reader(ifc, path, options).read(progress)
 
 

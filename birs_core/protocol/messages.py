@@ -27,7 +27,7 @@ import functools
 import json
 import math
 import typing
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from dataclasses import fields
 from importlib import resources
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar
@@ -523,7 +523,7 @@ def _within_caps(document: object, limits: Limits) -> bool:
         container, depth = stack.pop()
         if depth >= MAX_DEPTH:
             return False
-        items: Iterable[Any] = container
+        items: Any = container  # a list, or the values of an object
         if isinstance(container, dict):
             for key in container:
                 if len(key) > KEY_CHARS or not key or "." in key or not key.isprintable():
