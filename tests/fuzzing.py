@@ -17,6 +17,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from collections.abc import Sequence
 
 from hypothesis import HealthCheck, Phase, settings
@@ -92,7 +93,11 @@ def run_cli_forked(argv: Sequence[str]) -> Outcome:
     """
     cli.build_parser()  # import every subcommand here, once, rather than in every child
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        pid = os.fork()
+        with warnings.catch_warnings():
+            # Python 3.12+ warns when a process with threads (an earlier test's Zenoh runtime) forks;
+            # the child only reads a file and exits, it takes none of their locks
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
         if pid == 0:  # pragma: no cover - the child
             code = 1
             try:
