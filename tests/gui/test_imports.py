@@ -9,7 +9,7 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-ALLOWED = ("birs_core", "birs_core.errors", "birs_core.protocol")  # the package roots and the protocol
+ALLOWED = ("birs_core", "birs_core.errors", "birs_core.excerpt", "birs_core.protocol")  # roots, stage-free helpers, the protocol
 FORBIDDEN = (
     "numba",
     "scipy",
