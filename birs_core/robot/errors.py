@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from birs_core.errors import BirsError
 
-__all__ = ["CommandError", "RobotConfigError", "RobotError"]
+__all__ = ["EXCERPT", "CommandError", "RobotConfigError", "RobotError", "clip", "excerpt"]
+
+EXCERPT = 60  # characters of a client's value an error message quotes at most
 
 
 class RobotError(BirsError):
@@ -21,3 +23,24 @@ class CommandError(RobotError):
     def __init__(self, message: str, field: str = "") -> None:
         super().__init__(message)
         self.field = field
+
+
+def excerpt(value: object, limit: int = EXCERPT) -> str:
+    """``repr(value)`` cut to about ``limit`` characters: an error names a bad value, never echoes a huge one.
+
+    >>> excerpt("x" * 10_000_000, 8)
+    "'xxxxxxxx'… (10000000 characters)"
+    >>> excerpt("BUREAU 101")
+    "'BUREAU 101'"
+    """
+    if isinstance(value, str) and len(value) > limit:
+        return f"{value[:limit]!r}… ({len(value)} characters)"
+    return clip(repr(value), limit)
+
+def clip(text: str, limit: int) -> str:
+    """``text`` cut to ``limit`` characters, saying so: an event or a reply never grows with its input.
+
+    >>> clip("a" * 50, 10)
+    'aaaaaaaaa…'
+    """
+    return text if len(text) <= limit else text[: limit - 1] + "…"

@@ -5,8 +5,14 @@
 opened, attaches itself to the service as a sink (publications become puts on their keys),
 starts the service's control loop, then declares the liveliness token; :meth:`RobotNode.close`
 undeclares the token first, closes the service and undeclares everything. Commands are decoded and
-checked here and handed to the service; queries are answered from the service's replies. The node
+checked here, by one thread in the order they arrived, and handed to the service; queries are answered from the service's replies. The node
 never touches the drive or the navigation: all it knows is the service's methods.
+
+Caps, before anything is decoded: a command or query payload of more than :data:`MAX_PAYLOAD`
+bytes is refused unread, a command ``id`` longer than :data:`MAX_ID` characters (or an integer id
+beyond ±2⁵³) is refused, and an error quotes a client's value in an excerpt only
+(:func:`~birs_core.robot.errors.excerpt`), so neither memory nor any event, status or reply grows
+with what a client sends (docs/protocol.md, "Limits").
 
 :func:`main` is the ``birs robot`` process around it: it opens the session (and, with the ROS 2
 drive or ``--ros2-graph``, BIRS's publications in the ROS 2 graph), serves until SIGINT or
@@ -32,10 +38,15 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
-from birs_core.robot.errors import CommandError, RobotConfigError
+from birs_core.robot.errors import CommandError, RobotConfigError, excerpt
 from birs_core.robot.service import MissionService
 
-__all__ = ["RobotNode", "main", "zenoh_config"]
+__all__ = ["MAX_ID", "MAX_PAYLOAD", "RobotNode", "main", "zenoh_config"]
+
+MAX_PAYLOAD = 64 * 1024  # bytes of a command or query payload at most
+MAX_ID = 128  # characters of a command id at most
+MAX_INT_ID = 2**53  # an integer id's magnitude below this (exact in every JSON reader)
+COMMAND_BACKLOG = 256  # commands received and not yet checked; Zenoh holds back the rest
 
 
 def zenoh_config(config: RobotConfig) -> zenoh.Config:
@@ -76,6 +87,8 @@ class RobotNode:
         self._declared: list[Any] = []
         self._token: zenoh.LivelinessToken | None = None
         self._pubs: dict[str, zenoh.Publisher] = {}
+        self._commands: zenoh.Subscriber[zenoh.Handler[zenoh.Sample]] | None = None
+        self._command_thread: threading.Thread | None = None
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -95,10 +108,17 @@ class RobotNode:
             session.declare_queryable(keys.map_any(rid), self._guard(self._on_map)),
             session.declare_queryable(keys.weights(rid), self._guard(self._on_weights)),
             session.declare_queryable(keys.plan(rid), self._guard(self._on_plan)),
-            session.declare_subscriber(keys.cmd_any(rid), self._on_command),
         ]
+        # Commands go into one channel as they arrive, without Python (a callback would wait for
+        # the GIL, and two clients' commands would enter in whichever order the GIL was won);
+        # one thread takes them out in that order.
+        self._commands = session.declare_subscriber(keys.cmd_any(rid), zenoh.handlers.FifoChannel(COMMAND_BACKLOG))
         self.service.attach(self)
         self.service.start()
+        self._command_thread = threading.Thread(
+            target=self._take_commands, args=(self._commands,), name=f"birs-commands-{rid}", daemon=True
+        )
+        self._command_thread.start()
         self._token = session.liveliness().declare_token(keys.alive(rid))
 
     def close(self) -> None:
@@ -106,6 +126,12 @@ class RobotNode:
         if self._token is not None:
             self._token.undeclare()  # type: ignore[no-untyped-call]
             self._token = None
+        if self._commands is not None:
+            self._commands.undeclare()  # type: ignore[no-untyped-call]  # ends the command thread's loop
+            self._commands = None
+        if self._command_thread is not None:
+            self._command_thread.join(timeout=5.0)
+            self._command_thread = None
         self.service.close()
         for entity in self._declared:
             entity.undeclare()
@@ -126,6 +152,11 @@ class RobotNode:
 
     # -- commands (Zenoh's threads) ---------------------------------------------------------------
 
+    def _take_commands(self, commands: zenoh.Subscriber[zenoh.Handler[zenoh.Sample]]) -> None:
+        """Check and queue the commands one at a time, in the order Zenoh received them (until undeclared)."""
+        for sample in commands:
+            self._on_command(sample)
+
     def _on_command(self, sample: zenoh.Sample) -> None:
         name = str(sample.key_expr).rsplit("/", 1)[-1]
         command_id: msg.CommandId | None = None
@@ -133,11 +164,10 @@ class RobotNode:
         try:
             handler = self._handlers().get(name)
             if handler is None:
-                raise CommandError(f"unknown command {name!r} (commands: {', '.join(keys.COMMANDS)})")
-            document = _raw(sample.payload.to_bytes())
-            if isinstance(document, dict) and isinstance(document.get("id"), str | int):
-                command_id = document["id"]
-            handler(sample.payload.to_bytes())
+                raise CommandError(f"unknown command {excerpt(name)} (commands: {', '.join(keys.COMMANDS)})")
+            payload = _capped(sample.payload)
+            command_id = _command_id(_raw(payload))
+            handler(payload)
         except (MessageError, CommandError) as exc:
             known = name if name in keys.COMMANDS else None
             event("error", str(exc), command_id=command_id, command=known, field=exc.field)
@@ -145,7 +175,8 @@ class RobotNode:
             known = name if name in keys.COMMANDS else None
             event("error", str(exc), command_id=command_id, command=known)
         except Exception as exc:  # never let a command take the process down
-            event("error", f"{name}: {type(exc).__name__}: {exc}", command_id=command_id)
+            known = name if name in keys.COMMANDS else None
+            event("error", f"{excerpt(name)}: {type(exc).__name__}: {exc}", command_id=command_id, command=known)
 
     def _handlers(self) -> dict[str, Callable[[bytes], None]]:
         s = self.service
@@ -187,8 +218,28 @@ class RobotNode:
     def _on_plan(self, query: zenoh.Query) -> None:
         if query.payload is None:
             raise MessageError("plan query: a payload {v, from, to, weights?, alternatives?} is needed")
-        request = msg.decode(query.payload.to_bytes(), msg.PlanQuery)
+        request = msg.decode(_capped(query.payload), msg.PlanQuery)
         query.reply(query.key_expr, msg.encode(self.service.plan_reply(request)))
+
+
+def _capped(payload: zenoh.ZBytes) -> bytes:
+    """The bytes of ``payload``, refused unread beyond :data:`MAX_PAYLOAD`."""
+    size = len(payload)
+    if size > MAX_PAYLOAD:
+        raise CommandError(f"a payload of {size} bytes is refused (at most {MAX_PAYLOAD})")
+    return payload.to_bytes()
+
+
+def _command_id(document: object) -> msg.CommandId | None:
+    """The ``id`` of a command's document: None when it has none; CommandError when it is too long."""
+    if not isinstance(document, dict):
+        return None
+    value = document.get("id")
+    if isinstance(value, str) and len(value) > MAX_ID:
+        raise CommandError(f"id: {excerpt(value)} is longer than {MAX_ID} characters", "id")
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= MAX_INT_ID:
+        raise CommandError(f"id: {excerpt(value)} is beyond ±2**53", "id")
+    return value if isinstance(value, str | int) and not isinstance(value, bool) else None
 
 
 def _raw(payload: bytes) -> object:

@@ -11,13 +11,20 @@ the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as R
 
 Threads. The control loop is one thread and owns the drive and the navigator. The transports'
 threads call :meth:`MissionService.goal`, :meth:`~MissionService.stop` and
-:meth:`~MissionService.initial_pose`, which check and plan on the caller's thread and put a
-command on one queue; the loop drains it at the start of every cycle and applies the commands in
-arrival order (:meth:`MissionService._apply`), so a stop is obeyed at the next cycle and a later
-goal replaces an earlier one. A command wakes a waiting loop, and so does a drive that says it
-has fresh data (``wake``, given to the drive factory: the ROS 2 drive calls it on every scan), so
-a scan is acted on at once. Site edits and weights are saved, then swapped whole under one lock;
-queries read the current swap without waiting for the loop.
+:meth:`~MissionService.initial_pose`, which only check the command at the door (names resolved,
+numbers finite and inside the building) and put it on one queue; the loop drains it at the start
+of every cycle and applies the commands in arrival order (:meth:`MissionService._apply`): a goal
+is planned there, on the loop thread, so a stop sent just after a goal always wins, and a goal a
+later goal or stop replaces in the same cycle is acknowledged without being planned (a flood of
+goals plans at most one per cycle). A command never wakes the loop: it waits for the next cycle,
+so commands never add cycles and the simulated clock advances with the wall clock alone. A drive
+that says it has fresh data wakes it (``wake``, given to the drive factory: the ROS 2 drive calls
+it on every scan), so a scan is acted on at once. A failure while applying a command or stepping
+a cycle is an error event naming the command (a cycle's failure fails the mission under way,
+announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
+one lock; queries read the current swap without waiting for the loop. A site file that cannot be
+written at a mission's end is one error event: the scan dates wait in memory and the write is
+retried with backoff (:data:`SAVE_RETRY`).
 
 Seams for what a mission will grow (not implemented): a mission starts in exactly one place,
 :meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
@@ -33,11 +40,14 @@ only when asked, so the library works without ``rclpy``).
 from __future__ import annotations
 
 import base64
+import contextlib
 import dataclasses
 import datetime as dt
 import math
+import os
 import queue
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Mapping
@@ -49,6 +59,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from birs_core.atomic import write_atomically
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.json_view import door_json, passage_json, rings, vertical_json
 from birs_core.bim.load import load_building
@@ -56,6 +67,7 @@ from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
 from birs_core.bim.site_status import effective_status
+from birs_core.errors import BirsError
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.preview import grid_png
 from birs_core.mapping.rasterize import rasterize_building
@@ -66,19 +78,22 @@ from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.config import RobotConfig
-from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
+from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip, excerpt
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import hypergraph_to_json, plan_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
-from birs_core.topology.weights_file import load_weights
+from birs_core.topology.weights_file import dump_weights, load_weights
 
 FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
     "DRIVES",
+    "MAX_MESSAGE",
+    "MAX_NAME",
+    "SAVE_RETRY",
     "DriveFactory",
     "DriveSite",
     "MissionService",
@@ -89,7 +104,13 @@ __all__ = [
     "open_drive",
     "plan_goal",
     "weigh_site",
+    "weights_path_beside",
 ]
+
+MAX_NAME = 256  # characters of a room name or a hazard description a command may give
+MAX_MESSAGE = 1000  # characters of an event's message at most (a client's values are quoted in excerpts)
+SAVE_RETRY = (1.0, 60.0)  # first and longest wait between two attempts to write the site file [s]
+ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
 
 
 class Sink(Protocol):
@@ -206,6 +227,16 @@ class _Goal:
 
 
 @dataclass(frozen=True, slots=True)
+class _GoalRequest:
+    """A goal checked at the door, to be planned on the loop thread in arrival order."""
+
+    goal: Space
+    start: Space | None  # None: from where the robot is when the goal is planned
+    weights: WeightsConfig | None  # the goal's own weights
+    command_id: msg.CommandId | None
+
+
+@dataclass(frozen=True, slots=True)
 class _Stop:
     command_id: msg.CommandId | None
 
@@ -217,7 +248,8 @@ class _InitialPose:
     command_id: msg.CommandId | None
 
 
-_Command = _Goal | _Stop | _InitialPose
+_Command = _GoalRequest | _Stop | _InitialPose
+_COMMAND_NAMES = {_GoalRequest: "goal", _Stop: "stop", _InitialPose: "initialpose"}
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
 
@@ -247,8 +279,11 @@ class MissionService:
         self.model_path = Path(model)
         self.building: Building = load_building(self.model_path)
         self.site_path = config.site or default_site_path(self.model_path)
+        _check_writable(self.site_path, "site file")
         overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
-        weights_config = WeightsConfig() if config.weights is None else load_weights(config.weights)
+        self.weights_path = config.weights or weights_path_beside(self.site_path)
+        restore = config.weights is not None or self.weights_path.is_file()  # cmd/weights saved it
+        weights_config = load_weights(self.weights_path) if restore else WeightsConfig()
         self._lock = threading.Lock()
         self._site = self._weigh(overrides, weights_config)
         self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
@@ -292,6 +327,11 @@ class MissionService:
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
+        self._unsaved: dict[str, SpaceStatus] | None = None  # site overrides the site file lacks
+        self._unsaved_rooms: set[str] = set()  # GlobalIds dated but not saved yet
+        self._save_delay = SAVE_RETRY[0]
+        self._save_at = math.inf  # wall-clock time of the next attempt [s]
+        self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -313,9 +353,14 @@ class MissionService:
             self._thread = None
         self._drive.stop()
         self._close_drive()
+        if self._goal is not None and not self._nav.executor.done:
+            self._nav.stop()  # shutting down mid-mission ends it as a stop does: announced, rooms dated
+            self._last_state = MissionState.STOPPED
+            self._end_mission(MissionState.STOPPED)
         with self._lock:
+            overrides = self._site.overrides if self._unsaved is None else self._unsaved
             try:
-                save_site_status(self.site_path, self._site.overrides, self._names())
+                save_site_status(self.site_path, overrides, self._names())
             except SiteStatusError as exc:
                 print(f"birs robot: {exc}", file=sys.stderr)
         self._publish_status(force=True)
@@ -336,8 +381,7 @@ class MissionService:
             try:
                 self.cycle()
             except Exception as exc:  # the process must outlive any bug in one cycle
-                self._drive.stop()
-                self._event("error", f"control loop: {type(exc).__name__}: {exc}")
+                self._cycle_failed(exc)
             ahead = wall0 + (self._cycles - k0) * period - self._clock()
             if ahead > 0.0:
                 woke = self._wake.wait(ahead)
@@ -353,24 +397,86 @@ class MissionService:
         result = self._nav.cycle(self._drive)
         self._cycles += 1
         self._publish_step(result)
+        self._retry_save()
         return result
 
+    def _cycle_failed(self, exc: Exception) -> None:
+        """A cycle raised: stop the drive, fail the mission under way, say so naming its goal."""
+        self._drive.stop()
+        goal = self._goal
+        under_way = goal is not None and not self._nav.executor.done
+        text = f"control loop: {type(exc).__name__}: {exc}"
+        if under_way:
+            assert goal is not None
+            text += f"; the mission to {goal.destination} is failed"
+            self._nav.fail(text)
+        now = self._clock()
+        if under_way or text != self._last_error[0] or now - self._last_error[1] >= ERROR_REPEAT:
+            self._last_error = (text, now)
+            self._event(
+                "error",
+                text,
+                command_id=None if goal is None else goal.command_id,
+                command=None if goal is None else "goal",
+            )
+        with contextlib.suppress(Exception):  # the status is published again at the next cycle
+            self._publish_status()
+
     def _apply(self) -> None:
-        """Apply the queued commands in arrival order."""
+        """Apply the queued commands in arrival order, each failure an error event naming its command."""
+        commands: list[_Command] = []
         while True:
             try:
-                command = self._commands.get_nowait()
+                commands.append(self._commands.get_nowait())
             except queue.Empty:
-                return
-            if isinstance(command, _Stop):
-                self._nav.stop()
-                self._drive.stop()
-                self._event("ack", "stopped", command_id=command.command_id, command="stop")
-            elif isinstance(command, _InitialPose):
-                self._nav.set_pose(command.pose, command.std)
-                self._event("ack", "pose estimate set", command_id=command.command_id, command="initialpose")
-            else:
-                self._start_mission(command)
+                break
+        last_motion = max((i for i, c in enumerate(commands) if not isinstance(c, _InitialPose)), default=-1)
+        for i, command in enumerate(commands):
+            name = _COMMAND_NAMES[type(command)]
+            try:
+                if isinstance(command, _Stop):
+                    self._nav.stop()
+                    self._drive.stop()
+                    self._event("ack", "stopped", command_id=command.command_id, command="stop")
+                elif isinstance(command, _InitialPose):
+                    self._nav.set_pose(command.pose, command.std)
+                    self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
+                elif i < last_motion:  # a later goal or stop of this cycle replaces it: not planned
+                    self._event(
+                        "ack",
+                        f"going to {command.goal.display_name}: replaced by a later command before it started",
+                        command_id=command.command_id,
+                        command=name,
+                        room=command.goal.display_name,
+                    )
+                else:
+                    self._start_mission(self._plan(command))
+            except CommandError as exc:
+                self._event("error", str(exc), command_id=command.command_id, command=name, field=exc.field)
+            except BirsError as exc:
+                self._event("error", str(exc), command_id=command.command_id, command=name)
+            except Exception as exc:  # a bug applying one command: the loop and the mission carry on
+                self._event(
+                    "error",
+                    f"{name}: {type(exc).__name__}: {exc}",
+                    command_id=command.command_id,
+                    command=name,
+                )
+
+    def _plan(self, request: _GoalRequest) -> _Goal:
+        """The path of a goal from where the robot is now (loop thread); CommandError naming the field."""
+        start = request.start if request.start is not None else self._current_space()
+        try:
+            result = plan_goal(self._site, start, request.goal, self._today(), weights_config=request.weights)
+        except TopologyError as exc:
+            raise CommandError(str(exc), "to") from exc
+        off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
+        if off:
+            raise CommandError(
+                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
+                "to",
+            )
+        return _Goal(result, request.goal.display_name, request.command_id)
 
     def _start_mission(self, goal: _Goal) -> None:
         """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
@@ -379,7 +485,8 @@ class MissionService:
         self._goal = goal
         self._path_due = True
         self._replans = 0
-        self._await_motion = self._last_truth.copy()
+        # the first pose of a mission goes out as soon as the robot moves; a replaced goal is already moving
+        self._await_motion = None if replaced else self._last_truth.copy()
         best = goal.plan.best
         via = " → ".join(r.display_name for r in best.rooms)
         self._event(
@@ -449,16 +556,62 @@ class MissionService:
         visits = self._nav.executor.visits
         with self._lock:
             site = self._site
-            scanned = scanned_status(site.status, visits, self._today(), self.config.scan_min_stay)
-            changed = {gid: s for gid, s in scanned.items() if s != site.status.get(gid)}
+            base = site.overrides if self._unsaved is None else self._unsaved
+            scanned = scanned_status({**site.status, **base}, visits, self._today(), self.config.scan_min_stay)
+            changed = {gid: s for gid, s in scanned.items() if s != {**site.status, **base}.get(gid)}
             if not changed:
                 return
-            self._commit_site({**site.overrides, **changed})
-        names = sorted(self.building.space(gid).display_name for gid in changed)
+            try:
+                self._commit_site({**base, **changed})
+            except SiteStatusError as exc:
+                first = self._unsaved is None
+                self._defer_save({**base, **changed}, changed)
+                if not first:
+                    return  # already announced; the retries go on
+                self._event(
+                    "error",
+                    f"{exc}; the scan dates of {', '.join(self._names_of(changed))} are kept and the "
+                    f"write retried (first in {SAVE_RETRY[0]:g} s, then at most every {SAVE_RETRY[1]:g} s)",
+                    command_id=goal_id,
+                    command=None if goal_id is None else "goal",
+                )
+                return
         self._event(
             "scanned",
-            f"scanned {self._today().isoformat()}: {', '.join(names)} (saved to {self.site_path.name})",
+            f"scanned {self._today().isoformat()}: {', '.join(self._names_of(changed))} "
+            f"(saved to {self.site_path.name})",
             command_id=goal_id,
+            room=self._room_name(),
+        )
+
+    def _names_of(self, gids: Mapping[str, object] | set[str]) -> list[str]:
+        return sorted(self.building.space(gid).display_name for gid in gids)
+
+    def _defer_save(self, overrides: dict[str, SpaceStatus], dated: Mapping[str, SpaceStatus]) -> None:
+        """Keep ``overrides`` for a later write; the caller holds ``_lock``."""
+        if self._unsaved is None:
+            self._save_delay = SAVE_RETRY[0]
+        self._unsaved = overrides
+        self._unsaved_rooms |= set(dated)
+        self._save_at = self._clock() + self._save_delay
+
+    def _retry_save(self) -> None:
+        """Write the site overrides a failed write left in memory, when their backoff is over (loop thread)."""
+        if self._unsaved is None or self._clock() < self._save_at:
+            return
+        with self._lock:
+            overrides, rooms = self._unsaved, self._unsaved_rooms
+            if overrides is None:
+                return
+            try:
+                self._commit_site(overrides)
+            except SiteStatusError:
+                self._save_delay = min(2.0 * self._save_delay, SAVE_RETRY[1])
+                self._save_at = self._clock() + self._save_delay
+                return
+        self._event(
+            "scanned",
+            f"scanned: {', '.join(self._names_of(rooms))} (saved to {self.site_path.name} on a retry)",
             room=self._room_name(),
         )
 
@@ -560,7 +713,7 @@ class MissionService:
             "v": msg.VERSION,
             "t": round(self.time, 4),
             "kind": kind,
-            "message": message,
+            "message": clip(message, MAX_MESSAGE),
             "id": command_id,
             "command": command,
             "field": field,
@@ -571,21 +724,11 @@ class MissionService:
     # -- commands (the transports' threads) -------------------------------------------------------
 
     def goal(self, command: msg.GoalCommand) -> None:
-        """Plan ``command`` now; the loop starts the mission at its next cycle."""
+        """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
         goal = self._resolve(command["to"], "to")
-        start = self._resolve(command["from"], "from") if "from" in command else self._current_space()
+        start = self._resolve(command["from"], "from") if "from" in command else None
         own = msg.weights_config(command["weights"]) if "weights" in command else None
-        try:
-            result = plan_goal(self._site, start, goal, self._today(), weights_config=own)
-        except TopologyError as exc:
-            raise CommandError(str(exc), "to") from exc
-        off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
-        if off:
-            raise CommandError(
-                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
-                "to",
-            )
-        self._queue(_Goal(result, goal.display_name, command.get("id")))
+        self._queue(_GoalRequest(goal, start, own, command.get("id")))
 
     def stop(self, command: msg.StopCommand) -> None:
         """Stop at the next cycle."""
@@ -593,23 +736,73 @@ class MissionService:
 
     def initial_pose(self, command: msg.InitialPoseCommand) -> None:
         """Restart the localisation around the pose given, at the next cycle."""
+        pose, std = self._check_pose(command)
+        self._queue(_InitialPose(pose, std, command.get("id")))
+
+    def _check_pose(
+        self, command: msg.InitialPoseCommand
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """The pose and std of ``command``, refused unless finite, on the storey's map and sane."""
+        values = {"x": command["x"], "y": command["y"], "yaw": command["yaw"]}
+        for k, v in values.items():
+            if not math.isfinite(v):
+                raise CommandError(f"{k}: {excerpt(v)} is not a finite number", k)
+        grid = self.grid
+        h, w = grid.shape
+        low = (float(grid.origin[0]), float(grid.origin[1]))
+        high = (low[0] + w * grid.resolution, low[1] + h * grid.resolution)
+        for i, k in enumerate(("x", "y")):
+            if not low[i] <= values[k] <= high[i]:
+                raise CommandError(
+                    f"{k}: {excerpt(values[k])} m is outside the building's map "
+                    f"({low[i]:.2f} .. {high[i]:.2f} m on storey {grid.storey_name or grid.storey})",
+                    k,
+                )
+        yaw = math.atan2(math.sin(values["yaw"]), math.cos(values["yaw"]))
         std = command.get("std", list(self.config.simulation.initial_std))
-        pose = (command["x"], command["y"], command["yaw"])
-        self._queue(_InitialPose(pose, (std[0], std[1], std[2]), command.get("id")))
+        if len(std) != 3:
+            raise CommandError(f"std: [sx, sy, syaw] has 3 numbers, got {len(std)}", "std")
+        span = math.hypot(high[0] - low[0], high[1] - low[1])
+        for i, (s, top, unit) in enumerate(zip(std, (span, span, math.pi), ("m", "m", "rad"), strict=True)):
+            if not (math.isfinite(s) and 0.0 <= s <= top):
+                raise CommandError(
+                    f"std.{i}: {excerpt(s)} {unit} is outside 0 .. {top:.3g} {unit} (the map's diagonal, or π)",
+                    f"std.{i}",
+                )
+        return (values["x"], values["y"], yaw), (float(std[0]), float(std[1]), float(std[2]))
 
     def set_weights(self, command: msg.WeightsCommand) -> None:
         """Replace the weights; acknowledged once in force."""
         config = msg.weights_config(command["weights"])
         with self._lock:
+            try:  # saved before the acknowledgement: a restart restores them
+                write_atomically(self.weights_path, dump_weights(config).encode("utf-8"))
+            except OSError as exc:
+                raise CommandError(
+                    f"{self.weights_path}: cannot write the weights file: {exc.strerror or exc}; "
+                    "the weights in force are unchanged",
+                    "weights",
+                ) from exc
             self._site = self._weigh(self._site.overrides, config)
-        self._event("ack", "weights replaced", command_id=command.get("id"), command="weights")
+        self._event(
+            "ack",
+            f"weights replaced (saved to {self.weights_path.name})",
+            command_id=command.get("id"),
+            command="weights",
+        )
 
     def set_site(self, command: msg.SiteCommand) -> None:
         """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
         space = self._resolve(command["room"], "room")
+        description = command.get("hazard_description", "")
+        if len(description) > MAX_NAME:
+            raise CommandError(
+                f"hazard_description: {len(description)} characters, at most {MAX_NAME}", "hazard_description"
+            )
         with self._lock:
             site = self._site
-            new = site.status[space.global_id]
+            base = site.overrides if self._unsaved is None else self._unsaved
+            new = base.get(space.global_id, site.status[space.global_id])
             if "hazard" in command:
                 description = (
                     command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
@@ -623,10 +816,15 @@ class MissionService:
                     parsed = None if day is None else dt.date.fromisoformat(day)
                 except ValueError:
                     raise CommandError(
-                        f"last_scan_date: {day!r} is not a date YYYY-MM-DD", "last_scan_date"
+                        f"last_scan_date: {excerpt(day)} is not a date YYYY-MM-DD", "last_scan_date"
                     ) from None
+                if parsed is not None and parsed > self._today():
+                    raise CommandError(
+                        f"last_scan_date: {day} is in the future (today is {self._today().isoformat()})",
+                        "last_scan_date",
+                    )
                 new = dataclasses.replace(new, last_scan_date=parsed)
-            self._commit_site({**site.overrides, space.global_id: new})  # before the acknowledgement
+            self._commit_site({**base, space.global_id: new})  # before the acknowledgement
         self._event(
             "ack",
             f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
@@ -637,8 +835,7 @@ class MissionService:
         )
 
     def _queue(self, command: _Command) -> None:
-        self._commands.put(command)
-        self._wake.set()
+        self._commands.put(command)  # no wake: applied at the next cycle, which time alone brings
 
     # -- queries (the transports' threads) --------------------------------------------------------
 
@@ -723,11 +920,14 @@ class MissionService:
         """
         save_site_status(self.site_path, overrides, self._names())
         self._site = self._weigh(overrides, self._site.weights_config)
+        self._unsaved, self._unsaved_rooms = None, set()
 
     def _names(self) -> dict[str, str]:
         return {s.global_id: s.display_name for s in self.building.spaces}
 
     def _resolve(self, name: str, field: str) -> Space:
+        if len(name) > MAX_NAME:
+            raise CommandError(f"{field}: a room name of {len(name)} characters (at most {MAX_NAME})", field)
         try:
             return resolve_space(self.building, name)
         except (UnknownSpaceError, AmbiguousSpaceError) as exc:
@@ -767,3 +967,32 @@ class MissionService:
             "height": h,
             "png": base64.b64encode(grid_png(grid)).decode("ascii"),
         }
+
+
+def weights_path_beside(site_path: Path) -> Path:
+    """Where ``cmd/weights`` saves the weights when ``--weights`` is not given: beside the site file.
+
+    >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
+    '/site/tour-b.weights.toml'
+    >>> weights_path_beside(Path("/site/robot-2.json")).as_posix()
+    '/site/robot-2.weights.toml'
+    """
+    name = site_path.name
+    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
+    return site_path.with_name(f"{stem}.weights.toml")
+
+
+def _check_writable(path: Path, what: str) -> None:
+    """Refuse at start a ``path`` the robot could not write later: a directory, a missing or read-only folder."""
+    if path.is_dir():
+        raise RobotConfigError(f"{path}: the {what} is a directory")
+    folder = path.parent
+    if not folder.is_dir():
+        raise RobotConfigError(f"{path}: the {what}'s folder {folder} does not exist")
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        raise RobotConfigError(f"{path}: cannot write the {what} in {folder}: {exc.strerror or exc}") from exc
+    if path.exists() and not os.access(path, os.W_OK):
+        raise RobotConfigError(f"{path}: the {what} is read-only")
