@@ -277,9 +277,9 @@ class MissionService:
 
             model = default_sample_path()
         self.model_path = Path(model)
-        self.building: Building = load_building(self.model_path)
         self.site_path = config.site or default_site_path(self.model_path)
-        _check_writable(self.site_path, "site file")
+        _check_writable(self.site_path, "site file")  # now, not when the first mission ends
+        self.building: Building = load_building(self.model_path)
         overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
         self.weights_path = config.weights or weights_path_beside(self.site_path)
         restore = config.weights is not None or self.weights_path.is_file()  # cmd/weights saved it
