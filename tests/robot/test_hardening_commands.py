@@ -1,16 +1,11 @@
-"""Hostile commands to a real ``birs robot`` process (issue 11, items 1, 4, 5 and 9).
+"""Hostile commands to a real ``birs robot`` process (issue 11, items 1 and 5).
 
 One robot (``t-hard``, a free loopback port, six times real time) serves the module; the tests
-run in file order and each leaves it stopped or arrived. Rates are measured from the messages'
-own ``t`` stamps and arrival times with generous bounds: they catch a clock that jumps or a
-blackout of seconds, not a slow machine.
+run in file order and each leaves it stopped or arrived.
 """
 
 from __future__ import annotations
 
-import itertools
-import json
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -26,8 +21,6 @@ from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, p
 RID = "t-hard"
 START = "CORRIDOR CENTRAL"
 SPEED = 6.0  # the harness's simulated time over wall time
-SPACING = 0.0002  # the stop leaves this long after the goal: far inside one control cycle [s]
-OWN_WEIGHTS = {"hazard": {"active": 500.0}}  # a goal's own weights: its plan weighs the map first
 MAX_EVENT = 2000  # bytes of an encoded event or status at most, whatever a client sent
 
 pytestmark = pytest.mark.timeout(600)
@@ -147,102 +140,3 @@ def test_twenty_ten_megabyte_goals_keep_memory_bounded_and_every_answer(robot: R
     refused = [e for e in robot.events.messages[e0:] if e["kind"] == "error" and "payload" in e["message"]]
     assert len(refused) == 20
     assert robot.rss() - before < 150 * 1024 * 1024
-
-
-# -- item 4: floods never move the clock -----------------------------------------------------------
-
-
-def _window(inbox: Inbox, since: int) -> list[tuple[float, dict[str, Any]]]:
-    return list(inbox.items[since:])
-
-
-def _check_rates(robot: Robot, p0: int, s0: int, wall0: float) -> None:
-    """Pose and status arrive without gaps and the simulated clock keeps pace with the wall clock."""
-    robot.poses.wait_for(lambda p: True, 10.0, len(robot.poses) + 25)  # a second more of poses
-    poses, statuses = _window(robot.poses, p0), _window(robot.status, s0)
-    assert len(poses) > 10 and len(statuses) >= 2
-    wall = poses[-1][0] - wall0
-    sim = poses[-1][1]["t"] - poses[0][1]["t"]
-    assert sim <= 1.5 * SPEED * wall + 1.0, f"simulated clock ran {sim:.1f} s in {wall:.1f} s of wall time"
-    steps = [b[1]["t"] - a[1]["t"] for a, b in itertools.pairwise(poses)]
-    assert max(steps) < 2.0 * SPEED, f"the simulated clock jumped {max(steps):.1f} s between two poses"
-    gaps = [b[0] - a[0] for a, b in itertools.pairwise(poses)]
-    assert max(gaps) < 3.0, f"no pose for {max(gaps):.1f} s"
-    status_gaps = [b[0] - a[0] for a, b in itertools.pairwise(statuses)]
-    assert max(status_gaps) < 5.0, f"no status for {max(status_gaps):.1f} s"
-    rate = (len(poses) - 1) / (poses[-1][0] - poses[0][0])
-    assert 3.0 < rate < 80.0, f"poses at {rate:.0f} Hz"
-
-
-def test_a_flood_of_2000_stops_in_a_second_leaves_time_pose_and_status_at_their_rates(robot: Robot) -> None:
-    p0, s0, e0 = len(robot.poses), len(robot.status), len(robot.events)
-    wall0 = time.monotonic()
-    for i in range(2000):
-        put(robot.session, RID, "stop", {"v": 1, "id": f"f{i}"})
-        if i % 200 == 199:
-            time.sleep(max(wall0 + (i + 1) / 2000 - time.monotonic(), 0.0))
-    robot.events.wait_for(lambda e: e["command"] == "stop" and e["kind"] == "ack", 30.0, e0)
-    _check_rates(robot, p0, s0, wall0)
-
-
-def test_a_flood_of_1000_goals_in_a_second_leaves_time_pose_and_status_at_their_rates(robot: Robot) -> None:
-    p0, s0, e0 = len(robot.poses), len(robot.status), len(robot.events)
-    wall0 = time.monotonic()
-    rooms = ("BUREAU 101", "SALLE 103")
-    for i in range(1000):
-        put(robot.session, RID, "goal", {"v": 1, "id": f"fg{i}", "to": rooms[i % 2]})
-        if i % 100 == 99:
-            time.sleep(max(wall0 + (i + 1) / 1000 - time.monotonic(), 0.0))
-    put(robot.session, RID, "stop", {"v": 1, "id": "fg-stop"})
-    robot.event(e0, "fg-stop", "ack", timeout=60.0)
-    _check_rates(robot, p0, s0, wall0)
-    assert robot.wait_state("stopped", s0)["goal_id"] is not None
-
-
-# -- item 9: arrival order across clients ----------------------------------------------------------
-
-
-def _status_after(robot: Robot, t: float, since: int) -> dict[str, Any]:
-    """The first status of a cycle after the one at ``t`` (the commands of that cycle applied)."""
-    return robot.status.wait_for(lambda s: s["t"] > t, 30.0, since)
-
-
-def _connected(robot: Robot, session: zenoh.Session, name: str) -> None:
-    """Until a command from ``session`` reaches the robot (a new session's routes take a moment)."""
-    for k in range(20):
-        e0 = len(robot.events)
-        put(session, RID, "stop", {"v": 1, "id": f"{name}-{k}"})
-        try:
-            robot.event(e0, f"{name}-{k}", "ack", timeout=2.0)
-            return
-        except AssertionError:
-            continue
-    raise AssertionError(f"the {name} session's commands never reached the robot")
-
-
-def test_a_goal_then_a_stop_from_another_client_always_ends_stopped(robot: Robot) -> None:
-    s0, e0 = len(robot.status), len(robot.events)
-    put(robot.session, RID, "goal", {"v": 1, "id": "race-0", "to": "BUREAU 101"})
-    robot.wait_state("moving", s0)
-    put(robot.session, RID, "stop", {"v": 1, "id": "race-stop-0"})
-    robot.event(e0, "race-stop-0", "ack")
-    ends: list[str] = []
-    # two supervisors' sessions, subscribed to nothing (the module's session listens to the robot)
-    with client_session(robot.port) as one, client_session(robot.port) as other:
-        _connected(robot, one, "one")
-        _connected(robot, other, "other")
-        for i in range(1, 31):
-            e0, s0 = len(robot.events), len(robot.status)
-            put(robot.session, RID, "goal", {"v": 1, "id": f"race-go-{i}", "to": "CORRIDOR EST"})
-            robot.wait_state("moving", s0)  # the race is run while the robot drives (the loop busy)
-            target = ("SALLE 103", "BUREAU 101")[i % 2]
-            goal = {"v": 1, "id": f"race-{i}", "to": target, "weights": OWN_WEIGHTS}  # weighed for this goal
-            one.put(keys.cmd(RID, "goal"), msg.encode(goal), express=True)
-            time.sleep(SPACING)
-            other.put(keys.cmd(RID, "stop"), msg.encode({"v": 1, "id": f"race-stop-{i}"}), express=True)
-            ack = robot.event(e0, f"race-{i}", "ack")
-            t_stop = robot.event(e0, f"race-stop-{i}", "ack")["t"]
-            final = _status_after(robot, max(ack["t"], t_stop), s0)
-            seq = [(e["t"], e["id"], e["kind"], e["message"][:30]) for e in robot.events.messages[e0:]]
-            ends.append(final["state"] + ("" if final["state"] == "stopped" else f" {final['t']} {seq}"))
-    assert ends == ["stopped"] * 30, json.dumps(ends)

@@ -1,0 +1,102 @@
+"""A control cycle that fails never stops a mission silently (issue 11, item 1), in process.
+
+No command can make a cycle fail once the door checks them, so the fault is injected where
+faults come from, the drive: the simulated Jackal behind a drive whose ``read`` raises while
+armed (what a ROS 2 drive does when its node dies), registered in ``DRIVES`` for this test. The
+service runs its real loop thread on the sample building; its publications go to a sink that
+keeps them.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from birs_core.navigation.drive import Readings
+from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.protocol import messages as msg
+from birs_core.robot import service as service_module
+from birs_core.robot.config import RobotConfig
+from birs_core.robot.service import DriveSite, MissionService, OpenedDrive, Pace
+from tests.conftest import sample_path
+
+pytestmark = pytest.mark.timeout(300)
+
+
+class FaultyJackal(SimulatedRobot):
+    """The simulated Jackal, whose readings fail while ``broken`` is set."""
+
+    broken = threading.Event()
+
+    def read(self) -> Readings:
+        if self.broken.is_set():
+            raise RuntimeError("lidar driver gone")
+        return super().read()
+
+
+def _faulty_drive(site: DriveSite) -> OpenedDrive:
+    cfg = site.config
+    robot = FaultyJackal(site.grid, site.start_pose, site.rng, config=cfg.simulation)
+    return OpenedDrive(robot, Pace(cfg.dt / cfg.speed, True), cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
+
+
+class Kept:
+    """A sink keeping every publication."""
+
+    def __init__(self) -> None:
+        self.items: list[tuple[str, dict[str, Any]]] = []
+        self._cond = threading.Condition()
+
+    def publish(self, name: str, message: Mapping[str, object]) -> None:
+        with self._cond:
+            self.items.append((name, dict(message)))
+            self._cond.notify_all()
+
+    def wait(self, name: str, predicate: Any, timeout: float = 60.0) -> dict[str, Any]:
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for n, m in self.items:
+                    if n == name and predicate(m):
+                        return m
+                left = deadline - time.monotonic()
+                assert left > 0, f"no {name} within {timeout} s: {self.items[-5:]}"
+                self._cond.wait(left)
+
+
+def test_a_failing_control_cycle_fails_the_mission_naming_its_goal_and_the_loop_goes_on(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(service_module.DRIVES, "faulty", _faulty_drive)
+    FaultyJackal.broken.clear()
+    config = RobotConfig(
+        model=sample_path(), site=tmp_path / "site.json", speed=4.0, start_room="CORRIDOR CENTRAL", drive="faulty"
+    )
+    service = MissionService(config)
+    kept = Kept()
+    service.attach(kept)
+    service.start()
+    try:
+        goal: msg.GoalCommand = {"v": 1, "id": "doomed", "to": "SALLE 103"}
+        service.goal(goal)
+        kept.wait("status", lambda s: s["state"] == "moving")
+        FaultyJackal.broken.set()
+        error = kept.wait("events", lambda e: e["kind"] == "error")
+        assert error["id"] == "doomed" and error["command"] == "goal"
+        assert "lidar driver gone" in error["message"] and "failed" in error["message"]
+        FaultyJackal.broken.clear()
+        failed = kept.wait("events", lambda e: e["kind"] == "failed")
+        assert failed["id"] == "doomed"
+        kept.wait("status", lambda s: s["state"] == "failed" and s["goal_id"] == "doomed")
+        errors = [m for n, m in kept.items if n == "events" and m["kind"] == "error"]
+        assert all(e["id"] == "doomed" for e in errors)
+        kept.wait("pose", lambda p: p["t"] > failed["t"] + 1.0)  # the loop goes on stepping and publishing
+        kinds = [m["kind"] for n, m in kept.items if n == "events"]
+        assert "stopped" not in kinds
+    finally:
+        service.close()
