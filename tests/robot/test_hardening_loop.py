@@ -100,3 +100,36 @@ def test_a_failing_control_cycle_fails_the_mission_naming_its_goal_and_the_loop_
         assert "stopped" not in kinds
     finally:
         service.close()
+
+
+def _flood(service: MissionService, send: Any, count: int, seconds: float) -> tuple[float, float]:
+    """``count`` commands spread over ``seconds`` of wall time: (simulated, wall) time they took [s]."""
+    t0, wall0 = service.time, time.monotonic()
+    for i in range(count):
+        send(i)
+        time.sleep(max(wall0 + (i + 1) * seconds / count - time.monotonic(), 0.0))
+    return service.time - t0, time.monotonic() - wall0
+
+
+@pytest.mark.parametrize(("kind", "count"), [("stop", 2000), ("goal", 1000)])
+def test_a_flood_of_commands_never_advances_the_simulated_clock(tmp_path: Path, kind: str, count: int) -> None:
+    config = RobotConfig(model=sample_path(), site=tmp_path / "site.json", start_room="CORRIDOR CENTRAL")
+    service = MissionService(config)  # real time: the loop waits between its cycles
+    kept = Kept()
+    service.attach(kept)
+    service.start()
+    rooms = ("BUREAU 101", "SALLE 103")
+    try:
+        kept.wait("pose", lambda p: True)
+        if kind == "stop":
+            sim, wall = _flood(service, lambda i: service.stop({"v": 1, "id": i}), count, 1.0)
+        else:
+            sim, wall = _flood(service, lambda i: service.goal({"v": 1, "id": i, "to": rooms[i % 2]}), count, 1.0)
+        assert sim <= 1.5 * wall + 0.5, f"{count} {kind}s: the simulated clock ran {sim:.1f} s in {wall:.1f} s"
+        after = service.time
+        kept.wait("pose", lambda p: p["t"] > after, timeout=3.0)  # no blackout after the flood
+        acks = [m for n, m in kept.items if n == "events" and m["command"] == kind and m["kind"] == "ack"]
+        assert len(acks) == count  # every command answered, in order
+        assert [a["id"] for a in acks] == list(range(count))
+    finally:
+        service.close()
