@@ -38,8 +38,8 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.protocol.errors import MessageError
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
-from birs_core.robot.errors import CommandError, RobotConfigError, excerpt
-from birs_core.robot.service import MissionService
+from birs_core.robot.errors import CommandError, RobotConfigError, clip, excerpt
+from birs_core.robot.service import MAX_MESSAGE, MissionService
 
 __all__ = ["MAX_ID", "MAX_PAYLOAD", "RobotNode", "main", "zenoh_config"]
 
@@ -251,7 +251,7 @@ def _raw(payload: bytes) -> object:
 
 
 def _reply_err(query: zenoh.Query, error: str, field: str) -> None:
-    reply: msg.ErrorReply = {"v": msg.VERSION, "error": error, "field": field}
+    reply: msg.ErrorReply = {"v": msg.VERSION, "error": clip(error, MAX_MESSAGE), "field": clip(field, MAX_ID)}
     query.reply_err(msg.encode(reply))
 
 

@@ -16,7 +16,7 @@ import zenoh
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from tests.gui.processes import free_port
-from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, running_robot
+from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, query, running_robot
 
 RID = "t-hard"
 START = "CORRIDOR CENTRAL"
@@ -140,3 +140,15 @@ def test_twenty_ten_megabyte_goals_keep_memory_bounded_and_every_answer(robot: R
     refused = [e for e in robot.events.messages[e0:] if e["kind"] == "error" and "payload" in e["message"]]
     assert len(refused) == 20
     assert robot.rss() - before < 150 * 1024 * 1024
+
+
+def test_oversized_plan_queries_get_short_error_replies(robot: Robot) -> None:
+    for payload in (
+        {"v": 1, "from": START, "to": "D" * 100_000},  # beyond the payload cap
+        {"v": 1, "from": START, "to": "D" * 50_000},  # within it, beyond a room name's
+        {"v": 1, "from": START, "to": ["D" * 1000] * 50},  # a wrong type, quoted by the schema
+    ):
+        reply = query(robot.session, keys.plan(RID), payload)
+        assert reply.err is not None
+        assert len(reply.err.payload) < MAX_EVENT
+        assert msg.decode(reply.err.payload.to_bytes(), msg.ErrorReply)["error"]
