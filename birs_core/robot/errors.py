@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 from birs_core.errors import BirsError
+from birs_core.excerpt import EXCERPT_CHARS as EXCERPT
+from birs_core.excerpt import excerpt
+from birs_core.excerpt import shorten as clip  # an event or a reply never grows with its input
 
-__all__ = ["CommandError", "RobotConfigError", "RobotError"]
+__all__ = ["EXCERPT", "CommandError", "RobotConfigError", "RobotError", "clip", "excerpt"]
 
 
 class RobotError(BirsError):
