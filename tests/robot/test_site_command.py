@@ -90,7 +90,7 @@ def test_cmd_site_refuses_a_future_scan_date_as_birs_site_set_does(robot: Robot)
             b'{"v": 1, "id": "std", "x": 1, "y": 1, "yaw": 0, "std": [1e300, 1, 1]}',
             "std.0",
         ),
-        ("goal", "huge", msg.encode({"v": 1, "id": "huge", "to": "x" * 10_000_000}), ""),
+        # a 10 MB payload is refused unread, so its error cannot carry its id: test_hardening_commands.py
     ],
 )
 def test_hostile_commands_are_refused_naming_the_field_in_a_short_message(
