@@ -13,7 +13,9 @@ time stamp and there is no IfcOwnerHistory (optional in IFC4), so no clock reach
 Two writes with the same ifcopenshell version are byte-for-byte identical. Change the building
 and you must bump :data:`SAMPLE_FILE_NAME` so stale caches are not reused.
 
-Coordinates are the doc's: x east, y north, metres [m], storey at elevation 0 m.
+Coordinates are the doc's: x east, y north, metres [m], the ground storey at elevation 0 m. Above
+its east wing, a first storey (an office and a corridor) is reached by a lift and a ramp that both
+land in CORRIDOR EST; the ground storey is the paper's field test, unchanged.
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ __all__ = [
     "write_sample_building",
 ]
 
-SAMPLE_FILE_NAME = "sample-building-v1.ifc"
+SAMPLE_FILE_NAME = "sample-building-v2.ifc"
 """Name of the cached sample; the version suffix changes whenever the building does."""
 
 GUID_NAMESPACE = uuid.UUID("6f1d2a4e-8c1b-5e0f-9a57-b1a5c0de0001")
@@ -69,6 +71,8 @@ _STOREY_ELEVATION = 0.0  # [m]
 _WALL_HEIGHT = 3.0  # [m]
 _EXTERIOR_THICKNESS = 0.30  # [m]
 _INTERIOR_THICKNESS = 0.15  # [m]
+_UPPER_STOREY_NAME = "1er étage"
+_UPPER_ELEVATION = 3.0  # [m]
 _CONCRETE = "Béton"
 _PLASTERBOARD = "Plaque de plâtre BA13"
 _GLASS = "Verre"
@@ -170,6 +174,41 @@ _DOORS = (
     _DoorSpec("D-107b", "P-X28S", (28.0, 5.0), _EAST, "SINGLE_SWING_RIGHT"),
 )
 
+# The first storey, above CORRIDOR EST: a corridor north of the office 201, one door between them.
+_UPPER_SPACES = (
+    _SpaceSpec("C11", "COULOIR ETAGE", (28.15, 39.85), (12.075, 23.85)),
+    _SpaceSpec("201", "BUREAU 201", (28.15, 39.85), (0.15, 11.925)),
+)
+_UPPER_WALLS = (
+    _WallSpec("E1-S", "Façade sud étage", (27.85, 0.0), (40.15, 0.0), exterior=True),
+    _WallSpec("E1-N", "Façade nord étage", (27.85, 24.0), (40.15, 24.0), exterior=True),
+    _WallSpec("E1-W", "Façade ouest étage", (28.0, 0.15), (28.0, 23.85), exterior=True),
+    _WallSpec("E1-E", "Façade est étage", (40.0, 0.15), (40.0, 23.85), exterior=True),
+    _WallSpec("E1-Y12", "Cloison y=12 étage", (28.15, 12.0), (39.85, 12.0), exterior=False),
+)
+_UPPER_DOORS = (_DoorSpec("D-201", "E1-Y12", (34.0, 12.0), _SOUTH, "SINGLE_SWING_LEFT"),)
+
+
+@dataclass(frozen=True, slots=True)
+class _VerticalSpec:
+    """A lift or ramp between the storeys: a box over its plan footprint and height range."""
+
+    key: str
+    ifc_class: str  # IfcTransportElement | IfcRamp
+    name: str
+    predefined_type: str
+    x: _Vec2  # [m]
+    y: _Vec2  # [m]
+    z: _Vec2  # bottom and top [m]
+
+
+# Both start in CORRIDOR EST; the lift reaches COULOIR ETAGE, the ramp BUREAU 201. Neither blocks the ground floor's map
+# (only walls, curtain-wall parts and columns do).
+_VERTICALS = (
+    _VerticalSpec("lift/A", "IfcTransportElement", "Ascenseur A", "ELEVATOR", (37.6, 39.6), (21.0, 23.6), (0.0, 6.0)),
+    _VerticalSpec("ramp/R", "IfcRamp", "Rampe R", "STRAIGHT_RUN_RAMP", (30.0, 31.5), (1.0, 9.0), (0.0, 3.0)),
+)
+
 # The curtain wall: its inner face is the façade's inner face (y = 23.85), 0.30 m deep like the
 # concrete; aluminium mullions bound ten equal bays, each with a bottom and a top transom and a
 # glass plate on the wall's mid-plane.
@@ -253,6 +292,8 @@ def build_sample_model() -> ifcopenshell.file:
     walls = _add_walls(model, body, axis, storey)
     _add_doors(model, body, storey, walls)
     _add_curtain_wall(model, body, storey)
+    _add_upper_storey(model, body, axis, building)
+    _add_verticals(model, body, storey)
 
     _sort_unordered_sets(model)
     _fix_derived_global_ids(model)
@@ -341,16 +382,20 @@ def _box(
 
 
 def _add_spaces(
-    model: ifcopenshell.file, body: ifcopenshell.entity_instance, storey: ifcopenshell.entity_instance
+    model: ifcopenshell.file,
+    body: ifcopenshell.entity_instance,
+    storey: ifcopenshell.entity_instance,
+    specs: tuple[_SpaceSpec, ...] = _SPACES,
+    elevation: float = _STOREY_ELEVATION,
 ) -> None:
-    """The eleven rooms, aggregated under the storey, each with its floor area and body."""
-    for spec in _SPACES:
+    """The rooms of one storey, aggregated under it, each with its floor area and body."""
+    for spec in specs:
         space = _create(model, "IfcSpace", f"space/{spec.name}", spec.name, "SPACE")
         space.LongName = spec.long_name
         space.CompositionType = "ELEMENT"
         ifcopenshell.api.aggregate.assign_object(model, products=[space], relating_object=storey)
         ifcopenshell.api.geometry.edit_object_placement(
-            model, product=space, matrix=_frame((spec.x[0], spec.y[0]), (1.0, 0.0), _STOREY_ELEVATION)
+            model, product=space, matrix=_frame((spec.x[0], spec.y[0]), (1.0, 0.0), elevation)
         )
         size = (spec.x[1] - spec.x[0], spec.y[1] - spec.y[0], _WALL_HEIGHT)
         ifcopenshell.api.geometry.assign_representation(
@@ -392,19 +437,35 @@ def _wall_type(
     return wall_type
 
 
+def _wall_types(model: ifcopenshell.file) -> dict[bool, ifcopenshell.entity_instance]:
+    """The exterior (True) and interior wall types, made on the first call and found after."""
+    made = {str(t.GlobalId): t for t in model.by_type("IfcWallType")}
+    specs = (
+        (True, "exterior", "Béton 300", "SOLIDWALL", _CONCRETE, _EXTERIOR_THICKNESS),
+        (False, "interior", "BA13 150", "PARTITIONING", _PLASTERBOARD, _INTERIOR_THICKNESS),
+    )
+    return {
+        exterior: made.get(sample_global_id(f"type/{key}"))
+        or _wall_type(model, key, name, kind, material, thickness)
+        for exterior, key, name, kind, material, thickness in specs
+    }
+
+
 def _add_walls(
     model: ifcopenshell.file,
     body: ifcopenshell.entity_instance,
     axis: ifcopenshell.entity_instance,
     storey: ifcopenshell.entity_instance,
+    specs: tuple[_WallSpec, ...] = _WALLS,
+    elevation: float = _STOREY_ELEVATION,
 ) -> dict[str, ifcopenshell.entity_instance]:
-    """Façades and partitions with axis, body and layer-set usage; returned by key."""
-    types = {
-        True: _wall_type(model, "exterior", "Béton 300", "SOLIDWALL", _CONCRETE, _EXTERIOR_THICKNESS),
-        False: _wall_type(model, "interior", "BA13 150", "PARTITIONING", _PLASTERBOARD, _INTERIOR_THICKNESS),
-    }
+    """Façades and partitions with axis, body and layer-set usage; returned by key.
+
+    The wall types are made on the first call and shared by the later storeys' walls.
+    """
+    types = _wall_types(model)
     walls: dict[str, ifcopenshell.entity_instance] = {}
-    for spec in _WALLS:
+    for spec in specs:
         start, end = np.asarray(spec.start), np.asarray(spec.end)
         length = round(float(np.linalg.norm(end - start)), 9)  # [m]
         direction = (end - start) / length
@@ -419,7 +480,9 @@ def _add_walls(
         assert isinstance(usage, ifcopenshell.entity_instance)
         usage.RelatingMaterial.OffsetFromReferenceLine = -spec.thickness / 2
         ifcopenshell.api.geometry.edit_object_placement(
-            model, product=wall, matrix=_frame(spec.start, (float(direction[0]), float(direction[1])))
+            model,
+            product=wall,
+            matrix=_frame(spec.start, (float(direction[0]), float(direction[1])), elevation),
         )
         ifcopenshell.api.geometry.assign_representation(
             model,
@@ -451,15 +514,18 @@ def _add_doors(
     body: ifcopenshell.entity_instance,
     storey: ifcopenshell.entity_instance,
     walls: dict[str, ifcopenshell.entity_instance],
+    specs: tuple[_DoorSpec, ...] = _DOORS,
+    wall_specs_all: tuple[_WallSpec, ...] = _WALLS,
+    elevation: float = _STOREY_ELEVATION,
 ) -> None:
     """Each door fills an opening that voids its wall; the placement's +Y is the swing side.
 
     The door frame's origin is the opening's corner on the pull face, x along the wall so that
     (x, y=swing, z) is right-handed; lining spans the wall, the leaf is flush with the push face.
     """
-    wall_specs = {spec.key: spec for spec in _WALLS}
+    wall_specs = {spec.key: spec for spec in wall_specs_all}
     clearance = 0.05  # the opening overshoots both wall faces so the boolean is clean [m]
-    for spec in _DOORS:
+    for spec in specs:
         thickness = wall_specs[spec.wall].thickness
         normal = np.asarray(spec.swing)
         x_axis = (float(normal[1]), float(-normal[0]))
@@ -470,7 +536,7 @@ def _add_doors(
         )
         ifcopenshell.api.feature.add_feature(model, feature=opening, element=walls[spec.wall])
         ifcopenshell.api.geometry.edit_object_placement(
-            model, product=opening, matrix=_frame((float(corner[0]), float(corner[1])), x_axis)
+            model, product=opening, matrix=_frame((float(corner[0]), float(corner[1])), x_axis, elevation)
         )
         ifcopenshell.api.geometry.assign_representation(
             model,
@@ -490,7 +556,7 @@ def _add_doors(
         ifcopenshell.api.spatial.assign_container(model, products=[door], relating_structure=storey)
         ifcopenshell.api.feature.add_filling(model, opening=opening, element=door)
         ifcopenshell.api.geometry.edit_object_placement(
-            model, product=door, matrix=_frame((float(corner[0]), float(corner[1])), x_axis)
+            model, product=door, matrix=_frame((float(corner[0]), float(corner[1])), x_axis, elevation)
         )
         representation = ifcopenshell.api.geometry.add_door_representation(
             model,
@@ -508,6 +574,40 @@ def _add_doors(
         )
         assert representation is not None
         ifcopenshell.api.geometry.assign_representation(model, product=door, representation=representation)
+
+
+def _add_upper_storey(
+    model: ifcopenshell.file,
+    body: ifcopenshell.entity_instance,
+    axis: ifcopenshell.entity_instance,
+    building: ifcopenshell.entity_instance,
+) -> None:
+    """The first storey above CORRIDOR EST: its rooms, walls and door, at its elevation."""
+    storey = _create(model, "IfcBuildingStorey", "storey/1", _UPPER_STOREY_NAME)
+    storey.Elevation = _UPPER_ELEVATION
+    ifcopenshell.api.aggregate.assign_object(model, products=[storey], relating_object=building)
+    ifcopenshell.api.geometry.edit_object_placement(
+        model, product=storey, matrix=_frame((0.0, 0.0), (1.0, 0.0), _UPPER_ELEVATION)
+    )
+    _add_spaces(model, body, storey, _UPPER_SPACES, _UPPER_ELEVATION)
+    walls = _add_walls(model, body, axis, storey, _UPPER_WALLS, _UPPER_ELEVATION)
+    _add_doors(model, body, storey, walls, _UPPER_DOORS, _UPPER_WALLS, _UPPER_ELEVATION)
+
+
+def _add_verticals(
+    model: ifcopenshell.file, body: ifcopenshell.entity_instance, storey: ifcopenshell.entity_instance
+) -> None:
+    """The lift and the ramp, contained in the ground storey and reaching the first."""
+    for spec in _VERTICALS:
+        element = _create(model, spec.ifc_class, spec.key, spec.name, spec.predefined_type)
+        ifcopenshell.api.spatial.assign_container(model, products=[element], relating_structure=storey)
+        ifcopenshell.api.geometry.edit_object_placement(
+            model, product=element, matrix=_frame((spec.x[0], spec.y[0]), (1.0, 0.0), spec.z[0])
+        )
+        size = (spec.x[1] - spec.x[0], spec.y[1] - spec.y[0], spec.z[1] - spec.z[0])
+        ifcopenshell.api.geometry.assign_representation(
+            model, product=element, representation=_box(model, body, size)
+        )
 
 
 def _add_curtain_wall(

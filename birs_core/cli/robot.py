@@ -182,8 +182,31 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="store_false",
         help="do not date the rooms a mission passes through as scanned (default: they are)",
     )
+    parser.add_argument(
+        "--lift-delay",
+        type=parse_lift_delay,
+        default=None,
+        metavar="SECONDS",
+        help="sim drive: carry the robot to the next storey by itself after this much simulated "
+        "time at a lift or ramp (default: wait for cmd/lift_done)",
+    )
     add_ros_arguments(parser)
     parser.set_defaults(func=run)
+
+
+def parse_lift_delay(text: str) -> float:
+    """A number of seconds >= 0, for argparse.
+
+    >>> parse_lift_delay("2.5")
+    2.5
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds >= 0")
+    return value
 
 
 def config_from_args(args: argparse.Namespace) -> RobotConfig:
@@ -203,6 +226,7 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
         record_scans=args.record_scans,
         drive=args.drive,
         ros2=ros2_config_from_args(args),
+        lift_delay=args.lift_delay,
     )
 
 

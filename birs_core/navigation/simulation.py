@@ -349,6 +349,22 @@ class SimulatedRobot:
         self.robot.teleport(np.asarray(pose, dtype=np.float64))
         self.odom.reset_truth(self.robot.pose)
 
+    def change_storey(
+        self, grid: OccupancyGrid, pose: npt.ArrayLike, obstacles: tuple[Obstacle, ...] = ()
+    ) -> None:
+        """Carry the robot onto another storey's ``grid`` at ``pose`` ``(3,)``: a lift ride.
+
+        The world becomes that storey's; the clock runs on and the odometry, like a real one,
+        knows nothing of the ride (the navigation restarts its localisation at the lift exit).
+        """
+        world = make_world(grid, obstacles)
+        robot = Jackal(np.asarray(pose, dtype=np.float64), self.config.jackal)
+        if robot.collides(world):
+            x, y, _ = robot.pose
+            raise NavigationError(f"the lift exit ({x:.2f}, {y:.2f}) m is inside an obstacle")
+        self.grid, self.world = grid, world
+        self.teleport(pose)
+
     def navigator(
         self, rng: np.random.Generator, *, rooms: RoomMap | None = None, pose: npt.ArrayLike | None = None
     ) -> Navigator:

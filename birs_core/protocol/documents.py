@@ -6,9 +6,9 @@ that a reader needs no planner to know their fields. (No ``from __future__ impor
 ``protocol.messages`` extends these classes and reads their keys at run time.)
 """
 
-from typing import TypedDict
+from typing import NotRequired, TypedDict
 
-__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "WallJson", "WarningJson"]
+__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "StoreyChangeJson", "WallJson", "WarningJson"]
 
 
 class HyperEdgeJson(TypedDict):
@@ -29,8 +29,24 @@ class WarningJson(TypedDict):
     rooms: list[str]  # display names
 
 
+class StoreyChangeJson(TypedDict):
+    """Where a path changes storey, and what the supervisor is asked."""
+
+    step: int  # index into the path's hyperedges
+    vertical_id: str
+    vertical_name: str
+    kind: str  # lift | ramp
+    from_storey: str | None
+    to_storey: str | None
+    from_storey_name: str
+    to_storey_name: str
+    enter: list[float]  # [x, y] [m]: the lift door on the storey left
+    leave: list[float]  # [x, y] [m]: where the robot gets off
+    message: str  # "take the robot to Erdgeschoss by lift A"
+
+
 class PathJson(TypedDict):
-    """One path of a plan."""
+    """One path of a plan; ``storey_changes`` only when it changes storey."""
 
     rooms: list[str]  # display names
     room_ids: list[str]  # GlobalIds
@@ -39,6 +55,7 @@ class PathJson(TypedDict):
     total_weight: float
     breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
     warning: WarningJson
+    storey_changes: NotRequired[list[StoreyChangeJson]]  # the lifts and ramps taken, in order
 
 
 class PlanJson(PathJson):

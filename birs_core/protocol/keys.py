@@ -121,7 +121,7 @@ def cmd_any(robot_id: str) -> str:
     return _key(robot_id, "cmd", "*")
 
 
-COMMANDS = ("goal", "stop", "weights", "site", "initialpose")
+COMMANDS = ("goal", "stop", "weights", "site", "initialpose", "lift_done")
 
 
 # publications

@@ -34,7 +34,7 @@ import jsonschema
 import referencing
 from referencing.jsonschema import DRAFT202012
 
-from birs_core.protocol.documents import NodeJson, PlanJson
+from birs_core.protocol.documents import NodeJson, PlanJson, StoreyChangeJson
 from birs_core.protocol.errors import MessageError
 from birs_core.protocol.weights import WeightsJson, weights_config, weights_json
 
@@ -51,6 +51,7 @@ __all__ = [
     "EventKind",
     "GoalCommand",
     "InitialPoseCommand",
+    "LiftDoneCommand",
     "MapReply",
     "PassageJson",
     "PathMessage",
@@ -64,6 +65,7 @@ __all__ = [
     "SiteCommand",
     "Status",
     "StopCommand",
+    "StoreyChangeJson",
     "StoreyJson",
     "VerticalJson",
     "WeightsCommand",
@@ -87,8 +89,9 @@ SCHEMA_BASE = "https://birs.invalid/protocol/v1/"
 CommandId = str | int
 """The optional ``id`` of a command, echoed in the events that acknowledge it."""
 
-STATES = ("idle", "planning", "moving", "blocked", "arrived", "failed", "stopped")
-"""The robot's ``status.state`` values (the mission executor's states)."""
+STATES = ("idle", "planning", "moving", "blocked", "arrived", "failed", "stopped", "waiting_lift")
+"""The robot's ``status.state`` values (the mission executor's states, and ``waiting_lift``: at a lift
+or ramp between two legs of a mission across storeys, until ``cmd/lift_done``)."""
 
 EventKind = Literal[
     "ack",
@@ -101,12 +104,16 @@ EventKind = Literal[
     "emergency_stop",
     "hazard_warning",
     "scanned",
+    "waiting_lift",
+    "storey_changed",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
 happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replanned``,
 ``emergency_stop``, ``hazard_warning``), and ``scanned`` when a mission's end has dated the rooms it
-collected data in (already saved to the site-status file)."""
+collected data in (already saved to the site-status file); on a mission across storeys
+``waiting_lift`` when the robot waits at a lift or ramp for the supervisor and ``storey_changed``
+when it is on the next storey (``cmd/lift_done``, or the simulation's own delay)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------
@@ -254,6 +261,13 @@ class StopCommand(TypedDict):
     id: NotRequired[CommandId]
 
 
+class LiftDoneCommand(TypedDict):
+    """``birs/<id>/cmd/lift_done``: the supervisor has taken the robot to the storey it waits for."""
+
+    v: int
+    id: NotRequired[CommandId]
+
+
 class WeightsCommand(TypedDict):
     """``birs/<id>/cmd/weights``: replace the weights in force (missing keys: the defaults)."""
 
@@ -309,6 +323,7 @@ class Pose(TypedDict):
     estimate: PoseEstimate
     truth: Pose2  # the simulator's ground truth
     room: str | None  # display name of the room the estimate is in
+    storey: NotRequired[str | None]  # GlobalId of the storey the robot is on
 
 
 class Status(TypedDict):
@@ -324,6 +339,9 @@ class Status(TypedDict):
     goal_id: CommandId | None  # the id of the goal command
     warning: str  # the planner's warning on the path, "" for none
     message: str
+    storey: NotRequired[str | None]  # GlobalId of the storey the robot is on: the map to show
+    storey_name: NotRequired[str]
+    lift: NotRequired[StoreyChangeJson | None]  # waiting_lift: the storey change awaited
 
 
 class PathMessage(TypedDict):
@@ -370,6 +388,7 @@ MESSAGES: dict[str, type[Any]] = {
     "cmd_weights": WeightsCommand,
     "cmd_site": SiteCommand,
     "cmd_initialpose": InitialPoseCommand,
+    "cmd_lift_done": LiftDoneCommand,
     "pose": Pose,
     "status": Status,
     "path": PathMessage,

@@ -146,9 +146,12 @@ class RobotConfig:
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
     drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics (robot.service.DRIVES)
     ros2: Ros2Config = field(default_factory=Ros2Config)
+    lift_delay: float | None = None  # sim drive: waiting_lift ends by itself after this [s] drive clock; None: cmd/lift_done only
 
     def __post_init__(self) -> None:
         check_robot_id(self.robot_id)
+        if self.lift_delay is not None and not (math.isfinite(self.lift_delay) and self.lift_delay >= 0.0):
+            raise RobotConfigError(f"RobotConfig.lift_delay must be a finite number >= 0, got {self.lift_delay!r}")
         for name in (
             "speed",
             "pose_rate",

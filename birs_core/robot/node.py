@@ -141,6 +141,8 @@ class RobotNode:
             "weights": lambda p: s.set_weights(msg.decode(p, msg.WeightsCommand)),
             "site": lambda p: s.set_site(msg.decode(p, msg.SiteCommand)),
             "initialpose": lambda p: s.initial_pose(msg.decode(p, msg.InitialPoseCommand)),
+            # missions across storeys (robot/lift.py)
+            "lift_done": lambda p: s.lift_done(msg.decode(p, msg.LiftDoneCommand)),
         }
 
     # -- queryables (Zenoh's threads) -------------------------------------------------------------

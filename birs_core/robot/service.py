@@ -72,9 +72,10 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.config import RobotConfig, require_ros2
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
+from birs_core.robot.lift import LiftWait, StoreyLeg, lift_message, storey_legs
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
-from birs_core.topology.export import hypergraph_to_json, plan_to_json
+from birs_core.topology.export import hypergraph_to_json, plan_to_json, storey_change_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
@@ -254,7 +255,12 @@ class _InitialPose:
     command_id: msg.CommandId | None
 
 
-_Command = _Goal | _Stop | _InitialPose
+@dataclass(frozen=True, slots=True)
+class _LiftDone:
+    command_id: msg.CommandId | None
+
+
+_Command = _Goal | _Stop | _InitialPose | _LiftDone
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
 
@@ -331,6 +337,10 @@ class MissionService:
         self._replans = 0
         self._cycles = 0
         self._eager = False  # a command was just applied: run the next cycle without waiting
+        # missions across storeys (robot/lift.py): the legs still to drive, the lift waited at
+        self._legs: list[StoreyLeg] = []
+        self._lift: LiftWait | None = None
+        self._rides = 0  # storey changes so far: seeds each new storey's filter
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -394,6 +404,7 @@ class MissionService:
     def cycle(self) -> StepResult:
         """One control cycle: apply the queued commands, read the drive, command it, publish."""
         self._apply()
+        self._lift_tick()
         result = self._nav.cycle(self._drive)
         self._cycles += 1
         self._publish_step(result)
@@ -408,19 +419,22 @@ class MissionService:
                 return
             self._eager = True
             if isinstance(command, _Stop):
+                self._lift_cancel()
                 self._nav.stop()
                 self._drive.stop()
                 self._event("ack", "stopped", command_id=command.command_id, command="stop")
             elif isinstance(command, _InitialPose):
                 self._nav.set_pose(command.pose, command.std)
                 self._event("ack", "pose estimate set", command_id=command.command_id, command="initialpose")
+            elif isinstance(command, _LiftDone):
+                self._lift_done(command.command_id)
             else:
                 self._start_mission(command)
 
     def _start_mission(self, goal: _Goal) -> None:
         """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
-        replaced = self._goal is not None and not self._nav.executor.done
-        self._nav.start(goal.plan.best.waypoints)
+        replaced = self._goal is not None and (not self._nav.executor.done or self._lift is not None)
+        self._nav.start(self._lift_legs(goal))
         self._goal = goal
         self._path_due = True
         self._replans = 0
@@ -440,6 +454,8 @@ class MissionService:
     def _end_mission(self, state: MissionState) -> None:
         """The one place a mission ends (loop thread, once per mission): announce it, date the rooms scanned."""
         goal_id = None if self._goal is None else self._goal.command_id
+        if state == MissionState.ARRIVED and self._lift_begin(goal_id):
+            return  # at a lift or ramp: the mission goes on on the next storey
         self._event(_ENDS[state], self._nav.executor.message, command_id=goal_id, room=self._room_name())
         self._record_scans(goal_id)
 
@@ -528,6 +544,7 @@ class MissionService:
             },
             "truth": {"x": float(r.truth[0]), "y": float(r.truth[1]), "yaw": float(r.truth[2])},
             "room": self._room_name(),
+            "storey": self.storey,
         }
 
     def _publish_scan(self, r: StepResult) -> None:
@@ -543,7 +560,16 @@ class MissionService:
         status = self._nav.status()
         goal = self._goal
         warning = goal.plan.best.warning.message if goal is not None and goal.plan.best.warning.active else ""
-        key = (status.state, status.leg, status.legs, self._room, None if goal is None else id(goal), warning)
+        key = (
+            status.state,
+            status.leg,
+            status.legs,
+            self._room,
+            None if goal is None else id(goal),
+            warning,
+            self.storey,
+            self._lift,
+        )
         now = self._clock()
         if not force and key == self._last_status and now - self._last_status_wall < self.config.status_period:
             return
@@ -561,6 +587,7 @@ class MissionService:
             "warning": warning,
             "message": status.message,
         }
+        self._lift_status(message)
         self._publish("status", message)
 
     def _path_message(self, goal: _Goal) -> msg.PathMessage:
@@ -625,7 +652,7 @@ class MissionService:
         except TopologyError as exc:
             raise CommandError(str(exc), "to") from exc
         off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
-        if off:
+        if off and not result.best.storey_changes:
             raise CommandError(
                 f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
                 "to",
@@ -680,6 +707,10 @@ class MissionService:
             command="site",
             room=space.display_name,
         )
+
+    def lift_done(self, command: msg.LiftDoneCommand) -> None:
+        """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
+        self._queue(_LiftDone(command.get("id")))
 
     def _queue(self, command: _Command) -> None:
         self._commands.put(command)
@@ -751,6 +782,100 @@ class MissionService:
             "vertical_connections": [vertical_json(v) for v in b.verticals],  # type: ignore[misc]
             "warnings": list(b.warnings),
         }
+
+    # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
+
+    def _lift_legs(self, goal: _Goal) -> tuple[tuple[float, float], ...]:
+        """The first leg's waypoints of ``goal``; the later legs wait in ``_legs``."""
+        legs = storey_legs(goal.plan.best)
+        self._legs, self._lift = list(legs[1:]), None
+        return legs[0].waypoints
+
+    def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
+        """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
+        if not self._legs:
+            return False
+        change = self._legs[0].arrive_by
+        assert change is not None
+        self._record_scans(goal_id)  # this storey's rooms; the navigator is replaced on the next
+        self._lift = LiftWait(change, self.time)
+        self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
+        self._publish_status(force=True)
+        return True
+
+    def _lift_tick(self) -> None:
+        """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
+        delay = self.config.lift_delay
+        wait = self._lift
+        if wait is None or delay is None or not isinstance(self._drive, SimulatedRobot):
+            return
+        if self.time - wait.since >= delay:
+            self._lift_done(None)
+
+    def _lift_done(self, command_id: msg.CommandId | None) -> None:
+        """The robot is on the next storey: its map, rooms and AMCL (at the lift exit), then the next leg."""
+        wait = self._lift
+        if wait is None:
+            self._event(
+                "error", "the robot is not waiting at a lift", command_id=command_id, command="lift_done"
+            )
+            return
+        leg = self._legs.pop(0)
+        storey = leg.storey
+        if storey is None or storey not in self.grids:
+            self._lift, self._legs = None, []
+            goal_id = None if self._goal is None else self._goal.command_id
+            self._event(
+                "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
+            )
+            return
+        grid = self.grids[storey]
+        spaces = self.building.spaces_on(storey)
+        rooms = label_rooms(
+            grid, [s.global_id for s in spaces], [s.display_name for s in spaces], [s.footprint for s in spaces]
+        )
+        leave = wait.change.leave
+        pose = (float(leave[0]), float(leave[1]), float(self._estimate[2]))
+        if isinstance(self._drive, SimulatedRobot):
+            self._drive.change_storey(grid, pose)
+        odometry = self._drive.read().odometry
+        self._rides += 1
+        rng = np.random.default_rng([self.config.seed, self._rides])
+        self._nav = Navigator(grid, pose, rng, rooms=rooms, config=self._nav.config, odometry=odometry)
+        self.storey, self.grid, self.rooms, self._room_spaces = storey, grid, rooms, spaces
+        self._estimate = pose
+        self._room = self._nav.room_at(np.asarray(pose[:2]))
+        self._lift = None
+        self._last_state = MissionState.IDLE
+        self._nav.start(leg.waypoints)
+        self._path_due = True
+        goal_id = None if self._goal is None else self._goal.command_id
+        self._event(
+            "storey_changed",
+            f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
+            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
+            command_id=goal_id if command_id is None else command_id,
+            command=None if command_id is None else "lift_done",
+            room=self._room_name(),
+        )
+
+    def _lift_cancel(self) -> None:
+        """A stop while waiting at a lift ends the mission there."""
+        if self._lift is None:
+            return
+        self._lift, self._legs = None, []
+        goal_id = None if self._goal is None else self._goal.command_id
+        self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
+
+    def _lift_status(self, message: msg.Status) -> None:
+        """Add the storey keys to a status, and ``waiting_lift`` over the executor's state while waiting."""
+        message["storey"] = self.storey
+        message["storey_name"] = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
+        message["lift"] = None
+        if self._lift is not None:
+            message["state"] = "waiting_lift"
+            message["message"] = lift_message(self._lift.change)
+            message["lift"] = storey_change_to_json(self._lift.change)
 
     # -- the building and its weights -------------------------------------------------------------
 

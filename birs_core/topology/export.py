@@ -12,7 +12,15 @@ from typing import TypedDict
 
 import networkx as nx
 
-from birs_core.protocol.documents import HyperEdgeJson, NodeJson, PathJson, PlanJson, WallJson, WarningJson
+from birs_core.protocol.documents import (
+    HyperEdgeJson,
+    NodeJson,
+    PathJson,
+    PlanJson,
+    StoreyChangeJson,
+    WallJson,
+    WarningJson,
+)
 from birs_core.topology.hypergraph import HyperEdge, Hypergraph
 from birs_core.topology.planner import Plan, SemanticPath, StoreyChange
 from birs_core.topology.weights import Weights
@@ -32,22 +40,6 @@ __all__ = [
     "storey_change_to_json",
     "to_networkx",
 ]
-
-
-class StoreyChangeJson(TypedDict):
-    """Where a path changes storey, and what the supervisor is asked."""
-
-    step: int  # index into the path's hyperedges
-    vertical_id: str
-    vertical_name: str
-    kind: str  # lift | ramp
-    from_storey: str | None
-    to_storey: str | None
-    from_storey_name: str
-    to_storey_name: str
-    enter: list[float]  # [x, y] [m]: the lift door on the storey left
-    leave: list[float]  # [x, y] [m]: where the robot gets off
-    message: str  # "take the robot to Erdgeschoss by lift A"
 
 
 class ArcJson(TypedDict):
@@ -80,8 +72,8 @@ def _edge_json(edge: HyperEdge) -> HyperEdgeJson:
 
 
 def path_to_json(path: SemanticPath) -> PathJson:
-    """The JSON document of one path."""
-    return {
+    """The JSON document of one path; ``storey_changes`` only when it changes storey."""
+    document: PathJson = {
         "rooms": [r.display_name for r in path.rooms],
         "room_ids": [r.global_id for r in path.rooms],
         "hyperedges": [_edge_json(e) for e in path.hyperedges],
@@ -94,6 +86,9 @@ def path_to_json(path: SemanticPath) -> PathJson:
             "rooms": list(path.warning.rooms),
         },
     }
+    if path.storey_changes:
+        document["storey_changes"] = [storey_change_to_json(c) for c in path.storey_changes]
+    return document
 
 
 def storey_change_to_json(change: StoreyChange) -> StoreyChangeJson:

@@ -30,7 +30,7 @@ def test_the_sample_cached_for_every_checkout_keeps_its_site_file_in_this_checko
     monkeypatch.setenv("HOME", str(tmp_path))
     cache = tmp_path / ".cache" / "birs"
     cache.mkdir(parents=True)
-    model = cache / "sample-building-v1.ifc"
+    model = cache / "sample-building-v2.ifc"
     model.write_text("", encoding="utf-8")
     site = default_site_path(model)
     assert site == REPO / ".birs" / "sample-building-v1.site.json"
