@@ -17,6 +17,7 @@ from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 from birs_gui.views.attributes import AttributePanel
 from birs_gui.views.header import Header
+from birs_gui.views.lift import LiftActions, LiftPanel
 from birs_gui.views.map_view import MapView
 from birs_gui.views.status import StatusLine
 from birs_gui.views.summary import PathSummary
@@ -57,6 +58,8 @@ CSS = """
 .birs-site-saved, .birs-weights-saved { color: #2ca02c; font-weight: bold; }
 .birs-site-error, .birs-weights-error { color: #d62728; }
 .birs-map { background: #ffffff; }
+.birs-lift { align-items: center; background: #fff4d6; padding: 4px 8px; }
+.birs-lift-text { font-weight: bold; margin-right: 8px; }
 </style>
 """
 
@@ -80,8 +83,11 @@ class App:
         self.weights = WeightEditor(state, actions)
         self.summary = PathSummary(state, actions, (style.path, *style.alternatives))
         self.status = StatusLine(state)
+        # missions across storeys: the Robot is on <storey> button, when the actions can send it
+        self.lift = LiftPanel(state, actions) if isinstance(actions, LiftActions) else None
+        lift = [] if self.lift is None else [self.lift.widget]
         centre = w.VBox(
-            [self.map.widget, self.summary.widget, self.status.widget],
+            [self.map.widget, *lift, self.summary.widget, self.status.widget],
             layout=w.Layout(flex="1 1 auto", min_width="440px"),
         )
         body = w.HBox(

@@ -30,6 +30,7 @@ from birs_core.protocol.messages import (
     ErrorReply,
     Event,
     GoalCommand,
+    LiftDoneCommand,
     MapReply,
     PathMessage,
     PlanQuery,
@@ -345,6 +346,13 @@ class RobotClient:
         command: GoalCommand = {"v": VERSION, "id": self._next_id(), "to": to}
         self.session.put(keys.cmd(robot, "goal"), encode(command))
         return str(command["id"])
+
+    def lift_done(self) -> None:
+        """Robot is on <storey>: the mission waiting at a lift drives on (``cmd/lift_done``)."""
+        robot = self._robot()
+        if robot is not None:
+            command: LiftDoneCommand = {"v": VERSION, "id": self._next_id()}
+            self.session.put(keys.cmd(robot, "lift_done"), encode(command))
 
     def stop(self) -> None:
         """Stop: the robot halts within one control cycle."""

@@ -63,6 +63,7 @@ class DashboardState(t.HasTraits):
     show_truth = t.Bool(False, help="draw the simulator's ground truth beside the AMCL estimate")
     expert = t.Bool(False, help="show what only a robotics engineer needs: A* legs, ground truth, file keys")
     today = t.Instance(dt.date, help="the reference date of scan ages")
+    robot_storey = t.Unicode(None, allow_none=True, help="GlobalId of the storey the robot last said it is on")
 
     @t.default("today")
     def _today(self) -> dt.date:
@@ -142,10 +143,21 @@ class DashboardState(t.HasTraits):
         with self.hold_trait_notifications():
             self.pose = cast(dict[str, Any], pose)
             self.pose_count += 1
+            self.follow_storey(pose.get("storey"))
 
     def apply_status(self, status: Status) -> None:
-        """The mission state changed (or its 1 Hz repeat)."""
-        self.status = cast(dict[str, Any], status)
+        """The mission state changed (or its 1 Hz repeat); the map follows the robot's storey."""
+        with self.hold_trait_notifications():
+            self.status = cast(dict[str, Any], status)
+            self.follow_storey(status.get("storey"))
+
+    def follow_storey(self, storey: str | None) -> None:
+        """Show the robot's storey when it changes (a lift ride); a storey picked by hand stays otherwise."""
+        if storey is None or storey == self.robot_storey:
+            return
+        self.robot_storey = storey
+        if self.building is None or any(s["global_id"] == storey for s in self.building["storeys"]):
+            self.storey = storey
 
     def apply_path(self, message: PathMessage) -> None:
         """The robot chose (or replanned) its path."""

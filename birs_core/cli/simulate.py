@@ -5,12 +5,18 @@ rasterised into the robot's map, and :func:`birs_core.navigation.simulation.run_
 the Jackal through the waypoints with A*, AMCL and regulated pure pursuit. ``--record`` keeps the
 trajectory (ground truth, estimate, particles, scans) in an ``.npz`` file or, for any other
 suffix, as JSON lines.
+
+A path across storeys is driven one storey at a time (``robot.lift.storey_legs``): the robot
+drives to the lift or ramp, waits ``--lift-delay`` simulated seconds for the ride, and AMCL
+restarts on the next storey's map at the exit; the report adds the legs up.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -23,8 +29,15 @@ from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.lidar import beam_angles
 from birs_core.navigation.mission import storey_rooms
 from birs_core.navigation.odometry import OdometryConfig
-from birs_core.navigation.simulation import MissionReport, Recorder, SimulationConfig, run_mission
+from birs_core.navigation.simulation import (
+    LocalisationReport,
+    MissionReport,
+    Recorder,
+    SimulationConfig,
+    run_mission,
+)
 from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
+from birs_core.robot.lift import lift_message, storey_legs
 
 __all__ = ["format_report", "parse_speed", "register", "run"]
 
@@ -43,6 +56,21 @@ def parse_speed(text: str) -> float | None:
         value = 0.0
     if not value > 0.0:
         raise argparse.ArgumentTypeError(f"{text!r} is neither 'max' nor a factor > 0")
+    return value
+
+
+def parse_lift_delay(text: str) -> float:
+    """A number of seconds >= 0, for argparse.
+
+    >>> parse_lift_delay("0")
+    0.0
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (math.isfinite(value) and value >= 0.0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds >= 0")
     return value
 
 
@@ -91,6 +119,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default="fused",
         help="odometry source: wheels fused with the tracking camera, or wheels alone (default: %(default)s)",
     )
+    parser.add_argument(
+        "--lift-delay",
+        type=parse_lift_delay,
+        default=5.0,
+        metavar="SECONDS",
+        help="simulated time a lift or ramp ride between storeys takes (default: %(default)s)",
+    )
     parser.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     parser.add_argument(
         "--record", type=Path, metavar="FILE", help="write the trajectory (.npz, else JSON lines)"
@@ -138,41 +173,93 @@ def _write_record(recorder: Recorder, path: Path) -> None:
         raise NavigationError(f"{path}: cannot write the recording: {exc.strerror or exc}") from exc
 
 
+def join_reports(reports: list[MissionReport], lift_delay: float) -> MissionReport:
+    """One report of a mission driven in legs, one per storey, with a ride of ``lift_delay`` [s] between."""
+    last = reports[-1]
+    if len(reports) == 1:
+        return last
+    samples = [r.localisation.samples for r in reports]
+    total = max(sum(samples), 1)
+
+    def pooled(values: list[float]) -> float:
+        return math.sqrt(sum(v * v * n for v, n in zip(values, samples, strict=True)) / total)
+
+    rooms: list[str] = []
+    for room in (name for r in reports for name in r.rooms_visited):
+        if not rooms or rooms[-1] != room:
+            rooms.append(room)
+    return dataclasses.replace(
+        last,
+        reached=all(r.reached for r in reports),
+        sim_time_s=sum(r.sim_time_s for r in reports) + lift_delay * (len(reports) - 1),
+        wall_time_s=sum(r.wall_time_s for r in reports),
+        path_length_m=sum(r.path_length_m for r in reports),
+        rooms_visited=tuple(rooms),
+        collisions=sum(r.collisions for r in reports),
+        emergency_stops=sum(r.emergency_stops for r in reports),
+        replans=sum(r.replans for r in reports),
+        localisation=LocalisationReport(
+            rmse_m=pooled([r.localisation.rmse_m for r in reports]),
+            max_error_m=max(r.localisation.max_error_m for r in reports),
+            heading_rmse_deg=pooled([r.localisation.heading_rmse_deg for r in reports]),
+            samples=sum(samples),
+        ),
+        reinitialisations=sum(r.reinitialisations for r in reports),
+        visits=tuple(v for r in reports for v in r.visits),
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan, simulate and print; exit code 0 when the robot arrived, 1 when it did not."""
     _, building, result = plan_route(args, alternatives=1)
     semantic = result.paths[0]
-    storeys = {room.storey for room in semantic.rooms}
-    if len(storeys) != 1 or None in storeys:
-        raise NavigationError("the path crosses storeys; the simulation drives on one storey only")
-    grid = rasterize_storey(building, str(storeys.pop()))
+    legs = storey_legs(semantic)
+    if any(leg.storey is None for leg in legs):
+        raise NavigationError("the path crosses a room on no storey; the simulation drives storey by storey")
     rng = np.random.default_rng(args.seed)
-    waypoints = np.asarray(semantic.waypoints, dtype=np.float64)
-    if args.obstacles is not None:
-        obstacles = _read_obstacles(args.obstacles)
-    elif args.random_obstacles:
-        obstacles = random_obstacles(grid, args.random_obstacles, rng, keep_clear=waypoints)
-    else:
-        obstacles = ()
+    file_obstacles = _read_obstacles(args.obstacles) if args.obstacles is not None else None
     odometry = OdometryConfig.fused() if args.odometry == "fused" else OdometryConfig()
     config = SimulationConfig(odometry=odometry)
     recorder = Recorder(beam_angles(config.lidar), config.record_particles) if args.record else None
-    report = run_mission(
-        grid,
-        waypoints,
-        rng,
-        obstacles=obstacles,
-        rooms=storey_rooms(building, grid),
-        config=config,
-        speed=args.speed,
-        recorder=recorder,
-    )
+    reports: list[MissionReport] = []
+    rides: list[str] = []
+    for leg in legs:
+        if leg.arrive_by is not None:
+            rides.append(lift_message(leg.arrive_by))
+        grid = rasterize_storey(building, str(leg.storey))
+        waypoints = np.asarray(leg.waypoints, dtype=np.float64)
+        if file_obstacles is not None:
+            obstacles = file_obstacles
+        elif args.random_obstacles:
+            obstacles = random_obstacles(grid, args.random_obstacles, rng, keep_clear=waypoints)
+        else:
+            obstacles = ()
+        report = run_mission(
+            grid,
+            waypoints,
+            rng,
+            obstacles=obstacles,
+            rooms=storey_rooms(building, grid),
+            config=config,
+            speed=args.speed,
+            recorder=recorder,
+        )
+        reports.append(report)
+        if not report.reached:
+            break
+    report = join_reports(reports, args.lift_delay)
     if recorder is not None:
         _write_record(recorder, args.record)
     if args.json:
-        json.dump(report.summary(), sys.stdout, ensure_ascii=False, indent=1)
+        summary = report.summary()
+        if len(legs) > 1:
+            summary["storeys"] = [building.storey(str(leg.storey)).name for leg in legs]
+            summary["storey_changes"] = rides
+        json.dump(summary, sys.stdout, ensure_ascii=False, indent=1)
         sys.stdout.write("\n")
     else:
         print("planned: " + " → ".join(r.display_name for r in semantic.rooms))
+        for ride in rides:
+            print(f"  waiting_lift: {ride} (simulated ride: {args.lift_delay:g} s)")
         print(format_report(report))
     return 0 if report.reached else 1

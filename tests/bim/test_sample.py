@@ -41,7 +41,12 @@ DOC_SPACES: dict[str, tuple[str, float, float, float, float, float]] = {
     "105": ("ARCHIVES 105", 3.075, 7.925, 0.15, 3.925, 18.3),
     "106": ("SALLE DE REUNION 106", 8.075, 18.925, 0.15, 9.925, 106.1),
     "107": ("ATELIER 107", 19.075, 27.925, 0.15, 9.925, 86.5),
+    "C11": ("COULOIR ETAGE", 28.15, 39.85, 12.075, 23.85, 137.8),  # the first storey
+    "201": ("BUREAU 201", 28.15, 39.85, 0.15, 11.925, 137.8),
 }
+GROUND, UPPER = "Rez-de-chaussée", "1er étage"
+DOC_STOREYS = {GROUND: 0.0, UPPER: 3.0}  # name -> elevation [m]
+UPPER_NAMES = {"C11", "201", "D-201"}  # spaces and doors of the first storey; the rest is on the ground
 
 # The doc's door table: name -> (centre, the other side, swings into); None is the outside.
 DOC_DOORS: dict[str, tuple[tuple[float, float], str | None, str]] = {
@@ -55,6 +60,7 @@ DOC_DOORS: dict[str, tuple[tuple[float, float], str | None, str]] = {
     "D-106": ((13.5, 10.0), "CORRIDOR CENTRAL", "SALLE DE REUNION 106"),
     "D-107a": ((23.5, 10.0), "CORRIDOR CENTRAL", "ATELIER 107"),
     "D-107b": ((28.0, 5.0), "ATELIER 107", "CORRIDOR EST"),
+    "D-201": ((34.0, 12.0), "COULOIR ETAGE", "BUREAU 201"),
 }
 
 DOC_PASSAGES = (
@@ -66,6 +72,17 @@ DOC_PASSAGES = (
 
 MM = 1e-3  # [m]
 GEOMETRY_CLASSES = ("IfcSpace", "IfcWall", "IfcPlate", "IfcMember", "IfcDoor")
+
+
+def _floor(name: str) -> float:
+    """The floor height of a space or door of the doc, by Name [m]."""
+    return DOC_STOREYS[UPPER if name in UPPER_NAMES else GROUND]
+
+
+def _storey_of(model: ifcopenshell.file, name: str) -> ifcopenshell.entity_instance:
+    """The IfcBuildingStorey named ``name``."""
+    (storey,) = [s for s in model.by_type("IfcBuildingStorey") if s.Name == name]
+    return storey
 
 
 def _footprint(long_name: str) -> Any:
@@ -152,21 +169,22 @@ def test_file_is_ifc4_in_metres(model: ifcopenshell.file) -> None:
 
 
 def test_building_has_the_docs_element_counts(model: ifcopenshell.file) -> None:
-    assert len(model.by_type("IfcBuildingStorey")) == 1
-    assert len(model.by_type("IfcSpace")) == 11
-    assert len(model.by_type("IfcDoor")) == 10
-    assert len(model.by_type("IfcOpeningElement")) == 10
+    assert len(model.by_type("IfcBuildingStorey")) == 2
+    assert len(model.by_type("IfcSpace")) == 13
+    assert len(model.by_type("IfcDoor")) == 11
+    assert len(model.by_type("IfcOpeningElement")) == 11
+    assert len(model.by_type("IfcTransportElement")) == len(model.by_type("IfcRamp")) == 1
     assert len(model.by_type("IfcCurtainWall")) == 1
     parts = ifcopenshell.util.element.get_decomposition(model.by_type("IfcCurtainWall")[0])
     assert {_ifc_class(p) for p in parts} == {"IfcPlate", "IfcMember"}
     assert len(model.by_type("IfcPlate")) + len(model.by_type("IfcMember")) == len(parts)
 
 
-def test_the_only_storey_is_rez_de_chaussee_at_zero(model: ifcopenshell.file) -> None:
-    (storey,) = model.by_type("IfcBuildingStorey")
-    assert storey.Name == "Rez-de-chaussée"
-    assert storey.Elevation == 0.0
-    assert ifcopenshell.util.placement.get_local_placement(storey.ObjectPlacement)[2, 3] == 0.0
+def test_the_storeys_are_rez_de_chaussee_at_zero_and_1er_etage_at_three(model: ifcopenshell.file) -> None:
+    assert {s.Name: s.Elevation for s in model.by_type("IfcBuildingStorey")} == DOC_STOREYS
+    for name, elevation in DOC_STOREYS.items():
+        placement = _storey_of(model, name).ObjectPlacement
+        assert ifcopenshell.util.placement.get_local_placement(placement)[2, 3] == elevation
 
 
 def test_spaces_carry_the_docs_names_and_long_names(model: ifcopenshell.file) -> None:
@@ -174,17 +192,33 @@ def test_spaces_carry_the_docs_names_and_long_names(model: ifcopenshell.file) ->
     assert got == {name: row[0] for name, row in DOC_SPACES.items()}
 
 
-def test_spaces_are_aggregated_under_the_storey(model: ifcopenshell.file) -> None:
-    (storey,) = model.by_type("IfcBuildingStorey")
+def test_spaces_are_aggregated_under_their_storey(model: ifcopenshell.file) -> None:
     for space in model.by_type("IfcSpace"):
+        storey = _storey_of(model, UPPER if space.Name in UPPER_NAMES else GROUND)
         assert ifcopenshell.util.element.get_aggregate(space) == storey
 
 
-def test_walls_doors_and_curtain_wall_are_contained_in_the_storey(model: ifcopenshell.file) -> None:
-    (storey,) = model.by_type("IfcBuildingStorey")
+def test_walls_doors_and_curtain_wall_are_contained_in_their_storey(model: ifcopenshell.file) -> None:
     for ifc_class in ("IfcWall", "IfcDoor", "IfcCurtainWall"):
         for element in model.by_type(ifc_class):
-            assert ifcopenshell.util.element.get_container(element) == storey
+            upper = element.Name in UPPER_NAMES or "étage" in element.Name
+            storey = _storey_of(model, UPPER if upper else GROUND)
+            assert ifcopenshell.util.element.get_container(element) == storey, element.Name
+
+
+def test_the_lift_and_the_ramp_rise_from_corridor_est_to_the_first_storey(model: ifcopenshell.file) -> None:
+    settings = _geom_settings(True)
+    (lift,) = model.by_type("IfcTransportElement")
+    (ramp,) = model.by_type("IfcRamp")
+    assert (lift.Name, lift.PredefinedType, ramp.Name) == ("Ascenseur A", "ELEVATOR", "Rampe R")
+    east = _footprint("CORRIDOR EST")
+    for element, upper in ((lift, "COULOIR ETAGE"), (ramp, "BUREAU 201")):
+        assert ifcopenshell.util.element.get_container(element) == _storey_of(model, GROUND)
+        verts, _ = _world_mesh(settings, element)
+        plan = box(*verts[:, :2].min(axis=0), *verts[:, :2].max(axis=0))
+        assert east.contains(plan) and _footprint(upper).contains(plan), element.Name
+        assert verts[:, 2].min() == pytest.approx(0.0, abs=MM)
+        assert verts[:, 2].max() >= DOC_STOREYS[UPPER]
 
 
 @pytest.mark.parametrize("subtract_openings", [False, True], ids=["whole", "with-openings"])
@@ -206,8 +240,8 @@ def test_space_bodies_fill_the_docs_footprints_in_world_coordinates(
         verts, _ = meshes[True, space.GlobalId]
         np.testing.assert_allclose(verts[:, :2].min(axis=0), (x0, y0), atol=MM)
         np.testing.assert_allclose(verts[:, :2].max(axis=0), (x1, y1), atol=MM)
-        assert verts[:, 2].min() == pytest.approx(0.0, abs=MM)
-        assert verts[:, 2].max() == pytest.approx(3.0, abs=MM)
+        assert verts[:, 2].min() == pytest.approx(_floor(space.Name), abs=MM)
+        assert verts[:, 2].max() == pytest.approx(_floor(space.Name) + 3.0, abs=MM)
 
 
 def test_net_floor_area_is_the_footprint_area(model: ifcopenshell.file) -> None:
@@ -248,7 +282,7 @@ def test_walls_carry_layer_sets_matching_their_body_thickness(
         verts, _ = meshes[False, wall.GlobalId]
         extent = verts[:, :2].max(axis=0) - verts[:, :2].min(axis=0)
         assert extent.min() == pytest.approx(layer.LayerThickness, abs=MM)
-        assert verts[:, 2].max() == pytest.approx(3.0, abs=MM)
+        assert verts[:, 2].max() - verts[:, 2].min() == pytest.approx(3.0, abs=MM)
 
 
 def test_curtain_wall_parts_are_glass_plates_and_aluminium_members_along_the_north_facade(
@@ -283,7 +317,7 @@ def test_door_bodies_have_a_lining_and_a_panel_of_the_door_size(
         verts, _ = meshes[True, door.GlobalId]
         along = (verts[:, :2] - matrix[:2, 3]) @ matrix[:2, 0]
         assert along.max() - along.min() == pytest.approx(door.OverallWidth, abs=MM)
-        assert verts[:, 2].max() == pytest.approx(door.OverallHeight, abs=MM)
+        assert verts[:, 2].max() == pytest.approx(_floor(door.Name) + door.OverallHeight, abs=MM)
 
 
 def test_door_openings_sit_at_the_docs_door_centres(model: ifcopenshell.file) -> None:
@@ -333,13 +367,15 @@ def test_door_placement_y_axis_points_into_the_swings_into_space(
 
 
 def _wall_boxes(
-    meshes: dict[tuple[bool, str], tuple[FloatArray, Any]], model: ifcopenshell.file
+    meshes: dict[tuple[bool, str], tuple[FloatArray, Any]], model: ifcopenshell.file, floor: float = 0.0
 ) -> list[Any]:
+    """Plan boxes of the walls and curtain-wall parts standing on ``floor`` [m]."""
     boxes = []
     for ifc_class in ("IfcWall", "IfcPlate", "IfcMember"):
         for element in model.by_type(ifc_class):
             verts, _ = meshes[False, element.GlobalId]
-            boxes.append(box(*verts[:, :2].min(axis=0), *verts[:, :2].max(axis=0)))
+            if floor - MM <= verts[:, 2].min() < floor + 3.0 - MM:
+                boxes.append(box(*verts[:, :2].min(axis=0), *verts[:, :2].max(axis=0)))
     return boxes
 
 
@@ -356,8 +392,8 @@ def test_passages_are_shared_open_edges_with_no_wall(
 def test_spaces_do_not_overlap_walls(
     meshes: dict[tuple[bool, str], tuple[FloatArray, Any]], model: ifcopenshell.file
 ) -> None:
-    walls = _wall_boxes(meshes, model)
     for name, (_, x0, x1, y0, y1, _) in DOC_SPACES.items():
+        walls = _wall_boxes(meshes, model, _floor(name))
         room = box(x0, y0, x1, y1)
         assert all(room.intersection(w).area < 1e-9 for w in walls), name
 

@@ -19,6 +19,8 @@ AREAS = {
     "ARCHIVES 105": 18.3,
     "SALLE DE REUNION 106": 106.1,
     "ATELIER 107": 86.5,
+    "COULOIR ETAGE": 137.8,  # the first storey
+    "BUREAU 201": 137.8,
 }
 DOORS = {  # name: (centre, {connected display names}, swings into)
     "D-ENTREE": ((0.0, 5.0), {"CORRIDOR OUEST", OUTSIDE}, "CORRIDOR OUEST"),
@@ -31,6 +33,7 @@ DOORS = {  # name: (centre, {connected display names}, swings into)
     "D-106": ((13.5, 10.0), {"CORRIDOR CENTRAL", "SALLE DE REUNION 106"}, "SALLE DE REUNION 106"),
     "D-107a": ((23.5, 10.0), {"CORRIDOR CENTRAL", "ATELIER 107"}, "ATELIER 107"),
     "D-107b": ((28.0, 5.0), {"ATELIER 107", "CORRIDOR EST"}, "CORRIDOR EST"),
+    "D-201": ((34.0, 12.0), {"COULOIR ETAGE", "BUREAU 201"}, "BUREAU 201"),  # the first storey
 }
 PASSAGES = {
     frozenset({"CORRIDOR OUEST", "CORRIDOR CENTRAL"}),
@@ -90,3 +93,18 @@ def test_the_site_status_set_is_read() -> None:
     assert set(statuses) == {"SALLE DE REUNION 106"}
     assert statuses["SALLE DE REUNION 106"].last_scan_date.isoformat() == "2026-12-01"  # type: ignore[union-attr]
     assert not statuses["SALLE DE REUNION 106"].hazard
+
+
+def test_the_first_storey_is_reached_by_a_lift_and_a_ramp_from_corridor_est() -> None:
+    building = sample_building()
+    names = _names()
+    storeys = {s.name: s for s in building.storeys}
+    assert {n: s.elevation for n, s in storeys.items()} == {"Rez-de-chaussée": 0.0, "1er étage": 3.0}
+    upper = {s.display_name for s in building.spaces_on(storeys["1er étage"].global_id)}
+    assert upper == {"COULOIR ETAGE", "BUREAU 201"}
+    verticals = {v.name: v for v in building.verticals}
+    assert set(verticals) == {"Ascenseur A", "Rampe R"}
+    assert [names[s] for s in verticals["Ascenseur A"].spaces] == ["CORRIDOR EST", "COULOIR ETAGE"]
+    assert [names[s] for s in verticals["Rampe R"].spaces] == ["CORRIDOR EST", "BUREAU 201"]
+    assert {v.kind for v in verticals.values()} == {"lift", "ramp"}
+    assert all(v.passable and len(v.storeys) == 2 for v in verticals.values())

@@ -102,6 +102,7 @@ EXAMPLES: dict[str, dict[str, Any]] = {
         "weights": {"hazard": {"active": 900}},
     },
     "cmd_stop": {"v": 1, "id": 3},
+    "cmd_lift_done": {"v": 1, "id": "lift-1"},
     "cmd_weights": {
         "v": 1,
         "id": "w",

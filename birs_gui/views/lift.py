@@ -1,0 +1,76 @@
+"""The lift panel: while a mission waits at a lift or ramp, what the supervisor is asked and the button.
+
+A mission across storeys stops at each lift or ramp in the state ``waiting_lift``; its status
+carries the storey change awaited (``lift``, docs/protocol.md). The panel shows the robot's
+message ("take the robot to 1er étage by lift Ascenseur A") and a **Robot is on 1er étage**
+button that sends ``cmd/lift_done``; it is hidden at any other time.
+"""
+
+from __future__ import annotations
+
+import html
+from typing import Any, Protocol, runtime_checkable
+
+import ipywidgets as w
+
+from birs_gui.state import DashboardState
+
+__all__ = ["LiftActions", "LiftPanel", "lift_button_text"]
+
+
+@runtime_checkable
+class LiftActions(Protocol):
+    """What the lift button asks of the robot."""
+
+    def lift_done(self) -> None:
+        """Tell the robot it is on the storey its mission waits for."""
+
+
+def lift_button_text(status: dict[str, Any] | None) -> str | None:
+    """``Robot is on <storey>`` while the status is ``waiting_lift``, else None.
+
+    >>> lift_button_text({"state": "waiting_lift", "lift": {"to_storey_name": "Erdgeschoss"}})
+    'Robot is on Erdgeschoss'
+    >>> lift_button_text({"state": "moving", "lift": None}) is None
+    True
+    """
+    if status is None or status.get("state") != "waiting_lift" or not status.get("lift"):
+        return None
+    lift = status["lift"]
+    return f"Robot is on {lift.get('to_storey_name') or lift.get('to_storey') or 'the next storey'}"
+
+
+class LiftPanel:
+    """The waiting-lift message and its button, shown only while the robot waits."""
+
+    def __init__(self, state: DashboardState, actions: LiftActions) -> None:
+        self.state = state
+        self.actions = actions
+        self.message = w.HTML()
+        self.message.add_class("birs-lift-message")
+        self.button = w.Button(description="Robot is on the next storey", button_style="warning")
+        self.button.add_class("birs-lift-done")
+        self.button.layout.width = "auto"
+        self.button.on_click(self._on_click)
+        self.widget = w.HBox([self.message, self.button])
+        self.widget.add_class("birs-lift")
+        state.observe(self._on_status, names=["status", "online"])
+        self._on_status()
+
+    def _on_click(self, _: object) -> None:
+        self.button.disabled = True  # one ride per wait; the next status enables it again
+        self.actions.lift_done()
+
+    def _on_status(self, _: object = None) -> None:
+        status = self.state.status if self.state.online else None
+        text = lift_button_text(status)
+        if text is None:
+            self.widget.layout.display = "none"
+            self.button.disabled = False
+            return
+        assert status is not None
+        self.message.value = f'<span class="birs-lift-text">{html.escape(status["message"])}</span>'
+        if self.button.description != text:
+            self.button.description = text
+            self.button.disabled = False
+        self.widget.layout.display = "flex"
