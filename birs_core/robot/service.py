@@ -841,7 +841,9 @@ class MissionService:
         odometry = self._drive.read().odometry
         self._rides += 1
         rng = np.random.default_rng([self.config.seed, self._rides])
+        clock = self._nav.time
         self._nav = Navigator(grid, pose, rng, rooms=rooms, config=self._nav.config, odometry=odometry)
+        self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
         self.storey, self.grid, self.rooms, self._room_spaces = storey, grid, rooms, spaces
         self._estimate = pose
         self._room = self._nav.room_at(np.asarray(pose[:2]))
