@@ -62,7 +62,8 @@ def stop(process: subprocess.Popen[bytes], sig: int = signal.SIGTERM, timeout: f
 class RobotProcess:
     """``birs robot`` on the sample building, listening on one port; killed and restarted at will."""
 
-    def __init__(self, folder: Path, speed: float = 2.0) -> None:
+    def __init__(self, folder: Path, speed: float = 2.0, extra: tuple[str, ...] = ()) -> None:
+        self.extra = extra  # more ``birs robot`` options (--start ROOM, --lift-delay S)
         self.port = free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         self.folder = folder
@@ -74,7 +75,7 @@ class RobotProcess:
         """Start the robot and wait until it listens."""
         self.starts += 1
         argv = [sys.executable, "-m", "birs_core", "robot", "--listen", self.endpoint,
-                "--site", str(self.folder / "site.json"), "--speed", str(self.speed)]  # fmt: skip
+                "--site", str(self.folder / "site.json"), "--speed", str(self.speed), *self.extra]  # fmt: skip
         with (self.folder / f"robot-{self.starts}.log").open("wb") as log:
             self.process = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                             start_new_session=True)  # fmt: skip

@@ -286,3 +286,42 @@ def test_a_multi_room_mission_succeeds_in_a_real_model(model: str, start: str, g
     assert report.reached, report.message
     assert report.collisions == 0
     assert report.rooms_visited[0] == planned[0] and report.rooms_visited[-1] == planned[-1]
+
+
+# -- missions across storeys (the two-storey sample building) ------------------------------------
+
+
+def test_birs_simulate_drives_a_two_storey_mission_by_lift_on_the_sample_building(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    args = ["simulate", str(sample_path()), "--from", "CORRIDOR OUEST", "--to", "COULOIR ETAGE"]
+    assert main([*args, "--json", "--lift-delay", "4"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["reached"] is True and summary["collisions"] == 0
+    assert summary["storeys"] == ["Rez-de-chaussée", "1er étage"]
+    assert summary["storey_changes"] == ["take the robot to 1er étage by lift Ascenseur A"]
+    assert summary["rooms_visited"][-2:] == ["CORRIDOR EST", "COULOIR ETAGE"]
+    assert summary["final_error_m"] < 0.5 and summary["localisation"]["rmse_m"] < 0.2
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "waiting_lift: take the robot to 1er étage by lift Ascenseur A (simulated ride: 5 s)" in out
+    assert out.splitlines()[0] == "planned: CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST → COULOIR ETAGE"
+
+
+def test_birs_simulate_waits_at_the_ramp_like_a_lift(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["simulate", str(sample_path()), "--from", "CORRIDOR EST", "--to", "BUREAU 201", "--json"]
+    assert main(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["reached"] is True
+    assert summary["storey_changes"] == ["take the robot to 1er étage by ramp Rampe R"]
+    assert summary["rooms_visited"][-1] == "BUREAU 201"
+
+
+@pytest.mark.parametrize("delay", ["-1", "soon", "nan"])
+def test_birs_simulate_refuses_a_lift_delay_that_is_no_number_of_seconds(
+    capsys: pytest.CaptureFixture[str], delay: str
+) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main([*ROUTE_ARGS, str(sample_path()), "--lift-delay", delay])
+    assert exit_info.value.code == 2
+    assert "is not a number of seconds >= 0" in capsys.readouterr().err
