@@ -7,7 +7,7 @@ where the robot gets on (``enter``), the next begins where it gets off (``leave`
 legs the mission is ``waiting_lift`` (:class:`LiftWait`) until the supervisor says the robot is on
 the next storey (``cmd/lift_done``) or, in a simulation with a lift delay, until that much
 simulated time has passed. A ramp is waited at like a lift: the simulation drives one storey's
-2-D map and cannot drive between two (docs/missions.md).
+2-D map and cannot drive between two (docs/protocol.md, "Missions across storeys").
 """
 
 from __future__ import annotations

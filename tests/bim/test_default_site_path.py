@@ -33,7 +33,7 @@ def test_the_sample_cached_for_every_checkout_keeps_its_site_file_in_this_checko
     model = cache / "sample-building-v2.ifc"
     model.write_text("", encoding="utf-8")
     site = default_site_path(model)
-    assert site == REPO / ".birs" / "sample-building-v1.site.json"
+    assert site == REPO / ".birs" / "sample-building-v2.site.json"
     assert site.parent.is_dir()
     assert "shared by every checkout" in site_file_note(model)
 

@@ -161,8 +161,10 @@ def test_costmap_config_rejects_out_of_range_values(changes: dict[str, float]) -
 
 def test_the_robot_fits_at_every_room_and_door_centre_of_the_sample() -> None:
     building = sample_building()
-    (storey,) = building.storeys
-    costmap = inflate(rasterize_storey(building, storey.global_id))
-    points = [s.center for s in building.spaces] + [d.center for d in storey_doors(building, storey)]
-    ix, iy = costmap.grid.world_to_cell(points).T
-    assert np.all(costmap.cost[iy, ix] < INSCRIBED_INFLATED_OBSTACLE)
+    assert len(building.storeys) == 2
+    for storey in building.storeys:  # the ground storey and the first
+        costmap = inflate(rasterize_storey(building, storey.global_id))
+        spaces = building.spaces_on(storey.global_id)
+        points = [s.center for s in spaces] + [d.center for d in storey_doors(building, storey)]
+        ix, iy = costmap.grid.world_to_cell(points).T
+        assert np.all(costmap.cost[iy, ix] < INSCRIBED_INFLATED_OBSTACLE), storey.name

@@ -20,7 +20,8 @@ def test_birs_map_writes_the_map_the_glass_layer_and_the_preview(
     assert code == 0
     stem = "Rez-de-chaussée"
     names = {p.name for p in tmp_path.iterdir()}
-    assert names == {f"{stem}{suffix}" for suffix in (".yaml", ".pgm", "_glass.yaml", "_glass.pgm", ".png")}
+    suffixes = (".yaml", ".pgm", "_glass.yaml", "_glass.pgm", ".png")
+    assert names == {f"{storey}{suffix}" for storey in (stem, "1er_étage") for suffix in suffixes}
     doc = yaml.safe_load((tmp_path / f"{stem}.yaml").read_text(encoding="utf-8"))
     with Image.open(tmp_path / f"{stem}.pgm") as image:
         w, h = image.size

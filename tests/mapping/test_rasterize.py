@@ -380,9 +380,12 @@ def test_rooms_with_no_connection_are_apart_in_free_space(name: str) -> None:
 
 def test_the_sample_building_has_one_connected_floor_and_its_curtain_wall_as_glass() -> None:
     building, grids = building_grids("sample")
-    (grid,) = grids.values()
-    label = centre_labels(building, grid)
-    assert len(set(label.values())) == 1 and 0 not in label.values()
+    ground, upper = (grids[s.global_id] for s in sorted(building.storeys, key=lambda s: s.elevation))
+    for floor in (ground, upper):
+        label = centre_labels(building, floor)
+        assert len(set(label.values())) == 1 and 0 not in label.values(), floor.storey_name
+    assert not upper.glass.any()  # the first storey is concrete all round
+    grid = ground
     xs, ys = cell_centres(grid)
     north = grid.glass & (ys > 23.0)
     assert north.sum() > 0.8 * 25 / grid.resolution  # most of the 25 m curtain wall
