@@ -8,7 +8,8 @@ suffix, as JSON lines.
 
 A path across storeys is driven one storey at a time (``robot.lift.storey_legs``): the robot
 drives to the lift or ramp, waits ``--lift-delay`` simulated seconds for the ride, and AMCL
-restarts on the next storey's map at the exit; the report adds the legs up.
+restarts on the next storey's map at the exit; the report adds the legs up. Obstacles (a file's,
+or ``--random-obstacles`` drawn per storey) are put on every storey driven.
 """
 
 from __future__ import annotations

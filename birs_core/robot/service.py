@@ -30,6 +30,12 @@ queued record and a branch of ``_apply``. The cycle itself is ``Navigator.cycle(
 one :func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks)
 steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
 
+Missions across storeys (``robot/lift.py``) hook in at those two places: ``_start_mission``
+drives the path's first storey leg and keeps the others, ``_end_mission`` on an arrival with legs
+left begins the wait at the lift or ramp (state ``waiting_lift``) instead of ending the mission;
+``cmd/lift_done`` (or ``RobotConfig.lift_delay`` on the sim drive) moves the robot, its map, rooms
+and navigator to the next storey. That code is the "missions across storeys" block of the class.
+
 Drives are chosen by name from :data:`DRIVES` (``sim``: :class:`SimulatedRobot`; ``ros2``: imported
 only when asked, so the library works without ``rclpy``).
 """

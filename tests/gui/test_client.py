@@ -62,7 +62,7 @@ def test_the_client_follows_the_robot_and_its_saves_are_acknowledged(node: tuple
     with RobotClient.open(state, DashboardConfig(connect=endpoint)) as client:
         until(lambda: state.online and state.building and state.maps and state.weights and state.pose)
         assert state.robot_id == "jackal"
-        assert len(state.rooms()) == 11
+        assert len(state.rooms()) == 13  # both storeys
         assert state.current_room() == "CORRIDOR OUEST"
         goal = next(r["global_id"] for r in state.rooms() if r["display_name"] == "CORRIDOR EST")
         client.request_plan(goal)

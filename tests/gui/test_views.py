@@ -86,7 +86,7 @@ def test_the_robot_selector_shows_offline_until_a_token_appears() -> None:
 def test_the_destination_drop_down_lists_every_room_sorted(app: tuple[App, DashboardState, Recorder]) -> None:
     application, state, _ = app
     options = list(application.header.destination.options)
-    assert len(options) == 11
+    assert len(options) == 13  # both storeys
     assert options == sorted(options, key=str.casefold)
     assert options[0] == "ARCHIVES 105"
     application.header.destination.value = "CORRIDOR EST"
