@@ -22,9 +22,10 @@ from birs_core.mapping.costmap import (
     inflate,
     squared_distance_cells,
 )
+from birs_core.mapping.drivable import drivable_building
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from birs_core.mapping.rasterize import rasterize_storey, storey_doors
+from birs_core.mapping.rasterize import rasterize_building, rasterize_storey, storey_doors
 from tests.conftest import sample_building
 
 RES = 0.05  # [m]
@@ -168,3 +169,16 @@ def test_the_robot_fits_at_every_room_and_door_centre_of_the_sample() -> None:
         points = [s.center for s in spaces] + [d.center for d in storey_doors(building, storey)]
         ix, iy = costmap.grid.world_to_cell(points).T
         assert np.all(costmap.cost[iy, ix] < INSCRIBED_INFLATED_OBSTACLE), storey.name
+
+
+def test_the_lift_and_the_ramp_survive_the_drivability_check_with_drivable_landings_on_both_storeys() -> None:
+    building = sample_building()
+    checked = drivable_building(building)
+    assert {v.name for v in checked.building.verticals} == {"Ascenseur A", "Rampe R"}
+    grids = rasterize_building(building)
+    for vertical in checked.building.verticals:
+        assert len(vertical.storeys) == 2
+        for storey in vertical.storeys:  # the robot waits at the centre and gets off there above
+            costmap = inflate(grids[storey])
+            ix, iy = costmap.grid.world_to_cell(vertical.center)
+            assert costmap.cost[iy, ix] < INSCRIBED_INFLATED_OBSTACLE, (vertical.name, storey)
