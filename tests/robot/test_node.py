@@ -82,15 +82,16 @@ def test_building_query_lists_rooms_with_node_attributes_doors_passages_storeys(
     assert building["robot_id"] == RID
     names = {r["display_name"] for r in building["rooms"]}
     assert {"CORRIDOR OUEST", "CORRIDOR EST", "LABORATOIRE 102", "ARCHIVES 105"} <= names
-    assert len(building["rooms"]) == 11
-    assert len(building["doors"]) == 10
+    assert len(building["rooms"]) == 13  # 11 on the ground storey, 2 on the first
+    assert len(building["doors"]) == 11
     assert len(building["passages"]) == 4
+    assert {v["name"] for v in building["vertical_connections"]} == {"Ascenseur A", "Rampe R"}
     vitre = next(r for r in building["rooms"] if r["display_name"] == "CORRIDOR VITRE")
     assert vitre["has_glass"] is True
     assert vitre["weight_terms"]["w_m"] == 12.0
     reunion = next(r for r in building["rooms"] if r["display_name"] == "SALLE DE REUNION 106")
     assert reunion["last_scan_date"] == "2026-12-01"
-    assert [s["name"] for s in building["storeys"]] == ["Rez-de-chaussée"]
+    assert [s["name"] for s in building["storeys"]] == ["Rez-de-chaussée", "1er étage"]
 
 
 def test_map_query_returns_the_storey_grid_as_png(robot: Robot) -> None:
