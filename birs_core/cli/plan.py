@@ -60,6 +60,7 @@ def _path_lines(number: int, path: SemanticPath) -> list[str]:
             through.append(f"{edge.kind} {edge.name}{how}")
         lines.append("  through: " + "; ".join(through))
     lines.append("  waypoints: " + " ".join(f"({x:.2f}, {y:.2f})" for x, y in path.waypoints))
+    lines += [f"  storey change: {change.message}" for change in path.storey_changes]
     if path.warning.active:
         lines.append(f"  WARNING: {path.warning.message}")
     return lines

@@ -658,6 +658,8 @@ class MissionService:
         except TopologyError as exc:
             raise CommandError(str(exc), "to") from exc
         off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
+        if result.best.storey_changes and result.best.rooms[0].storey != self.storey:
+            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
         if off and not result.best.storey_changes:
             raise CommandError(
                 f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import datetime as dt
+from pathlib import Path
 
 import pytest
 
 from birs_core.bim.rooms import resolve_space
+from birs_core.robot.config import RobotConfig
+from birs_core.robot.errors import CommandError
 from birs_core.robot.lift import lift_message, storey_legs
-from birs_core.robot.service import plan_goal, weigh_site
+from birs_core.robot.service import MissionService, plan_goal, weigh_site
 from birs_core.topology.planner import SemanticPath
 from birs_core.topology.weights import WeightsConfig
 from tests.conftest import sample_building
@@ -46,3 +49,14 @@ def test_the_supervisor_is_asked_to_take_the_robot_up_by_lift_and_by_ramp(goal: 
     (change,) = _best("CORRIDOR EST", goal).storey_changes
     assert change.kind == kind
     assert lift_message(change).startswith(f"take the robot to 1er étage by {kind} ")
+
+
+def test_a_goal_across_storeys_from_a_room_off_the_robots_storey_is_refused(tmp_path: Path) -> None:
+    service = MissionService(RobotConfig(start_room="CORRIDOR EST", site=tmp_path / "site.json"))
+    try:
+        with pytest.raises(CommandError, match="COULOIR ETAGE is not on the robot's storey") as refused:
+            service.goal({"v": 1, "to": "CORRIDOR OUEST", "from": "COULOIR ETAGE"})
+        assert refused.value.field == "from"
+        service.goal({"v": 1, "to": "COULOIR ETAGE"})  # from where it stands: accepted
+    finally:
+        service.close()

@@ -145,3 +145,19 @@ def test_weights_file_prints_the_complete_weights(tmp_path: Path, capsys: pytest
     weights.write_text("[hazard]\nactive = 900\n", encoding="utf-8")
     assert main(["weights", str(weights)]) == 0
     assert capsys.readouterr().out == dump_weights(WeightsConfig(hazard_active=900.0))
+
+
+def test_a_plan_to_the_first_storey_lists_its_storey_changes_in_json_and_text(
+    model: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    document = run_json(capsys, str(model), "--from", "CORRIDOR OUEST", "--to", "COULOIR ETAGE")
+    assert document["rooms"] == ["CORRIDOR OUEST", "CORRIDOR CENTRAL", "CORRIDOR EST", "COULOIR ETAGE"]
+    (change,) = document["storey_changes"]
+    assert change["kind"] == "lift" and change["step"] == 2
+    assert (change["from_storey_name"], change["to_storey_name"]) == ("Rez-de-chaussée", "1er étage")
+    assert change["message"] == "take the robot to 1er étage by lift Ascenseur A"
+    assert document["hyperedges"][2]["kind"] == "vertical"
+    ground = run_json(capsys, str(model), "--from", "CORRIDOR OUEST", "--to", "CORRIDOR EST")
+    assert "storey_changes" not in ground  # a path on one storey has none
+    assert main(["plan", str(model), "--from", "CORRIDOR EST", "--to", "BUREAU 201", "--alternatives", "1"]) == 0
+    assert "  storey change: the robot drives to 1er étage by ramp Rampe R" in capsys.readouterr().out
