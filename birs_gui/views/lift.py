@@ -9,13 +9,14 @@ button that sends ``cmd/lift_done``; it is hidden at any other time.
 from __future__ import annotations
 
 import html
+from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
 import ipywidgets as w
 
 from birs_gui.state import DashboardState
 
-__all__ = ["LiftActions", "LiftPanel", "lift_button_text"]
+__all__ = ["LiftActions", "LiftPanel", "lift_button_text", "waypoints_on"]
 
 
 @runtime_checkable
@@ -38,6 +39,35 @@ def lift_button_text(status: dict[str, Any] | None) -> str | None:
         return None
     lift = status["lift"]
     return f"Robot is on {lift.get('to_storey_name') or lift.get('to_storey') or 'the next storey'}"
+
+
+def waypoints_on(path: Mapping[str, Any], storey: str | None) -> list[list[float]]:
+    """The waypoints of a plan's path that lie on ``storey``: all of them on a one-storey path.
+
+    Waypoint ``2 * step + 1`` is the lift or ramp of ``storey_changes[k]`` (its landing on the
+    storey left); the next storey's part starts where the robot gets off (``leave``).
+
+    >>> path = {"waypoints": [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]],
+    ...         "storey_changes": [{"step": 1, "from_storey": "G", "to_storey": "U", "leave": [3, 1]}]}
+    >>> waypoints_on(path, "G"), waypoints_on(path, "U")
+    ([[0, 0], [1, 0], [2, 0], [3, 0]], [[3, 1], [4, 0]])
+    """
+    points: list[list[float]] = list(path["waypoints"])
+    changes = path.get("storey_changes") or []
+    if not changes:
+        return points
+    out: list[list[float]] = []
+    begin, current = 0, changes[0]["from_storey"]
+    for change in changes:
+        cut = 2 * change["step"] + 1
+        if current == storey:
+            out += points[begin : cut + 1]
+        begin, current = cut + 1, change["to_storey"]
+        if current == storey:
+            out.append(list(change["leave"]))
+    if current == storey:
+        out += points[begin:]
+    return out
 
 
 class LiftPanel:

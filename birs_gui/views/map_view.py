@@ -33,6 +33,7 @@ from birs_gui.geometry import (
     rooms_bounds,
 )
 from birs_gui.state import DashboardState
+from birs_gui.views.lift import waypoints_on
 
 __all__ = ["MapView"]
 
@@ -321,7 +322,7 @@ class MapView:
         if path_message is not None and (under_way or (plan is None and not state.plan_error)):
             plan = path_message["plan"]
             legs = path_message["legs"] if state.expert else []
-        key = (id(plan), id(legs), state.expert)
+        key = (id(plan), id(legs), state.expert, state.storey)
         if key == self._drawn:
             return
         self._drawn = key
@@ -331,10 +332,10 @@ class MapView:
             self.waypoints.layers = ()
             self.legs.locations = []
             return
-        self.route.locations = latlngs(plan["waypoints"])
+        self.route.locations = latlngs(waypoints_on(plan, state.storey))  # across storeys: this one's part
         self.alternatives.layers = tuple(
             leaflet.Polyline(
-                locations=latlngs(alt["waypoints"]),
+                locations=latlngs(waypoints_on(alt, state.storey)),
                 color=s.alternatives[i % len(s.alternatives)],
                 weight=3,
                 opacity=0.8,
@@ -354,7 +355,7 @@ class MapView:
                 fill_opacity=1.0,
                 name="waypoint",
             )
-            for x, y in plan["waypoints"]
+            for x, y in waypoints_on(plan, state.storey)
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
 

@@ -82,3 +82,19 @@ def test_the_map_follows_the_robot_to_the_first_storey_and_keeps_a_storey_picked
 def test_actions_without_lift_done_get_no_lift_panel(tmp_path_factory: pytest.TempPathFactory) -> None:
     state = DashboardState(today=replies.TODAY)
     assert App(state, Recorder()).lift is None
+
+
+def test_the_map_draws_the_route_of_the_storey_shown_only(page: Any) -> None:
+    app, state, _, building = page
+    ground, upper = _storey(building, "Rez-de-chaussée"), _storey(building, "1er étage")
+    plan = replies.plan_reply("CORRIDOR OUEST", "COULOIR ETAGE")
+    (change,) = plan["storey_changes"]
+    state.storey = ground
+    state.apply_plan(plan)
+    below = app.map.route.locations
+    assert tuple(below[-1]) == (change["enter"][1], change["enter"][0])  # (lat, lng): up to the lift
+    assert len(below) == 2 * change["step"] + 2
+    state.storey = upper
+    above = app.map.route.locations
+    assert tuple(above[0]) == (change["leave"][1], change["leave"][0]) and len(above) == 2
+    assert len(below) + len(above) == len(plan["waypoints"]) + 1
