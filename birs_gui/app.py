@@ -18,6 +18,7 @@ from birs_gui.views import Actions
 from birs_gui.views.attributes import AttributePanel
 from birs_gui.views.header import Header
 from birs_gui.views.map_view import MapView
+from birs_gui.views.missions import MissionsPanel
 from birs_gui.views.status import StatusLine
 from birs_gui.views.summary import PathSummary
 from birs_gui.views.weights_editor import WeightEditor
@@ -57,6 +58,10 @@ CSS = """
 .birs-site-saved, .birs-weights-saved { color: #2ca02c; font-weight: bold; }
 .birs-site-error, .birs-weights-error { color: #d62728; }
 .birs-map { background: #ffffff; }
+.birs-path-chosen { background: #eef5fb; }
+.birs-path-drives { color: #1f77b4; font-size: 12px; }
+.birs-tour-current { font-weight: bold; }
+.birs-mission-list { margin: 0; padding-left: 18px; font-size: 12px; }
 </style>
 """
 
@@ -80,8 +85,9 @@ class App:
         self.weights = WeightEditor(state, actions)
         self.summary = PathSummary(state, actions, (style.path, *style.alternatives))
         self.status = StatusLine(state)
+        self.missions = MissionsPanel(state, actions)
         centre = w.VBox(
-            [self.map.widget, self.summary.widget, self.status.widget],
+            [self.map.widget, self.summary.widget, self.status.widget, self.missions.widget],
             layout=w.Layout(flex="1 1 auto", min_width="440px"),
         )
         body = w.HBox(

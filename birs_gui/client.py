@@ -31,6 +31,8 @@ from birs_core.protocol.messages import (
     Event,
     GoalCommand,
     MapReply,
+    MissionsQuery,
+    MissionsReply,
     PathMessage,
     PlanQuery,
     PlanReply,
@@ -39,6 +41,7 @@ from birs_core.protocol.messages import (
     SiteCommand,
     Status,
     StopCommand,
+    TourCommand,
     WeightsCommand,
     WeightsReply,
     decode,
@@ -184,6 +187,11 @@ class RobotClient:
 
     def _apply_event(self, event: Event) -> None:
         self.state.apply_event(event)
+        stale = event["kind"] == "error" and event["command"] == "goal" and event["field"] == "plan_id"
+        if stale and self.state.destination is not None:  # the chosen path no longer holds: show the new one
+            self.request_plan(self.state.destination)
+        if event["kind"] in ("arrived", "failed", "stopped") and self.state.robot_id is not None:
+            self.request_missions()  # a mission ended (a round's room too): its record is written
         if event["kind"] == "scanned" or (event["kind"] == "ack" and event["command"] in ("site", "weights")):
             self.refresh_building()  # the rooms' hazard, scan date and weights changed
             if event["command"] == "weights":
@@ -197,6 +205,7 @@ class RobotClient:
     def _query_robot(self, robot: str) -> None:
         self._query(keys.building(robot), None, BuildingReply, self._apply_building)
         self._query(keys.weights(robot), None, WeightsReply, self._apply_weights)
+        self.request_missions()
 
     def _apply_building(self, reply: BuildingReply) -> None:
         self.state.apply_building(reply)
@@ -329,22 +338,50 @@ class RobotClient:
         robot = self._robot()
         if robot is None:
             return
-        start = self.state.current_room()
-        if start is None:
-            self.state.plan_error = "the robot's room is not known yet"
-            return
-        query: PlanQuery = {"v": VERSION, "from": start, "to": to, "alternatives": self.config.alternatives}
+        # no "from": the robot plans from where it stands (its room, else the nearest one it can
+        # reach, e.g. stopped in a doorway), so the path drawn is the one it can drive
+        query: PlanQuery = {"v": VERSION, "to": to, "alternatives": self.config.alternatives}
 
         self._query(keys.plan(robot), dict(query), PlanReply, self.state.apply_plan, self.state.clear_plan)
 
-    def send_goal(self, to: str) -> str | None:
-        """Move Robot: plan from the robot's room to ``to`` (a GlobalId) and go; the command id."""
+    def send_goal(self, to: str, plan_id: str | None = None) -> str | None:
+        """Move Robot: go to ``to`` (a GlobalId) along the path ``plan_id`` chosen (else the robot's
+        own plan from where it stands); the command id."""
         robot = self._robot()
         if robot is None:
             return None
-        command: GoalCommand = {"v": VERSION, "id": self._next_id(), "to": to}
+        command: GoalCommand = {"v": VERSION, "id": self._next_id(), "to": to, "requested_by": "dashboard"}
+        if plan_id is not None:
+            command["plan_id"] = plan_id
         self.session.put(keys.cmd(robot, "goal"), encode(command))
         return str(command["id"])
+
+    def send_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> str | None:
+        """A scan round through ``rooms`` (GlobalIds), else through the rooms ``stale_days`` old; the id."""
+        robot = self._robot()
+        if robot is None:
+            return None
+        command: TourCommand = {"v": VERSION, "id": self._next_id(), "requested_by": "dashboard"}
+        if rooms:
+            command["rooms"] = list(rooms)
+        else:
+            command["stale_days"] = float(stale_days if stale_days is not None else self.state.stale_days())
+        self.session.put(keys.cmd(robot, "tour"), encode(command))
+        return str(command["id"])
+
+    def request_missions(self) -> None:
+        """Ask the robot for its last mission records (shown in the missions panel)."""
+        robot = self._robot()
+        if robot is None:
+            return
+        query: MissionsQuery = {"v": VERSION, "last": self.config.missions_shown}
+        self._query(keys.missions(robot), dict(query), MissionsReply, self._apply_missions)
+
+    def _apply_missions(self, reply: MissionsReply) -> None:
+        with self.state.hold_trait_notifications():
+            self.state.missions = list(reply["missions"])
+            if self.state.mission_shown >= len(self.state.missions):
+                self.state.mission_shown = -1
 
     def stop(self) -> None:
         """Stop: the robot halts within one control cycle."""

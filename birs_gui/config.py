@@ -43,13 +43,14 @@ class DashboardConfig:
     scan_max_points: int = 360  # lidar points drawn at most, evenly subsampled
     messages_kept: int = 6  # robot messages the status line keeps, newest first
     alternatives: int = 3  # paths asked of the planner, the optimal one first
+    missions_shown: int = 8  # mission records the missions panel lists, the newest last
 
     def __post_init__(self) -> None:
         for name in ("query_timeout_s", "reconnect_period_s", "pose_rate_hz", "scan_rate_hz"):
             value = getattr(self, name)
             if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
                 raise DashboardConfigError(f"DashboardConfig.{name} must be a number > 0, got {value!r}")
-        for name in ("scan_max_points", "messages_kept", "alternatives"):
+        for name in ("scan_max_points", "messages_kept", "alternatives", "missions_shown"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise DashboardConfigError(f"DashboardConfig.{name} must be an integer >= 1, got {value!r}")

@@ -51,6 +51,7 @@ class MapStyle:
     door: str = "#8c564b"
     path: str = "#1f77b4"  # path 1
     alternatives: tuple[str, ...] = ("#9467bd", "#e377c2", "#17becf")  # paths 2..k, dashed
+    mission: str = "#8c564b"  # a recorded mission drawn from the missions panel, dotted
     waypoint: str = "#ffd700"  # yellow circles on room and door centres
     astar: str = "#2ca02c"  # the A* legs
     lidar: str = "#e41a1c"

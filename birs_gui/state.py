@@ -47,6 +47,9 @@ class DashboardState(t.HasTraits):
     plan_error = t.Unicode("", help="why the last Generate path failed")
     plans = t.Int(0, help="plans received since the page opened (each redraws the summary)")
     warning_open = t.Bool(False, help="the hazard banner waits for go anyway / pick another")
+    chosen = t.Int(0, help="the path of the plan Move Robot drives: 0 the planned route, i route i + 1")
+    missions: t.List[dict[str, Any]] = t.List(help="the robot's last mission records (MissionsReply documents), oldest first")
+    mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
     )
@@ -97,6 +100,13 @@ class DashboardState(t.HasTraits):
             return cast(Status, self.status)["current_room"]
         return None
 
+    def chosen_path(self) -> dict[str, Any] | None:
+        """The path of the last plan that Move Robot drives (the one chosen in the summary)."""
+        if self.plan is None:
+            return None
+        paths = [self.plan, *self.plan["alternatives"]]
+        return cast(dict[str, Any], paths[min(max(self.chosen, 0), len(paths) - 1)])
+
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
         weights = cast(WeightsJson | None, self.weights) or {}
@@ -127,6 +137,7 @@ class DashboardState(t.HasTraits):
         with self.hold_trait_notifications():
             self.plan = cast(dict[str, Any], reply)
             self.plans += 1
+            self.chosen = 0
             self.plan_error = ""
             self.warning_open = bool(reply["warning"]["active"])
 

@@ -6,7 +6,7 @@ that a reader needs no planner to know their fields. (No ``from __future__ impor
 ``protocol.messages`` extends these classes and reads their keys at run time.)
 """
 
-from typing import TypedDict
+from typing import NotRequired, TypedDict
 
 __all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "WallJson", "WarningJson"]
 
@@ -39,6 +39,7 @@ class PathJson(TypedDict):
     total_weight: float
     breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
     warning: WarningJson
+    plan_id: NotRequired[str]  # the robot's plan replies only: cmd/goal's plan_id drives exactly this path
 
 
 class PlanJson(PathJson):

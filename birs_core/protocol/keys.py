@@ -33,6 +33,7 @@ __all__ = [
     "events",
     "map_",
     "map_any",
+    "missions",
     "path",
     "plan",
     "pose",
@@ -108,9 +109,14 @@ def plan(robot_id: str) -> str:
     return _key(robot_id, "plan")
 
 
+def missions(robot_id: str) -> str:
+    """The mission records: ``{v, last?}`` (optional) → the newest records (``docs/missions.md``)."""
+    return _key(robot_id, "missions")
+
+
 # commands
 def cmd(robot_id: str, name: str) -> str:
-    """A command key: ``goal``, ``stop``, ``weights``, ``site`` or ``initialpose``."""
+    """A command key: ``goal``, ``stop``, ``weights``, ``site``, ``initialpose`` or ``tour``."""
     if name not in COMMANDS:
         raise InvalidKeyError(f"unknown command {name!r} (commands: {', '.join(COMMANDS)})")
     return _key(robot_id, "cmd", name)
@@ -121,7 +127,7 @@ def cmd_any(robot_id: str) -> str:
     return _key(robot_id, "cmd", "*")
 
 
-COMMANDS = ("goal", "stop", "weights", "site", "initialpose")
+COMMANDS = ("goal", "stop", "weights", "site", "initialpose", "tour")
 
 
 # publications

@@ -52,6 +52,8 @@ __all__ = [
     "GoalCommand",
     "InitialPoseCommand",
     "MapReply",
+    "MissionsQuery",
+    "MissionsReply",
     "PassageJson",
     "PathMessage",
     "PlanQuery",
@@ -65,6 +67,7 @@ __all__ = [
     "Status",
     "StopCommand",
     "StoreyJson",
+    "TourCommand",
     "VerticalJson",
     "WeightsCommand",
     "WeightsJson",
@@ -115,7 +118,8 @@ PlanQuery = TypedDict(
     "PlanQuery",
     {
         "v": int,
-        "from": str,  # room name (display name, Name, LongName or GlobalId, any case)
+        "from": NotRequired[str],  # room name (display name, Name, LongName or GlobalId, any case);
+        # default: where the robot stands (its room, else the nearest room it can reach)
         "to": str,  # room name
         "weights": NotRequired[WeightsJson],  # default: the robot's weights in force
         "alternatives": NotRequired[int],  # k >= 1 paths, the optimal first (default 3)
@@ -242,9 +246,21 @@ GoalCommand = TypedDict(
         "to": str,  # room name
         "from": NotRequired[str],  # default: the room the robot is in
         "weights": NotRequired[WeightsJson],  # for this mission only
+        "plan_id": NotRequired[str],  # drive exactly this path of a plan reply, if still valid
+        "requested_by": NotRequired[str],  # who asked (the mission record)
     },
 )
 """``birs/<id>/cmd/goal``: plan from the robot's room and go; replaces a mission under way."""
+
+
+class TourCommand(TypedDict):
+    """``birs/<id>/cmd/tour``: a scan round through ``rooms``, or the rooms ``stale_days`` old (one of them)."""
+
+    v: int
+    id: NotRequired[CommandId]
+    rooms: NotRequired[list[str]]  # room names
+    stale_days: NotRequired[float]  # every room of the robot's storey not scanned for this many days, or never
+    requested_by: NotRequired[str]
 
 
 class StopCommand(TypedDict):
@@ -324,6 +340,8 @@ class Status(TypedDict):
     goal_id: CommandId | None  # the id of the goal command
     warning: str  # the planner's warning on the path, "" for none
     message: str
+    tour_room: NotRequired[int]  # a scan round: heading for room tour_room of tour_rooms (1-based)
+    tour_rooms: NotRequired[int]
 
 
 class PathMessage(TypedDict):
@@ -335,6 +353,24 @@ class PathMessage(TypedDict):
     plan: PlanJson
     legs: list[list[list[float]]]  # A* path of each leg, [[x, y], ...] [m]; [] until planned
     leg: int  # the leg being driven, 1-based
+    plan_id: NotRequired[str | None]  # the plan_id driven (a supervisor's choice), null when the robot planned
+    tour_order: NotRequired[list[str]]  # a scan round: its rooms in visiting order (display names)
+    tour_room: NotRequired[int]  # a scan round: the room this leg leads to, 1-based
+
+
+class MissionsQuery(TypedDict):
+    """Payload of a ``birs/<id>/missions`` query (optional)."""
+
+    v: int
+    last: NotRequired[int]  # the newest N records (default 20, at most 200)
+
+
+class MissionsReply(TypedDict):
+    """Reply to ``birs/<id>/missions``: the newest records, oldest first (``docs/missions.md``)."""
+
+    v: int
+    missions: list[dict[str, Any]]  # robot.mission_record.MissionRecordJson documents
+    skipped: list[str]  # why lines of the file were skipped
 
 
 class Scan(TypedDict):
@@ -366,6 +402,9 @@ MESSAGES: dict[str, type[Any]] = {
     "weights_reply": WeightsReply,
     "error_reply": ErrorReply,
     "cmd_goal": GoalCommand,
+    "cmd_tour": TourCommand,
+    "missions_query": MissionsQuery,
+    "missions_reply": MissionsReply,
     "cmd_stop": StopCommand,
     "cmd_weights": WeightsCommand,
     "cmd_site": SiteCommand,

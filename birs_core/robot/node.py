@@ -81,6 +81,7 @@ class RobotNode:
             session.declare_queryable(keys.map_any(rid), self._guard(self._on_map)),
             session.declare_queryable(keys.weights(rid), self._guard(self._on_weights)),
             session.declare_queryable(keys.plan(rid), self._guard(self._on_plan)),
+            session.declare_queryable(keys.missions(rid), self._guard(self._on_missions)),
             session.declare_subscriber(keys.cmd_any(rid), self._on_command),
         ]
         self.service.attach(self)
@@ -141,6 +142,7 @@ class RobotNode:
             "weights": lambda p: s.set_weights(msg.decode(p, msg.WeightsCommand)),
             "site": lambda p: s.set_site(msg.decode(p, msg.SiteCommand)),
             "initialpose": lambda p: s.initial_pose(msg.decode(p, msg.InitialPoseCommand)),
+            "tour": lambda p: s.tour(msg.decode(p, msg.TourCommand)),
         }
 
     # -- queryables (Zenoh's threads) -------------------------------------------------------------
@@ -175,6 +177,10 @@ class RobotNode:
             raise MessageError("plan query: a payload {v, from, to, weights?, alternatives?} is needed")
         request = msg.decode(query.payload.to_bytes(), msg.PlanQuery)
         query.reply(query.key_expr, msg.encode(self.service.plan_reply(request)))
+
+    def _on_missions(self, query: zenoh.Query) -> None:
+        request = None if query.payload is None else msg.decode(query.payload.to_bytes(), msg.MissionsQuery)
+        query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
 
 
 def _raw(payload: bytes) -> object:

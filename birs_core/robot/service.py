@@ -44,7 +44,7 @@ import queue
 import sys
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -52,6 +52,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 import shapely
+from scipy import ndimage
 
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.json_view import door_json, passage_json, rings, vertical_json
@@ -72,11 +73,24 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.config import RobotConfig, require_ros2
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
+from birs_core.robot.mission_record import (
+    MissionKind,
+    MissionRecordError,
+    Outcome,
+    RoomRef,
+    append_mission,
+    encode_record,
+    missions_path,
+    read_missions,
+)
+from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
+from birs_core.robot.plans import KEEP, PlanBook, PlanStale
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import hypergraph_to_json, plan_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig, plan
+from birs_core.topology.tours import Tour, plan_tour
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
 from birs_core.topology.weights_file import load_weights
 
@@ -240,6 +254,18 @@ class _Goal:
     plan: Plan
     destination: str  # display name
     command_id: msg.CommandId | None
+    plan_id: str | None = None  # the plan reply's path the supervisor chose
+    requested_by: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class _Tour:
+    """A scan round on its way to the control loop."""
+
+    tour: Tour
+    graph: Hypergraph  # the map it was planned on
+    command_id: msg.CommandId | None
+    requested_by: str
 
 
 @dataclass(frozen=True, slots=True)
@@ -254,7 +280,7 @@ class _InitialPose:
     command_id: msg.CommandId | None
 
 
-_Command = _Goal | _Stop | _InitialPose
+_Command = _Goal | _Stop | _InitialPose | _Tour
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
 
@@ -331,6 +357,10 @@ class MissionService:
         self._replans = 0
         self._cycles = 0
         self._eager = False  # a command was just applied: run the next cycle without waiting
+        # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
+        self._plans = PlanBook()
+        self._run: MissionRun | None = None
+        self._round: RoundProgress | None = None
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -351,6 +381,7 @@ class MissionService:
             self._thread.join(timeout=5.0)
             self._thread = None
         self._drive.stop()
+        self._close_run(Outcome.INTERRUPTED, "the robot shut down during the mission")
         self._close_drive()
         with self._lock:
             try:
@@ -414,8 +445,10 @@ class MissionService:
             elif isinstance(command, _InitialPose):
                 self._nav.set_pose(command.pose, command.std)
                 self._event("ack", "pose estimate set", command_id=command.command_id, command="initialpose")
+            elif isinstance(command, _Tour):
+                self._start_round(command)
             else:
-                self._start_mission(command)
+                self._begin_goal(command)
 
     def _start_mission(self, goal: _Goal) -> None:
         """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
@@ -442,6 +475,7 @@ class MissionService:
         goal_id = None if self._goal is None else self._goal.command_id
         self._event(_ENDS[state], self._nav.executor.message, command_id=goal_id, room=self._room_name())
         self._record_scans(goal_id)
+        self._mission_ended(state)
 
     def _publish_step(self, result: StepResult) -> None:
         cfg = self.config
@@ -561,6 +595,9 @@ class MissionService:
             "warning": warning,
             "message": status.message,
         }
+        if self._round is not None and goal is not None:
+            message["tour_room"], message["tour_rooms"] = self._round.leg + 1, self._round.rooms
+            message["message"] = f"room {self._round.leg + 1} of {self._round.rooms}: {status.message}"
         self._publish("status", message)
 
     def _path_message(self, goal: _Goal) -> msg.PathMessage:
@@ -569,14 +606,18 @@ class MissionService:
         current = executor.status().leg
         if executor.path is not None and 1 <= current <= len(legs):
             legs[current - 1] = executor.path
-        return {
+        message: msg.PathMessage = {
             "v": msg.VERSION,
             "t": round(self.time, 4),
             "goal_id": goal.command_id,
             "plan": plan_to_json(goal.plan),
             "legs": [np.round(leg, 3).tolist() for leg in legs],
             "leg": current,
+            "plan_id": goal.plan_id,
         }
+        if self._round is not None:
+            message["tour_order"], message["tour_room"] = self._round.order, self._round.leg + 1
+        return message
 
     def event(
         self,
@@ -611,12 +652,18 @@ class MissionService:
             "field": field,
             "room": room,
         }
+        run = self._run
+        if run is not None:
+            run.add_event(event)
         self._publish("events", event)
 
     # -- commands (the transports' threads) -------------------------------------------------------
 
     def goal(self, command: msg.GoalCommand) -> None:
         """Plan ``command`` now; the loop starts the mission at its next cycle."""
+        if "plan_id" in command:
+            self._queue(self._chosen_goal(command))
+            return
         goal = self._resolve(command["to"], "to")
         start = self._resolve(command["from"], "from") if "from" in command else self._current_space()
         own = msg.weights_config(command["weights"]) if "weights" in command else None
@@ -630,7 +677,7 @@ class MissionService:
                 f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
                 "to",
             )
-        self._queue(_Goal(result, goal.display_name, command.get("id")))
+        self._queue(_Goal(result, goal.display_name, command.get("id"), requested_by=command.get("requested_by", "")))
 
     def stop(self, command: msg.StopCommand) -> None:
         """Stop at the next cycle."""
@@ -681,6 +728,170 @@ class MissionService:
             room=space.display_name,
         )
 
+    # -- issue 13: chosen plans, scan rounds, mission records ---------------------------------------
+
+    def tour(self, command: msg.TourCommand) -> None:
+        """Order a scan round from where the robot stands now; the loop drives it leg by leg."""
+        start = self._current_space()
+        site = self._site
+        if "rooms" in command:
+            spaces = [self._resolve(name, "rooms") for name in command["rooms"]]
+            off = [s.display_name for s in spaces if s.storey != self.storey]
+            if off:
+                raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
+        else:
+            days = float(command["stale_days"])
+            spaces = [s for s in stale_spaces(self._room_spaces, site.status, days, self._today()) if s is not start]
+            if not spaces:
+                raise CommandError(f"no room of this storey has gone {days:g} days or more without a scan", "stale_days")
+        try:
+            result = plan_tour(site.graph, site.weights, start.global_id, [s.global_id for s in spaces])
+        except TopologyError as exc:
+            raise CommandError(str(exc), "rooms" if "rooms" in command else "stale_days") from exc
+        off = sorted({r.display_name for leg in result.legs for r in leg.best.rooms if r.storey != self.storey})
+        if off:
+            raise CommandError(
+                f"the round leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
+                "rooms" if "rooms" in command else "stale_days",
+            )
+        self._queue(_Tour(result, site.graph, command.get("id"), command.get("requested_by", "")))
+
+    def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
+        """The newest mission records (``birs/<id>/missions``), oldest first."""
+        last = 20 if request is None else request.get("last", 20)
+        log = read_missions(missions_path(self.site_path))
+        records = log.records[-last:]
+        return {
+            "v": msg.VERSION,
+            "missions": [dict(encode_record(r)) for r in records],
+            "skipped": list(log.skipped),
+        }
+
+    def _chosen_goal(self, command: msg.GoalCommand) -> _Goal:
+        """The goal along the path the supervisor chose, if it still holds; else say why and offer a new one."""
+        plan_id = command["plan_id"]
+        goal = self._resolve(command["to"], "to")
+        start = self._resolve(command["from"], "from") if "from" in command else self._current_space()
+        offered = self._plans.get(plan_id)
+        if offered is None:
+            raise CommandError(
+                f"plan {plan_id!r} is unknown or expired (the robot keeps its last {KEEP} plans): "
+                "generate the path again",
+                "plan_id",
+            )
+        try:
+            self._plans.check(offered, start.global_id, goal.global_id, self._site, start.display_name)
+        except PlanStale as exc:
+            fresh = self.plan_reply({"v": msg.VERSION, "from": start.global_id, "to": goal.global_id})
+            raise CommandError(
+                f"{exc}: the new plan {fresh['plan_id']} goes {' → '.join(fresh['rooms'])}; choose it and move again",
+                "plan_id",
+            ) from None
+        off = [r.display_name for r in offered.plan.best.rooms if r.storey != self.storey]
+        if off:
+            raise CommandError(
+                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey", "plan_id"
+            )
+        return _Goal(offered.plan, goal.display_name, command.get("id"), plan_id, command.get("requested_by", ""))
+
+    def _begin_goal(self, goal: _Goal) -> None:
+        """A goal begins (loop thread): the mission before it is recorded as replaced, this one opens."""
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        self._round = None
+        dest = goal.plan.best.rooms[-1]
+        self._run = MissionRun(
+            kind=MissionKind.GOAL,
+            targets=(RoomRef(dest.global_id, dest.display_name),),
+            paths=[goal.plan.best],
+            planned_weight=goal.plan.best.total_weight,
+            graph=self._site.graph,
+            requested_by=goal.requested_by,
+            command_id=goal.command_id,
+            plan_id=goal.plan_id,
+            started=dt.datetime.now(dt.UTC),
+            clock_start=self.time,
+        )
+        self._start_mission(goal)
+
+    def _start_round(self, command: _Tour) -> None:
+        """A scan round begins (loop thread): opened as one mission, driven leg by leg."""
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        tour = command.tour
+        self._run = MissionRun(
+            kind=MissionKind.TOUR,
+            targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
+            paths=[],
+            planned_weight=tour.total_weight,
+            graph=command.graph,
+            requested_by=command.requested_by,
+            command_id=command.command_id,
+            plan_id=None,
+            started=dt.datetime.now(dt.UTC),
+            clock_start=self.time,
+        )
+        self._round = RoundProgress(tour)
+        order = " → ".join(r.display_name for r in tour.order)
+        left_out = f" ({tour.warning.message})" if tour.warning.active else ""
+        self._event(
+            "ack",
+            f"scan round of {len(tour.order)} rooms ({tour.method} order): {order}{left_out}",
+            command_id=command.command_id,
+            command="tour",
+        )
+        self._start_leg()
+
+    def _start_leg(self) -> None:
+        """Drive the round's leg under way, as one mission of the executor."""
+        progress, run = self._round, self._run
+        assert progress is not None and run is not None
+        leg = progress.tour.legs[progress.leg]
+        run.paths.append(leg.best)
+        target = progress.tour.order[progress.leg]
+        self._start_mission(_Goal(leg, target.display_name, run.command_id, None, run.requested_by))
+
+    def _mission_ended(self, state: MissionState) -> None:
+        """After ``_end_mission``: a round arrived at a room drives on to the next, else the record closes."""
+        progress, run = self._round, self._run
+        if progress is not None and run is not None and state == MissionState.ARRIVED and not progress.last():
+            run.end_leg(self._nav.executor.visits, self.time)
+            progress.leg += 1
+            self._start_leg()
+            return
+        self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
+
+    def _close_run(self, outcome: Outcome, message: str) -> None:
+        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it)."""
+        run, self._run = self._run, None
+        self._round = None
+        if run is None:
+            return
+        record = run.record(self.robot_id, self._nav.executor.visits, outcome, message)
+        try:
+            append_mission(missions_path(self.site_path), record)
+        except MissionRecordError as exc:
+            self._event("error", str(exc))  # a record lost must not stop the robot
+
+    def _nearest_reachable_space(self) -> Space:
+        """The room of the storey nearest the estimate among those its free space reaches.
+
+        Stopped in a doorway, the estimate is in no room; the rooms on the far side of a wall are
+        near too, but not reachable: only rooms with a cell in the estimate's free component count.
+        """
+        x, y, _ = self._estimate
+        point = shapely.Point(x, y)
+        candidates: Sequence[Space] = self._room_spaces
+        free = self.grid.free
+        ix, iy = (int(v) for v in self.grid.world_to_cell((x, y)))
+        h, w = free.shape
+        if 0 <= ix < w and 0 <= iy < h and free[iy, ix]:
+            components, _ = ndimage.label(free)
+            mine = components == components[iy, ix]
+            reached = {int(k) for k in np.unique(self.rooms.labels[mine]) if k >= 0}
+            ids = {self.rooms.space_ids[k] for k in reached}
+            near = [s for s in self._room_spaces if s.global_id in ids]
+            candidates = near or candidates
+        return min(candidates, key=lambda s: s.footprint.distance(point))
+
     def _queue(self, command: _Command) -> None:
         self._commands.put(command)
         self._wake.set()
@@ -701,15 +912,21 @@ class MissionService:
 
     def plan_reply(self, request: msg.PlanQuery) -> msg.PlanReply:
         """The plan ``birs/<id>/plan`` answers: the best path and its alternatives, not driven."""
-        start = self._resolve(request["from"], "from")
+        start = self._resolve(request["from"], "from") if "from" in request else self._current_space()
         goal = self._resolve(request["to"], "to")
         own = msg.weights_config(request["weights"]) if "weights" in request else None
         alternatives = request.get("alternatives", PlannerConfig().alternatives)
+        site = self._site
         try:
-            result = plan_goal(self._site, start, goal, self._today(), alternatives=alternatives, weights_config=own)
+            result = plan_goal(site, start, goal, self._today(), alternatives=alternatives, weights_config=own)
         except TopologyError as exc:
             raise CommandError(str(exc), "to") from exc
-        return {"v": msg.VERSION, **plan_to_json(result)}
+        reply: msg.PlanReply = {"v": msg.VERSION, **plan_to_json(result)}
+        ids = self._plans.offer(result, start.global_id, goal.global_id, site)
+        reply["plan_id"] = ids[0]
+        for alternative, plan_id in zip(reply["alternatives"], ids[1:], strict=True):
+            alternative["plan_id"] = plan_id
+        return reply
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
@@ -775,12 +992,10 @@ class MissionService:
             raise CommandError(f"{field}: {exc}", field) from exc
 
     def _current_space(self) -> Space:
-        """The room the estimate is in, else the nearest room of the storey."""
+        """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""
         if self._room >= 0:
             return self.building.space(self.rooms.space_ids[self._room])
-        x, y, _ = self._estimate
-        point = shapely.Point(x, y)
-        return min(self._room_spaces, key=lambda s: s.footprint.distance(point))
+        return self._nearest_reachable_space()
 
     def _start_space(self) -> Space:
         return start_space(self.building, self.grids, self.config.start_room, self.model_path)

@@ -19,8 +19,14 @@ class Actions(Protocol):
     def request_plan(self, to: str) -> None:
         """Generate path to the room ``to`` (GlobalId)."""
 
-    def send_goal(self, to: str) -> str | None:
-        """Move the robot to the room ``to`` (GlobalId)."""
+    def send_goal(self, to: str, plan_id: str | None = None) -> str | None:
+        """Move the robot to the room ``to`` (GlobalId), along the path ``plan_id`` if given."""
+
+    def send_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> str | None:
+        """A scan round through ``rooms`` (GlobalIds), or the rooms ``stale_days`` old."""
+
+    def request_missions(self) -> None:
+        """Ask the robot for its last mission records."""
 
     def stop(self) -> None:
         """Stop the robot."""

@@ -208,10 +208,11 @@ class Header:
             self._move_when_planned = True  # plan first: a path that warns needs the banner
             self.actions.request_plan(state.destination)
             return
-        if plan["warning"]["active"]:
+        path = state.chosen_path() or plan
+        if path["warning"]["active"]:
             state.warning_open = True  # the banner asks: go anyway, or pick another destination
             return
-        self.actions.send_goal(state.destination)
+        self.actions.send_goal(state.destination, path.get("plan_id"))  # exactly the path chosen
 
     def _on_plan(self, change: dict[str, Any]) -> None:
         if not self._move_when_planned:
@@ -219,4 +220,4 @@ class Header:
         self._move_when_planned = False
         plan = self.state.plan
         if change["name"] == "plan" and plan is not None and not plan["warning"]["active"]:
-            self.actions.send_goal(plan["room_ids"][-1])
+            self.actions.send_goal(plan["room_ids"][-1], plan.get("plan_id"))

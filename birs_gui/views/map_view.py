@@ -65,6 +65,9 @@ class MapView:
             locations=[], color=s.path, weight=5, opacity=0.85, fill=False, name="path"
         )
         self.waypoints = leaflet.LayerGroup(name="waypoints")
+        self.mission = leaflet.Polyline(
+            locations=[], color=s.mission, weight=4, opacity=0.9, dash_array="2 6", fill=False, name="mission"
+        )
         self.legs = leaflet.Polyline(
             locations=[], color=s.astar, weight=2, fill=False, dash_array="4 3", name="A* legs"
         )
@@ -96,6 +99,7 @@ class MapView:
             self.doors,
             self.alternatives,
             self.route,
+            self.mission,
             self.legs,
             self.waypoints,
             self.labels,
@@ -129,7 +133,8 @@ class MapView:
         state.observe(self._on_grid, names=["maps", "storey"])
         state.observe(self._on_rooms, names=["building", "storey", "weights", "today"])
         state.observe(self._on_highlight, names=["destination"])
-        state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert"])
+        state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert", "chosen"])
+        state.observe(self._on_mission, names=["missions", "mission_shown", "building"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
         state.observe(self._on_expert, names=["expert", "weights"])
@@ -318,10 +323,16 @@ class MapView:
         plan = state.plan
         legs: list[list[list[float]]] = []
         under_way = state.status is not None and state.status["state"] in ("planning", "moving", "blocked")
+        chosen = 0
         if path_message is not None and (under_way or (plan is None and not state.plan_error)):
             plan = path_message["plan"]
             legs = path_message["legs"] if state.expert else []
-        key = (id(plan), id(legs), state.expert)
+        elif plan is not None and state.chosen > 0:
+            chosen = state.chosen  # the path chosen is drawn as the route, the others dashed
+            paths = [plan, *plan["alternatives"]]
+            chosen = min(chosen, len(paths) - 1)
+            plan = {**paths[chosen], "alternatives": paths[:chosen] + paths[chosen + 1 :]}
+        key = (id(state.plan) if chosen else id(plan), chosen, id(legs), state.expert)
         if key == self._drawn:
             return
         self._drawn = key
@@ -357,6 +368,16 @@ class MapView:
             for x, y in plan["waypoints"]
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
+
+    def _on_mission(self, _: object = None) -> None:
+        """The mission record chosen in the missions panel: its planned rooms, centre to centre."""
+        state = self.state
+        if not 0 <= state.mission_shown < len(state.missions):
+            self.mission.locations = []
+            return
+        record = state.missions[state.mission_shown]
+        centres = [room["center"] for r in record["planned_rooms"] if (room := state.room(r["id"])) is not None]
+        self.mission.locations = latlngs(centres)
 
     # -- the robot -----------------------------------------------------------------------------
 

@@ -18,9 +18,10 @@ from birs_gui.words import TERMS, cost_words
 __all__ = ["PathSummary", "path_html"]
 
 
-def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0) -> str:
+def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0, chosen: bool = False) -> str:
     """One path as a line of room names and its cost in words (the full sum on hover); ``plan``
-    numbers the reply. The planner chooses the route of least cost: path 1."""
+    numbers the reply. The planner chooses the route of least cost: path 1; ``chosen`` marks the
+    one Move Robot drives."""
     rooms = " → ".join(html.escape(r) for r in path["rooms"])
     total = path["total_weight"]
     words = cost_words(total, path["breakdown"])
@@ -29,9 +30,11 @@ def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0) -> 
     title = html.escape(
         f"{what}: {words}. Each room and door adds the points set in the weights panel.", quote=True
     )
+    mark = " birs-path-chosen" if chosen else ""
+    driven = ' <span class="birs-path-drives">(Move Robot drives this one)</span>' if chosen else ""
     return (
-        f'<div class="birs-path-{number}" data-plan="{plan}" data-weight="{total:g}" title="{title}">'
-        f'<span style="color:{colour}">■</span> <b>{"planned route" if number == 1 else f"route {number}"}</b>: '
+        f'<div class="birs-path-{number}{mark}" data-plan="{plan}" data-weight="{total:g}" title="{title}">'
+        f'<span style="color:{colour}">■</span> <b>{"planned route" if number == 1 else f"route {number}"}</b>{driven}: '
         f'<span class="birs-path-rooms">{rooms}</span><br>'
         f'<span class="birs-path-weight">cost {total:g}</span>'
         f'<span class="birs-path-terms">{": " + html.escape(parts) if parts else ""}</span></div>'
@@ -54,10 +57,13 @@ class PathSummary:
         self.pick_another.add_class("birs-pick-another")
         self.banner = w.VBox([self.message, w.HBox([self.go_anyway, self.pick_another])])
         self.banner.add_class("birs-warning")
-        self.widget = w.VBox([self.banner, self.text])
+        self.choice = w.ToggleButtons(options=[], description="Drive:", style={"button_width": "110px"})
+        self.choice.add_class("birs-route-choice")
+        self.choice.observe(self._on_choice, names=["value"])
+        self.widget = w.VBox([self.banner, self.choice, self.text])
         self.go_anyway.on_click(lambda _: self.on_go_anyway())
         self.pick_another.on_click(lambda _: self.on_pick_another())
-        state.observe(self._on_plan, names=["plan", "plans", "plan_error", "warning_open"])
+        state.observe(self._on_plan, names=["plan", "plans", "plan_error", "warning_open", "chosen"])
         self._on_plan()
 
     def _on_plan(self, _: object = None) -> None:
@@ -72,10 +78,12 @@ class PathSummary:
         else:
             paths = [plan, *plan["alternatives"]]
             self.text.value = "".join(
-                path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)], state.plans)
+                path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)], state.plans, i == state.chosen)
                 for i, p in enumerate(paths)
             )
-        warning = None if plan is None else plan["warning"]
+        self._show_choice()
+        chosen = state.chosen_path()
+        warning = None if chosen is None else chosen["warning"]
         show = bool(state.warning_open and warning is not None and warning["active"])
         self.banner.layout.display = None if show else "none"
         if show and warning is not None:
@@ -87,12 +95,27 @@ class PathSummary:
                 f'<span style="font-weight:normal">{html.escape(warning["message"])}</span></div>'
             )
 
-    def on_go_anyway(self) -> None:
-        """Send the robot along the path that warns."""
+    def _show_choice(self) -> None:
+        """One button per path of the plan (hidden for a single path); the chosen one pressed."""
         plan = self.state.plan
+        count = 0 if plan is None else 1 + len(plan["alternatives"])
+        options = [("planned route" if i == 0 else f"route {i + 1}", i) for i in range(count)]
+        if list(self.choice.options) != options:
+            self.choice.options = options
+        if count:
+            self.choice.value = min(self.state.chosen, count - 1)
+        self.choice.layout.display = None if count > 1 else "none"
+
+    def _on_choice(self, change: dict[str, Any]) -> None:
+        if change["new"] is not None and change["new"] != self.state.chosen:
+            self.state.chosen = int(change["new"])
+
+    def on_go_anyway(self) -> None:
+        """Send the robot along the chosen path, the one that warns."""
+        plan, path = self.state.plan, self.state.chosen_path()
         self.state.warning_open = False
-        if plan is not None:
-            self.actions.send_goal(plan["room_ids"][-1])
+        if plan is not None and path is not None:
+            self.actions.send_goal(plan["room_ids"][-1], path.get("plan_id"))
 
     def on_pick_another(self) -> None:
         """Drop this destination so the supervisor chooses another."""

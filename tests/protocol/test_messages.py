@@ -45,7 +45,7 @@ ROOM: dict[str, Any] = {
 }
 EXAMPLES: dict[str, dict[str, Any]] = {
     "plan_query": {"v": 1, "from": "CORRIDOR OUEST", "to": "CORRIDOR EST", "weights": {}, "alternatives": 2},
-    "plan_reply": {"v": 1, **PLAN, "alternatives": [PLAN]},
+    "plan_reply": {"v": 1, **PLAN, "plan_id": "a1-1", "alternatives": [{**PLAN, "plan_id": "a1-2"}]},
     "building_reply": {
         "v": 1,
         "robot_id": "jackal",
@@ -100,8 +100,38 @@ EXAMPLES: dict[str, dict[str, Any]] = {
         "to": "BUREAU 101",
         "from": "CORRIDOR OUEST",
         "weights": {"hazard": {"active": 900}},
+        "plan_id": "a1-2",
+        "requested_by": "dashboard",
     },
     "cmd_stop": {"v": 1, "id": 3},
+    "cmd_tour": {"v": 1, "id": "t1", "rooms": ["BUREAU 101", "SALLE 103"], "requested_by": "dashboard"},
+    "missions_query": {"v": 1, "last": 5},
+    "missions_reply": {
+        "v": 1,
+        "missions": [
+            {
+                "v": 1,
+                "robot_id": "jackal",
+                "kind": "goal",
+                "requested_by": "dashboard",
+                "command_id": "g1",
+                "plan_id": "p1",
+                "started": "2026-12-13T09:30:00+00:00",
+                "ended": "2026-12-13T09:30:30+00:00",
+                "targets": [{"id": "b", "name": "CORRIDOR CENTRAL"}],
+                "planned_rooms": [{"id": "a", "name": "CORRIDOR OUEST"}, {"id": "b", "name": "CORRIDOR CENTRAL"}],
+                "planned_edges": [{"kind": "passage", "id": None, "name": ""}],
+                "planned_weight": 24.0,
+                "stays": [{"room": {"id": "a", "name": "CORRIDOR OUEST"}, "entered": 0.0, "left": 4.5}],
+                "doors": [],
+                "events": [],
+                "outcome": "arrived",
+                "message": "arrived at CORRIDOR CENTRAL",
+                "truncated": False,
+            }
+        ],
+        "skipped": [],
+    },
     "cmd_weights": {
         "v": 1,
         "id": "w",
@@ -134,6 +164,8 @@ EXAMPLES: dict[str, dict[str, Any]] = {
         "goal_id": "g1",
         "warning": "",
         "message": "leg 1 of 4",
+        "tour_room": 1,
+        "tour_rooms": 3,
     },
     "path": {
         "v": 1,
@@ -142,6 +174,9 @@ EXAMPLES: dict[str, dict[str, Any]] = {
         "plan": {**PLAN, "alternatives": []},
         "legs": [[[1, 2], [3, 4]]],
         "leg": 1,
+        "plan_id": None,
+        "tour_order": ["CORRIDOR CENTRAL", "BUREAU 101"],
+        "tour_room": 1,
     },
     "scan": {"v": 1, "t": 1.0, "points": [[0.1, 0.2], [3.0, 4.0]]},
     "event": {

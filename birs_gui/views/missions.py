@@ -1,0 +1,139 @@
+"""Data collection: a scan round (rooms picked, or the stale ones) and the robot's last missions.
+
+The supervisor picks several rooms of the storey, or asks for every room not scanned for a number
+of days; the robot orders the round for the least weight from where it stands and drives it room
+after room (the order is listed here and the status line says "room i of n"). Below, the last
+missions the robot recorded, newest last; choosing one draws its planned rooms on the map.
+"""
+
+from __future__ import annotations
+
+import html
+from typing import Any
+
+import ipywidgets as w
+
+from birs_gui.state import DashboardState
+from birs_gui.views import Actions
+
+__all__ = ["MissionsPanel", "mission_line"]
+
+_OUTCOMES = {
+    "arrived": "done",
+    "failed": "failed",
+    "stopped": "stopped",
+    "replaced": "replaced by a new mission",
+    "interrupted": "interrupted (the robot shut down)",
+}
+
+
+def mission_line(record: dict[str, Any]) -> str:
+    """One record in words: when, what, through which rooms, how it ended."""
+    when = str(record["started"])[:16].replace("T", " ")
+    targets = [t["name"] for t in record["targets"]]
+    what = (
+        f"scan round of {len(targets)} rooms ({', '.join(targets)})"
+        if record["kind"] == "tour"
+        else f"to {targets[0] if targets else '?'}"
+    )
+    rooms = " → ".join(r["name"] for r in record["planned_rooms"])
+    outcome = _OUTCOMES.get(record["outcome"], record["outcome"])
+    return f"{when} UTC: {what}: {outcome}. Planned: {rooms}"
+
+
+class MissionsPanel:
+    """Scan rounds and mission records."""
+
+    def __init__(self, state: DashboardState, actions: Actions) -> None:
+        self.state = state
+        self.actions = actions
+        self.rooms = w.SelectMultiple(options=[], rows=6, description="Rooms:", layout=w.Layout(width="320px"))
+        self.rooms.add_class("birs-tour-rooms")
+        self.go = w.Button(description="Scan these rooms", icon="list-ol", button_style="info")
+        self.go.add_class("birs-tour-go")
+        self.days = w.BoundedIntText(value=14, min=0, max=36500, description="Older than (days):",
+                                     style={"description_width": "initial"}, layout=w.Layout(width="200px"))  # fmt: skip
+        self.days.add_class("birs-stale-days")
+        self.stale = w.Button(description="Scan stale rooms", icon="history", button_style="warning")
+        self.stale.add_class("birs-tour-stale")
+        self.order = w.HTML()
+        self.order.add_class("birs-tour-order")
+        self.list = w.HTML()
+        self.list.add_class("birs-missions")
+        self.draw = w.Dropdown(options=[("none", -1)], value=-1, description="Draw:", layout=w.Layout(width="420px"))
+        self.draw.add_class("birs-mission-draw")
+        self.refresh = w.Button(description="Refresh", icon="refresh")
+        self.refresh.add_class("birs-missions-refresh")
+        self.widget = w.VBox(
+            [
+                w.HTML("<b>Scan round</b>: pick rooms (Ctrl-click for several), or scan the stale ones"),
+                w.HBox([self.rooms, w.VBox([self.go, self.days, self.stale])]),
+                self.order,
+                w.HTML("<b>Last missions</b>"),
+                self.list,
+                w.HBox([self.draw, self.refresh]),
+            ]
+        )
+        self.widget.add_class("birs-missions-panel")
+        self.go.on_click(lambda _: self.on_go())
+        self.stale.on_click(lambda _: self.on_stale())
+        self.refresh.on_click(lambda _: self.actions.request_missions())
+        self.draw.observe(self._on_draw, names=["value"])
+        state.observe(self._on_rooms, names=["building", "storey"])
+        state.observe(self._on_order, names=["path", "status"])
+        state.observe(self._on_missions, names=["missions", "mission_shown"])
+        state.observe(self._on_weights, names=["weights"])
+        self._on_rooms()
+        self._on_missions()
+
+    def _on_rooms(self, _: object = None) -> None:
+        options = [(r["display_name"], r["global_id"]) for r in self.state.rooms_on(self.state.storey)]
+        if list(self.rooms.options) != options:
+            self.rooms.options = options
+
+    def _on_weights(self, _: object = None) -> None:
+        self.days.value = int(self.state.stale_days())
+
+    def _on_order(self, _: object = None) -> None:
+        path = self.state.path
+        order = [] if path is None else path.get("tour_order", [])
+        if not order:
+            self.order.value = ""
+            return
+        current = int(path.get("tour_room", 0)) if path is not None else 0
+        items = "".join(
+            f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}</li>'
+            for i, name in enumerate(order, start=1)
+        )
+        self.order.value = f"<div>Scan round order (room {current} of {len(order)}):<ol>{items}</ol></div>"
+
+    def _on_missions(self, _: object = None) -> None:
+        records = self.state.missions
+        self.list.value = (
+            '<ol class="birs-mission-list">'
+            + "".join(f"<li>{html.escape(mission_line(r))}</li>" for r in records)
+            + "</ol>"
+            if records
+            else "<i>no mission recorded yet</i>"
+        )
+        options = [("none", -1)] + [(mission_line(r)[:80], i) for i, r in enumerate(records)]
+        if list(self.draw.options) != options:
+            self.draw.options = options
+        self.draw.value = self.state.mission_shown if self.state.mission_shown < len(records) else -1
+
+    def _on_draw(self, change: dict[str, Any]) -> None:
+        value = change["new"]
+        if value is not None and value != self.state.mission_shown:
+            self.state.mission_shown = int(value)
+
+    def on_go(self) -> None:
+        """Send a round through the rooms picked."""
+        picked = list(self.rooms.value)
+        if not picked:
+            self.state.add_message("pick the rooms of the round first")
+            return
+        self.actions.send_tour(rooms=picked)
+
+    def on_stale(self) -> None:
+        """Send a round through every room not scanned for the days given."""
+        self.actions.send_tour(stale_days=float(self.days.value))
