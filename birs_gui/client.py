@@ -190,8 +190,8 @@ class RobotClient:
         stale = event["kind"] == "error" and event["command"] == "goal" and event["field"] == "plan_id"
         if stale and self.state.destination is not None:  # the chosen path no longer holds: show the new one
             self.request_plan(self.state.destination)
-        if event["kind"] in ("arrived", "failed", "stopped") and self.state.robot_id is not None:
-            self.request_missions()  # a mission ended (a round's room too): its record is written
+        if event["kind"] == "recorded" and self.state.robot_id is not None:
+            self.request_missions()  # a mission ended and its record is written
         if event["kind"] == "scanned" or (event["kind"] == "ack" and event["command"] in ("site", "weights")):
             self.refresh_building()  # the rooms' hazard, scan date and weights changed
             if event["command"] == "weights":

@@ -104,12 +104,14 @@ EventKind = Literal[
     "emergency_stop",
     "hazard_warning",
     "scanned",
+    "recorded",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
 happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replanned``,
 ``emergency_stop``, ``hazard_warning``), and ``scanned`` when a mission's end has dated the rooms it
-collected data in (already saved to the site-status file)."""
+collected data in (already saved to the site-status file), and ``recorded`` once a mission's record
+is written (``birs/<id>/missions`` then lists it)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------

@@ -866,10 +866,13 @@ class MissionService:
         if run is None:
             return
         record = run.record(self.robot_id, self._nav.executor.visits, outcome, message)
+        path = missions_path(self.site_path)
         try:
-            append_mission(missions_path(self.site_path), record)
+            append_mission(path, record)
         except MissionRecordError as exc:
             self._event("error", str(exc))  # a record lost must not stop the robot
+            return
+        self._event("recorded", f"mission {outcome.value}: recorded in {path.name}", command_id=run.command_id)
 
     def _nearest_reachable_space(self) -> Space:
         """The room of the storey nearest the estimate among those its free space reaches.

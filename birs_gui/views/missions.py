@@ -56,6 +56,8 @@ class MissionsPanel:
         self.days.add_class("birs-stale-days")
         self.stale = w.Button(description="Scan stale rooms", icon="history", button_style="warning")
         self.stale.add_class("birs-tour-stale")
+        self.driving = w.HTML()
+        self.driving.add_class("birs-driving")
         self.order = w.HTML()
         self.order.add_class("birs-tour-order")
         self.list = w.HTML()
@@ -66,6 +68,7 @@ class MissionsPanel:
         self.refresh.add_class("birs-missions-refresh")
         self.widget = w.VBox(
             [
+                self.driving,
                 w.HTML("<b>Scan round</b>: pick rooms (Ctrl-click for several), or scan the stale ones"),
                 w.HBox([self.rooms, w.VBox([self.go, self.days, self.stale])]),
                 self.order,
@@ -96,6 +99,12 @@ class MissionsPanel:
 
     def _on_order(self, _: object = None) -> None:
         path = self.state.path
+        rooms = [] if path is None else path["plan"]["rooms"]
+        self.driving.value = (
+            f'Robot\'s route: <span class="birs-driving-rooms">{html.escape(" → ".join(rooms))}</span>'
+            if rooms
+            else ""
+        )
         order = [] if path is None else path.get("tour_order", [])
         if not order:
             self.order.value = ""

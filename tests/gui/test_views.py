@@ -30,9 +30,19 @@ class Recorder:
     def request_plan(self, to: str) -> None:
         self._record("request_plan", to)
 
-    def send_goal(self, to: str) -> str | None:
-        self._record("send_goal", to)
+    def send_goal(self, to: str, plan_id: str | None = None) -> str | None:
+        if plan_id is None:
+            self._record("send_goal", to)
+        else:
+            self._record("send_goal", to, plan_id=plan_id)
         return "g1"
+
+    def send_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> str | None:
+        self._record("send_tour", rooms=rooms, stale_days=stale_days)
+        return "t1"
+
+    def request_missions(self) -> None:
+        self._record("request_missions")
 
     def stop(self) -> None:
         self._record("stop")

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-import math
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -23,6 +22,7 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.mission_record import missions_path, read_missions
 from tests.gui.processes import free_port
+from tests.robot.doorway import stop_in_doorway
 from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, query, running_robot
 
 RID = "t-missions"
@@ -82,6 +82,7 @@ def test_plan_reply_gives_every_path_an_id_and_goal_with_path_2_drives_path_2(ro
     assert path["plan_id"] == second["plan_id"]
     assert path["plan"]["rooms"] == second["rooms"]
     robot.event(e0, "c2", "arrived", timeout=180.0)
+    robot.event(e0, "c2", "recorded")  # the record is written, then announced
     record = robot.missions(1)[-1]
     assert (record["kind"], record["outcome"], record["plan_id"]) == ("goal", "arrived", second["plan_id"])
     assert record["requested_by"] == "tests" and record["command_id"] == "c2"
@@ -115,39 +116,9 @@ def test_a_plan_made_from_another_room_is_refused_and_a_new_one_offered(robot: R
     robot.event(e0, "s2", "arrived", timeout=180.0)
 
 
-def _stop_in_doorway(robot: Robot, door: dict[str, Any], to: str, tag: str) -> dict[str, Any]:
-    """Drive to ``to`` through ``door`` and stop so that braking ends at the door; the pose at rest."""
-    e0, p0 = len(robot.events), len(robot.poses)
-    put(robot.session, RID, "goal", {"v": 1, "id": f"{tag}g", "to": to})
-    robot.event(e0, f"{tag}g", "ack")
-    cx, cy = door["center"]
-
-    def braking_ends_at_door(p: dict[str, Any]) -> bool:
-        poses = robot.poses.messages
-        if len(poses) < 2:
-            return False
-        a, b = poses[-2]["truth"], p["truth"]
-        dt_sim = max(p["t"] - poses[-2]["t"], 1e-3)
-        v = math.hypot(b["x"] - a["x"], b["y"] - a["y"]) / dt_sim
-        reach = v * v / (2 * 4.0) + v * 2 * dt_sim  # braking at 4 m/s², and the command's latency
-        return math.hypot(b["x"] - cx, b["y"] - cy) <= max(reach, 0.05)
-
-    robot.poses.wait_for(braking_ends_at_door, 120.0, p0)
-    put(robot.session, RID, "stop", {"v": 1, "id": f"{tag}s"})
-    robot.event(e0, f"{tag}g", "stopped")
-    p1 = len(robot.poses)
-    return robot.poses.wait_for(lambda p: True, 10.0, p1 + 10)
-
-
 def test_stopped_in_a_doorway_the_robot_plans_from_its_pose_and_moves_again(robot: Robot) -> None:
-    building = msg.decode(query(robot.session, keys.building(RID)).ok.payload.to_bytes(), msg.BuildingReply)  # type: ignore[union-attr]
-    door = next(d for d in building["doors"] if d["name"] == "D-101")
-    sides = ["CORRIDOR CENTRAL", "BUREAU 101"]  # the robot stands in BUREAU 101
-    rests = [_stop_in_doorway(robot, door, sides[i % 2], f"d{i}") for i in range(1)]
-    for i in range(1, 4):  # braking may end a little short or long: try the door again, each way
-        if rests[-1]["room"] is None:
-            break
-        rests.append(_stop_in_doorway(robot, door, sides[i % 2], f"d{i}"))
+    sides = ("CORRIDOR CENTRAL", "BUREAU 101")  # the robot stands in BUREAU 101
+    rests = stop_in_doorway(robot.session, RID, robot.poses, robot.events, "D-101", sides, "d")
     assert rests[-1]["room"] is None, [r["room"] for r in rests]  # in the doorway: the pose is in no room
     e0 = len(robot.events)
     plan = robot.plan("SALLE 103")
@@ -175,6 +146,7 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_and_dates_the_three_rooms
         assert arrived["room"] == room
         assert any(s.get("tour_room") == i and s.get("tour_rooms") == 3 for s in robot.status.messages[s0:])
         assert any(s["message"].startswith(f"room {i} of 3") for s in robot.status.messages[s0:])
+    robot.event(e0, "t1", "recorded")
     today = dt.date.today().isoformat()
     scanned = [e for e in robot.events.messages[e0:] if e["id"] == "t1" and e["kind"] == "scanned"]
     assert set(order) <= {name for e in scanned for name in rooms if name in e["message"]}
@@ -195,6 +167,7 @@ def test_a_stale_round_takes_the_rooms_not_scanned_for_n_days(robot: Robot) -> N
     put(robot.session, RID, "stop", {"v": 1, "id": "t3"})
     robot.event(e0, "t3", "ack")
     robot.event(e0, "t2", "stopped")
+    robot.event(e0, "t2", "recorded")
     record = robot.missions(1)[-1]
     assert (record["kind"], record["outcome"]) == ("tour", "stopped")
 
@@ -205,6 +178,7 @@ def test_a_replaced_mission_is_recorded_as_replaced(robot: Robot) -> None:
     robot.status.wait_for(lambda s: s["state"] == "moving" and s["goal_id"] == "r1", 60.0, s0)
     put(robot.session, RID, "goal", {"v": 1, "id": "r2", "to": "ARCHIVES 105"})
     robot.event(e0, "r2", "ack")
+    robot.event(e0, "r1", "recorded")
     records = robot.missions(5)
     assert next(r for r in reversed(records) if r["command_id"] == "r1")["outcome"] == "replaced"
 

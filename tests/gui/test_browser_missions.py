@@ -1,0 +1,142 @@
+"""Issue 13 in a real browser: the route chosen is the route driven, no dead end after a Stop in a
+doorway, a scan round of three rooms, and the mission records.
+
+Debian's Chromium, a real Voila server and a real robot process (the fixtures of
+``tests/gui/conftest.py``); one page serves the module and the tests run in file order, each
+leaving the robot at rest. Beside the page, a Zenoh session of the test's own listens to the
+robot's publications (what the robot says it drives) and stops it in a doorway.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import json
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from tests.gui.processes import RobotProcess
+from tests.gui.test_browser import TIMEOUT_MS, choose_destination, generate, shot, wait_state
+from tests.robot.doorway import stop_in_doorway
+from tests.robot.harness import Inbox, client_session
+
+pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
+
+RID = "jackal"  # the dashboard fixtures' robot
+MISSION_LINE = 'path[stroke="#8c564b"]'  # MapStyle.mission
+
+
+class Robot:
+    """The test's own view of the robot: its path, pose and event publications."""
+
+    def __init__(self, process: RobotProcess, session: Any) -> None:
+        self.process = process
+        self.session = session
+        self.paths = Inbox(session, keys.path(RID), msg.PathMessage)
+        self.poses = Inbox(session, keys.pose(RID), msg.Pose)
+        self.events = Inbox(session, keys.events(RID), msg.Event)
+
+
+@pytest.fixture(scope="module")
+def watcher(robot: RobotProcess) -> Iterator[Robot]:
+    with client_session(robot.port) as session:
+        yield Robot(robot, session)
+
+
+@pytest.fixture(scope="module")
+def page(browser: Any, voila: str, watcher: Robot) -> Iterator[Any]:
+    """The dashboard, opened once, with the robot online and the map drawn."""
+    context = browser.new_context(viewport={"width": 1500, "height": 1300})
+    page = context.new_page()
+    page.goto(voila)
+    page.wait_for_selector(".birs-connection-online", timeout=60_000)
+    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+    yield page
+    context.close()
+
+
+def driving(page: Any, rooms: str) -> None:
+    """Until the dashboard shows the robot's own route as ``rooms``."""
+    page.wait_for_function(
+        "rooms => document.querySelector('.birs-driving-rooms')?.textContent === rooms",
+        arg=rooms,
+        timeout=TIMEOUT_MS,
+    )
+
+
+def test_choosing_route_2_then_move_robot_drives_route_2(page: Any, watcher: Robot, tmp_path: Path) -> None:
+    choose_destination(page, "CORRIDOR EST")
+    assert generate(page) == "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST"
+    route_2 = str(page.locator(".birs-path-2 .birs-path-rooms").inner_text())
+    assert route_2 == "CORRIDOR OUEST → CORRIDOR VITRE → CORRIDOR EST"
+    page.locator(".birs-route-choice button", has_text="route 2").click()
+    page.wait_for_selector(".birs-path-2.birs-path-chosen", timeout=TIMEOUT_MS)
+    assert page.locator(".birs-path-1.birs-path-chosen").count() == 0
+    shot(page, tmp_path, "route-2-chosen")
+    p0 = len(watcher.paths)
+    page.locator("button.birs-move").click()
+    driven = watcher.paths.wait_for(lambda p: True, 30.0, p0)
+    assert " → ".join(driven["plan"]["rooms"]) == route_2  # the robot's own path message names them
+    assert driven["plan_id"]
+    driving(page, route_2)
+    wait_state(page, "arrived", 180_000)
+    assert "in CORRIDOR EST" in page.locator(".birs-status").inner_text()
+    rooms = [p["room"] for p in watcher.poses.messages]
+    assert "CORRIDOR VITRE" in rooms
+    shot(page, tmp_path, "route-2-driven")
+
+
+def test_stopped_in_a_doorway_generate_path_and_move_robot_move_it_again(
+    page: Any, watcher: Robot, tmp_path: Path
+) -> None:
+    sides = ("ATELIER 107", "CORRIDOR EST")  # the robot stands in CORRIDOR EST
+    rests = stop_in_doorway(watcher.session, RID, watcher.poses, watcher.events, "D-107b", sides, "door")
+    assert rests[-1]["room"] is None, [r["room"] for r in rests]
+    wait_state(page, "stopped")
+    choose_destination(page, "SALLE 103")
+    rooms = generate(page)
+    assert rooms.split(" → ")[0] in sides and rooms.endswith("SALLE 103")
+    assert "not known" not in page.locator(".birs-summary").inner_text()
+    shot(page, tmp_path, "planned-from-the-doorway")
+    page.locator("button.birs-move").click()
+    wait_state(page, "moving")
+    wait_state(page, "arrived", 180_000)
+    assert "in SALLE 103" in page.locator(".birs-status").inner_text()
+
+
+def test_a_scan_round_of_three_rooms_is_ordered_driven_dated_and_recorded(
+    page: Any, watcher: Robot, robot: RobotProcess, tmp_path: Path
+) -> None:
+    rooms = ["BUREAU 104", "BUREAU 101", "LABORATOIRE 102"]
+    page.locator(".birs-tour-rooms select").select_option(label=rooms)
+    page.locator("button.birs-tour-go").click()
+    page.wait_for_function(
+        "() => document.querySelectorAll('.birs-tour-order li').length === 3", timeout=TIMEOUT_MS
+    )
+    order = [str(t) for t in page.locator(".birs-tour-order li").all_inner_texts()]
+    assert sorted(order) == sorted(rooms)
+    shot(page, tmp_path, "round-ordered")
+    line = f"scan round of 3 rooms ({', '.join(order)}): done"
+    page.wait_for_function(
+        "line => [...document.querySelectorAll('.birs-mission-list li')].some(li => li.textContent.includes(line))",
+        arg=line,
+        timeout=400_000,
+    )
+    arrived = [e["room"] for e in watcher.events.messages if e["kind"] == "arrived"]
+    assert arrived[-3:] == order  # driven in that order
+    today = dt.date.today().isoformat()
+    saved = json.loads((robot.folder / "site.json").read_text(encoding="utf-8"))["spaces"]
+    assert {e["name"] for e in saved.values() if e["last_scan_date"] == today} >= set(rooms)
+    # the record drawn on the map: its planned rooms, centre to centre
+    draw = page.locator(".birs-mission-draw select")
+    draw.select_option(index=draw.locator("option").count() - 1)  # the newest record
+    page.wait_for_function(
+        "sel => (document.querySelector(sel)?.getAttribute('d') ?? '').length > 10",
+        arg=MISSION_LINE,
+        timeout=TIMEOUT_MS,
+    )
+    shot(page, tmp_path, "round-recorded")

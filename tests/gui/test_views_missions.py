@@ -1,0 +1,110 @@
+"""The dashboard's issue-13 widgets without a browser: route choice, scan rounds, mission records."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from birs_gui.app import App
+from birs_gui.state import DashboardState
+from birs_gui.views.missions import mission_line
+from tests.gui import replies
+from tests.gui.test_views import ROBOT, Recorder, gid
+
+RECORD: dict[str, Any] = {
+    "v": 1, "robot_id": "jackal", "kind": "tour", "requested_by": "dashboard", "command_id": "t1",
+    "plan_id": None, "started": "2026-12-13T09:30:00+00:00", "ended": "2026-12-13T09:32:00+00:00",
+    "targets": [{"id": "b", "name": "BUREAU 101"}, {"id": "c", "name": "SALLE 103"}],
+    "planned_rooms": [], "planned_edges": [], "planned_weight": 40.0, "stays": [], "doors": [],
+    "events": [], "outcome": "arrived", "message": "arrived at SALLE 103", "truncated": False,
+}  # fmt: skip
+
+
+@pytest.fixture
+def app(tmp_path_factory: pytest.TempPathFactory) -> tuple[App, DashboardState, Recorder]:
+    state = DashboardState(today=replies.TODAY)
+    actions = Recorder()
+    application = App(state, actions)
+    state.set_robot_alive(ROBOT, True)
+    state.apply_building(replies.building_reply(tmp_path_factory.mktemp("site") / "site.json"))
+    state.apply_pose(replies.pose(1.5, 12.0, 0.0))
+    return application, state, actions
+
+
+def _plan_with_ids() -> dict[str, Any]:
+    reply: dict[str, Any] = dict(replies.plan_reply("CORRIDOR OUEST", "CORRIDOR EST"))
+    reply["plan_id"] = "x-1-1"
+    reply["alternatives"] = [{**a, "plan_id": f"x-1-{i + 2}"} for i, a in enumerate(reply["alternatives"])]
+    return reply
+
+
+def test_choosing_route_2_marks_it_draws_it_as_the_route_and_move_robot_sends_its_plan_id(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    application.header.destination.value = "CORRIDOR EST"
+    reply = _plan_with_ids()
+    state.apply_plan(reply)  # type: ignore[arg-type]
+    summary = application.summary
+    assert summary.choice.layout.display is None and summary.choice.value == 0
+    assert "birs-path-1 birs-path-chosen" in summary.text.value
+    summary.choice.value = 1
+    assert state.chosen == 1
+    assert "birs-path-2 birs-path-chosen" in summary.text.value
+    x, y = reply["alternatives"][0]["waypoints"][1]
+    assert tuple(application.map.route.locations[1]) == (y, x)  # route 2 drawn as the route
+    application.header.move.click()
+    assert actions.calls[-1] == ("send_goal", (gid(state, "CORRIDOR EST"),), {"plan_id": "x-1-2"})
+    state.apply_plan(reply)  # type: ignore[arg-type]
+    assert state.chosen == 0  # a new plan starts from its planned route
+
+
+def test_scan_round_buttons_send_the_rooms_picked_or_the_stale_days(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    panel = application.missions
+    assert len(panel.rooms.options) == 11
+    panel.go.click()
+    assert "send_tour" not in actions.names()
+    assert state.messages[0] == "pick the rooms of the round first"
+    picked = (gid(state, "BUREAU 101"), gid(state, "SALLE 103"))
+    panel.rooms.value = picked
+    panel.go.click()
+    assert actions.calls[-1] == ("send_tour", (), {"rooms": list(picked), "stale_days": None})
+    panel.days.value = 3
+    panel.stale.click()
+    assert actions.calls[-1] == ("send_tour", (), {"rooms": None, "stale_days": 3.0})
+
+
+def test_the_round_order_and_the_robots_route_follow_its_path_message(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    plan = dict(replies.plan_reply("CORRIDOR OUEST", "BUREAU 101"))
+    state.apply_path({"v": 1, "t": 1.0, "goal_id": "t1", "plan": plan, "legs": [], "leg": 1,  # type: ignore[typeddict-item]
+                      "plan_id": None, "tour_order": ["BUREAU 101", "SALLE 103"], "tour_room": 1})  # fmt: skip
+    panel = application.missions
+    assert "room 1 of 2" in panel.order.value and panel.order.value.count("<li") == 2
+    assert " → ".join(plan["rooms"]) in panel.driving.value
+
+
+def test_mission_records_are_listed_in_words_and_one_is_drawn_on_the_map(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    assert "no mission recorded yet" in application.missions.list.value
+    rooms = [{"id": gid(state, n), "name": n} for n in ("CORRIDOR OUEST", "CORRIDOR CENTRAL", "BUREAU 101")]
+    record = {**RECORD, "planned_rooms": rooms}
+    state.missions = [record]
+    text = application.missions.list.value
+    assert "scan round of 2 rooms (BUREAU 101, SALLE 103): done" in text
+    assert "CORRIDOR OUEST → CORRIDOR CENTRAL → BUREAU 101" in text
+    assert application.map.mission.locations == []
+    application.missions.draw.value = 0
+    assert state.mission_shown == 0
+    assert len(application.map.mission.locations) == 3
+    assert mission_line({**record, "kind": "goal", "outcome": "replaced"}).endswith(
+        "to BUREAU 101: replaced by a new mission. Planned: CORRIDOR OUEST → CORRIDOR CENTRAL → BUREAU 101"
+    )

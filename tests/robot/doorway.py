@@ -1,0 +1,63 @@
+"""Stopping a real robot in a doorway (its pose then in no room), for the robot's and the dashboard's tests."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import zenoh
+
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from tests.robot.harness import Inbox, put, query
+
+DECELERATION = 4.0  # the simulated Jackal's braking [m/s²]
+
+
+def door_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float, float]:
+    """The centre of door ``name`` as the robot's building reply gives it [m]."""
+    reply = query(session, keys.building(robot_id))
+    assert reply.ok is not None
+    building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
+    door = next(d for d in building["doors"] if d["name"] == name)
+    return float(door["center"][0]), float(door["center"][1])
+
+
+def stop_once_at(
+    session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, centre: tuple[float, float], to: str, tag: str
+) -> dict[str, Any]:
+    """Send a goal to ``to``, stop it so that braking ends at ``centre``; the pose once at rest."""
+    e0, p0 = len(events), len(poses)
+    put(session, robot_id, "goal", {"v": 1, "id": f"{tag}g", "to": to})
+    events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "ack", 30.0, e0)
+    cx, cy = centre
+
+    def braking_ends_here(p: dict[str, Any]) -> bool:
+        seen = poses.messages
+        if len(seen) < 2:
+            return False
+        a, b = seen[-2]["truth"], p["truth"]
+        step = max(p["t"] - seen[-2]["t"], 1e-3)
+        v = math.hypot(b["x"] - a["x"], b["y"] - a["y"]) / step
+        reach = v * v / (2 * DECELERATION) + v * 2 * step  # braking, and the command's latency
+        return math.hypot(b["x"] - cx, b["y"] - cy) <= max(reach, 0.05)
+
+    poses.wait_for(braking_ends_here, 120.0, p0)
+    put(session, robot_id, "stop", {"v": 1, "id": f"{tag}s"})
+    events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "stopped", 30.0, e0)
+    p1 = len(poses)
+    return poses.wait_for(lambda p: True, 10.0, p1 + 10)
+
+
+def stop_in_doorway(
+    session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, door: str, sides: tuple[str, str], tag: str
+) -> list[dict[str, Any]]:
+    """Drive through ``door`` (between the rooms ``sides``, the robot in the second) until it rests in
+    the doorway; the poses at rest, the last one in no room unless four tries all ended in a room."""
+    centre = door_centre(session, robot_id, door)
+    rests: list[dict[str, Any]] = []
+    for i in range(4):  # braking may end a little short or long: try again, each way
+        rests.append(stop_once_at(session, robot_id, poses, events, centre, sides[i % 2], f"{tag}{i}"))
+        if rests[-1]["room"] is None:
+            break
+    return rests
