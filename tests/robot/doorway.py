@@ -24,9 +24,17 @@ def door_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float
 
 
 def stop_once_at(
-    session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, centre: tuple[float, float], to: str, tag: str
+    session: zenoh.Session,
+    robot_id: str,
+    poses: Inbox,
+    events: Inbox,
+    centre: tuple[float, float],
+    to: str,
+    tag: str,
+    early: float,
 ) -> dict[str, Any]:
-    """Send a goal to ``to``, stop it so that braking ends at ``centre``; the pose once at rest."""
+    """Send a goal to ``to`` and stop it ``early`` times the braking distance before ``centre``; the
+    pose once at rest."""
     e0, p0 = len(events), len(poses)
     put(session, robot_id, "goal", {"v": 1, "id": f"{tag}g", "to": to})
     events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "ack", 30.0, e0)
@@ -39,8 +47,8 @@ def stop_once_at(
         a, b = seen[-2]["truth"], p["truth"]
         step = max(p["t"] - seen[-2]["t"], 1e-3)
         v = math.hypot(b["x"] - a["x"], b["y"] - a["y"]) / step
-        reach = v * v / (2 * DECELERATION) + v * 2 * step  # braking, and the command's latency
-        return math.hypot(b["x"] - cx, b["y"] - cy) <= max(reach, 0.05)
+        reach = early * (v * v / (2 * DECELERATION) + v * step)  # braking, and the command's latency
+        return math.hypot(b["x"] - cx, b["y"] - cy) <= max(reach, 0.02)
 
     poses.wait_for(braking_ends_here, 120.0, p0)
     put(session, robot_id, "stop", {"v": 1, "id": f"{tag}s"})
@@ -53,11 +61,22 @@ def stop_in_doorway(
     session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, door: str, sides: tuple[str, str], tag: str
 ) -> list[dict[str, Any]]:
     """Drive through ``door`` (between the rooms ``sides``, the robot in the second) until it rests in
-    the doorway; the poses at rest, the last one in no room unless four tries all ended in a room."""
+    the doorway (its pose in no room): the stop is timed earlier after an overshoot and later after
+    stopping short, a bisection over at most eight tries. The poses at rest, the last one first."""
     centre = door_centre(session, robot_id, door)
     rests: list[dict[str, Any]] = []
-    for i in range(4):  # braking may end a little short or long: try again, each way
-        rests.append(stop_once_at(session, robot_id, poses, events, centre, sides[i % 2], f"{tag}{i}"))
-        if rests[-1]["room"] is None:
+    low, high, early = 0.0, 3.0, 1.0
+    inside = sides[1]
+    for i in range(8):
+        to = sides[0] if inside == sides[1] else sides[1]
+        rest = stop_once_at(session, robot_id, poses, events, centre, to, f"{tag}{i}", early)
+        rests.append(rest)
+        if rest["room"] is None:
             break
+        if rest["room"] == to:  # overshot: stop earlier
+            low = early
+        else:  # stopped short: stop later
+            high = early
+        early = (low + high) / 2
+        inside = rest["room"]
     return rests

@@ -119,14 +119,14 @@ def test_a_plan_made_from_another_room_is_refused_and_a_new_one_offered(robot: R
 def test_stopped_in_a_doorway_the_robot_plans_from_its_pose_and_moves_again(robot: Robot) -> None:
     sides = ("CORRIDOR CENTRAL", "BUREAU 101")  # the robot stands in BUREAU 101
     rests = stop_in_doorway(robot.session, RID, robot.poses, robot.events, "D-101", sides, "d")
-    assert rests[-1]["room"] is None, [r["room"] for r in rests]  # in the doorway: the pose is in no room
+    assert rests[-1]["room"] is None, [(r["room"], r["truth"]) for r in rests]  # in the doorway: in no room
     e0 = len(robot.events)
     plan = robot.plan("SALLE 103")
     assert plan["rooms"][0] in sides  # a room on either side of the door
     put(robot.session, RID, "goal", {"v": 1, "id": "d9", "to": "SALLE 103", "plan_id": plan["plan_id"]})
     robot.event(e0, "d9", "ack")
     robot.event(e0, "d9", "arrived", timeout=180.0)
-    stopped = next(r for r in reversed(robot.missions(8)) if r["command_id"] == f"d{len(rests) - 1}g")
+    stopped = next(r for r in reversed(robot.missions(12)) if r["command_id"] == f"d{len(rests) - 1}g")
     assert stopped["outcome"] == "stopped"
 
 
