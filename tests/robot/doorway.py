@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import zenoh
@@ -40,17 +41,26 @@ def stop_once_at(
     events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "ack", 30.0, e0)
     cx, cy = centre
 
-    def braking_ends_here(p: dict[str, Any]) -> bool:
+    deadline = time.monotonic() + 120.0
+    k = p0 + 1
+    while True:  # each pose against the one before it
         seen = poses.messages
-        if len(seen) < 2:
-            return False
-        a, b = seen[-2]["truth"], p["truth"]
-        step = max(p["t"] - seen[-2]["t"], 1e-3)
-        v = math.hypot(b["x"] - a["x"], b["y"] - a["y"]) / step
-        reach = early * (v * v / (2 * DECELERATION) + v * step)  # braking, and the command's latency
-        return math.hypot(b["x"] - cx, b["y"] - cy) <= max(reach, 0.02)
-
-    poses.wait_for(braking_ends_here, 120.0, p0)
+        hit = False
+        for j in range(k, len(seen)):
+            a, b = seen[j - 1], seen[j]
+            step = b["t"] - a["t"]
+            if step <= 0:
+                continue
+            v = math.hypot(b["truth"]["x"] - a["truth"]["x"], b["truth"]["y"] - a["truth"]["y"]) / step
+            reach = early * (v * v / (2 * DECELERATION) + v * step)  # braking, and the command's latency
+            if math.hypot(b["truth"]["x"] - cx, b["truth"]["y"] - cy) <= max(reach, 0.5 * v * step, 0.02):
+                hit = True
+                break
+        if hit:
+            break
+        k = max(len(seen), k)
+        assert time.monotonic() < deadline, f"the robot never neared the door at {centre}"
+        poses.wait_for(lambda p: True, 10.0, k)
     put(session, robot_id, "stop", {"v": 1, "id": f"{tag}s"})
     events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "stopped", 30.0, e0)
     p1 = len(poses)
@@ -62,7 +72,7 @@ def stop_in_doorway(
 ) -> list[dict[str, Any]]:
     """Drive through ``door`` (between the rooms ``sides``, the robot in the second) until it rests in
     the doorway (its pose in no room): the stop is timed earlier after an overshoot and later after
-    stopping short, a bisection over at most eight tries. The poses at rest, the last one first."""
+    stopping short, a bisection over at most eight tries. The poses at rest, one per try."""
     centre = door_centre(session, robot_id, door)
     rests: list[dict[str, Any]] = []
     low, high, early = 0.0, 3.0, 1.0
