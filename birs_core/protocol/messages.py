@@ -391,7 +391,7 @@ class Event(TypedDict):
     kind: str  # one of EVENT_KINDS
     message: str
     id: CommandId | None  # the command's id, when the event answers a command
-    command: str | None  # goal, stop, weights, site, initialpose; null when no command caused it
+    command: str | None  # goal, stop, weights, site, initialpose, tour; null when no command caused it
     field: str  # errors: the offending field ("" for the whole message); "" otherwise
     room: str | None  # the room concerned, if any
 
