@@ -132,6 +132,11 @@ def test_stopped_in_a_doorway_the_robot_plans_from_its_pose_and_moves_again(robo
 
 def test_a_scan_round_of_three_rooms_is_ordered_driven_and_dates_the_three_rooms(robot: Robot) -> None:
     rooms = ["BUREAU 104", "BUREAU 101", "LABORATOIRE 102"]  # the robot stands in SALLE 103
+    old = (dt.date.today() - dt.timedelta(days=30)).isoformat()  # earlier missions dated some today
+    e0 = len(robot.events)
+    for i, room in enumerate(rooms):
+        put(robot.session, RID, "site", {"v": 1, "id": f"old{i}", "room": room, "last_scan_date": old})
+        robot.event(e0, f"old{i}", "ack")
     e0, s0 = len(robot.events), len(robot.status)
     put(robot.session, RID, "tour", {"v": 1, "id": "t1", "rooms": rooms, "requested_by": "tests"})
     ack = robot.event(e0, "t1", "ack")
