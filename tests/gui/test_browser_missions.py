@@ -22,7 +22,7 @@ from birs_core.protocol import messages as msg
 from tests.gui.processes import RobotProcess
 from tests.gui.test_browser import TIMEOUT_MS, choose_destination, generate, shot, wait_state
 from tests.robot.doorway import stop_in_doorway
-from tests.robot.harness import Inbox, client_session
+from tests.robot.harness import Inbox, client_session, put
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
 
@@ -112,6 +112,11 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_dated_and_recorded(
     page: Any, watcher: Robot, robot: RobotProcess, tmp_path: Path
 ) -> None:
     rooms = ["BUREAU 104", "BUREAU 101", "LABORATOIRE 102"]
+    old = (dt.date.today() - dt.timedelta(days=30)).isoformat()  # so that the round's dating shows
+    e0 = len(watcher.events)
+    for i, room in enumerate(rooms):
+        put(watcher.session, RID, "site", {"v": 1, "id": f"old{i}", "room": room, "last_scan_date": old})
+        watcher.events.wait_for(lambda e, i=i: e["id"] == f"old{i}" and e["kind"] == "ack", 30.0, e0)
     page.locator(".birs-tour-rooms select").select_option(label=rooms)
     page.locator("button.birs-tour-go").click()
     page.wait_for_function(
