@@ -324,15 +324,17 @@ class MapView:
         legs: list[list[list[float]]] = []
         under_way = state.status is not None and state.status["state"] in ("planning", "moving", "blocked")
         chosen = 0
+        numbers: list[int] = []  # the plan's path number of each route drawn dashed, 0-based
         if path_message is not None and (under_way or (plan is None and not state.plan_error)):
             plan = path_message["plan"]
             legs = path_message["legs"] if state.expert else []
-        elif plan is not None and state.chosen > 0:
-            chosen = state.chosen  # the path chosen is drawn as the route, the others dashed
+        source = plan  # what the drawing is made from, for the skip below
+        if plan is not None and plan is state.plan:
             paths = [plan, *plan["alternatives"]]
-            chosen = min(chosen, len(paths) - 1)
-            plan = {**paths[chosen], "alternatives": paths[:chosen] + paths[chosen + 1 :]}
-        key = (id(state.plan) if chosen else id(plan), chosen, id(legs), state.expert)
+            chosen = min(max(state.chosen, 0), len(paths) - 1)  # drawn as the route, the others dashed
+            numbers = [i for i in range(len(paths)) if i != chosen]
+            plan = {**paths[chosen], "alternatives": [paths[i] for i in numbers]}
+        key = (id(source), chosen, id(legs), state.expert)
         if key == self._drawn:
             return
         self._drawn = key
@@ -343,18 +345,22 @@ class MapView:
             self.legs.locations = []
             return
         self.route.locations = latlngs(plan["waypoints"])
-        self.alternatives.layers = tuple(
-            leaflet.Polyline(
+        lines = []
+        for i, alt in enumerate(plan["alternatives"]):
+            number = numbers[i] if numbers else i + 1
+            line = leaflet.Polyline(
                 locations=latlngs(alt["waypoints"]),
-                color=s.alternatives[i % len(s.alternatives)],
+                color=s.path if number == 0 else s.alternatives[(number - 1) % len(s.alternatives)],
                 weight=3,
                 opacity=0.8,
                 dash_array="10 6",
                 fill=False,
-                name=f"path {i + 2}",
+                name=f"path {number + 1}",
             )
-            for i, alt in enumerate(plan["alternatives"])
-        )
+            if numbers:
+                line.on_click(self._chooser(number))  # a click on a dashed route chooses it
+            lines.append(line)
+        self.alternatives.layers = tuple(lines)
         self.waypoints.layers = tuple(
             leaflet.CircleMarker(
                 location=(y, x),
@@ -368,6 +374,12 @@ class MapView:
             for x, y in plan["waypoints"]
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
+
+    def _chooser(self, number: int) -> Any:
+        def on_click(**_: Any) -> None:
+            self.state.chosen = number
+
+        return on_click
 
     def _on_mission(self, _: object = None) -> None:
         """The mission record chosen in the missions panel: its planned rooms, centre to centre."""

@@ -108,3 +108,19 @@ def test_mission_records_are_listed_in_words_and_one_is_drawn_on_the_map(
     assert mission_line({**record, "kind": "goal", "outcome": "replaced"}).endswith(
         "to BUREAU 101: replaced by a new mission. Planned: CORRIDOR OUEST → CORRIDOR CENTRAL → BUREAU 101"
     )
+
+
+def test_a_click_on_a_dashed_route_on_the_map_chooses_it(app: tuple[App, DashboardState, Recorder]) -> None:
+    application, state, actions = app
+    application.header.destination.value = "CORRIDOR EST"
+    state.apply_plan(_plan_with_ids())  # type: ignore[arg-type]
+    route_2 = application.map.alternatives.layers[0]
+    assert route_2.name == "path 2"
+    route_2._handle_mouse_events(None, {"type": "click", "coordinates": [0.0, 0.0]}, None)  # as the page sends it
+    assert state.chosen == 1
+    assert application.summary.choice.value == 1
+    assert [line.name for line in application.map.alternatives.layers] == ["path 1", "path 3"][: len(
+        application.map.alternatives.layers
+    )]
+    application.header.move.click()
+    assert actions.calls[-1][2] == {"plan_id": "x-1-2"}

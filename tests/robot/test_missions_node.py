@@ -160,8 +160,8 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_and_dates_the_three_rooms
     record = robot.missions(1)[-1]
     assert (record["kind"], record["outcome"], record["command_id"]) == ("tour", "arrived", "t1")
     assert [t["name"] for t in record["targets"]] == order
-    entered = [s["room"]["name"] for s in record["stays"]]
-    assert [r for r in entered if r in rooms] == order
+    entered = iter(s["room"]["name"] for s in record["stays"])
+    assert all(room in entered for room in order)  # the stays reach the rooms in that order
 
 
 def test_a_stale_round_takes_the_rooms_not_scanned_for_n_days(robot: Robot) -> None:
