@@ -65,6 +65,7 @@ class MapView:
             locations=[], color=s.path, weight=5, opacity=0.85, fill=False, name="path"
         )
         self.waypoints = leaflet.LayerGroup(name="waypoints")
+        self.tour_marks = leaflet.LayerGroup(name="scan round order")
         self.mission = leaflet.Polyline(
             locations=[], color=s.mission, weight=4, opacity=0.9, dash_array="2 6", fill=False, name="mission"
         )
@@ -103,6 +104,7 @@ class MapView:
             self.legs,
             self.waypoints,
             self.labels,
+            self.tour_marks,
             self.lidar,
             self.truth,
             self.robot,
@@ -129,12 +131,14 @@ class MapView:
         self._refit = False  # fitted before the page reported the map's size: fit again once it does
         self._label_zoom: float | None = None  # the zoom the labels were sized for
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
+        self._tour_drawn: tuple[str, ...] = ()  # the scan round order numbered on the map
 
         state.observe(self._on_grid, names=["maps", "storey"])
         state.observe(self._on_rooms, names=["building", "storey", "weights", "today"])
         state.observe(self._on_highlight, names=["destination"])
         state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert", "chosen"])
         state.observe(self._on_mission, names=["missions", "mission_shown", "building"])
+        state.observe(self._on_tour, names=["path", "building"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
         state.observe(self._on_expert, names=["expert", "weights"])
@@ -374,6 +378,30 @@ class MapView:
             for x, y in plan["waypoints"]
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
+
+    def _on_tour(self, _: object = None) -> None:
+        """A scan round's rooms numbered on the map in the robot's visiting order."""
+        path = self.state.path
+        order = [] if path is None else list(path.get("tour_order", []))
+        key = tuple(order)
+        if key == self._tour_drawn:
+            return
+        self._tour_drawn = key
+        centres = {r["display_name"]: r["center"] for r in self.state.rooms()}
+        self.tour_marks.layers = tuple(
+            leaflet.Marker(
+                location=(centres[name][1], centres[name][0]),
+                icon=leaflet.DivIcon(
+                    html=f'<div class="birs-tour-mark" title="{html.escape(name, quote=True)}">{i}</div>',
+                    icon_size=(22, 22),
+                    icon_anchor=(11, 30),
+                ),
+                draggable=False,
+                name=f"round room {i}",
+            )
+            for i, name in enumerate(order, start=1)
+            if name in centres
+        )
 
     def _chooser(self, number: int) -> Any:
         def on_click(**_: Any) -> None:

@@ -124,6 +124,9 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_dated_and_recorded(
     )
     order = [str(t) for t in page.locator(".birs-tour-order li").all_inner_texts()]
     assert sorted(order) == sorted(rooms)
+    marks = page.locator(".birs-tour-mark")  # and numbered on the map in that order
+    marks.nth(2).wait_for(state="attached", timeout=TIMEOUT_MS)
+    assert [marks.nth(i).get_attribute("title") for i in range(3)] == order
     shot(page, tmp_path, "round-ordered")
     line = f"scan round of 3 rooms ({', '.join(order)}): done"
     page.wait_for_function(

@@ -88,6 +88,10 @@ def test_the_round_order_and_the_robots_route_follow_its_path_message(
     panel = application.missions
     assert "room 1 of 2" in panel.order.value and panel.order.value.count("<li") == 2
     assert " → ".join(plan["rooms"]) in panel.driving.value
+    marks = application.map.tour_marks.layers  # the order on the map: 1, 2 at the rooms' centres
+    assert [m.name for m in marks] == ["round room 1", "round room 2"]
+    centre = next(r["center"] for r in state.rooms() if r["display_name"] == "SALLE 103")
+    assert tuple(marks[1].location) == (centre[1], centre[0])
 
 
 def test_mission_records_are_listed_in_words_and_one_is_drawn_on_the_map(
