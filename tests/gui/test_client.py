@@ -114,6 +114,21 @@ def test_the_robot_refuses_a_weight_too_large_to_add_up_naming_the_field(node: t
         assert json.loads(reply.ok.payload.to_bytes())["weights"]["material"]["glass"] == 12.0  # unchanged
 
 
+def test_the_client_sends_a_scan_round_and_lists_its_record_once_written(node: tuple[RobotNode, str]) -> None:
+    _, endpoint = node
+    state = DashboardState()
+    with RobotClient.open(state, DashboardConfig(connect=endpoint)) as client:
+        until(lambda: state.online and state.building and state.pose)
+        rooms = [r["global_id"] for r in state.rooms() if r["display_name"] in ("CORRIDOR CENTRAL", "BUREAU 101")]
+        command_id = client.send_tour(rooms=rooms)
+        until(lambda: state.path is not None and state.path.get("tour_order"), 60.0)
+        assert state.path is not None and sorted(state.path["tour_order"]) == ["BUREAU 101", "CORRIDOR CENTRAL"]
+        client.stop()
+        until(lambda: any(m["command_id"] == command_id for m in state.missions), 60.0)
+        record = next(m for m in state.missions if m["command_id"] == command_id)
+        assert (record["kind"], record["outcome"], record["requested_by"]) == ("tour", "stopped", "dashboard")
+
+
 def test_the_client_shows_offline_when_the_robot_undeclares_its_token(node: tuple[RobotNode, str]) -> None:
     robot, endpoint = node
     state = DashboardState()
@@ -124,3 +139,4 @@ def test_the_client_shows_offline_when_the_robot_undeclares_its_token(node: tupl
         assert state.robots == []
         assert state.robot_id == "jackal"  # followed again when it comes back
         assert "robot jackal is offline" in state.messages
+
