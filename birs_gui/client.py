@@ -42,6 +42,8 @@ from birs_core.protocol.messages import (
     Status,
     StopCommand,
     TourCommand,
+    TourQuery,
+    TourReply,
     WeightsCommand,
     WeightsReply,
     decode,
@@ -368,6 +370,27 @@ class RobotClient:
             command["stale_days"] = float(stale_days if stale_days is not None else self.state.stale_days())
         self.session.put(keys.cmd(robot, "tour"), encode(command))
         return str(command["id"])
+
+    def request_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> None:
+        """Show order: the round the robot would drive from where it stands (``state.tour_preview``)."""
+        robot = self._robot()
+        if robot is None:
+            return
+        query: TourQuery = {"v": VERSION}
+        if rooms:
+            query["rooms"] = list(rooms)
+        else:
+            query["stale_days"] = float(stale_days if stale_days is not None else self.state.stale_days())
+
+        def show(reply: TourReply) -> None:
+            self.state.tour_preview = dict(reply)
+
+        def refused(text: str) -> None:
+            with self.state.hold_trait_notifications():
+                self.state.set_trait("tour_preview", None)
+                self.state.add_message(f"scan round: {text}")
+
+        self._query(keys.tour(robot), dict(query), TourReply, show, refused)
 
     def request_missions(self) -> None:
         """Ask the robot for its last mission records (shown in the missions panel)."""

@@ -49,6 +49,7 @@ class DashboardState(t.HasTraits):
     warning_open = t.Bool(False, help="the hazard banner waits for go anyway / pick another")
     chosen = t.Int(0, help="the path of the plan Move Robot drives: 0 the planned route, i route i + 1")
     missions: t.List[dict[str, Any]] = t.List(help="the robot's last mission records (MissionsReply documents), oldest first")
+    tour_preview = t.Dict(default_value=None, allow_none=True, help="the TourReply of the last Show order")
     mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"

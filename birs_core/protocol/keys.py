@@ -42,6 +42,7 @@ __all__ = [
     "status",
     "storey_id",
     "storey_key",
+    "tour",
     "weights",
 ]
 
@@ -107,6 +108,11 @@ def weights(robot_id: str) -> str:
 def plan(robot_id: str) -> str:
     """Plan a path: ``{from, to, weights?, alternatives?}`` → the ``birs plan --json`` reply."""
     return _key(robot_id, "plan")
+
+
+def tour(robot_id: str) -> str:
+    """Order a scan round without driving it: ``{v, rooms? | stale_days?}`` → ``birs tour --json``'s document."""
+    return _key(robot_id, "tour")
 
 
 def missions(robot_id: str) -> str:

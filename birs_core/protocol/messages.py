@@ -34,7 +34,7 @@ import jsonschema
 import referencing
 from referencing.jsonschema import DRAFT202012
 
-from birs_core.protocol.documents import NodeJson, PlanJson
+from birs_core.protocol.documents import NodeJson, PlanJson, WarningJson
 from birs_core.protocol.errors import MessageError
 from birs_core.protocol.weights import WeightsJson, weights_config, weights_json
 
@@ -68,6 +68,8 @@ __all__ = [
     "StopCommand",
     "StoreyJson",
     "TourCommand",
+    "TourQuery",
+    "TourReply",
     "VerticalJson",
     "WeightsCommand",
     "WeightsJson",
@@ -360,6 +362,28 @@ class PathMessage(TypedDict):
     tour_room: NotRequired[int]  # a scan round: the room this leg leads to, 1-based
 
 
+class TourQuery(TypedDict):
+    """Payload of a ``birs/<id>/tour`` query: a scan round ordered, not driven (one of the two fields)."""
+
+    v: int
+    rooms: NotRequired[list[str]]  # room names
+    stale_days: NotRequired[float]
+
+
+class TourReply(TypedDict):
+    """Reply to ``birs/<id>/tour``: ``birs tour --json``'s document plus ``v``."""
+
+    v: int
+    start: str  # display name of the room the round starts from (where the robot stands)
+    order: list[str]  # display names, in visiting order
+    order_ids: list[str]  # GlobalIds
+    legs: list[PlanJson]  # one plan per leg (no alternatives)
+    total_weight: float
+    warning: WarningJson
+    unreachable: list[str]  # display names of the rooms left out
+    method: str  # exact | heuristic
+
+
 class MissionsQuery(TypedDict):
     """Payload of a ``birs/<id>/missions`` query (optional)."""
 
@@ -406,6 +430,8 @@ MESSAGES: dict[str, type[Any]] = {
     "cmd_goal": GoalCommand,
     "cmd_tour": TourCommand,
     "missions_query": MissionsQuery,
+    "tour_query": TourQuery,
+    "tour_reply": TourReply,
     "missions_reply": MissionsReply,
     "cmd_stop": StopCommand,
     "cmd_weights": WeightsCommand,

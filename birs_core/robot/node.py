@@ -82,6 +82,7 @@ class RobotNode:
             session.declare_queryable(keys.weights(rid), self._guard(self._on_weights)),
             session.declare_queryable(keys.plan(rid), self._guard(self._on_plan)),
             session.declare_queryable(keys.missions(rid), self._guard(self._on_missions)),
+            session.declare_queryable(keys.tour(rid), self._guard(self._on_tour)),
             session.declare_subscriber(keys.cmd_any(rid), self._on_command),
         ]
         self.service.attach(self)
@@ -177,6 +178,12 @@ class RobotNode:
             raise MessageError("plan query: a payload {v, from, to, weights?, alternatives?} is needed")
         request = msg.decode(query.payload.to_bytes(), msg.PlanQuery)
         query.reply(query.key_expr, msg.encode(self.service.plan_reply(request)))
+
+    def _on_tour(self, query: zenoh.Query) -> None:
+        if query.payload is None:
+            raise MessageError("tour query: a payload {v, rooms? | stale_days?} is needed")
+        request = msg.decode(query.payload.to_bytes(), msg.TourQuery)
+        query.reply(query.key_expr, msg.encode(self.service.tour_reply(request)))
 
     def _on_missions(self, query: zenoh.Query) -> None:
         request = None if query.payload is None else msg.decode(query.payload.to_bytes(), msg.MissionsQuery)

@@ -90,7 +90,7 @@ from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import hypergraph_to_json, plan_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig, plan
-from birs_core.topology.tours import Tour, plan_tour
+from birs_core.topology.tours import Tour, plan_tour, tour_to_json
 from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
 from birs_core.topology.weights_file import load_weights
 
@@ -732,8 +732,17 @@ class MissionService:
 
     def tour(self, command: msg.TourCommand) -> None:
         """Order a scan round from where the robot stands now; the loop drives it leg by leg."""
-        start = self._current_space()
         site = self._site
+        result = self._plan_round(site, command)
+        self._queue(_Tour(result, site.graph, command.get("id"), command.get("requested_by", "")))
+
+    def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
+        """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
+        return {"v": msg.VERSION, **tour_to_json(self._plan_round(self._site, request))}
+
+    def _plan_round(self, site: SiteWeights, command: msg.TourCommand | msg.TourQuery) -> Tour:
+        """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
+        start = self._current_space()
         if "rooms" in command:
             spaces = [self._resolve(name, "rooms") for name in command["rooms"]]
             off = [s.display_name for s in spaces if s.storey != self.storey]
@@ -754,7 +763,7 @@ class MissionService:
                 f"the round leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
                 "rooms" if "rooms" in command else "stale_days",
             )
-        self._queue(_Tour(result, site.graph, command.get("id"), command.get("requested_by", "")))
+        return result
 
     def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
         """The newest mission records (``birs/<id>/missions``), oldest first."""

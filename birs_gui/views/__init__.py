@@ -25,6 +25,9 @@ class Actions(Protocol):
     def send_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> str | None:
         """A scan round through ``rooms`` (GlobalIds), or the rooms ``stale_days`` old."""
 
+    def request_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> None:
+        """Ask the robot for the order of a scan round, not driven (shown on the map)."""
+
     def request_missions(self) -> None:
         """Ask the robot for its last mission records."""
 

@@ -138,7 +138,7 @@ class MapView:
         state.observe(self._on_highlight, names=["destination"])
         state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert", "chosen"])
         state.observe(self._on_mission, names=["missions", "mission_shown", "building"])
-        state.observe(self._on_tour, names=["path", "building"])
+        state.observe(self._on_tour, names=["path", "building", "tour_preview"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
         state.observe(self._on_expert, names=["expert", "weights"])
@@ -381,8 +381,10 @@ class MapView:
 
     def _on_tour(self, _: object = None) -> None:
         """A scan round's rooms numbered on the map in the robot's visiting order."""
-        path = self.state.path
+        path, preview = self.state.path, self.state.tour_preview
         order = [] if path is None else list(path.get("tour_order", []))
+        if not order and preview is not None:
+            order = list(preview["order"])  # the order shown before the round goes
         key = tuple(order)
         if key == self._tour_drawn:
             return

@@ -49,6 +49,10 @@ class MissionsPanel:
         self.actions = actions
         self.rooms = w.SelectMultiple(options=[], rows=6, description="Rooms:", layout=w.Layout(width="320px"))
         self.rooms.add_class("birs-tour-rooms")
+        self.preview = w.Button(description="Show order", icon="eye")
+        self.preview.add_class("birs-tour-preview")
+        self.preview_stale = w.Button(description="Show stale rooms", icon="eye")
+        self.preview_stale.add_class("birs-tour-preview-stale")
         self.go = w.Button(description="Scan these rooms", icon="list-ol", button_style="info")
         self.go.add_class("birs-tour-go")
         self.days = w.BoundedIntText(value=14, min=0, max=36500, description="Older than (days):",
@@ -70,7 +74,7 @@ class MissionsPanel:
             [
                 self.driving,
                 w.HTML("<b>Scan round</b>: pick rooms (Ctrl-click for several), or scan the stale ones"),
-                w.HBox([self.rooms, w.VBox([self.go, self.days, self.stale])]),
+                w.HBox([self.rooms, w.VBox([self.preview, self.go, self.days, self.preview_stale, self.stale])]),
                 self.order,
                 w.HTML("<b>Last missions</b>"),
                 self.list,
@@ -79,11 +83,13 @@ class MissionsPanel:
         )
         self.widget.add_class("birs-missions-panel")
         self.go.on_click(lambda _: self.on_go())
+        self.preview.on_click(lambda _: self.on_preview())
+        self.preview_stale.on_click(lambda _: self.actions.request_tour(stale_days=float(self.days.value)))
         self.stale.on_click(lambda _: self.on_stale())
         self.refresh.on_click(lambda _: self.actions.request_missions())
         self.draw.observe(self._on_draw, names=["value"])
         state.observe(self._on_rooms, names=["building", "storey"])
-        state.observe(self._on_order, names=["path", "status"])
+        state.observe(self._on_order, names=["path", "status", "tour_preview"])
         state.observe(self._on_missions, names=["missions", "mission_shown"])
         state.observe(self._on_weights, names=["weights"])
         self._on_rooms()
@@ -98,7 +104,7 @@ class MissionsPanel:
         self.days.value = int(self.state.stale_days())
 
     def _on_order(self, _: object = None) -> None:
-        path = self.state.path
+        path, preview = self.state.path, self.state.tour_preview
         rooms = [] if path is None else path["plan"]["rooms"]
         self.driving.value = (
             f'Robot\'s route: <span class="birs-driving-rooms">{html.escape(" → ".join(rooms))}</span>'
@@ -106,15 +112,21 @@ class MissionsPanel:
             else ""
         )
         order = [] if path is None else path.get("tour_order", [])
+        current = int(path.get("tour_room", 0)) if path is not None and order else 0
+        if order:
+            title = f"Scan round order (room {current} of {len(order)})"
+        elif preview is not None:
+            order = list(preview["order"])
+            left = f"; {preview['warning']['message']}" if preview["warning"]["active"] else ""
+            title = f"Scan round from {html.escape(preview['start'])}, cost {preview['total_weight']:g}{html.escape(left)}"
         if not order:
             self.order.value = ""
             return
-        current = int(path.get("tour_room", 0)) if path is not None else 0
         items = "".join(
             f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}</li>'
             for i, name in enumerate(order, start=1)
         )
-        self.order.value = f"<div>Scan round order (room {current} of {len(order)}):<ol>{items}</ol></div>"
+        self.order.value = f"<div>{title}:<ol>{items}</ol></div>"
 
     def _on_missions(self, _: object = None) -> None:
         records = self.state.missions
@@ -134,6 +146,14 @@ class MissionsPanel:
         value = change["new"]
         if value is not None and value != self.state.mission_shown:
             self.state.mission_shown = int(value)
+
+    def on_preview(self) -> None:
+        """Ask the order of a round through the rooms picked (drawn on the map before going)."""
+        picked = list(self.rooms.value)
+        if not picked:
+            self.state.add_message("pick the rooms of the round first")
+            return
+        self.actions.request_tour(rooms=picked)
 
     def on_go(self) -> None:
         """Send a round through the rooms picked."""

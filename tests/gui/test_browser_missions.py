@@ -118,15 +118,22 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_dated_and_recorded(
         put(watcher.session, RID, "site", {"v": 1, "id": f"old{i}", "room": room, "last_scan_date": old})
         watcher.events.wait_for(lambda e, i=i: e["id"] == f"old{i}" and e["kind"] == "ack", 30.0, e0)
     page.locator(".birs-tour-rooms select").select_option(label=rooms)
+    page.locator("button.birs-tour-preview").click()  # the order first, on the map, not driven
+    marks = page.locator(".birs-tour-mark")
+    marks.nth(2).wait_for(state="attached", timeout=TIMEOUT_MS)
+    shown = [marks.nth(i).get_attribute("title") for i in range(3)]
+    assert sorted(shown) == sorted(rooms)
+    assert page.locator(".birs-state-moving").count() == 0
     page.locator("button.birs-tour-go").click()
+    page.wait_for_function(
+        "() => document.querySelector('.birs-tour-order')?.textContent.includes('room 1 of 3')", timeout=TIMEOUT_MS
+    )
     page.wait_for_function(
         "() => document.querySelectorAll('.birs-tour-order li').length === 3", timeout=TIMEOUT_MS
     )
     order = [str(t) for t in page.locator(".birs-tour-order li").all_inner_texts()]
-    assert sorted(order) == sorted(rooms)
-    marks = page.locator(".birs-tour-mark")  # and numbered on the map in that order
-    marks.nth(2).wait_for(state="attached", timeout=TIMEOUT_MS)
-    assert [marks.nth(i).get_attribute("title") for i in range(3)] == order
+    assert order == shown  # the round driven is the round shown
+    assert [marks.nth(i).get_attribute("title") for i in range(3)] == order  # numbered on the map
     shot(page, tmp_path, "round-ordered")
     line = f"scan round of 3 rooms ({', '.join(order)}): done"
     page.wait_for_function(

@@ -44,6 +44,9 @@ class Recorder:
     def request_missions(self) -> None:
         self._record("request_missions")
 
+    def request_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> None:
+        self._record("request_tour", rooms=rooms, stale_days=stale_days)
+
     def stop(self) -> None:
         self._record("stop")
 

@@ -76,6 +76,23 @@ def test_scan_round_buttons_send_the_rooms_picked_or_the_stale_days(
     panel.days.value = 3
     panel.stale.click()
     assert actions.calls[-1] == ("send_tour", (), {"rooms": None, "stale_days": 3.0})
+    panel.preview.click()
+    assert actions.calls[-1] == ("request_tour", (), {"rooms": list(picked), "stale_days": None})
+    panel.preview_stale.click()
+    assert actions.calls[-1] == ("request_tour", (), {"rooms": None, "stale_days": 3.0})
+
+
+def test_the_order_shown_before_a_round_is_listed_and_numbered_on_the_map(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    state.tour_preview = {
+        "v": 1, "start": "CORRIDOR OUEST", "order": ["SALLE 103", "BUREAU 101"], "order_ids": [], "legs": [],
+        "total_weight": 52.0, "warning": {"active": False, "message": "", "rooms": []}, "unreachable": [],
+        "method": "exact",
+    }  # fmt: skip
+    assert "Scan round from CORRIDOR OUEST, cost 52" in application.missions.order.value
+    assert [m.name for m in application.map.tour_marks.layers] == ["round room 1", "round room 2"]
 
 
 def test_the_round_order_and_the_robots_route_follow_its_path_message(

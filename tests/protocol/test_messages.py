@@ -106,6 +106,18 @@ EXAMPLES: dict[str, dict[str, Any]] = {
     "cmd_stop": {"v": 1, "id": 3},
     "cmd_tour": {"v": 1, "id": "t1", "rooms": ["BUREAU 101", "SALLE 103"], "requested_by": "dashboard"},
     "missions_query": {"v": 1, "last": 5},
+    "tour_query": {"v": 1, "stale_days": 14},
+    "tour_reply": {
+        "v": 1,
+        "start": "CORRIDOR OUEST",
+        "order": ["CORRIDOR CENTRAL"],
+        "order_ids": ["b"],
+        "legs": [{**PLAN, "alternatives": []}],
+        "total_weight": 24.0,
+        "warning": {"active": False, "message": "", "rooms": []},
+        "unreachable": [],
+        "method": "exact",
+    },
     "missions_reply": {
         "v": 1,
         "missions": [

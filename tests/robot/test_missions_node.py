@@ -137,11 +137,16 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_and_dates_the_three_rooms
     for i, room in enumerate(rooms):
         put(robot.session, RID, "site", {"v": 1, "id": f"old{i}", "room": room, "last_scan_date": old})
         robot.event(e0, f"old{i}", "ack")
+    reply = query(robot.session, keys.tour(RID), {"v": 1, "rooms": rooms})  # the order, not driven
+    assert reply.ok is not None, reply.err.payload.to_string() if reply.err else "no reply"
+    preview = msg.decode(reply.ok.payload.to_bytes(), msg.TourReply)
+    assert preview["start"] == "SALLE 103" and preview["method"] == "exact" and len(preview["legs"]) == 3
     e0, s0 = len(robot.events), len(robot.status)
     put(robot.session, RID, "tour", {"v": 1, "id": "t1", "rooms": rooms, "requested_by": "tests"})
     ack = robot.event(e0, "t1", "ack")
     order = ack["message"].split(": ", 1)[1].split(" → ")
     assert sorted(order) == sorted(rooms)
+    assert order == preview["order"]  # the round driven is the round shown
     path = robot.paths.wait_for(lambda p: p["goal_id"] == "t1", 30.0)
     assert path["tour_order"] == order and path["tour_room"] == 1
     for i, room in enumerate(order, start=1):
