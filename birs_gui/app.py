@@ -19,6 +19,7 @@ from birs_gui.views.attributes import AttributePanel
 from birs_gui.views.header import Header
 from birs_gui.views.lift import LiftActions, LiftPanel
 from birs_gui.views.map_view import MapView
+from birs_gui.views.missions import MissionsPanel
 from birs_gui.views.status import StatusLine
 from birs_gui.views.summary import PathSummary
 from birs_gui.views.weights_editor import WeightEditor
@@ -60,6 +61,12 @@ CSS = """
 .birs-map { background: #ffffff; }
 .birs-lift { align-items: center; background: #fff4d6; padding: 4px 8px; }
 .birs-lift-text { font-weight: bold; margin-right: 8px; }
+.birs-path-chosen { background: #eef5fb; }
+.birs-path-drives { color: #1f77b4; font-size: 12px; }
+.birs-tour-current { font-weight: bold; }
+.birs-tour-mark { width: 22px; height: 22px; border-radius: 11px; background: #2ca02c; color: #fff;
+  font-weight: bold; text-align: center; line-height: 22px; font-size: 13px; }
+.birs-mission-list { margin: 0; padding-left: 18px; font-size: 12px; }
 </style>
 """
 
@@ -86,8 +93,9 @@ class App:
         # missions across storeys: the Robot is on <storey> button, when the actions can send it
         self.lift = LiftPanel(state, actions) if isinstance(actions, LiftActions) else None
         lift = [] if self.lift is None else [self.lift.widget]
+        self.missions = MissionsPanel(state, actions)
         centre = w.VBox(
-            [self.map.widget, *lift, self.summary.widget, self.status.widget],
+            [self.map.widget, *lift, self.summary.widget, self.status.widget, self.missions.widget],
             layout=w.Layout(flex="1 1 auto", min_width="440px"),
         )
         body = w.HBox(

@@ -56,6 +56,7 @@ class PathJson(TypedDict):
     breakdown: dict[str, float]  # w_m, w_a, w_s, w_h, w_d
     warning: WarningJson
     storey_changes: NotRequired[list[StoreyChangeJson]]  # the lifts and ramps taken, in order
+    plan_id: NotRequired[str]  # the robot's plan replies only: cmd/goal's plan_id drives exactly this path
 
 
 class PlanJson(PathJson):

@@ -36,7 +36,7 @@ import referencing
 from referencing.jsonschema import DRAFT202012
 
 from birs_core.excerpt import excerpt, shorten
-from birs_core.protocol.documents import NodeJson, PlanJson, StoreyChangeJson
+from birs_core.protocol.documents import NodeJson, PlanJson, StoreyChangeJson, WarningJson
 from birs_core.protocol.errors import MessageError
 from birs_core.protocol.weights import WeightsJson, weights_config, weights_json
 
@@ -58,6 +58,8 @@ __all__ = [
     "LiftDoneCommand",
     "Limits",
     "MapReply",
+    "MissionsQuery",
+    "MissionsReply",
     "PassageJson",
     "PathMessage",
     "PlanQuery",
@@ -72,6 +74,9 @@ __all__ = [
     "StopCommand",
     "StoreyChangeJson",
     "StoreyJson",
+    "TourCommand",
+    "TourQuery",
+    "TourReply",
     "VerticalJson",
     "WeightsCommand",
     "WeightsJson",
@@ -112,6 +117,7 @@ EventKind = Literal[
     "scanned",
     "waiting_lift",
     "storey_changed",
+    "recorded",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
@@ -119,7 +125,8 @@ happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replan
 ``emergency_stop``, ``hazard_warning``), and ``scanned`` when a mission's end has dated the rooms it
 collected data in (already saved to the site-status file); on a mission across storeys
 ``waiting_lift`` when the robot waits at a lift or ramp for the supervisor and ``storey_changed``
-when it is on the next storey (``cmd/lift_done``, or the simulation's own delay)."""
+when it is on the next storey (``cmd/lift_done``, or the simulation's own delay); ``recorded``
+once a mission's record is written (``birs/<id>/missions`` then lists it)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------
@@ -128,7 +135,8 @@ PlanQuery = TypedDict(
     "PlanQuery",
     {
         "v": int,
-        "from": str,  # room name (display name, Name, LongName or GlobalId, any case)
+        "from": NotRequired[str],  # room name (display name, Name, LongName or GlobalId, any case);
+        # default: where the robot stands (its room, else the nearest room it can reach)
         "to": str,  # room name
         "weights": NotRequired[WeightsJson],  # default: the robot's weights in force
         "alternatives": NotRequired[int],  # k >= 1 paths, the optimal first (default 3)
@@ -255,9 +263,21 @@ GoalCommand = TypedDict(
         "to": str,  # room name
         "from": NotRequired[str],  # default: the room the robot is in
         "weights": NotRequired[WeightsJson],  # for this mission only
+        "plan_id": NotRequired[str],  # drive exactly this path of a plan reply, if still valid
+        "requested_by": NotRequired[str],  # who asked (the mission record)
     },
 )
 """``birs/<id>/cmd/goal``: plan from the robot's room and go; replaces a mission under way."""
+
+
+class TourCommand(TypedDict):
+    """``birs/<id>/cmd/tour``: a scan round through ``rooms``, or the rooms ``stale_days`` old (one of them)."""
+
+    v: int
+    id: NotRequired[CommandId]
+    rooms: NotRequired[list[str]]  # room names
+    stale_days: NotRequired[float]  # every room of the robot's storey not scanned for this many days, or never
+    requested_by: NotRequired[str]
 
 
 class StopCommand(TypedDict):
@@ -348,6 +368,8 @@ class Status(TypedDict):
     storey: NotRequired[str | None]  # GlobalId of the storey the robot is on: the map to show
     storey_name: NotRequired[str]
     lift: NotRequired[StoreyChangeJson | None]  # waiting_lift: the storey change awaited
+    tour_room: NotRequired[int]  # a scan round: heading for room tour_room of tour_rooms (1-based)
+    tour_rooms: NotRequired[int]
 
 
 class PathMessage(TypedDict):
@@ -359,6 +381,46 @@ class PathMessage(TypedDict):
     plan: PlanJson
     legs: list[list[list[float]]]  # A* path of each leg, [[x, y], ...] [m]; [] until planned
     leg: int  # the leg being driven, 1-based
+    plan_id: NotRequired[str | None]  # the plan_id driven (a supervisor's choice), null when the robot planned
+    tour_order: NotRequired[list[str]]  # a scan round: its rooms in visiting order (display names)
+    tour_room: NotRequired[int]  # a scan round: the room this leg leads to, 1-based
+
+
+class TourQuery(TypedDict):
+    """Payload of a ``birs/<id>/tour`` query: a scan round ordered, not driven (one of the two fields)."""
+
+    v: int
+    rooms: NotRequired[list[str]]  # room names
+    stale_days: NotRequired[float]
+
+
+class TourReply(TypedDict):
+    """Reply to ``birs/<id>/tour``: ``birs tour --json``'s document plus ``v``."""
+
+    v: int
+    start: str  # display name of the room the round starts from (where the robot stands)
+    order: list[str]  # display names, in visiting order
+    order_ids: list[str]  # GlobalIds
+    legs: list[PlanJson]  # one plan per leg (no alternatives)
+    total_weight: float
+    warning: WarningJson
+    unreachable: list[str]  # display names of the rooms left out
+    method: str  # exact | heuristic
+
+
+class MissionsQuery(TypedDict):
+    """Payload of a ``birs/<id>/missions`` query (optional)."""
+
+    v: int
+    last: NotRequired[int]  # the newest N records (default 20, at most 200)
+
+
+class MissionsReply(TypedDict):
+    """Reply to ``birs/<id>/missions``: the newest records, oldest first (``docs/missions.md``)."""
+
+    v: int
+    missions: list[dict[str, Any]]  # robot.mission_record.MissionRecordJson documents
+    skipped: list[str]  # why lines of the file were skipped
 
 
 class Scan(TypedDict):
@@ -377,7 +439,7 @@ class Event(TypedDict):
     kind: str  # one of EVENT_KINDS
     message: str
     id: CommandId | None  # the command's id, when the event answers a command
-    command: str | None  # goal, stop, weights, site, initialpose; null when no command caused it
+    command: str | None  # goal, stop, weights, site, initialpose, tour; null when no command caused it
     field: str  # errors: the offending field ("" for the whole message); "" otherwise
     room: str | None  # the room concerned, if any
 
@@ -390,6 +452,11 @@ MESSAGES: dict[str, type[Any]] = {
     "weights_reply": WeightsReply,
     "error_reply": ErrorReply,
     "cmd_goal": GoalCommand,
+    "cmd_tour": TourCommand,
+    "missions_query": MissionsQuery,
+    "tour_query": TourQuery,
+    "tour_reply": TourReply,
+    "missions_reply": MissionsReply,
     "cmd_stop": StopCommand,
     "cmd_weights": WeightsCommand,
     "cmd_site": SiteCommand,

@@ -94,6 +94,8 @@ class RobotNode:
             session.declare_queryable(keys.map_any(rid), self._guard(self._on_map)),
             session.declare_queryable(keys.weights(rid), self._guard(self._on_weights)),
             session.declare_queryable(keys.plan(rid), self._guard(self._on_plan)),
+            session.declare_queryable(keys.missions(rid), self._guard(self._on_missions)),
+            session.declare_queryable(keys.tour(rid), self._guard(self._on_tour)),
         ]
         # Commands go into one channel as they arrive, without Python (a callback would wait for
         # the GIL, and two clients' commands would enter in whichever order the GIL was won);
@@ -174,6 +176,7 @@ class RobotNode:
             "initialpose": lambda p: s.initial_pose(msg.decode(p, msg.InitialPoseCommand)),
             # missions across storeys (robot/lift.py)
             "lift_done": lambda p: s.lift_done(msg.decode(p, msg.LiftDoneCommand)),
+            "tour": lambda p: s.tour(msg.decode(p, msg.TourCommand)),
         }
 
     # -- queryables (Zenoh's threads) -------------------------------------------------------------
@@ -208,6 +211,16 @@ class RobotNode:
             raise MessageError("plan query: a payload {v, from, to, weights?, alternatives?} is needed")
         request = msg.decode(_capped(query.payload), msg.PlanQuery)
         query.reply(query.key_expr, msg.encode(self.service.plan_reply(request)))
+
+    def _on_tour(self, query: zenoh.Query) -> None:
+        if query.payload is None:
+            raise MessageError("tour query: a payload {v, rooms? | stale_days?} is needed")
+        request = msg.decode(query.payload.to_bytes(), msg.TourQuery)
+        query.reply(query.key_expr, msg.encode(self.service.tour_reply(request)))
+
+    def _on_missions(self, query: zenoh.Query) -> None:
+        request = None if query.payload is None else msg.decode(query.payload.to_bytes(), msg.MissionsQuery)
+        query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
 
 
 def _capped(payload: zenoh.ZBytes) -> bytes:

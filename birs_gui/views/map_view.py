@@ -66,6 +66,10 @@ class MapView:
             locations=[], color=s.path, weight=5, opacity=0.85, fill=False, name="path"
         )
         self.waypoints = leaflet.LayerGroup(name="waypoints")
+        self.tour_marks = leaflet.LayerGroup(name="scan round order")
+        self.mission = leaflet.Polyline(
+            locations=[], color=s.mission, weight=4, opacity=0.9, dash_array="2 6", fill=False, name="mission"
+        )
         self.legs = leaflet.Polyline(
             locations=[], color=s.astar, weight=2, fill=False, dash_array="4 3", name="A* legs"
         )
@@ -97,9 +101,11 @@ class MapView:
             self.doors,
             self.alternatives,
             self.route,
+            self.mission,
             self.legs,
             self.waypoints,
             self.labels,
+            self.tour_marks,
             self.lidar,
             self.truth,
             self.robot,
@@ -126,11 +132,14 @@ class MapView:
         self._refit = False  # fitted before the page reported the map's size: fit again once it does
         self._label_zoom: float | None = None  # the zoom the labels were sized for
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
+        self._tour_drawn: tuple[str, ...] = ()  # the scan round order numbered on the map
 
         state.observe(self._on_grid, names=["maps", "storey"])
         state.observe(self._on_rooms, names=["building", "storey", "weights", "today"])
         state.observe(self._on_highlight, names=["destination"])
-        state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert"])
+        state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert", "chosen"])
+        state.observe(self._on_mission, names=["missions", "mission_shown", "building"])
+        state.observe(self._on_tour, names=["path", "building", "tour_preview"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
         state.observe(self._on_expert, names=["expert", "weights"])
@@ -319,10 +328,18 @@ class MapView:
         plan = state.plan
         legs: list[list[list[float]]] = []
         under_way = state.status is not None and state.status["state"] in ("planning", "moving", "blocked")
+        chosen = 0
+        numbers: list[int] = []  # the plan's path number of each route drawn dashed, 0-based
         if path_message is not None and (under_way or (plan is None and not state.plan_error)):
             plan = path_message["plan"]
             legs = path_message["legs"] if state.expert else []
-        key = (id(plan), id(legs), state.expert, state.storey)
+        source = plan  # what the drawing is made from, for the skip below
+        if plan is not None and plan is state.plan:
+            paths = [plan, *plan["alternatives"]]
+            chosen = min(max(state.chosen, 0), len(paths) - 1)  # drawn as the route, the others dashed
+            numbers = [i for i in range(len(paths)) if i != chosen]
+            plan = {**paths[chosen], "alternatives": [paths[i] for i in numbers]}
+        key = (id(source), chosen, id(legs), state.expert, state.storey)
         if key == self._drawn:
             return
         self._drawn = key
@@ -333,18 +350,22 @@ class MapView:
             self.legs.locations = []
             return
         self.route.locations = latlngs(waypoints_on(plan, state.storey))  # across storeys: this one's part
-        self.alternatives.layers = tuple(
-            leaflet.Polyline(
+        lines = []
+        for i, alt in enumerate(plan["alternatives"]):
+            number = numbers[i] if numbers else i + 1
+            line = leaflet.Polyline(
                 locations=latlngs(waypoints_on(alt, state.storey)),
-                color=s.alternatives[i % len(s.alternatives)],
+                color=s.path if number == 0 else s.alternatives[(number - 1) % len(s.alternatives)],
                 weight=3,
                 opacity=0.8,
                 dash_array="10 6",
                 fill=False,
-                name=f"path {i + 2}",
+                name=f"path {number + 1}",
             )
-            for i, alt in enumerate(plan["alternatives"])
-        )
+            if numbers:
+                line.on_click(self._chooser(number))  # a click on a dashed route chooses it
+            lines.append(line)
+        self.alternatives.layers = tuple(lines)
         self.waypoints.layers = tuple(
             leaflet.CircleMarker(
                 location=(y, x),
@@ -358,6 +379,48 @@ class MapView:
             for x, y in waypoints_on(plan, state.storey)
         )
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
+
+    def _on_tour(self, _: object = None) -> None:
+        """A scan round's rooms numbered on the map in the robot's visiting order."""
+        path, preview = self.state.path, self.state.tour_preview
+        order = [] if path is None else list(path.get("tour_order", []))
+        if not order and preview is not None:
+            order = list(preview["order"])  # the order shown before the round goes
+        key = tuple(order)
+        if key == self._tour_drawn:
+            return
+        self._tour_drawn = key
+        centres = {r["display_name"]: r["center"] for r in self.state.rooms()}
+        self.tour_marks.layers = tuple(
+            leaflet.Marker(
+                location=(centres[name][1], centres[name][0]),
+                icon=leaflet.DivIcon(
+                    html=f'<div class="birs-tour-mark" title="{html.escape(name, quote=True)}">{i}</div>',
+                    icon_size=(22, 22),
+                    icon_anchor=(11, 30),
+                ),
+                draggable=False,
+                name=f"round room {i}",
+            )
+            for i, name in enumerate(order, start=1)
+            if name in centres
+        )
+
+    def _chooser(self, number: int) -> Any:
+        def on_click(**_: Any) -> None:
+            self.state.chosen = number
+
+        return on_click
+
+    def _on_mission(self, _: object = None) -> None:
+        """The mission record chosen in the missions panel: its planned rooms, centre to centre."""
+        state = self.state
+        if not 0 <= state.mission_shown < len(state.missions):
+            self.mission.locations = []
+            return
+        record = state.missions[state.mission_shown]
+        centres = [room["center"] for r in record["planned_rooms"] if (room := state.room(r["id"])) is not None]
+        self.mission.locations = latlngs(centres)
 
     # -- the robot -----------------------------------------------------------------------------
 

@@ -1,0 +1,92 @@
+"""Stopping a real robot in a doorway (its pose then in no room), for the robot's and the dashboard's tests."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import zenoh
+
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
+from tests.robot.harness import Inbox, put, query
+
+DECELERATION = 4.0  # the simulated Jackal's braking [m/s²]
+
+
+def door_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float, float]:
+    """The centre of door ``name`` as the robot's building reply gives it [m]."""
+    reply = query(session, keys.building(robot_id))
+    assert reply.ok is not None
+    building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
+    door = next(d for d in building["doors"] if d["name"] == name)
+    return float(door["center"][0]), float(door["center"][1])
+
+
+def stop_once_at(
+    session: zenoh.Session,
+    robot_id: str,
+    poses: Inbox,
+    events: Inbox,
+    centre: tuple[float, float],
+    to: str,
+    tag: str,
+    early: float,
+) -> dict[str, Any]:
+    """Send a goal to ``to`` and stop it ``early`` times the braking distance before ``centre``; the
+    pose once at rest."""
+    e0, p0 = len(events), len(poses)
+    put(session, robot_id, "goal", {"v": 1, "id": f"{tag}g", "to": to})
+    events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "ack", 30.0, e0)
+    cx, cy = centre
+
+    deadline = time.monotonic() + 120.0
+    k = p0 + 1
+    while True:  # each pose against the one before it
+        seen = poses.messages
+        hit = False
+        for j in range(k, len(seen)):
+            a, b = seen[j - 1], seen[j]
+            step = b["t"] - a["t"]
+            if step <= 0:
+                continue
+            v = math.hypot(b["truth"]["x"] - a["truth"]["x"], b["truth"]["y"] - a["truth"]["y"]) / step
+            reach = early * (v * v / (2 * DECELERATION) + v * step)  # braking, and the command's latency
+            if math.hypot(b["truth"]["x"] - cx, b["truth"]["y"] - cy) <= max(reach, 0.5 * v * step, 0.02):
+                hit = True
+                break
+        if hit:
+            break
+        k = max(len(seen), k)
+        assert time.monotonic() < deadline, f"the robot never neared the door at {centre}"
+        poses.wait_for(lambda p: True, 10.0, k)
+    put(session, robot_id, "stop", {"v": 1, "id": f"{tag}s"})
+    events.wait_for(lambda e: e["id"] == f"{tag}g" and e["kind"] == "stopped", 30.0, e0)
+    p1 = len(poses)
+    return poses.wait_for(lambda p: True, 10.0, p1 + 10)
+
+
+def stop_in_doorway(
+    session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, door: str, sides: tuple[str, str], tag: str
+) -> list[dict[str, Any]]:
+    """Drive through ``door`` (between the rooms ``sides``, the robot in the second) until it rests in
+    the doorway (its pose in no room): the stop is timed earlier after an overshoot and later after
+    stopping short, a bisection over at most eight tries. The poses at rest, one per try."""
+    centre = door_centre(session, robot_id, door)
+    rests: list[dict[str, Any]] = []
+    low, high, early = 0.0, 3.0, 1.0
+    inside = sides[1]
+    for i in range(8):
+        to = sides[0] if inside == sides[1] else sides[1]
+        rest = stop_once_at(session, robot_id, poses, events, centre, to, f"{tag}{i}", early)
+        rests.append(rest)
+        if rest["room"] is None:
+            break
+        if rest["room"] == to:  # overshot: stop earlier
+            low = early
+        else:  # stopped short: stop later
+            high = early
+        early = (low + high) / 2
+        inside = rest["room"]
+    return rests
