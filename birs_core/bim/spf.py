@@ -113,8 +113,17 @@ def _parse(path: Path, bom: bool) -> ifcopenshell.file:
     problems = _log_problems(ifcopenshell.get_log())
     if problems:
         raise IfcImportError(f"{path}: {_describe(problems, str(ifc.schema))}")
-    check_types(ifc, path)  # a value of the wrong type crashes ifcopenshell's geometry or BIRS's reader
+    # a value of the wrong type crashes ifcopenshell's geometry or BIRS's reader
+    check_types(ifc, path, _bytes(path))
     return ifc
+
+
+def _bytes(path: Path) -> bytes | None:
+    """The file's bytes, for the type check's screen; ``None`` (check every value) if unreadable now."""
+    try:
+        return path.read_bytes()
+    except OSError:
+        return None
 
 
 def _log_problems(log: str) -> list[str]:
