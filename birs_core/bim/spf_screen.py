@@ -27,14 +27,13 @@ __all__ = ["suspects"]
 
 MAX_DIGITS = 19  # an instance name longer than this is a suspect (int64)
 _WHITESPACE = b" \t\r\n"
-_STRUCTURE, _SPACE, _REALISH = 1, 2, 3
+_STRUCTURE, _SPACE = 1, 2
 _CATEGORY = np.zeros(256, dtype=np.uint8)
-"""What matters about each byte: structure (``'(),#=/``), whitespace, the mark of a real number."""
+"""What matters about each byte: structure (``'(),#=/``) or whitespace."""
 _CATEGORY[np.frombuffer(b"'(),#=/", dtype=np.uint8)] = _STRUCTURE
 _CATEGORY[np.frombuffer(_WHITESPACE, dtype=np.uint8)] = _SPACE
-_CATEGORY[np.frombuffer(b".Ee", dtype=np.uint8)] = _REALISH
 # token kinds, by the first character of a value
-REF, STRING, INTEGER, REAL, TRUE_FALSE, UNKNOWN, ENUM, NULL, OPEN, EMPTY, TYPED, OTHER = range(12)
+REF, STRING, NUMBER, TRUE_FALSE, UNKNOWN, ENUM, NULL, OPEN, EMPTY, TYPED, OTHER = range(11)
 
 
 def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
@@ -76,13 +75,10 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
         return None  # the statements read here are not the instances ifcopenshell parsed
     schema = str(ifc.schema_identifier)
     index = _entity_index(schema)
-    raw, which = np.unique(
-        np.array([body[e:f] for e, f in zip((equals + 1).tolist(), firsts.tolist(), strict=True)]),
-        return_inverse=True,
+    kinds = _name_indices(
+        [body[e:f] for e, f in zip((equals + 1).tolist(), firsts.tolist(), strict=True)], index
     )
-    present = np.array([index.get(bytes(n).strip(_WHITESPACE).upper(), -1) for n in raw], dtype=np.int64)
-    present[present >= 0] = np.where(_is_entity(schema)[present[present >= 0]], present[present >= 0], -1)
-    kinds = present[which.reshape(-1)]
+    kinds[kinds >= 0] = np.where(_is_entity(schema)[kinds[kinds >= 0]], kinds[kinds >= 0], -1)
     suspect = kinds < 0  # a complex instance (#1=(A()B())) or a name the schema lacks
 
     # every value: the character after a separator inside a statement
@@ -104,10 +100,9 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     odd = (wrapped & (first == ord("("))) | (_CATEGORY[first] == _SPACE)
     suspect[statement[odd]] = True
 
-    allow = _allowance(schema, present)
+    allow = _allowance(schema, np.unique(kinds))
     table = allow["table"]
-    stops = where[(chars == ord(",")) | (chars == ord(")"))]
-    kind = _kinds(text, category, stops, tok, first)
+    kind = _kinds(text, tok, first)
     typed = _typed_names(body, where, chars, tok, kind == TYPED, index)
     entity = kinds[statement]
     valid = (entity >= 0) & (attribute < table.shape[1])
@@ -128,6 +123,10 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
             known = target_ok & (known_ids[at] == target)
             target_type = np.where(known, kinds[order[at]], -1)
             fine[refs] &= (target_type >= 0) & allow["entities"][r[refs], np.maximum(target_type, 0)]
+        integral = np.flatnonzero((k == NUMBER) & allow["integer"][r])  # INTEGER: no '.', no exponent
+        if len(integral):
+            stops = where[(chars == ord(",")) | (chars == ord(")"))]
+            fine[integral] &= ~_real_marked(text, tok[checked][integral], stops)
         named = np.flatnonzero(k == TYPED)
         if len(named):
             name = typed[checked][named]
@@ -196,10 +195,23 @@ def _numbers(text: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return value, (length > 0) & ~active
 
 
-def _kinds(
-    text: np.ndarray, category: np.ndarray, stops: np.ndarray, tok: np.ndarray, first: np.ndarray
-) -> np.ndarray:
-    """The kind of the value starting at each of ``tok``, from its characters up to the next of ``stops``."""
+def _real_marked(text: np.ndarray, at: np.ndarray, stops: np.ndarray) -> np.ndarray:
+    """Whether each number starting at ``at`` has a ``.`` or an exponent before the next of ``stops``."""
+    stop = stops[np.minimum(np.searchsorted(stops, at), len(stops) - 1)]
+    stop = np.where(stop > at, stop, len(text))
+    marked = np.zeros(len(at), dtype=bool)
+    offset = 0
+    while True:
+        live = at + offset < stop
+        if not live.any():
+            return marked
+        char = text[np.where(live, at + offset, 0)]
+        marked |= live & ((char == ord(".")) | (char == ord("E")) | (char == ord("e")))
+        offset += 1
+
+
+def _kinds(text: np.ndarray, tok: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """The kind of the value starting at each of ``tok`` (``first``: its first character)."""
     kind = np.full(len(tok), OTHER, dtype=np.int64)
     kind[first == ord("#")] = REF
     kind[first == ord("'")] = STRING
@@ -208,12 +220,7 @@ def _kinds(
     kind[first == ord(")")] = EMPTY
     kind[_is_name_char(first) & ~((first >= ord("0")) & (first <= ord("9")))] = TYPED
     number = ((first >= ord("0")) & (first <= ord("9"))) | (first == ord("-")) | (first == ord("+"))
-    if number.any() and len(stops):
-        at = tok[number]
-        stop = stops[np.minimum(np.searchsorted(stops, at), len(stops) - 1)]
-        stop = np.where(stop > at, stop, len(text))
-        realish = np.flatnonzero(category == _REALISH)  # '.', 'E' or 'e': a real, not an integer
-        kind[number] = np.where(np.searchsorted(realish, stop) > np.searchsorted(realish, at), REAL, INTEGER)
+    kind[number] = NUMBER
     dot = np.flatnonzero(first == ord("."))
     if len(dot):
         at = tok[dot]
@@ -257,6 +264,15 @@ def _is_entity(schema_name: str) -> np.ndarray:
     return np.array([n in names for n in _entities(schema_name)], dtype=bool)
 
 
+def _name_indices(names: list[bytes], index: dict[bytes, int]) -> np.ndarray:
+    """The index of each of ``names`` (SPF spelling, whitespace around allowed) in ``index``, else ``-1``."""
+    codes: dict[bytes, int] = {}
+    which = np.array([codes.setdefault(n, len(codes)) for n in names], dtype=np.int64)
+    known = np.array([index.get(n.strip(_WHITESPACE).upper(), -1) for n in codes] + [-1], dtype=np.int64)
+    found: np.ndarray = known[which] if len(which) else np.zeros(0, dtype=np.int64)
+    return found
+
+
 def _typed_names(
     body: bytes,
     where: np.ndarray,
@@ -272,11 +288,7 @@ def _typed_names(
         return out
     nxt = np.minimum(np.searchsorted(where, at), len(where) - 1)
     opened = (where[nxt] > at) & (chars[nxt] == ord("("))
-    raw, which = np.unique(
-        np.array([body[a:b] for a, b in zip(at.tolist(), where[nxt].tolist(), strict=True)]),
-        return_inverse=True,
-    )
-    named = np.array([index.get(bytes(n).upper(), -1) for n in raw], dtype=np.int64)[which.reshape(-1)]
+    named = _name_indices([body[a:b] for a, b in zip(at.tolist(), where[nxt].tolist(), strict=True)], index)
     out[typed] = np.where(opened, named, -1)
     return out
 
@@ -285,7 +297,8 @@ def _allowance(schema_name: str, present: np.ndarray) -> dict[str, np.ndarray]:
     """The rules of the entity types ``present`` in the file (indices into :func:`_entities`).
 
     ``table``: ``(entities, attributes)`` index of each attribute's rule (``-1`` none); per rule:
-    which value ``kinds`` pass, whether it is an ``aggregate``, which ``entities`` it may name.
+    which value ``kinds`` pass, whether it is an ``aggregate``, whether a number must be an
+    ``integer``, which ``entities`` it may name.
     """
     entities = _entities(schema_name)
     per_entity = {int(e): rules_of(schema_name, entities[e]) for e in present if e >= 0}
@@ -299,6 +312,7 @@ def _allowance(schema_name: str, present: np.ndarray) -> dict[str, np.ndarray]:
     kinds = np.zeros((len(rules), OTHER + 1), dtype=bool)
     allowed = np.zeros((len(rules), len(entities)), dtype=bool)
     aggregate = np.zeros(len(rules), dtype=bool)
+    integer = np.zeros(len(rules), dtype=bool)
     for i, rule in enumerate(rules):
         aggregate[i] = rule.aggregate
         kinds[i, [NULL, OPEN, EMPTY]] = True  # whether they fit is decided by the nesting level
@@ -307,13 +321,13 @@ def _allowance(schema_name: str, present: np.ndarray) -> dict[str, np.ndarray]:
             allowed[i, _positions(schema_name, rule.entities)] = True
         exact = rule.exact
         kinds[i, STRING] = str in exact and not rule.entities and rule.kind == "string"
-        kinds[i, INTEGER] = int in exact
-        kinds[i, REAL] = float in exact
+        kinds[i, NUMBER] = int in exact or float in exact
+        integer[i] = int in exact and float not in exact
         kinds[i, TRUE_FALSE] = bool in exact
         kinds[i, UNKNOWN] = rule.kind == "logical"
         kinds[i, ENUM] = rule.kind == "enumeration"
         kinds[i, TYPED] = bool(rule.entities)
-    return {"table": table, "kinds": kinds, "aggregate": aggregate, "entities": allowed}
+    return {"table": table, "kinds": kinds, "aggregate": aggregate, "integer": integer, "entities": allowed}
 
 
 @functools.cache
