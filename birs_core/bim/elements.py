@@ -95,13 +95,38 @@ def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
     return tuple(names)
 
 
-def placement_matrix(element: ifcopenshell.entity_instance, length_scale: float) -> npt.NDArray[np.float64]:
-    """The element's world placement as a 4×4 matrix with its translation in metres."""
+def placement_matrix(
+    element: ifcopenshell.entity_instance,
+    length_scale: float,
+    known: dict[int, npt.NDArray[np.float64]] | None = None,
+) -> npt.NDArray[np.float64]:
+    """The element's world placement as a 4×4 matrix with its translation in metres.
+
+    ``known`` keeps the world matrix of every placement met, in project units, across calls:
+    doors share their storey's chain of placements, which ifcopenshell would compose again for
+    each (a millisecond a door). The products are ifcopenshell's own, in the same order.
+    """
     placement = getattr(element, "ObjectPlacement", None)
     if placement is None:
         return np.eye(4)
-    matrix = np.array(ifc_placement.get_local_placement(placement), dtype=np.float64)
+    matrix = np.array(_world(placement, {} if known is None else known), dtype=np.float64)
     matrix[:3, 3] *= length_scale
+    return matrix
+
+
+def _world(
+    placement: ifcopenshell.entity_instance, known: dict[int, npt.NDArray[np.float64]]
+) -> npt.NDArray[np.float64]:
+    """``ifcopenshell.util.placement.get_local_placement``, remembering every placement's result."""
+    chain = []  # the placement and its ancestors up to one already known (cycles are refused earlier)
+    current: ifcopenshell.entity_instance | None = placement
+    while current is not None and current.id() not in known:
+        chain.append(current)
+        current = current.PlacementRelTo
+    matrix = np.eye(4) if current is None else known[current.id()]
+    for link in reversed(chain):
+        matrix = np.dot(matrix, ifc_placement.get_axis2placement(link.RelativePlacement))
+        known[link.id()] = matrix
     return matrix
 
 

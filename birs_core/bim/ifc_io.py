@@ -18,6 +18,7 @@ import ifcopenshell.util.element as ifc_element
 import ifcopenshell.util.placement as ifc_placement
 import ifcopenshell.util.unit as ifc_unit
 import numpy as np
+import numpy.typing as npt
 import shapely
 from shapely import STRtree
 from shapely.geometry import MultiPolygon, Point, Polygon
@@ -449,6 +450,7 @@ class _Reader:
         tree = STRtree([w.footprint for w in walls])
         doors: list[Door] = []
         inputs: list[DoorInput] = []
+        placements_known: dict[int, npt.NDArray[np.float64]] = {}
         for element in doors_ifc:
             gid = str(element.GlobalId)
             mesh = meshes.get(gid)
@@ -460,7 +462,7 @@ class _Reader:
                 global_id=gid,
                 name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
                 storey=self.storey_id(element),
-                matrix=placement_matrix(element, self.scale),
+                matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
                 opening_verts=None if opening_mesh is None else opening_mesh.verts,
                 overall_width=float(width) * self.scale if width else None,
