@@ -3,36 +3,59 @@
 IfcRelSpaceBoundary says which elements bound a space, when the exporter wrote it and wrote
 it well; otherwise the walls standing within a small distance of the footprint's edge, for at
 least a short run along it, are taken as its bounds.
+
+The walls near one space are tested together with shapely's array functions, and a wall's
+buffered footprint is made once per distance however many spaces it stands beside
+(:class:`WallIndex`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+import numpy as np
+import shapely
 from shapely import STRtree
 
 from birs_core.bim.model import BoundsMethod, Space, Wall
 
 
-def walls_near(
-    space: Space, walls: Sequence[Wall], tree: STRtree, distance: float, min_overlap: float
-) -> list[str]:
+class WallIndex:
+    """The walls with their search tree, height ranges and buffered footprints (made when first asked)."""
+
+    def __init__(self, walls: Sequence[Wall], tree: STRtree | None = None) -> None:
+        self.walls = walls
+        self.footprints = np.array([w.footprint for w in walls], dtype=object)
+        self.tree = tree if tree is not None else STRtree(self.footprints)
+        self.z_min = np.array([w.z_min for w in walls], dtype=np.float64)
+        self.z_max = np.array([w.z_max for w in walls], dtype=np.float64)
+        self._buffered: dict[float, np.ndarray] = {}
+
+    def buffered(self, indices: np.ndarray, distance: float) -> np.ndarray:
+        """The footprints of walls ``indices`` grown by ``distance`` [m]."""
+        made = self._buffered.setdefault(distance, np.full(len(self.walls), None, dtype=object))
+        missing = indices[shapely.is_missing(made[indices])]
+        if len(missing):
+            made[missing] = shapely.buffer(self.footprints[missing], distance)
+        grown: np.ndarray = made[indices]
+        return grown
+
+
+def walls_near(space: Space, walls: WallIndex, distance: float, min_overlap: float) -> list[str]:
     """Walls on the space's floor within ``distance`` of its edge for at least ``min_overlap`` [m]."""
     edge = space.footprint.boundary
-    found: list[str] = []
-    for i in sorted(tree.query(edge, predicate="dwithin", distance=distance).tolist()):
-        wall = walls[i]
-        if wall.z_max < space.floor_z + 0.1 or wall.z_min > space.floor_z + 2.0:
-            continue  # a wall of another floor, or one hanging overhead
-        if edge.intersection(wall.footprint.buffer(distance)).length >= min_overlap:
-            found.append(wall.global_id)
-    return found
+    near = np.sort(walls.tree.query(edge, predicate="dwithin", distance=distance))
+    # not a wall of another floor, nor one hanging overhead
+    near = near[(walls.z_max[near] >= space.floor_z + 0.1) & (walls.z_min[near] <= space.floor_z + 2.0)]
+    if not len(near):
+        return []
+    overlap = shapely.length(shapely.intersection(edge, walls.buffered(near, distance)))
+    return [walls.walls[i].global_id for i in near[overlap >= min_overlap].tolist()]
 
 
 def bounding_walls(
     space: Space,
-    walls: Sequence[Wall],
-    tree: STRtree,
+    walls: WallIndex,
     boundary_elements: Mapping[str, frozenset[str]],
     distance: float,
     min_overlap: float,
@@ -44,8 +67,8 @@ def bounding_walls(
     """
     named = boundary_elements.get(space.global_id, frozenset())
     if named:
-        near = set(walls_near(space, walls, tree, 3 * distance, min_overlap / 3))
+        near = set(walls_near(space, walls, 3 * distance, min_overlap / 3))
         trusted = sorted(w for w in named if w in near)
         if trusted:
             return tuple(trusted), BoundsMethod.BOUNDARIES
-    return tuple(walls_near(space, walls, tree, distance, min_overlap)), BoundsMethod.GEOMETRY
+    return tuple(walls_near(space, walls, distance, min_overlap)), BoundsMethod.GEOMETRY

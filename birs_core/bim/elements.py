@@ -80,18 +80,30 @@ def storey_id(element: ifcopenshell.entity_instance) -> str | None:
     return None if storey is None else str(storey.GlobalId)
 
 
-def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
-    """Names of the element's materials, its layers and constituents, and its type's; unique, in order."""
-    names: list[str] = []
-    sources = [element]
+def material_names(
+    element: ifcopenshell.entity_instance, known_types: dict[int, tuple[str, ...]] | None = None
+) -> tuple[str, ...]:
+    """Names of the element's materials, its layers and constituents, and its type's; unique, in order.
+
+    ``known_types`` keeps each element type's names across calls: the walls of one type share them.
+    """
+    names = list(_names_of_materials(element))
     element_type = ifc_element.get_type(element)
     if element_type is not None:
-        sources.append(element_type)
-    for source in sources:
-        for material in ifc_element.get_materials(source, should_inherit=True) or ():
-            name = text(getattr(material, "Name", None))
-            if name and name not in names:
-                names.append(name)
+        known = {} if known_types is None else known_types
+        if element_type.id() not in known:
+            known[element_type.id()] = _names_of_materials(element_type)
+        typed = known[element_type.id()]
+        names += [n for n in typed if n not in names]
+    return tuple(names)
+
+
+def _names_of_materials(source: ifcopenshell.entity_instance) -> tuple[str, ...]:
+    names: list[str] = []
+    for material in ifc_element.get_materials(source, should_inherit=True) or ():
+        name = text(getattr(material, "Name", None))
+        if name and name not in names:
+            names.append(name)
     return tuple(names)
 
 

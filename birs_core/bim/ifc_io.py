@@ -24,7 +24,7 @@ from shapely import STRtree
 from shapely.geometry import MultiPolygon, Point, Polygon
 
 from birs_core.bim import malformed, placements, spf
-from birs_core.bim.bounds import bounding_walls
+from birs_core.bim.bounds import WallIndex, bounding_walls
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
     material_names,
@@ -99,6 +99,19 @@ class _Reader:
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
         self._storeys_of = storey_index(ifc)
+        self._type_materials: dict[int, tuple[str, ...]] = {}
+        self._glass_names: dict[str, bool] = {}
+
+    def materials(self, element: ifcopenshell.entity_instance) -> tuple[str, ...]:
+        """``elements.material_names``, each element type's names read once."""
+        return material_names(element, self._type_materials)
+
+    def is_glass(self, material: str) -> bool:
+        """``ExtractOptions.is_glass_material``, each material name matched once."""
+        known = self._glass_names.get(material)
+        if known is None:
+            known = self._glass_names[material] = self.options.is_glass_material(material)
+        return known
 
     def storey_id(self, element: ifcopenshell.entity_instance) -> str | None:
         """GlobalId of the storey the element is contained or aggregated in (``elements.storey_index``)."""
@@ -216,7 +229,7 @@ class _Reader:
         if element.is_a("IfcCurtainWall") or element.is_a("IfcWindow"):
             return True
         if element.is_a("IfcPlate"):
-            return any(self.options.is_glass_material(m) for m in material_names(element))
+            return any(self.is_glass(m) for m in self.materials(element))
         return False
 
     def _glass_openings(
@@ -265,7 +278,7 @@ class _Reader:
                     ifc_class=filling.is_a(),
                     name=text(filling.Name) or "",
                     storey=self.storey_id(filling) or host_storey,
-                    materials=material_names(filling),
+                    materials=self.materials(filling),
                     is_glass=True,
                     footprint=plan,
                     z_min=z_range[0],
@@ -312,10 +325,10 @@ class _Reader:
                         f"wall {element.GlobalId} ({text(element.Name) or element.is_a()}): geometry failed"
                     )
                 continue
-            materials = material_names(element)
+            materials = self.materials(element)
             walls.append(
                 self._wall(
-                    element, [mesh], materials, any(self.options.is_glass_material(m) for m in materials)
+                    element, [mesh], materials, any(self.is_glass(m) for m in materials)
                 )
             )
         for element in curtain_ifc:
@@ -325,7 +338,7 @@ class _Reader:
                     f"curtain wall {element.GlobalId} ({text(element.Name) or ''}): no geometry, not mapped"
                 )
                 continue
-            materials = _merge_names(material_names(p) for p in [element, *parts[element.GlobalId]])
+            materials = _merge_names(self.materials(p) for p in [element, *parts[element.GlobalId]])
             walls.append(self._wall(element, pieces, materials, True))
         return tuple(walls)
 
@@ -426,11 +439,12 @@ class _Reader:
         elevations: dict[str | None, float],
     ) -> tuple[Space, ...]:
         """Bounding walls of every space, and centres moved off walls inside the footprint."""
-        tree = STRtree([w.footprint for w in walls])
+        index = WallIndex(walls)
+        tree = index.tree
         bounded = []
         for space in spaces:
             ids, method = bounding_walls(
-                space, walls, tree, named, self.options.wall_search_distance, self.options.wall_min_overlap
+                space, index, named, self.options.wall_search_distance, self.options.wall_min_overlap
             )
             floors = {space.floor_z, elevations.get(space.storey, space.floor_z)}
             center = _clear_center(space, walls, tree, floors)
