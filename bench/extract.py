@@ -7,10 +7,14 @@ single-threaded: what a first script would do. Against it, on the same file in t
 * **cold**: ``read_building``, the whole building model from the IFC (walls, doors, passages,
   glazing), as ``birs extract`` does on a file it has not seen;
 * **warm**: ``load_building`` once the model is in the per-user cache (``bim.cache``): the file's
-  SHA-256 and the XML database, as every later ``birs`` command on the same file does.
+  SHA-256 and the XML database, as every later ``birs`` command on the same file does;
+* **floor**: what no cold read can skip, ifcopenshell's parse and BIRS's meshing of the same
+  elements (``bim.shapes.triangulate``), no checks and no model: on a model whose baseline is
+  little more than its parse, this alone is above the goal.
 
 Each time is the median of ``--repeat`` runs, wall clock and process CPU (a busy machine
-disturbs CPU time less; the geometry threads add theirs to it). The goal is a ratio of at most
+disturbs CPU time less; the geometry threads add theirs to it); the CPU columns after the naive
+seconds are ratios to the naive CPU time. The goal is a ratio of at most
 0.3 of the naive baseline on every model.
 
     python bench/extract.py [--repeat N] [MODEL.ifc ...]
@@ -32,6 +36,7 @@ import ifcopenshell.geom
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.load import load_building
+from birs_core.bim.shapes import triangulate
 
 SHARED = Path(
     os.environ.get("BIRS_SHARED_IFC", Path(__file__).resolve().parents[1].parent / "shared" / "ifc")
@@ -70,6 +75,12 @@ def naive(path: Path) -> int:
     return count
 
 
+def floor(path: Path) -> int:
+    """The parse and the meshing a cold read cannot do without."""
+    ifc = ifcopenshell.open(str(path))
+    return len(triangulate(ifc, [e for cls in CLASSES for e in ifc.by_type(cls)]))
+
+
 def cold(path: Path) -> int:
     """What ``birs extract`` does on a new file: the whole building model from the IFC."""
     building = read_building(path)
@@ -106,8 +117,8 @@ def main() -> None:
         os.environ["BIRS_CACHE_DIR"] = cache  # a cold cache of our own, removed afterwards
         print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; median of {repeat}")
         header = (
-            f"{'model':36} {'MB':>5} {'naive [s]':>10} {'cold [s]':>9} {'ratio':>6} "
-            f"{'warm [s]':>9} {'ratio':>7}  {'cpu: naive':>10} {'cold':>6} {'warm':>6}  goal <= {GOAL_RATIO}"
+            f"{'model':36} {'MB':>5} {'naive [s]':>10} {'cold [s]':>9} {'ratio':>6} {'warm [s]':>9} {'ratio':>7} "
+            f"{'floor':>6}  {'cpu: naive [s]':>14} {'cold':>6} {'ratio':>6} {'warm':>6} {'floor':>6}  goal <= {GOAL_RATIO}"
         )
         print(header)
         print("-" * len(header))
@@ -116,10 +127,12 @@ def main() -> None:
             ours, ours_cpu = timed(cold, path, repeat)
             warm(path)  # fill the cache
             again, again_cpu = timed(warm, path, repeat)
+            least, least_cpu = timed(floor, path, repeat)
             verdict = "ok" if ours / base <= GOAL_RATIO else "MISSED (cold)"
             print(
                 f"{path.name[:36]:36} {path.stat().st_size / 1e6:5.1f} {base:10.2f} {ours:9.2f} {ours / base:6.2f} "
-                f"{again:9.3f} {again / base:7.3f}  {base_cpu:10.2f} {ours_cpu:6.2f} {again_cpu:6.3f}  {verdict}"
+                f"{again:9.3f} {again / base:7.3f} {least / base:6.2f}  {base_cpu:14.2f} {ours_cpu:6.2f} "
+                f"{ours_cpu / base_cpu:6.2f} {again_cpu / base_cpu:6.3f} {least_cpu / base_cpu:6.2f}  {verdict}"
             )
 
 
