@@ -59,18 +59,20 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     opens = chars == ord("(")
     depth = np.cumsum(opens.view(np.int8) - (chars == ord(")")).view(np.int8), dtype=np.int32)
     top = depth == 0
-    heads = where[(chars == ord("#")) & top]
+    head = (chars == ord("#")) & top
+    heads = where[head]
     equals = where[(chars == ord("=")) & top]
-    firsts = where[opens & (depth == 1)]  # each statement's own opening parenthesis
+    first_at = np.flatnonzero(opens & (depth == 1))  # each statement's own opening parenthesis
+    firsts = where[first_at]
     if not len(heads) == len(equals) == len(firsts) or not np.all((heads < equals) & (equals < firsts)):
         return None
     if len(heads) and np.any(firsts[:-1] > heads[1:]):
         return None
     ids, id_ok = _numbers(text, heads + 1)
-    order = np.argsort(ids)
+    order = np.arange(len(ids)) if np.all(ids[1:] > ids[:-1]) else np.argsort(ids, kind="stable")
     known_ids = ids[order]
     if not id_ok.all() or not np.array_equal(
-        known_ids, np.sort(np.array(ifc.entity_names(), dtype=np.int64))
+        known_ids, _ascending(np.array(ifc.entity_names(), dtype=np.int64))
     ):
         return None  # the statements read here are not the instances ifcopenshell parsed
     schema = str(ifc.schema_identifier)
@@ -82,16 +84,14 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     suspect = kinds < 0  # a complex instance (#1=(A()B())) or a name the schema lacks
 
     # every value: the character after a separator inside a statement
-    separator = (opens | (chars == ord(","))) & (depth >= 1)
-    seps = where[separator]
-    level = depth[separator]
-    inner = seps + 1 < len(text)
-    seps, level = seps[inner], level[inner]
-    statement = np.searchsorted(heads, seps, side="right") - 1
-    commas = where[(chars == ord(",")) & (depth == 1)]
-    attribute = np.searchsorted(commas, seps, side="right") - np.searchsorted(
-        commas, firsts[statement], side="right"
-    )
+    at = np.flatnonzero((opens | (chars == ord(","))) & (depth >= 1))
+    at = at[where[at] + 1 < len(text)]
+    seps, level = where[at], depth[at]
+    statement = (np.cumsum(head, dtype=np.int32) - 1)[at]
+    if np.any(statement < 0):
+        return None  # a value before the first instance
+    commas = np.cumsum((chars == ord(",")) & (depth == 1), dtype=np.int32)  # attribute separators so far
+    attribute = commas[at] - commas[first_at[statement]]
     tok = seps + 1
     first = text[tok]
     # a typed value (a select's IFCLABEL('x')) passes by its type's name; what it wraps is not
@@ -119,9 +119,7 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
         refs = np.flatnonzero(k == REF)
         if len(refs):
             target, target_ok = _numbers(text, tok[checked][refs] + 1)
-            at = np.minimum(np.searchsorted(known_ids, target), len(known_ids) - 1)
-            known = target_ok & (known_ids[at] == target)
-            target_type = np.where(known, kinds[order[at]], -1)
+            target_type = _types_named(target, target_ok, ids, known_ids, order, kinds)
             fine[refs] &= (target_type >= 0) & allow["entities"][r[refs], np.maximum(target_type, 0)]
         integral = np.flatnonzero((k == NUMBER) & allow["integer"][r])  # INTEGER: no '.', no exponent
         if len(integral):
@@ -134,6 +132,40 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
         ok[checked] = fine
     suspect[statement[~ok]] = True
     found: list[int] = ids[suspect].tolist()
+    return found
+
+
+def _ascending(values: np.ndarray) -> np.ndarray:
+    """``values`` sorted, without sorting when they already run up or down (as files number them)."""
+    if np.all(values[1:] > values[:-1]):
+        return values
+    if np.all(values[1:] < values[:-1]):
+        return values[::-1]
+    return np.sort(values)
+
+
+def _types_named(
+    target: np.ndarray,
+    target_ok: np.ndarray,
+    ids: np.ndarray,
+    known_ids: np.ndarray,
+    order: np.ndarray,
+    kinds: np.ndarray,
+) -> np.ndarray:
+    """The type index of the instance each reference ``target`` names, ``-1`` for none.
+
+    A table by id when the ids are dense enough (they usually run 1..n), else a binary search.
+    """
+    if not len(known_ids):
+        return np.full(len(target), -1, dtype=np.int64)
+    top = int(known_ids[-1])
+    if top <= 4 * len(known_ids) + 1024:
+        by_id = np.full(top + 1, -1, dtype=np.int64)
+        by_id[ids] = kinds
+        found: np.ndarray = np.where(target_ok & (target <= top), by_id[np.clip(target, 0, top)], -1)
+        return found
+    at = np.minimum(np.searchsorted(known_ids, target), len(known_ids) - 1)
+    found = np.where(target_ok & (known_ids[at] == target), kinds[order[at]], -1)
     return found
 
 
