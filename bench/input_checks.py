@@ -3,9 +3,10 @@
 For each model, in this process: ifcopenshell's parse alone (``ifcopenshell.open``, the baseline),
 the checks ``bim/spf.open_spf`` adds to it (completeness, the parser's log, every attribute's type)
 plus ``bim/placements.check_placements``, and the whole ``read_building`` (which includes them).
-ifcopenshell parses lazily, so the checks, which read every attribute once through its Python
-API (about 1 µs a value), cost several parses; the goal is stated against the cold read: at
-most a quarter of it. A read served from the building cache pays nothing.
+The type check screens the file's text in bulk with numpy (``bim/spf_screen.py``) and reads
+through ifcopenshell's Python API (about 2 µs a value) only the instances the screen cannot pass
+(none on the shared models); the goal is stated against the cold read: at most a quarter of it.
+A read served from the building cache pays nothing.
 
     python bench/input_checks.py [--repeat N] [MODEL.ifc ...]
 """
