@@ -80,28 +80,65 @@ def storey_id(element: ifcopenshell.entity_instance) -> str | None:
     return None if storey is None else str(storey.GlobalId)
 
 
-def material_names(element: ifcopenshell.entity_instance) -> tuple[str, ...]:
-    """Names of the element's materials, its layers and constituents, and its type's; unique, in order."""
-    names: list[str] = []
-    sources = [element]
+def material_names(
+    element: ifcopenshell.entity_instance, known_types: dict[int, tuple[str, ...]] | None = None
+) -> tuple[str, ...]:
+    """Names of the element's materials, its layers and constituents, and its type's; unique, in order.
+
+    ``known_types`` keeps each element type's names across calls: the walls of one type share them.
+    """
+    names = list(_names_of_materials(element))
     element_type = ifc_element.get_type(element)
     if element_type is not None:
-        sources.append(element_type)
-    for source in sources:
-        for material in ifc_element.get_materials(source, should_inherit=True) or ():
-            name = text(getattr(material, "Name", None))
-            if name and name not in names:
-                names.append(name)
+        known = {} if known_types is None else known_types
+        if element_type.id() not in known:
+            known[element_type.id()] = _names_of_materials(element_type)
+        typed = known[element_type.id()]
+        names += [n for n in typed if n not in names]
     return tuple(names)
 
 
-def placement_matrix(element: ifcopenshell.entity_instance, length_scale: float) -> npt.NDArray[np.float64]:
-    """The element's world placement as a 4×4 matrix with its translation in metres."""
+def _names_of_materials(source: ifcopenshell.entity_instance) -> tuple[str, ...]:
+    names: list[str] = []
+    for material in ifc_element.get_materials(source, should_inherit=True) or ():
+        name = text(getattr(material, "Name", None))
+        if name and name not in names:
+            names.append(name)
+    return tuple(names)
+
+
+def placement_matrix(
+    element: ifcopenshell.entity_instance,
+    length_scale: float,
+    known: dict[int, npt.NDArray[np.float64]] | None = None,
+) -> npt.NDArray[np.float64]:
+    """The element's world placement as a 4×4 matrix with its translation in metres.
+
+    ``known`` keeps the world matrix of every placement met, in project units, across calls:
+    doors share their storey's chain of placements, which ifcopenshell would compose again for
+    each (a millisecond a door). The products are ifcopenshell's own, in the same order.
+    """
     placement = getattr(element, "ObjectPlacement", None)
     if placement is None:
         return np.eye(4)
-    matrix = np.array(ifc_placement.get_local_placement(placement), dtype=np.float64)
+    matrix = np.array(_world(placement, {} if known is None else known), dtype=np.float64)
     matrix[:3, 3] *= length_scale
+    return matrix
+
+
+def _world(
+    placement: ifcopenshell.entity_instance, known: dict[int, npt.NDArray[np.float64]]
+) -> npt.NDArray[np.float64]:
+    """``ifcopenshell.util.placement.get_local_placement``, remembering every placement's result."""
+    chain = []  # the placement and its ancestors up to one already known (cycles are refused earlier)
+    current: ifcopenshell.entity_instance | None = placement
+    while current is not None and current.id() not in known:
+        chain.append(current)
+        current = current.PlacementRelTo
+    matrix = np.eye(4) if current is None else known[current.id()]
+    for link in reversed(chain):
+        matrix = np.dot(matrix, ifc_placement.get_axis2placement(link.RelativePlacement))
+        known[link.id()] = matrix
     return matrix
 
 
