@@ -688,7 +688,7 @@ def _describe(error: jsonschema.ValidationError) -> str:
 def _title(name: str) -> str:
     """``cmd_goal`` → ``goal command``, ``plan_query`` → ``plan query``."""
     if name.startswith("cmd_"):
-        return f"{name[4:]} command"
+        return f"{name[4:].replace('_', ' ')} command"  # cmd_lift_done → lift done command
     return name.replace("_", " ")
 
 

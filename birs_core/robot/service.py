@@ -862,6 +862,8 @@ class MissionService:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
         goal = self._resolve(command["to"], "to")
         start = self._resolve(command["from"], "from") if "from" in command else None
+        if start is not None and start.storey != self.storey:  # the robot drives from where it is
+            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
         own = msg.weights_config(command["weights"]) if "weights" in command else None
         self._queue(
             _GoalRequest(
