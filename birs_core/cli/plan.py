@@ -7,7 +7,7 @@ import json
 import sys
 
 from birs_core.cli.common import add_model_argument
-from birs_core.cli.route import add_route_arguments, parse_count, parse_room_date, plan_route
+from birs_core.cli.route import add_route_arguments, parse_count, plan_route
 from birs_core.topology.planner import Plan, PlannerConfig, SemanticPath
 
 __all__ = ["format_plan", "register", "run"]
@@ -27,15 +27,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     add_model_argument(parser)
     add_route_arguments(parser)
-    parser.add_argument(
-        "--scanned",
-        nargs="+",
-        action="extend",
-        default=[],
-        type=parse_room_date,
-        metavar="ROOM=DATE",
-        help="treat ROOM as last scanned on DATE (YYYY-MM-DD)",
-    )
     parser.add_argument(
         "--alternatives",
         type=parse_count,

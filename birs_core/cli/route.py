@@ -18,7 +18,15 @@ from birs_core.topology.planner import Plan
 from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import load_weights
 
-__all__ = ["add_route_arguments", "parse_count", "parse_date", "parse_room_date", "plan_route", "site_status"]
+__all__ = [
+    "add_route_arguments",
+    "add_site_arguments",
+    "parse_count",
+    "parse_date",
+    "parse_room_date",
+    "plan_route",
+    "site_status",
+]
 
 
 def parse_date(text: str) -> dt.date:
@@ -59,9 +67,14 @@ def parse_count(text: str) -> int:
 
 
 def add_route_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--from``, ``--to``, ``--weights``, ``--site``, ``--hazard`` and ``--now``."""
+    """``--from``, ``--to`` and the site options (:func:`add_site_arguments`)."""
     parser.add_argument("--from", dest="start", required=True, metavar="ROOM", help="start room")
     parser.add_argument("--to", dest="goal", required=True, metavar="ROOM", help="destination room")
+    add_site_arguments(parser)
+
+
+def add_site_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--weights``, ``--site``, ``--hazard``, ``--scanned`` and ``--now``: what weighs the map."""
     parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
     parser.add_argument(
         "--site",
@@ -76,6 +89,15 @@ def add_route_arguments(parser: argparse.ArgumentParser) -> None:
         default=[],
         metavar="ROOM",
         help="treat these rooms as having an active construction hazard",
+    )
+    parser.add_argument(
+        "--scanned",
+        nargs="+",
+        action="extend",
+        default=[],
+        type=parse_room_date,
+        metavar="ROOM=DATE",
+        help="treat ROOM as last scanned on DATE (YYYY-MM-DD)",
     )
     parser.add_argument(
         "--now", type=parse_date, metavar="DATE", help="reference date for scan ages (default: today)"
@@ -110,7 +132,7 @@ def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Build
     path, building = open_model(args)
     building = drivable_model(path, building)  # only doors and passages the robot can drive
     site_file = default_site_path(path) if args.site is None else args.site
-    scans = getattr(args, "scanned", [])
+    scans = args.scanned
     status = site_status(building, site_file, args.hazard, scans, explicit=args.site is not None)
     start = resolve_space(building, args.start)
     goal = resolve_space(building, args.goal)

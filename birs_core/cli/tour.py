@@ -7,7 +7,6 @@ import datetime as dt
 import json
 import sys
 from collections.abc import Mapping
-from pathlib import Path
 
 from birs_core.bim.model import Building, SpaceStatus
 from birs_core.bim.rooms import resolve_space
@@ -15,7 +14,7 @@ from birs_core.bim.site_file import default_site_path
 from birs_core.bim.site_status import scan_age_days
 from birs_core.cli.common import add_model_argument, open_model
 from birs_core.cli.plan import format_plan
-from birs_core.cli.route import parse_count, parse_date, parse_room_date, site_status
+from birs_core.cli.route import add_site_arguments, parse_count, site_status
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.tours import Tour, TourConfig, TourError, plan_tour, tour_to_json
 from birs_core.topology.weights import WeightsConfig, compute_weights
@@ -49,40 +48,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--return", dest="return_to_start", action="store_true", help="end the round back in the start room"
     )
-    _add_site_options(parser)
+    add_site_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the round as JSON on stdout")
     parser.set_defaults(func=run)
-
-
-def _add_site_options(parser: argparse.ArgumentParser) -> None:
-    """The weights and site-status options of ``birs plan`` (``cli.route``), without ``--to``."""
-    parser.add_argument("--weights", type=Path, metavar="FILE", help="weights file (TOML; see birs weights)")
-    parser.add_argument(
-        "--site",
-        type=Path,
-        metavar="FILE",
-        help="site-status file (default: <model stem>.site.json beside it)",
-    )
-    parser.add_argument(
-        "--hazard",
-        nargs="+",
-        action="extend",
-        default=[],
-        metavar="ROOM",
-        help="treat these rooms as having an active construction hazard",
-    )
-    parser.add_argument(
-        "--scanned",
-        nargs="+",
-        action="extend",
-        default=[],
-        type=parse_room_date,
-        metavar="ROOM=DATE",
-        help="treat ROOM as last scanned on DATE (YYYY-MM-DD)",
-    )
-    parser.add_argument(
-        "--now", type=parse_date, metavar="DATE", help="reference date for scan ages (default: today)"
-    )
 
 
 def stale_rooms(
