@@ -8,7 +8,7 @@ that a reader needs no planner to know their fields. (No ``from __future__ impor
 
 from typing import NotRequired, TypedDict
 
-__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "StoreyChangeJson", "WallJson", "WarningJson"]
+__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "StoreyChangeJson", "TourJson", "WallJson", "WarningJson"]
 
 
 class HyperEdgeJson(TypedDict):
@@ -90,3 +90,16 @@ class NodeJson(TypedDict):
     last_scan_date: str | None  # YYYY-MM-DD
     hazard: bool
     hazard_description: str
+
+
+class TourJson(TypedDict):
+    """``birs tour --json``: a scan round."""
+
+    start: str  # display name
+    order: list[str]  # display names, in visiting order
+    order_ids: list[str]  # GlobalIds
+    legs: list[PlanJson]  # one plan per leg (no alternatives)
+    total_weight: float
+    warning: WarningJson
+    unreachable: list[str]  # display names of the rooms left out
+    method: str  # exact | heuristic

@@ -36,7 +36,7 @@ import referencing
 from referencing.jsonschema import DRAFT202012
 
 from birs_core.excerpt import excerpt, shorten
-from birs_core.protocol.documents import NodeJson, PlanJson, StoreyChangeJson, WarningJson
+from birs_core.protocol.documents import NodeJson, PlanJson, StoreyChangeJson, TourJson
 from birs_core.protocol.errors import MessageError
 from birs_core.protocol.weights import WeightsJson, weights_config, weights_json
 
@@ -394,18 +394,10 @@ class TourQuery(TypedDict):
     stale_days: NotRequired[float]
 
 
-class TourReply(TypedDict):
-    """Reply to ``birs/<id>/tour``: ``birs tour --json``'s document plus ``v``."""
+class TourReply(TourJson):
+    """Reply to ``birs/<id>/tour``: ``birs tour --json``'s document (:class:`TourJson`) plus ``v``."""
 
     v: int
-    start: str  # display name of the room the round starts from (where the robot stands)
-    order: list[str]  # display names, in visiting order
-    order_ids: list[str]  # GlobalIds
-    legs: list[PlanJson]  # one plan per leg (no alternatives)
-    total_weight: float
-    warning: WarningJson
-    unreachable: list[str]  # display names of the rooms left out
-    method: str  # exact | heuristic
 
 
 class MissionsQuery(TypedDict):

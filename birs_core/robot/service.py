@@ -818,19 +818,6 @@ class MissionService:
             message["tour_order"], message["tour_room"] = self._round.order, self._round.leg + 1
         return message
 
-    def event(
-        self,
-        kind: str,
-        message: str,
-        *,
-        command_id: msg.CommandId | None = None,
-        command: str | None = None,
-        field: str = "",
-        room: str | None = None,
-    ) -> None:
-        """Publish one event (``birs/<id>/events``); any thread."""
-        self._event(kind, message, command_id=command_id, command=command, field=field, room=room)
-
     def _event(
         self,
         kind: str,
@@ -856,7 +843,10 @@ class MissionService:
             run.add_event(event)
         self._publish("events", event)
 
+    event = _event  # publish one event (``birs/<id>/events``) from any thread: the transports' and the drive's
+
     # -- commands (the transports' threads) -------------------------------------------------------
+
 
     def goal(self, command: msg.GoalCommand) -> None:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""

@@ -34,14 +34,14 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TypedDict
 
 import numba
 import numpy as np
 import numpy.typing as npt
 
+from birs_core.protocol.documents import TourJson
 from birs_core.topology.errors import TopologyError, UnknownNodeError
-from birs_core.topology.export import PlanJson, WarningJson, plan_to_json
+from birs_core.topology.export import plan_to_json
 from birs_core.topology.hypergraph import Hypergraph, SpaceNode
 from birs_core.topology.planner import PathWarning, Plan, PlannerConfig, plan
 from birs_core.topology.sbt import shortest_sum_b_tree
@@ -520,19 +520,6 @@ def plan_tour(
 
 
 # -- JSON ------------------------------------------------------------------------------------------
-
-
-class TourJson(TypedDict):
-    """``birs tour --json``: a scan round."""
-
-    start: str  # display name
-    order: list[str]  # display names, in visiting order
-    order_ids: list[str]  # GlobalIds
-    legs: list[PlanJson]  # one plan per leg (no alternatives)
-    total_weight: float
-    warning: WarningJson
-    unreachable: list[str]  # display names of the rooms left out
-    method: str  # exact | heuristic
 
 
 def tour_to_json(tour: Tour) -> TourJson:
