@@ -115,7 +115,8 @@ def test_without_an_answer_the_simulation_rides_the_lift_after_its_delay(robot_f
         statuses = len(robot.status)
         changed = robot.event("storey_changed", timeout=120.0)
         assert changed["command"] is None and changed["message"].endswith("(simulated lift)")
-        assert changed["t"] >= waiting["t"] + 2.0  # the ride took the delay on the robot's clock
+        # the ride took the delay on the robot's clock (stamps are rounded to 0.1 ms, the sum is not)
+        assert changed["t"] - waiting["t"] >= 2.0 - 1e-3
         _arrive_upstairs(robot, statuses)
 
 
