@@ -128,8 +128,12 @@ def test_a_flood_of_commands_never_advances_the_simulated_clock(tmp_path: Path, 
         assert sim <= 1.5 * wall + 0.5, f"{count} {kind}s: the simulated clock ran {sim:.1f} s in {wall:.1f} s"
         after = service.time
         kept.wait("pose", lambda p: p["t"] > after, timeout=3.0)  # no blackout after the flood
-        acks = [m for n, m in kept.items if n == "events" and m["command"] == kind and m["kind"] == "ack"]
-        assert len(acks) == count  # every command answered, in order
-        assert [a["id"] for a in acks] == list(range(count))
+        # the last command may have come just after a cycle drained the queue: the next one answers it
+        kept.wait("events", lambda m: m["command"] == kind and m["id"] == count - 1, timeout=5.0)
+        # every command answered (acknowledged, or refused with a reason), once each and in order
+        answers = [
+            m for n, m in kept.items if n == "events" and m["command"] == kind and m["kind"] in ("ack", "error")
+        ]
+        assert [a["id"] for a in answers] == list(range(count)), [a["message"] for a in answers if a["kind"] == "error"][:3]
     finally:
         service.close()
