@@ -57,7 +57,9 @@ def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Robot]:
     port = free_port()
     with client_session(port) as session:
         presence = Presence(session)
-        with running_robot(session, presence, RID, port, site, "--start", START, "--speed", str(SPEED)) as process:
+        with running_robot(
+            session, presence, RID, port, site, "--start", START, "--speed", str(SPEED)
+        ) as process:
             yield Robot(session, process, port)
 
 
@@ -132,13 +134,20 @@ def _connected(robot: Robot, session: zenoh.Session, name: str) -> None:
     raise AssertionError(f"the {name} session's commands never reached the robot")
 
 
-def test_a_goal_then_a_stop_from_another_client_always_ends_stopped(robot: Robot) -> None:
+def test_a_goal_and_a_stop_from_two_clients_take_effect_in_the_order_the_robot_receives_them(
+    robot: Robot,
+) -> None:
+    """The stop is sent 0.2 ms after the goal, from another session. Across two links Zenoh may
+    still deliver the stop first (seen 0–4 times in 30 under load); what the robot guarantees is
+    that they take effect in the order it receives them (its acks' order): the later one wins.
+    Before the fix the goal, planned on Zenoh's thread, could be queued after a later stop."""
     s0, e0 = len(robot.status), len(robot.events)
     put(robot.session, RID, "goal", {"v": 1, "id": "race-0", "to": "BUREAU 101"})
     robot.wait_state("moving", s0)
     put(robot.session, RID, "stop", {"v": 1, "id": "race-stop-0"})
     robot.event(e0, "race-stop-0", "ack")
     ends: list[str] = []
+    reordered = 0
     # two supervisors' sessions, subscribed to nothing (the module's session listens to the robot)
     with client_session(robot.port) as one, client_session(robot.port) as other:
         _connected(robot, one, "one")
@@ -155,6 +164,16 @@ def test_a_goal_then_a_stop_from_another_client_always_ends_stopped(robot: Robot
             ack = robot.event(e0, f"race-{i}", "ack")
             t_stop = robot.event(e0, f"race-stop-{i}", "ack")["t"]
             final = _status_after(robot, max(ack["t"], t_stop), s0)
-            seq = [(e["t"], e["id"], e["kind"], e["message"][:30]) for e in robot.events.messages[e0:]]
-            ends.append(final["state"] + ("" if final["state"] == "stopped" else f" {final['t']} {seq}"))
-    assert ends == ["stopped"] * 30, json.dumps(ends)
+            events = robot.events.messages[e0:]
+            order = [
+                e["id"] for e in events if e["kind"] == "ack" and e["id"] in (f"race-{i}", f"race-stop-{i}")
+            ]
+            stop_last = order[-1] == f"race-stop-{i}"
+            reordered += not stop_last
+            wins = "stopped" if stop_last else "moving"  # the command the robot received last
+            seq = [(e["t"], e["id"], e["kind"], e["message"][:30]) for e in events]
+            ends.append(
+                "ok" if (final["state"] == "stopped") == stop_last else f"{final['state']} != {wins} {seq}"
+            )
+    print(f"the stop reached the robot before the goal {reordered} times in 30")
+    assert ends == ["ok"] * 30, json.dumps(ends)
