@@ -3,51 +3,22 @@
 from __future__ import annotations
 
 import argparse
-import math
+import dataclasses
 from pathlib import Path
 
+from birs_core.cli.arguments import add_simulation_arguments, parse_finite
+from birs_core.cli.arguments import parse_speed_factor as parse_speed
 from birs_core.cli.common import add_model_argument
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, Ros2Config
 
 __all__ = [
     "add_ros_arguments",
     "config_from_args",
-    "parse_laser_mount",
     "parse_speed",
     "register",
     "ros2_config_from_args",
     "run",
 ]
-
-
-def parse_speed(text: str) -> float:
-    """A speed factor > 0, for argparse.
-
-    >>> parse_speed("4")
-    4.0
-    """
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not 0.0 < value < float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a speed factor > 0")
-    return value
-
-
-def parse_laser_mount(text: str) -> float:
-    """One finite number of ``--laser-mount X Y YAW``, for argparse.
-
-    >>> parse_laser_mount("0.12")
-    0.12
-    """
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
-    return value
 
 
 def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) -> None:
@@ -78,7 +49,7 @@ def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) ->
     group.add_argument(
         "--laser-mount",
         nargs=3,
-        type=parse_laser_mount,
+        type=parse_finite,
         default=list(d.laser_mount),
         metavar=("X", "Y", "YAW"),
         help="the laser's position on the base [m, m, rad] (default: 0 0 0)",
@@ -93,27 +64,22 @@ def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) ->
 
 def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ros2Config:
     """The ROS 2 configuration from the arguments :func:`add_ros_arguments` added."""
-    d = Ros2Config()
-    if not robot:
-        return Ros2Config(
-            namespace=args.ros_namespace,
-            scan_topic=args.scan_topic,
-            odom_topic=args.odom_topic,
-            cmd_vel_topic=args.cmd_vel_topic,
-            cmd_vel_stamped=args.cmd_vel_stamped,
-        )
-    return Ros2Config(
+    topics = Ros2Config(
         namespace=args.ros_namespace,
         scan_topic=args.scan_topic,
         odom_topic=args.odom_topic,
         cmd_vel_topic=args.cmd_vel_topic,
         cmd_vel_stamped=args.cmd_vel_stamped,
+    )
+    if not robot:
+        return topics
+    return dataclasses.replace(
+        topics,
         localisation=args.localisation,
         amcl_pose_topic=args.amcl_pose_topic,
         laser_mount=(args.laser_mount[0], args.laser_mount[1], args.laser_mount[2]),
         laser_frame=args.laser_frame,
         graph=args.ros2_graph,
-        node_name=d.node_name,
     )
 
 
@@ -161,13 +127,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--connect", action="append", metavar="ENDPOINT", help="Zenoh endpoint to connect to, repeatable"
     )
-    parser.add_argument(
-        "--speed",
-        type=parse_speed,
-        default=defaults.speed,
-        metavar="FACTOR",
-        help="simulated time over wall time (default: %(default)s)",
-    )
+    add_simulation_arguments(parser, headless=False)
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
     parser.add_argument(
         "--drive",
@@ -175,38 +135,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=defaults.drive,
         help="sim: the simulated Jackal; ros2: a ROS 2 robot's /scan, /odom and /cmd_vel (default: %(default)s)",
     )
-    parser.add_argument("--seed", type=int, default=defaults.seed, help="noise seed (default: %(default)s)")
     parser.add_argument(
         "--no-scan-dates",
         dest="record_scans",
         action="store_false",
         help="do not date the rooms a mission passes through as scanned (default: they are)",
     )
-    parser.add_argument(
-        "--lift-delay",
-        type=parse_lift_delay,
-        default=None,
-        metavar="SECONDS",
-        help="sim drive: carry the robot to the next storey by itself after this much simulated "
-        "time at a lift or ramp (default: wait for cmd/lift_done)",
-    )
     add_ros_arguments(parser)
     parser.set_defaults(func=run)
-
-
-def parse_lift_delay(text: str) -> float:
-    """A number of seconds >= 0, for argparse.
-
-    >>> parse_lift_delay("2.5")
-    2.5
-    """
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds >= 0")
-    return value
 
 
 def config_from_args(args: argparse.Namespace) -> RobotConfig:

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from birs_core.cli.arguments import add_simulation_arguments, parse_whole
+from birs_core.cli.arguments import parse_speed_or_max as parse_speed
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.route import add_route_arguments, plan_route
 from birs_core.mapping.rasterize import rasterize_storey
@@ -43,47 +45,9 @@ from birs_core.robot.lift import lift_message, storey_legs
 __all__ = ["format_report", "parse_speed", "register", "run"]
 
 
-def parse_speed(text: str) -> float | None:
-    """``max`` (as fast as possible: None) or a factor over real time > 0, for argparse.
-
-    >>> parse_speed("max"), parse_speed("2.5")
-    (None, 2.5)
-    """
-    if text.strip().lower() == "max":
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"{text!r} is neither 'max' nor a factor > 0")
-    return value
-
-
-def parse_lift_delay(text: str) -> float:
-    """A number of seconds >= 0, for argparse.
-
-    >>> parse_lift_delay("0")
-    0.0
-    """
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not (math.isfinite(value) and value >= 0.0):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds >= 0")
-    return value
-
-
 def parse_obstacle_count(text: str) -> int:
     """A whole number >= 0, for argparse."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = -1
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 0")
-    return value
+    return parse_whole(text, 0)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -110,23 +74,13 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="N",
         help="seed N random obstacles",
     )
-    parser.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default: %(default)s)")
-    parser.add_argument(
-        "--speed", type=parse_speed, default=None, metavar="FACTOR|max", help="times real time (default: max)"
-    )
     parser.add_argument(
         "--odometry",
         choices=("fused", "wheel"),
         default="fused",
         help="odometry source: wheels fused with the tracking camera, or wheels alone (default: %(default)s)",
     )
-    parser.add_argument(
-        "--lift-delay",
-        type=parse_lift_delay,
-        default=5.0,
-        metavar="SECONDS",
-        help="simulated time a lift or ramp ride between storeys takes (default: %(default)s)",
-    )
+    add_simulation_arguments(parser, headless=True)
     parser.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     parser.add_argument(
         "--record", type=Path, metavar="FILE", help="write the trajectory (.npz, else JSON lines)"
