@@ -100,9 +100,15 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, *, headless: bool)
     defaults of :class:`birs_core.robot.config.RobotConfig`).
     """
     if headless:
-        parser.add_argument("--seed", type=int, default=0, metavar="N", help="random seed (default: %(default)s)")
         parser.add_argument(
-            "--speed", type=parse_speed_or_max, default=None, metavar="FACTOR|max", help="times real time (default: max)"
+            "--seed", type=int, default=0, metavar="N", help="random seed (default: %(default)s)"
+        )
+        parser.add_argument(
+            "--speed",
+            type=parse_speed_or_max,
+            default=None,
+            metavar="FACTOR|max",
+            help="times real time (default: max)",
         )
         parser.add_argument(
             "--lift-delay",
