@@ -1,14 +1,17 @@
-"""Fixtures of the dashboard tests: a real robot process and a real Voila server on free ports.
+"""Fixtures of the dashboard tests: a real robot process and a real Voila server on free ports, and the page.
 
-Both are started as subprocesses and stopped by pid; the robot writes its site status to the
-test's temporary folder, never beside the sample building.
+Both processes are started as subprocesses and stopped by pid; the robot writes its site status
+to the test's temporary folder, never beside the sample building. A module replaces ``robot``
+for another one (the ROS 2 drive, another start room) and ``page`` for another window; Voila and
+the page then join its robot.
 """
 
 from __future__ import annotations
 
 import os
 import subprocess
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from typing import Any
 
 import pytest
 
@@ -17,8 +20,10 @@ from tests.gui.processes import (
     CHROMIUM,
     CHROMIUM_ARGS,
     NOTEBOOK,
+    TIMEOUT_MS,
     RobotProcess,
     free_port,
+    robot_process,
     stop,
     wait_for_port,
 )
@@ -27,10 +32,8 @@ from tests.gui.processes import (
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RobotProcess]:
     """A real robot process on the sample building."""
-    process = RobotProcess(tmp_path_factory.mktemp("robot"))
-    process.start()
-    yield process
-    process.stop()
+    with robot_process(tmp_path_factory.mktemp("robot")) as process:
+        yield process
 
 
 @pytest.fixture(scope="module")
@@ -66,3 +69,36 @@ def browser() -> Iterator[object]:
         chromium = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
         yield chromium
         chromium.close()
+
+
+@pytest.fixture(scope="module")
+def open_dashboard(browser: Any, voila: str) -> Iterator[Callable[..., Any]]:
+    """``open_dashboard(height=1000, record_requests=False)``: a new page on the dashboard, 1500 px wide.
+
+    It returns once the robot is online and the map drawn; with ``record_requests`` the page's
+    ``requests`` lists every URL it asked for (websockets too). The module's end closes them all.
+    """
+    contexts: list[Any] = []
+
+    def open_page(height: int = 1000, *, record_requests: bool = False) -> Any:
+        context = browser.new_context(viewport={"width": 1500, "height": height})
+        contexts.append(context)
+        page = context.new_page()
+        if record_requests:
+            page.requests = []
+            page.on("request", lambda request: page.requests.append(request.url))
+            page.on("websocket", lambda socket: page.requests.append(socket.url))
+        page.goto(voila)
+        page.wait_for_selector(".birs-connection-online", timeout=60_000)
+        page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
+        return page
+
+    yield open_page
+    for context in contexts:
+        context.close()
+
+
+@pytest.fixture(scope="module")
+def page(open_dashboard: Callable[..., Any]) -> Any:
+    """The dashboard, opened once for the module, with the robot online and the map drawn."""
+    return open_dashboard()

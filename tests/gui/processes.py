@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
+TIMEOUT_MS = 30_000  # how long a browser test waits for the page to show something [ms]
 
 
 def free_port() -> int:
@@ -90,3 +92,14 @@ class RobotProcess:
         """SIGTERM: a clean stop."""
         if self.process is not None:
             stop(self.process)
+
+
+@contextlib.contextmanager
+def robot_process(folder: Path, speed: float = 2.0, extra: tuple[str, ...] = ()) -> Iterator[RobotProcess]:
+    """A started :class:`RobotProcess` (see there for the arguments), stopped on the way out."""
+    process = RobotProcess(folder, speed, extra)
+    try:
+        process.start()
+        yield process
+    finally:
+        process.stop()

@@ -8,36 +8,26 @@ each test's temporary folder.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from birs_core.cli.dashboard import CULL_AFTER_S, CULL_EVERY_S
-from tests.gui.processes import RobotProcess
+from tests.gui.processes import TIMEOUT_MS, RobotProcess
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
 
 ROBOT_ARROW = 'path[stroke="#000080"]'  # MapStyle.estimate
 PATH_LINE = 'path[stroke="#1f77b4"]'  # MapStyle.path
 WAYPOINT = 'path[fill="#ffd700"]'  # MapStyle.waypoint
-TIMEOUT_MS = 30_000
 
 
 @pytest.fixture(scope="module")
-def page(browser: Any, voila: str, robot: RobotProcess) -> Iterator[Any]:
-    """The dashboard, opened once, with the robot online and the map drawn."""
-    context = browser.new_context(viewport={"width": 1500, "height": 1000})
-    page = context.new_page()
-    page.requests = []
-    page.on("request", lambda request: page.requests.append(request.url))
-    page.on("websocket", lambda socket: page.requests.append(socket.url))
-    page.goto(voila)
-    page.wait_for_selector(".birs-connection-online", timeout=60_000)
-    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
-    yield page
-    context.close()
+def page(open_dashboard: Callable[..., Any]) -> Any:
+    """The dashboard, opened once, recording the URLs it asks for (no tile server, no host beyond loopback)."""
+    return open_dashboard(record_requests=True)
 
 
 def shot(page: Any, folder: Path, name: str) -> None:
@@ -96,6 +86,13 @@ def path_weight(page: Any) -> float:
 
 def arrow(page: Any) -> str:
     return str(page.locator(ROBOT_ARROW).get_attribute("d"))
+
+
+def wait_arrow_moved(page: Any, start: str) -> None:
+    """Until the robot's arrow on the map is no longer where it was (``start``, from :func:`arrow`)."""
+    page.wait_for_function(
+        f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start, timeout=TIMEOUT_MS
+    )
 
 
 def wait_state(page: Any, state: str, timeout_ms: int = TIMEOUT_MS) -> None:
@@ -169,8 +166,7 @@ def test_move_robot_moves_the_marker_until_the_status_says_arrived(page: Any, tm
     start = arrow(page)
     page.locator("button.birs-move").click()
     wait_state(page, "moving")
-    page.wait_for_function(f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start,
-                           timeout=TIMEOUT_MS)  # fmt: skip
+    wait_arrow_moved(page, start)
     assert (
         "leg 1 of" in page.locator(".birs-status").inner_text()
         or "leg" in page.locator(".birs-status").inner_text()

@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from tests.gui.processes import RobotProcess
+from tests.gui.processes import RobotProcess, robot_process
 from tests.gui.test_browser import TIMEOUT_MS, choose_destination, shot, wait_state
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(300)]
@@ -25,22 +25,8 @@ LIFT_BUTTON = "button.birs-lift-done"
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RobotProcess]:
     """The robot, starting beside the lift and the ramp (overrides tests/gui/conftest.py's)."""
-    process = RobotProcess(tmp_path_factory.mktemp("robot"), speed=4.0, extra=("--start", "CORRIDOR EST"))
-    process.start()
-    yield process
-    process.stop()
-
-
-@pytest.fixture(scope="module")
-def page(browser: Any, voila: str, robot: RobotProcess) -> Iterator[Any]:
-    """The dashboard with the robot online and the ground storey's map drawn."""
-    context = browser.new_context(viewport={"width": 1500, "height": 1000})
-    page = context.new_page()
-    page.goto(voila)
-    page.wait_for_selector(".birs-connection-online", timeout=60_000)
-    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
-    yield page
-    context.close()
+    with robot_process(tmp_path_factory.mktemp("robot"), speed=4.0, extra=("--start", "CORRIDOR EST")) as process:
+        yield process
 
 
 SHOWN = "document.querySelector('.birs-storey select').value"  # the label (its text has non-breaking spaces)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -48,15 +48,9 @@ def watcher(robot: RobotProcess) -> Iterator[Robot]:
 
 
 @pytest.fixture(scope="module")
-def page(browser: Any, voila: str, watcher: Robot) -> Iterator[Any]:
-    """The dashboard, opened once, with the robot online and the map drawn."""
-    context = browser.new_context(viewport={"width": 1500, "height": 1300})
-    page = context.new_page()
-    page.goto(voila)
-    page.wait_for_selector(".birs-connection-online", timeout=60_000)
-    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
-    yield page
-    context.close()
+def page(open_dashboard: Callable[..., Any], watcher: Robot) -> Any:
+    """The dashboard, opened once (taller, for the records), after the watcher listens."""
+    return open_dashboard(height=1300)
 
 
 def driving(page: Any, rooms: str) -> None:

@@ -1,8 +1,9 @@
 """Move Robot in a real browser with the ROS 2 drive: the dashboard works the same whichever drive.
 
 The module's robot is ``birs robot --drive ros2`` driving ``birs ros2-sim`` over real DDS on a
-random ROS domain (loopback only); Voila and Chromium are the fixtures of ``tests/gui/conftest.py``,
-with this module's ``robot`` in place of the simulated one. Processes are started and stopped by pid.
+random ROS domain (loopback only); Voila, Chromium and the page are the fixtures of
+``tests/gui/conftest.py``, with this module's ``robot`` in place of the simulated one. Processes
+are started and stopped by pid.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from rclpy.qos import qos_profile_sensor_data
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from tests.gui.processes import free_port, stop, wait_for_port
-from tests.gui.test_browser import ROBOT_ARROW, TIMEOUT_MS, arrow, choose_destination, shot, wait_state
+from tests.gui.test_browser import arrow, choose_destination, shot, wait_arrow_moved, wait_state
 from tests.robot.harness import Inbox, client_session
 from tests.robot.ros2_harness import Peer, in_domain, random_domain, ros_env
 
@@ -80,24 +81,12 @@ def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Ros2Robot]:
         pair.stop()
 
 
-@pytest.fixture(scope="module")
-def page(browser: Any, voila: str, robot: Ros2Robot) -> Iterator[Any]:
-    context = browser.new_context(viewport={"width": 1500, "height": 1000})
-    page = context.new_page()
-    page.goto(voila)
-    page.wait_for_selector(".birs-connection-online", timeout=60_000)
-    page.wait_for_selector(".birs-map img.leaflet-image-layer", timeout=TIMEOUT_MS)
-    yield page
-    context.close()
-
-
 def test_move_robot_works_with_the_ros2_drive(page: Any, tmp_path: Path) -> None:
     choose_destination(page, "CORRIDOR EST")
     start = arrow(page)
     page.locator("button.birs-move").click()
     wait_state(page, "moving")
-    page.wait_for_function(f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start,
-                           timeout=TIMEOUT_MS)  # fmt: skip
+    wait_arrow_moved(page, start)
     shot(page, tmp_path, "moving-ros2")
     wait_state(page, "arrived", 240_000)
     assert "in CORRIDOR EST" in page.locator(".birs-status").inner_text()
