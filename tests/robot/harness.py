@@ -1,7 +1,8 @@
 """A real ``birs robot`` process and a separate Zenoh session to talk to it, on loopback TCP only.
 
-Each test module passes its own port (17447 and up). The process is started and stopped by its
-pid; readiness is its liveliness token, awaited with a timeout, never a blind sleep.
+Each test module passes its own port (17447 and up), or :func:`served_robot` takes a free one.
+The process is started and stopped by its pid; readiness is its liveliness token, awaited with a
+timeout, never a blind sleep.
 """
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import zenoh
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from tests.conftest import sample_path
+from tests.gui.processes import free_port
 
 START_TIMEOUT = 90.0  # a cold process reads the model and loads its compiled kernels [s]
 
@@ -184,6 +186,42 @@ def running_robot(
         yield robot
     finally:
         robot.stop()
+
+
+class ServedRobot:
+    """A module's robot as its tests see it: the client's session, the process and its port, the
+    inboxes on its pose, status and events. A module subclasses it for more inboxes or helpers."""
+
+    def __init__(self, session: zenoh.Session, process: RobotProcess, presence: Presence) -> None:
+        self.session = session
+        self.process = process
+        self.presence = presence
+        self.robot_id = process.robot_id
+        self.port = process.port
+        self.poses = Inbox(session, keys.pose(self.robot_id), msg.Pose)
+        self.status = Inbox(session, keys.status(self.robot_id), msg.Status)
+        self.events = Inbox(session, keys.events(self.robot_id), msg.Event)
+
+    def event(self, since: int, command_id: object, kind: str, timeout: float = 30.0) -> dict[str, Any]:
+        """The event of ``kind`` answering the command ``command_id``, from index ``since`` on."""
+        return self.events.wait_for(lambda e: e["id"] == command_id and e["kind"] == kind, timeout, since)
+
+    def wait_state(self, state: str, since: int, timeout: float = 90.0) -> dict[str, Any]:
+        """The first status in ``state`` from index ``since`` on."""
+        return self.status.wait_for(lambda s: s["state"] == state, timeout, since)
+
+
+R = TypeVar("R", bound=ServedRobot)
+
+
+@contextmanager
+def served_robot(kind: type[R], folder: Path, robot_id: str, *extra: str) -> Iterator[R]:
+    """A robot on a free loopback port, its site file in ``folder``, alive, seen as ``kind``; stopped on exit."""
+    port = free_port()
+    with client_session(port) as session:
+        presence = Presence(session)
+        with running_robot(session, presence, robot_id, port, folder / "site.json", *extra) as process:
+            yield kind(session, process, presence)
 
 
 def query(session: zenoh.Session, key: str, payload: dict[str, Any] | bytes | None = None) -> zenoh.Reply:

@@ -8,15 +8,21 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import pytest
 import zenoh
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
-from tests.gui.processes import free_port
-from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, query, running_robot
+from tests.robot.harness import (
+    Inbox,
+    Presence,
+    RobotProcess,
+    ServedRobot,
+    put,
+    query,
+    served_robot,
+)
 
 RID = "t-hard"
 START = "CORRIDOR CENTRAL"
@@ -26,28 +32,17 @@ MAX_EVENT = 2000  # bytes of an encoded event or status at most, whatever a clie
 pytestmark = pytest.mark.timeout(600)
 
 
-class Robot:
-    """The module's robot, its port and the client's inboxes on its publications."""
+class Robot(ServedRobot):
+    """The module's robot, with the client's inbox on its scans and the size of what it says."""
 
-    def __init__(self, session: zenoh.Session, process: RobotProcess, port: int) -> None:
-        self.session = session
-        self.process = process
-        self.port = port
-        self.poses = Inbox(session, keys.pose(RID), msg.Pose)
-        self.status = Inbox(session, keys.status(RID), msg.Status)
-        self.events = Inbox(session, keys.events(RID), msg.Event)
+    def __init__(self, session: zenoh.Session, process: RobotProcess, presence: Presence) -> None:
+        super().__init__(session, process, presence)
         self.scans = Inbox(session, keys.scan(RID), msg.Scan)
         self.sizes: list[int] = []  # encoded size of every status and event
         self._subs = [session.declare_subscriber(k, self._size) for k in (keys.status(RID), keys.events(RID))]
 
     def _size(self, sample: zenoh.Sample) -> None:
         self.sizes.append(len(sample.payload))
-
-    def event(self, since: int, command_id: object, kind: str, timeout: float = 30.0) -> dict[str, Any]:
-        return self.events.wait_for(lambda e: e["id"] == command_id and e["kind"] == kind, timeout, since)
-
-    def wait_state(self, state: str, since: int, timeout: float = 90.0) -> dict[str, Any]:
-        return self.status.wait_for(lambda s: s["state"] == state, timeout, since)
 
     def rss(self) -> int:
         """The process's resident memory [bytes]."""
@@ -60,12 +55,8 @@ class Robot:
 
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Robot]:
-    site = tmp_path_factory.mktemp("hard") / "site.json"
-    port = free_port()
-    with client_session(port) as session:
-        presence = Presence(session)
-        with running_robot(session, presence, RID, port, site, "--start", START) as process:
-            yield Robot(session, process, port)
+    with served_robot(Robot, tmp_path_factory.mktemp("hard"), RID, "--start", START) as robot:
+        yield robot
 
 
 def _raw(robot: Robot, command: str, text: str) -> None:

@@ -20,8 +20,7 @@ import zenoh
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
-from tests.gui.processes import free_port
-from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, running_robot
+from tests.robot.harness import Inbox, Presence, RobotProcess, ServedRobot, client_session, put, served_robot
 
 RID = "t-flood"
 START = "CORRIDOR CENTRAL"
@@ -32,35 +31,19 @@ OWN_WEIGHTS = {"hazard": {"active": 500.0}}  # a goal's own weights: its plan we
 pytestmark = pytest.mark.timeout(600)
 
 
-class Robot:
-    """The module's robot, its port and the client's inboxes on its publications."""
+class Robot(ServedRobot):
+    """The module's robot, with the client's inbox on its scans."""
 
-    def __init__(self, session: zenoh.Session, process: RobotProcess, port: int) -> None:
-        self.session = session
-        self.process = process
-        self.port = port
-        self.poses = Inbox(session, keys.pose(RID), msg.Pose)
-        self.status = Inbox(session, keys.status(RID), msg.Status)
-        self.events = Inbox(session, keys.events(RID), msg.Event)
+    def __init__(self, session: zenoh.Session, process: RobotProcess, presence: Presence) -> None:
+        super().__init__(session, process, presence)
         self.scans = Inbox(session, keys.scan(RID), msg.Scan)
-
-    def event(self, since: int, command_id: object, kind: str, timeout: float = 30.0) -> dict[str, Any]:
-        return self.events.wait_for(lambda e: e["id"] == command_id and e["kind"] == kind, timeout, since)
-
-    def wait_state(self, state: str, since: int, timeout: float = 90.0) -> dict[str, Any]:
-        return self.status.wait_for(lambda s: s["state"] == state, timeout, since)
 
 
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Robot]:
-    site = tmp_path_factory.mktemp("hard") / "site.json"
-    port = free_port()
-    with client_session(port) as session:
-        presence = Presence(session)
-        with running_robot(
-            session, presence, RID, port, site, "--start", START, "--speed", str(SPEED)
-        ) as process:
-            yield Robot(session, process, port)
+    extra = ("--start", START, "--speed", str(SPEED))
+    with served_robot(Robot, tmp_path_factory.mktemp("hard"), RID, *extra) as robot:
+        yield robot
 
 
 # -- item 4: floods never move the clock -----------------------------------------------------------

@@ -21,9 +21,8 @@ import zenoh
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.mission_record import missions_path, read_missions
-from tests.gui.processes import free_port
 from tests.robot.doorway import stop_in_doorway
-from tests.robot.harness import Inbox, Presence, RobotProcess, client_session, put, query, running_robot
+from tests.robot.harness import Inbox, Presence, RobotProcess, ServedRobot, put, query, served_robot
 
 RID = "t-missions"
 START = "CORRIDOR OUEST"
@@ -31,19 +30,12 @@ START = "CORRIDOR OUEST"
 pytestmark = pytest.mark.timeout(400)
 
 
-class Robot:
-    """The module's robot and the client's inboxes on its publications."""
+class Robot(ServedRobot):
+    """The module's robot, with the client's inbox on its paths, and its plan and missions queries."""
 
-    def __init__(self, session: zenoh.Session, process: RobotProcess) -> None:
-        self.session = session
-        self.process = process
-        self.poses = Inbox(session, keys.pose(RID), msg.Pose)
-        self.status = Inbox(session, keys.status(RID), msg.Status)
-        self.events = Inbox(session, keys.events(RID), msg.Event)
+    def __init__(self, session: zenoh.Session, process: RobotProcess, presence: Presence) -> None:
+        super().__init__(session, process, presence)
         self.paths = Inbox(session, keys.path(RID), msg.PathMessage)
-
-    def event(self, since: int, command_id: str, kind: str, timeout: float = 30.0) -> dict[str, Any]:
-        return self.events.wait_for(lambda e: e["id"] == command_id and e["kind"] == kind, timeout, since)
 
     def plan(self, to: str, **extra: Any) -> dict[str, Any]:
         reply = query(self.session, keys.plan(RID), {"v": 1, "to": to, **extra})
@@ -58,12 +50,9 @@ class Robot:
 
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Robot]:
-    site = tmp_path_factory.mktemp("missions") / "site.json"
-    port = free_port()
-    with client_session(port) as session:
-        presence = Presence(session)
-        with running_robot(session, presence, RID, port, site, "--start", START, "--speed", "2") as process:
-            yield Robot(session, process)
+    extra = ("--start", START, "--speed", "2")
+    with served_robot(Robot, tmp_path_factory.mktemp("missions"), RID, *extra) as robot:
+        yield robot
 
 
 def test_plan_reply_gives_every_path_an_id_and_goal_with_path_2_drives_path_2(robot: Robot) -> None:
