@@ -21,22 +21,18 @@ Goals: 20 Hz held; scan → cmd_vel p95 under 50 ms.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import random
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import rclpy
 import zenoh
+from _latency import latency_table, percentile, process, zenoh_client
 from geometry_msgs.msg import TwistStamped
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
@@ -69,22 +65,6 @@ def ros_env(domain: int) -> dict[str, str]:
         "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
         "ROS_LOCALHOST_ONLY": "1",
     }
-
-
-@contextmanager
-def process(args: list[str], env: dict[str, str]) -> Iterator[subprocess.Popen[bytes]]:
-    """A child process, SIGTERMed (then SIGKILLed) by pid on exit."""
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    try:
-        yield proc
-    finally:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(15)
-            except subprocess.TimeoutExpired:
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait()
 
 
 def stamp_key(header: Header) -> tuple[int, int]:
@@ -162,16 +142,6 @@ class Watcher:
         self.context.try_shutdown()
 
 
-def zenoh_client(port: int) -> zenoh.Config:
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("connect/endpoints", json.dumps([f"tcp/127.0.0.1:{port}"]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
-    return conf
-
-
 def main(seconds: float, pings: int, port: int) -> None:
     domain = random.SystemRandom().randint(1, 100)
     env = ros_env(domain)
@@ -225,16 +195,14 @@ def main(seconds: float, pings: int, port: int) -> None:
         first.setdefault(stamp, arrival)
     delays = np.array([1000.0 * (first[s] - scans[s]) for s in first if s in scans])
     rtt_a = np.array(rtt)
-
-    def pct(a: np.ndarray, q: float) -> float:
-        return float(np.percentile(a, q)) if a.size else float("nan")
-
-    base = pct(rtt_a, 50)
+    base = percentile(rtt_a, 50)
     print(f"ROS 2 domain {domain}, loopback; {len(moving)} moving commands, {len(delays)} scans paired, {rtt_a.size} pings")
-    print(f"{'measurement':<34} {'p50 ms':>8} {'p95 ms':>8} {'p50 / baseline':>15}")
-    print(f"{'bare rclpy round trip (baseline)':<34} {base:>8.2f} {pct(rtt_a, 95):>8.2f} {1.0:>15.1f}")
-    print(f"{'scan -> cmd_vel':<34} {pct(delays, 50):>8.2f} {pct(delays, 95):>8.2f} {pct(delays, 50) / base:>15.1f}")
-    print(f"{'control period while moving':<34} {1000 * pct(in_run, 50):>8.2f} {1000 * pct(in_run, 95):>8.2f} {'':>15}")
+    rows = [
+        ("bare rclpy round trip (baseline)", rtt_a, True),
+        ("scan -> cmd_vel", delays, True),
+        ("control period while moving", 1000.0 * in_run, False),
+    ]
+    print(latency_table(rows, base))
     print(f"loop rate while moving: {rate:.1f} Hz (goal: 20 Hz held); goal: scan -> cmd_vel p95 < 50 ms")
 
 

@@ -20,20 +20,17 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
-import json
 import os
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import zenoh
+from _latency import latency_table, percentile, process, zenoh_client
 
 from birs_core.bim.sample import default_sample_path
 from birs_core.protocol import keys
@@ -53,33 +50,6 @@ with zenoh.open(conf) as s:
     token = s.liveliness().declare_token("bench/echo/alive")
     threading.Event().wait()
 """
-
-
-def client(*ports: int) -> zenoh.Config:
-    """A peer that connects to ``ports`` on loopback and listens nowhere."""
-    conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
-    conf.insert_json5("listen/endpoints", "[]")
-    conf.insert_json5("connect/endpoints", json.dumps([f"tcp/127.0.0.1:{p}" for p in ports]))
-    conf.insert_json5("scouting/multicast/enabled", "false")
-    conf.insert_json5("scouting/gossip/enabled", "false")
-    return conf
-
-
-@contextmanager
-def process(args: list[str]) -> Iterator[subprocess.Popen[bytes]]:
-    """A child process, SIGTERMed (then SIGKILLed) by pid on exit."""
-    proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    try:
-        yield proc
-    finally:
-        if proc.poll() is None:
-            os.kill(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(15)
-            except subprocess.TimeoutExpired:
-                os.kill(proc.pid, signal.SIGKILL)
-                proc.wait(5)
 
 
 def wait_alive(session: zenoh.Session, key: str, timeout: float) -> None:
@@ -138,11 +108,6 @@ def goal_to_motion(session: zenoh.Session, robot_id: str, trials: int) -> np.nda
     return out
 
 
-def row(name: str, samples: np.ndarray, baseline: float) -> str:
-    p50, p95 = np.percentile(samples, [50, 95])
-    return f"| {name:<24} | {len(samples):>6} | {p50:>8.2f} | {p95:>8.2f} | {samples.max():>8.2f} | {p50 / baseline:>8.1f} |"
-
-
 def main(trials: int, port: int) -> None:
     robot_id = "bench"
     echo_port = port + 1
@@ -170,7 +135,7 @@ def main(trials: int, port: int) -> None:
         with (
             process([sys.executable, "-c", ECHO % echo_port]),
             process(robot_args),
-            zenoh.open(client(port, echo_port)) as session,
+            zenoh.open(zenoh_client(port, echo_port)) as session,
         ):
             wait_alive(session, "bench/echo/alive", 30.0)
             wait_alive(session, keys.alive(robot_id), 90.0)
@@ -199,18 +164,19 @@ def main(trials: int, port: int) -> None:
             plan_ms = timed(plan_query, trials * 2)
             motion_ms = goal_to_motion(session, robot_id, trials)
             sub.undeclare()  # type: ignore[no-untyped-call]
-    baseline = float(np.percentile(get_ms, 50))
+    baseline = percentile(get_ms, 50)
     version = importlib.metadata.version("eclipse-zenoh")
     print(
         f"eclipse-zenoh {version}, loopback TCP, {os.cpu_count()} cores; baseline: bare get p50 = {baseline:.2f} ms\n"
     )
-    print("| measurement              | trials |  p50 ms  |  p95 ms  |  max ms  | p50/base |")
-    print("|--------------------------|--------|----------|----------|----------|----------|")
-    print(row("bare get (baseline)", get_ms, baseline))
-    print(row("bare put → put back", put_ms, baseline))
-    print(row("plan query", plan_ms, baseline))
-    print(row("goal → first moving pose", motion_ms, baseline))
-    p95 = float(np.percentile(motion_ms, 95))
+    rows = [
+        ("bare get (baseline)", get_ms, True),
+        ("bare put → put back", put_ms, True),
+        ("plan query", plan_ms, True),
+        ("goal → first moving pose", motion_ms, True),
+    ]
+    print(latency_table(rows, baseline))
+    p95 = percentile(motion_ms, 95)
     print(f"\ngoal → motion p95 {p95:.1f} ms: {'within' if p95 < 50.0 else 'OVER'} the 50 ms goal")
 
 
