@@ -20,9 +20,10 @@ import functools
 import importlib.resources
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from enum import StrEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -163,32 +164,13 @@ def _export_tree(b: Building) -> Element:
 
     storeys = etree.SubElement(root, "storeys")
     for st in b.storeys:
-        _put_attrs(
-            etree.SubElement(storeys, "storey"),
-            f"storey {st.global_id!r}",
-            global_id=st.global_id,
-            name=st.name,
-            elevation=st.elevation,
-        )
+        _put_attrs(etree.SubElement(storeys, "storey"), f"storey {st.global_id!r}", **_written(st, _STOREY))
 
     spaces = etree.SubElement(root, "spaces")
     for sp in b.spaces:
         what = f"space {sp.global_id!r}"
         el = etree.SubElement(spaces, "space")
-        _put_attrs(
-            el,
-            what,
-            global_id=sp.global_id,
-            name=sp.name,
-            long_name=sp.long_name,
-            display_name=sp.display_name,
-            storey=sp.storey,
-            area_m2=sp.area_m2,
-            stored_area_m2=sp.stored_area_m2,
-            floor_z=sp.floor_z,
-            top_z=sp.top_z,
-            bounds_method=BoundsMethod(sp.bounds_method).value,
-        )
+        _put_attrs(el, what, **_written(sp, _SPACE))
         _put_point(el, "center", sp.center)
         _put_footprint(el, sp.footprint, what)
         _put_refs(el, "bounding_walls", sp.walls, what)
@@ -197,17 +179,7 @@ def _export_tree(b: Building) -> Element:
     for wa in b.walls:
         what = f"wall {wa.global_id!r}"
         el = etree.SubElement(walls, "wall")
-        _put_attrs(
-            el,
-            what,
-            global_id=wa.global_id,
-            ifc_class=wa.ifc_class,
-            name=wa.name,
-            storey=wa.storey,
-            is_glass=wa.is_glass,
-            z_min=wa.z_min,
-            z_max=wa.z_max,
-        )
+        _put_attrs(el, what, **_written(wa, _WALL))
         materials = etree.SubElement(el, "materials")
         for m in wa.materials:
             etree.SubElement(materials, "material", name=_text(m, f"{what}.materials"))
@@ -217,19 +189,7 @@ def _export_tree(b: Building) -> Element:
     for d in b.doors:
         what = f"door {d.global_id!r}"
         el = etree.SubElement(doors, "door")
-        _put_attrs(
-            el,
-            what,
-            global_id=d.global_id,
-            name=d.name,
-            storey=d.storey,
-            width=d.width,
-            depth=d.depth,
-            swings_into=d.swings_into,
-            operation_type=d.operation_type,
-            direction_source=DirectionSource(d.direction_source).value,
-            floor_z=d.floor_z,
-        )
+        _put_attrs(el, what, **_written(d, _DOOR))
         _put_point(el, "center", d.center)
         _put_point(el, "axis", d.axis)
         _put_point(el, "normal", d.normal)
@@ -239,7 +199,7 @@ def _export_tree(b: Building) -> Element:
     for i, p in enumerate(b.passages):
         what = f"passage #{i}"
         el = etree.SubElement(passages, "passage")
-        _put_attrs(el, what, storey=p.storey, width=p.width)
+        _put_attrs(el, what, **_written(p, _PASSAGE))
         _put_point(el, "center", p.center)
         _put_refs(el, "spaces", p.spaces, what)
 
@@ -247,15 +207,7 @@ def _export_tree(b: Building) -> Element:
     for v in b.verticals:
         what = f"vertical {v.global_id!r}"
         el = etree.SubElement(verticals, "vertical")
-        _put_attrs(
-            el,
-            what,
-            global_id=v.global_id,
-            ifc_class=v.ifc_class,
-            name=v.name,
-            passable=v.passable,
-            shaft=v.shaft,
-        )
+        _put_attrs(el, what, **_written(v, _VERTICAL))
         _put_point(el, "center", v.center)
         _put_refs(el, "storeys", v.storeys, what)
         _put_refs(el, "spaces", v.spaces, what)
@@ -264,15 +216,7 @@ def _export_tree(b: Building) -> Element:
     statuses = etree.SubElement(root, "site_status")
     for gid, status in b.site_status:
         what = f"site status of {gid!r}"
-        scan = status.last_scan_date
-        _put_attrs(
-            etree.SubElement(statuses, "status"),
-            what,
-            space=gid,
-            last_scan_date=None if scan is None else scan.isoformat(),
-            hazard=status.hazard,
-            hazard_description=status.hazard_description,
-        )
+        _put_attrs(etree.SubElement(statuses, "status"), what, space=gid, **_written(status, _STATUS))
 
     warnings = etree.SubElement(root, "warnings")
     for i, text in enumerate(b.warnings):
@@ -349,6 +293,108 @@ def _flag(el: Element, key: str) -> bool:
     return _req(el, key).strip() in {"true", "1"}
 
 
+def _opt_day(el: Element, key: str) -> dt.date | None:
+    text = _opt(el, key)
+    try:
+        return None if text is None else dt.date.fromisoformat(text)
+    except ValueError as exc:
+        raise XmlDatabaseError(f"{_at(el)}: {key} {text!r} is not a day: {exc}") from exc
+
+
+# ------------------------------------------------------------------ each record's attributes
+# One table per record, in the order the attributes are written: the writer and the reader
+# both follow it, so a field cannot be written under one name and read under another.
+
+
+class _Kind(NamedTuple):
+    """How an attribute is read from its element, and what :func:`_put_attrs` is given to write it."""
+
+    read: Callable[[Element, str], Any]
+    write: Callable[[Any], str | float | bool | None]
+
+
+def _as_is(value: Any) -> Any:
+    return value
+
+
+def _enum(kind: type[StrEnum]) -> _Kind:
+    """A member of ``kind`` by its value (written as that value, checked on the way out too)."""
+
+    def read(el: Element, key: str) -> StrEnum:
+        return kind(_req(el, key))
+
+    def write(value: Any) -> str:
+        return str(kind(value).value)
+
+    return _Kind(read, write)
+
+
+_TEXT = _Kind(_req, _as_is)
+_OPT_TEXT = _Kind(_opt, _as_is)
+_NUM = _Kind(_float, _as_is)
+_OPT_NUM = _Kind(_opt_float, _as_is)
+_FLAG = _Kind(_flag, _as_is)
+_OPT_DAY = _Kind(_opt_day, lambda day: None if day is None else day.isoformat())
+
+_Fields = tuple[tuple[str, _Kind], ...]
+
+_STOREY: _Fields = (("global_id", _TEXT), ("name", _TEXT), ("elevation", _NUM))
+_SPACE: _Fields = (
+    ("global_id", _TEXT),
+    ("name", _TEXT),
+    ("long_name", _OPT_TEXT),
+    ("display_name", _TEXT),
+    ("storey", _OPT_TEXT),
+    ("area_m2", _NUM),
+    ("stored_area_m2", _OPT_NUM),
+    ("floor_z", _NUM),
+    ("top_z", _OPT_NUM),
+    ("bounds_method", _enum(BoundsMethod)),
+)
+_WALL: _Fields = (
+    ("global_id", _TEXT),
+    ("ifc_class", _TEXT),
+    ("name", _TEXT),
+    ("storey", _OPT_TEXT),
+    ("is_glass", _FLAG),
+    ("z_min", _NUM),
+    ("z_max", _NUM),
+)
+_DOOR: _Fields = (
+    ("global_id", _TEXT),
+    ("name", _TEXT),
+    ("storey", _OPT_TEXT),
+    ("width", _NUM),
+    ("depth", _NUM),
+    ("swings_into", _OPT_TEXT),
+    ("operation_type", _TEXT),
+    ("direction_source", _enum(DirectionSource)),
+    ("floor_z", _OPT_NUM),
+)
+_PASSAGE: _Fields = (("storey", _OPT_TEXT), ("width", _NUM))
+_VERTICAL: _Fields = (
+    ("global_id", _TEXT),
+    ("ifc_class", _TEXT),
+    ("name", _TEXT),
+    ("passable", _FLAG),
+    ("shaft", _OPT_TEXT),
+)
+_STATUS: _Fields = (("last_scan_date", _OPT_DAY), ("hazard", _FLAG), ("hazard_description", _TEXT))
+
+
+def _written(record: object, fields: _Fields) -> dict[str, str | float | bool | None]:
+    """``record``'s attributes as :func:`_put_attrs` takes them."""
+    return {name: kind.write(getattr(record, name)) for name, kind in fields}
+
+
+def _read(el: Element, fields: _Fields) -> dict[str, Any]:
+    """The attributes of ``el`` as the record's constructor takes them."""
+    return {name: kind.read(el, name) for name, kind in fields}
+
+
+# ------------------------------------------------------------------------- records read
+
+
 def _child(el: Element, tag: str) -> Element:
     child = el.find(tag)
     if child is None:
@@ -393,24 +439,15 @@ def _footprint(el: Element) -> Polygon | MultiPolygon:
 
 
 def _storey(el: Element) -> Storey:
-    return Storey(global_id=_req(el, "global_id"), name=_req(el, "name"), elevation=_float(el, "elevation"))
+    return Storey(**_read(el, _STOREY))
 
 
 def _space(el: Element) -> Space:
     return Space(
-        global_id=_req(el, "global_id"),
-        name=_req(el, "name"),
-        long_name=_opt(el, "long_name"),
-        display_name=_req(el, "display_name"),
-        storey=_opt(el, "storey"),
+        **_read(el, _SPACE),
         footprint=_polygon_only(el),
         center=_point(el, "center"),
-        area_m2=_float(el, "area_m2"),
-        stored_area_m2=_opt_float(el, "stored_area_m2"),
-        floor_z=_float(el, "floor_z"),
         walls=_ref_ids(el, "bounding_walls"),
-        bounds_method=BoundsMethod(_req(el, "bounds_method")),
-        top_z=_opt_float(el, "top_z"),
     )
 
 
@@ -423,67 +460,39 @@ def _polygon_only(el: Element) -> Polygon:
 
 def _wall(el: Element) -> Wall:
     return Wall(
-        global_id=_req(el, "global_id"),
-        ifc_class=_req(el, "ifc_class"),
-        name=_req(el, "name"),
-        storey=_opt(el, "storey"),
+        **_read(el, _WALL),
         materials=tuple(_req(m, "name") for m in _child(el, "materials").findall("material")),
-        is_glass=_flag(el, "is_glass"),
         footprint=_footprint(el),
-        z_min=_float(el, "z_min"),
-        z_max=_float(el, "z_max"),
     )
 
 
 def _door(el: Element) -> Door:
     return Door(
-        global_id=_req(el, "global_id"),
-        name=_req(el, "name"),
-        storey=_opt(el, "storey"),
+        **_read(el, _DOOR),
         center=_point(el, "center"),
-        width=_float(el, "width"),
-        depth=_float(el, "depth"),
         axis=_point(el, "axis"),
         normal=_point(el, "normal"),
         connects=_ref_ids(el, "connects"),
-        swings_into=_opt(el, "swings_into"),
-        operation_type=_req(el, "operation_type"),
-        direction_source=DirectionSource(_req(el, "direction_source")),
-        floor_z=_opt_float(el, "floor_z"),
     )
 
 
 def _passage(el: Element) -> Passage:
     a, b = _ref_ids(el, "spaces")
-    return Passage(
-        spaces=(a, b), storey=_opt(el, "storey"), center=_point(el, "center"), width=_float(el, "width")
-    )
+    return Passage(**_read(el, _PASSAGE), spaces=(a, b), center=_point(el, "center"))
 
 
 def _vertical(el: Element) -> VerticalConnection:
     return VerticalConnection(
-        global_id=_req(el, "global_id"),
-        ifc_class=_req(el, "ifc_class"),
-        name=_req(el, "name"),
+        **_read(el, _VERTICAL),
         storeys=_ref_ids(el, "storeys"),
         spaces=_ref_ids(el, "spaces"),
         center=_point(el, "center"),
-        passable=_flag(el, "passable"),
-        shaft=_opt(el, "shaft"),
         doors=_ref_ids(el, "doors") if el.find("doors") is not None else (),
     )
 
 
 def _status(el: Element) -> tuple[str, SpaceStatus]:
-    scan = _opt(el, "last_scan_date")
-    try:
-        day = None if scan is None else dt.date.fromisoformat(scan)
-    except ValueError as exc:
-        raise XmlDatabaseError(f"{_at(el)}: last_scan_date {scan!r} is not a day: {exc}") from exc
-    status = SpaceStatus(
-        last_scan_date=day, hazard=_flag(el, "hazard"), hazard_description=_req(el, "hazard_description")
-    )
-    return _req(el, "space"), status
+    return _req(el, "space"), SpaceStatus(**_read(el, _STATUS))
 
 
 def _records(root: Element, group: str, tag: str) -> list[Element]:
