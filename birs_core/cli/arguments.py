@@ -11,8 +11,6 @@ import math
 from collections.abc import Callable
 from typing import TypeVar
 
-from birs_core.robot.config import RobotConfig
-
 __all__ = [
     "add_simulation_arguments",
     "checked",
@@ -118,6 +116,9 @@ def add_simulation_arguments(parser: argparse.ArgumentParser, *, headless: bool)
             help="simulated time a lift or ramp ride between storeys takes (default: %(default)s)",
         )
         return
+    # imported here: robot.config pulls in the navigation stage (0.6 s), which commands that only check numbers skip
+    from birs_core.robot.config import RobotConfig
+
     defaults = RobotConfig()
     parser.add_argument("--seed", type=int, default=defaults.seed, help="noise seed (default: %(default)s)")
     parser.add_argument(

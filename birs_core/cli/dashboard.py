@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
+from birs_core.cli.arguments import checked
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import DEFAULT_ENDPOINT
 from birs_core.protocol.session import session_config
@@ -259,13 +260,7 @@ def dashboard_environment(
 
 def port_number(text: str) -> int:
     """A TCP port 1..65535, for argparse."""
-    try:
-        port = int(text)
-    except ValueError:
-        port = 0
-    if not 0 < port < 65536:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a TCP port (1-65535)")
-    return port
+    return checked(text, int, lambda port: 0 < port < 65536, "is not a TCP port (1-65535)")
 
 
 @contextlib.contextmanager

@@ -11,6 +11,7 @@ from birs_core.bim.model import Building, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status
 from birs_core.bim.site_status import effective_status, with_hazard, with_scan
+from birs_core.cli.arguments import parse_whole
 from birs_core.cli.common import open_model
 from birs_core.cli.map import drivable_model
 from birs_core.robot.service import plan_goal, weigh_site
@@ -57,13 +58,7 @@ def parse_room_date(text: str) -> tuple[str, dt.date]:
 
 def parse_count(text: str) -> int:
     """A whole number >= 1, for argparse."""
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
-    return value
+    return parse_whole(text, 1)
 
 
 def add_route_arguments(parser: argparse.ArgumentParser) -> None:
