@@ -24,6 +24,16 @@ def rings(geometry: Polygon | MultiPolygon) -> list[list[list[list[float]]]]:
     ]
 
 
+def _xy(point: tuple[float, float], digits: int = 4) -> list[float]:
+    """A point ``(x, y)`` as ``[x, y]``, rounded to ``digits`` decimals ([m]: 0.1 mm by default)."""
+    return [round(point[0], digits), round(point[1], digits)]
+
+
+def _rounded(value: float | None, digits: int) -> float | None:
+    """``value`` rounded to ``digits`` decimals; None stays None."""
+    return None if value is None else round(value, digits)
+
+
 def wall_json(wall: Wall) -> dict[str, Any]:
     """A bounding wall as the extract JSON lists it."""
     return {
@@ -45,10 +55,10 @@ def space_json(space: Space, walls: dict[str, Wall]) -> dict[str, Any]:
         "display_name": space.display_name,
         "storey": space.storey,
         "area_m2": round(space.area_m2, 3),
-        "stored_area_m2": None if space.stored_area_m2 is None else round(space.stored_area_m2, 3),
-        "center": [round(space.center[0], 4), round(space.center[1], 4)],
+        "stored_area_m2": _rounded(space.stored_area_m2, 3),
+        "center": _xy(space.center),
         "floor_z": round(space.floor_z, 4),
-        "top_z": None if space.top_z is None else round(space.top_z, 4),
+        "top_z": _rounded(space.top_z, 4),
         "footprint": rings(space.footprint)[0],
         "walls": [wall_json(w) for w in bounding],
         "has_glass_wall": any(w.is_glass for w in bounding),
@@ -61,10 +71,10 @@ def door_json(door: Door) -> dict[str, Any]:
     return {
         "global_id": door.global_id,
         "name": door.name,
-        "center": [round(door.center[0], 4), round(door.center[1], 4)],
+        "center": _xy(door.center),
         "width": round(door.width, 4),
         "depth": round(door.depth, 4),
-        "normal": [round(door.normal[0], 6), round(door.normal[1], 6)],
+        "normal": _xy(door.normal, 6),
         "storey": door.storey,
         "connects": list(door.connects),
         "swings_into": door.swings_into,
@@ -78,7 +88,7 @@ def passage_json(passage: Passage) -> dict[str, Any]:
     return {
         "spaces": list(passage.spaces),
         "storey": passage.storey,
-        "center": [round(passage.center[0], 4), round(passage.center[1], 4)],
+        "center": _xy(passage.center),
         "width": round(passage.width, 4),
     }
 
@@ -91,7 +101,7 @@ def vertical_json(vertical: VerticalConnection) -> dict[str, Any]:
         "name": vertical.name,
         "storeys": list(vertical.storeys),
         "spaces": list(vertical.spaces),
-        "center": [round(vertical.center[0], 4), round(vertical.center[1], 4)],
+        "center": _xy(vertical.center),
         "passable": vertical.passable,
     }
 
@@ -108,7 +118,7 @@ def building_json(building: Building) -> dict[str, Any]:
         ],
         "spaces": [space_json(s, walls) for s in building.spaces],
         "doors": [
-            {**door_json(d), "floor_z": None if d.floor_z is None else round(d.floor_z, 4)}
+            {**door_json(d), "floor_z": _rounded(d.floor_z, 4)}
             for d in building.doors
         ],
         "passages": [passage_json(p) for p in building.passages],
