@@ -147,21 +147,22 @@ class MissionsPanel:
         if value is not None and value != self.state.mission_shown:
             self.state.mission_shown = int(value)
 
-    def on_preview(self) -> None:
-        """Ask the order of a round through the rooms picked (drawn on the map before going)."""
+    def _picked(self) -> list[str]:
+        """The rooms picked for a round; none (and a message saying so) when the list is empty."""
         picked = list(self.rooms.value)
         if not picked:
             self.state.add_message("pick the rooms of the round first")
-            return
-        self.actions.request_tour(rooms=picked)
+        return picked
+
+    def on_preview(self) -> None:
+        """Ask the order of a round through the rooms picked (drawn on the map before going)."""
+        if picked := self._picked():
+            self.actions.request_tour(rooms=picked)
 
     def on_go(self) -> None:
         """Send a round through the rooms picked."""
-        picked = list(self.rooms.value)
-        if not picked:
-            self.state.add_message("pick the rooms of the round first")
-            return
-        self.actions.send_tour(rooms=picked)
+        if picked := self._picked():
+            self.actions.send_tour(rooms=picked)
 
     def on_stale(self) -> None:
         """Send a round through every room not scanned for the days given."""
