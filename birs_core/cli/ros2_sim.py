@@ -1,4 +1,7 @@
-"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot (``/scan``, ``/odom``, ``/clock``, ``/birs/truth``; ``/cmd_vel``)."""
+"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot (``/scan``, ``/odom``, ``/clock``, ``/birs/truth``; ``/cmd_vel``).
+
+``--lift-delay`` makes it ride lifts when BIRS asks on ``/birs/lift`` (``robot/ros2_sim.py``).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +11,7 @@ import sys
 from types import FrameType
 
 from birs_core.cli.common import add_model_argument
-from birs_core.cli.robot import add_ros_arguments, parse_speed, ros2_config_from_args
+from birs_core.cli.robot import add_ros_arguments, parse_lift_delay, parse_speed, ros2_config_from_args
 from birs_core.robot.config import require_ros2
 
 __all__ = ["register", "run"]
@@ -38,6 +41,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--laser-frame", default="base_laser", metavar="FRAME", help="frame of the scans (default: %(default)s)"
     )
+    parser.add_argument(
+        "--lift-delay",
+        type=parse_lift_delay,
+        default=None,
+        metavar="SECONDS",
+        help="play the people at the lift: when BIRS asks for a ride on /birs/lift, carry the robot to the "
+        "lift exit on the other storey after this much simulated time (default: never)",
+    )
     add_ros_arguments(parser, robot=False)
     parser.set_defaults(func=run)
 
@@ -53,6 +64,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         speed=args.speed,
         laser_frame=args.laser_frame,
+        lift_delay=args.lift_delay,
         ros2=ros2_config_from_args(args, robot=False),
     )
     sim = Ros2Sim(config)

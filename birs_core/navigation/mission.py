@@ -278,6 +278,8 @@ class MissionExecutor:
         self.counters = _Counters()
         self._leg: _Leg | None = None
         self._leg_index = 0  # 0-based: waypoint index -> index + 1
+        self.legs_before = 0  # legs of the same mission driven before these waypoints (other storeys)
+        self._legs_after = 0  # legs of the same mission still to drive after them
         self._blocked_since: float | None = None
         self._last_attempt = -math.inf
         self._estop_since: float | None = None
@@ -289,12 +291,22 @@ class MissionExecutor:
 
     # -- commands from the supervisor -------------------------------------------------------------
 
-    def start(self, waypoints: npt.ArrayLike, now: float = 0.0) -> None:
-        """Begin a mission through ``waypoints`` ``(K, 2) [m]``, K >= 2, the first being the start."""
+    def start(
+        self, waypoints: npt.ArrayLike, now: float = 0.0, *, legs_before: int = 0, legs_after: int = 0
+    ) -> None:
+        """Begin a mission through ``waypoints`` ``(K, 2) [m]``, K >= 2, the first being the start.
+
+        ``legs_before`` and ``legs_after`` are the legs of the same mission driven on other storeys
+        before these waypoints and after them: the status and the messages number the legs of the
+        whole mission ("leg 4 of 6"), while the executor drives these.
+        """
         wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
         if wp.shape[0] < 2:
             raise NavigationError(f"a mission needs at least two waypoints, got {wp.shape[0]}")
+        if legs_before < 0 or legs_after < 0:
+            raise NavigationError(f"legs before and after the waypoints must be >= 0, got {legs_before}, {legs_after}")
         self.waypoints = wp
+        self.legs_before, self._legs_after = legs_before, legs_after
         self.time = float(now)
         self.visits = []
         self.counters = _Counters()
@@ -306,7 +318,7 @@ class MissionExecutor:
         self._backup_until = -math.inf
         self._cleared_leg = -1
         self._leg_index = 0
-        self._set(MissionState.PLANNING, "planning leg 1")
+        self._set(MissionState.PLANNING, f"planning leg {self._leg_number}")
 
     def stop(self) -> None:
         """Stop where the robot is; the mission cannot be resumed."""
@@ -327,6 +339,16 @@ class MissionExecutor:
         return max(self.waypoints.shape[0] - 1, 0)
 
     @property
+    def mission_legs(self) -> int:
+        """Number of legs of the whole mission, across storeys."""
+        return self.legs_before + self.legs + self._legs_after
+
+    @property
+    def _leg_number(self) -> int:
+        """The current leg's number in the whole mission, 1-based."""
+        return self.legs_before + self._leg_index + 1
+
+    @property
     def path(self) -> npt.NDArray[np.float64] | None:
         """The path ``(N, 2) [m]`` of the current leg, if any."""
         return None if self._leg is None else self._leg.path
@@ -337,10 +359,10 @@ class MissionExecutor:
         return self.state in (MissionState.ARRIVED, MissionState.FAILED, MissionState.STOPPED)
 
     def status(self) -> MissionStatus:
-        """The current state, leg and room."""
-        leg = 0 if self.state == MissionState.IDLE else min(self._leg_index + 1, self.legs)
+        """The current state, leg and room; the legs are counted over the whole mission."""
+        leg = 0 if self.state == MissionState.IDLE else self.legs_before + min(self._leg_index + 1, self.legs)
         room = self.visits[-1].name if self.visits and self.visits[-1].left is None else None
-        return MissionStatus(self.state, leg, self.legs, room, self.message, self.time)
+        return MissionStatus(self.state, leg, self.mission_legs, room, self.message, self.time)
 
     # -- sensing ----------------------------------------------------------------------------------
 
@@ -459,7 +481,7 @@ class MissionExecutor:
         if self.counters.replans > self.config.max_replans:
             self._fail(f"gave up after {self.config.max_replans} replans ({why})")
             return
-        self._set(MissionState.PLANNING, f"replanning leg {self._leg_index + 1}: {why}")
+        self._set(MissionState.PLANNING, f"replanning leg {self._leg_number}: {why}")
 
     def _refresh_cost(self) -> None:
         if not self._local_dirty:
@@ -534,9 +556,9 @@ class MissionExecutor:
                 self._plan(pose)
                 return
             if waited > self.config.max_blocked_time:
-                self._fail(f"leg {self._leg_index + 1} of {self.legs} is blocked: {exc}")
+                self._fail(f"leg {self._leg_number} of {self.mission_legs} is blocked: {exc}")
             else:
-                self._set(MissionState.BLOCKED, f"leg {self._leg_index + 1} of {self.legs} is blocked: {exc}")
+                self._set(MissionState.BLOCKED, f"leg {self._leg_number} of {self.mission_legs} is blocked: {exc}")
             self._leg = None
             return
         self._blocked_since = None
@@ -544,7 +566,7 @@ class MissionExecutor:
         self._leg = _Leg(
             self._leg_index, path, _resample(path, self.grid.resolution), progress_time=self.time
         )
-        self._set(MissionState.MOVING, f"leg {self._leg_index + 1} of {self.legs}")
+        self._set(MissionState.MOVING, f"leg {self._leg_number} of {self.mission_legs}")
 
     def _dense_start(self) -> int:
         leg = self._leg
@@ -556,7 +578,7 @@ class MissionExecutor:
     def _follow(self, pose: npt.NDArray[np.float64], speed: float, emergency_stop: bool) -> Command:
         leg = self._leg
         if leg is None:  # defensive: nothing to follow, plan at the next step
-            self._set(MissionState.PLANNING, f"planning leg {self._leg_index + 1}")
+            self._set(MissionState.PLANNING, f"planning leg {self._leg_number}")
             return Command(0.0, 0.0)
         last = self._leg_index == self.legs - 1
         goal = self.waypoints[self._leg_index + 1]
@@ -564,14 +586,14 @@ class MissionExecutor:
         to_end = math.hypot(float(leg.path[-1, 0] - pose[0]), float(leg.path[-1, 1] - pose[1]))
         reached = min(to_goal, to_end)
         if last and reached <= self.config.goal_tolerance:
-            self._set(MissionState.ARRIVED, f"arrived after {self.legs} legs")
+            self._set(MissionState.ARRIVED, f"arrived after {self.legs_before + self.legs} legs")
             self.counters.legs_done.append(self.time)
             self._close_visit()
             return Command(0.0, 0.0)
         if not last and reached <= self.config.waypoint_tolerance:
             self.counters.legs_done.append(self.time)
             self._leg_index += 1
-            self._set(MissionState.PLANNING, f"planning leg {self._leg_index + 1}")
+            self._set(MissionState.PLANNING, f"planning leg {self._leg_number}")
             self._plan(pose)
             if self._leg is None:
                 return Command(0.0, 0.0)

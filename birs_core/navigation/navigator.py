@@ -227,18 +227,19 @@ class Navigator:
         self._refilter()
         self._unfit = 0
 
-    def start(self, waypoints: npt.ArrayLike) -> None:
+    def start(self, waypoints: npt.ArrayLike, *, legs_before: int = 0, legs_after: int = 0) -> None:
         """Drive through ``waypoints`` ``(K, 2) [m]`` from where the robot is; replaces any mission.
 
         The first waypoint is replaced by the estimate's position, so a mission planned from a
-        room's centre starts where the robot actually stands.
+        room's centre starts where the robot actually stands. ``legs_before`` and ``legs_after``
+        count the mission's legs on other storeys (the status numbers the whole mission's legs).
         """
         wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
         if wp.shape[0] == 0:
             raise NavigationError("a mission needs at least one waypoint")
         here = self.estimate[:2][None, :]
         rest = wp[1:] if wp.shape[0] > 1 else wp
-        self.executor.start(np.vstack([here, rest]), now=self.time)
+        self.executor.start(np.vstack([here, rest]), now=self.time, legs_before=legs_before, legs_after=legs_after)
 
     def stop(self) -> None:
         """Stop the mission; the next cycle commands zero velocity."""
@@ -254,6 +255,11 @@ class Navigator:
     def estimate(self) -> FloatArray:
         """The pose ``(3,)`` the robot drives on: the last filter pose carried by the odometry."""
         return compose(self._map_from_odom, self._odom)
+
+    @property
+    def odometry(self) -> FloatArray:
+        """The drive's odometry pose ``(3,)`` at the last cycle, in the odometry frame [m, m, rad]."""
+        return self._odom.copy()
 
     @property
     def covariance(self) -> FloatArray:

@@ -152,6 +152,12 @@ class RobotConfig:
         check_robot_id(self.robot_id)
         if self.lift_delay is not None and not (math.isfinite(self.lift_delay) and self.lift_delay >= 0.0):
             raise RobotConfigError(f"RobotConfig.lift_delay must be a finite number >= 0, got {self.lift_delay!r}")
+        if self.lift_delay is not None and self.drive != "sim":
+            # a real robot is carried by people, who say so (cmd/lift_done); ros2-sim --lift-delay plays them
+            raise RobotConfigError(
+                "--lift-delay is the simulated drive's lift; with --drive ros2 people carry the robot and "
+                "cmd/lift_done says it is there (birs ros2-sim --lift-delay plays them)"
+            )
         for name in (
             "speed",
             "pose_rate",

@@ -10,13 +10,23 @@ drive. It publishes, in frame ``map`` (the building's world frame, metres):
   red, republished when the site status changes (latched as ``/map``);
 - ``/birs/path`` (``nav_msgs/Path``): the mission's A* legs joined, through the semantic
   waypoints, republished on every replan (latched);
-- ``/birs/pose`` (``geometry_msgs/PoseWithCovarianceStamped``): BIRS's estimate, at the pose rate.
+- ``/birs/pose`` (``geometry_msgs/PoseWithCovarianceStamped``): BIRS's estimate, at the pose rate;
+- ``/initialpose`` (``geometry_msgs/PoseWithCovarianceStamped``, as RViz's "2D Pose Estimate"):
+  where BIRS restarted its localisation, the supervisor's pose or the lift exit, for the robot's
+  own localisation (Nav2's amcl with ``--localisation external``);
+- ``/birs/lift`` (``std_msgs/String``, latched): while a mission waits at a lift or ramp, the
+  storey change awaited as JSON (the status's ``lift``: ``to_storey``, ``leave`` ...), else ``""``;
+  ``birs ros2-sim --lift-delay`` carries its robot when it reads one, as people do.
 
-Stamps are the node's clock. Topics sit under ``--ros-namespace`` like the drive's.
+After a ride (``storey_changed``) ``/map``, ``/birs/glass_map`` and ``/birs/rooms`` are the new
+storey's, latched, so a late subscriber gets the storey the robot is on; ``/map`` comes before
+``/initialpose``, as Nav2's amcl wants them. Stamps are the node's clock. Topics sit under
+``--ros-namespace`` like the drive's.
 """
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -25,6 +35,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Path
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from birs_core.robot import ros2_convert as conv
@@ -66,10 +77,24 @@ class RosGraph:
         self._rooms = node.create_publisher(MarkerArray, topic("/birs/rooms"), LATCHED)
         self._path = node.create_publisher(Path, topic("/birs/path"), LATCHED)
         self._pose = node.create_publisher(PoseWithCovarianceStamped, topic("/birs/pose"), 10)
+        self._initial = node.create_publisher(PoseWithCovarianceStamped, topic("/initialpose"), 10)
+        self._lift = node.create_publisher(String, topic("/birs/lift"), LATCHED)
+        self._lift_text: str | None = None  # what /birs/lift says now
+        self._publish_storey()
+        self._publish_lift("")
+
+    def _publish_storey(self) -> None:
+        """The storey the robot is on: its map, its glass and its rooms."""
+        grid = self._service.grid
         now = self._now()
-        self._map.publish(conv.grid_to_msg(service.grid, now))
-        self._glass.publish(conv.grid_to_msg(service.grid, now, glass=True))
+        self._map.publish(conv.grid_to_msg(grid, now))
+        self._glass.publish(conv.grid_to_msg(grid, now, glass=True))
         self._publish_rooms()
+
+    def _publish_lift(self, text: str) -> None:
+        if text != self._lift_text:
+            self._lift_text = text
+            self._lift.publish(String(data=text))
 
     def _now(self) -> float:
         return float(self._session.node.get_clock().now().nanoseconds) * 1e-9
@@ -89,6 +114,16 @@ class RosGraph:
             points = [np.asarray(leg, dtype=np.float64).reshape(-1, 2) for leg in legs if len(leg)]
             joined = np.vstack(points) if points else np.zeros((0, 2))
             self._path.publish(conv.path_msg(self._now(), joined))
+        elif name == "status":
+            lift = message.get("lift")
+            self._publish_lift("" if lift is None else json.dumps(lift, ensure_ascii=False))
+        elif name == "initialpose":
+            given: Any = message
+            std = np.asarray(given["std"], dtype=np.float64)
+            pose = (float(given["x"]), float(given["y"]), float(given["yaw"]))
+            self._initial.publish(conv.pose_cov_msg(self._now(), pose, np.diag(std**2)))
+        elif name == "events" and message.get("kind") == "storey_changed":
+            self._publish_storey()
         elif name == "events" and message.get("command") == "site" and message.get("kind") == "ack":
             self._publish_rooms()
 

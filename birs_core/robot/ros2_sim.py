@@ -10,10 +10,22 @@ would put it: it publishes ``/scan`` (``sensor_msgs/LaserScan``, 10 Hz, no retur
 ``cmd_vel_timeout`` of simulated time is dropped and the robot brakes, as a base controller does.
 Every stamp is simulated time; ``speed`` runs it faster than the wall clock. All publishers are
 reliable (they match reliable and best-effort subscribers alike).
+
+Lifts. Every storey's grid is loaded. With ``lift_delay`` the simulator plays the people who carry
+the robot between storeys: when BIRS asks for a ride on ``/birs/lift`` (the storey change it waits
+for, as JSON) and the robot is on the storey the ride leaves, it carries the robot after
+``lift_delay`` seconds of simulated time to the lift's exit on the storey reached, facing as it
+did (``robot.lift``: the same wait and exit pose as ``birs robot --drive sim --lift-delay``).
+Odometry runs on through the ride without a jump, as a real robot's does when a lift moves it.
+``/birs/truth_storey`` (``std_msgs/String``, latched) is the GlobalId of the storey the robot is
+really on, ground truth like ``/birs/truth``. The supervisor still says ``cmd/lift_done`` to BIRS.
+A request that cannot be met (another storey, bad JSON) is logged and ignored.
 """
 
 from __future__ import annotations
 
+import json
+import logging
 import math
 import threading
 import time
@@ -26,17 +38,25 @@ from geometry_msgs.msg import PoseStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
+from std_msgs.msg import String
 
 from birs_core.bim.load import load_building
 from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.simulation import SimulatedRobot, SimulationConfig
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
 from birs_core.robot.errors import RobotConfigError, RobotError
+from birs_core.robot.lift import LiftWait, change_from_json, exit_pose
+from birs_core.robot.ros2_graph import LATCHED
 from birs_core.robot.ros2_session import RosSession
 from birs_core.robot.service import start_pose, start_space
+from birs_core.topology.planner import StoreyChange
 
 __all__ = ["Ros2Sim", "Ros2SimConfig"]
+
+LOG = logging.getLogger("birs.ros2")
+
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,6 +71,7 @@ class Ros2SimConfig:
     cmd_vel_timeout: float = 0.5  # a command older than this is dropped [s of simulated time]
     max_lag: float = 0.5  # this far behind the wall clock, stop catching up [s]
     node_name: str = "birs_sim"
+    lift_delay: float | None = None  # carry the robot this long after BIRS asks on /birs/lift [s]; None: never
     ros2: Ros2Config = field(default_factory=Ros2Config)  # namespace and topic names, as the robot's
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
 
@@ -59,6 +80,9 @@ class Ros2SimConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise RobotConfigError(f"Ros2SimConfig.{name} must be a finite number > 0, got {value!r}")
+        delay = self.lift_delay
+        if delay is not None and not (math.isfinite(delay) and delay >= 0.0):
+            raise RobotConfigError(f"Ros2SimConfig.lift_delay must be a finite number >= 0, got {delay!r}")
 
 
 class Ros2Sim:
@@ -79,6 +103,9 @@ class Ros2Sim:
         space = start_space(building, grids, config.start_room, Path(model))
         assert space.storey is not None
         self.start = space
+        self.grids = grids  # every storey's, for the lift
+        self.storey: str = space.storey  # the storey the robot is really on
+        self._storey_names = {s.global_id: s.name for s in building.storeys}
         self.robot = SimulatedRobot(
             grids[space.storey], start_pose(space), np.random.default_rng(config.seed), config=config.simulation
         )
@@ -89,9 +116,18 @@ class Ros2Sim:
         self._odom = node.create_publisher(Odometry, cfg.topic(cfg.odom_topic), 10)
         self._clock_pub = node.create_publisher(Clock, cfg.topic("/clock"), 10)
         self._truth = node.create_publisher(PoseStamped, cfg.topic(cfg.truth_topic or "/birs/truth"), 10)
+        self._truth_storey = node.create_publisher(String, cfg.topic("/birs/truth_storey"), LATCHED)
         kind = TwistStamped if cfg.cmd_vel_stamped else Twist
         node.create_subscription(kind, cfg.topic(cfg.cmd_vel_topic), self._on_cmd_vel, 10)
+        self._asked = ""  # the last request read on /birs/lift, under _lock
+        self._request: StoreyChange | None = None  # what it asks for, under _lock
+        self._fresh = False  # a new request the run thread has not seen yet, under _lock
+        self._ride: LiftWait | None = None  # the ride under way (the run thread's)
+        self.rides = 0  # rides done
         self._lock = threading.Lock()
+        if config.lift_delay is not None:
+            node.create_subscription(String, cfg.topic("/birs/lift"), self._on_lift, LATCHED)
+        self._truth_storey.publish(String(data=self.storey))
         self._cmd = (0.0, 0.0)
         self._cmd_t = -math.inf  # simulated time the command arrived [s]
         self._stop = threading.Event()
@@ -107,8 +143,52 @@ class Ros2Sim:
             self._cmd = (v, w)
             self._cmd_t = self.robot.time
 
+    def _on_lift(self, message: String) -> None:
+        """BIRS's request for a ride (JSON), or ``""`` when it waits for none (the executor's thread)."""
+        text = str(message.data)
+        change: StoreyChange | None = None
+        if text:
+            try:
+                change = change_from_json(json.loads(text))
+            except (ValueError, RecursionError, RobotError) as exc:
+                LOG.warning("/birs/lift: ignored, not a storey change: %s", str(exc)[:200])
+        with self._lock:
+            if text != self._asked:  # the same request again (a republication) is one ride
+                self._asked, self._request, self._fresh = text, change, True
+
+    def _carry(self) -> None:
+        """Plan the ride asked for, and carry the robot when its delay is over (the run thread)."""
+        robot = self.robot
+        with self._lock:
+            change, fresh, self._fresh = self._request, self._fresh, False
+        if fresh:
+            self._ride = None
+            if change is not None and (change.from_storey != self.storey or change.to_storey not in self.grids):
+                LOG.warning(
+                    "/birs/lift: ignored, a ride from %s to %s while the robot is on %s",
+                    change.from_storey, change.to_storey, self.storey,
+                )  # fmt: skip
+            elif change is not None:  # the people come: the ride starts now
+                self._ride = LiftWait(change, robot.time, float(robot.truth[2]), float(robot.odom.pose[2]))
+        ride = self._ride
+        if ride is None or not ride.due(robot.time, self.config.lift_delay):
+            return
+        self._ride = None
+        to = ride.change.to_storey
+        assert to is not None
+        try:
+            robot.change_storey(self.grids[to], exit_pose(ride, float(robot.odom.pose[2])))
+        except NavigationError as exc:
+            LOG.warning("/birs/lift: the robot cannot be carried: %s", exc)
+            return
+        self.storey = to
+        self.rides += 1
+        self._truth_storey.publish(String(data=to))
+        LOG.info("carried the robot to %s by %s %s", ride.change.to_storey_name, ride.change.kind, ride.change.vertical_name)
+
     def step(self) -> None:
         """One control period: publish what the robot senses, then move it with the newest command."""
+        self._carry()
         robot = self.robot
         readings = robot.read()
         t = readings.t

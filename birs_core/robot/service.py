@@ -91,7 +91,7 @@ from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot.config import RobotConfig, require_ros2
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip, excerpt
-from birs_core.robot.lift import LiftWait, StoreyLeg, lift_message, storey_legs
+from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
     MissionKind,
     MissionRecordError,
@@ -142,7 +142,12 @@ ERROR_REPEAT = 1.0  # the same control-loop error is published at most this ofte
 
 
 class Sink(Protocol):
-    """Where the service's publications go: ``name`` is pose, status, path, scan or events (docs/protocol.md)."""
+    """Where the service's publications go: ``name`` is pose, status, path, scan or events (docs/protocol.md).
+
+    One more, ``initialpose`` (an :class:`~birs_core.protocol.messages.InitialPoseCommand`
+    document), says where the localisation was restarted: the supervisor's pose, or the lift exit
+    on a new storey. It has no Zenoh key; the ROS 2 graph publishes it as ``/initialpose``.
+    """
 
     def publish(self, name: str, message: Mapping[str, object]) -> None:
         """Send one ``protocol.messages`` document; called from the loop and the transports' threads."""
@@ -418,6 +423,7 @@ class MissionService:
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
         # missions across storeys (robot/lift.py): the legs still to drive, the lift waited at
         self._legs: list[StoreyLeg] = []
+        self._mission_legs: tuple[StoreyLeg, ...] = ()  # all of them, to number the legs across storeys
         self._lift: LiftWait | None = None
         self._rides = 0  # storey changes so far: seeds each new storey's filter
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
@@ -537,6 +543,7 @@ class MissionService:
                 elif isinstance(command, _InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
+                    self._publish_initial_pose(command.pose, command.std)
                 elif isinstance(command, _LiftDone):
                     self._lift_done(command.command_id)
                 elif isinstance(command, _Tour) and i < last_motion:
@@ -592,7 +599,7 @@ class MissionService:
     def _start_mission(self, goal: _Goal) -> None:
         """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
         replaced = self._goal is not None and (not self._nav.executor.done or self._lift is not None)
-        self._nav.start(self._lift_legs(goal))
+        self._start_legs(goal)
         self._goal = goal
         self._path_due = True
         self._replans = 0
@@ -802,7 +809,7 @@ class MissionService:
     def _path_message(self, goal: _Goal) -> msg.PathMessage:
         executor = self._nav.executor
         legs = self._nav.leg_paths(executor.waypoints)
-        current = executor.status().leg
+        current = executor.status().leg - executor.legs_before  # legs[] are the storey's
         if executor.path is not None and 1 <= current <= len(legs):
             legs[current - 1] = executor.path
         message: msg.PathMessage = {
@@ -1216,11 +1223,12 @@ class MissionService:
 
     # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
 
-    def _lift_legs(self, goal: _Goal) -> tuple[tuple[float, float], ...]:
-        """The first leg's waypoints of ``goal``; the later legs wait in ``_legs``."""
+    def _start_legs(self, goal: _Goal) -> None:
+        """Drive the first storey leg of ``goal``; the later legs wait in ``_legs``."""
         legs = storey_legs(goal.plan.best)
-        self._legs, self._lift = list(legs[1:]), None
-        return legs[0].waypoints
+        self._legs, self._mission_legs, self._lift = list(legs[1:]), legs, None
+        before, after = leg_numbering(legs, 0)
+        self._nav.start(legs[0].waypoints, legs_before=before, legs_after=after)
 
     def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
         """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
@@ -1229,18 +1237,15 @@ class MissionService:
         change = self._legs[0].arrive_by
         assert change is not None
         self._record_scans(goal_id)  # this storey's rooms; the navigator is replaced on the next
-        self._lift = LiftWait(change, self.time)
+        self._lift = LiftWait(change, self.time, self._estimate[2], float(self._nav.odometry[2]))
         self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
         self._publish_status(force=True)
         return True
 
     def _lift_tick(self) -> None:
         """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
-        delay = self.config.lift_delay
         wait = self._lift
-        if wait is None or delay is None or not isinstance(self._drive, SimulatedRobot):
-            return
-        if self.time - wait.since >= delay:
+        if wait is not None and isinstance(self._drive, SimulatedRobot) and wait.due(self.time, self.config.lift_delay):
             self._lift_done(None)
 
     def _lift_done(self, command_id: msg.CommandId | None) -> None:
@@ -1265,11 +1270,10 @@ class MissionService:
         rooms = label_rooms(
             grid, [s.global_id for s in spaces], [s.display_name for s in spaces], [s.footprint for s in spaces]
         )
-        leave = wait.change.leave
-        pose = (float(leave[0]), float(leave[1]), float(self._estimate[2]))
+        odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
+        pose = exit_pose(wait, float(odometry[2]))
         if isinstance(self._drive, SimulatedRobot):
             self._drive.change_storey(grid, pose)
-        odometry = self._drive.read().odometry
         self._rides += 1
         rng = np.random.default_rng([self.config.seed, self._rides])
         clock = self._nav.time
@@ -1280,7 +1284,8 @@ class MissionService:
         self._room = self._nav.room_at(np.asarray(pose[:2]))
         self._lift = None
         self._last_state = MissionState.IDLE
-        self._nav.start(leg.waypoints)
+        before, after = leg_numbering(self._mission_legs, len(self._mission_legs) - len(self._legs) - 1)
+        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
         self._path_due = True
         goal_id = None if self._goal is None else self._goal.command_id
         self._event(
@@ -1291,6 +1296,18 @@ class MissionService:
             command=None if command_id is None else "lift_done",
             room=self._room_name(),
         )
+        self._publish_initial_pose(pose, self._nav.config.initial_std)  # after the event: the new map first
+
+    def _publish_initial_pose(self, pose: Sequence[float], std: Sequence[float]) -> None:
+        """Tell the sinks where the localisation restarted (ROS 2: ``/initialpose``, for the robot's own)."""
+        message: msg.InitialPoseCommand = {
+            "v": msg.VERSION,
+            "x": float(pose[0]),
+            "y": float(pose[1]),
+            "yaw": float(pose[2]),
+            "std": [float(v) for v in std],
+        }
+        self._publish("initialpose", message)
 
     def _lift_cancel(self) -> None:
         """A stop while waiting at a lift ends the mission there."""

@@ -159,6 +159,29 @@ def test_a_lost_estimate_stops_the_robot_turning_in_place_then_resumes() -> None
     assert executor.counters.relocalisations == 1
 
 
+def test_the_legs_of_one_storey_are_numbered_within_the_whole_missions_legs_across_storeys() -> None:
+    grid = two_gap_grid()
+    executor = MissionExecutor(grid, rooms=rooms(grid))
+    executor.start([(2.0, 4.0), (6.0, 6.25), (10.0, 4.0)], legs_before=3, legs_after=4)  # legs 4-5 of 9
+    first = executor.status()
+    assert (first.state, first.leg, first.legs, first.message) == (MissionState.PLANNING, 4, 9, "planning leg 4")
+    seen: set[tuple[int, int, str]] = set()
+    robot, world = Jackal((2.0, 4.0, 0.0)), make_world(grid)
+    for _ in range(60 * 50):
+        cmd = executor.step(0.02, robot.pose, GOOD_COV, robot.v)
+        status = executor.status()
+        if status.state == MissionState.MOVING:
+            seen.add((status.leg, status.legs, status.message))
+        if executor.done:
+            break
+        robot.step(cmd.v, cmd.w, 0.02, world)
+    assert executor.state == MissionState.ARRIVED
+    assert seen == {(4, 9, "leg 4 of 9"), (5, 9, "leg 5 of 9")}
+    assert executor.legs == 2 and executor.legs_before == 3  # it drove its own two
+    with pytest.raises(NavigationError, match=">= 0"):
+        executor.start([(2.0, 4.0), (10.0, 4.0)], legs_before=-1)
+
+
 def test_stop_ends_the_mission_and_commands_zero() -> None:
     grid = two_gap_grid()
     executor = MissionExecutor(grid, rooms=rooms(grid))

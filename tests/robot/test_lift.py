@@ -78,11 +78,26 @@ def _drive_to_the_lift(robot: Robot) -> dict[str, Any]:
 def _arrive_upstairs(robot: Robot, since_status: int) -> None:
     upper = _storey_id(UPPER)
     arrived = robot.status.wait_for(lambda s: s["state"] == "arrived", 180.0, since_status)
+    _check_legs_count_the_whole_mission(robot, since_status)
     assert arrived["storey"] == upper and arrived["storey_name"] == UPPER and arrived["lift"] is None
     assert arrived["current_room"] == "COULOIR ETAGE"
     assert robot.event("arrived")["id"] == "up"
     last = robot.poses.messages[-1]
     assert last["storey"] == upper and last["room"] == "COULOIR ETAGE"
+
+
+def _check_legs_count_the_whole_mission(robot: Robot, ride: int) -> None:
+    """Leg i of n numbers the mission's legs on both storeys: n is the path's, i runs on after the ride."""
+    reply = query(robot.session, keys.plan(robot.robot_id), {"v": 1, "from": "CORRIDOR EST", "to": "COULOIR ETAGE"})
+    total = len(msg.decode(reply.ok.payload.to_bytes(), msg.PlanReply)["waypoints"]) - 1
+    mission = [s for s in robot.status.messages if s["goal_id"] == "up" and s["state"] != "idle"]
+    ground = [s for s in robot.status.messages[:ride] if s["goal_id"] == "up" and s["state"] == "moving"]
+    upper = [s for s in robot.status.messages[ride:] if s["goal_id"] == "up" and s["state"] == "moving"]
+    assert ground and upper
+    assert {s["legs"] for s in mission} == {total}
+    assert max(s["leg"] for s in ground) < min(s["leg"] for s in upper)  # numbering runs on upstairs
+    assert max(s["leg"] for s in upper) == total
+    assert all(s["message"] == f"leg {s['leg']} of {total}" for s in ground + upper)
 
 
 def test_a_mission_to_the_first_storey_waits_at_the_lift_until_lift_done_then_arrives(
