@@ -143,6 +143,12 @@ class Ros2Sim:
             self._cmd = (v, w)
             self._cmd_t = self.robot.time
 
+    @property
+    def asked(self) -> str:
+        """The last request read on ``/birs/lift`` (``""``: none)."""
+        with self._lock:
+            return self._asked
+
     def _on_lift(self, message: String) -> None:
         """BIRS's request for a ride (JSON), or ``""`` when it waits for none (the executor's thread)."""
         text = str(message.data)

@@ -4,16 +4,21 @@ Every test module takes its own random ``ROS_DOMAIN_ID`` and limits discovery to
 (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``; ``ROS_LOCALHOST_ONLY=1`` for older ROS 2), so no
 multicast leaves it and suites running side by side do not meet. :class:`Peer` is a node on its
 own rclpy context that publishes and records messages, as a robot's driver stack or an RViz would.
+:class:`SimProcess` is one ``birs ros2-sim`` process.
 """
 
 from __future__ import annotations
 
 import os
 import random
+import signal
+import subprocess
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -23,6 +28,7 @@ pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 from rclpy.qos import QoSProfile
 
 from birs_core.robot.ros2_session import RosSession
+from tests.conftest import sample_path
 
 
 def random_domain() -> int:
@@ -122,6 +128,35 @@ class Peer:
 
     def close(self) -> None:
         self.session.close()
+
+
+class SimProcess:
+    """One ``birs ros2-sim`` on the sample building, in its own ROS domain, started and stopped by pid."""
+
+    def __init__(self, domain: int, start: str, log: Path, *extra: str) -> None:
+        self.args = [sys.executable, "-m", "birs_core", "ros2-sim", str(sample_path()), "--start", start, *extra]
+        self.env = ros_env(domain)
+        self.log = log
+        self.proc: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> None:
+        with self.log.open("ab") as log:
+            self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=log, env=self.env)
+
+    def kill(self) -> None:
+        """SIGKILL by pid: the simulator vanishes mid-stream."""
+        if self.proc is not None and self.proc.poll() is None:
+            os.kill(self.proc.pid, signal.SIGKILL)
+            self.proc.wait(10.0)
+
+    def stop(self) -> None:
+        if self.proc is None or self.proc.poll() is not None:
+            return
+        os.kill(self.proc.pid, signal.SIGTERM)
+        try:
+            self.proc.wait(15.0)
+        except subprocess.TimeoutExpired:
+            self.kill()
 
 
 def until(condition: Callable[[], Any], timeout: float, what: str) -> Any:

@@ -24,7 +24,7 @@ from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import RobotConfig, Ros2Config
 from birs_core.robot.ros2_graph import LATCHED, RosGraph
 from birs_core.robot.service import MissionService
-from tests.robot.ros2_harness import Peer, in_domain, random_domain
+from tests.robot.ros2_harness import Peer, in_domain, random_domain, until
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -91,3 +91,23 @@ def test_a_mission_publishes_its_route_and_the_estimate(graph: tuple[MissionServ
     _, frame, pose, cov = conv.pose_cov_from_msg(message)
     assert frame == "map" and np.isfinite(pose).all() and cov[0, 0] > 0.0
 
+
+
+def test_the_supervisors_initial_pose_goes_out_on_initialpose_for_the_robots_own_localisation(
+    graph: tuple[MissionService, Peer],
+) -> None:
+    service, peer = graph
+    initial = peer.listen(PoseWithCovarianceStamped, "/initialpose")
+    grid = service.grid
+    x, y = (float(c) for c in np.asarray(grid.origin) + np.asarray(grid.shape[::-1]) * grid.resolution / 2)
+    command = {"v": msg.VERSION, "x": x, "y": y, "yaw": 0.5, "std": [0.2, 0.2, 0.1], "id": "p1"}
+
+    def sent() -> bool:  # volatile, as RViz's: repeated until discovery has joined the two nodes
+        service.initial_pose(command)  # type: ignore[arg-type]
+        service.cycle()
+        return len(initial) > 0
+
+    until(sent, 30.0, "/initialpose received")
+    _, frame, pose, cov = conv.pose_cov_from_msg(initial.snapshot()[-1][1])
+    assert frame == "map" and np.allclose(pose, (x, y, 0.5))
+    assert np.allclose(np.diag(cov), (0.04, 0.04, 0.01))

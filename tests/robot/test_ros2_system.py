@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import subprocess
 import sys
 import time
@@ -41,42 +40,13 @@ from tests.conftest import sample_path
 from tests.gui.processes import free_port
 from tests.robot.harness import START_TIMEOUT, Presence, client_session, put, query, running_robot
 from tests.robot.harness import Inbox as ZenohInbox
-from tests.robot.ros2_harness import Inbox, Peer, in_domain, random_domain, ros_env
+from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, ros_env
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
 
 RID = "t-ros"
 START = "CORRIDOR CENTRAL"
 CYCLE = 1.0 / 20.0  # the ROS 2 drive's control period [s]
-
-
-class SimProcess:
-    """One ``birs ros2-sim`` on the sample building, in its own ROS domain."""
-
-    def __init__(self, domain: int, start: str, log: Path) -> None:
-        self.args = [sys.executable, "-m", "birs_core", "ros2-sim", str(sample_path()), "--start", start]
-        self.env = ros_env(domain)
-        self.log = log
-        self.proc: subprocess.Popen[bytes] | None = None
-
-    def start(self) -> None:
-        with self.log.open("ab") as log:
-            self.proc = subprocess.Popen(self.args, stdout=subprocess.DEVNULL, stderr=log, env=self.env)
-
-    def kill(self) -> None:
-        """SIGKILL by pid: the simulator vanishes mid-stream."""
-        if self.proc is not None and self.proc.poll() is None:
-            os.kill(self.proc.pid, signal.SIGKILL)
-            self.proc.wait(10.0)
-
-    def stop(self) -> None:
-        if self.proc is None or self.proc.poll() is not None:
-            return
-        os.kill(self.proc.pid, signal.SIGTERM)
-        try:
-            self.proc.wait(15.0)
-        except subprocess.TimeoutExpired:
-            self.kill()
 
 
 @dataclass
