@@ -105,10 +105,10 @@ class Ros2Sim:
         self.start = space
         self.grids = grids  # every storey's, for the lift
         self.storey: str = space.storey  # the storey the robot is really on
-        self._storey_names = {s.global_id: s.name for s in building.storeys}
         self.robot = SimulatedRobot(
             grids[space.storey], start_pose(space), np.random.default_rng(config.seed), config=config.simulation
         )
+        self._lock = threading.Lock()  # before any subscription: callbacks run on the executor's thread
         cfg = config.ros2
         self._session = RosSession(config.node_name, cfg.namespace.strip("/"))
         node = self._session.node
@@ -124,7 +124,6 @@ class Ros2Sim:
         self._fresh = False  # a new request the run thread has not seen yet, under _lock
         self._ride: LiftWait | None = None  # the ride under way (the run thread's)
         self.rides = 0  # rides done
-        self._lock = threading.Lock()
         if config.lift_delay is not None:
             node.create_subscription(String, cfg.topic("/birs/lift"), self._on_lift, LATCHED)
         self._truth_storey.publish(String(data=self.storey))

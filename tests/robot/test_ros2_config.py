@@ -65,3 +65,21 @@ def test_a_bad_drive_option_is_refused_by_the_parser(argv: list[str]) -> None:
         [sys.executable, "-m", "birs_core", *argv], check=False, capture_output=True, text=True, timeout=120
     )
     assert result.returncode == 2 and "Traceback" not in result.stderr
+
+
+def test_a_lift_delay_with_the_ros2_drive_is_refused_in_one_line_since_people_carry_a_real_robot(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["robot", "--drive", "ros2", "--lift-delay", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--lift-delay" in err[0] and "cmd/lift_done" in err[0]
+    assert RobotConfig(lift_delay=2.0).lift_delay == 2.0  # the simulated drive's own lift
+
+
+def test_ros2_sim_refuses_a_negative_lift_delay_in_its_parser() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "birs_core", "ros2-sim", "--lift-delay", "-1"],
+        check=False, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "--lift-delay: '-1' is not a number of seconds >= 0" in result.stderr

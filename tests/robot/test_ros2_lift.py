@@ -96,6 +96,7 @@ def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
         truth_storey = observer.listen(String, "/birs/truth_storey", LATCHED)
         lift = observer.listen(String, "/birs/lift", LATCHED)
         initial = observer.listen(PoseWithCovarianceStamped, "/initialpose")
+        maps = observer.listen(GridMsg, "/map", LATCHED)
         sim.start()
         try:
             truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
@@ -111,7 +112,10 @@ def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
                     waiting = status.wait_for(lambda s: s["state"] == "waiting_lift", 300.0)
                     # the people carry the robot after RIDE seconds; then the supervisor says so
                     truth_storey.wait_for(lambda m: m.data == upper, 60.0)
+                    sent = time.monotonic()
                     put(session, RID, "lift_done", {"v": msg.VERSION, "id": "ride"})
+                    maps.wait_for(lambda m: True, 30.0, 1)  # the new storey's
+                    print(f"cmd/lift_done -> the new /map: {1000 * (maps.snapshot()[1][0] - sent):.0f} ms")
                     status.wait_for(lambda s: s["state"] == "arrived" and s["goal_id"] == "up", 300.0)
                     time.sleep(0.5)  # the robot at rest
                     at_rest = conv.pose_stamped_from_msg(truth.snapshot()[-1][1])[2]
