@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import datetime as dt
+import json
+import math
 from pathlib import Path
 
 import pytest
 
 from birs_core.bim.rooms import resolve_space
 from birs_core.robot.config import RobotConfig
-from birs_core.robot.errors import CommandError
-from birs_core.robot.lift import lift_message, storey_legs
+from birs_core.robot.errors import CommandError, RobotError
+from birs_core.robot.lift import LiftWait, change_from_json, exit_pose, lift_message, storey_legs
 from birs_core.robot.service import MissionService, plan_goal, weigh_site
+from birs_core.topology.export import storey_change_to_json
 from birs_core.topology.planner import SemanticPath
 from birs_core.topology.weights import WeightsConfig
 from tests.conftest import sample_building
@@ -60,3 +63,35 @@ def test_a_goal_across_storeys_from_a_room_off_the_robots_storey_is_refused(tmp_
         service.goal({"v": 1, "to": "COULOIR ETAGE"})  # from where it stands: accepted
     finally:
         service.close()
+
+
+def test_a_storey_change_survives_its_json_document_as_the_status_and_ros_carry_it() -> None:
+    (change,) = _best("CORRIDOR EST", "COULOIR ETAGE").storey_changes
+    assert change_from_json(json.loads(json.dumps(storey_change_to_json(change)))) == change
+
+
+@pytest.mark.parametrize(
+    ("edit", "field"),
+    [
+        ({"step": -1}, "step"),
+        ({"step": True}, "step"),
+        ({"kind": 3}, "kind"),
+        ({"to_storey": ["x"]}, "to_storey"),
+        ({"leave": [1.0]}, "leave"),
+        ({"enter": [1.0, float("nan")]}, "enter"),
+        ({"leave": [10**400, 0]}, "leave"),
+        ({"leave": "38.6, 22.3"}, "leave"),
+    ],
+)
+def test_a_bad_storey_change_document_is_refused_naming_its_field(edit: dict[str, object], field: str) -> None:
+    (change,) = _best("CORRIDOR EST", "COULOIR ETAGE").storey_changes
+    with pytest.raises(RobotError, match=f"storey change: {field} must be"):
+        change_from_json({**storey_change_to_json(change), **edit})
+
+
+def test_the_lift_exit_faces_as_the_robot_did_turned_by_what_its_odometry_saw_in_the_cabin() -> None:
+    (change,) = _best("CORRIDOR EST", "COULOIR ETAGE").storey_changes
+    wait = LiftWait(change, since=30.0, heading=1.0, odometry_yaw=-0.25)
+    assert exit_pose(wait, -0.25) == (change.leave[0], change.leave[1], 1.0)  # not turned
+    assert exit_pose(wait, -0.25 + math.pi / 2)[2] == pytest.approx(1.0 + math.pi / 2)
+    assert not wait.due(31.9, 2.0) and wait.due(32.0, 2.0) and not wait.due(1e9, None)
