@@ -10,8 +10,9 @@ import signal
 import sys
 from types import FrameType
 
+from birs_core.cli.arguments import parse_lift_delay
 from birs_core.cli.common import add_model_argument
-from birs_core.cli.robot import add_ros_arguments, parse_lift_delay, parse_speed, ros2_config_from_args
+from birs_core.cli.robot import add_ros_arguments, parse_speed, ros2_config_from_args
 from birs_core.robot.config import require_ros2
 
 __all__ = ["register", "run"]
