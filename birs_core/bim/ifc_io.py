@@ -36,7 +36,7 @@ from birs_core.bim.elements import (
     text,
 )
 from birs_core.bim.errors import IfcImportError
-from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, mesh_footprint
+from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon
 from birs_core.bim.glazing import GlassOpening, uncover_glass
 from birs_core.bim.model import (
     BoundsMethod,
@@ -247,7 +247,7 @@ class _Reader:
             mesh = meshes.get(opening.GlobalId)
             if mesh is None:
                 continue
-            footprint = mesh_footprint(mesh.verts, mesh.faces)
+            footprint = mesh.footprint
             if footprint.is_empty:
                 continue
             z_range = mesh.z_range
@@ -375,7 +375,7 @@ class _Reader:
             if mesh is None:
                 self.warn(f"space {gid} ({label}): no usable geometry, left out of the maps")
                 continue
-            whole = mesh_footprint(mesh.verts, mesh.faces)
+            whole = mesh.footprint
             if whole.is_empty or whole.area < MIN_SPACE_AREA:
                 self.warn(f"space {gid} ({label}): footprint has no area, left out of the maps")
                 continue
@@ -625,6 +625,6 @@ def _meshes_of(
 
 def _plan_of(meshes: Sequence[Mesh]) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:
     """The united plan footprint [m] and the height range [m] of several meshes."""
-    footprint = as_areal(shapely.union_all([mesh_footprint(m.verts, m.faces) for m in meshes]))
+    footprint = as_areal(shapely.union_all([m.footprint for m in meshes]))
     z = np.array([m.z_range for m in meshes])
     return footprint, (float(z[:, 0].min()), float(z[:, 1].max()))

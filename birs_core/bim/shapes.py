@@ -4,10 +4,14 @@ Only the listed elements are meshed, and without opening subtractions: a footpri
 need the holes of windows and doors (door openings are cleared by the metric map from the
 doors themselves), and the booleans are what makes a naive full iteration slow.
 
-Meshing runs in up to three passes, because a plan footprint and a height range are all BIRS
-reads from a body (profiled on the shared models: Open CASCADE spent 0.8 s of AC20-Institute's
-1.5 s of meshing on ten walls clipped by the roof, and 4 s of xbim House on doors it then fails):
+Meshing runs in up to three passes after a pass that meshes nothing, because a plan footprint
+and a height range are all BIRS reads from a body (profiled on the shared models: Open CASCADE
+spent 0.8 s of AC20-Institute's 1.5 s of meshing on ten walls clipped by the roof, and 4 s of
+xbim House on doors it then fails):
 
+0. a body that is a union of vertical extrusions (``sweeps.sweep_bodies``: most walls, spaces,
+   doors and openings of a Revit export) is read straight from the IFC: its footprint is its
+   profile, its vertices the prism's, and it has no faces;
 1. CGAL's simple kernel (``cgal-simple``: extrusions and boundary representations, no solid
    booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
    Open CASCADE, with the same footprint and height range on every shared model;
@@ -35,6 +39,10 @@ import ifcopenshell
 import ifcopenshell.geom
 import numpy as np
 import numpy.typing as npt
+from shapely.geometry import MultiPolygon, Polygon
+
+from birs_core.bim.geometry import mesh_footprint
+from birs_core.bim.sweeps import sweep_bodies
 
 Kernel = Literal["cgal-simple", "opencascade"]
 FAST_KERNEL: Kernel = "cgal-simple"
@@ -43,13 +51,30 @@ FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more 
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
+NO_FACES = np.zeros((0, 3), dtype=np.int64)
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class Mesh:
-    """One element's triangulated body: ``verts (V, 3)`` [m] in the world frame, ``faces (F, 3)``."""
+    """One element's body: ``verts (V, 3)`` [m] in the world frame, ``faces (F, 3)``, its plan footprint.
+
+    A body read as a sweep (pass 0) has its prism's vertices, no faces and its footprint given;
+    a triangulated one computes its footprint (``geometry.mesh_footprint``) when first asked.
+    """
 
     verts: npt.NDArray[np.float64]
     faces: npt.NDArray[np.int64]
     unclipped: bool = False  # boolean results were skipped: the footprint is right, the top may be high
+    plan: Polygon | MultiPolygon | None = None  # the footprint [m], once known
+
+    @property
+    def footprint(self) -> Polygon | MultiPolygon:
+        """The plan projection of the body [m], computed once."""
+        plan = self.plan
+        if plan is None:
+            plan = mesh_footprint(self.verts, self.faces)
+            object.__setattr__(self, "plan", plan)
+        return plan
 
     @property
     def z_range(self) -> tuple[float, float]:
@@ -79,11 +104,14 @@ def triangulate(
     threads: int = 0,
     progress: Callable[[int, int], None] | None = None,
     storey_elevations: Sequence[float] = (),
+    *,
+    sweeps: bool = True,
 ) -> dict[str, Mesh]:
     """Mesh ``elements``; returns GlobalId → Mesh for every element whose geometry succeeded.
 
     Elements without a body, or whose geometry ifcopenshell cannot build, are simply absent: the
-    caller decides what a missing shape means for that class. ``storey_elevations`` [m], the
+    caller decides what a missing shape means for that class. ``sweeps=False`` meshes every
+    body, even those pass 0 would read as sweeps (the tests compare the two). ``storey_elevations`` [m], the
     floors of the storeys with rooms, decide which bodies whose booleans were skipped are meshed
     exactly (pass 3 above).
     """
@@ -96,8 +124,12 @@ def triangulate(
         if progress is not None:
             progress(done, total)
 
-    _mesh_into(meshes, ifc, chosen, FAST_THREADS, FAST_KERNEL, geometry_settings(), report)
-    rest = [e for e in chosen if e.GlobalId not in meshes]
+    for gid, sweep in (sweep_bodies(ifc, chosen) if sweeps else {}).items():
+        meshes[gid] = Mesh(sweep.verts, NO_FACES, plan=sweep.footprint)
+    report(len(meshes))
+    fast = [e for e in chosen if e.GlobalId not in meshes]
+    _mesh_into(meshes, ifc, fast, FAST_THREADS, FAST_KERNEL, geometry_settings(), report)
+    rest = [e for e in fast if e.GlobalId not in meshes]
     _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
     floors = np.asarray(storey_elevations, dtype=np.float64)
     refine = [e for e in rest if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)]

@@ -1,0 +1,623 @@
+"""Plan footprints and height ranges of bodies that are vertical extrusions, read without meshing.
+
+Almost every body BIRS reads from a real export is a plain extrusion: walls an
+``IfcExtrudedAreaSolid`` of a rectangle or a polyline, spaces one of a polyline (with voids),
+doors an ``IfcMappedItem`` of one to four extrusions. When every item of a body is such a
+solid and its direction is vertical in the world, the body's plan footprint is its profile in
+world coordinates and its height range the profile's height and the depth: no triangles, no
+union of triangles (on Office_A, 0.3 ms of ifcopenshell's iterator and 0.3 ms of GEOS per
+element). :func:`sweep_bodies` returns that for every element it is *sure* of and leaves the
+rest to the meshing (``shapes.triangulate``). It accepts only:
+
+* the one representation the iterator would use: exactly one ``Body`` in a ``Model`` context,
+  and no other representation it could choose instead (``Facetation``, unnamed ones);
+* a representation context, and every placement on the way, whose world coordinate system is
+  the identity, a chain of ``IfcLocalPlacement`` and rigid transforms (no shear);
+* items that are all ``IfcExtrudedAreaSolid`` (not tapered), directly or through an
+  ``IfcMappedItem`` whose target is an ``IfcCartesianTransformationOperator3D`` with no axes
+  (or the default ones) and a uniform scale, one level deep;
+* a positive finite depth along a direction vertical in the world (within :data:`FLAT`) from a
+  profile plane horizontal in the world (its points within :data:`FLAT` of one height), or
+  along a horizontal direction from a vertical profile plane (openings, door frames and
+  curtain wall panels: their footprint is the parallelogram the profile's plan segment sweeps);
+* ``AREA`` profiles that are an ``IfcRectangleProfileDef`` (exactly; not rounded or hollow),
+  or an ``IfcArbitraryClosedProfileDef`` / ``IfcArbitraryProfileDefWithVoids`` whose curves are
+  ``IfcPolyline`` of 2D points or ``IfcIndexedPolyCurve`` of line segments over 2D points;
+* rings that make a valid polygon once snapped as ``geometry.mesh_footprint`` snaps.
+
+Anything else (arcs, composite curves, booleans, tilted or tapered solids, another WCS) is
+left out and meshed as before: never guessed. The footprint is normalised exactly as
+``mesh_footprint`` normalises its union (snapped to ``SNAP``, ``make_valid``, ``buffer(0)``,
+``as_areal``), so downstream code sees the same kind of geometry; ``tests/bim/test_sweeps.py``
+compares every accepted body of every shared model with ifcopenshell's mesh.
+
+Speed: reading an attribute by name through ifcopenshell's Python API costs ~4 µs, by position
+~0.4 µs (plus ~3 µs to wrap an entity), so attributes are read by position (``_AT_*``, checked
+against the schemas by the tests), contexts, placements, mapped representations and solids are
+read once per read, and the polygons are built, checked and normalised in bulk.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import ifcopenshell
+import ifcopenshell.util.unit as ifc_unit
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from birs_core.bim.geometry import SNAP, as_areal
+
+__all__ = ["FLAT", "Sweep", "sweep_bodies"]
+
+FLAT = 1e-7  # a profile whose points differ in height, or a depth leaning sideways, by more is refused [m]
+RIGID = 1e-9  # a transform whose axes are further than this from orthonormal (after scale) is refused
+
+_AXES = ("IfcAxis2Placement3D", "IfcAxis2Placement2D")
+_EYE = np.eye(4)
+_EYE.flags.writeable = False
+
+Float = npt.NDArray[np.float64]
+Entity = ifcopenshell.entity_instance
+
+# Attribute positions, the same in IFC2X3, IFC4 and IFC4X3 (tests/bim/test_sweeps.py checks them).
+_AT_PRODUCT_PLACEMENT, _AT_PRODUCT_REPRESENTATION = 5, 6
+_AT_REPRESENTATIONS = 2  # IfcProductRepresentation.Representations
+_AT_CONTEXT, _AT_IDENTIFIER, _AT_ITEMS = 0, 1, 3  # IfcShapeRepresentation
+_AT_SOURCE, _AT_TARGET = 0, 1  # IfcMappedItem
+_AT_ORIGIN, _AT_MAPPED = 0, 1  # IfcRepresentationMap
+_AT_AXIS1, _AT_AXIS2, _AT_LOCAL_ORIGIN, _AT_SCALE, _AT_AXIS3 = 0, 1, 2, 3, 4  # ...TransformationOperator3D
+_AT_AREA, _AT_POSITION, _AT_DIRECTION, _AT_DEPTH = 0, 1, 2, 3  # IfcExtrudedAreaSolid
+_AT_PROFILE_TYPE, _AT_PROFILE_POSITION, _AT_XDIM, _AT_YDIM = 0, 2, 3, 4  # IfcRectangleProfileDef
+_AT_OUTER, _AT_INNER = 2, 3  # IfcArbitraryClosedProfileDef, ...WithVoids
+_AT_LOCATION, _AT_AXIS, _AT_REF_3D, _AT_REF_2D = 0, 1, 2, 1  # IfcAxis2Placement3D / 2D
+_AT_VALUE = 0  # IfcCartesianPoint.Coordinates, IfcDirection.DirectionRatios, IfcPolyline.Points, ...
+_AT_SEGMENTS = 1  # IfcIndexedPolyCurve
+_AT_RELATIVE_TO, _AT_RELATIVE_PLACEMENT = 0, 1  # IfcLocalPlacement
+
+ATTRIBUTE_POSITIONS: dict[tuple[str, str], int] = {
+    ("IfcProduct", "ObjectPlacement"): _AT_PRODUCT_PLACEMENT,
+    ("IfcProduct", "Representation"): _AT_PRODUCT_REPRESENTATION,
+    ("IfcProductRepresentation", "Representations"): _AT_REPRESENTATIONS,
+    ("IfcShapeRepresentation", "ContextOfItems"): _AT_CONTEXT,
+    ("IfcShapeRepresentation", "RepresentationIdentifier"): _AT_IDENTIFIER,
+    ("IfcShapeRepresentation", "Items"): _AT_ITEMS,
+    ("IfcMappedItem", "MappingSource"): _AT_SOURCE,
+    ("IfcMappedItem", "MappingTarget"): _AT_TARGET,
+    ("IfcRepresentationMap", "MappingOrigin"): _AT_ORIGIN,
+    ("IfcRepresentationMap", "MappedRepresentation"): _AT_MAPPED,
+    ("IfcCartesianTransformationOperator3D", "Axis1"): _AT_AXIS1,
+    ("IfcCartesianTransformationOperator3D", "Axis2"): _AT_AXIS2,
+    ("IfcCartesianTransformationOperator3D", "LocalOrigin"): _AT_LOCAL_ORIGIN,
+    ("IfcCartesianTransformationOperator3D", "Scale"): _AT_SCALE,
+    ("IfcCartesianTransformationOperator3D", "Axis3"): _AT_AXIS3,
+    ("IfcExtrudedAreaSolid", "SweptArea"): _AT_AREA,
+    ("IfcExtrudedAreaSolid", "Position"): _AT_POSITION,
+    ("IfcExtrudedAreaSolid", "ExtrudedDirection"): _AT_DIRECTION,
+    ("IfcExtrudedAreaSolid", "Depth"): _AT_DEPTH,
+    ("IfcRectangleProfileDef", "ProfileType"): _AT_PROFILE_TYPE,
+    ("IfcRectangleProfileDef", "Position"): _AT_PROFILE_POSITION,
+    ("IfcRectangleProfileDef", "XDim"): _AT_XDIM,
+    ("IfcRectangleProfileDef", "YDim"): _AT_YDIM,
+    ("IfcArbitraryClosedProfileDef", "ProfileType"): _AT_PROFILE_TYPE,
+    ("IfcArbitraryClosedProfileDef", "OuterCurve"): _AT_OUTER,
+    ("IfcArbitraryProfileDefWithVoids", "InnerCurves"): _AT_INNER,
+    ("IfcAxis2Placement3D", "Location"): _AT_LOCATION,
+    ("IfcAxis2Placement3D", "Axis"): _AT_AXIS,
+    ("IfcAxis2Placement3D", "RefDirection"): _AT_REF_3D,
+    ("IfcAxis2Placement2D", "Location"): _AT_LOCATION,
+    ("IfcAxis2Placement2D", "RefDirection"): _AT_REF_2D,
+    ("IfcCartesianPoint", "Coordinates"): _AT_VALUE,
+    ("IfcDirection", "DirectionRatios"): _AT_VALUE,
+    ("IfcPolyline", "Points"): _AT_VALUE,
+    ("IfcIndexedPolyCurve", "Points"): _AT_VALUE,
+    ("IfcIndexedPolyCurve", "Segments"): _AT_SEGMENTS,
+    ("IfcCartesianPointList2D", "CoordList"): _AT_VALUE,
+    ("IfcLocalPlacement", "PlacementRelTo"): _AT_RELATIVE_TO,
+    ("IfcLocalPlacement", "RelativePlacement"): _AT_RELATIVE_PLACEMENT,
+}
+"""Every position above by entity and attribute name, for the test against the schemas."""
+
+
+@dataclass(frozen=True, slots=True)
+class Sweep:
+    """A body that is a union of vertical prisms, in the world frame [m].
+
+    ``verts (V, 3)``: every profile vertex at the bottom and at the top of its prism (what a
+    mesh of the body has, so its extents and height range are the mesh's); ``footprint``: the
+    plan projection, normalised as ``geometry.mesh_footprint`` normalises a union of triangles.
+    """
+
+    verts: Float
+    footprint: Polygon | MultiPolygon
+
+
+@dataclass(frozen=True, slots=True)
+class _Solid:
+    """One extrusion in its own frame (project units): rings in the profile plane, where it goes."""
+
+    position: Float  # (4, 4) the solid's Position
+    rings: Float  # (N, 2) every ring's points, each ring closed, the outer ring first
+    counts: tuple[int, ...]  # points per ring
+    extrusion: Float  # (3,) direction × depth in the solid's frame
+
+
+@dataclass
+class _Known:
+    """What one read has already decided, by instance id (each is shared by many elements)."""
+
+    contexts: dict[int, bool] = field(default_factory=dict)
+    placements: dict[int, Float | None] = field(default_factory=dict)  # world matrices, None: not taken
+    solids: dict[int, _Solid | None] = field(default_factory=dict)
+    maps: dict[int, list[tuple[Float, _Solid]] | None] = field(default_factory=dict)
+
+
+def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sweep]:
+    """GlobalId → :class:`Sweep` for every element of ``elements`` whose body is sure to be one.
+
+    An element absent from the result is not (or not surely) a union of vertical extrusions:
+    mesh it.
+    """
+    scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
+    known = _Known()
+    owners: list[int] = []  # per prism: index into ``kept``
+    prisms: list[tuple[Float, tuple[int, ...], float, float]] = []  # world xy [m], counts, z0, z1 [m]
+    kept: list[Entity] = []
+    for element in elements:
+        found = _prisms(element, scale, known)
+        if found:
+            owners.extend([len(kept)] * len(found))
+            prisms.extend(found)
+            kept.append(element)
+    if not kept:
+        return {}
+    footprints, valid = _footprints(prisms, np.asarray(owners), len(kept))
+    result: dict[str, Sweep] = {}
+    start = 0
+    for k, element in enumerate(kept):
+        stop = start
+        while stop < len(owners) and owners[stop] == k:
+            stop += 1
+        if valid[k]:
+            result[str(element.GlobalId)] = Sweep(_verts(prisms[start:stop]), footprints[k])
+        start = stop
+    return result
+
+
+def _verts(prisms: list[tuple[Float, tuple[int, ...], float, float]]) -> Float:
+    """``(V, 3)``: each prism's ring points at its bottom and its top [m]."""
+    parts = []
+    for xy, _, z0, z1 in prisms:
+        parts.append(np.column_stack([xy, np.full(len(xy), z0)]))
+        parts.append(np.column_stack([xy, np.full(len(xy), z1)]))
+    return np.concatenate(parts)
+
+
+def _footprints(
+    prisms: list[tuple[Float, tuple[int, ...], float, float]], owners: npt.NDArray[np.int64], count: int
+) -> tuple[list[Polygon | MultiPolygon], npt.NDArray[np.bool_]]:
+    """Each element's plan footprint, and whether all its rings made valid polygons (in bulk)."""
+    coords = np.round(np.concatenate([xy for xy, _, _, _ in prisms]) / SNAP) * SNAP
+    ring_counts = np.array([c for _, counts, _, _ in prisms for c in counts], dtype=np.int64)
+    ring_prism = np.repeat(np.arange(len(prisms)), [len(counts) for _, counts, _, _ in prisms])
+    rings = shapely.linearrings(coords, indices=np.repeat(np.arange(len(ring_counts)), ring_counts))
+    polygons = shapely.polygons(rings, indices=ring_prism)
+    valid = np.ones(count, dtype=np.bool_)
+    valid[owners[~shapely.is_valid(polygons)]] = False
+    firsts = np.searchsorted(owners, np.arange(count))
+    lasts = np.searchsorted(owners, np.arange(count), side="right")
+    merged = polygons[firsts].copy()
+    for k in np.flatnonzero(valid & (lasts - firsts > 1)):  # doors: a union of a few prisms
+        merged[k] = shapely.union_all(polygons[firsts[k] : lasts[k]])
+    normal = shapely.buffer(shapely.make_valid(merged), 0.0)
+    footprints = [as_areal(g) for g in normal]
+    valid &= np.array([not g.is_empty for g in footprints], dtype=np.bool_)
+    return footprints, valid
+
+
+def _prisms(
+    element: Entity, scale: float, known: _Known
+) -> list[tuple[Float, tuple[int, ...], float, float]] | None:
+    """The element's prisms in world metres, or None when its body is not surely upright extrusions.
+
+    A value of an unexpected type (a hostile file the type check let through) is not surely
+    anything either: the iterator decides.
+    """
+    try:
+        return _read_prisms(element, scale, known)
+    except (TypeError, ValueError, IndexError, AttributeError, RuntimeError):
+        return None
+
+
+def _read_prisms(
+    element: Entity, scale: float, known: _Known
+) -> list[tuple[Float, tuple[int, ...], float, float]] | None:
+    body = _body(element, known)
+    world = None if body is None else _world(element.get_argument(_AT_PRODUCT_PLACEMENT), known)
+    if body is None or world is None:
+        return None
+    found = []
+    for item in body:
+        pieces = _item(item, known)
+        if pieces is None:
+            return None
+        for local, solid in pieces:
+            prism = _place(world @ local @ solid.position, solid, scale)
+            if prism is None:
+                return None
+            found.append(prism)
+    return found or None
+
+
+def _body(element: Entity, known: _Known) -> tuple[Entity, ...] | None:
+    """The items of the element's one Body representation, when the iterator can use no other."""
+    shape = element.get_argument(_AT_PRODUCT_REPRESENTATION)
+    if shape is None:
+        return None
+    bodies = []
+    for representation in shape.get_argument(_AT_REPRESENTATIONS) or ():
+        if representation.is_a() != "IfcShapeRepresentation":
+            return None
+        identifier = representation.get_argument(_AT_IDENTIFIER)
+        if identifier == "Body":
+            bodies.append(representation)
+        elif identifier in (None, "", "Facetation", "Body-FallBack"):
+            return None  # another candidate for the iterator
+    if len(bodies) != 1 or not _model_context(bodies[0].get_argument(_AT_CONTEXT), known):
+        return None
+    items: tuple[Entity, ...] = bodies[0].get_argument(_AT_ITEMS) or ()
+    return items
+
+
+def _model_context(context: Entity | None, known: _Known) -> bool:
+    """A 3D ``Model`` context (or a subcontext of one) whose world coordinate system is the identity."""
+    if context is None:
+        return False
+    cid = context.id()
+    if cid not in known.contexts:
+        root = context
+        if context.is_a("IfcGeometricRepresentationSubContext"):
+            root = context.ParentContext
+        known.contexts[cid] = (
+            root is not None
+            and root.is_a() == "IfcGeometricRepresentationContext"
+            and root.ContextType == "Model"
+            and _identity(root.WorldCoordinateSystem)
+        )
+    return known.contexts[cid]
+
+
+def _identity(placement: Entity | None) -> bool:
+    """Whether an IfcAxis2Placement3D is the identity (every omitted attribute defaults to it)."""
+    if placement is None or placement.is_a() != "IfcAxis2Placement3D":
+        return False
+    matrix = _axis2placement(placement)
+    return matrix is not None and bool(np.array_equal(matrix, np.eye(4)))
+
+
+def _world(placement: Entity | None, known: _Known) -> Float | None:
+    """The world matrix (project units) of a chain of IfcLocalPlacement, each link composed once per read.
+
+    The products of ``ifcopenshell.util.placement.get_local_placement`` in the same order
+    (parent @ link), with the links read as :func:`_axis2placement` reads them (ifcopenshell's
+    ``get_axis2placement`` costs ~50 µs a link, more than the rest of a wall). None when a link
+    is no IfcLocalPlacement of an IfcAxis2Placement (a grid placement): not taken.
+    """
+    if placement is None:
+        return _EYE
+    chain = []
+    current = placement
+    while current is not None and current.id() not in known.placements:
+        chain.append(current)
+        if current.is_a() != "IfcLocalPlacement":
+            break
+        current = current.get_argument(_AT_RELATIVE_TO)
+    matrix = _EYE if current is None else known.placements.get(current.id())
+    for link in reversed(chain):
+        local = None
+        if matrix is not None and link.is_a() == "IfcLocalPlacement":
+            axes = link.get_argument(_AT_RELATIVE_PLACEMENT)
+            local = None if axes is None or axes.is_a() not in _AXES else _axis2placement(axes)
+        matrix = None if matrix is None or local is None else matrix @ local
+        known.placements[link.id()] = matrix
+    return matrix
+
+
+def _item(item: Entity, known: _Known) -> list[tuple[Float, _Solid]] | None:
+    """One representation item as extrusions with their transforms (project units), or None."""
+    kind = item.is_a()
+    if kind == "IfcExtrudedAreaSolid":
+        solid = _solid(item, known)
+        return None if solid is None else [(np.eye(4), solid)]
+    if kind != "IfcMappedItem":
+        return None
+    target = _operator(item.get_argument(_AT_TARGET))
+    if target is None:
+        return None
+    source = item.get_argument(_AT_SOURCE)
+    sid = source.id()
+    if sid not in known.maps:
+        known.maps[sid] = _mapped(source, known)
+    pieces = known.maps[sid]
+    return None if pieces is None else [(target @ local, solid) for local, solid in pieces]
+
+
+def _mapped(source: Entity, known: _Known) -> list[tuple[Float, _Solid]] | None:
+    """The extrusions of an IfcRepresentationMap, each with the map's origin, or None."""
+    origin = source.get_argument(_AT_ORIGIN)
+    representation = source.get_argument(_AT_MAPPED)
+    if origin is None or origin.is_a() != "IfcAxis2Placement3D" or representation is None:
+        return None
+    matrix = _axis2placement(origin)
+    if matrix is None or not _model_context(representation.get_argument(_AT_CONTEXT), known):
+        return None
+    pieces = []
+    for inner in representation.get_argument(_AT_ITEMS) or ():
+        if inner.is_a() != "IfcExtrudedAreaSolid":  # a mapped item inside a mapped item: not taken
+            return None
+        solid = _solid(inner, known)
+        if solid is None:
+            return None
+        pieces.append((matrix, solid))
+    return pieces or None
+
+
+def _operator(target: Entity | None) -> Float | None:
+    """An IfcCartesianTransformationOperator3D with default axes and a uniform scale as a matrix."""
+    if target is None or target.is_a() != "IfcCartesianTransformationOperator3D":
+        return None
+    for at, default in (
+        (_AT_AXIS1, (1.0, 0.0, 0.0)),
+        (_AT_AXIS2, (0.0, 1.0, 0.0)),
+        (_AT_AXIS3, (0.0, 0.0, 1.0)),
+    ):
+        axis = target.get_argument(at)
+        if axis is not None and _unit(axis.get_argument(_AT_VALUE), 3) != default:
+            return None
+    origin = _point(target.get_argument(_AT_LOCAL_ORIGIN), 3)
+    factor = target.get_argument(_AT_SCALE)
+    defaults = factor is None or any(
+        target.get_argument(at) is None for at in (_AT_AXIS1, _AT_AXIS2, _AT_AXIS3)
+    )
+    if defaults and not _explicit(target):
+        return None
+    factor = 1.0 if factor is None else float(factor)
+    if origin is None or not (math.isfinite(factor) and factor > 0.0):
+        return None
+    matrix = np.diag([factor, factor, factor, 1.0])
+    matrix[:3, 3] = origin
+    return matrix
+
+
+def _solid(item: Entity, known: _Known) -> _Solid | None:
+    """An IfcExtrudedAreaSolid in its own frame, read once per read."""
+    iid = item.id()
+    if iid not in known.solids:
+        known.solids[iid] = _read_solid(item)
+    return known.solids[iid]
+
+
+def _read_solid(item: Entity) -> _Solid | None:
+    depth = item.get_argument(_AT_DEPTH)
+    if depth is None or not (math.isfinite(depth) and depth > 0.0):
+        return None
+    position = item.get_argument(_AT_POSITION)  # optional in IFC4
+    if position is None and not _explicit(item):
+        return None
+    if position is not None and position.is_a() != "IfcAxis2Placement3D":
+        return None
+    matrix = np.eye(4) if position is None else _axis2placement(position)
+    direction = item.get_argument(_AT_DIRECTION)
+    ratios = None if direction is None else direction.get_argument(_AT_VALUE)
+    if matrix is None or ratios is None or len(ratios) != 3:
+        return None
+    vector = np.asarray(ratios, dtype=np.float64)
+    norm = float(np.linalg.norm(vector))
+    if not (math.isfinite(norm) and norm > 0.0):
+        return None
+    profile = _profile(item.get_argument(_AT_AREA))
+    if profile is None:
+        return None
+    rings, counts = profile
+    return _Solid(matrix, rings, counts, vector * (float(depth) / norm))
+
+
+def _profile(profile: Entity | None) -> tuple[Float, tuple[int, ...]] | None:
+    """A profile's closed rings in its plane, the outer one first, and their point counts."""
+    if profile is None or not _explicit(profile) or profile.get_argument(_AT_PROFILE_TYPE) != "AREA":
+        return None
+    kind = profile.is_a()
+    if kind == "IfcRectangleProfileDef":
+        return _rectangle(profile)
+    if kind not in ("IfcArbitraryClosedProfileDef", "IfcArbitraryProfileDefWithVoids"):
+        return None
+    curves = [profile.get_argument(_AT_OUTER)]
+    if kind == "IfcArbitraryProfileDefWithVoids":
+        curves += list(profile.get_argument(_AT_INNER) or ())
+    rings = []
+    for curve in curves:
+        ring = _curve(curve)
+        if ring is None:
+            return None
+        if not np.array_equal(ring[0], ring[-1]):
+            ring = np.vstack([ring, ring[:1]])
+        if len(ring) < 4:
+            return None
+        rings.append(ring)
+    return np.concatenate(rings), tuple(len(r) for r in rings)
+
+
+def _rectangle(profile: Entity) -> tuple[Float, tuple[int, ...]] | None:
+    x, y = profile.get_argument(_AT_XDIM), profile.get_argument(_AT_YDIM)
+    if x is None or y is None or not (math.isfinite(x) and math.isfinite(y) and x > 0.0 and y > 0.0):
+        return None
+    position = profile.get_argument(_AT_PROFILE_POSITION)  # optional in IFC4
+    if position is not None and position.is_a() != "IfcAxis2Placement2D":
+        return None
+    matrix = np.eye(4) if position is None else _axis2placement(position)
+    if matrix is None:
+        return None
+    hx, hy = 0.5 * float(x), 0.5 * float(y)
+    corners = np.array([(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)])
+    return corners @ matrix[:2, :2].T + matrix[:2, 3], (5,)
+
+
+def _curve(curve: Entity | None) -> Float | None:
+    """The points of an IfcPolyline or a line-segment IfcIndexedPolyCurve in 2D, or None."""
+    if curve is None:
+        return None
+    kind = curve.is_a()
+    if kind == "IfcPolyline":
+        coordinates = [p.get_argument(_AT_VALUE) for p in curve.get_argument(_AT_VALUE) or ()]
+        if not coordinates or any(len(c) != 2 for c in coordinates):
+            return None
+        points = np.asarray(coordinates, dtype=np.float64)
+    elif kind == "IfcIndexedPolyCurve":
+        listed = curve.get_argument(_AT_VALUE)
+        if listed is None or listed.is_a() != "IfcCartesianPointList2D":
+            return None
+        table = np.asarray(listed.get_argument(_AT_VALUE), dtype=np.float64)
+        if table.ndim != 2 or table.shape[1] != 2:
+            return None
+        order = _line_indices(curve.get_argument(_AT_SEGMENTS), len(table))
+        if order is None:
+            return None
+        points = table[order]
+    else:
+        return None
+    return points if bool(np.isfinite(points).all()) else None
+
+
+def _line_indices(segments: Any, count: int) -> npt.NDArray[np.int64] | None:
+    """Zero-based point order of an indexed poly curve's segments; None for arcs or bad indices."""
+    if segments is None:
+        return np.arange(count)
+    order: list[int] = []
+    for segment in segments:
+        if not isinstance(segment, ifcopenshell.entity_instance) or segment.is_a() != "IfcLineIndex":
+            return None
+        indices = [int(i) - 1 for i in segment.wrappedValue]
+        if order and indices and order[-1] == indices[0]:
+            indices = indices[1:]  # consecutive segments share their end point
+        order.extend(indices)
+    found = np.asarray(order, dtype=np.int64)
+    if len(found) == 0 or found.min() < 0 or found.max() >= count:
+        return None
+    return found
+
+
+def _explicit(entity: Entity) -> bool:
+    """Whether no attribute of ``entity`` is ``*`` (derived), which the Python API reads as None.
+
+    ifcopenshell's geometry fails on such an instance (xbim House's openings have a ``*``
+    ProfileName), so it must not be read as a sweep either; asked only where None would be read
+    as a default (~1-10 µs: the instance is written out). A ``*`` inside a string refuses too.
+    """
+    written = entity.to_string()
+    return written is not None and "*" not in written
+
+
+def _axis2placement(placement: Entity) -> Float | None:
+    """An IfcAxis2Placement3D or 2D as a rigid 4×4 matrix (project units), or None when degenerate.
+
+    The X axis is the RefDirection made orthogonal to the Z axis, as the IFC schema defines it.
+    """
+    kind = placement.is_a()
+    if kind == "IfcAxis2Placement3D":
+        location = _point(placement.get_argument(_AT_LOCATION), 3)
+        axis, ref = placement.get_argument(_AT_AXIS), placement.get_argument(_AT_REF_3D)
+        z = (0.0, 0.0, 1.0) if axis is None else _unit(axis.get_argument(_AT_VALUE), 3)
+        x = (1.0, 0.0, 0.0) if ref is None else _unit(ref.get_argument(_AT_VALUE), 3)
+    elif kind == "IfcAxis2Placement2D":
+        location = _point(placement.get_argument(_AT_LOCATION), 2)
+        axis, ref = None, placement.get_argument(_AT_REF_2D)
+        z = (0.0, 0.0, 1.0)
+        x = (1.0, 0.0, 0.0) if ref is None else _unit(ref.get_argument(_AT_VALUE), 2)
+    else:
+        return None
+    if (
+        location is None
+        or z is None
+        or x is None
+        or ((axis is None or ref is None) and not _explicit(placement))
+    ):
+        return None
+    if z != (0.0, 0.0, 1.0) or x != (1.0, 0.0, 0.0):
+        d = x[0] * z[0] + x[1] * z[1] + x[2] * z[2]
+        x = _unit((x[0] - d * z[0], x[1] - d * z[1], x[2] - d * z[2]), 3)  # orthogonal to Axis
+        if x is None or d * d > 1.0 - 1e-18:
+            return None  # RefDirection along Axis
+    y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
+    return np.array(
+        [
+            [x[0], y[0], z[0], location[0]],
+            [x[1], y[1], z[1], location[1]],
+            [x[2], y[2], z[2], location[2]],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def _point(point: Entity | None, dim: int) -> tuple[float, float, float] | None:
+    """An IfcCartesianPoint of ``dim`` coordinates as three floats (2D: z = 0)."""
+    if point is None or point.is_a() != "IfcCartesianPoint":
+        return None
+    c = point.get_argument(_AT_VALUE)
+    if len(c) != dim or not all(math.isfinite(v) for v in c):
+        return None
+    return (float(c[0]), float(c[1]), float(c[2]) if dim == 3 else 0.0)
+
+
+def _unit(ratios: tuple[float, ...], dim: int) -> tuple[float, float, float] | None:
+    """Direction ratios of ``dim`` components normalised to three floats, or None when degenerate."""
+    if len(ratios) != dim:
+        return None
+    v = (float(ratios[0]), float(ratios[1]), float(ratios[2]) if dim == 3 else 0.0)
+    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if not (math.isfinite(norm) and norm > 0.0):
+        return None
+    return (v[0] / norm, v[1] / norm, v[2] / norm)
+
+
+def _place(world: Float, solid: _Solid, scale: float) -> tuple[Float, tuple[int, ...], float, float] | None:
+    """A solid in the world [m]: plan rings, their point counts, bottom and top; None if not upright.
+
+    Two kinds are upright: a vertical extrusion of a horizontal profile, whose footprint is the
+    profile; and a horizontal extrusion of a profile in a vertical plane (Revit's openings, door
+    frames, curtain wall panels), whose footprint is the parallelogram its profile's plan segment
+    sweeps (the triangles of its caps project to nothing). For the latter the plan ring stands
+    for the profile's points too: its corners have the same extent along every direction.
+    """
+    linear = world[:3, :3]
+    gram = linear.T @ linear
+    size = float(gram[0, 0])
+    if not (size > 0.0 and float(np.abs(gram - size * _EYE[:3, :3]).max()) <= RIGID * size):
+        return None  # a shear or a non-uniform scale: not surely what the iterator does
+    points = solid.rings @ linear[:, :2].T + world[:3, 3]  # (N, 3) in project units
+    rise = linear @ solid.extrusion
+    flat = FLAT / scale
+    if math.hypot(rise[0], rise[1]) <= flat:  # vertical: the profile must lie flat
+        if float(np.ptp(points[:, 2])) > flat or abs(rise[2]) <= flat:
+            return None
+        z0 = float(points[0, 2]) * scale
+        z1 = z0 + float(rise[2]) * scale
+        return points[:, :2] * scale, solid.counts, min(z0, z1), max(z0, z1)
+    if abs(rise[2]) > flat:
+        return None  # leaning
+    normal = linear[:2, 2]  # the profile plane's normal in plan: vertical plane when |normal_z| = 0
+    length = math.hypot(normal[0], normal[1])
+    if length <= 0.0:
+        return None
+    normal = normal / length
+    across = points[:, :2] @ normal
+    if float(np.ptp(across)) > flat:
+        return None  # the profile plane is not vertical
+    along = points[:, :2] @ np.array([-normal[1], normal[0]])
+    a, b = points[int(np.argmin(along)), :2], points[int(np.argmax(along)), :2]
+    ring = np.array([a, b, b + rise[:2], a + rise[:2], a]) * scale
+    z = points[:, 2] * scale
+    return ring, (5,), float(z.min()), float(z.max())
