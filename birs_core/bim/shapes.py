@@ -110,10 +110,10 @@ def triangulate(
     """Mesh ``elements``; returns GlobalId → Mesh for every element whose geometry succeeded.
 
     Elements without a body, or whose geometry ifcopenshell cannot build, are simply absent: the
-    caller decides what a missing shape means for that class. ``sweeps=False`` meshes every
-    body, even those pass 0 would read as sweeps (the tests compare the two). ``storey_elevations`` [m], the
+    caller decides what a missing shape means for that class. ``storey_elevations`` [m], the
     floors of the storeys with rooms, decide which bodies whose booleans were skipped are meshed
-    exactly (pass 3 above).
+    exactly (pass 3 above). ``sweeps=False`` meshes every body, even those pass 0 would read
+    (the tests compare the two).
     """
     chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
     total = len(chosen)
