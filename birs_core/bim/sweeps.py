@@ -153,6 +153,7 @@ class _Known:
     contexts: dict[int, bool] = field(default_factory=dict)
     placements: dict[int, Float | None] = field(default_factory=dict)  # world matrices, None: not taken
     solids: dict[int, _Solid | None] = field(default_factory=dict)
+    axes: dict[int, Float | None] = field(default_factory=dict)
     maps: dict[int, list[tuple[Float, _Solid]] | None] = field(default_factory=dict)
 
 
@@ -175,41 +176,41 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
             kept.append(element)
     if not kept:
         return {}
-    footprints, valid = _footprints(prisms, np.asarray(owners), len(kept))
-    result: dict[str, Sweep] = {}
-    start = 0
-    for k, element in enumerate(kept):
-        stop = start
-        while stop < len(owners) and owners[stop] == k:
-            stop += 1
-        if valid[k]:
-            result[str(element.GlobalId)] = Sweep(_verts(prisms[start:stop]), footprints[k])
-        start = stop
-    return result
-
-
-def _verts(prisms: list[tuple[Float, tuple[int, ...], float, float]]) -> Float:
-    """``(V, 3)``: each prism's ring points at its bottom and its top [m]."""
-    parts = []
-    for xy, _, z0, z1 in prisms:
-        parts.append(np.column_stack([xy, np.full(len(xy), z0)]))
-        parts.append(np.column_stack([xy, np.full(len(xy), z1)]))
-    return np.concatenate(parts)
+    owner = np.asarray(owners, dtype=np.int64)
+    xy = np.concatenate([p[0] for p in prisms])
+    sizes = np.array([len(p[0]) for p in prisms], dtype=np.int64)
+    heights = np.array([(p[2], p[3]) for p in prisms], dtype=np.float64)
+    footprints, valid = _footprints(xy, [p[1] for p in prisms], owner, len(kept))
+    point_owner = np.repeat(owner, sizes)
+    bottom = np.column_stack([xy, np.repeat(heights[:, 0], sizes)])
+    top = np.column_stack([xy, np.repeat(heights[:, 1], sizes)])
+    starts = np.searchsorted(point_owner, np.arange(len(kept)))
+    ends = np.searchsorted(point_owner, np.arange(len(kept)), side="right")
+    return {
+        str(kept[k].get_argument(0)): Sweep(
+            np.concatenate([bottom[starts[k] : ends[k]], top[starts[k] : ends[k]]]), footprints[k]
+        )
+        for k in np.flatnonzero(valid)
+    }
 
 
 def _footprints(
-    prisms: list[tuple[Float, tuple[int, ...], float, float]], owners: npt.NDArray[np.int64], count: int
+    xy: Float, counts: list[tuple[int, ...]], owner: npt.NDArray[np.int64], count: int
 ) -> tuple[list[Polygon | MultiPolygon], npt.NDArray[np.bool_]]:
-    """Each element's plan footprint, and whether all its rings made valid polygons (in bulk)."""
-    coords = np.round(np.concatenate([xy for xy, _, _, _ in prisms]) / SNAP) * SNAP
-    ring_counts = np.array([c for _, counts, _, _ in prisms for c in counts], dtype=np.int64)
-    ring_prism = np.repeat(np.arange(len(prisms)), [len(counts) for _, counts, _, _ in prisms])
+    """Each element's plan footprint, and whether all its rings made valid polygons, in bulk.
+
+    ``xy (N, 2)`` [m]: every prism's rings in turn, ``counts[i]`` the points of prism ``i``'s
+    rings, ``owner[i]`` its element (ascending). Snapped and normalised as ``mesh_footprint``.
+    """
+    coords = np.round(xy / SNAP) * SNAP
+    ring_counts = np.array([c for ring in counts for c in ring], dtype=np.int64)
+    ring_prism = np.repeat(np.arange(len(counts)), [len(ring) for ring in counts])
     rings = shapely.linearrings(coords, indices=np.repeat(np.arange(len(ring_counts)), ring_counts))
     polygons = shapely.polygons(rings, indices=ring_prism)
     valid = np.ones(count, dtype=np.bool_)
-    valid[owners[~shapely.is_valid(polygons)]] = False
-    firsts = np.searchsorted(owners, np.arange(count))
-    lasts = np.searchsorted(owners, np.arange(count), side="right")
+    valid[owner[~shapely.is_valid(polygons)]] = False
+    firsts = np.searchsorted(owner, np.arange(count))
+    lasts = np.searchsorted(owner, np.arange(count), side="right")
     merged = polygons[firsts].copy()
     for k in np.flatnonzero(valid & (lasts - firsts > 1)):  # doors: a union of a few prisms
         merged[k] = shapely.union_all(polygons[firsts[k] : lasts[k]])
@@ -397,11 +398,11 @@ def _solid(item: Entity, known: _Known) -> _Solid | None:
     """An IfcExtrudedAreaSolid in its own frame, read once per read."""
     iid = item.id()
     if iid not in known.solids:
-        known.solids[iid] = _read_solid(item)
+        known.solids[iid] = _read_solid(item, known)
     return known.solids[iid]
 
 
-def _read_solid(item: Entity) -> _Solid | None:
+def _read_solid(item: Entity, known: _Known) -> _Solid | None:
     depth = item.get_argument(_AT_DEPTH)
     if depth is None or not (math.isfinite(depth) and depth > 0.0):
         return None
@@ -410,7 +411,7 @@ def _read_solid(item: Entity) -> _Solid | None:
         return None
     if position is not None and position.is_a() != "IfcAxis2Placement3D":
         return None
-    matrix = np.eye(4) if position is None else _axis2placement(position)
+    matrix = _EYE if position is None else _axes(position, known)
     direction = item.get_argument(_AT_DIRECTION)
     ratios = None if direction is None else direction.get_argument(_AT_VALUE)
     if matrix is None or ratios is None or len(ratios) != 3:
@@ -419,20 +420,20 @@ def _read_solid(item: Entity) -> _Solid | None:
     norm = float(np.linalg.norm(vector))
     if not (math.isfinite(norm) and norm > 0.0):
         return None
-    profile = _profile(item.get_argument(_AT_AREA))
+    profile = _profile(item.get_argument(_AT_AREA), known)
     if profile is None:
         return None
     rings, counts = profile
     return _Solid(matrix, rings, counts, vector * (float(depth) / norm))
 
 
-def _profile(profile: Entity | None) -> tuple[Float, tuple[int, ...]] | None:
+def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
     """A profile's closed rings in its plane, the outer one first, and their point counts."""
     if profile is None or not _explicit(profile) or profile.get_argument(_AT_PROFILE_TYPE) != "AREA":
         return None
     kind = profile.is_a()
     if kind == "IfcRectangleProfileDef":
-        return _rectangle(profile)
+        return _rectangle(profile, known)
     if kind not in ("IfcArbitraryClosedProfileDef", "IfcArbitraryProfileDefWithVoids"):
         return None
     curves = [profile.get_argument(_AT_OUTER)]
@@ -451,14 +452,14 @@ def _profile(profile: Entity | None) -> tuple[Float, tuple[int, ...]] | None:
     return np.concatenate(rings), tuple(len(r) for r in rings)
 
 
-def _rectangle(profile: Entity) -> tuple[Float, tuple[int, ...]] | None:
+def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
     x, y = profile.get_argument(_AT_XDIM), profile.get_argument(_AT_YDIM)
     if x is None or y is None or not (math.isfinite(x) and math.isfinite(y) and x > 0.0 and y > 0.0):
         return None
     position = profile.get_argument(_AT_PROFILE_POSITION)  # optional in IFC4
     if position is not None and position.is_a() != "IfcAxis2Placement2D":
         return None
-    matrix = np.eye(4) if position is None else _axis2placement(position)
+    matrix = _EYE if position is None else _axes(position, known)
     if matrix is None:
         return None
     hx, hy = 0.5 * float(x), 0.5 * float(y)
@@ -521,6 +522,14 @@ def _explicit(entity: Entity) -> bool:
     return written is not None and "*" not in written
 
 
+def _axes(placement: Entity, known: _Known) -> Float | None:
+    """:func:`_axis2placement`, each placement read once per read (exporters share them)."""
+    pid = placement.id()
+    if pid not in known.axes:
+        known.axes[pid] = _axis2placement(placement)
+    return known.axes[pid]
+
+
 def _axis2placement(placement: Entity) -> Float | None:
     """An IfcAxis2Placement3D or 2D as a rigid 4×4 matrix (project units), or None when degenerate.
 
@@ -539,12 +548,9 @@ def _axis2placement(placement: Entity) -> Float | None:
         x = (1.0, 0.0, 0.0) if ref is None else _unit(ref.get_argument(_AT_VALUE), 2)
     else:
         return None
-    if (
-        location is None
-        or z is None
-        or x is None
-        or ((axis is None or ref is None) and not _explicit(placement))
-    ):
+    if location is None or z is None or x is None:
+        return None
+    if (ref is None or (axis is None and kind == "IfcAxis2Placement3D")) and not _explicit(placement):
         return None
     if z != (0.0, 0.0, 1.0) or x != (1.0, 0.0, 0.0):
         d = x[0] * z[0] + x[1] * z[1] + x[2] * z[2]
@@ -567,7 +573,7 @@ def _point(point: Entity | None, dim: int) -> tuple[float, float, float] | None:
     if point is None or point.is_a() != "IfcCartesianPoint":
         return None
     c = point.get_argument(_AT_VALUE)
-    if len(c) != dim or not all(math.isfinite(v) for v in c):
+    if len(c) != dim or not math.isfinite(sum(c)):  # a sum is finite only when every term is
         return None
     return (float(c[0]), float(c[1]), float(c[2]) if dim == 3 else 0.0)
 

@@ -99,9 +99,7 @@ def test_attribute_positions_match_every_schema() -> None:
             try:
                 declaration = declarations.declaration_by_name(entity)
             except RuntimeError:
-                assert (
-                    schema == "IFC2X3" and entity.startswith("IfcIndexedPolyCurve") or "PointList" in entity
-                )
+                assert schema == "IFC2X3" and entity in ("IfcIndexedPolyCurve", "IfcCartesianPointList2D")
                 continue
             assert declaration.attribute_index(attribute) == position, (schema, entity, attribute)
 
@@ -118,7 +116,9 @@ class Model:
         if version == "IFC2X3":  # owner histories are required: the api takes the file's first user
             person = ifcopenshell.api.run("owner.add_person", ifc)
             organisation = ifcopenshell.api.run("owner.add_organisation", ifc)
-            ifcopenshell.api.run("owner.add_person_and_organisation", ifc, person=person, organisation=organisation)
+            ifcopenshell.api.run(
+                "owner.add_person_and_organisation", ifc, person=person, organisation=organisation
+            )
             ifcopenshell.api.run("owner.add_application", ifc)
         project = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcProject", name="Sweeps")
         length = ifcopenshell.api.run("unit.add_si_unit", ifc, unit_type="LENGTHUNIT", prefix=prefix)
