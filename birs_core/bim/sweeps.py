@@ -168,12 +168,13 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     owners: list[int] = []  # per prism: index into ``kept``
     prisms: list[tuple[Float, tuple[int, ...], float, float]] = []  # world xy [m], counts, z0, z1 [m]
     kept: list[Entity] = []
-    for element in elements:
-        found = _prisms(element, scale, known)
-        if found:
-            owners.extend([len(kept)] * len(found))
-            prisms.extend(found)
-            kept.append(element)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused as not finite (_place)
+        for element in elements:
+            found = _prisms(element, scale, known)
+            if found:
+                owners.extend([len(kept)] * len(found))
+                prisms.extend(found)
+                kept.append(element)
     if not kept:
         return {}
     owner = np.asarray(owners, dtype=np.int64)
@@ -312,7 +313,11 @@ def _world(placement: Entity | None, known: _Known) -> Float | None:
         return _EYE
     chain = []
     current = placement
+    seen: set[int] = set()
     while current is not None and current.id() not in known.placements:
+        if current.id() in seen:
+            return None  # a cycle (read_building refuses the file before; a bare triangulate may not)
+        seen.add(current.id())
         chain.append(current)
         if current.is_a() != "IfcLocalPlacement":
             break
@@ -605,6 +610,8 @@ def _place(world: Float, solid: _Solid, scale: float) -> tuple[Float, tuple[int,
         return None  # a shear or a non-uniform scale: not surely what the iterator does
     points = solid.rings @ linear[:, :2].T + world[:3, 3]  # (N, 3) in project units
     rise = linear @ solid.extrusion
+    if not (np.isfinite(points).all() and np.isfinite(rise).all()):
+        return None  # finite values whose products overflow
     flat = FLAT / scale
     if math.hypot(rise[0], rise[1]) <= flat:  # vertical: the profile must lie flat
         if float(np.ptp(points[:, 2])) > flat or abs(rise[2]) <= flat:

@@ -373,3 +373,20 @@ def test_progress_counts_bodies_read_as_sweeps_and_meshed() -> None:
     assert len(meshes) == 3
     assert calls[0] == (2, 3) and calls[-1] == (3, 3)
     assert [len(meshes[e.GlobalId].faces) == 0 for e in elements] == [True, False, True]
+
+
+def test_a_placement_cycle_is_refused_without_looping() -> None:
+    """``read_building`` refuses a cycle before any geometry; a bare ``sweep_bodies`` must still end."""
+    m = Model()
+    first = m.ifc.createIfcLocalPlacement(None, m.axes((1, 0, 0)))
+    second = m.ifc.createIfcLocalPlacement(first, m.axes((0, 1, 0)))
+    first.PlacementRelTo = second
+    element = m.element(_with_voids(m), second)
+    assert sweep_bodies(m.ifc, [element]) == {}
+
+
+def test_coordinates_whose_sum_overflows_are_refused() -> None:
+    m = Model()
+    huge = m.ifc.createIfcLocalPlacement(None, m.axes((1.5e308, 0, 0)))
+    element = m.element([m.extrusion(m.rectangle(1.0, 1.0, (1.5e308, 0.0)), 3.0)], huge)
+    assert sweep_bodies(m.ifc, [element]) == {}
