@@ -10,7 +10,9 @@ single-threaded: what a first script would do. Against it, on the same file in t
   SHA-256 and the XML database, as every later ``birs`` command on the same file does;
 * **floor**: what no cold read can skip, ifcopenshell's parse and BIRS's meshing of the same
   elements (``bim.shapes.triangulate``), no checks and no model: on a model whose baseline is
-  little more than its parse, this alone is above the goal.
+  little more than its parse, this alone is above the goal;
+* **swept**: how many of those elements' bodies ``triangulate`` read as upright extrusions
+  (``bim.sweeps``: footprint and heights straight from the IFC, neither meshed nor unioned).
 
 Each time is the median of ``--repeat`` runs, wall clock and process CPU (a busy machine
 disturbs CPU time less; the geometry threads add theirs to it); the CPU columns after the naive
@@ -81,6 +83,13 @@ def floor(path: Path) -> int:
     return len(triangulate(ifc, [e for cls in CLASSES for e in ifc.by_type(cls)]))
 
 
+def swept(path: Path) -> tuple[int, int]:
+    """Bodies read as sweeps (no faces) and bodies built, of the floor's elements."""
+    ifc = ifcopenshell.open(str(path))
+    meshes = triangulate(ifc, [e for cls in CLASSES for e in ifc.by_type(cls)])
+    return sum(len(m.faces) == 0 for m in meshes.values()), len(meshes)
+
+
 def cold(path: Path) -> int:
     """What ``birs extract`` does on a new file: the whole building model from the IFC."""
     building = read_building(path)
@@ -118,7 +127,8 @@ def main() -> None:
         print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs; median of {repeat}")
         header = (
             f"{'model':36} {'MB':>5} {'naive [s]':>10} {'cold [s]':>9} {'ratio':>6} {'warm [s]':>9} {'ratio':>7} "
-            f"{'floor':>6}  {'cpu: naive [s]':>14} {'cold':>6} {'ratio':>6} {'warm':>6} {'floor':>6}  goal <= {GOAL_RATIO}"
+            f"{'floor':>6}  {'cpu: naive [s]':>14} {'cold':>6} {'ratio':>6} {'warm':>6} {'floor':>6} {'swept':>9}"
+            f"  goal <= {GOAL_RATIO}"
         )
         print(header)
         print("-" * len(header))
@@ -128,11 +138,13 @@ def main() -> None:
             warm(path)  # fill the cache
             again, again_cpu = timed(warm, path, repeat)
             least, least_cpu = timed(floor, path, repeat)
+            read, built = swept(path)
             verdict = "ok" if ours / base <= GOAL_RATIO else "MISSED (cold)"
             print(
                 f"{path.name[:36]:36} {path.stat().st_size / 1e6:5.1f} {base:10.2f} {ours:9.2f} {ours / base:6.2f} "
                 f"{again:9.3f} {again / base:7.3f} {least / base:6.2f}  {base_cpu:14.2f} {ours_cpu:6.2f} "
-                f"{ours_cpu / base_cpu:6.2f} {again_cpu / base_cpu:6.3f} {least_cpu / base_cpu:6.2f}  {verdict}"
+                f"{ours_cpu / base_cpu:6.2f} {again_cpu / base_cpu:6.3f} {least_cpu / base_cpu:6.2f} "
+                f"{f'{read}/{built}':>9}  {verdict}"
             )
 
 
