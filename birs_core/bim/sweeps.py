@@ -1,13 +1,14 @@
-"""Plan footprints and height ranges of bodies that are vertical extrusions, read without meshing.
+"""Plan footprints and height ranges of bodies that are upright extrusions, read without meshing.
 
 Almost every body BIRS reads from a real export is a plain extrusion: walls an
 ``IfcExtrudedAreaSolid`` of a rectangle or a polyline, spaces one of a polyline (with voids),
-doors an ``IfcMappedItem`` of one to four extrusions. When every item of a body is such a
-solid and its direction is vertical in the world, the body's plan footprint is its profile in
-world coordinates and its height range the profile's height and the depth: no triangles, no
-union of triangles (on Office_A, 0.3 ms of ifcopenshell's iterator and 0.3 ms of GEOS per
-element). :func:`sweep_bodies` returns that for every element it is *sure* of and leaves the
-rest to the meshing (``shapes.triangulate``). It accepts only:
+doors an ``IfcMappedItem`` of one to four extrusions, openings a rectangle in a vertical plane
+extruded through the wall. When every item of a body is such a solid, upright in the world, the
+body's plan footprint follows from its profile in world coordinates and its height range from
+the profile's height and the depth: no triangles, no union of triangles (on Office_A, 0.3 ms of
+ifcopenshell's iterator and 0.3 ms of GEOS per element before). :func:`sweep_bodies` returns
+that for every element it is *sure* of and leaves the rest to the meshing
+(``shapes.triangulate``). It accepts only:
 
 * the one representation the iterator would use: exactly one ``Body`` in a ``Model`` context,
   and no other representation it could choose instead (``Facetation``, unnamed ones);
@@ -31,10 +32,11 @@ left out and meshed as before: never guessed. The footprint is normalised exactl
 ``as_areal``), so downstream code sees the same kind of geometry; ``tests/bim/test_sweeps.py``
 compares every accepted body of every shared model with ifcopenshell's mesh.
 
-Speed: reading an attribute by name through ifcopenshell's Python API costs ~4 µs, by position
-~0.4 µs (plus ~3 µs to wrap an entity), so attributes are read by position (``_AT_*``, checked
-against the schemas by the tests), contexts, placements, mapped representations and solids are
-read once per read, and the polygons are built, checked and normalised in bulk.
+Speed: reading an attribute by name through ifcopenshell's Python API costs ~4 µs, with
+``get_argument`` by position 0.2-1 µs, so attributes are read by position (``_AT_*``, checked
+against the schemas by the tests); contexts, placements, axes, mapped representations and solids
+are read once per read, and the polygons are built, checked and normalised in bulk (~0.1 ms a
+body in all).
 """
 
 from __future__ import annotations
