@@ -423,15 +423,12 @@ def _read_solid(item: Entity, known: _Known) -> _Solid | None:
     ratios = None if direction is None else direction.get_argument(_AT_VALUE)
     if matrix is None or ratios is None or len(ratios) != 3:
         return None
-    vector = np.asarray(ratios, dtype=np.float64)
-    norm = float(np.linalg.norm(vector))
-    if not (math.isfinite(norm) and norm > 0.0):
-        return None
-    profile = _profile(item.get_argument(_AT_AREA), known)
-    if profile is None:
+    unit = _unit(ratios, 3)
+    profile = None if unit is None else _profile(item.get_argument(_AT_AREA), known)
+    if unit is None or profile is None:
         return None
     rings, counts = profile
-    return _Solid(matrix, rings, counts, vector * (float(depth) / norm))
+    return _Solid(matrix, rings, counts, np.array(unit) * float(depth))
 
 
 def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
@@ -470,8 +467,9 @@ def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] 
     if matrix is None:
         return None
     hx, hy = 0.5 * float(x), 0.5 * float(y)
-    corners = np.array([(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)])
-    return corners @ matrix[:2, :2].T + matrix[:2, 3], (5,)
+    (c, m, tx), (s, n, ty) = matrix[0, [0, 1, 3]], matrix[1, [0, 1, 3]]  # x axis (c, s), y axis (m, n)
+    corners = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy), (-hx, -hy)]
+    return np.array([(tx + c * u + m * v, ty + s * u + n * v) for u, v in corners]), (5,)
 
 
 def _curve(curve: Entity | None) -> Float | None:
@@ -612,11 +610,12 @@ def _place(world: Float, solid: _Solid, scale: float) -> tuple[Float, tuple[int,
         return None  # a shear or a non-uniform scale: not surely what the iterator does
     points = solid.rings @ linear[:, :2].T + world[:3, 3]  # (N, 3) in project units
     rise = linear @ solid.extrusion
-    if not (np.isfinite(points).all() and np.isfinite(rise).all()):
+    if not math.isfinite(float(points.sum()) + float(rise.sum())):
         return None  # finite values whose products overflow
     flat = FLAT / scale
     if math.hypot(rise[0], rise[1]) <= flat:  # vertical: the profile must lie flat
-        if float(np.ptp(points[:, 2])) > flat or abs(rise[2]) <= flat:
+        heights = points[:, 2]
+        if float(heights.max()) - float(heights.min()) > flat or abs(rise[2]) <= flat:
             return None
         z0 = float(points[0, 2]) * scale
         z1 = z0 + float(rise[2]) * scale
