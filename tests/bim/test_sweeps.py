@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import shapely
 
+from birs_core.bim.elements import placement_matrix
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.sweeps import ATTRIBUTE_POSITIONS, sweep_bodies
 from tests.conftest import SHARED_MODELS, shared_model
@@ -90,6 +91,26 @@ def test_every_body_read_as_a_sweep_has_the_footprint_and_heights_of_its_mesh(na
         taken = sum(gid in read for gid in of_class)
         print(f"  {cls}: {taken} of {len(of_class)}")
         assert taken >= minimum * len(of_class), (cls, taken, len(of_class))
+
+
+@pytest.mark.parametrize("name", SHARED_MODELS)
+def test_the_placement_chain_is_elements_placement_matrix(name: str) -> None:
+    """sweeps composes placements with its own reader of IfcAxis2Placement (4x faster): the same matrices."""
+    from birs_core.bim import sweeps
+
+    ifc = ifcopenshell.open(str(shared_model(name)))
+    matrices: dict[int, np.typing.NDArray[np.float64]] = {}
+    known = sweeps._Known()
+    compared = 0
+    for product in ifc.by_type("IfcProduct"):
+        placement = product.ObjectPlacement
+        if placement is None or not placement.is_a("IfcLocalPlacement"):
+            continue
+        ours = sweeps._world(placement, known)
+        assert ours is not None, product
+        np.testing.assert_allclose(ours, placement_matrix(product, 1.0, matrices), rtol=0, atol=1e-12)
+        compared += 1
+    assert compared > 0
 
 
 def test_attribute_positions_match_every_schema() -> None:
