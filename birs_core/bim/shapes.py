@@ -9,9 +9,9 @@ and a height range are all BIRS reads from a body (profiled on the shared models
 spent 0.8 s of AC20-Institute's 1.5 s of meshing on ten walls clipped by the roof, and 4 s of
 xbim House on doors it then fails):
 
-0. a body that is a union of vertical extrusions (``sweeps.sweep_bodies``: most walls, spaces,
-   doors and openings of a Revit export) is read straight from the IFC: its footprint is its
-   profile, its vertices the prism's, and it has no faces;
+0. a body that is a union of upright extrusions (``sweeps.sweep_bodies``: most walls, spaces,
+   doors and openings of a Revit export) is read straight from the IFC: its footprint comes
+   from its profile, its vertices are its prisms', and it has no faces;
 1. CGAL's simple kernel (``cgal-simple``: extrusions and boundary representations, no solid
    booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
    Open CASCADE, with the same footprint and height range on every shared model;
@@ -51,7 +51,8 @@ FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more 
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
-NO_FACES = np.zeros((0, 3), dtype=np.int64)
+NO_FACES = np.zeros((0, 3), dtype=np.int64)  # a sweep's faces: it was read, not triangulated
+NO_FACES.flags.writeable = False
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -126,7 +127,8 @@ def triangulate(
 
     for gid, sweep in (sweep_bodies(ifc, chosen) if sweeps else {}).items():
         meshes[gid] = Mesh(sweep.verts, NO_FACES, plan=sweep.footprint)
-    report(len(meshes))
+    if meshes:
+        report(len(meshes))
     fast = [e for e in chosen if e.GlobalId not in meshes]
     _mesh_into(meshes, ifc, fast, FAST_THREADS, FAST_KERNEL, geometry_settings(), report)
     rest = [e for e in fast if e.GlobalId not in meshes]
