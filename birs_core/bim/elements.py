@@ -6,6 +6,7 @@ can ask plain questions ("which storey?", "which materials?").
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import ifcopenshell
@@ -13,6 +14,8 @@ import ifcopenshell.util.element as ifc_element
 import ifcopenshell.util.placement as ifc_placement
 import numpy as np
 import numpy.typing as npt
+
+from birs_core.bim.relations import Relations
 
 
 def text(value: Any) -> str | None:
@@ -38,73 +41,20 @@ def storey_of(element: ifcopenshell.entity_instance) -> ifcopenshell.entity_inst
     return None
 
 
-def storey_index(ifc: ifcopenshell.file) -> dict[int, str]:
+def storey_index(ifc: ifcopenshell.file, relations: Relations | None = None) -> dict[int, str]:
     """Element id → GlobalId of its storey, for every element contained or aggregated under one.
 
     The same answer as :func:`storey_id` for every element, from one pass over the containment
-    and aggregation relations: asking each element's inverse attributes in turn costs 0.2 ms an
-    element, 0.2 s on Office_A.
+    and aggregation relations (:meth:`Relations.storey_index`): asking each element's inverse
+    attributes in turn costs 0.2 ms an element, 0.2 s on Office_A.
     """
-    parent: dict[int, ifcopenshell.entity_instance] = {}
-    for rel in ifc.by_type("IfcRelAggregates"):
-        for child in rel.RelatedObjects or ():
-            parent.setdefault(child.id(), rel.RelatingObject)
-    for rel in ifc.by_type("IfcRelVoidsElement"):  # an opening belongs where its host wall does
-        parent.setdefault(rel.RelatedOpeningElement.id(), rel.RelatingBuildingElement)
-    for rel in ifc.by_type("IfcRelContainedInSpatialStructure"):
-        for child in rel.RelatedElements or ():
-            parent[child.id()] = rel.RelatingStructure  # containment first, as storey_of asks
-    found: dict[int, str] = {}
-    for start in list(parent):
-        chain = [start]
-        current = parent.get(start)
-        for _ in range(16):  # as storey_of: short chains, bounded against cycles
-            if current is None:
-                break
-            if current.is_a("IfcBuildingStorey"):
-                for member in chain:
-                    found[member] = str(current.GlobalId)
-                break
-            if current.id() in found:
-                for member in chain:
-                    found[member] = found[current.id()]
-                break
-            chain.append(current.id())
-            current = parent.get(current.id())
-    return found
+    return (relations or Relations(ifc)).storey_index()
 
 
 def storey_id(element: ifcopenshell.entity_instance) -> str | None:
     """GlobalId of :func:`storey_of`, or None."""
     storey = storey_of(element)
     return None if storey is None else str(storey.GlobalId)
-
-
-def material_names(
-    element: ifcopenshell.entity_instance, known_types: dict[int, tuple[str, ...]] | None = None
-) -> tuple[str, ...]:
-    """Names of the element's materials, its layers and constituents, and its type's; unique, in order.
-
-    ``known_types`` keeps each element type's names across calls: the walls of one type share them.
-    """
-    names = list(_names_of_materials(element))
-    element_type = ifc_element.get_type(element)
-    if element_type is not None:
-        known = {} if known_types is None else known_types
-        if element_type.id() not in known:
-            known[element_type.id()] = _names_of_materials(element_type)
-        typed = known[element_type.id()]
-        names += [n for n in typed if n not in names]
-    return tuple(names)
-
-
-def _names_of_materials(source: ifcopenshell.entity_instance) -> tuple[str, ...]:
-    names: list[str] = []
-    for material in ifc_element.get_materials(source, should_inherit=True) or ():
-        name = text(getattr(material, "Name", None))
-        if name and name not in names:
-            names.append(name)
-    return tuple(names)
 
 
 def placement_matrix(
@@ -137,12 +87,57 @@ def _world(
         current = current.PlacementRelTo
     matrix = np.eye(4) if current is None else known[current.id()]
     for link in reversed(chain):
-        matrix = np.dot(matrix, ifc_placement.get_axis2placement(link.RelativePlacement))
+        matrix = np.dot(matrix, axis2placement(link.RelativePlacement))
         known[link.id()] = matrix
     return matrix
 
 
-def operation_type(element: ifcopenshell.entity_instance) -> tuple[str, str]:
+def axis2placement(placement: ifcopenshell.entity_instance) -> npt.NDArray[np.float64]:
+    """``ifcopenshell.util.placement.get_axis2placement``, bit for bit, for a 2D or 3D axis placement.
+
+    The same floating-point operations in the same order (the norms as ``x.dot(x)``, the cross
+    product's terms as ``np.cross`` computes them), without numpy's overhead on 3-vectors; a
+    matrix of the same memory layout, so the products of a chain are the same too. Anything
+    else (a linear or 1D placement, a location that is no point, a malformed vector) is
+    ifcopenshell's to read, and to fail on.
+    """
+    ifc_class = placement.is_a()
+    if ifc_class == "IfcAxis2Placement3D":
+        axis, ref = placement.Axis, placement.RefDirection
+        z = axis.DirectionRatios if axis else (0.0, 0.0, 1.0)
+        x = ref.DirectionRatios if ref else (1.0, 0.0, 0.0)
+        origin = getattr(placement.Location, "Coordinates", None)
+    elif ifc_class == "IfcAxis2Placement2D":
+        ref = placement.RefDirection
+        z = (0.0, 0.0, 1.0)
+        x = (*ref.DirectionRatios, 0.0)[:3] if ref else (1.0, 0.0, 0.0)
+        location = getattr(placement.Location, "Coordinates", None)
+        origin = None if location is None else (*location, 0.0)
+        if ref is not None and len(ref.DirectionRatios) != 2:
+            origin = None
+    else:
+        origin = None
+    if origin is None or len(origin) != 3 or len(x) != 3 or len(z) != 3:
+        return ifc_placement.get_axis2placement(placement)
+    try:
+        x, z = _normalised(x), _normalised(z)
+        y = _normalised((z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0]))
+    except ArithmeticError:  # a zero or non-finite vector: numpy's warnings and NaNs, as before
+        return ifc_placement.get_axis2placement(placement)
+    rows = np.array(((*x, 0.0), (*y, 0.0), (*z, 0.0), (*origin, 1.0)), dtype=np.float64)
+    return rows.T
+
+
+def _normalised(v: tuple[float, ...]) -> tuple[float, float, float]:
+    """``v / np.linalg.norm(v)`` for a 3-vector, as Python floats; ArithmeticError unless finite and non-zero."""
+    array = np.asarray(v, dtype=np.float64)
+    n = math.sqrt(array.dot(array))
+    if not (math.isfinite(n) and n > 0.0):
+        raise ArithmeticError("no direction")
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def operation_type(element: ifcopenshell.entity_instance, relations: Relations) -> tuple[str, str]:
     """A door's operation type and where it came from: ``("SINGLE_SWING_LEFT", "element")``.
 
     IFC4 puts it on the IfcDoor itself; IFC2X3 only on the IfcDoorStyle; both may carry it on the
@@ -151,7 +146,7 @@ def operation_type(element: ifcopenshell.entity_instance) -> tuple[str, str]:
     own = text(getattr(element, "OperationType", None))
     if own and own not in {"NOTDEFINED", "USERDEFINED"}:
         return own, "element"
-    element_type = ifc_element.get_type(element)
+    element_type = relations.type_of(element)
     if element_type is not None:
         typed = text(getattr(element_type, "OperationType", None))
         if typed and typed not in {"NOTDEFINED", "USERDEFINED"}:
@@ -160,9 +155,11 @@ def operation_type(element: ifcopenshell.entity_instance) -> tuple[str, str]:
     return (own or user or "NOTDEFINED"), "none"
 
 
-def quantity(element: ifcopenshell.entity_instance, names: tuple[str, ...]) -> tuple[str, float] | None:
+def quantity(
+    element: ifcopenshell.entity_instance, names: tuple[str, ...], relations: Relations
+) -> tuple[str, float] | None:
     """The first of ``names`` found in the element's quantity sets, with its value."""
-    qtos = ifc_element.get_psets(element, qtos_only=True)
+    qtos = relations.quantity_sets(element)
     for name in names:
         for qto_name in ("Qto_SpaceBaseQuantities", "BaseQuantities", *sorted(qtos)):
             values = qtos.get(qto_name) or {}
@@ -172,7 +169,13 @@ def quantity(element: ifcopenshell.entity_instance, names: tuple[str, ...]) -> t
     return None
 
 
-def property_set(element: ifcopenshell.entity_instance, name: str) -> dict[str, Any]:
+def property_set(element: ifcopenshell.entity_instance, name: str, relations: Relations) -> dict[str, Any]:
     """One property set of the element (its own, over its type's), or an empty dict."""
-    found = ifc_element.get_pset(element, name, psets_only=True)  # one set: 5x faster than get_psets
+    found = relations.pset(element, name, psets_only=True)
     return dict(found) if isinstance(found, dict) else {}
+
+
+def is_external(door: ifcopenshell.entity_instance, relations: Relations) -> bool | None:
+    """Pset_DoorCommon.IsExternal of the door (or its type), None when the file does not say."""
+    value = relations.pset(door, "Pset_DoorCommon", "IsExternal")
+    return value if isinstance(value, bool) else None

@@ -14,7 +14,6 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import ifcopenshell
-import ifcopenshell.util.element as ifc_element
 import ifcopenshell.util.placement as ifc_placement
 import ifcopenshell.util.unit as ifc_unit
 import numpy as np
@@ -27,7 +26,7 @@ from birs_core.bim import malformed, placements, spf
 from birs_core.bim.bounds import WallIndex, bounding_walls
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
-    material_names,
+    is_external,
     operation_type,
     placement_matrix,
     property_set,
@@ -50,6 +49,7 @@ from birs_core.bim.model import (
 )
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
+from birs_core.bim.relations import Relations
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
 from birs_core.bim.vertical import find_shafts, vertical_connection
@@ -98,13 +98,13 @@ class _Reader:
         self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
-        self._storeys_of = storey_index(ifc)
-        self._type_materials: dict[int, tuple[str, ...]] = {}
+        self.relations = Relations(ifc)  # types, materials, parts, property sets: read once
+        self._storeys_of = storey_index(ifc, self.relations)
         self._glass_names: dict[str, bool] = {}
 
     def materials(self, element: ifcopenshell.entity_instance) -> tuple[str, ...]:
-        """``elements.material_names``, each element type's names read once."""
-        return material_names(element, self._type_materials)
+        """Names of the element's materials, then its type's (``Relations.material_names``)."""
+        return self.relations.material_names(element)
 
     def is_glass(self, material: str) -> bool:
         """``ExtractOptions.is_glass_material``, each material name matched once."""
@@ -197,13 +197,10 @@ class _Reader:
         return self.path.stem
 
     def _parts(self, element: ifcopenshell.entity_instance) -> Sequence[ifcopenshell.entity_instance]:
-        return [p for p in ifc_element.get_decomposition(element) if p.GlobalId != element.GlobalId]
+        return [p for p in self.relations.decomposition(element) if p.GlobalId != element.GlobalId]
 
     def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
-        for rel in getattr(door, "FillsVoids", None) or ():
-            opening: ifcopenshell.entity_instance = rel.RelatingOpeningElement
-            return opening
-        return None
+        return self.relations.opening_filled(door)
 
     def _hosted_glass(
         self, walls_ifc: Sequence[ifcopenshell.entity_instance], curtains: bool
@@ -215,6 +212,8 @@ class _Reader:
         """
         found: list[Hosted] = []
         for host in _unique(walls_ifc):
+            if not self.relations.has_openings(host):
+                continue
             for rel in getattr(host, "HasOpenings", None) or ():
                 opening = rel.RelatedOpeningElement
                 fillings = [f.RelatedBuildingElement for f in getattr(opening, "HasFillings", None) or ()]
@@ -292,7 +291,7 @@ class _Reader:
         chosen = []
         for cls in VERTICAL_CLASSES:
             for element in self.ifc.by_type(cls):
-                parent = ifc_element.get_aggregate(element)
+                parent = self.relations.aggregate(element)
                 if cls.endswith("Flight") and parent is not None and parent.is_a() in {"IfcStair", "IfcRamp"}:
                     continue
                 chosen.append(element)
@@ -382,7 +381,7 @@ class _Reader:
             footprint = clean_polygon(largest_polygon(whole))
             if footprint.area < 0.95 * whole.area:
                 self.warn(f"space {gid} ({label}): footprint in several pieces; kept the largest")
-            stored = quantity(element, STORED_AREA_NAMES)
+            stored = quantity(element, STORED_AREA_NAMES, self.relations)
             stored_m2 = None if stored is None else stored[1] * self.area_scale
             area = float(footprint.area)
             if stored_m2 is not None and abs(area - stored_m2) > self.options.area_tolerance * stored_m2:
@@ -410,26 +409,48 @@ class _Reader:
         return tuple(spaces)
 
     def _boundaries(self) -> tuple[dict[str, frozenset[str]], dict[str, frozenset[str]]]:
-        """Space → bounding wall ids, and door → space ids, from IfcRelSpaceBoundary."""
+        """Space → bounding wall ids, and door → space ids, from IfcRelSpaceBoundary.
+
+        What an element bounds for (a door, the door in an opening, a wall, a curtain wall by
+        its part) is decided once per element: a wall bounds several spaces, often in several
+        boundary relations each.
+        """
         walls: dict[str, set[str]] = defaultdict(set)
         doors: dict[str, set[str]] = defaultdict(set)
-        for rel in self.ifc.by_type("IfcRelSpaceBoundary"):
-            space, element = rel.RelatingSpace, rel.RelatedBuildingElement
-            if space is None or element is None or not space.is_a("IfcSpace"):
+        spaces: dict[int, str | None] = {}
+        bounds: dict[int, tuple[bool, tuple[str, ...]]] = {}  # element → (is a door, ids it stands for)
+        for space, element in self.relations.read("IfcRelSpaceBoundary", "RelatingSpace", "RelatedBuildingElement"):
+            space_gid = spaces.get(space.id(), "")
+            if space_gid == "":
+                space_gid = spaces[space.id()] = (
+                    str(space.GlobalId) if self.relations.is_a(space, "IfcSpace") else None
+                )
+            if space_gid is None:
                 continue
-            if element.is_a("IfcDoor"):
-                doors[element.GlobalId].add(space.GlobalId)
-            elif element.is_a("IfcOpeningElement"):
-                for fill in getattr(element, "HasFillings", None) or ():
-                    if fill.RelatedBuildingElement.is_a("IfcDoor"):
-                        doors[fill.RelatedBuildingElement.GlobalId].add(space.GlobalId)
-            elif element.is_a() in CURTAIN_WALL_PARTS:
-                parent = ifc_element.get_aggregate(element)
-                if parent is not None and parent.is_a("IfcCurtainWall"):
-                    walls[space.GlobalId].add(parent.GlobalId)
-            elif element.is_a("IfcWall") or element.is_a("IfcCurtainWall") or element.is_a("IfcColumn"):
-                walls[space.GlobalId].add(element.GlobalId)
+            bound = bounds.get(element[0].id())
+            if bound is None:
+                bound = bounds[element[0].id()] = self._bounds_for(element[0])
+            is_door, ids = bound
+            for gid in ids:
+                (doors[gid] if is_door else walls[space_gid]).add(space_gid if is_door else gid)
         return ({k: frozenset(v) for k, v in walls.items()}, {k: frozenset(v) for k, v in doors.items()})
+
+    def _bounds_for(self, element: ifcopenshell.entity_instance) -> tuple[bool, tuple[str, ...]]:
+        """Whether a boundary's element stands for doors, and the GlobalIds of the doors or walls it does."""
+        is_a = self.relations.is_a
+        if is_a(element, "IfcDoor"):
+            return True, (str(element.GlobalId),)
+        if is_a(element, "IfcOpeningElement"):
+            fillings = [f.RelatedBuildingElement for f in getattr(element, "HasFillings", None) or ()]
+            return True, tuple(str(f.GlobalId) for f in fillings if is_a(f, "IfcDoor"))
+        if element.is_a() in CURTAIN_WALL_PARTS:
+            parent = self.relations.aggregate(element)
+            if parent is not None and is_a(parent, "IfcCurtainWall"):
+                return False, (str(parent.GlobalId),)
+            return False, ()
+        if is_a(element, "IfcWall") or is_a(element, "IfcCurtainWall") or is_a(element, "IfcColumn"):
+            return False, (str(element.GlobalId),)
+        return False, ()
 
     def _bound(
         self,
@@ -471,7 +492,7 @@ class _Reader:
             opening = openings.get(gid)
             opening_mesh = meshes.get(opening.GlobalId) if opening is not None else None
             width = getattr(element, "OverallWidth", None)
-            op, source = operation_type(element)
+            op, source = operation_type(element, self.relations)
             door_input = DoorInput(
                 global_id=gid,
                 name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
@@ -483,8 +504,8 @@ class _Reader:
                 operation_type=op,
                 operation_source=source,
                 boundary_spaces=hints.get(gid, frozenset()),
-                is_external=_is_external(element),
-                part_of=_aggregate_id(element),
+                is_external=is_external(element, self.relations),
+                part_of=self._aggregate_id(element),
             )
             door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
@@ -522,6 +543,11 @@ class _Reader:
             )
         return tuple(found)
 
+    def _aggregate_id(self, element: ifcopenshell.entity_instance) -> str | None:
+        """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""
+        whole = self.relations.whole(element)
+        return None if whole is None or whole.is_a("IfcSpatialStructureElement") else str(whole.GlobalId)
+
     def _site_status(
         self, spaces_ifc: Sequence[ifcopenshell.entity_instance], kept: set[str]
     ) -> tuple[tuple[str, SpaceStatus], ...]:
@@ -529,24 +555,10 @@ class _Reader:
         for element in spaces_ifc:
             if element.GlobalId not in kept:
                 continue
-            props = property_set(element, PSET_NAME)
+            props = property_set(element, PSET_NAME, self.relations)
             if props:
                 statuses.append((str(element.GlobalId), status_from_properties(props)))
         return tuple(sorted(statuses))
-
-
-def _is_external(door: ifcopenshell.entity_instance) -> bool | None:
-    """Pset_DoorCommon.IsExternal of the door (or its type), None when the file does not say."""
-    value = ifc_element.get_pset(door, "Pset_DoorCommon", "IsExternal")
-    return value if isinstance(value, bool) else None
-
-
-def _aggregate_id(element: ifcopenshell.entity_instance) -> str | None:
-    """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""
-    for rel in getattr(element, "Decomposes", None) or ():
-        whole = rel.RelatingObject
-        return None if whole is None or whole.is_a("IfcSpatialStructureElement") else str(whole.GlobalId)
-    return None
 
 
 def _unique(elements: Iterable[ifcopenshell.entity_instance]) -> list[ifcopenshell.entity_instance]:
