@@ -17,7 +17,11 @@ import numpy as np
 import shapely
 from shapely import STRtree
 
+from birs_core.bim.doors import BLOCKING_BAND
+from birs_core.bim.geometry import as_areal, interior_point, largest_polygon
 from birs_core.bim.model import BoundsMethod, Space, Wall
+
+DISTANCE_MARGIN = 1e-9  # far above the rounding of a distance to a union of walls, far below any clearance [m]
 
 
 class WallIndex:
@@ -39,6 +43,12 @@ class WallIndex:
             made[missing] = shapely.buffer(self.footprints[missing], distance)
         grown: np.ndarray = made[indices]
         return grown
+
+    def blocking(self, indices: np.ndarray, floor_z: float) -> np.ndarray:
+        """Which of walls ``indices`` stand in the robot's way on a floor at ``floor_z`` [m] (``doors.blocks_at``)."""
+        low, high = BLOCKING_BAND
+        mask: np.ndarray = (self.z_min[indices] < floor_z + high) & (self.z_max[indices] > floor_z + low)
+        return mask
 
 
 def walls_near(space: Space, walls: WallIndex, distance: float, min_overlap: float) -> list[str]:
@@ -72,3 +82,34 @@ def bounding_walls(
         if trusted:
             return tuple(trusted), BoundsMethod.BOUNDARIES
     return tuple(walls_near(space, walls, distance, min_overlap)), BoundsMethod.GEOMETRY
+
+
+def clear_center(
+    space: Space, walls: WallIndex, floors: set[float], clearance: float
+) -> tuple[float, float]:
+    """The space's centre, moved off any wall that stands inside its footprint.
+
+    Some exporters draw one space across a partition; the robot's waypoint must be floor,
+    so the centre is taken from the largest piece of footprint the walls leave free. A wall
+    counts when it blocks at the space's own floor or at one of ``floors`` (the storey's
+    elevation: the metric map cuts its band from it). The centre stays when it is at least
+    ``clearance`` [m] from those walls; the walls are united only when a wall comes nearer than
+    that (the distance to a union is the least distance to its parts, but for rounding).
+    """
+    near = walls.tree.query(space.footprint, predicate="intersects")
+    mask = np.zeros(len(near), dtype=bool)
+    for floor in floors:
+        mask |= walls.blocking(near, floor)
+    inside = walls.footprints[near[mask]]
+    if not len(inside):
+        return space.center
+    center = shapely.Point(space.center)
+    if float(shapely.distance(inside, center).min()) >= clearance + DISTANCE_MARGIN:
+        return space.center
+    blocked = shapely.union_all(list(inside))
+    if blocked.distance(center) >= clearance:
+        return space.center
+    free = as_areal(space.footprint.difference(blocked))
+    if free.is_empty:
+        return space.center
+    return interior_point(largest_polygon(free))

@@ -166,9 +166,13 @@ def locate_door(
     if door.overall_width and extent > 0:
         width = min(door.overall_width, extent)
     floor = door_floor_z(door)
+    cx, cy = float(center[0]), float(center[1])
+    # the walls whose envelope meets the circle of WALL_REACH's: its envelope is this box, bit for bit
+    # the tree tests envelopes: the circle of radius WALL_REACH's is this box, bit for bit
+    reach = shapely.box(cx - WALL_REACH, cy - WALL_REACH, cx + WALL_REACH, cy + WALL_REACH)
     near = [
         wall_records[i].footprint
-        for i in walls.query(Point(*center).buffer(WALL_REACH))
+        for i in walls.query(reach)
         if blocks_at(wall_records[i], floor)  # not the walls of the storey above or below
     ]
     if near:

@@ -20,10 +20,11 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 from shapely import STRtree
-from shapely.geometry import MultiPolygon, Point, Polygon
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim import malformed, placements, spf
-from birs_core.bim.bounds import WallIndex, bounding_walls
+from birs_core.bim.bounds import WallIndex, bounding_walls, clear_center
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
     is_external,
@@ -154,12 +155,15 @@ class _Reader:
         elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
         spaces = self._bound(spaces, walls, wall_ids, elevations)
         doors = self._doors(doors_ifc, openings, meshes, spaces, walls, door_ids)
-        walls_by_storey = {
-            storey: shapely.union_all([w.footprint for w in walls if blocks_at(w, floor)])
-            for storey, floor in _storey_floors(spaces).items()
-        }
+        floors_of = _storey_floors(spaces)
+
+        def walls_of(storey: str | None) -> BaseGeometry:  # only storeys with spaces side by side
+            if storey not in floors_of:
+                return Polygon()
+            return shapely.union_all([w.footprint for w in walls if blocks_at(w, floors_of[storey])])
+
         passages = find_passages(
-            spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
+            spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
         )
         verticals, notes = find_shafts(
             spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
@@ -461,14 +465,13 @@ class _Reader:
     ) -> tuple[Space, ...]:
         """Bounding walls of every space, and centres moved off walls inside the footprint."""
         index = WallIndex(walls)
-        tree = index.tree
         bounded = []
         for space in spaces:
             ids, method = bounding_walls(
                 space, index, named, self.options.wall_search_distance, self.options.wall_min_overlap
             )
             floors = {space.floor_z, elevations.get(space.storey, space.floor_z)}
-            center = _clear_center(space, walls, tree, floors)
+            center = clear_center(space, index, floors, CENTER_CLEARANCE)
             bounded.append(dataclasses.replace(space, walls=ids, bounds_method=method, center=center))
         return tuple(bounded)
 
@@ -597,32 +600,6 @@ def _storey_floors(spaces: Sequence[Space]) -> dict[str | None, float]:
     for space in spaces:
         floors[space.storey] = min(floors.get(space.storey, space.floor_z), space.floor_z)
     return floors
-
-
-def _clear_center(
-    space: Space, walls: Sequence[Wall], tree: STRtree, floors: set[float]
-) -> tuple[float, float]:
-    """The space's centre, moved off any wall that stands inside its footprint.
-
-    Some exporters draw one space across a partition; the robot's waypoint must be floor,
-    so the centre is taken from the largest piece of footprint the walls leave free. A wall
-    counts when it blocks at the space's own floor or at its storey's elevation (the metric
-    map cuts its band from the latter).
-    """
-    inside = [
-        walls[i].footprint
-        for i in tree.query(space.footprint, predicate="intersects")
-        if any(blocks_at(walls[i], floor) for floor in floors)
-    ]
-    if not inside:
-        return space.center
-    blocked = shapely.union_all(inside)
-    if blocked.distance(Point(space.center)) >= CENTER_CLEARANCE:
-        return space.center
-    free = as_areal(space.footprint.difference(blocked))
-    if free.is_empty:
-        return space.center
-    return interior_point(largest_polygon(free))
 
 
 def _meshes_of(
