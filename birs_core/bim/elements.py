@@ -102,18 +102,19 @@ def axis2placement(placement: ifcopenshell.entity_instance) -> npt.NDArray[np.fl
     ifcopenshell's to read, and to fail on.
     """
     ifc_class = placement.is_a()
+    # attributes by index (IfcPlacement.Location first, then Axis and RefDirection or RefDirection)
     if ifc_class == "IfcAxis2Placement3D":
-        axis, ref = placement.Axis, placement.RefDirection
-        z = axis.DirectionRatios if axis else (0.0, 0.0, 1.0)
-        x = ref.DirectionRatios if ref else (1.0, 0.0, 0.0)
-        origin = getattr(placement.Location, "Coordinates", None)
+        axis, ref = placement.get_argument(1), placement.get_argument(2)
+        z = axis.get_argument(0) if axis else (0.0, 0.0, 1.0)
+        x = ref.get_argument(0) if ref else (1.0, 0.0, 0.0)
+        origin = _point(placement.get_argument(0))
     elif ifc_class == "IfcAxis2Placement2D":
-        ref = placement.RefDirection
+        ref = placement.get_argument(1)
         z = (0.0, 0.0, 1.0)
-        x = (*ref.DirectionRatios, 0.0)[:3] if ref else (1.0, 0.0, 0.0)
-        location = getattr(placement.Location, "Coordinates", None)
+        x = (*ref.get_argument(0), 0.0)[:3] if ref else (1.0, 0.0, 0.0)
+        location = _point(placement.get_argument(0))
         origin = None if location is None else (*location, 0.0)
-        if ref is not None and len(ref.DirectionRatios) != 2:
+        if ref is not None and len(ref.get_argument(0)) != 2:
             origin = None
     else:
         origin = None
@@ -126,6 +127,14 @@ def axis2placement(placement: ifcopenshell.entity_instance) -> npt.NDArray[np.fl
         return ifc_placement.get_axis2placement(placement)
     rows = np.array(((*x, 0.0), (*y, 0.0), (*z, 0.0), (*origin, 1.0)), dtype=np.float64)
     return rows.T
+
+
+def _point(location: ifcopenshell.entity_instance | None) -> tuple[float, ...] | None:
+    """The coordinates of an IfcCartesianPoint; None for any other location."""
+    if location is None or location.is_a() != "IfcCartesianPoint":
+        return None
+    coordinates: tuple[float, ...] = location.get_argument(0)
+    return coordinates
 
 
 def _normalised(v: tuple[float, ...]) -> tuple[float, float, float]:

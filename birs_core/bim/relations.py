@@ -77,6 +77,10 @@ class Relations:
             self.read("IfcRelAssociatesMaterial", "RelatingMaterial", "RelatedObjects")
         )
         self._definitions: dict[int, list[Entity]] = {}
+        self._relating_definition = self._entity("IfcRelDefinesByProperties").attribute_index(
+            "RelatingPropertyDefinition"
+        )
+        self._name = self._entity("IfcRoot").attribute_index("Name")  # of every property set definition
         self._material_names: dict[int, tuple[str, ...]] = {}
 
     # -- classes ------------------------------------------------------------------------
@@ -251,8 +255,8 @@ class Relations:
             for rel in rels:
                 if not self.is_a(rel, "IfcRelDefinesByProperties"):
                     continue
-                definition = rel.RelatingPropertyDefinition
-                if _is(definition, "IfcPropertySetDefinitionSet"):
+                definition = rel.get_argument(self._relating_definition)
+                if _class_of(definition) == "IfcPropertySetDefinitionSet":
                     known.extend(definition.wrappedValue)
                 else:
                     known.append(definition)
@@ -268,7 +272,7 @@ class Relations:
         type_pset = None
         if element_type:
             type_pset = ifc_element.get_pset(element_type, name, prop, should_inherit=False)
-        pset = next((d for d in definitions if d.Name == name), None)
+        pset = next((d for d in definitions if d.get_argument(self._name) == name), None)
         if pset and psets_only and not self._is_property_set(pset):
             pset = None
         if (
@@ -303,8 +307,8 @@ class Relations:
         if element_type:
             qtos = ifc_element.get_psets(element_type, qtos_only=True, should_inherit=False)
         for definition in definitions:
-            if _is(definition, "IfcElementQuantity"):
-                qtos.setdefault(definition.Name, {}).update(ifc_element.get_property_definition(definition))
+            if self.is_a(definition, "IfcElementQuantity"):
+                qtos.setdefault(definition.get_argument(self._name), {}).update(ifc_element.get_property_definition(definition))
         return qtos
 
     def _holds_own_psets(self, element: Entity) -> bool:
