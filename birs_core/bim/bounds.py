@@ -31,6 +31,7 @@ class WallIndex:
         self.walls = walls
         self.footprints = np.array([w.footprint for w in walls], dtype=object)
         self.tree = tree if tree is not None else STRtree(self.footprints)
+        self.ids = np.array([w.global_id for w in walls], dtype=str)
         self.z_min = np.array([w.z_min for w in walls], dtype=np.float64)
         self.z_max = np.array([w.z_max for w in walls], dtype=np.float64)
         self._buffered: dict[float, np.ndarray] = {}
@@ -51,12 +52,24 @@ class WallIndex:
         return mask
 
 
-def walls_near(space: Space, walls: WallIndex, distance: float, min_overlap: float) -> list[str]:
-    """Walls on the space's floor within ``distance`` of its edge for at least ``min_overlap`` [m]."""
+def walls_near(
+    space: Space,
+    walls: WallIndex,
+    distance: float,
+    min_overlap: float,
+    among: frozenset[str] | None = None,
+) -> list[str]:
+    """Walls on the space's floor within ``distance`` of its edge for at least ``min_overlap`` [m].
+
+    ``among``: only these walls are candidates (the ones the space boundaries name); the others'
+    overlaps are not computed at all.
+    """
     edge = space.footprint.boundary
     near = np.sort(walls.tree.query(edge, predicate="dwithin", distance=distance))
     # not a wall of another floor, nor one hanging overhead
     near = near[(walls.z_max[near] >= space.floor_z + 0.1) & (walls.z_min[near] <= space.floor_z + 2.0)]
+    if among is not None:
+        near = near[np.isin(walls.ids[near], np.array(sorted(among), dtype=walls.ids.dtype))]
     if not len(near):
         return []
     overlap = shapely.length(shapely.intersection(edge, walls.buffered(near, distance)))
@@ -77,8 +90,7 @@ def bounding_walls(
     """
     named = boundary_elements.get(space.global_id, frozenset())
     if named:
-        near = set(walls_near(space, walls, 3 * distance, min_overlap / 3))
-        trusted = sorted(w for w in named if w in near)
+        trusted = sorted(set(walls_near(space, walls, 3 * distance, min_overlap / 3, among=named)))
         if trusted:
             return tuple(trusted), BoundsMethod.BOUNDARIES
     return tuple(walls_near(space, walls, distance, min_overlap)), BoundsMethod.GEOMETRY
