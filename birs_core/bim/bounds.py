@@ -21,7 +21,7 @@ from birs_core.bim.doors import BLOCKING_BAND
 from birs_core.bim.geometry import as_areal, interior_point, largest_polygon
 from birs_core.bim.model import BoundsMethod, Space, Wall
 
-DISTANCE_MARGIN = 1e-9  # far above the rounding of a distance to a union of walls, far below any clearance [m]
+DISTANCE_MARGIN = 1e-9  # above any rounding of a distance to a union of walls, below any clearance [m]
 
 
 class WallIndex:
@@ -96,9 +96,7 @@ def bounding_walls(
     return tuple(walls_near(space, walls, distance, min_overlap)), BoundsMethod.GEOMETRY
 
 
-def clear_center(
-    space: Space, walls: WallIndex, floors: set[float], clearance: float
-) -> tuple[float, float]:
+def clear_center(space: Space, walls: WallIndex, floors: set[float], clearance: float) -> tuple[float, float]:
     """The space's centre, moved off any wall that stands inside its footprint.
 
     Some exporters draw one space across a partition; the robot's waypoint must be floor,

@@ -26,6 +26,24 @@ def text(value: Any) -> str | None:
     return stripped or None
 
 
+_FORWARD, _INVERSE = 1, 2  # ifcopenshell's attribute categories (0: none, or a DERIVE of the schema)
+
+
+def attribute(entity: ifcopenshell.entity_instance, name: str) -> Any:
+    """``getattr(entity, name, None)`` for an attribute the schema states explicitly where it has it.
+
+    An IFC2X3 door has no OperationType: ``getattr`` then searches the schema's rules for a
+    derived attribute of that name, ~50 µs each time. ``name`` must be no DERIVE attribute of
+    any IFC schema (Dim, P, U, ...), which this would miss.
+    """
+    category = entity.get_attribute_category(name)
+    if category == _FORWARD:
+        return entity.get_argument(entity.get_argument_index(name))
+    if category == _INVERSE:
+        return getattr(entity, name)
+    return None
+
+
 def storey_of(element: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
     """The IfcBuildingStorey an element is contained in or aggregated under, if any."""
     current: ifcopenshell.entity_instance | None = element
@@ -152,15 +170,15 @@ def operation_type(element: ifcopenshell.entity_instance, relations: Relations) 
     IFC4 puts it on the IfcDoor itself; IFC2X3 only on the IfcDoorStyle; both may carry it on the
     type. Returns ``("NOTDEFINED", "none")`` when nobody says.
     """
-    own = text(getattr(element, "OperationType", None))
+    own = text(attribute(element, "OperationType"))
     if own and own not in {"NOTDEFINED", "USERDEFINED"}:
         return own, "element"
     element_type = relations.type_of(element)
     if element_type is not None:
-        typed = text(getattr(element_type, "OperationType", None))
+        typed = text(attribute(element_type, "OperationType"))
         if typed and typed not in {"NOTDEFINED", "USERDEFINED"}:
             return typed, "type"
-    user = text(getattr(element, "UserDefinedOperationType", None))
+    user = text(attribute(element, "UserDefinedOperationType"))
     return (own or user or "NOTDEFINED"), "none"
 
 

@@ -27,6 +27,7 @@ from birs_core.bim import malformed, placements, spf
 from birs_core.bim.bounds import WallIndex, bounding_walls, clear_center
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
+    attribute,
     is_external,
     operation_type,
     placement_matrix,
@@ -494,11 +495,11 @@ class _Reader:
             mesh = meshes.get(gid)
             opening = openings.get(gid)
             opening_mesh = meshes.get(opening.GlobalId) if opening is not None else None
-            width = getattr(element, "OverallWidth", None)
+            width = attribute(element, "OverallWidth")
             op, source = operation_type(element, self.relations)
             door_input = DoorInput(
                 global_id=gid,
-                name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
+                name=text(element.Name) or text(attribute(element, "Tag")) or gid,
                 storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
@@ -537,7 +538,7 @@ class _Reader:
                     global_id=str(element.GlobalId),
                     ifc_class=element.is_a(),
                     name=text(element.Name) or element.is_a(),
-                    predefined_type=text(getattr(element, "PredefinedType", None)),
+                    predefined_type=text(attribute(element, "PredefinedType")),
                     footprint=footprint,
                     z_range=z_range,
                     storeys=storeys,

@@ -30,9 +30,7 @@ def _lines(geometry: BaseGeometry) -> list[LineString]:
     return [line for g in getattr(geometry, "geoms", ()) for line in _lines(g)]
 
 
-def open_edge(
-    a: Space, b_grown: BaseGeometry, walls_grown: BaseGeometry | None
-) -> LineString | None:
+def open_edge(a: Space, b_grown: BaseGeometry, walls_grown: BaseGeometry | None) -> LineString | None:
     """The longest piece of ``a``'s edge that lies along ``b`` with no wall on it, if any.
 
     ``b_grown`` is ``b``'s footprint and ``walls_grown`` the walls of their storey (None: no

@@ -15,6 +15,7 @@ the helper is asked instead.
 
 from __future__ import annotations
 
+import copy
 from collections import defaultdict
 from collections.abc import Sequence
 from typing import Any
@@ -77,6 +78,7 @@ class Relations:
             self.read("IfcRelAssociatesMaterial", "RelatingMaterial", "RelatedObjects")
         )
         self._definitions: dict[int, list[Entity]] = {}
+        self._type_psets: dict[tuple[int, str, str | None], Any] = {}
         self._relating_definition = self._entity("IfcRelDefinesByProperties").attribute_index(
             "RelatingPropertyDefinition"
         )
@@ -269,9 +271,7 @@ class Relations:
         if definitions is None:
             return ifc_element.get_pset(element, name, prop, psets_only=psets_only)
         element_type = self.type_of(element)
-        type_pset = None
-        if element_type:
-            type_pset = ifc_element.get_pset(element_type, name, prop, should_inherit=False)
+        type_pset = self._type_pset(element_type, name, prop) if element_type else None
         pset = next((d for d in definitions if d.get_argument(self._name) == name), None)
         if pset and psets_only and not self._is_property_set(pset):
             pset = None
@@ -296,6 +296,17 @@ class Relations:
             return type_pset
         return value
 
+    def _type_pset(self, element_type: Entity, name: str, prop: str | None) -> Any:
+        """``get_pset(element_type, name, prop, should_inherit=False)``, read once per type.
+
+        The doors of one type share it; each caller gets its own copy of a dict or list.
+        """
+        key = (element_type.id(), name, prop)
+        if key not in self._type_psets:
+            self._type_psets[key] = ifc_element.get_pset(element_type, name, prop, should_inherit=False)
+        found = self._type_psets[key]
+        return copy.copy(found) if isinstance(found, dict | list) else found  # get_pset updates the dict
+
     def quantity_sets(self, element: Entity) -> dict[str, dict[str, Any]]:
         """``ifcopenshell.util.element.get_psets(element, qtos_only=True)``."""
         definitions = None if self._holds_own_psets(element) else self.definitions(element)
@@ -308,7 +319,9 @@ class Relations:
             qtos = ifc_element.get_psets(element_type, qtos_only=True, should_inherit=False)
         for definition in definitions:
             if self.is_a(definition, "IfcElementQuantity"):
-                qtos.setdefault(definition.get_argument(self._name), {}).update(ifc_element.get_property_definition(definition))
+                qtos.setdefault(definition.get_argument(self._name), {}).update(
+                    ifc_element.get_property_definition(definition)
+                )
         return qtos
 
     def _holds_own_psets(self, element: Entity) -> bool:
