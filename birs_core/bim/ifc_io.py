@@ -422,22 +422,23 @@ class _Reader:
         """
         walls: dict[str, set[str]] = defaultdict(set)
         doors: dict[str, set[str]] = defaultdict(set)
-        spaces: dict[int, str | None] = {}
+        spaces: dict[int, str | None] = {}  # space → its GlobalId, None when it is no IfcSpace
         bounds: dict[int, tuple[bool, tuple[str, ...]]] = {}  # element → (is a door, ids it stands for)
-        for space, element in self.relations.read("IfcRelSpaceBoundary", "RelatingSpace", "RelatedBuildingElement"):
-            space_gid = spaces.get(space.id(), "")
-            if space_gid == "":
-                space_gid = spaces[space.id()] = (
-                    str(space.GlobalId) if self.relations.is_a(space, "IfcSpace") else None
-                )
+        boundaries = self.relations.read("IfcRelSpaceBoundary", "RelatingSpace", "RelatedBuildingElement")
+        for space, (element,) in boundaries:
+            if space.id() not in spaces:
+                spaces[space.id()] = str(space.GlobalId) if self.relations.is_a(space, "IfcSpace") else None
+            space_gid = spaces[space.id()]
             if space_gid is None:
                 continue
-            bound = bounds.get(element[0].id())
-            if bound is None:
-                bound = bounds[element[0].id()] = self._bounds_for(element[0])
-            is_door, ids = bound
+            if element.id() not in bounds:
+                bounds[element.id()] = self._bounds_for(element)
+            is_door, ids = bounds[element.id()]
             for gid in ids:
-                (doors[gid] if is_door else walls[space_gid]).add(space_gid if is_door else gid)
+                if is_door:
+                    doors[gid].add(space_gid)
+                else:
+                    walls[space_gid].add(gid)
         return ({k: frozenset(v) for k, v in walls.items()}, {k: frozenset(v) for k, v in doors.items()})
 
     def _bounds_for(self, element: ifcopenshell.entity_instance) -> tuple[bool, tuple[str, ...]]:
