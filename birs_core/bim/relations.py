@@ -398,7 +398,11 @@ def _by_related(read: Sequence[tuple[Entity, tuple[Entity, ...]]]) -> dict[int, 
 
 
 def _members(material: Entity) -> list[Entity | None]:
-    """``get_materials``' list for a material or set (``should_skip_usage`` already applied)."""
+    """``get_materials``' list for a material or set (``should_skip_usage`` already applied).
+
+    A single layer, profile or constituent (IfcMaterialSelect allows them; ``get_materials``
+    fails on them with an AssertionError) stands for its material.
+    """
     if _is(material, "IfcMaterial"):
         return [material]
     if _is(material, "IfcMaterialLayerSet"):
@@ -409,4 +413,10 @@ def _members(material: Entity) -> list[Entity | None]:
         return [constituent.Material for constituent in material.MaterialConstituents]
     if _is(material, "IfcMaterialList"):
         return list(material.Materials)
-    raise AssertionError(f"Unexpected material type: {_class_of(material)}")
+    if (
+        _is(material, "IfcMaterialLayer")
+        or _is(material, "IfcMaterialProfile")
+        or _is(material, "IfcMaterialConstituent")
+    ):
+        return [material.Material]
+    return []  # no other class is an IfcMaterialSelect

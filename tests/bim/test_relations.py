@@ -7,6 +7,7 @@ answer depends on the order of an inverse attribute and the helper is asked inst
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import ifcopenshell
@@ -18,6 +19,7 @@ import numpy as np
 import pytest
 
 from birs_core.bim.elements import axis2placement, placement_matrix, storey_id, text
+from birs_core.bim.ifc_io import read_building
 from birs_core.bim.relations import Relations
 from birs_core.bim.site_pset import PSET_NAME
 from tests.bim.tiny_ifc import tiny_model
@@ -211,3 +213,22 @@ def test_a_degenerate_placement_is_ifcopenshells_to_read() -> None:
         theirs = ifc_placement.get_axis2placement(parallel)
         ours = axis2placement(parallel)
     assert np.array_equal(ours, theirs, equal_nan=True)
+
+
+@pytest.mark.parametrize("version", ["IFC4", "IFC2X3"])
+def test_a_wall_of_a_single_material_layer_is_read_with_that_material(
+    version: str, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """IfcMaterialSelect allows one IfcMaterialLayer; ifcopenshell's get_materials asserts on it."""
+    monkeypatch.setattr(ifcopenshell.api.owner.settings, "get_user", _owner)
+    monkeypatch.setattr(ifcopenshell.api.owner.settings, "get_application", _application)
+    ifc = tiny_model(version)
+    wall = ifc.by_type("IfcWall")[0]
+    concrete = ifcopenshell.api.run("material.add_material", ifc, name="Beton")
+    layer = ifc.createIfcMaterialLayer(concrete, 0.2, None)
+    ifc.createIfcRelAssociatesMaterial(ifcopenshell.guid.new(), None, None, None, [wall], layer)
+    assert Relations(ifc).material_names(wall) == ("Beton",)
+    path = tmp_path / "layer.ifc"
+    ifc.write(str(path))
+    walls = read_building(path).walls
+    assert [w.materials for w in walls if w.global_id == wall.GlobalId] == [("Beton",)]
