@@ -19,7 +19,6 @@ import ifcopenshell.util.unit as ifc_unit
 import numpy as np
 import numpy.typing as npt
 import shapely
-from shapely import STRtree
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 
@@ -154,8 +153,9 @@ class _Reader:
             )
         wall_ids, door_ids = self._boundaries()
         elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
-        spaces = self._bound(spaces, walls, wall_ids, elevations)
-        doors = self._doors(doors_ifc, openings, meshes, spaces, walls, door_ids)
+        wall_index = WallIndex(walls)  # one search tree of the walls for bounds and doors
+        spaces = self._bound(spaces, wall_index, wall_ids, elevations)
+        doors = self._doors(doors_ifc, openings, meshes, spaces, wall_index, door_ids)
         floors_of = _storey_floors(spaces)
 
         def walls_of(storey: str | None) -> BaseGeometry:  # only storeys with spaces side by side
@@ -461,12 +461,11 @@ class _Reader:
     def _bound(
         self,
         spaces: tuple[Space, ...],
-        walls: tuple[Wall, ...],
+        index: WallIndex,
         named: dict[str, frozenset[str]],
         elevations: dict[str | None, float],
     ) -> tuple[Space, ...]:
         """Bounding walls of every space, and centres moved off walls inside the footprint."""
-        index = WallIndex(walls)
         bounded = []
         for space in spaces:
             ids, method = bounding_walls(
@@ -483,11 +482,11 @@ class _Reader:
         openings: dict[str, ifcopenshell.entity_instance | None],
         meshes: dict[str, Mesh],
         spaces: tuple[Space, ...],
-        walls: tuple[Wall, ...],
+        wall_index: WallIndex,
         hints: dict[str, frozenset[str]],
     ) -> tuple[Door, ...]:
         index = SpaceIndex.build(spaces)
-        tree = STRtree([w.footprint for w in walls])
+        tree, walls = wall_index.tree, wall_index.walls
         doors: list[Door] = []
         inputs: list[DoorInput] = []
         placements_known: dict[int, npt.NDArray[np.float64]] = {}
