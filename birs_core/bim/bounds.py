@@ -21,7 +21,7 @@ from birs_core.bim.doors import BLOCKING_BAND
 from birs_core.bim.geometry import as_areal, interior_point, largest_polygon
 from birs_core.bim.model import BoundsMethod, Space, Wall
 
-DISTANCE_MARGIN = 1e-9  # above any rounding of a distance to a union of walls, below any clearance [m]
+DISTANCE_MARGIN = 1e-6  # above the rounding of a distance to a union of walls, even 1e6 m from the origin [m]
 
 
 class WallIndex:
@@ -103,8 +103,9 @@ def clear_center(space: Space, walls: WallIndex, floors: set[float], clearance: 
     so the centre is taken from the largest piece of footprint the walls leave free. A wall
     counts when it blocks at the space's own floor or at one of ``floors`` (the storey's
     elevation: the metric map cuts its band from it). The centre stays when it is at least
-    ``clearance`` [m] from those walls; the walls are united only when a wall comes nearer than
-    that (the distance to a union is the least distance to its parts, but for rounding).
+    ``clearance`` [m] from those walls; the walls are united (and the union tested as before) only
+    when a wall comes within ``clearance + DISTANCE_MARGIN``: the distance to a union is the least
+    distance to its parts, but for a rounding far below the margin.
     """
     near = walls.tree.query(space.footprint, predicate="intersects")
     mask = np.zeros(len(near), dtype=bool)
