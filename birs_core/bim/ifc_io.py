@@ -14,20 +14,20 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import ifcopenshell
-import ifcopenshell.util.element as ifc_element
 import ifcopenshell.util.placement as ifc_placement
 import ifcopenshell.util.unit as ifc_unit
 import numpy as np
 import numpy.typing as npt
 import shapely
-from shapely import STRtree
-from shapely.geometry import MultiPolygon, Point, Polygon
+from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim import malformed, placements, spf
-from birs_core.bim.bounds import WallIndex, bounding_walls
+from birs_core.bim.bounds import WallIndex, bounding_walls, clear_center
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
-    material_names,
+    attribute,
+    is_external,
     operation_type,
     placement_matrix,
     property_set,
@@ -50,6 +50,7 @@ from birs_core.bim.model import (
 )
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
+from birs_core.bim.relations import Relations
 from birs_core.bim.shapes import Mesh, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
 from birs_core.bim.vertical import find_shafts, vertical_connection
@@ -98,13 +99,13 @@ class _Reader:
         self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
-        self._storeys_of = storey_index(ifc)
-        self._type_materials: dict[int, tuple[str, ...]] = {}
+        self.relations = Relations(ifc)  # types, materials, parts, property sets: read once
+        self._storeys_of = storey_index(ifc, self.relations)
         self._glass_names: dict[str, bool] = {}
 
     def materials(self, element: ifcopenshell.entity_instance) -> tuple[str, ...]:
-        """``elements.material_names``, each element type's names read once."""
-        return material_names(element, self._type_materials)
+        """Names of the element's materials, then its type's (``Relations.material_names``)."""
+        return self.relations.material_names(element)
 
     def is_glass(self, material: str) -> bool:
         """``ExtractOptions.is_glass_material``, each material name matched once."""
@@ -152,14 +153,18 @@ class _Reader:
             )
         wall_ids, door_ids = self._boundaries()
         elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
-        spaces = self._bound(spaces, walls, wall_ids, elevations)
-        doors = self._doors(doors_ifc, openings, meshes, spaces, walls, door_ids)
-        walls_by_storey = {
-            storey: shapely.union_all([w.footprint for w in walls if blocks_at(w, floor)])
-            for storey, floor in _storey_floors(spaces).items()
-        }
+        wall_index = WallIndex(walls)  # one search tree of the walls for bounds and doors
+        spaces = self._bound(spaces, wall_index, wall_ids, elevations)
+        doors = self._doors(doors_ifc, openings, meshes, spaces, wall_index, door_ids)
+        floors_of = _storey_floors(spaces)
+
+        def walls_of(storey: str | None) -> BaseGeometry:  # only storeys with spaces side by side
+            if storey not in floors_of:
+                return Polygon()
+            return shapely.union_all([w.footprint for w in walls if blocks_at(w, floors_of[storey])])
+
         passages = find_passages(
-            spaces, walls_by_storey, self.options.passage_min_width, self.options.adjacency_tolerance
+            spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
         )
         verticals, notes = find_shafts(
             spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
@@ -197,13 +202,10 @@ class _Reader:
         return self.path.stem
 
     def _parts(self, element: ifcopenshell.entity_instance) -> Sequence[ifcopenshell.entity_instance]:
-        return [p for p in ifc_element.get_decomposition(element) if p.GlobalId != element.GlobalId]
+        return [p for p in self.relations.decomposition(element) if p.GlobalId != element.GlobalId]
 
     def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
-        for rel in getattr(door, "FillsVoids", None) or ():
-            opening: ifcopenshell.entity_instance = rel.RelatingOpeningElement
-            return opening
-        return None
+        return self.relations.opening_filled(door)
 
     def _hosted_glass(
         self, walls_ifc: Sequence[ifcopenshell.entity_instance], curtains: bool
@@ -215,6 +217,8 @@ class _Reader:
         """
         found: list[Hosted] = []
         for host in _unique(walls_ifc):
+            if not self.relations.has_openings(host):
+                continue
             for rel in getattr(host, "HasOpenings", None) or ():
                 opening = rel.RelatedOpeningElement
                 fillings = [f.RelatedBuildingElement for f in getattr(opening, "HasFillings", None) or ()]
@@ -292,7 +296,7 @@ class _Reader:
         chosen = []
         for cls in VERTICAL_CLASSES:
             for element in self.ifc.by_type(cls):
-                parent = ifc_element.get_aggregate(element)
+                parent = self.relations.aggregate(element)
                 if cls.endswith("Flight") and parent is not None and parent.is_a() in {"IfcStair", "IfcRamp"}:
                     continue
                 chosen.append(element)
@@ -382,7 +386,7 @@ class _Reader:
             footprint = clean_polygon(largest_polygon(whole))
             if footprint.area < 0.95 * whole.area:
                 self.warn(f"space {gid} ({label}): footprint in several pieces; kept the largest")
-            stored = quantity(element, STORED_AREA_NAMES)
+            stored = quantity(element, STORED_AREA_NAMES, self.relations)
             stored_m2 = None if stored is None else stored[1] * self.area_scale
             area = float(footprint.area)
             if stored_m2 is not None and abs(area - stored_m2) > self.options.area_tolerance * stored_m2:
@@ -410,44 +414,65 @@ class _Reader:
         return tuple(spaces)
 
     def _boundaries(self) -> tuple[dict[str, frozenset[str]], dict[str, frozenset[str]]]:
-        """Space → bounding wall ids, and door → space ids, from IfcRelSpaceBoundary."""
+        """Space → bounding wall ids, and door → space ids, from IfcRelSpaceBoundary.
+
+        What an element bounds for (a door, the door in an opening, a wall, a curtain wall by
+        its part) is decided once per element: a wall bounds several spaces, often in several
+        boundary relations each.
+        """
         walls: dict[str, set[str]] = defaultdict(set)
         doors: dict[str, set[str]] = defaultdict(set)
-        for rel in self.ifc.by_type("IfcRelSpaceBoundary"):
-            space, element = rel.RelatingSpace, rel.RelatedBuildingElement
-            if space is None or element is None or not space.is_a("IfcSpace"):
+        spaces: dict[int, str | None] = {}  # space → its GlobalId, None when it is no IfcSpace
+        bounds: dict[int, tuple[bool, tuple[str, ...]]] = {}  # element → (is a door, ids it stands for)
+        boundaries = self.relations.read("IfcRelSpaceBoundary", "RelatingSpace", "RelatedBuildingElement")
+        for space, (element,) in boundaries:
+            if space.id() not in spaces:
+                spaces[space.id()] = str(space.GlobalId) if self.relations.is_a(space, "IfcSpace") else None
+            space_gid = spaces[space.id()]
+            if space_gid is None:
                 continue
-            if element.is_a("IfcDoor"):
-                doors[element.GlobalId].add(space.GlobalId)
-            elif element.is_a("IfcOpeningElement"):
-                for fill in getattr(element, "HasFillings", None) or ():
-                    if fill.RelatedBuildingElement.is_a("IfcDoor"):
-                        doors[fill.RelatedBuildingElement.GlobalId].add(space.GlobalId)
-            elif element.is_a() in CURTAIN_WALL_PARTS:
-                parent = ifc_element.get_aggregate(element)
-                if parent is not None and parent.is_a("IfcCurtainWall"):
-                    walls[space.GlobalId].add(parent.GlobalId)
-            elif element.is_a("IfcWall") or element.is_a("IfcCurtainWall") or element.is_a("IfcColumn"):
-                walls[space.GlobalId].add(element.GlobalId)
+            if element.id() not in bounds:
+                bounds[element.id()] = self._bounds_for(element)
+            is_door, ids = bounds[element.id()]
+            for gid in ids:
+                if is_door:
+                    doors[gid].add(space_gid)
+                else:
+                    walls[space_gid].add(gid)
         return ({k: frozenset(v) for k, v in walls.items()}, {k: frozenset(v) for k, v in doors.items()})
+
+    def _bounds_for(self, element: ifcopenshell.entity_instance) -> tuple[bool, tuple[str, ...]]:
+        """Whether a boundary's element stands for doors, and the GlobalIds of the doors or walls it does."""
+        is_a = self.relations.is_a
+        if is_a(element, "IfcDoor"):
+            return True, (str(element.GlobalId),)
+        if is_a(element, "IfcOpeningElement"):
+            fillings = [f.RelatedBuildingElement for f in getattr(element, "HasFillings", None) or ()]
+            return True, tuple(str(f.GlobalId) for f in fillings if is_a(f, "IfcDoor"))
+        if element.is_a() in CURTAIN_WALL_PARTS:
+            parent = self.relations.aggregate(element)
+            if parent is not None and is_a(parent, "IfcCurtainWall"):
+                return False, (str(parent.GlobalId),)
+            return False, ()
+        if is_a(element, "IfcWall") or is_a(element, "IfcCurtainWall") or is_a(element, "IfcColumn"):
+            return False, (str(element.GlobalId),)
+        return False, ()
 
     def _bound(
         self,
         spaces: tuple[Space, ...],
-        walls: tuple[Wall, ...],
+        index: WallIndex,
         named: dict[str, frozenset[str]],
         elevations: dict[str | None, float],
     ) -> tuple[Space, ...]:
         """Bounding walls of every space, and centres moved off walls inside the footprint."""
-        index = WallIndex(walls)
-        tree = index.tree
         bounded = []
         for space in spaces:
             ids, method = bounding_walls(
                 space, index, named, self.options.wall_search_distance, self.options.wall_min_overlap
             )
             floors = {space.floor_z, elevations.get(space.storey, space.floor_z)}
-            center = _clear_center(space, walls, tree, floors)
+            center = clear_center(space, index, floors, CENTER_CLEARANCE)
             bounded.append(dataclasses.replace(space, walls=ids, bounds_method=method, center=center))
         return tuple(bounded)
 
@@ -457,11 +482,11 @@ class _Reader:
         openings: dict[str, ifcopenshell.entity_instance | None],
         meshes: dict[str, Mesh],
         spaces: tuple[Space, ...],
-        walls: tuple[Wall, ...],
+        wall_index: WallIndex,
         hints: dict[str, frozenset[str]],
     ) -> tuple[Door, ...]:
         index = SpaceIndex.build(spaces)
-        tree = STRtree([w.footprint for w in walls])
+        tree, walls = wall_index.tree, wall_index.walls
         doors: list[Door] = []
         inputs: list[DoorInput] = []
         placements_known: dict[int, npt.NDArray[np.float64]] = {}
@@ -470,11 +495,11 @@ class _Reader:
             mesh = meshes.get(gid)
             opening = openings.get(gid)
             opening_mesh = meshes.get(opening.GlobalId) if opening is not None else None
-            width = getattr(element, "OverallWidth", None)
-            op, source = operation_type(element)
+            width = attribute(element, "OverallWidth")
+            op, source = operation_type(element, self.relations)
             door_input = DoorInput(
                 global_id=gid,
-                name=text(element.Name) or text(getattr(element, "Tag", None)) or gid,
+                name=text(element.Name) or text(attribute(element, "Tag")) or gid,
                 storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
@@ -483,8 +508,8 @@ class _Reader:
                 operation_type=op,
                 operation_source=source,
                 boundary_spaces=hints.get(gid, frozenset()),
-                is_external=_is_external(element),
-                part_of=_aggregate_id(element),
+                is_external=is_external(element, self.relations),
+                part_of=self._aggregate_id(element),
             )
             door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
@@ -513,7 +538,7 @@ class _Reader:
                     global_id=str(element.GlobalId),
                     ifc_class=element.is_a(),
                     name=text(element.Name) or element.is_a(),
-                    predefined_type=text(getattr(element, "PredefinedType", None)),
+                    predefined_type=text(attribute(element, "PredefinedType")),
                     footprint=footprint,
                     z_range=z_range,
                     storeys=storeys,
@@ -522,6 +547,11 @@ class _Reader:
             )
         return tuple(found)
 
+    def _aggregate_id(self, element: ifcopenshell.entity_instance) -> str | None:
+        """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""
+        whole = self.relations.whole(element)
+        return None if whole is None or whole.is_a("IfcSpatialStructureElement") else str(whole.GlobalId)
+
     def _site_status(
         self, spaces_ifc: Sequence[ifcopenshell.entity_instance], kept: set[str]
     ) -> tuple[tuple[str, SpaceStatus], ...]:
@@ -529,24 +559,10 @@ class _Reader:
         for element in spaces_ifc:
             if element.GlobalId not in kept:
                 continue
-            props = property_set(element, PSET_NAME)
+            props = property_set(element, PSET_NAME, self.relations)
             if props:
                 statuses.append((str(element.GlobalId), status_from_properties(props)))
         return tuple(sorted(statuses))
-
-
-def _is_external(door: ifcopenshell.entity_instance) -> bool | None:
-    """Pset_DoorCommon.IsExternal of the door (or its type), None when the file does not say."""
-    value = ifc_element.get_pset(door, "Pset_DoorCommon", "IsExternal")
-    return value if isinstance(value, bool) else None
-
-
-def _aggregate_id(element: ifcopenshell.entity_instance) -> str | None:
-    """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""
-    for rel in getattr(element, "Decomposes", None) or ():
-        whole = rel.RelatingObject
-        return None if whole is None or whole.is_a("IfcSpatialStructureElement") else str(whole.GlobalId)
-    return None
 
 
 def _unique(elements: Iterable[ifcopenshell.entity_instance]) -> list[ifcopenshell.entity_instance]:
@@ -585,32 +601,6 @@ def _storey_floors(spaces: Sequence[Space]) -> dict[str | None, float]:
     for space in spaces:
         floors[space.storey] = min(floors.get(space.storey, space.floor_z), space.floor_z)
     return floors
-
-
-def _clear_center(
-    space: Space, walls: Sequence[Wall], tree: STRtree, floors: set[float]
-) -> tuple[float, float]:
-    """The space's centre, moved off any wall that stands inside its footprint.
-
-    Some exporters draw one space across a partition; the robot's waypoint must be floor,
-    so the centre is taken from the largest piece of footprint the walls leave free. A wall
-    counts when it blocks at the space's own floor or at its storey's elevation (the metric
-    map cuts its band from the latter).
-    """
-    inside = [
-        walls[i].footprint
-        for i in tree.query(space.footprint, predicate="intersects")
-        if any(blocks_at(walls[i], floor) for floor in floors)
-    ]
-    if not inside:
-        return space.center
-    blocked = shapely.union_all(inside)
-    if blocked.distance(Point(space.center)) >= CENTER_CLEARANCE:
-        return space.center
-    free = as_areal(space.footprint.difference(blocked))
-    if free.is_empty:
-        return space.center
-    return interior_point(largest_polygon(free))
 
 
 def _meshes_of(
