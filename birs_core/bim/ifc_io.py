@@ -202,7 +202,11 @@ class _Reader:
         return self.path.stem
 
     def _parts(self, element: ifcopenshell.entity_instance) -> Sequence[ifcopenshell.entity_instance]:
-        return [p for p in self.relations.decomposition(element) if p.GlobalId != element.GlobalId]
+        """The element's parts in the order of the file: the decomposition is a set, whose order
+        follows ifcopenshell's instance counter and so what the process read before; unsorted, a
+        curtain wall's materials and footprint came out in an order that changed from run to run."""
+        parts = (p for p in self.relations.decomposition(element) if p.GlobalId != element.GlobalId)
+        return sorted(parts, key=lambda p: p.id())
 
     def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
         return self.relations.opening_filled(door)
