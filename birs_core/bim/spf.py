@@ -12,7 +12,10 @@ reader. Every failure is therefore caught here, before the model is used, as one
   sections): a file without it is truncated or incomplete;
 - the parser must report no error (an entity its schema lacks, a reference to an entity the file
   does not define) and no entity with the wrong number of attributes for the declared schema;
-- every attribute value must have the type the schema declares (:mod:`birs_core.bim.typecheck`).
+- every attribute value must have the type the schema declares (:mod:`birs_core.bim.typecheck`);
+  the text screen of that check runs in a thread while ifcopenshell parses
+  (:mod:`birs_core.bim.early_screen`), and the thread has ended whenever :func:`open_spf` returns
+  or raises.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from pathlib import Path
 
 import ifcopenshell
 
+from birs_core.bim.early_screen import EarlyScreen
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.typecheck import check_types
 from birs_core.excerpt import shorten
@@ -62,7 +66,13 @@ def open_spf(path: Path) -> ifcopenshell.file:
         raise IfcImportError(f"{path}: not an IFC file (an IFC-SPF file starts with ISO-10303-21)")
     _check_declared_schema(path, head)
     _check_complete(path, tail, size)
-    ifc = _parse(path, bom)
+    declared = _DECLARED.search(head)
+    screen = EarlyScreen.start(path, None if declared is None else declared.group(1).decode("ascii", "replace"))
+    try:
+        ifc = _parse(path, bom, screen)
+    finally:
+        if screen is not None:
+            screen.close()
     schema = str(ifc.schema).upper()
     if not any(schema.startswith(s) for s in SUPPORTED_SCHEMAS):
         raise IfcImportError(
@@ -92,8 +102,11 @@ def _check_complete(path: Path, tail: bytes, size: int) -> None:
         )
 
 
-def _parse(path: Path, bom: bool) -> ifcopenshell.file:
-    """Parse with ifcopenshell and turn what its log reports into an error."""
+def _parse(path: Path, bom: bool, screen: EarlyScreen | None) -> ifcopenshell.file:
+    """Parse with ifcopenshell and turn what its log reports into an error, then check the types.
+
+    ``screen``: the type check's screen of the file's text, running beside the parse.
+    """
     ifcopenshell.get_log()  # drop earlier messages: the log is one per process
     ifcopenshell.ifcopenshell_wrapper.set_log_format_json()
     try:
@@ -114,7 +127,10 @@ def _parse(path: Path, bom: bool) -> ifcopenshell.file:
     if problems:
         raise IfcImportError(f"{path}: {_describe(problems, str(ifc.schema))}")
     # a value of the wrong type crashes ifcopenshell's geometry or BIRS's reader
-    check_types(ifc, path, _bytes(path))
+    if screen is not None:
+        check_types(ifc, path, early=screen)
+    else:
+        check_types(ifc, path, _bytes(path))
     return ifc
 
 

@@ -14,7 +14,9 @@ exactly one DATA section, statements it cannot count) returns ``None``: check ev
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import threading
 from collections.abc import Iterator
 from typing import Any
 
@@ -23,7 +25,7 @@ import numpy as np
 
 from birs_core.bim.schema_rules import Rule, rules_of
 
-__all__ = ["suspects"]
+__all__ = ["TextVerdict", "confirmed", "screen_text", "suspects"]
 
 MAX_DIGITS = 19  # an instance name longer than this is a suspect (int64)
 _WHITESPACE = b" \t\r\n"
@@ -32,31 +34,72 @@ _CATEGORY = np.zeros(256, dtype=np.uint8)
 """What matters about each byte: structure (``'(),#=/``) or whitespace."""
 _CATEGORY[np.frombuffer(b"'(),#=/", dtype=np.uint8)] = _STRUCTURE
 _CATEGORY[np.frombuffer(_WHITESPACE, dtype=np.uint8)] = _SPACE
+_STRUCTURE_BYTES = bytes(c if c in b"'(),#=/" else 0 for c in range(256))
+"""``bytes.translate`` table keeping the structural characters and zeroing the rest (one C pass)."""
+_NAME_CHAR = np.zeros(256, dtype=bool)
+"""Which bytes may be part of a name: ASCII letters, digits and ``_``."""
+_NAME_CHAR[np.frombuffer(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_", dtype=np.uint8)] = True
 # token kinds, by the first character of a value
 REF, STRING, NUMBER, TRUE_FALSE, UNKNOWN, ENUM, NULL, OPEN, EMPTY, TYPED, OTHER = range(11)
+_KIND_OF_FIRST = np.full(256, OTHER, dtype=np.int64)
+"""The kind of a value by its first character; a ``.`` (boolean, logical or enumeration) is looked at further."""
+_KIND_OF_FIRST[_NAME_CHAR] = TYPED
+for _chars, _kind in ((b"#", REF), (b"'", STRING), (b"$*", NULL), (b"(", OPEN), (b")", EMPTY), (b"0123456789-+", NUMBER)):
+    _KIND_OF_FIRST[np.frombuffer(_chars, dtype=np.uint8)] = _kind
 
 
 def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     """Ids of the instances whose values the screen cannot pass, or ``None`` to check every instance."""
-    whole = np.frombuffer(data, dtype=np.uint8)
-    quotes = np.flatnonzero(whole == ord("'"))
-    section = _section(data, quotes)
-    if section is None:
+    return confirmed(screen_text(data, str(ifc.schema_identifier)), ifc)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class TextVerdict:
+    """What a file's text alone says: the ids its statements define and the suspects among them.
+
+    It holds only once the statements are known to be the instances ifcopenshell parsed
+    (:func:`confirmed`): the screen needs nothing else of the parsed file, so it can run while
+    ifcopenshell parses (:mod:`birs_core.bim.early_screen`).
+    """
+
+    schema: str  # the schema the values were judged by
+    ids: np.ndarray  # (n,) int64, ascending: the instance names the DATA section defines
+    found: tuple[int, ...]  # the ids of the suspects, in the order of the statements
+
+
+def confirmed(verdict: TextVerdict | None, ifc: ifcopenshell.file) -> list[int] | None:
+    """``verdict``'s suspects when its statements are the instances of ``ifc``, else ``None``."""
+    if verdict is None or verdict.schema != str(ifc.schema_identifier):
+        return None
+    if not np.array_equal(verdict.ids, _ascending(np.array(ifc.entity_names(), dtype=np.int64))):
+        return None  # the statements read here are not the instances ifcopenshell parsed
+    return list(verdict.found)
+
+
+def screen_text(data: bytes, schema: str, stop: threading.Event | None = None) -> TextVerdict | None:
+    """The screen's verdict on the DATA section of ``data`` against ``schema``, from the bytes alone.
+
+    ``None`` when the text cannot be followed (check every instance), or when ``stop`` is set
+    (the caller no longer wants the verdict; checked between stages).
+    """
+    section = _section(data)
+    if section is None or _stopped(stop):
         return None
     start, end = section
+    whole = np.frombuffer(data, dtype=np.uint8)
     text = whole[start:end]
-    body = data[start:end]
     # the characters that structure the text, outside strings, and the nesting depth after each
-    category = _CATEGORY[text]
-    where = np.flatnonzero(category == _STRUCTURE)
-    chars = text[where]
+    structure = np.frombuffer(data.translate(_STRUCTURE_BYTES), dtype=np.uint8)[start:end]
+    where = np.flatnonzero(structure.view(bool))
+    chars = structure[where]
     quote = chars == ord("'")
-    keep = ~((np.cumsum(quote, dtype=np.uint8) & 1).astype(bool) | quote)  # parity; '' toggles twice
+    keep = ~(np.logical_xor.accumulate(quote) | quote)  # odd parity: inside a string; '' toggles twice
     where, chars = where[keep], chars[keep]
     slash = where[chars == ord("/")]
     if np.any(text[np.minimum(slash + 1, len(text) - 1)] == ord("*")):
         return None  # a comment among the instances
     opens = chars == ord("(")
+    comma = chars == ord(",")
     depth = np.cumsum(opens.view(np.int8) - (chars == ord(")")).view(np.int8), dtype=np.int32)
     top = depth == 0
     head = (chars == ord("#")) & top
@@ -69,44 +112,43 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     if len(heads) and np.any(firsts[:-1] > heads[1:]):
         return None
     ids, id_ok = _numbers(text, heads + 1)
+    if not id_ok.all() or (len(ids) and ids.min() < 0):  # < 0: more than int64 holds, no instance's
+        return None
     order = np.arange(len(ids)) if np.all(ids[1:] > ids[:-1]) else np.argsort(ids, kind="stable")
     known_ids = ids[order]
-    if not id_ok.all() or not np.array_equal(
-        known_ids, _ascending(np.array(ifc.entity_names(), dtype=np.int64))
-    ):
-        return None  # the statements read here are not the instances ifcopenshell parsed
-    schema = str(ifc.schema_identifier)
+    if _stopped(stop):
+        return None
     index = _entity_index(schema)
-    kinds = _name_indices(
-        [body[e:f] for e, f in zip((equals + 1).tolist(), firsts.tolist(), strict=True)], index
-    )
-    kinds[kinds >= 0] = np.where(_is_entity(schema)[kinds[kinds >= 0]], kinds[kinds >= 0], -1)
+    kinds = _name_indices(_slices(data, equals + (start + 1), firsts + start), index)
+    kinds = np.where(_is_entity(schema)[kinds], kinds, -1)  # index -1: the appended False
     suspect = kinds < 0  # a complex instance (#1=(A()B())) or a name the schema lacks
 
     # every value: the character after a separator inside a statement
-    at = np.flatnonzero((opens | (chars == ord(","))) & (depth >= 1))
+    at = np.flatnonzero((opens | comma) & (depth >= 1))
     at = at[where[at] + 1 < len(text)]
     seps, level = where[at], depth[at]
     statement = (np.cumsum(head, dtype=np.int32) - 1)[at]
     if np.any(statement < 0):
         return None  # a value before the first instance
-    commas = np.cumsum((chars == ord(",")) & (depth == 1), dtype=np.int32)  # attribute separators so far
+    commas = np.cumsum(comma & (depth == 1), dtype=np.int32)  # attribute separators so far
     attribute = commas[at] - commas[first_at[statement]]
     tok = seps + 1
     first = text[tok]
     # a typed value (a select's IFCLABEL('x')) passes by its type's name; what it wraps is not
     # checked, and one that wraps a list, or whitespace, makes the exact check read the instance
-    wrapped = (text[seps] == ord("(")) & (level >= 2) & _is_name_char(text[seps - 1])
+    wrapped = (text[seps] == ord("(")) & (level >= 2) & _NAME_CHAR[text[seps - 1]]
     odd = (wrapped & (first == ord("("))) | (_CATEGORY[first] == _SPACE)
     suspect[statement[odd]] = True
+    if _stopped(stop):
+        return None
 
-    allow = _allowance(schema, np.unique(kinds))
+    allow = _allowance(schema, np.flatnonzero(np.bincount(kinds + 1)) - 1)
     table = allow["table"]
     kind = _kinds(text, tok, first)
-    typed = _typed_names(body, where, chars, tok, kind == TYPED, index)
-    entity = kinds[statement]
-    valid = (entity >= 0) & (attribute < table.shape[1])
-    rule = np.where(valid, table[np.maximum(entity, 0), np.minimum(attribute, table.shape[1] - 1)], -1)
+    typed = _typed_names(data, start, where, chars, tok, kind == TYPED, index)
+    width = table.shape[1] - 1  # its last column and row: attributes past the rules', names the schema lacks
+    row = np.where(kinds >= 0, kinds, table.shape[0] - 1)[statement]
+    rule = table.ravel()[row * table.shape[1] + np.minimum(attribute, width)]
     checked = (rule >= 0) & ~wrapped
     ok = np.ones(len(tok), dtype=bool)
     if checked.any():
@@ -123,7 +165,7 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
             fine[refs] &= (target_type >= 0) & allow["entities"][r[refs], np.maximum(target_type, 0)]
         integral = np.flatnonzero((k == NUMBER) & allow["integer"][r])  # INTEGER: no '.', no exponent
         if len(integral):
-            stops = where[(chars == ord(",")) | (chars == ord(")"))]
+            stops = where[comma | (chars == ord(")"))]
             fine[integral] &= ~_real_marked(text, tok[checked][integral], stops)
         named = np.flatnonzero(k == TYPED)
         if len(named):
@@ -131,8 +173,11 @@ def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
             fine[named] &= (name >= 0) & allow["entities"][r[named], np.maximum(name, 0)]
         ok[checked] = fine
     suspect[statement[~ok]] = True
-    found: list[int] = ids[suspect].tolist()
-    return found
+    return TextVerdict(schema, known_ids, tuple(ids[suspect].tolist()))
+
+
+def _stopped(stop: threading.Event | None) -> bool:
+    return stop is not None and stop.is_set()
 
 
 def _ascending(values: np.ndarray) -> np.ndarray:
@@ -169,17 +214,13 @@ def _types_named(
     return found
 
 
-def _section(data: bytes, quotes: np.ndarray) -> tuple[int, int] | None:
-    """Start and end of the one DATA section, outside strings (``quotes``: where every ``'`` is)."""
-
-    def outside(at: int) -> bool:
-        return int(np.searchsorted(quotes, at)) % 2 == 0
-
-    starts = [end for at, end in _keywords(data, b"DATA", 0) if outside(at)]
+def _section(data: bytes) -> tuple[int, int] | None:
+    """Start and end of the one DATA section, outside strings (an even number of ``'`` before it)."""
+    starts = [end for at, end in _keywords(data, b"DATA", 0) if data.count(b"'", 0, at) % 2 == 0]
     if len(starts) != 1:
         return None
-    ends = [at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if outside(at)]
-    return (starts[0], ends[0]) if ends else None
+    end = next((at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if data.count(b"'", 0, at) % 2 == 0), None)
+    return None if end is None else (starts[0], end)
 
 
 def _keywords(data: bytes, word: bytes, start: int) -> Iterator[tuple[int, int]]:
@@ -200,14 +241,6 @@ def _keywords(data: bytes, word: bytes, start: int) -> Iterator[tuple[int, int]]
 
 def _is_name_byte(byte: int) -> bool:
     return chr(byte).isascii() and (chr(byte).isalnum() or byte == ord("_"))
-
-
-def _is_name_char(chars: np.ndarray) -> np.ndarray:
-    upper = (chars >= ord("A")) & (chars <= ord("Z"))
-    lower = (chars >= ord("a")) & (chars <= ord("z"))
-    digit = (chars >= ord("0")) & (chars <= ord("9"))
-    names: np.ndarray = upper | lower | digit | (chars == ord("_"))
-    return names
 
 
 def _numbers(text: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -244,15 +277,7 @@ def _real_marked(text: np.ndarray, at: np.ndarray, stops: np.ndarray) -> np.ndar
 
 def _kinds(text: np.ndarray, tok: np.ndarray, first: np.ndarray) -> np.ndarray:
     """The kind of the value starting at each of ``tok`` (``first``: its first character)."""
-    kind = np.full(len(tok), OTHER, dtype=np.int64)
-    kind[first == ord("#")] = REF
-    kind[first == ord("'")] = STRING
-    kind[(first == ord("$")) | (first == ord("*"))] = NULL  # ifcopenshell reads both as None
-    kind[first == ord("(")] = OPEN
-    kind[first == ord(")")] = EMPTY
-    kind[_is_name_char(first) & ~((first >= ord("0")) & (first <= ord("9")))] = TYPED
-    number = ((first >= ord("0")) & (first <= ord("9"))) | (first == ord("-")) | (first == ord("+"))
-    kind[number] = NUMBER
+    kind: np.ndarray = _KIND_OF_FIRST[first]
     dot = np.flatnonzero(first == ord("."))
     if len(dot):
         at = tok[dot]
@@ -290,37 +315,52 @@ def _entities(schema_name: str) -> tuple[str, ...]:
 
 @functools.cache
 def _is_entity(schema_name: str) -> np.ndarray:
-    """Which of :func:`_entities` are entities (the rest are defined types)."""
+    """Which of :func:`_entities` are entities (the rest are defined types), and ``False`` after them.
+
+    The last ``False`` answers index ``-1``, a name the schema lacks.
+    """
     schema: Any = ifcopenshell.ifcopenshell_wrapper.schema_by_name(schema_name)
     names = {e.name() for e in schema.entities()}
-    return np.array([n in names for n in _entities(schema_name)], dtype=bool)
+    return np.array([n in names for n in _entities(schema_name)] + [False], dtype=bool)
+
+
+def _slices(data: bytes, starts: np.ndarray, ends: np.ndarray) -> list[bytes]:
+    """``data[s:e]`` for each pair of ``starts`` and ``ends``."""
+    return list(map(data.__getitem__, map(slice, starts.tolist(), ends.tolist())))
 
 
 def _name_indices(names: list[bytes], index: dict[bytes, int]) -> np.ndarray:
-    """The index of each of ``names`` (SPF spelling, whitespace around allowed) in ``index``, else ``-1``."""
-    codes: dict[bytes, int] = {}
-    which = np.array([codes.setdefault(n, len(codes)) for n in names], dtype=np.int64)
+    """The index of each of ``names`` (SPF spelling, whitespace around allowed) in ``index``, else ``-1``.
+
+    Each distinct name is looked up once (a file has ~100 among its 10⁵ statements).
+    """
+    codes = {name: i for i, name in enumerate(dict.fromkeys(names))}
     known = np.array([index.get(n.strip(_WHITESPACE).upper(), -1) for n in codes] + [-1], dtype=np.int64)
-    found: np.ndarray = known[which] if len(which) else np.zeros(0, dtype=np.int64)
+    which = np.fromiter(map(codes.__getitem__, names), dtype=np.int64, count=len(names))
+    found: np.ndarray = known[which]
     return found
 
 
 def _typed_names(
-    body: bytes,
+    data: bytes,
+    start: int,
     where: np.ndarray,
     chars: np.ndarray,
     tok: np.ndarray,
     typed: np.ndarray,
     index: dict[bytes, int],
 ) -> np.ndarray:
-    """For each value that starts with a name, the index of the type it names (``-1`` none or not one)."""
+    """For each value that starts with a name, the index of the type it names (``-1`` none or not one).
+
+    ``tok`` and ``where`` count from ``start``, the DATA section's first byte in ``data``.
+    """
     out = np.full(len(tok), -1, dtype=np.int64)
     at = tok[typed]
     if not len(at):
         return out
     nxt = np.minimum(np.searchsorted(where, at), len(where) - 1)
     opened = (where[nxt] > at) & (chars[nxt] == ord("("))
-    named = _name_indices([body[a:b] for a, b in zip(at.tolist(), where[nxt].tolist(), strict=True)], index)
+    named = _name_indices(_slices(data, at + start, where[nxt] + start), index)
     out[typed] = np.where(opened, named, -1)
     return out
 
@@ -328,14 +368,15 @@ def _typed_names(
 def _allowance(schema_name: str, present: np.ndarray) -> dict[str, np.ndarray]:
     """The rules of the entity types ``present`` in the file (indices into :func:`_entities`).
 
-    ``table``: ``(entities, attributes)`` index of each attribute's rule (``-1`` none); per rule:
+    ``table``: ``(entities + 1, attributes + 1)`` index of each attribute's rule (``-1`` none; the
+    last row for a name the schema lacks, the last column for an attribute past all rules); per rule:
     which value ``kinds`` pass, whether it is an ``aggregate``, whether a number must be an
     ``integer``, which ``entities`` it may name.
     """
     entities = _entities(schema_name)
     per_entity = {int(e): rules_of(schema_name, entities[e]) for e in present if e >= 0}
     width = max((r.index + 1 for rs in per_entity.values() for r in rs), default=1)
-    table = np.full((len(entities), width), -1, dtype=np.int64)
+    table = np.full((len(entities) + 1, width + 1), -1, dtype=np.int64)
     rules: list[Rule] = []
     for e, rs in per_entity.items():
         for rule in rs:

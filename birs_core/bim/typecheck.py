@@ -10,7 +10,8 @@ checking and dies with SIGSEGV, and BIRS's own reader fails later with an ``Attr
 
 Reading every value through ifcopenshell's Python API costs about 2 µs a value (a second on a
 4 MB export), so given the file's bytes the values are first screened in bulk on its text
-(:mod:`birs_core.bim.spf_screen`); only the instances the screen cannot pass, typically the
+(:mod:`birs_core.bim.spf_screen`), while ifcopenshell parses when the file is opened
+(:mod:`birs_core.bim.early_screen`); only the instances the screen cannot pass, typically the
 property values wrapped in their select type and any wrong one, are read here exactly.
 """
 
@@ -22,6 +23,7 @@ from typing import Any
 
 import ifcopenshell
 
+from birs_core.bim.early_screen import EarlyScreen
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.schema_rules import rules_of
 from birs_core.bim.spf_screen import suspects
@@ -29,12 +31,15 @@ from birs_core.bim.spf_screen import suspects
 __all__ = ["check_types"]
 
 
-def check_types(ifc: ifcopenshell.file, where: Path | str, data: bytes | None = None) -> None:
+def check_types(
+    ifc: ifcopenshell.file, where: Path | str, data: bytes | None = None, early: EarlyScreen | None = None
+) -> None:
     """Raise :class:`IfcImportError` at the first attribute holding a value of the wrong type.
 
-    ``data``, the file's bytes, lets the screen pass most instances without reading them.
+    ``data``, the file's bytes, lets the screen pass most instances without reading them;
+    ``early``, the same screen already running beside the parse, gives its verdict instead.
     """
-    ids = suspects(ifc, data) if data is not None else None
+    ids = early.suspects(ifc) if early is not None else None if data is None else suspects(ifc, data)
     instances: Iterable[ifcopenshell.entity_instance] = ifc if ids is None else map(ifc.by_id, sorted(ids))
     schema = str(ifc.schema_identifier)
     for instance in instances:

@@ -1,0 +1,83 @@
+"""Screen an IFC file's text in a thread while ifcopenshell parses the same file.
+
+The type check's screen (:mod:`birs_core.bim.spf_screen`) needs the parsed file only to confirm
+that the statements it read are the instances ifcopenshell parsed; everything else (tokenising
+the DATA section, nesting depth, attribute indices, value kinds, the schema's rules) comes from
+the bytes. ``ifcopenshell.open`` releases the GIL while it parses, so the two run on two cores
+at once: on a 4 MB Revit export the screen's ~0.09 s hide behind the parse's ~0.08 s.
+
+:class:`EarlyScreen` starts the thread; :meth:`EarlyScreen.suspects` joins it once the file is
+parsed and gives exactly what :func:`~birs_core.bim.spf_screen.suspects` gives on the parsed
+file: the same ids, ``None`` in the same cases, and the same exception, re-raised, when the
+screen raised one. :meth:`EarlyScreen.close` stops and joins the thread when the parse failed,
+so no thread outlives :func:`~birs_core.bim.spf.open_spf`.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import ifcopenshell
+
+from birs_core.bim.spf_screen import TextVerdict, confirmed, screen_text, suspects
+
+__all__ = ["THREAD_NAME", "EarlyScreen"]
+
+THREAD_NAME = "birs-spf-screen"
+
+
+class EarlyScreen:
+    """The screen of the file at ``path``, judged against ``schema`` in a thread of its own.
+
+    ``schema`` is the one the header declares; if ifcopenshell parses the file as another, the
+    text is screened again against that one after the parse.
+    """
+
+    def __init__(self, path: Path, schema: str) -> None:
+        self.schema = schema
+        self._path = path
+        self._stop = threading.Event()
+        self._data: bytes | None = None  # None: unreadable now (then every value is checked)
+        self._verdict: TextVerdict | None = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name=THREAD_NAME, daemon=True)
+        self._thread.start()
+
+    @classmethod
+    def start(cls, path: Path, declared: str | None) -> EarlyScreen | None:
+        """A started screen of ``path`` for the ``declared`` schema, or ``None`` if ifcopenshell lacks it.
+
+        The schema is looked up here, in the calling thread, before any parse: the thread then
+        only reads what is already built.
+        """
+        names = {name.upper(): name for name in ifcopenshell.ifcopenshell_wrapper.schema_names()}
+        schema = names.get((declared or "").upper())
+        if schema is None or schema == "HEADER_SECTION_SCHEMA":
+            return None
+        ifcopenshell.ifcopenshell_wrapper.schema_by_name(schema)
+        return cls(path, schema)
+
+    def _run(self) -> None:
+        try:
+            try:
+                self._data = self._path.read_bytes()
+            except OSError:  # as when read after the parse: no screen, every value is checked
+                return
+            self._verdict = screen_text(self._data, self.schema, self._stop)
+        except BaseException as exc:  # re-raised where the screen's result is asked for
+            self._error = exc
+
+    def suspects(self, ifc: ifcopenshell.file) -> list[int] | None:
+        """What ``spf_screen.suspects(ifc, the file's bytes)`` returns, or raises, for the parsed ``ifc``."""
+        self._thread.join()
+        if self._data is not None and str(ifc.schema_identifier) != self.schema:
+            return suspects(ifc, self._data)  # parsed as another schema: screen again for that one
+        if self._error is not None:
+            raise self._error
+        return confirmed(self._verdict, ifc)
+
+    def close(self) -> None:
+        """Stop the screen at its next stage and wait for the thread to end."""
+        self._stop.set()
+        self._thread.join()
