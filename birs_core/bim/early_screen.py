@@ -20,7 +20,7 @@ from pathlib import Path
 
 import ifcopenshell
 
-from birs_core.bim.spf_screen import TextVerdict, confirmed, screen_text, suspects
+from birs_core.bim.spf_screen import TextVerdict, confirmed, parsed_ids, screen_text, suspects
 
 __all__ = ["THREAD_NAME", "EarlyScreen"]
 
@@ -70,12 +70,14 @@ class EarlyScreen:
 
     def suspects(self, ifc: ifcopenshell.file) -> list[int] | None:
         """What ``spf_screen.suspects(ifc, the file's bytes)`` returns, or raises, for the parsed ``ifc``."""
+        parsed = parsed_ids(ifc)  # while the screen may still run
         self._thread.join()
-        if self._data is not None and str(ifc.schema_identifier) != self.schema:
+        schema = str(ifc.schema_identifier)
+        if self._data is not None and schema != self.schema:
             return suspects(ifc, self._data)  # parsed as another schema: screen again for that one
         if self._error is not None:
             raise self._error
-        return confirmed(self._verdict, ifc)
+        return confirmed(self._verdict, schema, parsed)
 
     def close(self) -> None:
         """Stop the screen at its next stage and wait for the thread to end."""

@@ -25,7 +25,7 @@ import numpy as np
 
 from birs_core.bim.schema_rules import Rule, rules_of
 
-__all__ = ["TextVerdict", "confirmed", "screen_text", "suspects"]
+__all__ = ["TextVerdict", "confirmed", "parsed_ids", "screen_text", "suspects"]
 
 MAX_DIGITS = 19  # an instance name longer than this is a suspect (int64)
 _WHITESPACE = b" \t\r\n"
@@ -50,7 +50,8 @@ for _chars, _kind in ((b"#", REF), (b"'", STRING), (b"$*", NULL), (b"(", OPEN), 
 
 def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
     """Ids of the instances whose values the screen cannot pass, or ``None`` to check every instance."""
-    return confirmed(screen_text(data, str(ifc.schema_identifier)), ifc)
+    schema = str(ifc.schema_identifier)
+    return confirmed(screen_text(data, schema), schema, parsed_ids(ifc))
 
 
 @dataclasses.dataclass(frozen=True, slots=True)
@@ -67,11 +68,19 @@ class TextVerdict:
     found: tuple[int, ...]  # the ids of the suspects, in the order of the statements
 
 
-def confirmed(verdict: TextVerdict | None, ifc: ifcopenshell.file) -> list[int] | None:
-    """``verdict``'s suspects when its statements are the instances of ``ifc``, else ``None``."""
-    if verdict is None or verdict.schema != str(ifc.schema_identifier):
+def parsed_ids(ifc: ifcopenshell.file) -> np.ndarray:
+    """``(n,) int64``, ascending: the ids of the instances ifcopenshell parsed."""
+    return _ascending(np.array(ifc.entity_names(), dtype=np.int64))
+
+
+def confirmed(verdict: TextVerdict | None, schema: str, parsed: np.ndarray) -> list[int] | None:
+    """``verdict``'s suspects when it judged by ``schema`` the instances ``parsed`` (:func:`parsed_ids`).
+
+    ``None`` (check every instance) otherwise.
+    """
+    if verdict is None or verdict.schema != schema:
         return None
-    if not np.array_equal(verdict.ids, _ascending(np.array(ifc.entity_names(), dtype=np.int64))):
+    if not np.array_equal(verdict.ids, parsed):
         return None  # the statements read here are not the instances ifcopenshell parsed
     return list(verdict.found)
 
