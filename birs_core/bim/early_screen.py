@@ -15,6 +15,7 @@ so no thread outlives :func:`~birs_core.bim.spf.open_spf`.
 
 from __future__ import annotations
 
+import functools
 import threading
 from pathlib import Path
 
@@ -51,11 +52,10 @@ class EarlyScreen:
         The schema is looked up here, in the calling thread, before any parse: the thread then
         only reads what is already built.
         """
-        names = {name.upper(): name for name in ifcopenshell.ifcopenshell_wrapper.schema_names()}
-        schema = names.get((declared or "").upper())
-        if schema is None or schema == "HEADER_SECTION_SCHEMA":
+        schema = _schemas().get((declared or "").upper())
+        if schema is None:
             return None
-        ifcopenshell.ifcopenshell_wrapper.schema_by_name(schema)
+        ifcopenshell.ifcopenshell_wrapper.schema_by_name(schema)  # built now if it was not yet
         return cls(path, schema)
 
     def _run(self) -> None:
@@ -83,3 +83,10 @@ class EarlyScreen:
         """Stop the screen at its next stage and wait for the thread to end."""
         self._stop.set()
         self._thread.join()
+
+
+@functools.cache
+def _schemas() -> dict[str, str]:
+    """The schemas ifcopenshell parses (not the header's own), by upper-case name."""
+    names = ifcopenshell.ifcopenshell_wrapper.schema_names()
+    return {name.upper(): name for name in names if name.upper() != "HEADER_SECTION_SCHEMA"}
