@@ -23,9 +23,12 @@ import ifcopenshell
 
 from birs_core.bim.spf_screen import TextVerdict, confirmed, parsed_ids, screen_text, suspects
 
-__all__ = ["THREAD_NAME", "EarlyScreen"]
+__all__ = ["MIN_BYTES", "THREAD_NAME", "EarlyScreen"]
 
 THREAD_NAME = "birs-spf-screen"
+MIN_BYTES = 256 * 1024
+"""A smaller file is screened after its parse: both take a few milliseconds, and starting a
+thread costs ~1 ms (several on a loaded machine), more than the overlap saves."""
 
 
 class EarlyScreen:
@@ -46,14 +49,15 @@ class EarlyScreen:
         self._thread.start()
 
     @classmethod
-    def start(cls, path: Path, declared: str | None) -> EarlyScreen | None:
-        """A started screen of ``path`` for the ``declared`` schema, or ``None`` if ifcopenshell lacks it.
+    def start(cls, path: Path, declared: str | None, size: int) -> EarlyScreen | None:
+        """A started screen of ``path`` (``size`` bytes) for the ``declared`` schema.
 
-        The schema is looked up here, in the calling thread, before any parse: the thread then
-        only reads what is already built.
+        ``None`` (screen after the parse) if ifcopenshell lacks the schema or the file is under
+        :data:`MIN_BYTES`. The schema is looked up here, in the calling thread, before any parse:
+        the thread then only reads what is already built.
         """
         schema = _schemas().get((declared or "").upper())
-        if schema is None:
+        if schema is None or size < MIN_BYTES:
             return None
         ifcopenshell.ifcopenshell_wrapper.schema_by_name(schema)  # built now if it was not yet
         return cls(path, schema)

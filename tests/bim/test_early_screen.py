@@ -24,6 +24,12 @@ WRONG_REFERENCE = (b"#2179= IFCMAPPEDITEM(#2049,#1631);", b"#2179= IFCMAPPEDITEM
 UNDEFINED_REFERENCE = (b"#111= IFCLOCALPLACEMENT(#32,#110);", b"#111= IFCLOCALPLACEMENT(#32,#999999);")
 
 
+@pytest.fixture(autouse=True)
+def _every_file_screened_beside_its_parse(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The small models here (smallhouse: 110 kB) are otherwise screened after their parse."""
+    monkeypatch.setattr(early_screen, "MIN_BYTES", 0)
+
+
 def _screen_threads() -> list[threading.Thread]:
     return [t for t in threading.enumerate() if t.name == THREAD_NAME]
 
@@ -53,7 +59,7 @@ def _refusal(path: Path) -> str:
 @pytest.mark.parametrize("name", SHARED_MODELS)
 def test_the_screen_beside_the_parse_passes_every_instance_of_a_shared_model(name: str) -> None:
     path = shared_model(name)
-    screen = EarlyScreen.start(path, str(ifcopenshell.open(str(path)).schema_identifier))
+    screen = EarlyScreen.start(path, str(ifcopenshell.open(str(path)).schema_identifier), path.stat().st_size)
     assert screen is not None
     ifc = ifcopenshell.open(str(path))
     assert screen.suspects(ifc) == suspects(ifc, path.read_bytes()) == []
@@ -62,7 +68,7 @@ def test_the_screen_beside_the_parse_passes_every_instance_of_a_shared_model(nam
 
 def test_the_screen_beside_the_parse_names_the_same_suspects_as_after_it(tmp_path: Path) -> None:
     path = _damaged(tmp_path, WRONG_REFERENCE)
-    screen = EarlyScreen.start(path, "IFC2X3")
+    screen = EarlyScreen.start(path, "IFC2X3", path.stat().st_size)
     assert screen is not None
     ifc = ifcopenshell.open(str(path))
     assert screen.suspects(ifc) == suspects(ifc, path.read_bytes()) == [2179]
@@ -76,8 +82,16 @@ def test_a_file_parsed_as_another_schema_than_the_guess_is_screened_again_for_th
 
 
 def test_a_schema_ifcopenshell_lacks_starts_no_thread() -> None:
-    assert EarlyScreen.start(shared_model(SMALLHOUSE), "IFC2X2_FINAL") is None
-    assert EarlyScreen.start(shared_model(SMALLHOUSE), None) is None
+    assert EarlyScreen.start(shared_model(SMALLHOUSE), "IFC2X2_FINAL", 10**6) is None
+    assert EarlyScreen.start(shared_model(SMALLHOUSE), None, 10**6) is None
+
+
+def test_a_small_file_is_screened_after_its_parse(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(early_screen, "MIN_BYTES", 256 * 1024)
+    path = shared_model(SMALLHOUSE)  # 110 kB
+    assert EarlyScreen.start(path, "IFC2X3", path.stat().st_size) is None
+    open_spf(path)
+    assert _screen_threads() == []
 
 
 def test_a_stopped_screen_gives_no_verdict() -> None:
