@@ -4,7 +4,8 @@ The type check's screen (:mod:`birs_core.bim.spf_screen`) needs the parsed file 
 that the statements it read are the instances ifcopenshell parsed; everything else (tokenising
 the DATA section, nesting depth, attribute indices, value kinds, the schema's rules) comes from
 the bytes. ``ifcopenshell.open`` releases the GIL while it parses, so the two run on two cores
-at once: on a 4 MB Revit export the screen's ~0.09 s hide behind the parse's ~0.08 s.
+at once: on a 4 MB Revit export (Office_A) the parse takes 84 ms, the screen 112 ms, both
+together 98 ms when a core is free.
 
 :class:`EarlyScreen` starts the thread; :meth:`EarlyScreen.suspects` joins it once the file is
 parsed and gives exactly what :func:`~birs_core.bim.spf_screen.suspects` gives on the parsed

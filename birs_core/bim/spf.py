@@ -67,7 +67,8 @@ def open_spf(path: Path) -> ifcopenshell.file:
     _check_declared_schema(path, head)
     _check_complete(path, tail, size)
     declared = _DECLARED.search(head)
-    screen = EarlyScreen.start(path, None if declared is None else declared.group(1).decode("ascii", "replace"), size)
+    schema_name = None if declared is None else declared.group(1).decode("ascii", "replace")
+    screen = EarlyScreen.start(path, schema_name, size)  # the type check's screen, beside the parse
     try:
         ifc = _parse(path, bom, screen)
     finally:
