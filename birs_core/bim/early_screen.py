@@ -43,6 +43,7 @@ class EarlyScreen:
         self.schema = schema
         self._path = path
         self._stop = threading.Event()
+        self._go = threading.Event()  # set when the parse starts: until then the thread holds no GIL
         self._data: bytes | None = None  # None: unreadable now (then every value is checked)
         self._verdict: TextVerdict | None = None
         self._error: BaseException | None = None
@@ -69,12 +70,22 @@ class EarlyScreen:
                 self._data = self._path.read_bytes()
             except OSError:  # as when read after the parse: no screen, every value is checked
                 return
+            self._go.wait()
             self._verdict = screen_text(self._data, self.schema, self._stop)
         except BaseException as exc:  # re-raised where the screen's result is asked for
             self._error = exc
 
+    def go(self) -> None:
+        """Let the screen run: the parse starts now.
+
+        Were it to run from its start, the thread would hold the GIL while the caller, back from
+        ``Thread.start``, waits for it (~5 ms, Python's switch interval) to reach the parse.
+        """
+        self._go.set()
+
     def suspects(self, ifc: ifcopenshell.file) -> list[int] | None:
         """What ``spf_screen.suspects(ifc, the file's bytes)`` returns, or raises, for the parsed ``ifc``."""
+        self._go.set()
         parsed = parsed_ids(ifc)  # while the screen may still run
         self._thread.join()
         schema = str(ifc.schema_identifier)
@@ -87,6 +98,7 @@ class EarlyScreen:
     def close(self) -> None:
         """Stop the screen at its next stage and wait for the thread to end."""
         self._stop.set()
+        self._go.set()
         self._thread.join()
 
 

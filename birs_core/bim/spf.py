@@ -110,6 +110,8 @@ def _parse(path: Path, bom: bool, screen: EarlyScreen | None) -> ifcopenshell.fi
     """
     ifcopenshell.get_log()  # drop earlier messages: the log is one per process
     ifcopenshell.ifcopenshell_wrapper.set_log_format_json()
+    if screen is not None:
+        screen.go()
     try:
         if bom:  # ifcopenshell refuses the mark; parse a copy without it
             with tempfile.TemporaryDirectory(prefix="birs-ifc-") as tmp:
