@@ -43,9 +43,13 @@ _NAME_CHAR[np.frombuffer(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0
 REF, STRING, NUMBER, TRUE_FALSE, UNKNOWN, ENUM, NULL, OPEN, EMPTY, TYPED, OTHER = range(11)
 _KIND_OF_FIRST = np.full(256, OTHER, dtype=np.int64)
 """The kind of a value by its first character; a ``.`` (boolean, logical or enumeration) is looked at further."""
-_KIND_OF_FIRST[_NAME_CHAR] = TYPED
-for _chars, _kind in ((b"#", REF), (b"'", STRING), (b"$*", NULL), (b"(", OPEN), (b")", EMPTY), (b"0123456789-+", NUMBER)):
-    _KIND_OF_FIRST[np.frombuffer(_chars, dtype=np.uint8)] = _kind
+_KIND_OF_FIRST[_NAME_CHAR] = TYPED  # letters and _; digits are numbers, below
+_KIND_OF_FIRST[ord("#")] = REF
+_KIND_OF_FIRST[ord("'")] = STRING
+_KIND_OF_FIRST[[ord("$"), ord("*")]] = NULL  # ifcopenshell reads both as None
+_KIND_OF_FIRST[ord("(")] = OPEN
+_KIND_OF_FIRST[ord(")")] = EMPTY
+_KIND_OF_FIRST[np.frombuffer(b"0123456789-+", dtype=np.uint8)] = NUMBER
 
 
 def suspects(ifc: ifcopenshell.file, data: bytes) -> list[int] | None:
@@ -225,11 +229,16 @@ def _types_named(
 
 def _section(data: bytes) -> tuple[int, int] | None:
     """Start and end of the one DATA section, outside strings (an even number of ``'`` before it)."""
-    starts = [end for at, end in _keywords(data, b"DATA", 0) if data.count(b"'", 0, at) % 2 == 0]
+    starts = [end for at, end in _keywords(data, b"DATA", 0) if _outside(data, at)]
     if len(starts) != 1:
         return None
-    end = next((at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if data.count(b"'", 0, at) % 2 == 0), None)
+    end = next((at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if _outside(data, at)), None)
     return None if end is None else (starts[0], end)
+
+
+def _outside(data: bytes, at: int) -> bool:
+    """Whether ``at`` lies outside strings: an even number of ``'`` before it (``''`` counts two)."""
+    return data.count(b"'", 0, at) % 2 == 0
 
 
 def _keywords(data: bytes, word: bytes, start: int) -> Iterator[tuple[int, int]]:
