@@ -10,6 +10,10 @@ everything else (a wrong value, but also a typed value wrapping a list, whitespa
 statement, a complex instance) makes its instance a suspect, which the exact check then
 reads through ifcopenshell. A file the screen cannot follow (a comment in the DATA section, not
 exactly one DATA section, statements it cannot count) returns ``None``: check everything.
+
+All of it but one comparison needs only the bytes: :func:`screen_text` gives the verdict of the
+text alone (it can run while ifcopenshell parses, :mod:`birs_core.bim.early_screen`), and
+:func:`confirmed` holds it only if the statements read are the instances ifcopenshell parsed.
 """
 
 from __future__ import annotations
