@@ -126,7 +126,7 @@ def triangulate(
             progress(done, total)
 
     for gid, sweep in (sweep_bodies(ifc, chosen) if sweeps else {}).items():
-        meshes[gid] = Mesh(sweep.verts, NO_FACES, plan=sweep.footprint)
+        meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
     if meshes:
         report(len(meshes))
     fast = [e for e in chosen if e.GlobalId not in meshes]
@@ -134,11 +134,16 @@ def triangulate(
     rest = [e for e in fast if e.GlobalId not in meshes]
     _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
     floors = np.asarray(storey_elevations, dtype=np.float64)
-    refine = [e for e in rest if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)]
+    refine = [e for e in chosen if _too_high(meshes.get(e.GlobalId), floors)]
     exact: dict[str, Mesh] = {}
     _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, geometry_settings(), lambda _: None)
     meshes.update(exact)
     return meshes
+
+
+def _too_high(mesh: Mesh | None, floors: npt.NDArray[np.float64]) -> bool:
+    """Whether a body whose booleans were skipped (pass 0 or 2) is to be meshed exactly (pass 3)."""
+    return mesh is not None and mesh.unclipped and crosses_storey(mesh.z_range, floors)
 
 
 def crosses_storey(z_range: tuple[float, float], floors: npt.NDArray[np.float64]) -> bool:

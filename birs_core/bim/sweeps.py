@@ -57,6 +57,7 @@ from birs_core.bim.geometry import SNAP, as_areal
 __all__ = ["FLAT", "Sweep", "sweep_bodies"]
 
 FLAT = 1e-7  # a profile whose points differ in height, or a depth leaning sideways, by more is refused [m]
+JOINT = 1e-9  # composite curve segments whose ends are further apart are refused [m] (far below SNAP)
 RIGID = 1e-9  # a transform whose axes are further than this from orthonormal (after scale) is refused
 
 _AXES = ("IfcAxis2Placement3D", "IfcAxis2Placement2D")
@@ -67,7 +68,7 @@ Float = npt.NDArray[np.float64]
 Entity = ifcopenshell.entity_instance
 
 # Attribute positions, the same in IFC2X3, IFC4 and IFC4X3 (tests/bim/test_sweeps.py checks them).
-_AT_PRODUCT_PLACEMENT, _AT_PRODUCT_REPRESENTATION = 5, 6
+_AT_NAME, _AT_PRODUCT_PLACEMENT, _AT_PRODUCT_REPRESENTATION = 2, 5, 6
 _AT_REPRESENTATIONS = 2  # IfcProductRepresentation.Representations
 _AT_CONTEXT, _AT_IDENTIFIER, _AT_ITEMS = 0, 1, 3  # IfcShapeRepresentation
 _AT_SOURCE, _AT_TARGET = 0, 1  # IfcMappedItem
@@ -80,8 +81,14 @@ _AT_LOCATION, _AT_AXIS, _AT_REF_3D, _AT_REF_2D = 0, 1, 2, 1  # IfcAxis2Placement
 _AT_VALUE = 0  # IfcCartesianPoint.Coordinates, IfcDirection.DirectionRatios, IfcPolyline.Points, ...
 _AT_SEGMENTS = 1  # IfcIndexedPolyCurve
 _AT_RELATIVE_TO, _AT_RELATIVE_PLACEMENT = 0, 1  # IfcLocalPlacement
+_AT_OPERATOR, _AT_FIRST, _AT_SECOND = 0, 1, 2  # IfcBooleanResult (and ...ClippingResult)
+_AT_CURVE_SEGMENTS = 0  # IfcCompositeCurve
+_AT_SAME_SENSE, _AT_PARENT = 1, 2  # IfcCompositeCurveSegment
+
+_BOOLEANS = ("IfcBooleanClippingResult", "IfcBooleanResult")
 
 ATTRIBUTE_POSITIONS: dict[tuple[str, str], int] = {
+    ("IfcProduct", "Name"): _AT_NAME,
     ("IfcProduct", "ObjectPlacement"): _AT_PRODUCT_PLACEMENT,
     ("IfcProduct", "Representation"): _AT_PRODUCT_REPRESENTATION,
     ("IfcProductRepresentation", "Representations"): _AT_REPRESENTATIONS,
@@ -121,6 +128,15 @@ ATTRIBUTE_POSITIONS: dict[tuple[str, str], int] = {
     ("IfcCartesianPointList2D", "CoordList"): _AT_VALUE,
     ("IfcLocalPlacement", "PlacementRelTo"): _AT_RELATIVE_TO,
     ("IfcLocalPlacement", "RelativePlacement"): _AT_RELATIVE_PLACEMENT,
+    ("IfcBooleanResult", "Operator"): _AT_OPERATOR,
+    ("IfcBooleanResult", "FirstOperand"): _AT_FIRST,
+    ("IfcBooleanResult", "SecondOperand"): _AT_SECOND,
+    ("IfcBooleanClippingResult", "Operator"): _AT_OPERATOR,
+    ("IfcBooleanClippingResult", "FirstOperand"): _AT_FIRST,
+    ("IfcBooleanClippingResult", "SecondOperand"): _AT_SECOND,
+    ("IfcCompositeCurve", "Segments"): _AT_CURVE_SEGMENTS,
+    ("IfcCompositeCurveSegment", "SameSense"): _AT_SAME_SENSE,
+    ("IfcCompositeCurveSegment", "ParentCurve"): _AT_PARENT,
 }
 """Every position above by entity and attribute name, for the test against the schemas."""
 
@@ -131,11 +147,14 @@ class Sweep:
 
     ``verts (V, 3)``: every profile vertex at the bottom and at the top of its prism (what a
     mesh of the body has, so its extents and height range are the mesh's); ``footprint``: the
-    plan projection, normalised as ``geometry.mesh_footprint`` normalises a union of triangles.
+    plan projection, normalised as ``geometry.mesh_footprint`` normalises a union of triangles;
+    ``unclipped``: an item was a clipping whose first operand stands for it, as in ifcopenshell's
+    mesh with ``disable-boolean-result`` (the footprint is right, the top may be too high).
     """
 
     verts: Float
     footprint: Polygon | MultiPolygon
+    unclipped: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,6 +171,8 @@ class _Solid:
 class _Known:
     """What one read has already decided, by instance id (each is shared by many elements)."""
 
+    joint: float = 0.0  # :data:`JOINT` in project units
+
     contexts: dict[int, bool] = field(default_factory=dict)
     placements: dict[int, Float | None] = field(default_factory=dict)  # world matrices, None: not taken
     solids: dict[int, _Solid | None] = field(default_factory=dict)
@@ -166,17 +187,20 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     mesh it.
     """
     scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
-    known = _Known()
+    known = _Known(joint=JOINT / scale)
     owners: list[int] = []  # per prism: index into ``kept``
     prisms: list[tuple[Float, tuple[int, ...], float, float]] = []  # world xy [m], counts, z0, z1 [m]
     kept: list[Entity] = []
+    clipped: list[bool] = []  # per kept element
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused as not finite (_place)
         for element in elements:
-            found = _prisms(element, scale, known)
-            if found:
+            read = _prisms(element, scale, known)
+            if read is not None:
+                found, unclipped = read
                 owners.extend([len(kept)] * len(found))
                 prisms.extend(found)
                 kept.append(element)
+                clipped.append(unclipped)
     if not kept:
         return {}
     owner = np.asarray(owners, dtype=np.int64)
@@ -191,7 +215,9 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     ends = np.searchsorted(point_owner, np.arange(len(kept)), side="right")
     return {
         str(kept[k].get_argument(0)): Sweep(
-            np.concatenate([bottom[starts[k] : ends[k]], top[starts[k] : ends[k]]]), footprints[k]
+            np.concatenate([bottom[starts[k] : ends[k]], top[starts[k] : ends[k]]]),
+            footprints[k],
+            clipped[k],
         )
         for k in np.flatnonzero(valid)
     }
@@ -223,10 +249,13 @@ def _footprints(
     return footprints, valid
 
 
-def _prisms(
-    element: Entity, scale: float, known: _Known
-) -> list[tuple[Float, tuple[int, ...], float, float]] | None:
-    """The element's prisms in world metres, or None when its body is not surely upright extrusions.
+Prisms = list[tuple[Float, tuple[int, ...], float, float]]
+
+
+def _prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, bool] | None:
+    """The element's prisms in world metres and whether a clipping was skipped, or None.
+
+    None when its body is not surely upright extrusions (or clippings of one).
 
     A value of an unexpected type (a hostile file the type check let through) is not surely
     anything either: the iterator decides.
@@ -237,15 +266,21 @@ def _prisms(
         return None
 
 
-def _read_prisms(
-    element: Entity, scale: float, known: _Known
-) -> list[tuple[Float, tuple[int, ...], float, float]] | None:
+def _read_prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, bool] | None:
+    if element.get_argument(_AT_NAME) is None and not _explicit(element):
+        return None  # ifcopenshell's geometry fails on a ``*`` Name (xbim House's openings)
     body = _body(element, known)
     world = None if body is None else _world(element.get_argument(_AT_PRODUCT_PLACEMENT), known)
     if body is None or world is None:
         return None
     found = []
+    clipped = False
     for item in body:
+        if item.is_a() in _BOOLEANS:
+            item = _clipped_operand(item)
+            if item is None:
+                return None
+            clipped = True
         pieces = _item(item, known)
         if pieces is None:
             return None
@@ -254,7 +289,29 @@ def _read_prisms(
             if prism is None:
                 return None
             found.append(prism)
-    return found or None
+    return (found, clipped) if found else None
+
+
+def _clipped_operand(item: Entity) -> Entity | None:
+    """The extrusion a chain of DIFFERENCE booleans clips (their first operands'), or None.
+
+    With ``disable-boolean-result`` ifcopenshell meshes a boolean result as its first operand,
+    so the extrusion's footprint is the body's (clipping by a roof plane or a half-space leaves
+    it unchanged on every shared model) and its top may be too high: ``shapes.triangulate``
+    meshes exactly such a body that crosses a storey floor. A UNION or an INTERSECTION is not
+    its first operand, so it is refused.
+    """
+    seen: set[int] = set()
+    while item.is_a() in _BOOLEANS:
+        if item.id() in seen or item.get_argument(_AT_OPERATOR) != "DIFFERENCE":
+            return None
+        if not isinstance(item.get_argument(_AT_SECOND), ifcopenshell.entity_instance):
+            return None
+        seen.add(item.id())
+        item = item.get_argument(_AT_FIRST)
+        if item is None:
+            return None
+    return item if item.is_a() == "IfcExtrudedAreaSolid" else None
 
 
 def _body(element: Entity, known: _Known) -> tuple[Entity, ...] | None:
@@ -433,7 +490,7 @@ def _read_solid(item: Entity, known: _Known) -> _Solid | None:
 
 def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
     """A profile's closed rings in its plane, the outer one first, and their point counts."""
-    if profile is None or not _explicit(profile) or profile.get_argument(_AT_PROFILE_TYPE) != "AREA":
+    if profile is None or profile.get_argument(_AT_PROFILE_TYPE) != "AREA":
         return None
     kind = profile.is_a()
     if kind == "IfcRectangleProfileDef":
@@ -442,10 +499,13 @@ def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, .
         return None
     curves = [profile.get_argument(_AT_OUTER)]
     if kind == "IfcArbitraryProfileDefWithVoids":
-        curves += list(profile.get_argument(_AT_INNER) or ())
+        inner = profile.get_argument(_AT_INNER)
+        if inner is None:
+            return None
+        curves += list(inner)
     rings = []
     for curve in curves:
-        ring = _curve(curve)
+        ring = _curve(curve, known.joint)
         if ring is None:
             return None
         if not np.array_equal(ring[0], ring[-1]):
@@ -461,6 +521,8 @@ def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] 
     if x is None or y is None or not (math.isfinite(x) and math.isfinite(y) and x > 0.0 and y > 0.0):
         return None
     position = profile.get_argument(_AT_PROFILE_POSITION)  # optional in IFC4
+    if position is None and not _explicit(profile):
+        return None
     if position is not None and position.is_a() != "IfcAxis2Placement2D":
         return None
     matrix = _EYE if position is None else _axes(position, known)
@@ -472,7 +534,45 @@ def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] 
     return np.array([(tx + c * u + m * v, ty + s * u + n * v) for u, v in corners]), (5,)
 
 
-def _curve(curve: Entity | None) -> Float | None:
+def _curve(curve: Entity | None, joint: float) -> Float | None:
+    """The points of an IfcPolyline, a line-segment IfcIndexedPolyCurve or a composite of them, in 2D.
+
+    None for any other curve (arcs, trimmed curves, B-splines) or a hostile value.
+    """
+    if curve is None:
+        return None
+    if curve.is_a() == "IfcCompositeCurve":
+        return _composite(curve, joint)
+    return _lines(curve)
+
+
+def _composite(curve: Entity, joint: float) -> Float | None:
+    """An IfcCompositeCurve whose every segment is a polyline: the segments' points end to start.
+
+    A segment with SameSense false runs backwards (its points reversed); each segment must start
+    within ``joint`` (project units) of where the one before ends, and that repeated point is
+    dropped (xbim House's joints are 1e-11 mm apart; the footprint snaps to 1e-6 m), else it is
+    refused.
+    """
+    parts: list[Float] = []
+    for segment in curve.get_argument(_AT_CURVE_SEGMENTS) or ():
+        if segment.is_a() != "IfcCompositeCurveSegment":  # a reparametrised segment: not taken
+            return None
+        sense = segment.get_argument(_AT_SAME_SENSE)
+        points = _lines(segment.get_argument(_AT_PARENT))
+        if points is None or not isinstance(sense, bool) or len(points) < 2:
+            return None
+        if not sense:
+            points = points[::-1]
+        if parts:
+            if float(np.abs(parts[-1][-1] - points[0]).max()) > joint:
+                return None  # a gap between segments
+            points = points[1:]
+        parts.append(points)
+    return np.concatenate(parts) if parts else None
+
+
+def _lines(curve: Entity | None) -> Float | None:
     """The points of an IfcPolyline or a line-segment IfcIndexedPolyCurve in 2D, or None."""
     if curve is None:
         return None
@@ -519,9 +619,10 @@ def _line_indices(segments: Any, count: int) -> npt.NDArray[np.int64] | None:
 def _explicit(entity: Entity) -> bool:
     """Whether no attribute of ``entity`` is ``*`` (derived), which the Python API reads as None.
 
-    ifcopenshell's geometry fails on such an instance (xbim House's openings have a ``*``
-    ProfileName), so it must not be read as a sweep either; asked only where None would be read
-    as a default (~1-10 µs: the instance is written out). A ``*`` inside a string refuses too.
+    Asked only where None would be read as a default, or (a product's Name) where ifcopenshell's
+    geometry fails on a ``*``: xbim House's openings have ``*`` Names and are not built (a ``*``
+    ProfileName or Description is harmless). ~1-10 µs: the instance is written out. A ``*``
+    inside a string refuses too.
     """
     written = entity.to_string()
     return written is not None and "*" not in written

@@ -47,6 +47,8 @@ def assert_same_plan(sweep: Mesh, mesh: Mesh, label: object) -> None:
     difference = shapely.symmetric_difference(sweep.footprint, mesh.footprint).area
     assert difference <= 1e-6 + 1e-6 * mesh.footprint.area, (label, difference, mesh.footprint.area)
     assert sweep.z_range == pytest.approx(mesh.z_range, abs=Z_TOLERANCE), label
+    # a clipping read as its first operand is what Open CASCADE's pass 2 made of it (booleans skipped)
+    assert mesh.unclipped or not sweep.unclipped, label
     assert len(sweep.faces) == 0 and len(mesh.faces) > 0, label  # the one read, the other meshed
 
 
