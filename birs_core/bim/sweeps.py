@@ -275,12 +275,13 @@ def _read_prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, 
         return None
     found = []
     clipped = False
-    for item in body:
-        if item.is_a() in _BOOLEANS:
-            item = _clipped_operand(item)
-            if item is None:
+    for written in body:
+        item = written
+        if written.is_a() in _BOOLEANS:
+            operand = _clipped_operand(written)
+            if operand is None:
                 return None
-            clipped = True
+            item, clipped = operand, True
         pieces = _item(item, known)
         if pieces is None:
             return None

@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 
 import ifcopenshell
 import ifcopenshell.api
+import ifcopenshell.geom
 import ifcopenshell.ifcopenshell_wrapper as wrapper
 import ifcopenshell.util.unit
 import numpy as np
@@ -57,13 +58,28 @@ def assert_same_plan(sweep: Mesh, mesh: Mesh, label: object) -> None:
 # The share of bodies of these classes each model's sweep path must accept (what it accepts today,
 # rounded down): a change that silently falls back to meshing fails here.
 MINIMUM_SHARE: dict[str, dict[str, float]] = {
-    "Office_A_20110811.ifc": {"IfcWall": 0.9, "IfcSpace": 0.9, "IfcDoor": 0.9, "IfcOpeningElement": 0.9},
-    "Duplex_A_20110907.ifc": {"IfcWall": 0.9, "IfcSpace": 0.85, "IfcDoor": 0.9, "IfcOpeningElement": 0.9},
-    "AC22-Space-CurtainWall-01.ifc": {"IfcWall": 1.0, "IfcPlate": 1.0, "IfcMember": 0.85},
-    "smallhouse_revit2016.ifc": {"IfcWall": 1.0, "IfcSpace": 1.0, "IfcDoor": 1.0},
-    "AC20-Institute-Var-2.ifc": {"IfcWall": 0.9, "IfcOpeningElement": 0.9},
-    "AC20-FZK-Haus.ifc": {"IfcWall": 0.65, "IfcOpeningElement": 0.9},
-    "Ifc4_SampleHouse.ifc": {"IfcSpace": 1.0, "IfcOpeningElement": 1.0},
+    "Office_A_20110811.ifc": {"IfcWall": 1.0, "IfcSpace": 1.0, "IfcDoor": 1.0, "IfcOpeningElement": 0.99},
+    "Duplex_A_20110907.ifc": {
+        "IfcWall": 0.98,  # 4 clipped walls; 1 IfcFaceBasedSurfaceModel meshed
+        "IfcSpace": 0.9,
+        "IfcDoor": 1.0,
+        "IfcOpeningElement": 0.95,  # 2 composite curves with trimmed segments meshed
+        "IfcMember": 1.0,
+    },
+    "AC22-Space-CurtainWall-01.ifc": {
+        "IfcWall": 1.0,
+        "IfcPlate": 1.0,
+        "IfcMember": 1.0,
+    },  # 8 clipped mullions
+    "smallhouse_revit2016.ifc": {"IfcWall": 1.0, "IfcSpace": 1.0, "IfcDoor": 1.0, "IfcOpeningElement": 1.0},
+    "AC20-Institute-Var-2.ifc": {"IfcWall": 1.0, "IfcOpeningElement": 1.0},  # 10 walls clipped by the roof
+    "AC20-FZK-Haus.ifc": {"IfcWall": 1.0, "IfcOpeningElement": 1.0},
+    "Ifc4_SampleHouse.ifc": {"IfcSpace": 1.0, "IfcOpeningElement": 1.0, "IfcWall": 0.4, "IfcMember": 0.75},
+    "xbim_House_broken_door_geometry.ifc": {
+        "IfcWall": 1.0,
+        "IfcSpace": 1.0,
+        "IfcColumn": 1.0,
+    },  # composite curves
 }
 
 
@@ -286,6 +302,63 @@ def _vertical_profile_extruded_across(m: Model) -> list[Entity]:
     return [m.extrusion(m.rectangle(0.9, 2.1, (0.45, 1.05)), 0.3, m.axes((2, 0.1, 0), (0, -1, 0), (1, 0, 0)))]
 
 
+def _clipped_by_a_half_space(m: Model) -> list[Entity]:
+    """A wall whose top is cut by a sloped plane (a roof): read as the unclipped extrusion."""
+    wall = m.extrusion(m.rectangle(4.0, 0.2, (2.0, 0.1)), 3.0)
+    plane = m.ifc.createIfcPlane(m.axes((0, 0, 2.5), (0, 0.3, 1), (1, 0, 0)))
+    return [
+        m.ifc.createIfcBooleanClippingResult("DIFFERENCE", wall, m.ifc.createIfcHalfSpaceSolid(plane, False))
+    ]
+
+
+def _clipped_twice_by_bounded_half_spaces(m: Model) -> list[Entity]:
+    """Revit's gable: a clipping of a clipping, each by a polygonal bounded half-space."""
+    wall = m.extrusion(m.profile(m.polyline([(0, 0), (5, 0), (5, 0.3), (0, 0.3)])), 4.0)
+    clipped = wall
+    for x, normal in ((0.0, (0.5, 0, 1)), (5.0, (-0.5, 0, 1))):
+        plane = m.ifc.createIfcPlane(m.axes((x, 0, 2.5), normal, (0, 1, 0)))
+        boundary = m.polyline([(-1, -1), (6, -1), (6, 2), (-1, 2)])
+        space = m.ifc.createIfcPolygonalBoundedHalfSpace(plane, False, m.axes((0, 0, 0)), boundary)
+        clipped = m.ifc.createIfcBooleanClippingResult("DIFFERENCE", clipped, space)
+    return [clipped]
+
+
+def _difference_of_a_solid(m: Model) -> list[Entity]:
+    """xbim House's walls: an IfcBooleanResult DIFFERENCE whose second operand is another solid."""
+    wall = m.extrusion(m.rectangle(4.0, 0.3, (2.0, 0.15)), 3.0)
+    notch = m.extrusion(m.rectangle(1.0, 1.0, (2.0, 0.15)), 1.0, m.axes((0, 0, 2.5)))
+    return [m.ifc.createIfcBooleanResult("DIFFERENCE", wall, notch)]
+
+
+def _segment(m: Model, curve: Entity, same_sense: bool = True) -> Entity:
+    return m.ifc.createIfcCompositeCurveSegment("CONTINUOUS", same_sense, curve)
+
+
+def _open_polyline(m: Model, points: Sequence[tuple[float, float]]) -> Entity:
+    return m.ifc.createIfcPolyline([m.point(*p) for p in points])
+
+
+def _composite_with_a_reversed_segment(m: Model) -> list[Entity]:
+    """xbim House's walls and spaces: polyline segments, here one written backwards (SameSense false)."""
+    segments = [
+        _segment(m, _open_polyline(m, [(0, 0), (4, 0), (4, 1)])),
+        _segment(m, _open_polyline(m, [(1, 3), (1, 1), (4, 1)]), same_sense=False),  # runs 4,1 → 1,1 → 1,3
+        _segment(m, _open_polyline(m, [(1, 3), (0, 3), (0, 0)])),
+    ]
+    return [m.extrusion(m.profile(m.ifc.createIfcCompositeCurve(segments, False)), 2.5)]
+
+
+def _composite_of_an_indexed_curve(m: Model) -> list[Entity]:
+    """A composite of a line-only indexed poly curve and a polyline, as the void of a profile."""
+    points = m.ifc.createIfcCartesianPointList2D([(1.0, 1.0), (1.0, 2.0), (2.0, 2.0)])
+    indexed = m.ifc.createIfcIndexedPolyCurve(points, [m.ifc.createIfcLineIndex((1, 2, 3))], False)
+    inner = m.ifc.createIfcCompositeCurve(
+        [_segment(m, indexed), _segment(m, _open_polyline(m, [(2, 2), (2, 1), (1, 1)]))], False
+    )
+    return [m.extrusion(m.profile(m.polyline([(0, 0), (4, 0), (4, 4), (0, 4)]), inner), 3.0)]
+
+
+CLIPPED = {"clipped by a half-space", "clipped twice by bounded half-spaces", "difference of a solid"}
 ACCEPTED: dict[str, tuple[Callable[[Model], list[Entity]], dict[str, object]]] = {
     "rectangle with a rotated 2D position": (_rectangle_rotated_position, {}),
     "rectangle in IFC2X3": (_rectangle_rotated_position, {"version": "IFC2X3"}),
@@ -297,6 +370,12 @@ ACCEPTED: dict[str, tuple[Callable[[Model], list[Entity]], dict[str, object]]] =
     "mapped item scaled by 2": (lambda m: _mapped_item(m, 2.0), {}),
     "millimetres": (_polyline_downwards, {"prefix": "MILLI"}),
     "vertical profile extruded across": (_vertical_profile_extruded_across, {}),
+    "clipped by a half-space": (_clipped_by_a_half_space, {}),
+    "clipped twice by bounded half-spaces": (_clipped_twice_by_bounded_half_spaces, {}),
+    "difference of a solid": (_difference_of_a_solid, {}),
+    "composite curve with a reversed segment": (_composite_with_a_reversed_segment, {}),
+    "composite curve in millimetres": (_composite_with_a_reversed_segment, {"prefix": "MILLI"}),
+    "composite curve of an indexed poly curve": (_composite_of_an_indexed_curve, {}),
 }
 
 
@@ -329,6 +408,8 @@ def test_an_accepted_form_is_read_as_a_sweep_with_the_footprint_of_its_mesh(form
     assert_same_plan(meshes[element.GlobalId], meshed[element.GlobalId], form)
     sweep = swept[str(element.GlobalId)]
     assert sweep.footprint.area > 0.01  # a real plan, in m² whatever the unit
+    # a clipping is read as its first operand, as Open CASCADE meshes it without booleans (pass 2)
+    assert sweep.unclipped == (form in CLIPPED) == meshed[element.GlobalId].unclipped, form
 
 
 def _tilted(m: Model) -> list[Entity]:
@@ -345,18 +426,50 @@ def _arc(m: Model) -> list[Entity]:
     return [m.extrusion(m.profile(m.ifc.createIfcIndexedPolyCurve(points, segments, False)), 2.0)]
 
 
-def _boolean(m: Model) -> list[Entity]:
+def _union(m: Model) -> list[Entity]:
+    """A UNION is not its first operand: meshed."""
     wall = m.extrusion(m.rectangle(4.0, 0.2, (2.0, 0.1)), 3.0)
+    pier = m.extrusion(m.rectangle(0.6, 0.6, (2.0, 0.1)), 3.0)
+    return [m.ifc.createIfcBooleanResult("UNION", wall, pier)]
+
+
+def _difference_of_a_union(m: Model) -> list[Entity]:
+    """A clipping whose first operand is no extrusion (a union): meshed."""
     plane = m.ifc.createIfcPlane(m.axes((0, 0, 2.5), (0, 0.3, 1), (1, 0, 0)))
+    (union,) = _union(m)
     return [
-        m.ifc.createIfcBooleanClippingResult("DIFFERENCE", wall, m.ifc.createIfcHalfSpaceSolid(plane, False))
+        m.ifc.createIfcBooleanClippingResult("DIFFERENCE", union, m.ifc.createIfcHalfSpaceSolid(plane, False))
     ]
+
+
+def _trimmed_segment(m: Model) -> list[Entity]:
+    """A composite curve with a trimmed line segment (Duplex's stair flights): meshed."""
+    line = m.ifc.createIfcLine(m.point(4.0, 3.0), m.ifc.createIfcVector(m.direction(-1.0, 0.0), 1.0))
+    trimmed = m.ifc.createIfcTrimmedCurve(line, [m.point(4.0, 3.0)], [m.point(0.0, 3.0)], True, "CARTESIAN")
+    segments = [
+        _segment(m, _open_polyline(m, [(0, 0), (4, 0), (4, 3)])),
+        _segment(m, trimmed),
+        _segment(m, _open_polyline(m, [(0, 3), (0, 0)])),
+    ]
+    return [m.extrusion(m.profile(m.ifc.createIfcCompositeCurve(segments, False)), 2.0)]
+
+
+def _composite_with_a_gap(m: Model) -> list[Entity]:
+    """Segments 1 mm apart: not surely what ifcopenshell joins, meshed."""
+    segments = [
+        _segment(m, _open_polyline(m, [(0, 0), (4, 0), (4, 3)])),
+        _segment(m, _open_polyline(m, [(4, 3.001), (0, 3), (0, 0)])),
+    ]
+    return [m.extrusion(m.profile(m.ifc.createIfcCompositeCurve(segments, False)), 2.0)]
 
 
 REFUSED: dict[str, tuple[Callable[[Model], list[Entity]], dict[str, object]]] = {
     "tilted extrusion": (_tilted, {}),
     "arc segment": (_arc, {}),
-    "boolean clipping": (_boolean, {}),
+    "boolean union": (_union, {}),
+    "clipping of a union": (_difference_of_a_union, {}),
+    "composite curve with a trimmed segment": (_trimmed_segment, {}),
+    "composite curve with a gap": (_composite_with_a_gap, {}),
     "world coordinate system offset": (_with_voids, {"wcs": (5.0, 0.0, 0.0)}),
 }
 
@@ -374,28 +487,90 @@ def test_a_refused_form_is_meshed_as_before(form: str) -> None:
     assert now.footprint.equals(before.footprint) and len(now.faces) > 0
 
 
-def test_a_derived_profile_name_is_left_to_ifcopenshell() -> None:
-    """xbim House writes ``*`` for a ProfileName, which ifcopenshell's geometry refuses: so must sweeps."""
+def _derived(m: Model, before: str, after: str) -> tuple[ifcopenshell.file, Entity]:
+    """The model's file with ``before`` written as ``after`` (a ``*`` the API cannot write), and its element."""
+    (element,) = m.ifc.by_type("IfcWall")
+    text = m.ifc.to_string()
+    assert before in text
+    hostile = ifcopenshell.file.from_string(text.replace(before, after))
+    return hostile, hostile.by_guid(element.GlobalId)
+
+
+def test_a_derived_name_is_left_to_ifcopenshell_which_fails_on_it() -> None:
+    """xbim House's openings have a ``*`` Name: ifcopenshell's geometry refuses them, so must sweeps."""
     m = Model(version="IFC2X3")
     element = m.element([m.extrusion(m.rectangle(1.0, 2.0), 3.0)])
-    text = m.ifc.to_string()
-    assert "IFCRECTANGLEPROFILEDEF(.AREA.,$," in text
-    hostile = ifcopenshell.file.from_string(
-        text.replace("IFCRECTANGLEPROFILEDEF(.AREA.,$,", "IFCRECTANGLEPROFILEDEF(.AREA.,*,")
-    )
-    again = hostile.by_guid(element.GlobalId)
-    assert sweep_bodies(hostile, [again]) == {}
     assert sweep_bodies(m.ifc, [element]).keys() == {element.GlobalId}
+    hostile, again = _derived(m, ",'IfcWall',$,$,#", ",*,$,$,#")
+    assert sweep_bodies(hostile, [again]) == {}
+    assert triangulate(hostile, [again], sweeps=False) == {}
+
+
+def test_a_derived_profile_name_is_read_as_ifcopenshell_meshes_it() -> None:
+    """xbim House's walls and spaces have a ``*`` ProfileName, which no default stands for."""
+    m = Model(version="IFC2X3")
+    m.element([m.extrusion(m.rectangle(1.0, 2.0), 3.0)])
+    hostile, again = _derived(m, "IFCRECTANGLEPROFILEDEF(.AREA.,$,", "IFCRECTANGLEPROFILEDEF(.AREA.,*,")
+    assert sweep_bodies(hostile, [again]).keys() == {again.GlobalId}
+    assert_same_plan(
+        triangulate(hostile, [again])[again.GlobalId],
+        triangulate(hostile, [again], sweeps=False)[again.GlobalId],
+        "profile name *",
+    )
 
 
 def test_progress_counts_bodies_read_as_sweeps_and_meshed() -> None:
     m = Model()
-    elements = [m.element(_with_voids(m)), m.element(_boolean(m)), m.element(_polyline_downwards(m))]
+    elements = [m.element(_with_voids(m)), m.element(_union(m)), m.element(_polyline_downwards(m))]
     calls: list[tuple[int, int]] = []
     meshes = triangulate(m.ifc, elements, progress=lambda done, total: calls.append((done, total)))
     assert len(meshes) == 3
     assert calls[0] == (2, 3) and calls[-1] == (3, 3)
     assert [len(meshes[e.GlobalId].faces) == 0 for e in elements] == [True, False, True]
+
+
+def _iterators(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+    """Records the kernel of every ifcopenshell geometry iterator started (they still run)."""
+    started: list[str] = []
+    real = ifcopenshell.geom.iterator
+
+    def counted(*args: object, **kwargs: object) -> object:
+        started.append(str(kwargs.get("geometry_library")))
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ifcopenshell.geom, "iterator", counted)
+    return started
+
+
+def test_a_clipped_wall_crossing_a_storey_floor_is_meshed_exactly_as_before(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Pass 3 still meshes exactly a clipping whose unclipped top reaches over a floor with rooms."""
+    m = Model()
+    high, low = m.element(_clipped_by_a_half_space(m)), m.element(_difference_of_a_solid(m))
+    floors = (0.0, 2.7)  # the clipping reaches 3 m unclipped; the difference of a solid too
+    started = _iterators(monkeypatch)
+    now = triangulate(m.ifc, [high, low], storey_elevations=floors)
+    assert started == ["opencascade"]  # pass 3 alone: no CGAL pass, no pass 2 iterator
+    before = triangulate(m.ifc, [high, low], storey_elevations=floors, sweeps=False)
+    for element in (high, low):
+        exact, old = now[element.GlobalId], before[element.GlobalId]
+        assert not exact.unclipped and len(exact.faces) > 0
+        np.testing.assert_array_equal(exact.verts, old.verts)
+        assert exact.footprint.equals(old.footprint)
+    assert now[high.GlobalId].z_range[1] < 3.0 - 0.1  # the roof plane's cut, not the extrusion's top
+
+
+def test_a_clipped_wall_below_every_floor_starts_no_iterator(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A clipping under the next floor keeps its unclipped sweep; no Open CASCADE pass is set up."""
+    m = Model()
+    wall = m.element(_clipped_by_a_half_space(m), _rotated_offset_chain(m))
+    started = _iterators(monkeypatch)
+    meshes = triangulate(m.ifc, [wall], storey_elevations=(1.2, 4.5))
+    assert started == []
+    mesh = meshes[wall.GlobalId]
+    assert mesh.unclipped and len(mesh.faces) == 0
+    assert mesh.z_range == pytest.approx((1.2, 4.2), abs=1e-9)
 
 
 def test_a_placement_cycle_is_refused_without_looping() -> None:
