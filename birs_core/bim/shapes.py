@@ -11,16 +11,21 @@ xbim House on doors it then fails):
 
 0. a body that is a union of upright extrusions (``sweeps.sweep_bodies``: most walls, spaces,
    doors and openings of a Revit export) is read straight from the IFC: its footprint comes
-   from its profile, its vertices are its prisms', and it has no faces;
+   from its profile, its vertices are its prisms', and it has no faces; a DIFFERENCE boolean of
+   such an extrusion (a wall clipped by a roof, a mullion cut at a corner) is read as its first
+   operand and marked ``unclipped``, exactly what pass 2 would make of it;
 1. CGAL's simple kernel (``cgal-simple``: extrusions and boundary representations, no solid
    booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
    Open CASCADE, with the same footprint and height range on every shared model;
-2. what it cannot build (walls clipped by a roof, some mullions) goes to Open CASCADE with
-   boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
+2. what it cannot build (boolean results pass 0 did not read, composite curves with trimmed
+   segments) goes to Open CASCADE with boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
    its footprint unchanged on every shared model, only its top is too high;
-3. a body from pass 2 whose unclipped height crosses the floor of a storey with rooms above its
+3. a body from pass 0 or 2 whose unclipped height crosses the floor of a storey with rooms above its
    base (where a too high top could make it block that storey's height band) is meshed exactly;
    gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
+
+A pass with nothing to mesh starts no iterator (≈7 ms each to set up): on a model whose
+clippings pass 0 reads, pass 2 does not run at all.
 
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
 sets up both kernels for every element. Pass 1 runs on one thread: its elements are so cheap that

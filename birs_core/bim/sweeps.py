@@ -14,20 +14,28 @@ that for every element it is *sure* of and leaves the rest to the meshing
   and no other representation it could choose instead (``Facetation``, unnamed ones);
 * a representation context, and every placement on the way, whose world coordinate system is
   the identity, a chain of ``IfcLocalPlacement`` and rigid transforms (no shear);
+* a product whose Name is not ``*`` (ifcopenshell's geometry fails on it);
 * items that are all ``IfcExtrudedAreaSolid`` (not tapered), directly or through an
   ``IfcMappedItem`` whose target is an ``IfcCartesianTransformationOperator3D`` with no axes
   (or the default ones) and a uniform scale, one level deep;
+* or, as a body item, a chain of ``IfcBooleanClippingResult`` / ``IfcBooleanResult`` with
+  operator ``DIFFERENCE`` whose innermost first operand is such an extrusion: read as that
+  extrusion with ``Sweep.unclipped``, exactly what ifcopenshell meshes with
+  ``disable-boolean-result`` (pass 2 of ``shapes.triangulate``), which then meshes exactly those
+  that cross a storey floor (walls clipped by a roof, mullions, gables);
 * a positive finite depth along a direction vertical in the world (within :data:`FLAT`) from a
   profile plane horizontal in the world (its points within :data:`FLAT` of one height), or
   along a horizontal direction from a vertical profile plane (openings, door frames and
   curtain wall panels: their footprint is the parallelogram the profile's plan segment sweeps);
 * ``AREA`` profiles that are an ``IfcRectangleProfileDef`` (exactly; not rounded or hollow),
   or an ``IfcArbitraryClosedProfileDef`` / ``IfcArbitraryProfileDefWithVoids`` whose curves are
-  ``IfcPolyline`` of 2D points or ``IfcIndexedPolyCurve`` of line segments over 2D points;
+  ``IfcPolyline`` of 2D points, ``IfcIndexedPolyCurve`` of line segments over 2D points, or an
+  ``IfcCompositeCurve`` of ``IfcCompositeCurveSegment`` whose parent curves are either (xbim
+  House: SameSense honoured, consecutive segments joined within :data:`JOINT`);
 * rings that make a valid polygon once snapped as ``geometry.mesh_footprint`` snaps.
 
-Anything else (arcs, composite curves, booleans, tilted or tapered solids, another WCS) is
-left out and meshed as before: never guessed. The footprint is normalised exactly as
+Anything else (arcs, trimmed curves, unions and intersections, tilted or tapered solids,
+another WCS) is left out and meshed as before: never guessed. The footprint is normalised exactly as
 ``mesh_footprint`` normalises its union (snapped to ``SNAP``, ``make_valid``, ``buffer(0)``,
 ``as_areal``), so downstream code sees the same kind of geometry; ``tests/bim/test_sweeps.py``
 compares every accepted body of every shared model with ifcopenshell's mesh.
