@@ -30,8 +30,9 @@ that for every element it is *sure* of and leaves the rest to the meshing
 * ``AREA`` profiles that are an ``IfcRectangleProfileDef`` (exactly; not rounded or hollow),
   or an ``IfcArbitraryClosedProfileDef`` / ``IfcArbitraryProfileDefWithVoids`` whose curves are
   ``IfcPolyline`` of 2D points, ``IfcIndexedPolyCurve`` of line segments over 2D points, or an
-  ``IfcCompositeCurve`` of ``IfcCompositeCurveSegment`` whose parent curves are either (xbim
-  House: SameSense honoured, consecutive segments joined within :data:`JOINT`);
+  ``IfcCompositeCurve`` (or ``IfcCompositeCurveOnSurface``) of ``IfcCompositeCurveSegment``
+  whose parent curves are either (xbim House: SameSense honoured, consecutive segments joined
+  within :data:`JOINT`);
 * rings that make a valid polygon once snapped as ``geometry.mesh_footprint`` snaps.
 
 Anything else (arcs, trimmed curves, unions and intersections, tilted or tapered solids,
@@ -94,6 +95,7 @@ _AT_CURVE_SEGMENTS = 0  # IfcCompositeCurve
 _AT_SAME_SENSE, _AT_PARENT = 1, 2  # IfcCompositeCurveSegment
 
 _BOOLEANS = ("IfcBooleanClippingResult", "IfcBooleanResult")
+_COMPOSITES = ("IfcCompositeCurve", "IfcCompositeCurveOnSurface")  # IFC4: the same attributes, meshed alike
 
 ATTRIBUTE_POSITIONS: dict[tuple[str, str], int] = {
     ("IfcProduct", "Name"): _AT_NAME,
@@ -143,6 +145,7 @@ ATTRIBUTE_POSITIONS: dict[tuple[str, str], int] = {
     ("IfcBooleanClippingResult", "FirstOperand"): _AT_FIRST,
     ("IfcBooleanClippingResult", "SecondOperand"): _AT_SECOND,
     ("IfcCompositeCurve", "Segments"): _AT_CURVE_SEGMENTS,
+    ("IfcCompositeCurveOnSurface", "Segments"): _AT_CURVE_SEGMENTS,
     ("IfcCompositeCurveSegment", "SameSense"): _AT_SAME_SENSE,
     ("IfcCompositeCurveSegment", "ParentCurve"): _AT_PARENT,
 }
@@ -550,13 +553,13 @@ def _curve(curve: Entity | None, joint: float) -> Float | None:
     """
     if curve is None:
         return None
-    if curve.is_a() == "IfcCompositeCurve":
+    if curve.is_a() in _COMPOSITES:
         return _composite(curve, joint)
     return _lines(curve)
 
 
 def _composite(curve: Entity, joint: float) -> Float | None:
-    """An IfcCompositeCurve whose every segment is a polyline: the segments' points end to start.
+    """An IfcCompositeCurve(OnSurface) whose every segment is a polyline: the points end to start.
 
     A segment with SameSense false runs backwards (its points reversed); each segment must start
     within ``joint`` (project units) of where the one before ends, and that repeated point is

@@ -138,7 +138,11 @@ def test_attribute_positions_match_every_schema() -> None:
             try:
                 declaration = declarations.declaration_by_name(entity)
             except RuntimeError:
-                assert schema == "IFC2X3" and entity in ("IfcIndexedPolyCurve", "IfcCartesianPointList2D")
+                assert schema == "IFC2X3" and entity in (
+                    "IfcIndexedPolyCurve",
+                    "IfcCartesianPointList2D",
+                    "IfcCompositeCurveOnSurface",
+                )
                 continue
             assert declaration.attribute_index(attribute) == position, (schema, entity, attribute)
 
@@ -338,14 +342,14 @@ def _open_polyline(m: Model, points: Sequence[tuple[float, float]]) -> Entity:
     return m.ifc.createIfcPolyline([m.point(*p) for p in points])
 
 
-def _composite_with_a_reversed_segment(m: Model) -> list[Entity]:
+def _composite_with_a_reversed_segment(m: Model, kind: str = "IfcCompositeCurve") -> list[Entity]:
     """xbim House's walls and spaces: polyline segments, here one written backwards (SameSense false)."""
     segments = [
         _segment(m, _open_polyline(m, [(0, 0), (4, 0), (4, 1)])),
         _segment(m, _open_polyline(m, [(1, 3), (1, 1), (4, 1)]), same_sense=False),  # runs 4,1 → 1,1 → 1,3
         _segment(m, _open_polyline(m, [(1, 3), (0, 3), (0, 0)])),
     ]
-    return [m.extrusion(m.profile(m.ifc.createIfcCompositeCurve(segments, False)), 2.5)]
+    return [m.extrusion(m.profile(m.ifc.create_entity(kind, segments, False)), 2.5)]
 
 
 def _composite_of_an_indexed_curve(m: Model) -> list[Entity]:
@@ -375,6 +379,11 @@ ACCEPTED: dict[str, tuple[Callable[[Model], list[Entity]], dict[str, object]]] =
     "difference of a solid": (_difference_of_a_solid, {}),
     "composite curve with a reversed segment": (_composite_with_a_reversed_segment, {}),
     "composite curve in millimetres": (_composite_with_a_reversed_segment, {"prefix": "MILLI"}),
+    "composite curve on surface": (
+        lambda m: _composite_with_a_reversed_segment(m, "IfcCompositeCurveOnSurface"),
+        {},
+    ),
+    "composite curve in IFC2X3": (_composite_with_a_reversed_segment, {"version": "IFC2X3"}),
     "composite curve of an indexed poly curve": (_composite_of_an_indexed_curve, {}),
 }
 
