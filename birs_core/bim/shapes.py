@@ -18,10 +18,11 @@ xbim House on doors it then fails):
    booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
    Open CASCADE, with the same footprint and height range on every shared model;
 2. what it cannot build (boolean results pass 0 did not read, composite curves with trimmed
-   segments) goes to Open CASCADE with boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
-   its footprint unchanged on every shared model, only its top is too high;
-3. a body from pass 0 or 2 whose unclipped height crosses the floor of a storey with rooms above its
-   base (where a too high top could make it block that storey's height band) is meshed exactly;
+   segments) goes to Open CASCADE with boolean results skipped (``disable-boolean-result``):
+   clipping a wall by a roof plane leaves its footprint unchanged on every shared model, only
+   its top is too high;
+3. a body from pass 0 or 2 whose unclipped height crosses the floor of a storey with rooms above
+   its base (where a too high top could make it block that storey's height band) is meshed exactly;
    gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
 
 A pass with nothing to mesh starts no iterator (≈7 ms each to set up): on a model whose
