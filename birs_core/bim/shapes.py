@@ -11,16 +11,22 @@ xbim House on doors it then fails):
 
 0. a body that is a union of upright extrusions (``sweeps.sweep_bodies``: most walls, spaces,
    doors and openings of a Revit export) is read straight from the IFC: its footprint comes
-   from its profile, its vertices are its prisms', and it has no faces;
+   from its profile, its vertices are its prisms', and it has no faces; a DIFFERENCE boolean of
+   such an extrusion (a wall clipped by a roof, a mullion cut at a corner) is read as its first
+   operand and marked ``unclipped``, exactly what pass 2 would make of it;
 1. CGAL's simple kernel (``cgal-simple``: extrusions and boundary representations, no solid
    booleans) meshes 95-100 % of the elements of a real export, four to eight times faster than
    Open CASCADE, with the same footprint and height range on every shared model;
-2. what it cannot build (walls clipped by a roof, some mullions) goes to Open CASCADE with
-   boolean results skipped (``disable-boolean-result``): clipping a wall by a roof plane leaves
-   its footprint unchanged on every shared model, only its top is too high;
-3. a body from pass 2 whose unclipped height crosses the floor of a storey with rooms above its
-   base (where a too high top could make it block that storey's height band) is meshed exactly;
+2. what it cannot build (boolean results pass 0 did not read, composite curves with trimmed
+   segments) goes to Open CASCADE with boolean results skipped (``disable-boolean-result``):
+   clipping a wall by a roof plane leaves its footprint unchanged on every shared model, only
+   its top is too high;
+3. a body from pass 0 or 2 whose unclipped height crosses the floor of a storey with rooms above
+   its base (where a too high top could make it block that storey's height band) is meshed exactly;
    gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
+
+A pass with nothing to mesh starts no iterator (≈7 ms each to set up): on a model whose
+clippings pass 0 reads, pass 2 does not run at all.
 
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
 sets up both kernels for every element. Pass 1 runs on one thread: its elements are so cheap that
@@ -117,6 +123,7 @@ def triangulate(
     (the tests compare the two).
     """
     chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
+    ids = [str(e.get_argument(0)) for e in chosen]  # GlobalId by position (IfcRoot): 4x faster than by name
     total = len(chosen)
     meshes: dict[str, Mesh] = {}
     threads = threads or multiprocessing.cpu_count()
@@ -126,19 +133,24 @@ def triangulate(
             progress(done, total)
 
     for gid, sweep in (sweep_bodies(ifc, chosen) if sweeps else {}).items():
-        meshes[gid] = Mesh(sweep.verts, NO_FACES, plan=sweep.footprint)
+        meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
     if meshes:
         report(len(meshes))
-    fast = [e for e in chosen if e.GlobalId not in meshes]
-    _mesh_into(meshes, ifc, fast, FAST_THREADS, FAST_KERNEL, geometry_settings(), report)
-    rest = [e for e in fast if e.GlobalId not in meshes]
-    _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, geometry_settings(booleans=False), report)
+    fast = [(e, gid) for e, gid in zip(chosen, ids, strict=True) if gid not in meshes]
+    _mesh_into(meshes, ifc, [e for e, _ in fast], FAST_THREADS, FAST_KERNEL, True, report)
+    rest = [e for e, gid in fast if gid not in meshes]
+    _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, False, report)
     floors = np.asarray(storey_elevations, dtype=np.float64)
-    refine = [e for e in rest if e.GlobalId in meshes and crosses_storey(meshes[e.GlobalId].z_range, floors)]
+    refine = [e for e, gid in zip(chosen, ids, strict=True) if _too_high(meshes.get(gid), floors)]
     exact: dict[str, Mesh] = {}
-    _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, geometry_settings(), lambda _: None)
+    _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, True, lambda _: None)
     meshes.update(exact)
     return meshes
+
+
+def _too_high(mesh: Mesh | None, floors: npt.NDArray[np.float64]) -> bool:
+    """Whether a body whose booleans were skipped (pass 0 or 2) is to be meshed exactly (pass 3)."""
+    return mesh is not None and mesh.unclipped and crosses_storey(mesh.z_range, floors)
 
 
 def crosses_storey(z_range: tuple[float, float], floors: npt.NDArray[np.float64]) -> bool:
@@ -157,13 +169,17 @@ def _mesh_into(
     elements: list[ifcopenshell.entity_instance],
     threads: int,
     kernel: Kernel,
-    settings: ifcopenshell.geom.settings,
+    booleans: bool,
     report: Callable[[int], None],
 ) -> None:
-    """Add the meshes of ``elements`` that ``kernel`` can build to ``meshes``."""
+    """Add the meshes of ``elements`` that ``kernel`` can build to ``meshes``.
+
+    Nothing is set up for no elements: settings cost ~1 ms, an iterator ~7 ms.
+    """
     if not elements:
         return
-    unclipped = bool(settings.get("disable-boolean-result"))
+    settings = geometry_settings(booleans=booleans)
+    unclipped = not booleans
     iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
     if not iterator.initialize():
         return
