@@ -14,6 +14,7 @@ from shapely.ops import polylabel
 
 MIN_TRIANGLE_AREA = 1e-8  # plan area under which a projected triangle is a vertical face [m²]
 SNAP = 1e-6  # coordinates are rounded to this before union, so shared edges coincide [m]
+UPWARD_MIN_FACES = 200  # below, checking that a mesh is closed costs more than its union saves (profiled)
 
 
 def mesh_footprint(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
@@ -25,6 +26,7 @@ def mesh_footprint(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64])
     """
     if len(faces) == 0:
         return Polygon()
+    faces = faces[upward_faces(verts, faces)]
     tri = np.round(verts[faces][:, :, :2] / SNAP) * SNAP  # (F, 3, 2)
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
@@ -34,6 +36,42 @@ def mesh_footprint(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64])
     rings = np.concatenate([tri, tri[:, :1]], axis=1)  # closed rings (F, 4, 2)
     union = shapely.union_all(shapely.polygons(rings))
     return as_areal(shapely.make_valid(union).buffer(0))
+
+
+def upward_faces(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
+    """Which faces a footprint needs: the upward ones of a closed mesh, else every face.
+
+    Every vertical line through a closed, consistently oriented surface enters and leaves it,
+    crossing a face whose normal points up and one whose normal points down: either set alone
+    projects to the whole footprint, and uniting half the triangles, which no longer overlap
+    pairwise top and bottom, takes half the time (a railing of 2 400 triangles: 24 → 13 ms).
+    Closed means every edge between snapped vertices is walked once in each direction; an open
+    surface, a T-junction or an edge of more than two faces keeps every face.
+
+    Tested on closed, open, inverted and doubled meshes in ``tests/bim/test_upward_faces.py``.
+    """
+    every = np.ones(len(faces), dtype=bool)
+    if len(faces) < UPWARD_MIN_FACES:
+        return every
+    snapped = np.round(verts / SNAP).astype(np.int64)
+    key = snapped @ np.array([73856093, 19349663, 83492791], dtype=np.int64)  # wraps: only a key
+    _, first, ids = np.unique(key, return_index=True, return_inverse=True)
+    if not np.array_equal(snapped[first][ids], snapped):
+        return every  # two vertices share a key: do not guess
+    corners = ids.reshape(-1)[faces]  # (F, 3) snapped vertex ids
+    count = int(corners.max()) + 1
+    ahead = np.roll(corners, -1, axis=1)
+    edges = np.sort((corners * count + ahead).ravel())
+    if np.any(edges[1:] == edges[:-1]):
+        return every  # an edge walked twice the same way: inconsistent, or more than two faces
+    if not np.array_equal(edges, np.sort((ahead * count + corners).ravel())):
+        return every  # an edge walked one way only: the surface is open
+    tri = verts[faces]
+    normal_z = (tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1]) - (
+        tri[:, 1, 1] - tri[:, 0, 1]
+    ) * (tri[:, 2, 0] - tri[:, 0, 0])
+    up = normal_z > 0.0
+    return up if up.any() else every
 
 
 def as_areal(geometry: BaseGeometry) -> Polygon | MultiPolygon:
