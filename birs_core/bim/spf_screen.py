@@ -404,25 +404,36 @@ def _allowance(schema_name: str, present: np.ndarray) -> dict[str, np.ndarray]:
         for rule in rs:
             table[e, rule.index] = len(rules)
             rules.append(rule)
-    kinds = np.zeros((len(rules), OTHER + 1), dtype=bool)
+    rows = [_rule_row(schema_name, rule) for rule in rules]
+    kinds = np.array([row[0] for row in rows], dtype=bool).reshape(len(rules), OTHER + 1)
+    aggregate = np.array([row[1] for row in rows], dtype=bool)
+    integer = np.array([row[2] for row in rows], dtype=bool)
     allowed = np.zeros((len(rules), len(entities)), dtype=bool)
-    aggregate = np.zeros(len(rules), dtype=bool)
-    integer = np.zeros(len(rules), dtype=bool)
-    for i, rule in enumerate(rules):
-        aggregate[i] = rule.aggregate
-        kinds[i, [NULL, OPEN, EMPTY]] = True  # whether they fit is decided by the nesting level
-        if rule.entities:
-            kinds[i, REF] = True
-            allowed[i, _positions(schema_name, rule.entities)] = True
-        exact = rule.exact
-        kinds[i, STRING] = str in exact and not rule.entities and rule.kind == "string"
-        kinds[i, NUMBER] = int in exact or float in exact
-        integer[i] = int in exact and float not in exact
-        kinds[i, TRUE_FALSE] = bool in exact
-        kinds[i, UNKNOWN] = rule.kind == "logical"
-        kinds[i, ENUM] = rule.kind == "enumeration"
-        kinds[i, TYPED] = bool(rule.entities)
+    named = [row[3] for row in rows]
+    if rows:
+        allowed[np.repeat(np.arange(len(rules)), [len(n) for n in named]), np.concatenate(named)] = True
     return {"table": table, "kinds": kinds, "aggregate": aggregate, "integer": integer, "entities": allowed}
+
+
+@functools.cache
+def _rule_row(schema_name: str, rule: Rule) -> tuple[tuple[bool, ...], bool, bool, np.ndarray]:
+    """One rule's row of :func:`_allowance`: the value kinds that pass, aggregate, integer, entities named.
+
+    Cached like :func:`schema_rules.rules_of`, whose rules it reads: the schema's, not the file's.
+    """
+    kinds = [False] * (OTHER + 1)
+    for kind in (NULL, OPEN, EMPTY):
+        kinds[kind] = True  # whether they fit is decided by the nesting level
+    exact = rule.exact
+    kinds[REF] = bool(rule.entities)
+    kinds[STRING] = str in exact and not rule.entities and rule.kind == "string"
+    kinds[NUMBER] = int in exact or float in exact
+    kinds[TRUE_FALSE] = bool in exact
+    kinds[UNKNOWN] = rule.kind == "logical"
+    kinds[ENUM] = rule.kind == "enumeration"
+    kinds[TYPED] = bool(rule.entities)
+    named = _positions(schema_name, rule.entities) if rule.entities else np.zeros(0, dtype=np.int64)
+    return tuple(kinds), rule.aggregate, int in exact and float not in exact, named
 
 
 @functools.cache
