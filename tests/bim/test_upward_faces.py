@@ -109,15 +109,23 @@ def test_a_small_mesh_keeps_every_face() -> None:
 
 
 @pytest.mark.parametrize(
-    "name",
-    ["Duplex_A_20110907.ifc", "Office_A_20110811.ifc", "AC20-Institute-Var-2.ifc", "AC20-FZK-Haus.ifc"],
+    ("name", "closed"),
+    [
+        ("Office_A_20110811.ifc", True),  # closed railings and spaces: upward faces only
+        ("AC20-FZK-Haus.ifc", True),
+        ("Duplex_A_20110907.ifc", False),  # railings are open surface models, flights touching shells
+        ("AC20-Institute-Var-2.ifc", False),
+    ],
 )
-def test_every_large_mesh_of_a_shared_model_has_the_footprint_of_all_its_faces(name: str) -> None:
+def test_every_large_mesh_of_a_shared_model_has_the_footprint_of_all_its_faces(
+    name: str, closed: bool
+) -> None:
     ifc = ifcopenshell.open(str(shared_model(name)))
     classes = ("IfcRailing", "IfcStair", "IfcStairFlight", "IfcSpace", "IfcMember", "IfcWall", "IfcSlab")
     meshes = triangulate(ifc, [e for c in classes for e in ifc.by_type(c)], sweeps=False)
     large = [m for m in meshes.values() if len(m.faces) >= UPWARD_MIN_FACES]
-    assert any(not upward_faces(m.verts, m.faces).all() for m in large), "no closed large mesh to compare"
+    assert large, "no large mesh to compare"
+    assert any(not upward_faces(m.verts, m.faces).all() for m in large) == closed
     for mesh in large:
         area = mesh_footprint(mesh.verts, mesh.faces).area
         assert _same_footprint(mesh.verts, mesh.faces) <= 1e-6 + 1e-6 * area

@@ -155,7 +155,10 @@ def test_a_destination_behind_a_hazard_shows_the_warning_banner(page: Any, tmp_p
         shot(page, tmp_path, "warning")
         page.locator("button.birs-pick-another").click()
         banner.wait_for(state="hidden", timeout=TIMEOUT_MS)
-        assert page.locator(".birs-destination input").input_value() == ""
+        # the banner and the field are two widget messages: the field may be cleared just after
+        page.wait_for_function(
+            "() => document.querySelector('.birs-destination input')?.value === ''", timeout=TIMEOUT_MS
+        )
     finally:
         click_room_on_map(page, "BUREAU 104")
         save_hazard(page, False)
