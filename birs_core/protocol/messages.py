@@ -26,11 +26,20 @@ import base64
 import functools
 import json
 import math
+import sys
 import typing
 from collections.abc import Mapping
 from importlib import resources
 from typing import Any, Literal, NotRequired, TypedDict, TypeVar
 
+# jsonschema imports rfc3987_syntax when it is installed (Jupyter's extras bring it), and that
+# compiles 38 lark grammars at import: 0.9 s at the start of every birs command and of the
+# dashboard's kernel, for jsonschema's "iri" format checks, which BIRS never enables (its
+# validators take no format checker). Marked absent before jsonschema's first import, jsonschema
+# goes without them, as it does when the package is not installed; a process that imported
+# jsonschema already keeps what it has.
+if "jsonschema" not in sys.modules:
+    sys.modules.setdefault("rfc3987_syntax", None)  # type: ignore[arg-type]  # None: "not importable"
 import jsonschema
 import referencing
 from referencing.jsonschema import DRAFT202012
