@@ -22,7 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 import shapely
-from scipy.spatial import KDTree
 from shapely import STRtree
 from shapely.geometry import Point
 
@@ -319,6 +318,8 @@ def merge_duplicates(doors: Sequence[Door], inputs: Sequence[DoorInput]) -> tupl
         return list(doors), []
     xyz = np.array([(*d.center, 0.0 if d.floor_z is None else d.floor_z) for d in doors])
     xyz[:, 2] *= DUPLICATE_DISTANCE / FLOOR_TOLERANCE  # a floor apart counts as far apart
+    from scipy.spatial import KDTree  # imported here: 0.3 s that a model read from the cache never needs
+
     pairs = KDTree(xyz).query_pairs(DUPLICATE_DISTANCE, output_type="ndarray")
     axes = np.array([d.axis for d in doors])
     if len(pairs):

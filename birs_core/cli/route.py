@@ -1,4 +1,4 @@
-"""What ``birs plan`` and ``birs simulate`` share: the route arguments, and planning from them with the robot service's own planning (``robot.service.weigh_site`` and ``plan_goal``)."""
+"""What ``birs plan`` and ``birs simulate`` share: the route arguments, and planning from them with the robot's own planning (``topology.site_plan.weigh_site`` and ``plan_goal``)."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from birs_core.bim.site_status import effective_status, with_hazard, with_scan
 from birs_core.cli.arguments import parse_whole
 from birs_core.cli.common import open_model
 from birs_core.cli.map import drivable_model
-from birs_core.robot.service import plan_goal, weigh_site
 from birs_core.topology.planner import Plan
+from birs_core.topology.site_plan import plan_goal, weigh_site
 from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import load_weights
 

@@ -77,7 +77,7 @@ from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
-from birs_core.bim.site_status import effective_status, parse_scan_date
+from birs_core.bim.site_status import parse_scan_date
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
@@ -104,13 +104,13 @@ from birs_core.robot.mission_record import (
 )
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
-from birs_core.topology.build import build_hypergraph
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import hypergraph_to_json, plan_to_json, storey_change_to_json
 from birs_core.topology.hypergraph import Hypergraph
-from birs_core.topology.planner import Plan, PlannerConfig, plan
+from birs_core.topology.planner import Plan, PlannerConfig
+from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import Tour, plan_tour, tour_to_json
-from birs_core.topology.weights import Weights, WeightsConfig, compute_weights
+from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import dump_weights, load_weights
 
 FloatArray = npt.NDArray[np.float64]
@@ -212,49 +212,6 @@ def open_drive(name: str, site: DriveSite) -> OpenedDrive:
     if factory is None:
         raise RobotConfigError(f"unknown drive {name!r} (drives: {', '.join(DRIVES)})")
     return factory(site)
-
-
-@dataclass(frozen=True, slots=True)
-class SiteWeights:
-    """The site status, the weights and the map weighed with them: replaced whole, never mutated."""
-
-    overrides: dict[str, SpaceStatus]  # what the site file holds
-    status: dict[str, SpaceStatus]  # every space: IFC, then the file (then the command line's)
-    weights_config: WeightsConfig
-    graph: Hypergraph
-    weights: Weights
-
-
-def weigh_site(
-    building: Building,
-    overrides: dict[str, SpaceStatus],
-    weights_config: WeightsConfig,
-    day: dt.date,
-    *,
-    status: dict[str, SpaceStatus] | None = None,
-) -> SiteWeights:
-    """The topological map of ``building`` weighed for ``day``: ``status`` if given, else IFC then ``overrides``."""
-    status = effective_status(building, overrides) if status is None else status
-    graph = build_hypergraph(building, status)
-    return SiteWeights(overrides, status, weights_config, graph, compute_weights(graph, weights_config, day))
-
-
-def plan_goal(
-    site: SiteWeights,
-    start: Space,
-    goal: Space,
-    day: dt.date,
-    *,
-    alternatives: int = PlannerConfig().alternatives,
-    weights_config: WeightsConfig | None = None,
-) -> Plan:
-    """The path best for the site from ``start`` to ``goal`` (and ``alternatives - 1`` more).
-
-    ``weights_config`` weighs this query alone (a goal's or a plan query's own weights).
-    Raises :class:`~birs_core.topology.errors.TopologyError` when there is none.
-    """
-    weights = site.weights if weights_config is None else compute_weights(site.graph, weights_config, day)
-    return plan(site.graph, weights, start.global_id, goal.global_id, PlannerConfig(alternatives=alternatives))
 
 
 def start_space(

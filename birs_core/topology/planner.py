@@ -26,8 +26,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.sparse import coo_array
-from scipy.sparse.csgraph import connected_components
 
 from birs_core.bim.model import Point2
 from birs_core.topology.errors import NoPathError, TopologyError, UnknownNodeError
@@ -161,6 +159,10 @@ def _unreached_part(graph: Hypergraph, reached: npt.NDArray[np.bool_], goal: int
     b = np.concatenate([first_head[arc_of_tail], graph.head_idx])
     inside = ~reached[a] & ~reached[b]
     n = graph.n_nodes
+    # imported here: scipy.sparse costs 0.2 s to import, and only a refusal needs it
+    from scipy.sparse import coo_array
+    from scipy.sparse.csgraph import connected_components
+
     adjacency = coo_array((np.ones(int(inside.sum())), (a[inside], b[inside])), shape=(n, n))
     _, component = connected_components(adjacency, directed=False)
     return np.flatnonzero((component == component[goal]) & ~reached)
