@@ -8,7 +8,7 @@ is a fresh interpreter.
 
 from __future__ import annotations
 
-import importlib.util
+import importlib.metadata
 import json
 import subprocess
 import sys
