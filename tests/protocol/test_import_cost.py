@@ -38,9 +38,16 @@ def test_importing_the_messages_compiles_no_grammar_and_still_validates() -> Non
     assert "to: 101 is not of type 'string'" in str(result["refused"])
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("rfc3987_syntax") is None, reason="rfc3987_syntax is not installed"
-)
+def _installed(distribution: str) -> bool:
+    """Whether a package is installed (not whether it can be imported here: messages marks it absent)."""
+    try:
+        importlib.metadata.distribution(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _installed("rfc3987-syntax"), reason="rfc3987-syntax is not installed")
 def test_a_process_that_imported_jsonschema_first_keeps_its_format_checks() -> None:
     result = _run(
         "import sys, json, jsonschema\n"
