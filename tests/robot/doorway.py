@@ -8,19 +8,14 @@ from typing import Any
 
 import zenoh
 
-from birs_core.protocol import keys
-from birs_core.protocol import messages as msg
-from tests.robot.harness import Inbox, put, query
+from tests.robot.harness import Inbox, building_reply, put
 
 DECELERATION = 4.0  # the simulated Jackal's braking [m/s²]
 
 
 def door_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float, float]:
     """The centre of door ``name`` as the robot's building reply gives it [m]."""
-    reply = query(session, keys.building(robot_id))
-    assert reply.ok is not None
-    building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
-    door = next(d for d in building["doors"] if d["name"] == name)
+    door = next(d for d in building_reply(session, robot_id)["doors"] if d["name"] == name)
     return float(door["center"][0]), float(door["center"][1])
 
 
@@ -68,7 +63,13 @@ def stop_once_at(
 
 
 def stop_in_doorway(
-    session: zenoh.Session, robot_id: str, poses: Inbox, events: Inbox, door: str, sides: tuple[str, str], tag: str
+    session: zenoh.Session,
+    robot_id: str,
+    poses: Inbox,
+    events: Inbox,
+    door: str,
+    sides: tuple[str, str],
+    tag: str,
 ) -> list[dict[str, Any]]:
     """Drive through ``door`` (between the rooms ``sides``, the robot in the second) until it rests in
     the doorway (its pose in no room): the stop is timed earlier after an overshoot and later after

@@ -232,6 +232,19 @@ def query(session: zenoh.Session, key: str, payload: dict[str, Any] | bytes | No
     return replies[0]
 
 
+def building_reply(session: zenoh.Session, robot_id: str) -> msg.BuildingReply:
+    """The robot's building reply: its rooms, doors and storeys as it serves them."""
+    reply = query(session, keys.building(robot_id))
+    assert reply.ok is not None
+    return msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
+
+
+def room_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float, float]:
+    """The centre of room ``name`` (its display name) as the robot's building reply gives it [m]."""
+    room = next(r for r in building_reply(session, robot_id)["rooms"] if r["display_name"] == name)
+    return float(room["center"][0]), float(room["center"][1])
+
+
 def put(session: zenoh.Session, robot_id: str, command: str, payload: dict[str, Any] | bytes) -> None:
     """Send a command."""
     data = payload if isinstance(payload, bytes) else msg.encode(payload)

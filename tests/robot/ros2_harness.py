@@ -18,6 +18,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,8 +28,12 @@ pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 
 from rclpy.qos import QoSProfile
 
+from birs_core.protocol import keys
+from birs_core.protocol import messages as msg
 from birs_core.robot.ros2_session import RosSession
 from tests.conftest import sample_path
+from tests.robot.harness import START_TIMEOUT, Presence, RobotProcess, client_session, running_robot
+from tests.robot.harness import Inbox as ZenohInbox
 
 
 def random_domain() -> int:
@@ -86,7 +91,9 @@ class Inbox:
                         return m
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    raise AssertionError(f"no matching message within {timeout} s ({len(self.items)} received)")
+                    raise AssertionError(
+                        f"no matching message within {timeout} s ({len(self.items)} received)"
+                    )
                 self._cond.wait(left)
 
     def __len__(self) -> int:
@@ -134,7 +141,16 @@ class SimProcess:
     """One ``birs ros2-sim`` on the sample building, in its own ROS domain, started and stopped by pid."""
 
     def __init__(self, domain: int, start: str, log: Path, *extra: str) -> None:
-        self.args = [sys.executable, "-m", "birs_core", "ros2-sim", str(sample_path()), "--start", start, *extra]
+        self.args = [
+            sys.executable,
+            "-m",
+            "birs_core",
+            "ros2-sim",
+            str(sample_path()),
+            "--start",
+            start,
+            *extra,
+        ]
         self.env = ros_env(domain)
         self.log = log
         self.proc: subprocess.Popen[bytes] | None = None
@@ -169,3 +185,33 @@ def until(condition: Callable[[], Any], timeout: float, what: str) -> Any:
         if time.monotonic() > deadline:
             raise AssertionError(f"{what}: not within {timeout} s")
         time.sleep(0.01)
+
+
+@dataclass(frozen=True)
+class Ros2Robot:
+    """``birs robot --drive ros2`` up on a ``birs ros2-sim``, and a Zenoh client of it."""
+
+    session: Any  # zenoh.Session
+    process: RobotProcess
+    status: ZenohInbox
+    events: ZenohInbox
+
+
+@contextmanager
+def robot_on_sim(
+    sim: SimProcess, truth: Inbox, port: int, site: Path, robot_id: str, start: str
+) -> Iterator[Ros2Robot]:
+    """Start ``sim``, wait until ``truth`` (its ``/birs/truth``) is heard, then the robot on it with
+    the ROS 2 drive from room ``start``; both stopped after, by process id."""
+    sim.start()
+    try:
+        truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
+        with client_session(port) as session:
+            presence = Presence(session)
+            status = ZenohInbox(session, keys.status(robot_id), msg.Status)
+            events = ZenohInbox(session, keys.events(robot_id), msg.Event)
+            extra = ("--drive", "ros2", "--start", start)
+            with running_robot(session, presence, robot_id, port, site, *extra) as process:
+                yield Ros2Robot(session, process, status, events)
+    finally:
+        sim.stop()

@@ -35,15 +35,13 @@ from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from birs_core.mapping.map_server import read_map
-from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.ros2_graph import LATCHED
 from tests.conftest import sample_building, sample_path
 from tests.gui.processes import free_port
-from tests.robot.harness import START_TIMEOUT, Presence, client_session, put, query, running_robot
-from tests.robot.harness import Inbox as ZenohInbox
-from tests.robot.ros2_harness import Peer, SimProcess, in_domain, random_domain
+from tests.robot.harness import put, room_centre
+from tests.robot.ros2_harness import Peer, SimProcess, in_domain, random_domain, robot_on_sim
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 
@@ -74,14 +72,6 @@ class Trip:
     waiting: dict[str, Any]  # the status that first said waiting_lift
 
 
-def _centre(session: Any, name: str) -> tuple[float, float]:
-    reply = query(session, keys.building(RID))
-    assert reply.ok is not None
-    building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
-    room = next(r for r in building["rooms"] if r["display_name"] == name)
-    return float(room["center"][0]), float(room["center"][1])
-
-
 @pytest.fixture(scope="module")
 def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
     folder = tmp_path_factory.mktemp("ros2lift")
@@ -97,49 +87,46 @@ def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
         lift = observer.listen(String, "/birs/lift", LATCHED)
         initial = observer.listen(PoseWithCovarianceStamped, "/initialpose")
         maps = observer.listen(GridMsg, "/map", LATCHED)
-        sim.start()
         try:
-            truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
-            with client_session(port) as session:
-                presence = Presence(session)
-                status = ZenohInbox(session, keys.status(RID), msg.Status)
-                events = ZenohInbox(session, keys.events(RID), msg.Event)
-                extra = ("--drive", "ros2", "--start", START)
-                with running_robot(session, presence, RID, port, folder / "site.json", *extra):
-                    status.wait_for(lambda s: s["t"] > 0.0, 60.0)  # it hears its drive
-                    goal = _centre(session, GOAL)
-                    put(session, RID, "goal", {"v": msg.VERSION, "to": GOAL, "id": "up"})
-                    waiting = status.wait_for(lambda s: s["state"] == "waiting_lift", 300.0)
-                    # the people carry the robot after RIDE seconds; then the supervisor says so
-                    truth_storey.wait_for(lambda m: m.data == upper, 60.0)
-                    sent = time.monotonic()
-                    put(session, RID, "lift_done", {"v": msg.VERSION, "id": "ride"})
-                    maps.wait_for(lambda m: True, 30.0, 1)  # the new storey's
-                    print(f"cmd/lift_done -> the new /map: {1000 * (maps.snapshot()[1][0] - sent):.0f} ms")
-                    status.wait_for(lambda s: s["state"] == "arrived" and s["goal_id"] == "up", 300.0)
-                    time.sleep(0.5)  # the robot at rest
-                    at_rest = conv.pose_stamped_from_msg(truth.snapshot()[-1][1])[2]
-                    lift.wait_for(lambda m: m.data == "", 10.0, 1)  # the request withdrawn
-                    yield Trip(
-                        domain,
-                        folder,
-                        goal,
-                        status.messages,
-                        events.messages,
-                        [m.data for _, m in lift.snapshot()],
-                        [m.data for _, m in truth_storey.snapshot()],
-                        [m for _, m in initial.snapshot()],
-                        [m for _, m in odom.snapshot()],
-                        at_rest,
-                        waiting,
-                    )
+            with robot_on_sim(sim, truth, port, folder / "site.json", RID, START) as up:
+                session, status, events = up.session, up.status, up.events
+                status.wait_for(lambda s: s["t"] > 0.0, 60.0)  # it hears its drive
+                goal = room_centre(session, RID, GOAL)
+                put(session, RID, "goal", {"v": msg.VERSION, "to": GOAL, "id": "up"})
+                waiting = status.wait_for(lambda s: s["state"] == "waiting_lift", 300.0)
+                # the people carry the robot after RIDE seconds; then the supervisor says so
+                truth_storey.wait_for(lambda m: m.data == upper, 60.0)
+                sent = time.monotonic()
+                put(session, RID, "lift_done", {"v": msg.VERSION, "id": "ride"})
+                maps.wait_for(lambda m: True, 30.0, 1)  # the new storey's
+                print(f"cmd/lift_done -> the new /map: {1000 * (maps.snapshot()[1][0] - sent):.0f} ms")
+                status.wait_for(lambda s: s["state"] == "arrived" and s["goal_id"] == "up", 300.0)
+                time.sleep(0.5)  # the robot at rest
+                at_rest = conv.pose_stamped_from_msg(truth.snapshot()[-1][1])[2]
+                lift.wait_for(lambda m: m.data == "", 10.0, 1)  # the request withdrawn
+                yield Trip(
+                    domain,
+                    folder,
+                    goal,
+                    status.messages,
+                    events.messages,
+                    [m.data for _, m in lift.snapshot()],
+                    [m.data for _, m in truth_storey.snapshot()],
+                    [m for _, m in initial.snapshot()],
+                    [m for _, m in odom.snapshot()],
+                    at_rest,
+                    waiting,
+                )
         finally:
-            sim.stop()
             observer.close()
 
 
-def test_the_mission_waits_at_the_lift_changes_storey_on_lift_done_and_arrives_within_half_a_metre(trip: Trip) -> None:
-    kinds = [e["kind"] for e in trip.events if e["kind"] in ("waiting_lift", "storey_changed", "arrived", "failed")]
+def test_the_mission_waits_at_the_lift_changes_storey_on_lift_done_and_arrives_within_half_a_metre(
+    trip: Trip,
+) -> None:
+    kinds = [
+        e["kind"] for e in trip.events if e["kind"] in ("waiting_lift", "storey_changed", "arrived", "failed")
+    ]
     assert kinds == ["waiting_lift", "storey_changed", "arrived"]
     changed = next(e for e in trip.events if e["kind"] == "storey_changed")
     assert changed["id"] == "ride" and changed["command"] == "lift_done"

@@ -38,9 +38,17 @@ from birs_core.robot import ros2_convert as conv
 from birs_core.robot.ros2_graph import LATCHED
 from tests.conftest import sample_path
 from tests.gui.processes import free_port
-from tests.robot.harness import START_TIMEOUT, Presence, client_session, put, query, running_robot
+from tests.robot.harness import (
+    START_TIMEOUT,
+    Presence,
+    client_session,
+    put,
+    query,
+    room_centre,
+    running_robot,
+)
 from tests.robot.harness import Inbox as ZenohInbox
-from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, ros_env
+from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, robot_on_sim, ros_env
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
 
@@ -68,11 +76,7 @@ class Pair:
     port: int
 
     def room_center(self, name: str) -> tuple[float, float]:
-        reply = query(self.session, keys.building(RID))
-        assert reply.ok is not None
-        building = msg.decode(reply.ok.payload.to_bytes(), msg.BuildingReply)
-        room = next(r for r in building["rooms"] if r["display_name"] == name)
-        return float(room["center"][0]), float(room["center"][1])
+        return room_centre(self.session, RID, name)
 
     def moving(self, since: int, timeout: float = 60.0) -> int:
         """Index of the first non-zero ``/cmd_vel`` from ``since`` on."""
@@ -93,21 +97,25 @@ def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
         path = observer.listen(PathMsg, "/birs/path", LATCHED)
         rooms = observer.listen(MarkerArray, "/birs/rooms", LATCHED)
         poses = observer.listen(PoseWithCovarianceStamped, "/birs/pose")
-        sim.start()
         try:
-            truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
-            with client_session(port) as session:
-                presence = Presence(session)
-                status = ZenohInbox(session, keys.status(RID), msg.Status)
-                events = ZenohInbox(session, keys.events(RID), msg.Event)
-                extra = ("--drive", "ros2", "--start", START)
-                with running_robot(session, presence, RID, port, folder / "site.json", *extra) as robot:
-                    _hearing(status)
-                    yield Pair(
-                        domain, sim, robot, session, observer, cmd_vel, truth, path, rooms, poses, status, events, port
-                    )
+            with robot_on_sim(sim, truth, port, folder / "site.json", RID, START) as up:
+                _hearing(up.status)
+                yield Pair(
+                    domain,
+                    sim,
+                    up.process,
+                    up.session,
+                    observer,
+                    cmd_vel,
+                    truth,
+                    path,
+                    rooms,
+                    poses,
+                    up.status,
+                    up.events,
+                    port,
+                )
         finally:
-            sim.stop()
             observer.close()
 
 
@@ -121,7 +129,9 @@ def _latest_truth(pair: Pair) -> np.ndarray[Any, np.dtype[np.float64]]:
     return conv.pose_stamped_from_msg(message)[2]
 
 
-def test_a_late_joining_subscriber_gets_the_map_and_its_cells_equal_birs_maps_pgm(pair: Pair, tmp_path: Path) -> None:
+def test_a_late_joining_subscriber_gets_the_map_and_its_cells_equal_birs_maps_pgm(
+    pair: Pair, tmp_path: Path
+) -> None:
     with in_domain(pair.domain):
         late = Peer("birs_test_late")  # joins long after /map was published
     try:
@@ -159,7 +169,9 @@ def test_the_rooms_arrive_as_footprints_and_labels(pair: Pair) -> None:
     assert all(m.header.frame_id == "map" for m in markers)
 
 
-def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_metre_of_its_centre(pair: Pair) -> None:
+def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_metre_of_its_centre(
+    pair: Pair,
+) -> None:
     goal = pair.room_center("CORRIDOR EST")
     since, paths = len(pair.status), len(pair.path)
     put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ros-g1"})
@@ -229,11 +241,15 @@ def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_pa
                     # each domain has one robot: neither sees the other's odometry as a second publisher
                     assert pair.observer.node.count_publishers("/odom") == 1
                     assert watcher.node.count_publishers("/odom") == 1
-                    recent_a = np.array([conv.pose_stamped_from_msg(m)[2][:2] for _, m in pair.truth.snapshot()[-100:]])
+                    recent_a = np.array(
+                        [conv.pose_stamped_from_msg(m)[2][:2] for _, m in pair.truth.snapshot()[-100:]]
+                    )
                     assert float(np.ptp(recent_a, axis=0).max()) < 0.01  # A stood still while B drove
                     moved_b = [conv.pose_stamped_from_msg(m)[2][:2] for _, m in truth_b.snapshot()]
                     assert np.linalg.norm(moved_b[-1] - moved_b[0]) > 0.2  # B drove
-                    faults = [e for e in pair.events.messages + events_b.messages if "publishers" in e["message"]]
+                    faults = [
+                        e for e in pair.events.messages + events_b.messages if "publishers" in e["message"]
+                    ]
                     assert not faults
                     put(session, "t-ros-b", "stop", {"v": msg.VERSION, "id": "b2"})
             finally:
