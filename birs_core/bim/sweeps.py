@@ -482,12 +482,7 @@ def _read_solid(item: Entity, known: _Known) -> _Solid | None:
     depth = item.get_argument(_AT_DEPTH)
     if depth is None or not (math.isfinite(depth) and depth > 0.0):
         return None
-    position = item.get_argument(_AT_POSITION)  # optional in IFC4
-    if position is None and not _explicit(item):
-        return None
-    if position is not None and position.is_a() != "IfcAxis2Placement3D":
-        return None
-    matrix = _EYE if position is None else _axes(position, known)
+    matrix = _position(item, _AT_POSITION, "IfcAxis2Placement3D", known)
     direction = item.get_argument(_AT_DIRECTION)
     ratios = None if direction is None else direction.get_argument(_AT_VALUE)
     if matrix is None or ratios is None or len(ratios) != 3:
@@ -532,12 +527,7 @@ def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] 
     x, y = profile.get_argument(_AT_XDIM), profile.get_argument(_AT_YDIM)
     if x is None or y is None or not (math.isfinite(x) and math.isfinite(y) and x > 0.0 and y > 0.0):
         return None
-    position = profile.get_argument(_AT_PROFILE_POSITION)  # optional in IFC4
-    if position is None and not _explicit(profile):
-        return None
-    if position is not None and position.is_a() != "IfcAxis2Placement2D":
-        return None
-    matrix = _EYE if position is None else _axes(position, known)
+    matrix = _position(profile, _AT_PROFILE_POSITION, "IfcAxis2Placement2D", known)
     if matrix is None:
         return None
     hx, hy = 0.5 * float(x), 0.5 * float(y)
@@ -638,6 +628,18 @@ def _explicit(entity: Entity) -> bool:
     """
     written = entity.to_string()
     return written is not None and "*" not in written
+
+
+def _position(owner: Entity, at: int, kind: str, known: _Known) -> Float | None:
+    """``owner``'s Position (attribute ``at``, of class ``kind``) as a matrix, or None when not read.
+
+    Optional in IFC4: omitted, it is the identity, unless the attribute is written ``*`` (which the
+    Python API reads as None too).
+    """
+    position = owner.get_argument(at)
+    if position is None:
+        return _EYE if _explicit(owner) else None
+    return _axes(position, known) if position.is_a() == kind else None
 
 
 def _axes(placement: Entity, known: _Known) -> Float | None:
