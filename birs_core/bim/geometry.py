@@ -5,8 +5,11 @@ Pure functions on numpy arrays and shapely geometries; the IFC side lives in ``s
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
+import pyclipper
 import shapely
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.geometry.base import BaseGeometry
@@ -14,6 +17,9 @@ from shapely.ops import polylabel
 
 MIN_TRIANGLE_AREA = 1e-8  # plan area under which a projected triangle is a vertical face [m²]
 SNAP = 1e-6  # coordinates are rounded to this before union, so shared edges coincide [m]
+MAX_SNAPPED = 1e15  # |x| / SNAP above which a mesh has no footprint (10⁹ m; Clipper takes 4.6e18)
+SEAM, SEAM_MITER = 2, 16.0  # a closing by 2 SNAP (mitred) fills the seams between batches
+UNION_BATCH = 64  # triangles united at once, then batches of results (profiled: 16-256 are alike)
 UPWARD_MIN_FACES = 200  # below, checking that a mesh is closed costs more than its union saves (profiled)
 
 
@@ -21,21 +27,88 @@ def mesh_footprint(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64])
     """The plan projection of a triangle mesh.
 
     ``verts`` is ``(V, 3)`` [m], ``faces`` ``(F, 3)`` vertex indices. Vertical faces project to
-    nothing and are dropped; the rest are united. Returns an empty Polygon for a mesh without
-    any horizontal extent.
+    nothing and are dropped; the rest are united (:func:`union_of_triangles`). Returns an empty
+    Polygon for a mesh without any horizontal extent.
     """
     if len(faces) == 0:
         return Polygon()
     faces = faces[upward_faces(verts, faces)]
-    tri = np.round(verts[faces][:, :, :2] / SNAP) * SNAP  # (F, 3, 2)
+    plan = verts[faces][:, :, :2] / SNAP  # (F, 3, 2) in units of SNAP
+    if not np.isfinite(plan).all() or np.abs(plan).max(initial=0.0) > MAX_SNAPPED:
+        return Polygon()  # no footprint is further than 10⁶ km from the origin
+    return union_of_triangles(np.round(plan).astype(np.int64))
+
+
+def union_of_triangles(tri: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
+    """The union of plan triangles ``(F, 3, 2)`` given in units of SNAP, as a normalised polygon [m].
+
+    Clipper's sweep (``pyclipper``, exact on integer coordinates) rather than GEOS's cascaded
+    union: a railing of 1 200 non-vertical triangles 39 → 6 ms, a stair flight of 300 12 → 2 ms,
+    a wall's box 0.23 → 0.19 ms. Crossings are rounded to the SNAP grid, so an edge may move by
+    half a micrometre: the same region within 1e-6 m² + 1e-6 × area on every mesh of every
+    shared model (``tests/bim/test_union_of_triangles.py``; at most 6.5e-7 m², a 3.3 m² body of
+    AC20-Institute). Triangles without plan area are dropped, every
+    triangle turned counter-clockwise (so that overlapping ones add up under the non-zero rule)
+    and duplicates removed (a tube's top and bottom halves project onto each other), then the
+    triangles are united in batches of :data:`UNION_BATCH` whose results are united in turn: one
+    sweep over a thousand coincident edges is an order of magnitude slower than that; where
+    two batches' rounded crossings miss each other by a unit, a closing by :data:`SEAM` fills the
+    1 µm seam (FZK-Haus's railings had seven such slits before it). Holes
+    come out of Clipper's polygon tree; the result is normalised as before (``make_valid``,
+    ``buffer(0)``, :func:`as_areal`), so callers see the same kind of geometry.
+    """
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    tri = tri[np.abs(area2) > 2 * MIN_TRIANGLE_AREA]
+    keep = np.abs(area2) > 2 * MIN_TRIANGLE_AREA / SNAP**2
+    tri = tri[keep]
     if len(tri) == 0:
         return Polygon()
-    rings = np.concatenate([tri, tri[:, :1]], axis=1)  # closed rings (F, 4, 2)
-    union = shapely.union_all(shapely.polygons(rings))
+    clockwise = area2[keep] < 0
+    tri[clockwise] = tri[clockwise][:, ::-1]
+    if len(tri) <= UNION_BATCH:  # one sweep
+        clipper = pyclipper.Pyclipper()
+        clipper.AddPaths(tri.tolist(), pyclipper.PT_SUBJECT, True)
+        tree = clipper.Execute2(pyclipper.CT_UNION, pyclipper.PFT_NONZERO, pyclipper.PFT_NONZERO)
+    else:
+        order = np.lexsort((tri[:, :, 1], tri[:, :, 0]), axis=-1)  # each triangle's corners sorted: a key
+        corners = np.take_along_axis(tri, order[:, :, None], axis=1).reshape(len(tri), 6)
+        _, first = np.unique(corners, axis=0, return_index=True)
+        unique = tri[np.sort(first)]
+        batches = [_clipper_union(part) for part in np.array_split(unique, -(-len(unique) // UNION_BATCH))]
+        while len(batches) > 1:
+            step = UNION_BATCH // 8
+            batches = [
+                _clipper_union([p for batch in batches[i : i + step] for p in batch])
+                for i in range(0, len(batches), step)
+            ]
+        # close the seams where batches' rounded crossings miss each other by a unit
+        offset = pyclipper.PyclipperOffset(miter_limit=SEAM_MITER)
+        offset.AddPaths(batches[0], pyclipper.JT_MITER, pyclipper.ET_CLOSEDPOLYGON)
+        grown = offset.Execute(SEAM)
+        offset = pyclipper.PyclipperOffset(miter_limit=SEAM_MITER)
+        offset.AddPaths(grown, pyclipper.JT_MITER, pyclipper.ET_CLOSEDPOLYGON)
+        tree = offset.Execute2(-SEAM)
+    polygons: list[Polygon] = []
+    _polygons_of(tree, polygons)
+    union: BaseGeometry = polygons[0] if len(polygons) == 1 else MultiPolygon(polygons)
     return as_areal(shapely.make_valid(union).buffer(0))
+
+
+def _clipper_union(paths: Any) -> list[Any]:
+    """Clipper's union of closed integer paths (non-zero rule), as its outer and hole paths."""
+    clipper = pyclipper.Pyclipper()
+    clipper.AddPaths(paths.tolist() if isinstance(paths, np.ndarray) else paths, pyclipper.PT_SUBJECT, True)
+    result: list[Any] = clipper.Execute(pyclipper.CT_UNION, pyclipper.PFT_NONZERO, pyclipper.PFT_NONZERO)
+    return result
+
+
+def _polygons_of(node: Any, out: list[Polygon]) -> None:
+    """The polygons of a Clipper polygon tree [m]: each outer contour with its holes, islands in turn."""
+    for outer in node.Childs:
+        holes = [np.asarray(hole.Contour, dtype=np.float64) * SNAP for hole in outer.Childs]
+        out.append(Polygon(np.asarray(outer.Contour, dtype=np.float64) * SNAP, holes))
+        for hole in outer.Childs:
+            _polygons_of(hole, out)
 
 
 def upward_faces(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
