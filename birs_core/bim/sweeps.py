@@ -199,21 +199,33 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     """
     scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
     known = _Known(joint=JOINT / scale)
-    owners: list[int] = []  # per prism: index into ``kept``
-    prisms: list[tuple[Float, tuple[int, ...], float, float]] = []  # world xy [m], counts, z0, z1 [m]
-    kept: list[Entity] = []
-    clipped: list[bool] = []  # per kept element
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused as not finite (_place)
+    candidates: list[Entity] = []
+    clipped: list[bool] = []  # per candidate
+    unplaced: list[tuple[Float, Float, _Solid]] = []  # per prism: world, local, solid
+    candidate_of: list[int] = []  # per prism: index into ``candidates``
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused as not finite (_place_all)
         for element in elements:
-            read = _prisms(element, scale, known)
+            read = _prisms(element, known)
             if read is not None:
                 found, unclipped = read
-                owners.extend([len(kept)] * len(found))
-                prisms.extend(found)
-                kept.append(element)
+                candidate_of.extend([len(candidates)] * len(found))
+                unplaced.extend(found)
+                candidates.append(element)
                 clipped.append(unclipped)
+        if not candidates:
+            return {}
+        placed = _place_all(unplaced, scale)
+    upright = np.ones(len(candidates), dtype=np.bool_)
+    upright[[candidate_of[i] for i, prism in enumerate(placed) if prism is None]] = False
+    kept = [e for e, ok in zip(candidates, upright, strict=True) if ok]
+    clipped = [c for c, ok in zip(clipped, upright, strict=True) if ok]
     if not kept:
         return {}
+    renumber = np.cumsum(upright) - 1
+    owners = [int(renumber[k]) for k, prism in zip(candidate_of, placed, strict=True) if upright[k]]
+    prisms = [
+        prism for k, prism in zip(candidate_of, placed, strict=True) if upright[k] and prism is not None
+    ]
     owner = np.asarray(owners, dtype=np.int64)
     xy = np.concatenate([p[0] for p in prisms])
     sizes = np.array([len(p[0]) for p in prisms], dtype=np.int64)
@@ -260,11 +272,12 @@ def _footprints(
     return footprints, valid
 
 
-Prisms = list[tuple[Float, tuple[int, ...], float, float]]
+Prism = tuple[Float, tuple[int, ...], float, float]  # world xy [m], ring point counts, z0, z1 [m]
+Unplaced = list[tuple[Float, Float, _Solid]]  # per extrusion: the world matrix, the mapping, the solid
 
 
-def _prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, bool] | None:
-    """The element's prisms in world metres and whether a clipping was skipped, or None.
+def _prisms(element: Entity, known: _Known) -> tuple[Unplaced, bool] | None:
+    """The element's extrusions with their transforms and whether a clipping was skipped, or None.
 
     None when its body is not surely upright extrusions (or clippings of one).
 
@@ -272,19 +285,19 @@ def _prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, bool]
     anything either: the iterator decides.
     """
     try:
-        return _read_prisms(element, scale, known)
+        return _read_prisms(element, known)
     except (TypeError, ValueError, IndexError, AttributeError, RuntimeError):
         return None
 
 
-def _read_prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, bool] | None:
+def _read_prisms(element: Entity, known: _Known) -> tuple[Unplaced, bool] | None:
     if element.get_argument(_AT_NAME) is None and not _explicit(element):
         return None  # ifcopenshell's geometry fails on a ``*`` Name (xbim House's openings)
     body = _body(element, known)
     world = None if body is None else _world(element.get_argument(_AT_PRODUCT_PLACEMENT), known)
     if body is None or world is None:
         return None
-    found = []
+    found: Unplaced = []
     clipped = False
     for written in body:
         item = written
@@ -296,11 +309,7 @@ def _read_prisms(element: Entity, scale: float, known: _Known) -> tuple[Prisms, 
         pieces = _item(item, known)
         if pieces is None:
             return None
-        for local, solid in pieces:
-            prism = _place(world @ local @ solid.position, solid, scale)
-            if prism is None:
-                return None
-            found.append(prism)
+        found.extend((world, local, solid) for local, solid in pieces)
     return (found, clipped) if found else None
 
 
@@ -409,7 +418,7 @@ def _item(item: Entity, known: _Known) -> list[tuple[Float, _Solid]] | None:
     kind = item.is_a()
     if kind == "IfcExtrudedAreaSolid":
         solid = _solid(item, known)
-        return None if solid is None else [(np.eye(4), solid)]
+        return None if solid is None else [(_EYE, solid)]
     if kind != "IfcMappedItem":
         return None
     target = _operator(item.get_argument(_AT_TARGET))
@@ -709,44 +718,79 @@ def _unit(ratios: tuple[float, ...], dim: int) -> tuple[float, float, float] | N
     return (v[0] / norm, v[1] / norm, v[2] / norm)
 
 
-def _place(world: Float, solid: _Solid, scale: float) -> tuple[Float, tuple[int, ...], float, float] | None:
-    """A solid in the world [m]: plan rings, their point counts, bottom and top; None if not upright.
+def _place_all(unplaced: Unplaced, scale: float) -> list[Prism | None]:
+    """:func:`_place` for every extrusion of every candidate at once; None where one is not upright.
 
-    Two kinds are upright: a vertical extrusion of a horizontal profile, whose footprint is the
-    profile; and a horizontal extrusion of a profile in a vertical plane (Revit's openings, door
-    frames, curtain wall panels), whose footprint is the parallelogram its profile's plan segment
-    sweeps (the triangles of its caps project to nothing). For the latter the plan ring stands
-    for the profile's points too: its corners have the same extent along every direction.
+    The vertical extrusions (walls, spaces, most of a door) are placed in bulk: their matrices
+    composed, checked rigid, their rings carried into the world and their heights checked
+    together, in numpy, rather than a dozen small numpy calls each (Office_A: 1 049 extrusions,
+    ~40 µs each before). Any other (a horizontal extrusion, a shear, not finite) goes to
+    :func:`_place`, which decides as before.
     """
-    linear = world[:3, :3]
-    gram = linear.T @ linear
-    size = float(gram[0, 0])
-    if not (size > 0.0 and float(np.abs(gram - size * _EYE[:3, :3]).max()) <= RIGID * size):
-        return None  # a shear or a non-uniform scale: not surely what the iterator does
-    points = solid.rings @ linear[:, :2].T + world[:3, 3]  # (N, 3) in project units
-    rise = linear @ solid.extrusion
-    if not math.isfinite(float(points.sum()) + float(rise.sum())):
-        return None  # finite values whose products overflow
+    count = len(unplaced)
+    worlds = np.stack([w for w, _, _ in unplaced])
+    locals_ = np.stack([m for _, m, _ in unplaced])
+    solids = [solid for _, _, solid in unplaced]
+    matrices = worlds @ locals_ @ np.stack([solid.position for solid in solids])
+    linear = matrices[:, :3, :3]
+    gram = np.swapaxes(linear, 1, 2) @ linear
+    size = gram[:, 0, 0]
+    rigid = (size > 0.0) & (
+        np.abs(gram - size[:, None, None] * _EYE[:3, :3]).max(axis=(1, 2)) <= RIGID * size
+    )
+    rise = (linear @ np.stack([solid.extrusion for solid in solids])[:, :, None])[:, :, 0]
+    sizes = np.array([len(solid.rings) for solid in solids], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    rings = np.concatenate([solid.rings for solid in solids])
+    of = np.repeat(np.arange(count), sizes)
+    lin = linear[of]
+    points = (
+        lin[:, :, 0] * rings[:, :1] + lin[:, :, 1] * rings[:, 1:] + matrices[of, :3, 3]
+    )  # (N, 3) project units
+    total = np.add.reduceat(points.sum(axis=1), starts) + rise.sum(axis=1)
     flat = FLAT / scale
-    if math.hypot(rise[0], rise[1]) <= flat:  # vertical: the profile must lie flat
-        heights = points[:, 2]
-        if float(heights.max()) - float(heights.min()) > flat or abs(rise[2]) <= flat:
-            return None
-        z0 = float(points[0, 2]) * scale
-        z1 = z0 + float(rise[2]) * scale
-        return points[:, :2] * scale, solid.counts, min(z0, z1), max(z0, z1)
-    if abs(rise[2]) > flat:
-        return None  # leaning
-    normal = linear[:2, 2]  # the profile plane's normal in plan: vertical plane when |normal_z| = 0
-    length = math.hypot(normal[0], normal[1])
-    if length <= 0.0:
-        return None
-    normal = normal / length
-    across = points[:, :2] @ normal
-    if float(np.ptp(across)) > flat:
-        return None  # the profile plane is not vertical
-    along = points[:, :2] @ np.array([-normal[1], normal[0]])
-    a, b = points[int(np.argmin(along)), :2], points[int(np.argmax(along)), :2]
-    ring = np.array([a, b, b + rise[:2], a + rise[:2], a]) * scale
-    z = points[:, 2] * scale
-    return ring, (5,), float(z.min()), float(z.max())
+    heights = points[:, 2]
+    level = np.maximum.reduceat(heights, starts) - np.minimum.reduceat(heights, starts) <= flat
+    vertical = (
+        rigid
+        & np.isfinite(total)
+        & (np.hypot(rise[:, 0], rise[:, 1]) <= flat)
+        & level
+        & (np.abs(rise[:, 2]) > flat)
+    )
+    xy = points[:, :2] * scale
+    z0 = heights[starts] * scale
+    z1 = z0 + rise[:, 2] * scale
+    low, high = np.minimum(z0, z1), np.maximum(z0, z1)
+    # horizontal extrusions of a profile in a vertical plane: the parallelogram its plan segment sweeps
+    normal = linear[:, :2, 2]
+    length = np.hypot(normal[:, 0], normal[:, 1])
+    sideways = rigid & np.isfinite(total) & ~vertical & (np.abs(rise[:, 2]) <= flat) & (length > 0.0)
+    normal = normal / np.where(length > 0.0, length, 1.0)[:, None]
+    across = points[:, 0] * normal[of, 0] + points[:, 1] * normal[of, 1]
+    upright = np.maximum.reduceat(across, starts) - np.minimum.reduceat(across, starts) <= flat
+    along = points[:, 0] * -normal[of, 1] + points[:, 1] * normal[of, 0]
+    first_low = _first(along == np.minimum.reduceat(along, starts)[of], starts)
+    first_high = _first(along == np.maximum.reduceat(along, starts)[of], starts)
+    z_low = np.minimum.reduceat(heights, starts) * scale
+    z_high = np.maximum.reduceat(heights, starts) * scale
+    placed: list[Prism | None] = []
+    for i, solid in enumerate(solids):
+        if vertical[i]:
+            placed.append((xy[starts[i] : starts[i] + sizes[i]], solid.counts, float(low[i]), float(high[i])))
+        elif sideways[i] and upright[i]:
+            a, b = points[first_low[i], :2], points[first_high[i], :2]
+            ring = np.array([a, b, b + rise[i, :2], a + rise[i, :2], a]) * scale
+            placed.append((ring, (5,), float(z_low[i]), float(z_high[i])))
+        else:
+            placed.append(None)
+    return placed
+
+
+def _first(hits: npt.NDArray[np.bool_], starts: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """The first index of ``hits`` at or after each start: an argmin by segment.
+
+    A segment without a hit (a NaN: refused anyway) gets some index, never one out of range.
+    """
+    where = np.append(np.flatnonzero(hits), len(hits) - 1)
+    return where[np.minimum(np.searchsorted(where, starts), len(where) - 1)]
