@@ -51,7 +51,7 @@ from birs_core.bim.model import (
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
 from birs_core.bim.relations import Relations
-from birs_core.bim.shapes import Mesh, triangulate
+from birs_core.bim.shapes import Mesh, Triangulation, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
 from birs_core.bim.vertical import find_shafts, vertical_connection
 
@@ -134,62 +134,75 @@ class _Reader:
         verticals_ifc = self._vertical_elements()
         parts.update({v.GlobalId: self._parts(v) for v in verticals_ifc})  # stairs made of flights
         to_mesh: list[ifcopenshell.entity_instance] = [*spaces_ifc, *walls_ifc, *curtain_ifc, *doors_ifc]
-        to_mesh += [*verticals_ifc, *(p for ps in parts.values() for p in ps)]
+        to_mesh += [p for cw in curtain_ifc for p in parts[cw.GlobalId]]
         hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
         to_mesh += [opening for _, opening, _ in hosted]
+        now = _unique(to_mesh)
+        # stairs, ramps and their railings are needed last: meshed on ifcopenshell's threads meanwhile
+        meshed_now = {e.id() for e in now}
+        later = [
+            e
+            for e in _unique([*verticals_ifc, *(p for v in verticals_ifc for p in parts[v.GlobalId])])
+            if e.id() not in meshed_now
+        ]
         storeys = self._storeys()
         with_rooms = {self.storey_id(space) for space in spaces_ifc}
         floors = [s.elevation for s in storeys if s.global_id in with_rooms]  # where a robot drives
-        meshes = triangulate(ifc, _unique(to_mesh), self.options.threads, progress, floors)
-        # a door whose own geometry fails is located from the opening it fills
-        failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-        meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
+        stairs = Triangulation(ifc, later, self.options.threads, None, floors, background=True)
+        try:
+            meshes = triangulate(ifc, now, self.options.threads, progress, floors)
+            # a door whose own geometry fails is located from the opening it fills
+            failed = [o for d, o in openings.items() if o is not None and d not in meshes]
+            meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
 
-        walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
-        spaces = self._spaces(spaces_ifc, meshes)
-        if not spaces:
-            raise IfcImportError(
-                f"{self.path}: none of the {len(spaces_ifc)} IfcSpace elements has usable geometry"
+            walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
+            spaces = self._spaces(spaces_ifc, meshes)
+            if not spaces:
+                raise IfcImportError(
+                    f"{self.path}: none of the {len(spaces_ifc)} IfcSpace elements has usable geometry"
+                )
+            wall_ids, door_ids = self._boundaries()
+            elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
+            wall_index = WallIndex(walls)  # one search tree of the walls for bounds and doors
+            spaces = self._bound(spaces, wall_index, wall_ids, elevations)
+            doors = self._doors(doors_ifc, openings, meshes, spaces, wall_index, door_ids)
+            floors_of = _storey_floors(spaces)
+
+            def walls_of(storey: str | None) -> BaseGeometry:  # only storeys with spaces side by side
+                if storey not in floors_of:
+                    return Polygon()
+                return shapely.union_all([w.footprint for w in walls if blocks_at(w, floors_of[storey])])
+
+            passages = find_passages(
+                spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
             )
-        wall_ids, door_ids = self._boundaries()
-        elevations: dict[str | None, float] = {s.global_id: s.elevation for s in storeys}
-        wall_index = WallIndex(walls)  # one search tree of the walls for bounds and doors
-        spaces = self._bound(spaces, wall_index, wall_ids, elevations)
-        doors = self._doors(doors_ifc, openings, meshes, spaces, wall_index, door_ids)
-        floors_of = _storey_floors(spaces)
-
-        def walls_of(storey: str | None) -> BaseGeometry:  # only storeys with spaces side by side
-            if storey not in floors_of:
-                return Polygon()
-            return shapely.union_all([w.footprint for w in walls if blocks_at(w, floors_of[storey])])
-
-        passages = find_passages(
-            spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
-        )
-        verticals, notes = find_shafts(
-            spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
-        )
-        self.warnings.extend(notes)
-        # only now: bounding walls, doors and passages keep the whole host (glazing.py)
-        walls, _ = uncover_glass(
-            walls,
-            self._glass_openings(hosted, meshes, walls, elevations),
-            (self.options.band_min, self.options.band_max),
-            self.options.glass_tolerance,
-        )
-        return Building(
-            name=self._building_name(),
-            schema=str(ifc.schema),
-            source=str(self.path),
-            storeys=storeys,
-            spaces=spaces,
-            walls=walls,
-            doors=doors,
-            passages=tuple(passages),
-            verticals=verticals,
-            site_status=self._site_status(spaces_ifc, {s.global_id for s in spaces}),
-            warnings=tuple(self.warnings),
-        )
+            meshes.update(stairs.meshes())
+            verticals, notes = find_shafts(
+                spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
+            )
+            self.warnings.extend(notes)
+            # only now: bounding walls, doors and passages keep the whole host (glazing.py)
+            walls, _ = uncover_glass(
+                walls,
+                self._glass_openings(hosted, meshes, walls, elevations),
+                (self.options.band_min, self.options.band_max),
+                self.options.glass_tolerance,
+            )
+            return Building(
+                name=self._building_name(),
+                schema=str(ifc.schema),
+                source=str(self.path),
+                storeys=storeys,
+                spaces=spaces,
+                walls=walls,
+                doors=doors,
+                passages=tuple(passages),
+                verticals=verticals,
+                site_status=self._site_status(spaces_ifc, {s.global_id for s in spaces}),
+                warnings=tuple(self.warnings),
+            )
+        finally:
+            stairs.close()  # no meshing thread outlives the read, nor the file it reads, when it fails
 
     # -- elements -----------------------------------------------------------------------
 
@@ -334,11 +347,7 @@ class _Reader:
                     )
                 continue
             materials = self.materials(element)
-            walls.append(
-                self._wall(
-                    element, [mesh], materials, any(self.is_glass(m) for m in materials)
-                )
-            )
+            walls.append(self._wall(element, [mesh], materials, any(self.is_glass(m) for m in materials)))
         for element in curtain_ifc:
             pieces = _meshes_of(element, parts, meshes)
             if not pieces:

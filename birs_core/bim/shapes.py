@@ -53,6 +53,7 @@ from birs_core.bim.sweeps import sweep_bodies
 Kernel = Literal["cgal-simple", "opencascade"]
 FAST_KERNEL: Kernel = "cgal-simple"
 EXACT_KERNEL: Kernel = "opencascade"
+BACKGROUND_THREADS = 2  # pass 1 beside the caller's Python: ifcopenshell's threads mesh without the GIL
 FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more than they save (profiled)
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
@@ -122,30 +123,78 @@ def triangulate(
     exactly (pass 3 above). ``sweeps=False`` meshes every body, even those pass 0 would read
     (the tests compare the two).
     """
-    chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
-    ids = [str(e.get_argument(0)) for e in chosen]  # GlobalId by position (IfcRoot): 4x faster than by name
-    total = len(chosen)
-    meshes: dict[str, Mesh] = {}
-    threads = threads or multiprocessing.cpu_count()
+    return Triangulation(ifc, elements, threads, progress, storey_elevations, sweeps=sweeps).meshes()
 
-    def report(done: int) -> None:
-        if progress is not None:
-            progress(done, total)
 
-    for gid, sweep in (sweep_bodies(ifc, chosen) if sweeps else {}).items():
-        meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
-    if meshes:
-        report(len(meshes))
-    fast = [(e, gid) for e, gid in zip(chosen, ids, strict=True) if gid not in meshes]
-    _mesh_into(meshes, ifc, [e for e, _ in fast], FAST_THREADS, FAST_KERNEL, True, report)
-    rest = [e for e, gid in fast if gid not in meshes]
-    _mesh_into(meshes, ifc, rest, threads, EXACT_KERNEL, False, report)
-    floors = np.asarray(storey_elevations, dtype=np.float64)
-    refine = [e for e, gid in zip(chosen, ids, strict=True) if _too_high(meshes.get(gid), floors)]
-    exact: dict[str, Mesh] = {}
-    _mesh_into(exact, ifc, refine, threads, EXACT_KERNEL, True, lambda _: None)
-    meshes.update(exact)
-    return meshes
+class Triangulation:
+    """:func:`triangulate` begun now and finished by :meth:`meshes`, the meshing running in between.
+
+    Pass 0 (the sweeps, Python) runs in the constructor; with ``background`` pass 1 starts on
+    ifcopenshell's own threads, which mesh without the GIL, so the caller's Python work goes on
+    on the other core (the stairs' railings, ~70 ms of CGAL on Duplex_A, while the walls, rooms
+    and doors are read). :meth:`meshes` waits for them and runs passes 2 and 3; :meth:`close`
+    waits for them when the caller fails before. With one thread (``threads=1``, or a one-core
+    machine) pass 1 is as in :func:`triangulate`: meshed while :meth:`meshes` drains it.
+    """
+
+    def __init__(
+        self,
+        ifc: ifcopenshell.file,
+        elements: Iterable[ifcopenshell.entity_instance],
+        threads: int = 0,
+        progress: Callable[[int, int], None] | None = None,
+        storey_elevations: Sequence[float] = (),
+        *,
+        sweeps: bool = True,
+        background: bool = False,
+    ) -> None:
+        self._ifc = ifc
+        self._chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
+        self._ids = [
+            str(e.get_argument(0)) for e in self._chosen
+        ]  # GlobalId by position (IfcRoot): 4x faster
+        self._threads = threads or multiprocessing.cpu_count()
+        self._progress = progress
+        self._floors = np.asarray(storey_elevations, dtype=np.float64)
+        self._meshes: dict[str, Mesh] = {}
+        self._done = False
+        for gid, sweep in (sweep_bodies(ifc, self._chosen) if sweeps else {}).items():
+            self._meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
+        if self._meshes:
+            self._report(len(self._meshes))
+        self._fast = [
+            (e, gid) for e, gid in zip(self._chosen, self._ids, strict=True) if gid not in self._meshes
+        ]
+        fast_threads = (
+            max(BACKGROUND_THREADS, self._threads) if background and self._threads > 1 else FAST_THREADS
+        )
+        self._started = _start(ifc, [e for e, _ in self._fast], fast_threads, FAST_KERNEL, True)
+
+    def _report(self, done: int) -> None:
+        if self._progress is not None:
+            self._progress(done, len(self._chosen))
+
+    def close(self) -> None:
+        """Wait for pass 1's threads, whether or not :meth:`meshes` is asked for (a read that failed)."""
+        started, self._started = self._started, None
+        _drain(started, self._meshes, False, lambda _: None)
+
+    def meshes(self) -> dict[str, Mesh]:
+        """GlobalId → Mesh of every element whose geometry succeeded, once every pass is done."""
+        if self._done:
+            return self._meshes
+        meshes, ifc = self._meshes, self._ifc
+        started, self._started = self._started, None
+        _drain(started, meshes, False, self._report)
+        rest = [e for e, gid in self._fast if gid not in meshes]
+        _mesh_into(meshes, ifc, rest, self._threads, EXACT_KERNEL, False, self._report)
+        chosen = zip(self._chosen, self._ids, strict=True)
+        refine = [e for e, gid in chosen if _too_high(meshes.get(gid), self._floors)]
+        exact: dict[str, Mesh] = {}
+        _mesh_into(exact, ifc, refine, self._threads, EXACT_KERNEL, True, lambda _: None)
+        meshes.update(exact)
+        self._done = True
+        return meshes
 
 
 def _too_high(mesh: Mesh | None, floors: npt.NDArray[np.float64]) -> bool:
@@ -172,16 +221,36 @@ def _mesh_into(
     booleans: bool,
     report: Callable[[int], None],
 ) -> None:
-    """Add the meshes of ``elements`` that ``kernel`` can build to ``meshes``.
+    """Add the meshes of ``elements`` that ``kernel`` can build to ``meshes``."""
+    _drain(_start(ifc, elements, threads, kernel, booleans), meshes, not booleans, report)
+
+
+def _start(
+    ifc: ifcopenshell.file,
+    elements: list[ifcopenshell.entity_instance],
+    threads: int,
+    kernel: Kernel,
+    booleans: bool,
+) -> ifcopenshell.geom.iterator | None:
+    """An initialised iterator over ``elements`` (on two threads or more it is meshing already), or None.
 
     Nothing is set up for no elements: settings cost ~1 ms, an iterator ~7 ms.
     """
     if not elements:
-        return
+        return None
     settings = geometry_settings(booleans=booleans)
-    unclipped = not booleans
     iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
-    if not iterator.initialize():
+    return iterator if iterator.initialize() else None
+
+
+def _drain(
+    iterator: ifcopenshell.geom.iterator | None,
+    meshes: dict[str, Mesh],
+    unclipped: bool,
+    report: Callable[[int], None],
+) -> None:
+    """Add every shape ``iterator`` builds to ``meshes``."""
+    if iterator is None:
         return
     while True:
         shape = iterator.get()

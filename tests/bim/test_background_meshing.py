@@ -1,0 +1,76 @@
+"""Stairs meshed on ifcopenshell's threads while the read goes on (``shapes.Triangulation``).
+
+The meshes must be the ones :func:`triangulate` makes, and a read that fails while they are
+being made must end cleanly: the same one-line error, the file still usable, nothing left running.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import ifcopenshell
+import ifcopenshell.api
+import numpy as np
+import pytest
+
+from birs_core.bim.errors import IfcImportError
+from birs_core.bim.ifc_io import VERTICAL_CLASSES, read_building
+from birs_core.bim.shapes import Triangulation, triangulate
+from tests.bim.tiny_ifc import tiny_model
+from tests.conftest import shared_model
+
+
+def _threads() -> int:
+    return len(os.listdir("/proc/self/task"))
+
+
+@pytest.mark.parametrize("name", ["Duplex_A_20110907.ifc", "Office_A_20110811.ifc"])
+def test_stairs_meshed_in_the_background_are_the_meshes_triangulate_makes(name: str) -> None:
+    ifc = ifcopenshell.open(str(shared_model(name)))
+    stairs = [e for cls in (*VERTICAL_CLASSES, "IfcRailing") for e in ifc.by_type(cls)]
+    expected = triangulate(ifc, stairs, storey_elevations=(0.0, 3.0))
+    found = Triangulation(ifc, stairs, 0, None, (0.0, 3.0), background=True).meshes()
+    assert found.keys() == expected.keys() and len(found) > 5
+    for gid, mesh in expected.items():
+        assert np.array_equal(found[gid].verts, mesh.verts), gid
+        assert np.array_equal(found[gid].faces, mesh.faces), gid
+        assert found[gid].footprint.equals(mesh.footprint), gid
+
+
+def test_closing_a_triangulation_keeps_what_it_meshed() -> None:
+    ifc = ifcopenshell.open(str(shared_model("Duplex_A_20110907.ifc")))
+    railings = ifc.by_type("IfcRailing")
+    triangulation = Triangulation(ifc, railings, 2, None, (), background=True)
+    triangulation.close()
+    assert triangulation.meshes().keys() == triangulate(ifc, railings).keys()
+
+
+def _stair_without_rooms(path: Path) -> None:
+    """The tiny model with its rooms' bodies left out and a stair of triangles (meshed, not swept)."""
+    ifc = tiny_model(space_bodies=(False, False))
+    body = next(
+        c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body"
+    )
+    stair = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcStair", name="Stair")
+    ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=stair, matrix=np.eye(4))
+    box = [(0, 0, 0), (1, 0, 0), (1, 2, 0), (0, 2, 0), (0, 0, 3), (1, 0, 3), (1, 2, 3), (0, 2, 3)]
+    faces = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+    rep = ifcopenshell.api.run(
+        "geometry.add_mesh_representation", ifc, context=body, vertices=[box], faces=[faces]
+    )
+    ifcopenshell.api.run("geometry.assign_representation", ifc, product=stair, representation=rep)
+    storey = ifc.by_type("IfcBuildingStorey")[0]
+    ifcopenshell.api.run("spatial.assign_container", ifc, relating_structure=storey, products=[stair])
+    ifc.write(str(path))
+
+
+def test_a_read_that_fails_while_the_stairs_are_meshed_ends_cleanly(tmp_path: Path) -> None:
+    path = tmp_path / "stair_without_rooms.ifc"
+    _stair_without_rooms(path)
+    read_building(shared_model("Duplex_A_20110907.ifc"))  # any pool a read keeps is there before
+    before = _threads()
+    for _ in range(3):
+        with pytest.raises(IfcImportError, match="none of the 2 IfcSpace elements has usable geometry"):
+            read_building(path)
+    assert _threads() == before
