@@ -27,9 +27,10 @@ from birs_core.bim.spf_screen import TextVerdict, confirmed, parsed_ids, screen_
 __all__ = ["MIN_BYTES", "THREAD_NAME", "EarlyScreen"]
 
 THREAD_NAME = "birs-spf-screen"
-MIN_BYTES = 256 * 1024
+MIN_BYTES = 64 * 1024
 """A smaller file is screened after its parse: both take a few milliseconds, and starting a
-thread costs ~1 ms (several on a loaded machine), more than the overlap saves."""
+thread costs ~1 ms (several on a loaded machine), more than the overlap saves. (smallhouse's
+110 kB, a 4 ms parse and a 5 ms screen, opens ~0.5 ms sooner beside it: docs/big-models.md.)"""
 
 
 class EarlyScreen:

@@ -53,6 +53,7 @@ from birs_core.bim.sweeps import sweep_bodies
 Kernel = Literal["cgal-simple", "opencascade"]
 FAST_KERNEL: Kernel = "cgal-simple"
 EXACT_KERNEL: Kernel = "opencascade"
+BACKGROUND_MIN_FACES = 500  # fewer faces mesh in less time than threads take to set up (profiled)
 BACKGROUND_THREADS = 2  # pass 1 beside the caller's Python: ifcopenshell's threads mesh without the GIL
 FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more than they save (profiled)
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
@@ -133,8 +134,17 @@ class Triangulation:
     ifcopenshell's own threads, which mesh without the GIL, so the caller's Python work goes on
     on the other core (the stairs' railings, ~70 ms of CGAL on Duplex_A, while the walls, rooms
     and doors are read). :meth:`meshes` waits for them and runs passes 2 and 3; :meth:`close`
-    waits for them when the caller fails before. With one thread (``threads=1``, or a one-core
-    machine) pass 1 is as in :func:`triangulate`: meshed while :meth:`meshes` drains it.
+    waits for them when the caller fails before.
+
+    Setting those threads up costs ~10 ms of the caller's time (measured: an iterator on two
+    threads takes 12-13 ms to initialise, on one 3-4 ms), more than a few small bodies take to
+    mesh (AC22-CurtainWall's faceted room and door: 1 ms), so pass 1 goes to the background only
+    when its bodies hold at least :data:`BACKGROUND_MIN_FACES` faces (:func:`faces_to_mesh`; the
+    stairs of Duplex_A: 1 176 faces, 62 ms of CGAL; Office_A 2 404, 112 ms; FZK-Haus 2 236, 68 ms;
+    AC20-Institute 2 984, 88 ms). The estimate is rough: xbim House's eleven flights map one
+    shared body (1 356 faces, 6 ms) and lose ~5 ms. Otherwise, and with one thread (``threads=1``,
+    a one-core machine), pass 1 is meshed as :func:`triangulate` meshes it, while :meth:`meshes`
+    drains it.
     """
 
     def __init__(
@@ -165,10 +175,10 @@ class Triangulation:
         self._fast = [
             (e, gid) for e, gid in zip(self._chosen, self._ids, strict=True) if gid not in self._meshes
         ]
-        fast_threads = (
-            max(BACKGROUND_THREADS, self._threads) if background and self._threads > 1 else FAST_THREADS
-        )
-        self._started = _start(ifc, [e for e, _ in self._fast], fast_threads, FAST_KERNEL, True)
+        fast = [e for e, _ in self._fast]
+        worth = background and self._threads > 1 and faces_to_mesh(fast) >= BACKGROUND_MIN_FACES
+        fast_threads = max(BACKGROUND_THREADS, self._threads) if worth else FAST_THREADS
+        self._started = _start(ifc, fast, fast_threads, FAST_KERNEL, True)
 
     def _report(self, done: int) -> None:
         if self._progress is not None:
@@ -195,6 +205,46 @@ class Triangulation:
         meshes.update(exact)
         self._done = True
         return meshes
+
+
+def faces_to_mesh(elements: Iterable[ifcopenshell.entity_instance]) -> int:
+    """How many faces the face-set items of the elements' bodies hold: what CGAL will triangulate.
+
+    Counts the faces of ``IfcFacetedBrep``, ``IfcFaceBasedSurfaceModel``, ``IfcShellBasedSurfaceModel``,
+    ``IfcPolygonalFaceSet`` and ``IfcTriangulatedFaceSet`` items of a Body, directly or through
+    one ``IfcMappedItem``; anything else counts nothing
+    (a cheap estimate, not a bound). A value of an unexpected type counts nothing either.
+    """
+    count = 0
+    for element in elements:
+        try:
+            for representation in element.Representation.Representations or ():
+                if representation.RepresentationIdentifier == "Body":
+                    count += sum(_faces(item, mapped=True) for item in representation.Items or ())
+        except (AttributeError, TypeError, RuntimeError):
+            continue
+    return count
+
+
+def _faces(item: ifcopenshell.entity_instance, mapped: bool) -> int:
+    kind = item.is_a()
+    if kind == "IfcMappedItem":
+        if not mapped:
+            return 0  # one level: a mapped item inside a mapped item is not counted
+        return sum(_faces(inner, False) for inner in item.MappingSource.MappedRepresentation.Items or ())
+    if item.is_a("IfcFacetedBrep"):
+        shells = [item.Outer]
+    elif kind == "IfcFaceBasedSurfaceModel":
+        shells = list(item.FbsmFaces or ())
+    elif kind == "IfcShellBasedSurfaceModel":
+        shells = list(item.SbsmBoundary or ())
+    elif kind == "IfcPolygonalFaceSet":
+        return len(item.Faces or ())
+    elif kind == "IfcTriangulatedFaceSet":
+        return len(item.CoordIndex or ())
+    else:
+        return 0
+    return sum(len(shell.CfsFaces or ()) for shell in shells if shell is not None)
 
 
 def _too_high(mesh: Mesh | None, floors: npt.NDArray[np.float64]) -> bool:

@@ -14,9 +14,10 @@ import ifcopenshell.api
 import numpy as np
 import pytest
 
+from birs_core.bim import shapes
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import VERTICAL_CLASSES, read_building
-from birs_core.bim.shapes import Triangulation, triangulate
+from birs_core.bim.shapes import Triangulation, faces_to_mesh, triangulate
 from tests.bim.tiny_ifc import tiny_model
 from tests.conftest import shared_model
 
@@ -65,7 +66,10 @@ def _stair_without_rooms(path: Path) -> None:
     ifc.write(str(path))
 
 
-def test_a_read_that_fails_while_the_stairs_are_meshed_ends_cleanly(tmp_path: Path) -> None:
+def test_a_read_that_fails_while_the_stairs_are_meshed_ends_cleanly(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(shapes, "BACKGROUND_MIN_FACES", 1)  # its six faces go to the background too
     path = tmp_path / "stair_without_rooms.ifc"
     _stair_without_rooms(path)
     read_building(shared_model("Duplex_A_20110907.ifc"))  # any pool a read keeps is there before
@@ -74,3 +78,33 @@ def test_a_read_that_fails_while_the_stairs_are_meshed_ends_cleanly(tmp_path: Pa
         with pytest.raises(IfcImportError, match="none of the 2 IfcSpace elements has usable geometry"):
             read_building(path)
     assert _threads() == before
+
+
+def test_faces_to_mesh_counts_the_faces_of_face_sets_directly_and_through_a_mapped_item() -> None:
+    ifc = tiny_model()
+    body = next(
+        c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body"
+    )
+    box = [(0, 0, 0), (1, 0, 0), (1, 2, 0), (0, 2, 0), (0, 0, 3), (1, 0, 3), (1, 2, 3), (0, 2, 3)]
+    quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+    rep = ifcopenshell.api.run(
+        "geometry.add_mesh_representation", ifc, context=body, vertices=[box], faces=[quads]
+    )
+    stair = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcStair", name="Stair")
+    ifcopenshell.api.run("geometry.assign_representation", ifc, product=stair, representation=rep)
+    origin = ifc.createIfcAxis2Placement3D(ifc.createIfcCartesianPoint((0.0, 0.0, 0.0)))
+    mapped = ifc.createIfcMappedItem(
+        ifc.createIfcRepresentationMap(origin, rep),
+        ifc.createIfcCartesianTransformationOperator3D(
+            None, None, ifc.createIfcCartesianPoint((0.0, 0.0, 0.0))
+        ),
+    )
+    flight = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcStairFlight", name="Flight")
+    flight.Representation = ifc.createIfcProductDefinitionShape(
+        None, None, [ifc.createIfcShapeRepresentation(body, "Body", "MappedRepresentation", [mapped, mapped])]
+    )
+    walls = ifc.by_type("IfcWall")  # an extrusion: nothing to triangulate
+    assert faces_to_mesh([stair]) == 6
+    assert faces_to_mesh([flight]) == 12
+    assert faces_to_mesh([stair, flight, *walls]) == 18
+    assert faces_to_mesh(walls) == 0
