@@ -56,6 +56,10 @@ def _check_read_only_fallback(tmp_path: Path) -> None:
     data.chmod(0o777)
     tmp_path.chmod(0o755)
     site_packages = next(p for p in sys.path if p.endswith("site-packages"))
+    for needed in (REPO, Path(site_packages), Path(sys.executable).resolve()):
+        closed = _closed_to_others(needed)
+        if closed is not None:  # e.g. a clone made in a folder from mktemp -d (mode 0700)
+            pytest.skip(f"nobody cannot reach {needed}: {closed} is closed to other users")
     program = (  # -S: the venv's .pth hooks are not for nobody; the path is set by hand
         f"import sys; sys.path[:0] = [{str(REPO)!r}, {site_packages!r}]; "
         "from pathlib import Path; from birs_core.bim.site_file import default_site_path; "
@@ -73,3 +77,11 @@ def _check_read_only_fallback(tmp_path: Path) -> None:
     assert site.parent == data / "birs" / "site"
     assert site.name.startswith("tour-b-") and site.name.endswith(".site.json")
     assert site.parent.is_dir()
+
+
+def _closed_to_others(path: Path) -> Path | None:
+    """The first folder on the way to ``path`` that other users may not pass through, if any."""
+    for folder in [*reversed(path.parents), path] if path.is_dir() else reversed(path.parents):
+        if not folder.stat().st_mode & 0o001:
+            return folder
+    return None
