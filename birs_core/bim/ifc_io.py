@@ -53,6 +53,7 @@ from birs_core.bim.passages import find_passages
 from birs_core.bim.relations import Relations
 from birs_core.bim.shapes import Mesh, Triangulation, triangulate
 from birs_core.bim.site_pset import PSET_NAME, status_from_properties
+from birs_core.bim.units import length_scale
 from birs_core.bim.vertical import find_shafts, vertical_connection
 
 WALL_CLASSES = ("IfcWall", "IfcColumn")  # subtypes (IfcWallStandardCase, ...) included
@@ -96,12 +97,13 @@ class _Reader:
         self.ifc = ifc
         self.path = path
         self.options = options
-        self.scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
+        self.scale = length_scale(ifc)  # project length unit → m
         self.area_scale = _area_scale(ifc, self.scale)
         self.warnings: list[str] = []
         self.relations = Relations(ifc)  # types, materials, parts, property sets: read once
         self._storeys_of = storey_index(ifc, self.relations)
         self._glass_names: dict[str, bool] = {}
+        self._placements_known: dict[int, npt.NDArray[np.float64]] = {}  # ``placement_matrix``'s, per read
 
     def materials(self, element: ifcopenshell.entity_instance) -> tuple[str, ...]:
         """Names of the element's materials, then its type's (``Relations.material_names``)."""
@@ -218,7 +220,8 @@ class _Reader:
         """The element's parts in the order of the file: the decomposition is a set, whose order
         follows ifcopenshell's instance counter and so what the process read before; unsorted, a
         curtain wall's materials and footprint came out in an order that changed from run to run."""
-        parts = (p for p in self.relations.decomposition(element) if p.GlobalId != element.GlobalId)
+        gid = element.get_argument(0)  # GlobalId by position (IfcRoot): a tenth of the time by name
+        parts = (p for p in self.relations.decomposition(element) if p.get_argument(0) != gid)
         return sorted(parts, key=lambda p: p.id())
 
     def _opening_of(self, door: ifcopenshell.entity_instance) -> ifcopenshell.entity_instance | None:
@@ -324,11 +327,22 @@ class _Reader:
             Storey(
                 global_id=str(s.GlobalId),
                 name=text(s.Name) or text(s.LongName) or str(s.GlobalId),
-                elevation=float(ifc_placement.get_storey_elevation(s)) * self.scale,
+                elevation=self._elevation(s) * self.scale,
             )
             for s in self.ifc.by_type("IfcBuildingStorey")
         ]
         return tuple(sorted(storeys, key=lambda s: (s.elevation, s.name)))
+
+    def _elevation(self, storey: ifcopenshell.entity_instance) -> float:
+        """``ifcopenshell.util.placement.get_storey_elevation`` (project units), its placements read once.
+
+        The same numbers: ``placement_matrix`` composes ifcopenshell's products in its order, and
+        keeps them for the doors placed on the storey (a storey's chain cost 0.4 ms a storey).
+        """
+        placement = storey.ObjectPlacement
+        if placement is None or not placement.is_a("IfcLocalPlacement"):
+            return float(ifc_placement.get_storey_elevation(storey))
+        return float(placement_matrix(storey, 1.0, self._placements_known)[2, 3])
 
     def _walls(
         self,
@@ -502,7 +516,7 @@ class _Reader:
         tree, walls = wall_index.tree, wall_index.walls
         doors: list[Door] = []
         inputs: list[DoorInput] = []
-        placements_known: dict[int, npt.NDArray[np.float64]] = {}
+        placements_known = self._placements_known
         for element in doors_ifc:
             gid = str(element.GlobalId)
             mesh = meshes.get(gid)
@@ -622,8 +636,8 @@ def _meshes_of(
     meshes: dict[str, Mesh],
 ) -> list[Mesh]:
     """The meshes of an element and its parts (a curtain wall's plates, a stair's flights)."""
-    members = (element, *parts.get(element.GlobalId, ()))
-    return [m for m in (meshes.get(e.GlobalId) for e in members) if m is not None]
+    members = (element, *parts.get(element.get_argument(0), ()))  # GlobalId by position (IfcRoot)
+    return [m for m in (meshes.get(e.get_argument(0)) for e in members) if m is not None]
 
 
 def _plan_of(meshes: Sequence[Mesh]) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:

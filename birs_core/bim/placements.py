@@ -26,6 +26,7 @@ from birs_core.bim.errors import IfcImportError
 __all__ = ["check_placements", "placement_cycle"]
 
 SHOWN = 6  # placements of a cycle named in the message
+_AT_RELATIVE_TO, _AT_RELATIVE_PLACEMENT = 0, 1  # IfcLocalPlacement, the same in every schema: by position
 
 
 def check_placements(ifc: ifcopenshell.file, where: Path | str) -> None:
@@ -37,8 +38,9 @@ def check_placements(ifc: ifcopenshell.file, where: Path | str) -> None:
     index = {p.id(): i for i, p in enumerate(placements)}
     parents = np.full(len(placements), -1, dtype=np.int64)
     for i, placement in enumerate(placements):
-        if placement.is_a("IfcLocalPlacement"):
-            axes = placement.RelativePlacement
+        local = placement.is_a("IfcLocalPlacement")
+        if local:
+            axes = placement.get_argument(_AT_RELATIVE_PLACEMENT)
             if not isinstance(axes, ifcopenshell.entity_instance) or not (
                 axes.is_a("IfcAxis2Placement3D") or axes.is_a("IfcAxis2Placement2D")
             ):
@@ -46,7 +48,10 @@ def check_placements(ifc: ifcopenshell.file, where: Path | str) -> None:
                     f"{where}: placement #{placement.id()} (IfcLocalPlacement) has {_name(axes)} as its "
                     "RelativePlacement, which is no IfcAxis2Placement"
                 )
-        relative = getattr(placement, "PlacementRelTo", None)  # IFC2X3/IFC4 grid placements have none
+        if local:
+            relative = placement.get_argument(_AT_RELATIVE_TO)
+        else:  # IFC2X3's grid placements have none; IFC4's have it first
+            relative = getattr(placement, "PlacementRelTo", None)
         if relative is None:
             continue
         if not isinstance(relative, ifcopenshell.entity_instance) or not relative.is_a("IfcObjectPlacement"):

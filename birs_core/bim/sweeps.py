@@ -55,13 +55,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import ifcopenshell
-import ifcopenshell.util.unit as ifc_unit
 import numpy as np
 import numpy.typing as npt
 import shapely
 from shapely.geometry import MultiPolygon, Polygon
 
 from birs_core.bim.geometry import SNAP, as_areal
+from birs_core.bim.units import length_scale
 
 __all__ = ["FLAT", "Sweep", "sweep_bodies"]
 
@@ -197,7 +197,7 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     An element absent from the result is not (or not surely) a union of vertical extrusions:
     mesh it.
     """
-    scale = float(ifc_unit.calculate_unit_scale(ifc))  # project length unit → m
+    scale = length_scale(ifc)  # project length unit → m
     known = _Known(joint=JOINT / scale)
     candidates: list[Entity] = []
     clipped: list[bool] = []  # per candidate
