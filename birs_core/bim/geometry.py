@@ -5,12 +5,14 @@ Pure functions on numpy arrays and shapely geometries; the IFC side lives in ``s
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pyclipper
 import shapely
+import shapely.geometry.polygon
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import polylabel
@@ -65,25 +67,55 @@ def union_of_triangles(tri: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
         return Polygon()
     clockwise = area2[keep] < 0
     tri[clockwise] = tri[clockwise][:, ::-1]
-    if len(tri) <= UNION_BATCH:  # one sweep
-        clipper = pyclipper.Pyclipper()
-        clipper.AddPaths(tri.tolist(), pyclipper.PT_SUBJECT, True)
-        tree = clipper.Execute2(pyclipper.CT_UNION, pyclipper.PFT_NONZERO, pyclipper.PFT_NONZERO)
-    else:
+    if len(tri) > UNION_BATCH:
         order = np.lexsort((tri[:, :, 1], tri[:, :, 0]), axis=-1)  # each triangle's corners sorted: a key
         corners = np.take_along_axis(tri, order[:, :, None], axis=1).reshape(len(tri), 6)
         _, first = np.unique(corners, axis=0, return_index=True)
-        unique = tri[np.sort(first)]
-        batches = [_clipper_union(part) for part in np.array_split(unique, -(-len(unique) // UNION_BATCH))]
-        while len(batches) > 1:
+        tri = tri[np.sort(first)]
+    return _union_paths([part.tolist() for part in np.array_split(tri, -(-len(tri) // UNION_BATCH))])
+
+
+def union_of_polygons(geometries: Sequence[Polygon | MultiPolygon]) -> Polygon | MultiPolygon:
+    """The union of plan polygons [m] (with holes), as :func:`union_of_triangles` makes it.
+
+    For the footprint of a body of several parts (a curtain wall's ninety plates and mullions:
+    GEOS 3.4 ms, Clipper 0.6 ms). Every vertex is rounded to the SNAP grid first (footprints are
+    on it already, but for the crossings GEOS computed); outer rings run counter-clockwise and
+    holes clockwise, so that a hole cancels its polygon and nothing else under the non-zero rule.
+    """
+    paths: list[list[list[int]]] = []
+    for geometry in geometries:
+        for polygon in getattr(geometry, "geoms", (geometry,)):
+            if polygon.is_empty:
+                continue
+            oriented = shapely.geometry.polygon.orient(polygon, 1.0)
+            for ring in (oriented.exterior, *oriented.interiors):
+                coords = np.asarray(ring.coords, dtype=np.float64)[:-1] / SNAP
+                if not np.isfinite(coords).all() or np.abs(coords).max(initial=0.0) > MAX_SNAPPED:
+                    return as_areal(shapely.union_all(list(geometries)))  # let GEOS decide
+                paths.append(np.round(coords).astype(np.int64).tolist())
+    if not paths:
+        return Polygon()
+    return _union_paths([paths[i : i + UNION_BATCH] for i in range(0, len(paths), UNION_BATCH)])
+
+
+def _union_paths(batches: list[list[Any]]) -> Polygon | MultiPolygon:
+    """Clipper's union of integer paths given in batches, normalised as ``mesh_footprint`` normalises."""
+    if len(batches) == 1:  # one sweep
+        clipper = pyclipper.Pyclipper()
+        clipper.AddPaths(batches[0], pyclipper.PT_SUBJECT, True)
+        tree = clipper.Execute2(pyclipper.CT_UNION, pyclipper.PFT_NONZERO, pyclipper.PFT_NONZERO)
+    else:
+        united = [_clipper_union(batch) for batch in batches]
+        while len(united) > 1:
             step = UNION_BATCH // 8
-            batches = [
-                _clipper_union([p for batch in batches[i : i + step] for p in batch])
-                for i in range(0, len(batches), step)
+            united = [
+                _clipper_union([p for batch in united[i : i + step] for p in batch])
+                for i in range(0, len(united), step)
             ]
         # close the seams where batches' rounded crossings miss each other by a unit
         offset = pyclipper.PyclipperOffset(miter_limit=SEAM_MITER)
-        offset.AddPaths(batches[0], pyclipper.JT_MITER, pyclipper.ET_CLOSEDPOLYGON)
+        offset.AddPaths(united[0], pyclipper.JT_MITER, pyclipper.ET_CLOSEDPOLYGON)
         grown = offset.Execute(SEAM)
         offset = pyclipper.PyclipperOffset(miter_limit=SEAM_MITER)
         offset.AddPaths(grown, pyclipper.JT_MITER, pyclipper.ET_CLOSEDPOLYGON)
@@ -97,7 +129,7 @@ def union_of_triangles(tri: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
 def _clipper_union(paths: Any) -> list[Any]:
     """Clipper's union of closed integer paths (non-zero rule), as its outer and hole paths."""
     clipper = pyclipper.Pyclipper()
-    clipper.AddPaths(paths.tolist() if isinstance(paths, np.ndarray) else paths, pyclipper.PT_SUBJECT, True)
+    clipper.AddPaths(paths, pyclipper.PT_SUBJECT, True)
     result: list[Any] = clipper.Execute(pyclipper.CT_UNION, pyclipper.PFT_NONZERO, pyclipper.PFT_NONZERO)
     return result
 

@@ -36,7 +36,7 @@ from birs_core.bim.elements import (
     text,
 )
 from birs_core.bim.errors import IfcImportError
-from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon
+from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, union_of_polygons
 from birs_core.bim.glazing import GlassOpening, uncover_glass
 from birs_core.bim.model import (
     BoundsMethod,
@@ -642,6 +642,9 @@ def _meshes_of(
 
 def _plan_of(meshes: Sequence[Mesh]) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:
     """The united plan footprint [m] and the height range [m] of several meshes."""
-    footprint = as_areal(shapely.union_all([m.footprint for m in meshes]))
+    if len(meshes) > 1:  # a curtain wall's parts, a stair's flights and railings
+        footprint = union_of_polygons([m.footprint for m in meshes])
+    else:  # one body: normalised by GEOS as before
+        footprint = as_areal(shapely.union_all([m.footprint for m in meshes]))
     z = np.array([m.z_range for m in meshes])
     return footprint, (float(z[:, 0].min()), float(z[:, 1].max()))

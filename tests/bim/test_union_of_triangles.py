@@ -22,6 +22,7 @@ from birs_core.bim.geometry import (
     UNION_BATCH,
     as_areal,
     mesh_footprint,
+    union_of_polygons,
     union_of_triangles,
     upward_faces,
 )
@@ -120,3 +121,40 @@ def test_a_mesh_with_a_coordinate_out_of_range_has_no_footprint() -> None:
     for bad in (np.nan, np.inf, 1e12):
         verts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [bad, 1.0, 0.0]])
         assert mesh_footprint(verts, faces).is_empty
+
+
+# -- several bodies' footprints (a curtain wall's parts, a stair's flights and railings) --------------
+
+
+@pytest.mark.parametrize("name", SHARED_MODELS)
+def test_the_parts_of_every_curtain_wall_and_stair_unite_as_geos_unites_them(name: str) -> None:
+    ifc = ifcopenshell.open(str(shared_model(name)))
+    wholes = [*ifc.by_type("IfcCurtainWall"), *ifc.by_type("IfcStair"), *ifc.by_type("IfcRamp")]
+    groups = [
+        [whole, *(p for rel in whole.IsDecomposedBy or () for p in rel.RelatedObjects)] for whole in wholes
+    ]
+    meshes = triangulate(ifc, [e for group in groups for e in group])
+    compared = 0
+    for whole, group in zip(wholes, groups, strict=True):
+        footprints = [meshes[e.GlobalId].footprint for e in group if e.GlobalId in meshes]
+        if len(footprints) < 2:
+            continue
+        expected = as_areal(shapely.union_all(footprints))
+        assert_same_region(union_of_polygons(footprints), expected, whole.GlobalId)
+        compared += 1
+    if name in ("AC22-Space-CurtainWall-01.ifc", "Duplex_A_20110907.ifc", "Office_A_20110811.ifc"):
+        assert compared  # a curtain wall of plates and mullions, stairs of flights and railings
+
+
+def test_a_polygon_in_the_hole_of_another_fills_only_its_own_part_of_the_hole() -> None:
+    frame = Polygon([(0, 0), (6, 0), (6, 6), (0, 6)], [[(1, 1), (1, 5), (5, 5), (5, 1)]])  # hole wound CCW
+    island = Polygon([(2, 2), (3, 2), (3, 3), (2, 3)])
+    bar = Polygon([(-1, 2.5), (7, 2.5), (7, 3.5), (-1, 3.5)])  # across frame, hole and island
+    found = union_of_polygons([frame, MultiPolygon([island]), bar])
+    expected = shapely.union_all([frame, island, bar])
+    assert_same_region(found, expected, "frame")
+    assert found.area == pytest.approx(expected.area)
+
+
+def test_no_polygons_unite_to_an_empty_footprint() -> None:
+    assert union_of_polygons([Polygon(), MultiPolygon()]).is_empty
