@@ -12,7 +12,6 @@ import numpy as np
 import numpy.typing as npt
 import pyclipper
 import shapely
-import shapely.geometry.polygon
 from shapely.geometry import LineString, MultiPolygon, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import polylabel
@@ -78,24 +77,23 @@ def union_of_triangles(tri: npt.NDArray[np.int64]) -> Polygon | MultiPolygon:
 def union_of_polygons(geometries: Sequence[Polygon | MultiPolygon]) -> Polygon | MultiPolygon:
     """The union of plan polygons [m] (with holes), as :func:`union_of_triangles` makes it.
 
-    For the footprint of a body of several parts (a curtain wall's ninety plates and mullions:
-    GEOS 3.4 ms, Clipper 0.6 ms). Every vertex is rounded to the SNAP grid first (footprints are
-    on it already, but for the crossings GEOS computed); outer rings run counter-clockwise and
-    holes clockwise, so that a hole cancels its polygon and nothing else under the non-zero rule.
+    For the footprint of a body of several parts (a curtain wall's plates and mullions, a stair's
+    flights and railings). Every vertex is rounded to the SNAP grid first (footprints are on it
+    already, but for the crossings GEOS computed); outer rings run anticlockwise and holes
+    clockwise, so that a hole cancels its polygon and nothing else under the non-zero rule.
     """
-    paths: list[list[list[int]]] = []
-    for geometry in geometries:
-        for polygon in getattr(geometry, "geoms", (geometry,)):
-            if polygon.is_empty:
-                continue
-            oriented = shapely.geometry.polygon.orient(polygon, 1.0)
-            for ring in (oriented.exterior, *oriented.interiors):
-                coords = np.asarray(ring.coords, dtype=np.float64)[:-1] / SNAP
-                if not np.isfinite(coords).all() or np.abs(coords).max(initial=0.0) > MAX_SNAPPED:
-                    return as_areal(shapely.union_all(list(geometries)))  # let GEOS decide
-                paths.append(np.round(coords).astype(np.int64).tolist())
-    if not paths:
+    parts = shapely.get_parts(np.asarray(list(geometries), dtype=object))
+    parts = shapely.orient_polygons(parts[~shapely.is_empty(parts)])  # outer rings anticlockwise
+    if len(parts) == 0:
         return Polygon()
+    coords, ring = shapely.get_coordinates(shapely.get_rings(parts), return_index=True)
+    scaled = coords / SNAP
+    if not np.isfinite(scaled).all() or np.abs(scaled).max(initial=0.0) > MAX_SNAPPED:
+        return as_areal(shapely.union_all(list(geometries)))  # let GEOS decide
+    ends = np.cumsum(np.bincount(ring))
+    starts = np.concatenate([[0], ends[:-1]])
+    points = np.round(scaled).astype(np.int64).tolist()
+    paths = [points[start : end - 1] for start, end in zip(starts.tolist(), ends.tolist(), strict=True)]
     return _union_paths([paths[i : i + UNION_BATCH] for i in range(0, len(paths), UNION_BATCH)])
 
 
