@@ -38,8 +38,7 @@ def check_placements(ifc: ifcopenshell.file, where: Path | str) -> None:
     index = {p.id(): i for i, p in enumerate(placements)}
     parents = np.full(len(placements), -1, dtype=np.int64)
     for i, placement in enumerate(placements):
-        local = placement.is_a("IfcLocalPlacement")
-        if local:
+        if placement.is_a("IfcLocalPlacement"):
             axes = placement.get_argument(_AT_RELATIVE_PLACEMENT)
             if not isinstance(axes, ifcopenshell.entity_instance) or not (
                 axes.is_a("IfcAxis2Placement3D") or axes.is_a("IfcAxis2Placement2D")
@@ -48,7 +47,6 @@ def check_placements(ifc: ifcopenshell.file, where: Path | str) -> None:
                     f"{where}: placement #{placement.id()} (IfcLocalPlacement) has {_name(axes)} as its "
                     "RelativePlacement, which is no IfcAxis2Placement"
                 )
-        if local:
             relative = placement.get_argument(_AT_RELATIVE_TO)
         else:  # IFC2X3's grid placements have none; IFC4's have it first
             relative = getattr(placement, "PlacementRelTo", None)

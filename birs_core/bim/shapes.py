@@ -31,7 +31,9 @@ clippings pass 0 reads, pass 2 does not run at all.
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
 sets up both kernels for every element. Pass 1 runs on one thread: its elements are so cheap that
 the iterator's threads cost more than they save (Office_A: 0.16 s CPU on one thread, 0.7-1.0 s
-on two); the Open CASCADE passes use ``threads``.
+on two); the Open CASCADE passes use ``threads``. The one exception is bodies needed last and
+heavy enough (the stairs: :class:`Triangulation` with ``background``), whose pass 1 runs on
+ifcopenshell's threads while the caller goes on.
 """
 
 from __future__ import annotations
@@ -160,9 +162,8 @@ class Triangulation:
     ) -> None:
         self._ifc = ifc
         self._chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
-        self._ids = [
-            str(e.get_argument(0)) for e in self._chosen
-        ]  # GlobalId by position (IfcRoot): 4x faster
+        # GlobalId by position (IfcRoot): 4x faster than by name
+        self._ids = [str(e.get_argument(0)) for e in self._chosen]
         self._threads = threads or multiprocessing.cpu_count()
         self._progress = progress
         self._floors = np.asarray(storey_elevations, dtype=np.float64)
