@@ -1,18 +1,23 @@
 """The whole dashboard: the state, the Zenoh client and the panels, laid out as the paper's GUI.
 
-``App.from_env()`` is what ``notebooks/dashboard.ipynb`` calls: it reads the robot's endpoint
-from the environment (``birs dashboard`` and ``birs demo`` set it), opens the Zenoh session and
-builds the widgets; ``App(state, actions)`` builds the same page around any :class:`Actions`
+:func:`dashboard` is what ``notebooks/dashboard.ipynb`` shows: ``App.from_env()``, which reads
+the robot's endpoint from the environment (``birs dashboard`` and ``birs demo`` set it), opens
+the Zenoh session and builds the widgets, or in plain words what stopped it (Voila shows no
+traceback); ``App(state, actions)`` builds the same page around any :class:`Actions`
 (the tests pass a recorder and write the state themselves).
 """
 
 from __future__ import annotations
 
+import html
+
 import ipywidgets as w
 
 from birs_gui.client import RobotClient
 from birs_gui.config import DashboardConfig
+from birs_gui.errors import DashboardConfigError, GuiError
 from birs_gui.geometry import MapStyle
+from birs_gui.guard import log_to_file
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 from birs_gui.views.attributes import AttributePanel
@@ -24,7 +29,7 @@ from birs_gui.views.status import StatusLine
 from birs_gui.views.summary import PathSummary
 from birs_gui.views.weights_editor import WeightEditor
 
-__all__ = ["CSS", "App"]
+__all__ = ["CSS", "App", "dashboard"]
 
 CSS = """
 <style>
@@ -109,6 +114,13 @@ class App:
     def from_env(cls, config: DashboardConfig | None = None) -> App:
         """Read the settings from the environment, open the Zenoh session and build the page."""
         config = config or DashboardConfig.from_env()
+        if config.log is not None:
+            try:
+                log_to_file(config.log)
+            except OSError as exc:
+                raise DashboardConfigError(
+                    f"{config.log}: cannot write the dashboard's log: {exc.strerror or exc}"
+                ) from exc
         state = DashboardState(messages_kept=config.messages_kept)
         if config.robot_id is not None:
             state.robot_id = config.robot_id
@@ -119,3 +131,18 @@ class App:
         """Close the Zenoh session (the kernel's shutdown does it too)."""
         if self.client is not None:
             self.client.close()
+
+
+_OPEN: list[App] = []
+"""The dashboards this kernel shows: they live as long as the kernel (one page, one kernel)."""
+
+
+def dashboard(config: DashboardConfig | None = None) -> w.Widget:
+    """The page: the whole dashboard, or a line saying what keeps it from starting (a bad setting)."""
+    try:
+        app = App.from_env(config)
+    except GuiError as exc:
+        text = html.escape(str(exc))
+        return w.HTML(f'<div class="birs-dashboard-error"><b>The dashboard cannot start:</b> {text}</div>')
+    _OPEN.append(app)
+    return app.widget

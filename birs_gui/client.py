@@ -54,12 +54,10 @@ from birs_core.protocol.weights import WeightsConfig, weights_json
 from birs_gui.config import DashboardConfig, session_zenoh_config
 from birs_gui.errors import RobotUnreachable
 from birs_gui.geometry import subsample
+from birs_gui.guard import LOGGER, Post, guarded_post
 from birs_gui.state import DashboardState
 
 __all__ = ["Post", "RobotClient", "event_loop_post", "zenoh_config"]
-
-Post = Callable[[Callable[[], None]], None]
-"""Runs a function on the thread that owns the widgets."""
 
 T = TypeVar("T")
 
@@ -92,7 +90,7 @@ class RobotClient:
         self.session = session
         self.state = state
         self.config = config
-        self._post = post
+        self._post = guarded_post(post, state.add_message)  # a failed update is a message, not a silence
         self._ids = itertools.count(1)
         self._prefix = f"gui-{id(self):x}-"
         self._subscribers: list[Any] = []
@@ -292,8 +290,10 @@ class RobotClient:
     ) -> None:
         """Ask ``key``; ``apply`` the first good reply or ``fail`` with a message (no reply, refused)."""
         answered = threading.Event()
+        asked = time.monotonic()
 
         def report(text: str) -> None:
+            LOGGER.info("%s: %s after %.3f s", key, text, time.monotonic() - asked)
             if fail is not None:
                 fail(text)
             else:
@@ -310,6 +310,7 @@ class RobotClient:
                     error = f"{key}: {exc}"
                     self._post(lambda: report(error))
                     return
+                LOGGER.info("%s: answered in %.3f s", key, time.monotonic() - asked)
                 self._post(lambda: apply(message))
             else:
                 text = _error_text(reply.err.payload.to_bytes() if reply.err is not None else b"")

@@ -25,6 +25,7 @@ ENVIRONMENT = {
     "connect": "BIRS_ZENOH_CONNECT",
     "zenoh_config": "BIRS_ZENOH_CONFIG",
     "robot_id": "BIRS_ROBOT_ID",
+    "log": "BIRS_DASHBOARD_LOG",
 }
 """Config field → the environment variable that sets it."""
 
@@ -44,6 +45,7 @@ class DashboardConfig:
     messages_kept: int = 6  # robot messages the status line keeps, newest first
     alternatives: int = 3  # paths asked of the planner, the optimal one first
     missions_shown: int = 8  # mission records the missions panel lists, the newest last
+    log: Path | None = None  # a file the dashboard appends its failures and queries to (birs_gui.guard)
 
     def __post_init__(self) -> None:
         for name in ("query_timeout_s", "reconnect_period_s", "pose_rate_hz", "scan_rate_hz"):
@@ -75,7 +77,7 @@ class DashboardConfig:
             assert name in known
             text = env.get(variable, "").strip()
             if text:
-                values[name] = Path(text) if name == "zenoh_config" else text
+                values[name] = Path(text) if name in ("zenoh_config", "log") else text
         config = cls(**values)  # type: ignore[arg-type]
         if config.zenoh_config is not None and not config.zenoh_config.is_file():
             raise DashboardConfigError(f"{config.zenoh_config}: no such Zenoh configuration file")

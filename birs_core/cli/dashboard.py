@@ -69,7 +69,7 @@ CULL_EVERY_S = 10  # how often the kernels are checked [s]
 # a JUPYTER_PATH entry: holds voila/templates/birs
 _JUPYTER_DATA = Path(__file__).resolve().parents[2] / "birs_gui"
 
-_NOTEBOOK_SOURCE = "from birs_gui.app import App\n\napp = App.from_env()\napp.widget"
+_NOTEBOOK_SOURCE = "from birs_gui.app import dashboard\n\ndashboard()"
 
 
 class DashboardError(BirsError):
@@ -103,7 +103,7 @@ def dashboard_notebook() -> Path:
 
 
 def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "") -> list[str]:
-    """Voila serving ``notebook`` on ``ip:port``, no browser, tracebacks shown.
+    """Voila serving ``notebook`` on ``ip:port``, no browser, no traceback ever shown on the page.
 
     One kernel is kept pre-heated (the notebook already run, the Zenoh session already open), so
     a page opens without waiting for a kernel to start: the map is drawn seconds sooner. Voila
@@ -113,7 +113,7 @@ def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: st
     """
     return [
         sys.executable, "-m", "voila", str(notebook),
-        f"--port={port}", "--no-browser", f"--Voila.ip={ip}", "--show_tracebacks=True",
+        f"--port={port}", "--no-browser", f"--Voila.ip={ip}", "--show_tracebacks=False",
         "--preheat_kernel=True", "--pool_size=1", "--Voila.port_retries=0", "--template=birs",
         "--VoilaConfiguration.multi_kernel_manager_class=birs_gui.culling.DisconnectedKernelCuller",
         f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}",

@@ -13,6 +13,7 @@ from typing import Any
 
 import ipywidgets as w
 
+from birs_gui.guard import LOGGER
 from birs_gui.rooms import match_room
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
@@ -195,6 +196,7 @@ class Header:
         if self.state.destination is None:
             self.state.plan_error = "choose a destination first"
             return
+        LOGGER.info("Generate path to %s", self.state.destination)
         self.actions.request_plan(self.state.destination)
 
     def on_move(self) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import subprocess
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -28,6 +29,25 @@ from tests.gui.processes import (
     wait_for_port,
 )
 
+LOGS: list[Path] = []
+"""The logs of the dashboard, Voila and robot processes running now (a folder: every ``*.log`` in it)."""
+LOG_TAIL_BYTES = 6000
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) -> Iterator[None]:
+    """A failed browser test carries the tails of the logs of the processes behind its page."""
+    report = yield
+    if report.failed and call.when == "call":
+        for path in LOGS:
+            for log in sorted(path.glob("*.log")) if path.is_dir() else [path]:
+                if log.is_file():
+                    with log.open("rb") as handle:
+                        handle.seek(max(0, log.stat().st_size - LOG_TAIL_BYTES))
+                        tail = handle.read().decode("utf-8", "replace")
+                    report.sections.append((f"log {log}", tail))
+    return report
+
 
 @pytest.fixture(scope="module")
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RobotProcess]:
@@ -43,14 +63,21 @@ def voila_process(
     """A Voila server as ``birs dashboard`` runs it, joined to ``robot``; yields its URL and process."""
     port = free_port()
     folder = tmp_path_factory.mktemp("voila")
-    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": robot.endpoint, "BIRS_ROBOT_ID": "jackal"})
+    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": robot.endpoint, "BIRS_ROBOT_ID": "jackal",
+                             "BIRS_DASHBOARD_LOG": str(folder / "dashboard.log")})  # fmt: skip
     argv = voila_command(NOTEBOOK, port)
     with (folder / "voila.log").open("wb") as log:
         process = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                    start_new_session=True)  # fmt: skip
-    wait_for_port(port, 60.0, process)
-    yield f"http://127.0.0.1:{port}/", process
-    stop(process)
+    logs = [folder / "dashboard.log", folder / "voila.log", robot.folder]
+    LOGS.extend(logs)
+    try:
+        wait_for_port(port, 60.0, process)
+        yield f"http://127.0.0.1:{port}/", process
+    finally:
+        stop(process)
+        for path in logs:
+            LOGS.remove(path)
 
 
 @pytest.fixture(scope="module")

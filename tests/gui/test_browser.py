@@ -49,12 +49,33 @@ def generate(page: Any) -> str:
     """Click Generate path; the rooms of path 1 as the summary lists them."""
     before = page.evaluate("() => document.querySelector('.birs-path-1')?.dataset.plan ?? ''")
     page.locator("button.birs-generate").click()
-    page.wait_for_function(
-        "before => { const p = document.querySelector('.birs-path-1'); return p && p.dataset.plan !== before; }",
-        arg=before,
-        timeout=TIMEOUT_MS,
-    )
+    try:
+        page.wait_for_function(
+            "before => { const p = document.querySelector('.birs-path-1');"
+            " return (p && p.dataset.plan !== before) || document.querySelector('.birs-plan-error') !== null; }",
+            arg=before,
+            timeout=TIMEOUT_MS,
+        )
+    except Exception as exc:  # Playwright's TimeoutError: say what the page shows instead
+        pytest.fail(f"no path after Generate path ({exc}); the page says: {page_messages(page)}")
+    error = page.locator(".birs-plan-error")
+    if error.count():
+        pytest.fail(f"Generate path failed: {error.inner_text()}; the page says: {page_messages(page)}")
     return str(page.locator(".birs-path-1 .birs-path-rooms").inner_text())
+
+
+def page_messages(page: Any) -> str:
+    """The status line and its messages, the summary and the header as the page shows them now."""
+    parts = [
+        ".birs-connection-online, .birs-connection-offline",
+        ".birs-status",
+        ".birs-messages",
+        ".birs-summary",
+    ]
+    return " | ".join(
+        page.evaluate("s => [...document.querySelectorAll(s)].map(e => e.innerText).join(' / ')", selector)
+        for selector in parts
+    )
 
 
 def click_room_on_map(page: Any, name: str) -> None:
