@@ -17,7 +17,7 @@ from birs_gui.client import RobotClient
 from birs_gui.config import DashboardConfig
 from birs_gui.errors import DashboardConfigError, GuiError
 from birs_gui.geometry import MapStyle
-from birs_gui.guard import log_to_file
+from birs_gui.guard import log_to_file, report_widget_errors
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 from birs_gui.views.attributes import AttributePanel
@@ -145,4 +145,17 @@ def dashboard(config: DashboardConfig | None = None) -> w.Widget:
         text = html.escape(str(exc))
         return w.HTML(f'<div class="birs-dashboard-error"><b>The dashboard cannot start:</b> {text}</div>')
     _OPEN.append(app)
+    shell = _ipython()
+    if shell is not None:
+        report_widget_errors(shell, app.state.add_message)
     return app.widget
+
+
+def _ipython() -> object | None:
+    """The IPython shell the page runs in (the Voila kernel's), if any."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return None
+    shell: object | None = get_ipython()
+    return shell

@@ -6,16 +6,20 @@ the kernel's output: lost in Voila, and the page would silently stop showing wha
 says. :func:`guarded_post` runs each posted change under a guard that tells the supervisor in the
 status line's messages and writes the traceback to the ``birs_gui`` logger, which
 :func:`log_to_file` sends to the file ``BIRS_DASHBOARD_LOG`` names (``birs dashboard``'s tests
-read it when a browser test fails).
+read it when a browser test fails). A button's or a box's handler that raises is caught by
+ipywidgets, which hands it to IPython's ``showtraceback``: :func:`report_widget_errors` makes
+that the same message and log line.
 """
 
 from __future__ import annotations
 
 import logging
+import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
-__all__ = ["LOGGER", "guarded_post", "log_to_file"]
+__all__ = ["LOGGER", "guarded_post", "log_to_file", "report_widget_errors"]
 
 LOGGER = logging.getLogger("birs_gui")
 Post = Callable[[Callable[[], None]], None]
@@ -29,15 +33,29 @@ def guarded_post(post: Post, report: Callable[[str], None]) -> Post:
             try:
                 fn()
             except Exception as exc:  # the page goes on; the next update may well succeed
-                LOGGER.exception("a dashboard update failed")
-                try:
-                    report(f"the dashboard could not show an update ({type(exc).__name__}); see its log")
-                except Exception:
-                    LOGGER.exception("reporting the failure failed too")
+                _failed(exc, "show an update", report)
 
         post(run)
 
     return guarded
+
+
+def report_widget_errors(shell: Any, report: Callable[[str], None]) -> None:
+    """Route the tracebacks of widget handlers in IPython ``shell`` to the log and ``report``."""
+
+    def showtraceback(*_: Any, **__: Any) -> None:
+        exc = sys.exc_info()[1]
+        _failed(exc if exc is not None else RuntimeError("unknown"), "do that", report)
+
+    shell.showtraceback = showtraceback
+
+
+def _failed(exc: BaseException, what: str, report: Callable[[str], None]) -> None:
+    LOGGER.error("the dashboard could not %s", what, exc_info=exc)
+    try:
+        report(f"the dashboard could not {what} ({type(exc).__name__}); see its log")
+    except Exception:
+        LOGGER.exception("reporting the failure failed too")
 
 
 def log_to_file(path: Path) -> None:

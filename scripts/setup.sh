@@ -25,5 +25,8 @@ if [ ! -e "$stamp" ]; then
         # lark/ package as lark 1.x that ifcopenshell needs; nothing at run time needs the old one
         .venv/bin/python -m pip install -q --force-reinstall --no-deps "$(.venv/bin/python -m pip show lark | sed -n 's/^Version: /lark==/p')"
     fi
+    # numba compiles the planner's and the navigation's kernels on their first call and caches
+    # them beside the code: do it now, once, rather than in the robot's first plan (birs_core/robot/warmup.py)
+    .venv/bin/python -m birs_core.robot.warmup
     touch "$stamp"
 fi

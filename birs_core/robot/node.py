@@ -261,6 +261,7 @@ def main(config: RobotConfig) -> int:
     if config.drive == "ros2" or config.ros2.graph:
         require_ros2("--drive ros2" if config.drive == "ros2" else "--ros2-graph")
     service = MissionService(config)
+    service.warm_up()  # a first plan must not wait seconds for numba: the dashboard gives up after 5 s
     node = RobotNode(config, service=service)
     graph = None
     if config.drive == "ros2" or config.ros2.graph:

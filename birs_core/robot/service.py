@@ -104,6 +104,7 @@ from birs_core.robot.mission_record import (
 )
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
+from birs_core.robot.warmup import warm_kernels
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import hypergraph_to_json, plan_to_json, storey_change_to_json
 from birs_core.topology.hypergraph import Hypergraph
@@ -393,6 +394,16 @@ class MissionService:
     def attach(self, sink: Sink) -> None:
         """Send every publication to ``sink`` from now on (before :meth:`start`)."""
         self._sinks.append(sink)
+
+    def warm_up(self) -> float:
+        """Compile, or load from numba's cache, the kernels of planning and driving now, not on the
+        first query (:mod:`birs_core.robot.warmup`); the seconds it took. Before :meth:`start`."""
+        assert self._thread is None, "warm up before the loop starts: the navigator is the loop's"
+        try:
+            start = self._current_space()
+        except CommandError:  # the robot is in no room it can leave: the first query says so anyway
+            return 0.0
+        return warm_kernels(self._site, start, self._room_spaces, self._nav, self._today())
 
     def start(self) -> None:
         """Start the control loop in a background thread."""

@@ -1,0 +1,96 @@
+"""The robot compiles (or loads) every numba kernel before it serves, so no first query waits for one.
+
+A fresh install compiled the planner in the robot's first plan query for 7 s, beyond the
+dashboard's 5 s query timeout (the browser test that failed on a fresh clone). Each check runs in
+a fresh interpreter: in this one, earlier tests have called the kernels already.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+KERNELS = {
+    "birs_core.topology.sbt": ["_sbt_kernel", "_walk_back"],
+    "birs_core.topology.tours": [
+        "_held_karp_kernel",
+        "_nearest_kernel",
+        "_local_search_kernel",
+        "_iterated_kernel",
+    ],
+    "birs_core.navigation.astar": ["_search", "_smooth"],
+    "birs_core.navigation.likelihood_field": ["_weigh"],
+    "birs_core.mapping.costmap": ["_distance_lookup"],
+}
+
+
+def compiled_after(program: str) -> dict[str, int]:
+    """How many signatures each kernel of :data:`KERNELS` holds after ``program``, in a fresh interpreter."""
+    report = "\n".join(
+        [
+            "import importlib, json",
+            f"kernels = {KERNELS!r}",
+            "counts = {f'{m}.{k}': len(getattr(importlib.import_module(m), k).signatures)"
+            " for m, ks in kernels.items() for k in ks}",
+            "print(json.dumps(counts))",
+        ]
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", f"{program}\n{report}"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    counts: dict[str, int] = json.loads(done.stdout.strip().splitlines()[-1])
+    return counts
+
+
+def test_the_service_warms_every_kernel_before_it_serves(tmp_path: Path) -> None:
+    program = "\n".join(
+        [
+            "from pathlib import Path",
+            "from birs_core.robot.config import RobotConfig",
+            "from birs_core.robot.service import MissionService",
+            f"service = MissionService(RobotConfig(site=Path({str(tmp_path / 'site.json')!r})))",
+            "seconds = service.warm_up()",
+            "service.close()",
+            "assert seconds > 0",
+        ]
+    )
+    counts = compiled_after(program)
+    assert counts and all(n >= 1 for n in counts.values()), counts
+
+
+def test_nothing_is_compiled_without_it(tmp_path: Path) -> None:
+    """The check above means something: building the service alone leaves the planner cold."""
+    program = "\n".join(
+        [
+            "from pathlib import Path",
+            "from birs_core.robot.config import RobotConfig",
+            "from birs_core.robot.service import MissionService",
+            f"MissionService(RobotConfig(site=Path({str(tmp_path / 'site.json')!r}))).close()",
+        ]
+    )
+    counts = compiled_after(program)
+    assert counts["birs_core.topology.sbt._sbt_kernel"] == 0
+    assert counts["birs_core.navigation.astar._search"] == 0
+
+
+def test_setup_runs_it_once_on_the_sample_building() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "birs_core.robot.warmup"],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "planner and navigation kernels ready in" in done.stderr
+    assert "warmup" in (REPO / "scripts" / "setup.sh").read_text(encoding="utf-8")
