@@ -90,16 +90,25 @@ def _rig(config: Ros2Config, name: str) -> Iterator[Rig]:
     peer.wait_matched(scan)
     peer.wait_matched(odom)
     until(lambda: session.node.count_subscribers(cmd) >= 1, TIMEOUT, "the peer subscribes /cmd_vel")
-    until(
-        lambda: all(sub.get_publisher_count() >= 1 for sub in session.node.subscriptions if sub.topic_name in fed),
-        TIMEOUT,
-        "the drive's subscriptions match the peer's publishers",
-    )
+    _wait_subscriptions_matched(session, fed)
     try:
         yield Rig(drive, peer, wall, inbox, session, (scan, odom, cmd))
     finally:
         peer.close()
         session.close()
+
+
+def _wait_subscriptions_matched(session: RosSession, topics: set[str]) -> None:
+    """Until the drive's subscriptions to ``topics`` see a publisher each.
+
+    The peer's publisher matching the subscription is half of discovery: a best-effort sample
+    (sensor data QoS) sent before the subscription has matched the publisher is lost for good.
+    """
+    until(
+        lambda: all(sub.get_publisher_count() >= 1 for sub in session.node.subscriptions if sub.topic_name in topics),
+        TIMEOUT,
+        "the drive's subscriptions match the peer's publishers",
+    )
 
 
 @pytest.fixture
@@ -138,6 +147,7 @@ def test_a_good_scan_and_odometry_reach_the_loop_and_wake_it(domain: int) -> Non
         peer.publisher(Odometry, "/odom")
         peer.wait_matched("/scan")
         peer.wait_matched("/odom")
+        _wait_subscriptions_matched(session, {"/scan", "/odom"})
         peer.pubs["/odom"].publish(conv.odometry_msg(5.0, (2.0, 1.0, 0.5), 0.3, 0.0))
         until(lambda: drive.read().t == 5.0, TIMEOUT, "odometry")
         peer.pubs["/scan"].publish(conv.laserscan_msg(5.0, "base_laser", [1.0, 2.0, 3.0], 0.0, INC, 0.1, 30.0))
