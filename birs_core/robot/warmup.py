@@ -45,7 +45,8 @@ def warm_kernels(
     """
     began = time.perf_counter()
     others = [s for s in rooms if s.global_id != start.global_id]
-    for goal in others[:1]:
+    if others:
+        goal = others[0]
         with contextlib.suppress(TopologyError):  # the SBT kernel and its alternatives
             plan_goal(site, start, goal, day)
         with contextlib.suppress(TopologyError):  # the exact order of a scan round
@@ -63,12 +64,11 @@ def warm_kernels(
     return time.perf_counter() - began
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def main() -> int:
     """Warm the kernels on the bundled sample building (``scripts/setup.sh`` runs it once)."""
     from birs_core.robot.config import RobotConfig
     from birs_core.robot.service import MissionService
 
-    del argv
     began = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="birs-warmup-") as folder:
         try:

@@ -27,70 +27,49 @@ KERNELS = {
 }
 
 
-def compiled_after(program: str) -> dict[str, int]:
-    """How many signatures each kernel of :data:`KERNELS` holds after ``program``, in a fresh interpreter."""
-    report = "\n".join(
-        [
-            "import importlib, json",
-            f"kernels = {KERNELS!r}",
-            "counts = {f'{m}.{k}': len(getattr(importlib.import_module(m), k).signatures)"
-            " for m, ks in kernels.items() for k in ks}",
-            "print(json.dumps(counts))",
-        ]
-    )
+def python(*args: str) -> subprocess.CompletedProcess[str]:
+    """``python *args`` in a fresh interpreter at the repository's root; it must succeed."""
     done = subprocess.run(
-        [sys.executable, "-c", f"{program}\n{report}"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=600,
-        check=False,
+        [sys.executable, *args], capture_output=True, text=True, cwd=REPO, timeout=600, check=False
     )
     assert done.returncode == 0, done.stderr[-2000:]
+    return done
+
+
+def compiled_after(site: Path, *then: str) -> dict[str, int]:
+    """How many signatures each kernel of :data:`KERNELS` holds once a fresh interpreter has built
+    the robot's service on the sample building (site file ``site``) and run the lines ``then``."""
+    program = [
+        "import importlib, json",
+        "from pathlib import Path",
+        "from birs_core.robot.config import RobotConfig",
+        "from birs_core.robot.service import MissionService",
+        f"service = MissionService(RobotConfig(site=Path({str(site)!r})))",
+        *then,
+        "service.close()",
+        f"kernels = {KERNELS!r}",
+        "counts = {f'{m}.{k}': len(getattr(importlib.import_module(m), k).signatures)"
+        " for m, ks in kernels.items() for k in ks}",
+        "print(json.dumps(counts))",
+    ]
+    done = python("-c", "\n".join(program))
     counts: dict[str, int] = json.loads(done.stdout.strip().splitlines()[-1])
     return counts
 
 
 def test_the_service_warms_every_kernel_before_it_serves(tmp_path: Path) -> None:
-    program = "\n".join(
-        [
-            "from pathlib import Path",
-            "from birs_core.robot.config import RobotConfig",
-            "from birs_core.robot.service import MissionService",
-            f"service = MissionService(RobotConfig(site=Path({str(tmp_path / 'site.json')!r})))",
-            "seconds = service.warm_up()",
-            "service.close()",
-            "assert seconds > 0",
-        ]
-    )
-    counts = compiled_after(program)
+    counts = compiled_after(tmp_path / "site.json", "seconds = service.warm_up()", "assert seconds > 0")
     assert counts and all(n >= 1 for n in counts.values()), counts
 
 
 def test_nothing_is_compiled_without_it(tmp_path: Path) -> None:
     """The check above means something: building the service alone leaves the planner cold."""
-    program = "\n".join(
-        [
-            "from pathlib import Path",
-            "from birs_core.robot.config import RobotConfig",
-            "from birs_core.robot.service import MissionService",
-            f"MissionService(RobotConfig(site=Path({str(tmp_path / 'site.json')!r}))).close()",
-        ]
-    )
-    counts = compiled_after(program)
+    counts = compiled_after(tmp_path / "site.json")
     assert counts["birs_core.topology.sbt._sbt_kernel"] == 0
     assert counts["birs_core.navigation.astar._search"] == 0
 
 
 def test_setup_runs_it_once_on_the_sample_building() -> None:
-    done = subprocess.run(
-        [sys.executable, "-m", "birs_core.robot.warmup"],
-        capture_output=True,
-        text=True,
-        cwd=REPO,
-        timeout=600,
-        check=False,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
+    done = python("-m", "birs_core.robot.warmup")
     assert "planner and navigation kernels ready in" in done.stderr
     assert "warmup" in (REPO / "scripts" / "setup.sh").read_text(encoding="utf-8")
