@@ -12,6 +12,7 @@ from __future__ import annotations
 import html
 
 import ipywidgets as w
+from IPython import get_ipython
 
 from birs_gui.client import RobotClient
 from birs_gui.config import DashboardConfig
@@ -145,17 +146,7 @@ def dashboard(config: DashboardConfig | None = None) -> w.Widget:
         text = html.escape(str(exc))
         return w.HTML(f'<div class="birs-dashboard-error"><b>The dashboard cannot start:</b> {text}</div>')
     _OPEN.append(app)
-    shell = _ipython()
+    shell = get_ipython()  # the Voila kernel's; None outside one
     if shell is not None:
         report_widget_errors(shell, app.state.add_message)
     return app.widget
-
-
-def _ipython() -> object | None:
-    """The IPython shell the page runs in (the Voila kernel's), if any."""
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return None
-    shell: object | None = get_ipython()
-    return shell
