@@ -37,6 +37,7 @@ from birs_core.bim.model import (
     Storey,
     Wall,
 )
+from birs_core.kernel_tier import compile_from_now
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.export import to_networkx
 from birs_core.topology.planner import PlannerConfig, plan
@@ -173,6 +174,7 @@ def measure(n: int, rng: np.random.Generator, repeat: int) -> tuple[int, int, fl
 
 def main(sizes: list[int], repeat: int, seed: int) -> None:
     """Time the queries and print the table."""
+    compile_from_now()  # the compiled SBT, as the robot runs it (never the interpreted first calls)
     rng = np.random.default_rng(seed)
     header = (
         f"{'spaces':>7} {'hyperarcs':>9} {'networkx dijkstra_path [ms]':>28} {'birs plan [ms]':>15} "

@@ -6,7 +6,8 @@ runs it, a fresh process each time; the baselines, run alternately with it in th
 
 * ``python -c pass``: the interpreter's start;
 * ``python -c "import numpy, numba"``: what a process that plans with the compiled SBT cannot
-  avoid importing. ``ratio`` is the plan's time over this one.
+  avoid importing. ``ratio`` is the plan's time over this one: below 1 since the command runs the
+  SBT interpreted and never imports numba (``birs_core.kernel_tier``); it was 3.2–3.4 before.
 
 The rooms are the first pair of rooms on one storey that the planner joins (found in this process
 from the cached model). Figures are the median of ``--repeat`` runs after one warm-up each.
@@ -36,8 +37,8 @@ DEFAULT = [SHARED / "AC20-Institute-Var-2.ifc"]
 GOAL_S = 1.0
 
 
-def joined_pair(building: Building) -> tuple[Space, Space]:
-    """Two rooms on one storey with a path between them."""
+def joined_pair(building: Building) -> tuple[Space, Space] | None:
+    """Two rooms on one storey with a path between them, or None when no two are joined."""
     site = weigh_site(building, {}, WeightsConfig(), dt.date.today())
     for storey in building.storeys:
         spaces = building.spaces_on(storey.global_id)
@@ -47,7 +48,7 @@ def joined_pair(building: Building) -> tuple[Space, Space]:
             except TopologyError:
                 continue
             return spaces[0], goal
-    raise SystemExit(f"{building.name}: no two rooms on one storey are joined")
+    return None
 
 
 def run(argv: list[str]) -> float:
@@ -67,12 +68,16 @@ def main() -> None:
     args = parser.parse_args()
     load = os.getloadavg()[0]
     print(f"load average {load:.1f} on {os.cpu_count()} CPUs; median of {args.repeat} fresh processes")
-    header = f"{'model':<32} {'plan [s]':>9} {'python [s]':>11} {'numba [s]':>10} {'ratio':>6}  goal < {GOAL_S:g} s"
+    header = f"{'model':<36} {'plan [s]':>9} {'python [s]':>11} {'numba [s]':>10} {'ratio':>6}  goal < {GOAL_S:g} s"
     print(header)
     print("-" * len(header))
     python = sys.executable
     for model in args.models:
-        start, goal = joined_pair(load_building(model))  # also writes the cache the plans read
+        pair = joined_pair(load_building(model))  # also writes the cache the plans read
+        if pair is None:
+            print(f"{model.name:<36} no two rooms on one storey are joined: nothing to plan")
+            continue
+        start, goal = pair
         plan = [
             python,
             "-m",
@@ -98,7 +103,7 @@ def main() -> None:
         plan_s, python_s, numba_s = (statistics.median(times[n]) for n in ("plan", "python", "numba"))
         verdict = "ok" if plan_s < GOAL_S else "MISSED"
         print(
-            f"{model.name:<32} {plan_s:9.2f} {python_s:11.2f} {numba_s:10.2f} {plan_s / numba_s:6.2f}  {verdict}"
+            f"{model.name:<36} {plan_s:9.2f} {python_s:11.2f} {numba_s:10.2f} {plan_s / numba_s:6.2f}  {verdict}"
         )
 
 

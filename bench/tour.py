@@ -38,6 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from plan import synthetic_building
 
 from birs_core.bim.load import load_building
+from birs_core.kernel_tier import compile_from_now
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.sbt import shortest_sum_b_tree
@@ -157,6 +158,7 @@ def bench_building(
 
 def main(sets: int, seed: int, model: Path) -> None:
     """Build the two maps and print the table."""
+    compile_from_now()  # the compiled SBT, as the robot runs it (never the interpreted first calls)
     rng = np.random.default_rng(seed)
     print(f"scan rounds, {sets} random draws per size; medians [ms]; baselines in the same run")
     print("building | rooms | method | time [ms] | baseline | baseline [ms] | ratio")

@@ -15,20 +15,22 @@ bands around it are ``glass_margin`` wider.
 
 Distances come from an exact squared Euclidean distance transform (Felzenszwalb & Huttenlocher,
 "Distance Transforms of Sampled Functions", Theory of Computing 8, 2012), compiled with numba and
-capped at the inflation radius, then a lookup table maps squared cell distances to costs.
+capped at the inflation radius, then a lookup table maps squared cell distances to costs. The
+kernel always runs compiled (a grid is never small enough to interpret), but numba is imported
+on its first use only, so that a process reading a cached map does not pay for it
+(``birs_core.kernel_tier``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar, cast
+from typing import TypeVar
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
+from birs_core.kernel_tier import TieredKernel
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import OCCUPIED, UNKNOWN, OccupancyGrid
 
@@ -187,11 +189,9 @@ def _raise_to_costs(
     obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]
 ) -> None:
     """``out = max(out, table[min(d², len(table) - 1)])`` in place, ``d`` each cell's distance to ``obstacle``."""
-    kernel = cast("Callable[..., None]", _distance_lookup)  # numba's Dispatcher hides the signature
-    kernel(np.ascontiguousarray(obstacle, dtype=np.bool_), table, out)
+    _DISTANCE_LOOKUP.compiled()(np.ascontiguousarray(obstacle, dtype=np.bool_), table, out)
 
 
-@numba.njit(cache=True, nogil=True)
 def _distance_lookup(
     obstacle: npt.NDArray[np.bool_], table: npt.NDArray[_Value], out: npt.NDArray[_Value]
 ) -> None:
@@ -249,3 +249,6 @@ def _distance_lookup(
                 k += 1
             d = (q - v[k]) * (q - v[k]) + f[v[k]]
             out[y, q] = max(out[y, q], table[cap if d > cap else d])
+
+
+_DISTANCE_LOOKUP = TieredKernel(_distance_lookup, cache=True, nogil=True)  # always run compiled

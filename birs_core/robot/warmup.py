@@ -1,7 +1,9 @@
 """Compile, or load from numba's cache, the kernels a first plan and a first mission would wait for.
 
 The planner (SBT, its alternatives, scan rounds), A* and its smoother and AMCL's laser model are
-numba kernels, compiled on their first call and cached in ``__pycache__`` beside the code. On a
+numba kernels, compiled on their first call and cached in ``__pycache__`` beside the code (the
+SBT's runs interpreted in a process until compiling pays, ``birs_core.kernel_tier``; the robot
+compiles it at once). On a
 fresh install the first call compiles: the planner alone took 7 s on the 2-core test machine, so
 a new robot answered the dashboard's first Generate path after the dashboard had given up (its
 query waits 5 s: "no answer from birs/jackal/plan"), and a first mission stood still while A*
@@ -27,6 +29,7 @@ import numpy as np
 
 from birs_core.bim.model import Space
 from birs_core.errors import BirsError
+from birs_core.kernel_tier import compile_from_now
 from birs_core.navigation.navigator import Navigator
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.site_plan import SiteWeights, plan_goal
@@ -44,6 +47,7 @@ def warm_kernels(
     compile on their first real call, as they would without this.
     """
     began = time.perf_counter()
+    compile_from_now()  # a long-running process: never interpret what it will run all day
     others = [s for s in rooms if s.global_id != start.global_id]
     if others:
         goal = others[0]

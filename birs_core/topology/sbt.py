@@ -10,8 +10,10 @@ becomes usable and offers that sum plus w(e, h) to each head h. With non-negativ
 settled label is final, so each hyperarc is scanned once per tail: O(size · log n).
 
 Node weights are folded into the hyperarc that enters the node, w(e, h) = W_E(e) + W_V(h), so a
-path's W = Σ W_V + Σ W_E (Karimi et al.) is the label of its last node. The kernel is compiled
-with numba: an indexed binary heap with decrease-key over flat arrays, no Python objects.
+path's W = Σ W_V + Σ W_E (Karimi et al.) is the label of its last node. The kernel
+(``topology.sbt_kernel``) is an indexed binary heap with decrease-key over flat arrays, no Python
+objects, compiled by numba where that pays and interpreted where loading numba would cost a
+one-shot query more than it saves (``birs_core.kernel_tier``).
 
 Written for BIRS from the paper; no code is taken from other implementations.
 """
@@ -20,11 +22,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
+from birs_core.kernel_tier import TieredKernel
 from birs_core.topology.hypergraph import Hypergraph
+from birs_core.topology.sbt_kernel import label_setting, walk_back
 
 __all__ = ["BTree", "HyperPath", "additive_weight", "hyperpath", "remaining_weight", "shortest_sum_b_tree"]
 
@@ -59,117 +62,14 @@ class HyperPath:
     arcs: tuple[int, ...]
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _sift_up(heap: IntArray, pos: IntArray, key: FloatArray, i: int) -> None:  # pragma: no cover
-    """Move heap[i] up while its key is smaller than its parent's (ties: smaller node first)."""
-    v = heap[i]
-    while i > 0:
-        parent = (i - 1) >> 1
-        u = heap[parent]
-        if key[u] < key[v] or (key[u] == key[v] and u < v):
-            break
-        heap[i] = u
-        pos[u] = i
-        i = parent
-    heap[i] = v
-    pos[v] = i
+# compiled where it pays (``birs_core.kernel_tier``); ``nogil`` lets the robot's threads plan at once
+_sbt_kernel = TieredKernel(label_setting, cache=True, nogil=True)
+_walk_back = TieredKernel(walk_back, cache=True, nogil=True)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _sift_down(heap: IntArray, pos: IntArray, key: FloatArray, size: int) -> None:  # pragma: no cover
-    """Move heap[0] down to its place among the first ``size`` entries."""
-    v = heap[0]
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        c = heap[child]
-        if child + 1 < size:
-            d = heap[child + 1]
-            if key[d] < key[c] or (key[d] == key[c] and d < c):
-                child += 1
-                c = d
-        if key[v] < key[c] or (key[v] == key[c] and v < c):
-            break
-        heap[i] = c
-        pos[c] = i
-        i = child
-    heap[i] = v
-    pos[v] = i
-
-
-@numba.njit(cache=True, nogil=True)
-def _sbt_kernel(
-    start: int,
-    start_weight: float,
-    goal: int,
-    node_weight: FloatArray,
-    arc_weight: FloatArray,
-    tail_count: IntArray,
-    out_ptr: IntArray,
-    out_arc: IntArray,
-    head_ptr: IntArray,
-    head_idx: IntArray,
-    node_ok: BoolArray,
-    arc_ok: BoolArray,
-    potential: FloatArray,
-) -> tuple[FloatArray, IntArray]:  # pragma: no cover - compiled, covered through shortest_sum_b_tree
-    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries).
-
-    Nodes are settled by label + potential; with a zero potential that is the SBT itself.
-    """
-    n = node_weight.shape[0]
-    m = arc_weight.shape[0]
-    label = np.full(n, np.inf)
-    key = np.full(n, np.inf)  # label + potential: the heap's order
-    pred = np.full(n, -1, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)  # place in the heap; -1 never queued, -2 settled
-    heap = np.empty(n, dtype=np.int64)
-    seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
-    tail_sum = np.zeros(m)  # Σ W(t) over those tails
-    label[start] = start_weight
-    key[start] = start_weight + potential[start]
-    heap[0] = start
-    pos[start] = 0
-    size = 1
-    while size > 0:
-        u = heap[0]
-        size -= 1
-        pos[u] = -2
-        if size > 0:
-            heap[0] = heap[size]
-            _sift_down(heap, pos, key, size)
-        if u == goal:
-            break
-        d = label[u]
-        for k in range(out_ptr[u], out_ptr[u + 1]):
-            e = out_arc[k]
-            if not arc_ok[e]:
-                continue
-            if tail_count[e] == 1:
-                offer = d + arc_weight[e]
-            else:
-                seen[e] += 1
-                tail_sum[e] += d
-                if seen[e] < tail_count[e]:
-                    continue
-                offer = tail_sum[e] + arc_weight[e]
-            for j in range(head_ptr[e], head_ptr[e + 1]):
-                h = head_idx[j]
-                if pos[h] == -2 or not node_ok[h] or potential[h] == np.inf:
-                    continue
-                c = offer + node_weight[h]
-                if c < label[h]:
-                    label[h] = c
-                    key[h] = c + potential[h]
-                    pred[h] = e
-                    if pos[h] == -1:
-                        heap[size] = h
-                        pos[h] = size
-                        size += 1
-                    _sift_up(heap, pos, key, pos[h])
-    return label, pred
+def _work(n_nodes: int, out_entries: int, head_entries: int) -> int:
+    """What one label setting may touch: every node, outgoing-arc entry and head entry once."""
+    return n_nodes + out_entries + head_entries
 
 
 def shortest_sum_b_tree(
@@ -212,7 +112,8 @@ def shortest_sum_b_tree(
     arcs_on = np.ones(m, dtype=np.bool_) if arc_mask is None else np.asarray(arc_mask, dtype=np.bool_)
     nw = np.ascontiguousarray(node_weight, dtype=np.float64)
     aw = np.ascontiguousarray(arc_weight, dtype=np.float64)
-    label, pred = _sbt_kernel(
+    label, pred = _sbt_kernel.run(
+        _work(n, graph.out_arc.size, graph.head_idx.size),
         start,
         float(nw[start]),
         goal,
@@ -255,7 +156,8 @@ def remaining_weight(
     count = reversed_heads.size
     out_ptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(graph.head_idx, minlength=n), out=out_ptr[1:])
-    label, _ = _sbt_kernel(
+    label, _ = _sbt_kernel.run(
+        _work(n, count, count),
         goal,
         0.0,
         -1,
@@ -274,31 +176,6 @@ def remaining_weight(
     return result
 
 
-@numba.njit(cache=True, nogil=True)
-def _walk_back(
-    pred: IntArray, tail_ptr: IntArray, tail_idx: IntArray, start: int, goal: int
-) -> tuple[IntArray, IntArray, bool]:  # pragma: no cover - compiled, covered through hyperpath
-    """Nodes and arcs from ``start`` to ``goal`` following single-tail predecessors.
-
-    The flag is False when a hyperarc with several tails is met: the caller then unfolds.
-    """
-    n = pred.shape[0]
-    nodes = np.empty(n, dtype=np.int64)
-    arcs = np.empty(n, dtype=np.int64)
-    k = 0
-    v = goal
-    nodes[0] = v
-    while v != start:
-        e = pred[v]
-        if tail_ptr[e + 1] - tail_ptr[e] != 1 or k + 1 >= n:
-            return nodes[:0], arcs[:0], False
-        arcs[k] = e
-        v = tail_idx[tail_ptr[e]]
-        k += 1
-        nodes[k] = v
-    return nodes[: k + 1][::-1].copy(), arcs[:k][::-1].copy(), True
-
-
 def hyperpath(graph: Hypergraph, tree: BTree, goal: int) -> HyperPath:
     """The hyperpath of ``tree`` from its start to ``goal``, unfolded in dependency order.
 
@@ -307,7 +184,9 @@ def hyperpath(graph: Hypergraph, tree: BTree, goal: int) -> HyperPath:
     """
     if not tree.reached(goal):
         raise ValueError(f"node {goal} is not reached from {tree.start}")
-    nodes_array, arcs_array, simple = _walk_back(tree.pred, graph.tail_ptr, graph.tail_idx, tree.start, goal)
+    nodes_array, arcs_array, simple = _walk_back.run(
+        tree.pred.size, tree.pred, graph.tail_ptr, graph.tail_idx, tree.start, goal
+    )
     if simple:
         return HyperPath(nodes=tuple(nodes_array.tolist()), arcs=tuple(arcs_array.tolist()))
     nodes: list[int] = []

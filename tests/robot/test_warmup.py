@@ -23,7 +23,7 @@ KERNELS = {
     ],
     "birs_core.navigation.astar": ["_search", "_smooth"],
     "birs_core.navigation.likelihood_field": ["_weigh"],
-    "birs_core.mapping.costmap": ["_distance_lookup"],
+    "birs_core.mapping.costmap": ["_DISTANCE_LOOKUP"],
 }
 
 
@@ -48,8 +48,10 @@ def compiled_after(site: Path, *then: str) -> dict[str, int]:
         *then,
         "service.close()",
         f"kernels = {KERNELS!r}",
-        "counts = {f'{m}.{k}': len(getattr(importlib.import_module(m), k).signatures)"
-        " for m, ks in kernels.items() for k in ks}",
+        # a TieredKernel holds numba's dispatcher once it has compiled, None before
+        "dispatchers = {f'{m}.{k}': getattr(getattr(importlib.import_module(m), k), 'dispatcher',"
+        " getattr(importlib.import_module(m), k)) for m, ks in kernels.items() for k in ks}",
+        "counts = {k: 0 if d is None else len(d.signatures) for k, d in dispatchers.items()}",
         "print(json.dumps(counts))",
     ]
     done = python("-c", "\n".join(program))

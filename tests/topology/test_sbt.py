@@ -12,7 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from birs_core.topology.hypergraph import Hypergraph, make_hypergraph
-from birs_core.topology.sbt import HyperPath, additive_weight, hyperpath, shortest_sum_b_tree
+from birs_core.topology.sbt import (
+    HyperPath,
+    _sbt_kernel,
+    _walk_back,
+    additive_weight,
+    hyperpath,
+    shortest_sum_b_tree,
+)
 from tests.topology.conftest import RandomGraph, arc, hypergraphs, is_valid_hyperpath, node
 
 
@@ -97,6 +104,53 @@ def test_sbt_equals_networkx_dijkstra_with_single_tail_arcs(case: RandomGraph, d
     tree = shortest_sum_b_tree(graph, node_weight, arc_weight, start)
     expected = [lengths[v] + node_weight[start] if v in lengths else math.inf for v in range(graph.n_nodes)]
     assert tree.label.tolist() == expected
+
+
+@settings(max_examples=150, deadline=None)
+@given(hypergraphs(max_nodes=10, max_arcs=24, max_tails=3, max_heads=3), st.data())
+def test_the_interpreted_and_the_compiled_kernel_return_the_same_tree(
+    case: RandomGraph, data: st.DataObject
+) -> None:
+    """A one-shot process interprets the kernel, the robot runs it compiled (``birs_core.kernel_tier``):
+    both must return the same labels and predecessors, ties, masks, goals and potentials included."""
+    graph, node_weight, arc_weight = case
+    n, m = graph.n_nodes, graph.n_edges
+    start = data.draw(st.integers(0, n - 1))
+    goal = data.draw(st.integers(-1, n - 1))
+    flags = st.lists(st.booleans(), min_size=n, max_size=n)
+    node_ok = np.array(data.draw(flags), dtype=np.bool_)
+    arc_ok = np.array(data.draw(st.lists(st.booleans(), min_size=m, max_size=m)), dtype=np.bool_)
+    potential = np.array(
+        data.draw(st.lists(st.sampled_from([0.0, 1.0, 3.0, math.inf]), min_size=n, max_size=n))
+    )
+    arguments = (
+        start,
+        float(node_weight[start]),
+        goal,
+        node_weight,
+        arc_weight,
+        graph.tail_count,
+        graph.out_ptr,
+        graph.out_arc,
+        graph.head_ptr,
+        graph.head_idx,
+        node_ok,
+        arc_ok,
+        potential,
+    )
+    label, pred = _sbt_kernel.function(*arguments)
+    compiled_label, compiled_pred = _sbt_kernel.compiled()(*arguments)
+    assert label.tolist() == compiled_label.tolist()
+    assert pred.tolist() == compiled_pred.tolist()
+    for v in np.flatnonzero(np.isfinite(label)):
+        walk = (pred, graph.tail_ptr, graph.tail_idx, start, int(v))
+        nodes, arcs, simple = _walk_back.function(*walk)
+        compiled_nodes, compiled_arcs, compiled_simple = _walk_back.compiled()(*walk)
+        assert (nodes.tolist(), arcs.tolist(), simple) == (
+            compiled_nodes.tolist(),
+            compiled_arcs.tolist(),
+            compiled_simple,
+        )
 
 
 def test_a_b_arc_waits_for_all_its_tails_and_sums_them() -> None:

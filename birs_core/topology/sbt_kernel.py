@@ -1,0 +1,144 @@
+"""The SBT's label setting and its walk back to the start, as plain Python that numba compiles.
+
+``topology.sbt`` runs these through :class:`~birs_core.kernel_tier.TieredKernel`:
+compiled by numba in a process that plans often, interpreted in a one-shot process whose few
+small queries would wait longer for numba to load than for the interpreter to answer. The module
+therefore imports neither numba nor anything that does; whatever it calls must be numba's
+nopython subset (NumPy arrays and scalars, no Python objects), and the binary heap is written out
+in the kernel because a plain helper function could not be called from the compiled form.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ["label_setting", "walk_back"]
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+def label_setting(
+    start: int,
+    start_weight: float,
+    goal: int,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    tail_count: IntArray,
+    out_ptr: IntArray,
+    out_arc: IntArray,
+    head_ptr: IntArray,
+    head_idx: IntArray,
+    node_ok: BoolArray,
+    arc_ok: BoolArray,
+    potential: FloatArray,
+) -> tuple[FloatArray, IntArray]:
+    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries).
+
+    Nodes are settled by label + potential (ties: smaller node first); with a zero potential that
+    is the SBT itself. Returns the label (n,) and the entering hyperarc (n,) of every node.
+    """
+    n = node_weight.shape[0]
+    m = arc_weight.shape[0]
+    label = np.full(n, np.inf)
+    key = np.full(n, np.inf)  # label + potential: the heap's order
+    pred = np.full(n, -1, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)  # place in the heap; -1 never queued, -2 settled
+    heap = np.empty(n, dtype=np.int64)
+    seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
+    tail_sum = np.zeros(m)  # Σ W(t) over those tails
+    label[start] = start_weight
+    key[start] = start_weight + potential[start]
+    heap[0] = start
+    pos[start] = 0
+    size = 1
+    while size > 0:
+        u = heap[0]
+        size -= 1
+        pos[u] = -2
+        if size > 0:  # the last entry replaces the root and sifts down
+            v = heap[size]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                c = heap[child]
+                if child + 1 < size:
+                    d = heap[child + 1]
+                    if key[d] < key[c] or (key[d] == key[c] and d < c):
+                        child += 1
+                        c = d
+                if key[v] < key[c] or (key[v] == key[c] and v < c):
+                    break
+                heap[i] = c
+                pos[c] = i
+                i = child
+            heap[i] = v
+            pos[v] = i
+        if u == goal:
+            break
+        du = label[u]
+        for k in range(out_ptr[u], out_ptr[u + 1]):
+            e = out_arc[k]
+            if not arc_ok[e]:
+                continue
+            if tail_count[e] == 1:
+                offer = du + arc_weight[e]
+            else:
+                seen[e] += 1
+                tail_sum[e] += du
+                if seen[e] < tail_count[e]:
+                    continue
+                offer = tail_sum[e] + arc_weight[e]
+            for j in range(head_ptr[e], head_ptr[e + 1]):
+                h = head_idx[j]
+                if pos[h] == -2 or not node_ok[h] or potential[h] == np.inf:
+                    continue
+                cost = offer + node_weight[h]
+                if cost < label[h]:
+                    label[h] = cost
+                    key[h] = cost + potential[h]
+                    pred[h] = e
+                    if pos[h] == -1:
+                        heap[size] = h
+                        pos[h] = size
+                        size += 1
+                    i = pos[h]  # the lowered key sifts up
+                    while i > 0:
+                        parent = (i - 1) >> 1
+                        w = heap[parent]
+                        if key[w] < key[h] or (key[w] == key[h] and w < h):
+                            break
+                        heap[i] = w
+                        pos[w] = i
+                        i = parent
+                    heap[i] = h
+                    pos[h] = i
+    return label, pred
+
+
+def walk_back(
+    pred: IntArray, tail_ptr: IntArray, tail_idx: IntArray, start: int, goal: int
+) -> tuple[IntArray, IntArray, bool]:
+    """Nodes and arcs from ``start`` to ``goal`` following single-tail predecessors.
+
+    The flag is False when a hyperarc with several tails is met: the caller then unfolds.
+    """
+    n = pred.shape[0]
+    nodes = np.empty(n, dtype=np.int64)
+    arcs = np.empty(n, dtype=np.int64)
+    k = 0
+    v = goal
+    nodes[0] = v
+    while v != start:
+        e = pred[v]
+        if tail_ptr[e + 1] - tail_ptr[e] != 1 or k + 1 >= n:
+            return nodes[:0], arcs[:0], False
+        arcs[k] = e
+        v = tail_idx[tail_ptr[e]]
+        k += 1
+        nodes[k] = v
+    return nodes[: k + 1][::-1].copy(), arcs[:k][::-1].copy(), True
