@@ -26,7 +26,9 @@ xbim House on doors it then fails):
    gables reaching into a roof storey without rooms (xbim House: 19 walls, 4 s) are not.
 
 A pass with nothing to mesh starts no iterator (≈7 ms each to set up): on a model whose
-clippings pass 0 reads, pass 2 does not run at all.
+clippings pass 0 reads, pass 2 does not run at all; a pass of at most :data:`DIRECT_MAX`
+elements on one thread meshes them one by one (``create_shape``, the same meshes), as an
+iterator costs 3-4 ms to set up before its first shape.
 
 ifcopenshell's own ``hybrid-cgal-simple-opencascade`` falls back per element but is slower, as it
 sets up both kernels for every element. Pass 1 runs on one thread: its elements are so cheap that
@@ -39,9 +41,9 @@ ifcopenshell's threads while the caller goes on.
 from __future__ import annotations
 
 import multiprocessing
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import ifcopenshell
 import ifcopenshell.geom
@@ -58,6 +60,7 @@ EXACT_KERNEL: Kernel = "opencascade"
 BACKGROUND_MIN_FACES = 500  # fewer faces mesh in less time than threads take to set up (profiled)
 BACKGROUND_THREADS = 2  # pass 1 beside the caller's Python: ifcopenshell's threads mesh without the GIL
 FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more than they save (profiled)
+DIRECT_MAX = 4  # so few elements are meshed one by one, without an iterator (see _start)
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
 
 
@@ -282,34 +285,55 @@ def _start(
     threads: int,
     kernel: Kernel,
     booleans: bool,
-) -> ifcopenshell.geom.iterator | None:
-    """An initialised iterator over ``elements`` (on two threads or more it is meshing already), or None.
+) -> Iterator[Any] | None:
+    """The shapes of ``elements`` as they are built, or None for none.
 
-    Nothing is set up for no elements: settings cost ~1 ms, an iterator ~7 ms.
+    On two threads or more an initialised iterator is meshing already when this returns. Nothing
+    is set up for no elements (settings cost ~1 ms, an iterator 3-7 ms), and at most
+    :data:`DIRECT_MAX` of them on one thread are built one by one when drained: the same meshes
+    (compared on every shared model, ``tests/bim/test_shapes.py``) without the iterator's set-up
+    (AC22-CurtainWall's faceted room and door: 1.4 ms against 4.1 ms). Not beyond: a body that
+    fails costs ``create_shape`` more than it costs an iterator (xbim House's 124 doors).
     """
     if not elements:
         return None
     settings = geometry_settings(booleans=booleans)
+    if threads == 1 and len(elements) <= DIRECT_MAX:
+        return _one_by_one(settings, elements, kernel)
     iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
-    return iterator if iterator.initialize() else None
+    return _iterated(iterator) if iterator.initialize() else None
+
+
+def _one_by_one(
+    settings: ifcopenshell.geom.settings, elements: list[ifcopenshell.entity_instance], kernel: Kernel
+) -> Iterator[Any]:
+    """The shape of each element that ``kernel`` can build, skipping those it cannot (as the iterator does)."""
+    for element in elements:
+        try:
+            yield ifcopenshell.geom.create_shape(settings, element, geometry_library=kernel)
+        except RuntimeError:
+            continue
+
+
+def _iterated(iterator: ifcopenshell.geom.iterator) -> Iterator[Any]:
+    """The shapes of an initialised iterator (it holds one at least)."""
+    while True:
+        yield iterator.get()
+        if not iterator.next():
+            break
 
 
 def _drain(
-    iterator: ifcopenshell.geom.iterator | None,
+    shapes: Iterator[Any] | None,
     meshes: dict[str, Mesh],
     unclipped: bool,
     report: Callable[[int], None],
 ) -> None:
-    """Add every shape ``iterator`` builds to ``meshes``."""
-    if iterator is None:
-        return
-    while True:
-        shape = iterator.get()
+    """Add every shape built to ``meshes``."""
+    for shape in shapes or ():
         geometry = shape.geometry
         verts = np.asarray(geometry.verts, dtype=np.float64).reshape(-1, 3)
         faces = np.asarray(geometry.faces, dtype=np.int64).reshape(-1, 3)
         if len(verts):
             meshes[shape.guid] = Mesh(verts, faces, unclipped)
         report(len(meshes))
-        if not iterator.next():
-            break
