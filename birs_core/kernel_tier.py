@@ -34,7 +34,7 @@ class TierPolicy:
     """When a process stops interpreting its kernels."""
 
     interpret_budget_s: float = 0.25  # interpreted seconds per process, about half a compiled load [s]
-    max_interpreted_work: int = 20_000  # nodes + arc entries of one call (~50 ms interpreted)
+    max_interpreted_work: int = 20_000  # nodes + arc entries of one call (~3.3 µs each interpreted: 70 ms)
 
     def __post_init__(self) -> None:
         if not self.interpret_budget_s >= 0.0:
