@@ -17,6 +17,8 @@ import pytest
 from birs_core.kernel_tier import TierPolicy
 
 REPO = Path(__file__).resolve().parents[1]
+# what a second birs plan, its model in the cache, has no use for (tqdm: 50 ms for a bar it never draws)
+UNNEEDED = ("numba", "scipy", "ifcopenshell", "tqdm", "zenoh", "networkx")
 # a kernel in numba's nopython subset whose interpreted time grows with its argument
 KERNEL = """
 import json, sys
@@ -101,7 +103,7 @@ def test_a_long_running_process_compiles_from_the_first_call() -> None:
     assert state == {"numba": True, "signatures": 1, "interpreted_s": 0.0}
 
 
-def test_a_second_birs_plan_on_the_sample_does_not_load_numba_and_plans_as_a_compiled_one(
+def test_a_second_birs_plan_on_the_sample_loads_neither_numba_nor_the_reader_and_plans_as_a_compiled_one(
     tmp_path: Path,
 ) -> None:
     """The model comes from the cache the first run wrote; the plan is the compiled robot's plan."""
@@ -114,7 +116,8 @@ def test_a_second_birs_plan_on_the_sample_does_not_load_numba_and_plans_as_a_com
         "out = io.StringIO()\n"
         "with contextlib.redirect_stdout(out):\n"
         f"    code = main({plan!r})\n"
-        "print(json.dumps({{'code': code, 'plan': out.getvalue(), 'numba': 'numba' in sys.modules}}))"
+        "print(json.dumps({{'code': code, 'plan': out.getvalue(), 'numba': 'numba' in sys.modules,"
+        f" 'loaded': [m for m in {UNNEEDED!r} if m in sys.modules]}}}}))"
     )
     env = {"BIRS_CACHE_DIR": str(tmp_path / "cache")}
     first = python(program.format(setup=""), env)  # reads the IFC and fills the cache
@@ -122,6 +125,7 @@ def test_a_second_birs_plan_on_the_sample_does_not_load_numba_and_plans_as_a_com
     compiled = python(program.format(setup="compile_from_now()"), env)
     assert first["code"] == second["code"] == compiled["code"] == 0
     assert second["numba"] is False, "a second birs plan loaded numba"
+    assert second["loaded"] == [], "a second birs plan imported what it does not use"
     assert compiled["numba"] is True
     assert second["plan"] == compiled["plan"] == first["plan"]
     assert "ATELIER 107" in str(second["plan"])

@@ -11,7 +11,9 @@ The file is reproducible: every GlobalId derives from a name through :data:`GUID
 unordered SETs of the relationships are written in creation order, the header carries a fixed
 time stamp and there is no IfcOwnerHistory (optional in IFC4), so no clock reaches the data.
 Two writes with the same ifcopenshell version are byte-for-byte identical. Change the building
-and you must bump :data:`SAMPLE_FILE_NAME` so stale caches are not reused.
+and you must bump :data:`~birs_core.bim.sample_path.SAMPLE_FILE_NAME` so stale caches are not
+reused (it lives in ``bim/sample_path.py`` with :func:`default_sample_path`, which imports this
+module only to write the file).
 
 Coordinates are the doc's: x east, y north, metres [m], the ground storey at elevation 0 m. Above
 its east wing, a first storey (an office and a corridor) is reached by a lift and a ramp that both
@@ -20,7 +22,6 @@ land in CORRIDOR EST; the ground storey is the paper's field test, unchanged.
 
 from __future__ import annotations
 
-import os
 import uuid
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -46,6 +47,7 @@ import numpy.typing as npt
 
 from birs_core import __version__
 from birs_core.atomic import atomic_output
+from birs_core.bim.sample_path import SAMPLE_FILE_NAME, default_sample_path
 
 __all__ = [
     "GUID_NAMESPACE",
@@ -56,8 +58,6 @@ __all__ = [
     "write_sample_building",
 ]
 
-SAMPLE_FILE_NAME = "sample-building-v2.ifc"
-"""Name of the cached sample; the version suffix changes whenever the building does."""
 
 GUID_NAMESPACE = uuid.UUID("6f1d2a4e-8c1b-5e0f-9a57-b1a5c0de0001")
 """uuid5 namespace of every GlobalId in the sample; never change it (site-status files use them)."""
@@ -205,7 +205,9 @@ class _VerticalSpec:
 # Both start in CORRIDOR EST; the lift reaches COULOIR ETAGE, the ramp BUREAU 201. Neither blocks the ground floor's map
 # (only walls, curtain-wall parts and columns do).
 _VERTICALS = (
-    _VerticalSpec("lift/A", "IfcTransportElement", "Ascenseur A", "ELEVATOR", (37.6, 39.6), (21.0, 23.6), (0.0, 6.0)),
+    _VerticalSpec(
+        "lift/A", "IfcTransportElement", "Ascenseur A", "ELEVATOR", (37.6, 39.6), (21.0, 23.6), (0.0, 6.0)
+    ),
     _VerticalSpec("ramp/R", "IfcRamp", "Rampe R", "STRAIGHT_RUN_RAMP", (30.0, 31.5), (1.0, 9.0), (0.0, 3.0)),
 )
 
@@ -244,20 +246,6 @@ def write_sample_building(path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_output(path) as tmp:
         model.write(str(tmp), format=".ifc")
-    return path
-
-
-def default_sample_path() -> Path:
-    """The cached sample, written on first use: ``$BIRS_CACHE_DIR`` or ``~/.cache/birs``.
-
-    Later calls reuse the file. Two processes racing on a cold cache each write a complete file
-    and the last rename wins; both files are identical.
-    """
-    cache_dir = os.environ.get("BIRS_CACHE_DIR")
-    folder = Path(cache_dir) if cache_dir else Path.home() / ".cache" / "birs"
-    path = folder / SAMPLE_FILE_NAME
-    if not path.is_file():
-        write_sample_building(path)
     return path
 
 

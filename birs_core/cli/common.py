@@ -44,7 +44,7 @@ def model_path(args: argparse.Namespace) -> Path:
     """The model the user named, or the cached sample building."""
     if args.model is not None:
         return Path(args.model)
-    from birs_core.bim.sample import default_sample_path
+    from birs_core.bim.sample_path import default_sample_path
 
     return default_sample_path()
 

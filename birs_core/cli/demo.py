@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from birs_core.bim.sample import default_sample_path
+from birs_core.bim.sample_path import default_sample_path
 from birs_core.bim.site_file import default_site_path
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.dashboard import (

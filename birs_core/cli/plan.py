@@ -8,6 +8,7 @@ import sys
 
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.route import add_route_arguments, parse_count, plan_route
+from birs_core.topology.export import plan_to_json
 from birs_core.topology.planner import Plan, PlannerConfig, SemanticPath
 
 __all__ = ["format_plan", "register", "run"]
@@ -69,8 +70,6 @@ def run(args: argparse.Namespace) -> int:
     """Read the model, weigh it and print the plan."""
     _, _, result = plan_route(args, args.alternatives)
     if args.json:
-        from birs_core.topology.export import plan_to_json  # networkx: only for --json
-
         json.dump(plan_to_json(result), sys.stdout, ensure_ascii=False, indent=1)
         sys.stdout.write("\n")
     else:

@@ -93,7 +93,7 @@ class Ros2Sim:
         self._clock = clock
         model = config.model
         if model is None:
-            from birs_core.bim.sample import default_sample_path
+            from birs_core.bim.sample_path import default_sample_path
 
             model = default_sample_path()
         building = load_building(Path(model))

@@ -319,7 +319,7 @@ class MissionService:
         self._today = today
         model = config.model
         if model is None:
-            from birs_core.bim.sample import default_sample_path
+            from birs_core.bim.sample_path import default_sample_path
 
             model = default_sample_path()
         self.model_path = Path(model)

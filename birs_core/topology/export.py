@@ -8,9 +8,7 @@ map's are below; ``birs plan --json`` prints a :class:`PlanJson`.
 from __future__ import annotations
 
 from dataclasses import fields
-from typing import TypedDict
-
-import networkx as nx
+from typing import TYPE_CHECKING, TypedDict
 
 from birs_core.protocol.documents import (
     HyperEdgeJson,
@@ -24,6 +22,9 @@ from birs_core.protocol.documents import (
 from birs_core.topology.hypergraph import HyperEdge, Hypergraph
 from birs_core.topology.planner import Plan, SemanticPath, StoreyChange
 from birs_core.topology.weights import Weights
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = [
     "HyperEdgeJson",
@@ -167,7 +168,12 @@ def to_networkx(graph: Hypergraph, weights: Weights | None = None) -> nx.MultiDi
     the :class:`SpaceNode` fields, edges the :class:`HyperEdge` fields and ``arc`` (its index).
     With ``weights``, node attribute ``weight`` is W_V and edge attribute ``weight`` is
     W_E + W_V(head), so that a networkx shortest path length plus W_V(start) is the path's W.
+
+    networkx is imported here, not with the module: it costs 0.3 s, and the JSON documents that
+    ``birs plan --json`` and the robot print need none of it.
     """
+    import networkx as nx
+
     out = nx.MultiDiGraph()
     for i, v in enumerate(graph.nodes):
         attrs: dict[str, object] = {f.name: getattr(v, f.name) for f in fields(v)}
