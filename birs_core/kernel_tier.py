@@ -2,9 +2,9 @@
 
 A compiled kernel costs a process about 0.5–0.8 s before its first answer, however small the
 problem, on the 2-core test machine: importing numba (0.2 s, SciPy's BLAS check included),
-initialising numba's CPU target (0.3–0.5 s) and linking the cached code. A one-shot
-``birs plan`` on a 100-room building then spends 20 ms in the kernel itself; interpreted, the
-same kernel answers in about as long, and numba is never imported.
+initialising numba's CPU target (0.3–0.5 s) and linking the cached code. Interpreted, the SBT
+answers a one-shot ``birs plan`` in milliseconds (a whole tree over 100 rooms: 2.3 ms), and numba
+is never imported.
 
 The rule is the ski-rental one: interpret while the seconds spent interpreting, summed over every
 tiered kernel of the process, stay below :attr:`TierPolicy.interpret_budget_s` and the call's work
@@ -12,14 +12,14 @@ is at most :attr:`TierPolicy.max_interpreted_work`; then compile (or load from n
 keep the compiled form. A process thus never pays more than the budget on top of what compiling at
 once would cost, and a long-running process that calls :func:`compile_from_now` before it serves
 (the robot's warm-up) never interprets at all. Both forms run the same code on the same arrays,
-so they return the same values (``tests/topology/test_kernel_tier.py``).
+so they return the same values (``tests/topology/test_sbt.py``; the rule itself: ``tests/test_kernel_tier.py``).
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, ParamSpec, TypeVar
 
@@ -53,6 +53,7 @@ class _Ledger:
 
 
 _LEDGER = _Ledger()
+_INLINED: set[Callable[..., object]] = set()  # helpers numba already knows (register them once)
 
 
 def compile_from_now() -> None:
@@ -70,16 +71,25 @@ class TieredKernel(Generic[P, R]):
     """``function`` run interpreted, or compiled by numba's ``njit`` with ``cache`` and ``nogil``.
 
     ``function`` must be in numba's nopython subset; numba is imported on the first compile only.
+    The plain functions it calls are its ``helpers``: interpreted, it calls them; compiled, numba
+    inlines them (``numba.extending.register_jitable``).
     """
 
     def __init__(
-        self, function: Callable[P, R], *, cache: bool, nogil: bool, policy: TierPolicy = TierPolicy()
+        self,
+        function: Callable[P, R],
+        *,
+        cache: bool,
+        nogil: bool,
+        helpers: Sequence[Callable[..., object]] = (),
+        policy: TierPolicy = TierPolicy(),
     ) -> None:
         self.function = function
+        self.helpers = tuple(helpers)
         self.policy = policy
         self.cache = cache
         self.nogil = nogil
-        self.dispatcher: Any = None  # numba's dispatcher once compiled; its ``signatures`` list what is
+        self.dispatcher: Any = None  # numba's dispatcher once compiled (its ``signatures``), None before
         self._lock = threading.Lock()
 
     def compiled(self) -> Callable[P, R]:
@@ -88,7 +98,13 @@ class TieredKernel(Generic[P, R]):
             with self._lock:
                 if self.dispatcher is None:
                     import numba  # here: only a process that compiles pays for importing it
+                    from numba.extending import register_jitable
 
+                    with _LEDGER.lock:
+                        for helper in self.helpers:
+                            if helper not in _INLINED:
+                                register_jitable(inline="always")(helper)
+                                _INLINED.add(helper)
                     self.dispatcher = numba.njit(self.function, cache=self.cache, nogil=self.nogil)
         compiled: Callable[P, R] = self.dispatcher
         return compiled

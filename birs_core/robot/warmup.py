@@ -6,10 +6,11 @@ SBT runs interpreted in a process until compiling pays, ``birs_core.kernel_tier`
 compiles it at once). On a fresh install the first call compiles: the planner alone took 7 s on
 the 2-core test machine, so a new robot answered the dashboard's first Generate path after the
 dashboard had given up (its query waits 5 s: "no answer from birs/jackal/plan"), and a first
-mission stood still while A* compiled. The robot therefore calls each kernel once on its own building before it serves
-(:meth:`MissionService.warm_up <birs_core.robot.service.MissionService.warm_up>`), about 1 s when
-the cache holds them, and ``scripts/setup.sh`` runs this module once after installing, so that
-the cache is written before anything waits for it::
+mission stood still while A* compiled. The robot therefore calls each kernel once on its own
+building before it serves (:meth:`MissionService.warm_up
+<birs_core.robot.service.MissionService.warm_up>`), about 1 s when the cache holds them, and
+``scripts/setup.sh`` runs this module once after installing, so that the cache is written before
+anything waits for it::
 
     python -m birs_core.robot.warmup
 """

@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 from birs_core.kernel_tier import TieredKernel
 from birs_core.topology.hypergraph import Hypergraph
-from birs_core.topology.sbt_kernel import label_setting, walk_back
+from birs_core.topology.sbt_kernel import HELPERS, label_setting, walk_back
 
 __all__ = ["BTree", "HyperPath", "additive_weight", "hyperpath", "remaining_weight", "shortest_sum_b_tree"]
 
@@ -63,7 +63,7 @@ class HyperPath:
 
 
 # compiled where it pays (``birs_core.kernel_tier``); ``nogil`` lets the robot's threads plan at once
-_sbt_kernel = TieredKernel(label_setting, cache=True, nogil=True)
+_sbt_kernel = TieredKernel(label_setting, cache=True, nogil=True, helpers=HELPERS)
 _walk_back = TieredKernel(walk_back, cache=True, nogil=True)
 
 

@@ -4,8 +4,9 @@
 compiled by numba in a process that plans often, interpreted in a one-shot process whose few
 small queries would wait longer for numba to load than for the interpreter to answer. The module
 therefore imports neither numba nor anything that does; whatever it calls must be numba's
-nopython subset (NumPy arrays and scalars, no Python objects), and the binary heap is written out
-in the kernel because a plain helper function could not be called from the compiled form.
+nopython subset (NumPy arrays and scalars, no Python objects). The binary heap's two moves are
+plain functions too, listed in :data:`HELPERS`: the compiled form inlines them
+(``TieredKernel(..., helpers=HELPERS)``), the interpreted one calls them.
 """
 
 from __future__ import annotations
@@ -13,11 +14,53 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["label_setting", "walk_back"]
+__all__ = ["HELPERS", "label_setting", "walk_back"]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
+
+
+def sift_up(heap: IntArray, pos: IntArray, key: FloatArray, i: int) -> None:
+    """Move heap[i] up while its key is smaller than its parent's (ties: smaller node first)."""
+    v = heap[i]
+    while i > 0:
+        parent = (i - 1) >> 1
+        u = heap[parent]
+        if key[u] < key[v] or (key[u] == key[v] and u < v):
+            break
+        heap[i] = u
+        pos[u] = i
+        i = parent
+    heap[i] = v
+    pos[v] = i
+
+
+def sift_down(heap: IntArray, pos: IntArray, key: FloatArray, size: int) -> None:
+    """Move heap[0] down to its place among the first ``size`` entries."""
+    v = heap[0]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        c = heap[child]
+        if child + 1 < size:
+            d = heap[child + 1]
+            if key[d] < key[c] or (key[d] == key[c] and d < c):
+                child += 1
+                c = d
+        if key[v] < key[c] or (key[v] == key[c] and v < c):
+            break
+        heap[i] = c
+        pos[c] = i
+        i = child
+    heap[i] = v
+    pos[v] = i
+
+
+HELPERS = (sift_up, sift_down)
+"""What :func:`label_setting` calls, compiled with it."""
 
 
 def label_setting(
@@ -58,26 +101,9 @@ def label_setting(
         u = heap[0]
         size -= 1
         pos[u] = -2
-        if size > 0:  # the last entry replaces the root and sifts down
-            v = heap[size]
-            i = 0
-            while True:
-                child = 2 * i + 1
-                if child >= size:
-                    break
-                c = heap[child]
-                if child + 1 < size:
-                    d = heap[child + 1]
-                    if key[d] < key[c] or (key[d] == key[c] and d < c):
-                        child += 1
-                        c = d
-                if key[v] < key[c] or (key[v] == key[c] and v < c):
-                    break
-                heap[i] = c
-                pos[c] = i
-                i = child
-            heap[i] = v
-            pos[v] = i
+        if size > 0:
+            heap[0] = heap[size]
+            sift_down(heap, pos, key, size)
         if u == goal:
             break
         du = label[u]
@@ -106,17 +132,7 @@ def label_setting(
                         heap[size] = h
                         pos[h] = size
                         size += 1
-                    i = pos[h]  # the lowered key sifts up
-                    while i > 0:
-                        parent = (i - 1) >> 1
-                        w = heap[parent]
-                        if key[w] < key[h] or (key[w] == key[h] and w < h):
-                            break
-                        heap[i] = w
-                        pos[w] = i
-                        i = parent
-                    heap[i] = h
-                    pos[h] = i
+                    sift_up(heap, pos, key, pos[h])
     return label, pred
 
 
