@@ -391,25 +391,31 @@ def _world(placement: Entity | None, known: _Known) -> Float | None:
     """
     if placement is None:
         return _EYE
-    chain = []
+    chain: list[tuple[Entity, int, bool]] = []  # link, its id, whether an IfcLocalPlacement
     current = placement
+    ident = current.id()
     seen: set[int] = set()
-    while current is not None and current.id() not in known.placements:
-        if current.id() in seen:
+    while ident not in known.placements:
+        if ident in seen:
             return None  # a cycle (read_building refuses the file before; a bare triangulate may not)
-        seen.add(current.id())
-        chain.append(current)
-        if current.is_a() != "IfcLocalPlacement":
+        seen.add(ident)
+        local_placement = current.is_a() == "IfcLocalPlacement"
+        chain.append((current, ident, local_placement))
+        if not local_placement:
             break
         current = current.get_argument(_AT_RELATIVE_TO)
-    matrix = _EYE if current is None else known.placements.get(current.id())
-    for link in reversed(chain):
+        if current is None:
+            break
+        ident = current.id()
+    matrix = _EYE if current is None else known.placements.get(ident)
+    for link, link_id, local_placement in reversed(chain):
         local = None
-        if matrix is not None and link.is_a() == "IfcLocalPlacement":
+        if matrix is not None and local_placement:
             axes = link.get_argument(_AT_RELATIVE_PLACEMENT)
-            local = None if axes is None or axes.is_a() not in _AXES else _axis2placement(axes)
+            kind = None if axes is None else axes.is_a()
+            local = None if kind not in _AXES else _axis2placement(axes, kind)
         matrix = None if matrix is None or local is None else matrix @ local
-        known.placements[link.id()] = matrix
+        known.placements[link_id] = matrix
     return matrix
 
 
@@ -438,7 +444,7 @@ def _mapped(source: Entity, known: _Known) -> list[tuple[Float, _Solid]] | None:
     representation = source.get_argument(_AT_MAPPED)
     if origin is None or origin.is_a() != "IfcAxis2Placement3D" or representation is None:
         return None
-    matrix = _axis2placement(origin)
+    matrix = _axis2placement(origin, "IfcAxis2Placement3D")
     if matrix is None or not _model_context(representation.get_argument(_AT_CONTEXT), known):
         return None
     pieces = []
@@ -456,19 +462,13 @@ def _operator(target: Entity | None) -> Float | None:
     """An IfcCartesianTransformationOperator3D with default axes and a uniform scale as a matrix."""
     if target is None or target.is_a() != "IfcCartesianTransformationOperator3D":
         return None
-    for at, default in (
-        (_AT_AXIS1, (1.0, 0.0, 0.0)),
-        (_AT_AXIS2, (0.0, 1.0, 0.0)),
-        (_AT_AXIS3, (0.0, 0.0, 1.0)),
-    ):
-        axis = target.get_argument(at)
+    axes = [target.get_argument(at) for at in (_AT_AXIS1, _AT_AXIS2, _AT_AXIS3)]
+    for axis, default in zip(axes, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), strict=True):
         if axis is not None and _unit(axis.get_argument(_AT_VALUE), 3) != default:
             return None
     origin = _point(target.get_argument(_AT_LOCAL_ORIGIN), 3)
     factor = target.get_argument(_AT_SCALE)
-    defaults = factor is None or any(
-        target.get_argument(at) is None for at in (_AT_AXIS1, _AT_AXIS2, _AT_AXIS3)
-    )
+    defaults = factor is None or any(axis is None for axis in axes)
     if defaults and not _explicit(target):
         return None
     factor = 1.0 if factor is None else float(factor)
@@ -501,7 +501,8 @@ def _read_solid(item: Entity, known: _Known) -> _Solid | None:
     if unit is None or profile is None:
         return None
     rings, counts = profile
-    return _Solid(matrix, rings, counts, np.array(unit) * float(depth))
+    length = float(depth)
+    return _Solid(matrix, rings, counts, np.array((unit[0] * length, unit[1] * length, unit[2] * length)))
 
 
 def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
@@ -524,12 +525,12 @@ def _profile(profile: Entity | None, known: _Known) -> tuple[Float, tuple[int, .
         ring = _curve(curve, known.joint)
         if ring is None:
             return None
-        if not np.array_equal(ring[0], ring[-1]):
+        if ring[0].tolist() != ring[-1].tolist():  # finite points (_lines): a plain comparison
             ring = np.vstack([ring, ring[:1]])
         if len(ring) < 4:
             return None
         rings.append(ring)
-    return np.concatenate(rings), tuple(len(r) for r in rings)
+    return (rings[0] if len(rings) == 1 else np.concatenate(rings)), tuple(len(r) for r in rings)
 
 
 def _rectangle(profile: Entity, known: _Known) -> tuple[Float, tuple[int, ...]] | None:
@@ -552,9 +553,10 @@ def _curve(curve: Entity | None, joint: float) -> Float | None:
     """
     if curve is None:
         return None
-    if curve.is_a() in _COMPOSITES:
+    kind = curve.is_a()
+    if kind in _COMPOSITES:
         return _composite(curve, joint)
-    return _lines(curve)
+    return _lines(curve, kind)
 
 
 def _composite(curve: Entity, joint: float) -> Float | None:
@@ -570,7 +572,8 @@ def _composite(curve: Entity, joint: float) -> Float | None:
         if segment.is_a() != "IfcCompositeCurveSegment":  # a reparametrised segment: not taken
             return None
         sense = segment.get_argument(_AT_SAME_SENSE)
-        points = _lines(segment.get_argument(_AT_PARENT))
+        parent = segment.get_argument(_AT_PARENT)
+        points = None if parent is None else _lines(parent, parent.is_a())
         if points is None or not isinstance(sense, bool) or len(points) < 2:
             return None
         if not sense:
@@ -583,16 +586,14 @@ def _composite(curve: Entity, joint: float) -> Float | None:
     return np.concatenate(parts) if parts else None
 
 
-def _lines(curve: Entity | None) -> Float | None:
-    """The points of an IfcPolyline or a line-segment IfcIndexedPolyCurve in 2D, or None."""
-    if curve is None:
-        return None
-    kind = curve.is_a()
+def _lines(curve: Entity, kind: str) -> Float | None:
+    """The points of an IfcPolyline or a line-segment IfcIndexedPolyCurve (``kind``) in 2D, or None."""
     if kind == "IfcPolyline":
         coordinates = [p.get_argument(_AT_VALUE) for p in curve.get_argument(_AT_VALUE) or ()]
-        if not coordinates or any(len(c) != 2 for c in coordinates):
+        # points of unequal dimensions raise ValueError here: not taken, as any hostile value
+        points = np.array(coordinates, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 2:
             return None
-        points = np.asarray(coordinates, dtype=np.float64)
     elif kind == "IfcIndexedPolyCurve":
         listed = curve.get_argument(_AT_VALUE)
         if listed is None or listed.is_a() != "IfcCartesianPointList2D":
@@ -606,7 +607,7 @@ def _lines(curve: Entity | None) -> Float | None:
         points = table[order]
     else:
         return None
-    return points if bool(np.isfinite(points).all()) else None
+    return points if math.isfinite(points.sum()) else None  # finite terms (a sum past 1e308 is refused too)
 
 
 def _line_indices(segments: Any, count: int) -> npt.NDArray[np.int64] | None:
@@ -648,23 +649,25 @@ def _position(owner: Entity, at: int, kind: str, known: _Known) -> Float | None:
     position = owner.get_argument(at)
     if position is None:
         return _EYE if _explicit(owner) else None
-    return _axes(position, known) if position.is_a() == kind else None
+    return _axes(position, kind, known) if position.is_a() == kind else None
 
 
-def _axes(placement: Entity, known: _Known) -> Float | None:
+def _axes(placement: Entity, kind: str, known: _Known) -> Float | None:
     """:func:`_axis2placement`, each placement read once per read (exporters share them)."""
     pid = placement.id()
     if pid not in known.axes:
-        known.axes[pid] = _axis2placement(placement)
+        known.axes[pid] = _axis2placement(placement, kind)
     return known.axes[pid]
 
 
-def _axis2placement(placement: Entity) -> Float | None:
+def _axis2placement(placement: Entity, kind: str | None = None) -> Float | None:
     """An IfcAxis2Placement3D or 2D as a rigid 4×4 matrix (project units), or None when degenerate.
 
-    The X axis is the RefDirection made orthogonal to the Z axis, as the IFC schema defines it.
+    ``kind``: the placement's type, when the caller has it. The X axis is the RefDirection made
+    orthogonal to the Z axis, as the IFC schema defines it.
     """
-    kind = placement.is_a()
+    if kind is None:
+        kind = placement.is_a()
     if kind == "IfcAxis2Placement3D":
         location = _point(placement.get_argument(_AT_LOCATION), 3)
         axis, ref = placement.get_argument(_AT_AXIS), placement.get_argument(_AT_REF_3D)
@@ -687,14 +690,14 @@ def _axis2placement(placement: Entity) -> Float | None:
         if x is None or d * d > 1.0 - 1e-18:
             return None  # RefDirection along Axis
     y = (z[1] * x[2] - z[2] * x[1], z[2] * x[0] - z[0] * x[2], z[0] * x[1] - z[1] * x[0])
-    return np.array(
-        [
-            [x[0], y[0], z[0], location[0]],
-            [x[1], y[1], z[1], location[1]],
-            [x[2], y[2], z[2], location[2]],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
+    return np.array(  # from a flat tuple: a third faster than from nested lists
+        (
+            *(x[0], y[0], z[0], location[0]),
+            *(x[1], y[1], z[1], location[1]),
+            *(x[2], y[2], z[2], location[2]),
+            *(0.0, 0.0, 0.0, 1.0),
+        )
+    ).reshape(4, 4)
 
 
 def _point(point: Entity | None, dim: int) -> tuple[float, float, float] | None:
@@ -708,14 +711,22 @@ def _point(point: Entity | None, dim: int) -> tuple[float, float, float] | None:
 
 
 def _unit(ratios: tuple[float, ...], dim: int) -> tuple[float, float, float] | None:
-    """Direction ratios of ``dim`` components normalised to three floats, or None when degenerate."""
+    """Direction ratios of ``dim`` components normalised to three floats, or None when degenerate.
+
+    Ratios of length exactly 1 (most: the axes) are returned as they are, as dividing by
+    ``sqrt(1.0)`` would return them.
+    """
     if len(ratios) != dim:
         return None
-    v = (float(ratios[0]), float(ratios[1]), float(ratios[2]) if dim == 3 else 0.0)
-    norm = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    a, b = float(ratios[0]), float(ratios[1])
+    c = float(ratios[2]) if dim == 3 else 0.0
+    square = a * a + b * b + c * c
+    if square == 1.0:
+        return (a, b, c)
+    norm = math.sqrt(square)
     if not (math.isfinite(norm) and norm > 0.0):
         return None
-    return (v[0] / norm, v[1] / norm, v[2] / norm)
+    return (a / norm, b / norm, c / norm)
 
 
 def _place_all(unplaced: Unplaced, scale: float) -> list[Prism | None]:
