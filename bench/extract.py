@@ -15,7 +15,8 @@ single-threaded: what a first script would do. Against it, on the same file in t
   (``bim.sweeps``: footprint and heights straight from the IFC, neither meshed nor unioned).
 
 Each time is the median of ``--repeat`` runs, wall clock and process CPU (a busy machine
-disturbs CPU time less; the geometry threads add theirs to it); the CPU columns after the naive
+disturbs CPU time less; the geometry threads add theirs to it), the four taken in turn so that
+all of them see the same machine; the CPU columns after the naive
 seconds are ratios to the naive CPU time. The goal is a ratio of at most
 0.3 of the naive baseline on every model.
 
@@ -102,15 +103,22 @@ def warm(path: Path) -> int:
     return len(building.spaces) + len(building.walls) + len(building.doors)
 
 
-def timed(fn: Callable[[Path], int], path: Path, repeat: int) -> tuple[float, float]:
-    """Median wall-clock and process-CPU seconds of ``repeat`` runs."""
-    walls, cpus = [], []
+def interleaved(fns: list[Callable[[Path], int]], path: Path, repeat: int) -> list[tuple[float, float]]:
+    """Median wall-clock and process-CPU seconds of ``repeat`` runs of each of ``fns``, taken in turn.
+
+    A shared machine speeds up and slows down over seconds; measured one block after the other,
+    a baseline and the code it is compared with would see different machines, and their ratio
+    would move with it.
+    """
+    walls: list[list[float]] = [[] for _ in fns]
+    cpus: list[list[float]] = [[] for _ in fns]
     for _ in range(repeat):
-        wall, cpu = time.perf_counter(), time.process_time()
-        fn(path)
-        walls.append(time.perf_counter() - wall)
-        cpus.append(time.process_time() - cpu)
-    return statistics.median(walls), statistics.median(cpus)
+        for i, fn in enumerate(fns):
+            wall, cpu = time.perf_counter(), time.process_time()
+            fn(path)
+            walls[i].append(time.perf_counter() - wall)
+            cpus[i].append(time.process_time() - cpu)
+    return [(statistics.median(w), statistics.median(c)) for w, c in zip(walls, cpus, strict=True)]
 
 
 def main() -> None:
@@ -133,11 +141,10 @@ def main() -> None:
         print(header)
         print("-" * len(header))
         for path in models:
-            base, base_cpu = timed(naive, path, repeat)
-            ours, ours_cpu = timed(cold, path, repeat)
-            warm(path)  # fill the cache
-            again, again_cpu = timed(warm, path, repeat)
-            least, least_cpu = timed(floor, path, repeat)
+            warm(path)  # fill the cache (cold never reads it)
+            (base, base_cpu), (ours, ours_cpu), (again, again_cpu), (least, least_cpu) = interleaved(
+                [naive, cold, warm, floor], path, repeat
+            )
             read, built = swept(path)
             verdict = "ok" if ours / base <= GOAL_RATIO else "MISSED (cold)"
             print(
