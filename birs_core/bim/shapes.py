@@ -52,7 +52,7 @@ import numpy.typing as npt
 from shapely.geometry import MultiPolygon, Polygon
 
 from birs_core.bim.geometry import mesh_footprint
-from birs_core.bim.sweeps import sweep_bodies
+from birs_core.bim.sweeps import ATTRIBUTE_POSITIONS, sweep_bodies
 
 Kernel = Literal["cgal-simple", "opencascade"]
 FAST_KERNEL: Kernel = "cgal-simple"
@@ -62,6 +62,7 @@ BACKGROUND_THREADS = 2  # pass 1 beside the caller's Python: ifcopenshell's thre
 FAST_THREADS = 1  # cgal-simple's elements take ~0.3 ms each: threads cost more than they save (profiled)
 DIRECT_MAX = 4  # so few elements are meshed one by one, without an iterator (see _start)
 FLOOR_TOLERANCE = 0.05  # a storey floor this far above a body's base is a floor above it [m]
+_AT_REPRESENTATION = ATTRIBUTE_POSITIONS[("IfcProduct", "Representation")]  # the same in every schema
 
 
 NO_FACES = np.zeros((0, 3), dtype=np.int64)  # a sweep's faces: it was read, not triangulated
@@ -80,6 +81,7 @@ class Mesh:
     faces: npt.NDArray[np.int64]
     unclipped: bool = False  # boolean results were skipped: the footprint is right, the top may be high
     plan: Polygon | MultiPolygon | None = None  # the footprint [m], once known
+    heights: tuple[float, float] | None = None  # z_range, once known
 
     @property
     def footprint(self) -> Polygon | MultiPolygon:
@@ -92,8 +94,13 @@ class Mesh:
 
     @property
     def z_range(self) -> tuple[float, float]:
-        """Lowest and highest point [m]."""
-        return float(self.verts[:, 2].min()), float(self.verts[:, 2].max())
+        """Lowest and highest point [m], computed once (a read asks for it two or three times)."""
+        heights = self.heights
+        if heights is None:
+            z = self.verts[:, 2]
+            heights = (float(z.min()), float(z.max()))
+            object.__setattr__(self, "heights", heights)
+        return heights
 
 
 def geometry_settings(*, booleans: bool = True) -> ifcopenshell.geom.settings:
@@ -164,7 +171,7 @@ class Triangulation:
         background: bool = False,
     ) -> None:
         self._ifc = ifc
-        self._chosen = [e for e in elements if getattr(e, "Representation", None) is not None]
+        self._chosen = [e for e in elements if _representation(e) is not None]
         # GlobalId by position (IfcRoot): 4x faster than by name
         self._ids = [str(e.get_argument(0)) for e in self._chosen]
         self._threads = threads or multiprocessing.cpu_count()
@@ -209,6 +216,13 @@ class Triangulation:
         meshes.update(exact)
         self._done = True
         return meshes
+
+
+def _representation(element: ifcopenshell.entity_instance) -> Any:
+    """The element's Representation: by position for a product (IfcProduct's 7th), 3x faster than by name."""
+    if element.is_a("IfcProduct"):
+        return element.get_argument(_AT_REPRESENTATION)
+    return getattr(element, "Representation", None)
 
 
 def faces_to_mesh(elements: Iterable[ifcopenshell.entity_instance]) -> int:

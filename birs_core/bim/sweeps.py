@@ -594,6 +594,7 @@ def _lines(curve: Entity, kind: str) -> Float | None:
         points = np.array(coordinates, dtype=np.float64)
         if points.ndim != 2 or points.shape[1] != 2:
             return None
+        return points if math.isfinite(sum(map(sum, coordinates))) else None  # finite terms, as below
     elif kind == "IfcIndexedPolyCurve":
         listed = curve.get_argument(_AT_VALUE)
         if listed is None or listed.is_a() != "IfcCartesianPointList2D":
