@@ -19,7 +19,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
-import os
 from collections.abc import Callable
 from pathlib import Path
 
@@ -27,6 +26,7 @@ from birs_core import __version__
 from birs_core.bim.errors import XmlDatabaseError
 from birs_core.bim.model import Building
 from birs_core.bim.xml_db import XML_DB_VERSION, read_building_xml, write_building
+from birs_core.cache_folder import cache_folder
 
 __all__ = ["cache_dir", "cached_building", "code_digest", "content_hash", "entry_path"]
 
@@ -34,9 +34,8 @@ _CHUNK = 1 << 20  # bytes hashed per read [B]
 
 
 def cache_dir() -> Path:
-    """The per-user cache folder: ``$BIRS_CACHE_DIR``, else ``~/.cache/birs``."""
-    folder = os.environ.get("BIRS_CACHE_DIR")
-    return Path(folder) if folder else Path.home() / ".cache" / "birs"
+    """The per-user cache folder: ``$BIRS_CACHE_DIR``, else ``~/.cache/birs`` (:mod:`birs_core.cache_folder`)."""
+    return cache_folder()
 
 
 def content_hash(path: Path) -> str:

@@ -8,8 +8,9 @@ builder only when the file is missing.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
+
+from birs_core.cache_folder import cache_folder
 
 __all__ = ["SAMPLE_FILE_NAME", "default_sample_path"]
 
@@ -23,9 +24,7 @@ def default_sample_path() -> Path:
     Later calls reuse the file. Two processes racing on a cold cache each write a complete file
     and the last rename wins; both files are identical.
     """
-    cache_dir = os.environ.get("BIRS_CACHE_DIR")
-    folder = Path(cache_dir) if cache_dir else Path.home() / ".cache" / "birs"
-    path = folder / SAMPLE_FILE_NAME
+    path = cache_folder() / SAMPLE_FILE_NAME
     if not path.is_file():
         from birs_core.bim.sample import write_sample_building  # the slow import, only when needed
 

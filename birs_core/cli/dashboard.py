@@ -38,6 +38,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
+from birs_core.cache_folder import cache_folder
 from birs_core.cli.arguments import checked
 from birs_core.errors import BirsError
 from birs_core.protocol.keys import DEFAULT_ENDPOINT
@@ -102,15 +103,19 @@ def dashboard_notebook() -> Path:
     return path
 
 
-def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "") -> list[str]:
+def voila_command(
+    notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "", kernel_log: Path | None = None
+) -> list[str]:
     """Voila serving ``notebook`` on ``ip:port``, no browser, no traceback ever shown on the page.
 
     One kernel is kept pre-heated (the notebook already run, the Zenoh session already open), so
     a page opens without waiting for a kernel to start: the map is drawn seconds sooner. Voila
     may not try another port (the printed URL must be the one that answers); a kernel whose page
     has gone is shut down (:data:`CULL_AFTER_S`); ``token`` (required beyond loopback) guards
-    every request.
+    every request; the kernels' output goes to ``kernel_log`` (default :func:`kernel_log_path`),
+    not to the terminal (``birs_gui.culling``).
     """
+    log = kernel_log if kernel_log is not None else kernel_log_path(port)
     return [
         sys.executable, "-m", "voila", str(notebook),
         f"--port={port}", "--no-browser", f"--Voila.ip={ip}", "--show_tracebacks=False",
@@ -119,7 +124,13 @@ def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: st
         f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}",
         f"--MappingKernelManager.cull_interval={CULL_EVERY_S}",
         f"--Voila.token={token}",
+        f"--DisconnectedKernelCuller.kernel_log={log}",
     ]  # fmt: skip
+
+
+def kernel_log_path(port: int) -> Path:
+    """Where the dashboard on ``port`` writes its kernels' output: the per-user cache folder."""
+    return cache_folder() / "logs" / f"dashboard-kernels-{port}.log"
 
 
 def voila_environment(env: Mapping[str, str]) -> dict[str, str]:

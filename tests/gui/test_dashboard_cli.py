@@ -18,6 +18,7 @@ from typing import Any
 
 import pytest
 
+from birs_core.cache_folder import cache_folder
 from birs_core.cli import build_parser
 from birs_core.cli import demo as demo_cli
 from birs_core.cli.dashboard import (
@@ -78,6 +79,9 @@ def test_voila_is_bound_to_localhost_and_told_where_the_robot_is() -> None:
     assert "--Voila.port_retries=0" in argv  # Voila may not move to another port than the one printed
     assert "--template=birs" in argv and "--Voila.token=" in argv
     assert f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}" in argv
+    # the kernels' output (a traceback when one is stopped while it starts) goes to the user's cache
+    kernel_log = cache_folder() / "logs" / "dashboard-kernels-8999.log"
+    assert f"--DisconnectedKernelCuller.kernel_log={kernel_log}" in argv
     env = dashboard_environment({"BIRS_ROBOT_ID": "old", "PATH": "/bin"}, connect="tcp/127.0.0.1:1",
                                 zenoh_config=None, robot_id=None)  # fmt: skip
     assert env == {"PATH": "/bin", "BIRS_ZENOH_CONNECT": "tcp/127.0.0.1:1"}
@@ -120,6 +124,9 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         assert f"BIRS dashboard: http://127.0.0.1:{port}/" in log.read_text()
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/voila/static/voila.js", timeout=30) as response:
             assert response.status == 200
+        # a page: Voila hands it the pre-heated kernel and starts the next, which is still answering
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60) as response:
+            assert response.status == 200
         spawned = children(demo.pid)
         assert len(spawned) >= 2
         os.kill(demo.pid, sig)
@@ -128,6 +135,7 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         while any(alive(p) for p in spawned) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not [p for p in spawned if alive(p)]
+        assert "Traceback" not in log.read_text(errors="replace")  # stopped while a kernel answers
     finally:
         stop(demo)
 
