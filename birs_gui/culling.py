@@ -16,6 +16,7 @@ supervisor. The file keeps it for whoever looks into a problem.
 
 from __future__ import annotations
 
+import asyncio
 import time
 from pathlib import Path
 from typing import IO, Any
@@ -24,6 +25,8 @@ from jupyter_server.services.kernels.kernelmanager import AsyncMappingKernelMana
 from traitlets import Unicode
 
 __all__ = ["DisconnectedKernelCuller"]
+
+STARTING_WAIT_S = 20.0  # how long the server's stop waits for a kernel still starting [s]
 
 
 class DisconnectedKernelCuller(AsyncMappingKernelManager):
@@ -48,6 +51,19 @@ class DisconnectedKernelCuller(AsyncMappingKernelManager):
             kwargs.setdefault("stderr", output)
         kernel_id: str = await super().start_kernel(*args, **kwargs)
         return kernel_id
+
+    async def shutdown_all(self, now: bool = False) -> None:  # type: ignore[override]  # async here
+        """Every kernel shut down, a kernel still starting once it has started.
+
+        jupyter_client counts the kernels still starting among those to shut down, and
+        jupyter_server refuses each of those ("Kernel does not exist", HTTP 404): the server then
+        stopped with a traceback when Ctrl-C came right after a page load, while Voila started
+        the next pre-heated kernel.
+        """
+        starting = list(getattr(self, "_pending_kernels", {}).values())  # jupyter_client's own
+        if starting:
+            await asyncio.wait(starting, timeout=STARTING_WAIT_S)
+        await super().shutdown_all(now=now)
 
     def _output(self) -> IO[str] | None:
         """``kernel_log`` opened once per server (this run's kernels only), None when not set."""
