@@ -26,8 +26,6 @@ from traitlets import Unicode
 
 __all__ = ["DisconnectedKernelCuller"]
 
-STARTING_WAIT_S = 20.0  # how long the server's stop waits for a kernel still starting [s]
-
 
 class DisconnectedKernelCuller(AsyncMappingKernelManager):
     """Shuts down a kernel once no page has been connected to it for ``cull_idle_timeout`` [s]."""
@@ -53,17 +51,17 @@ class DisconnectedKernelCuller(AsyncMappingKernelManager):
         return kernel_id
 
     async def shutdown_all(self, now: bool = False) -> None:  # type: ignore[override]  # async here
-        """Every kernel shut down, a kernel still starting once it has started.
+        """Every kernel that has started shut down; one still starting is left to stop by itself.
 
         jupyter_client counts the kernels still starting among those to shut down, and
-        jupyter_server refuses each of those ("Kernel does not exist", HTTP 404): the server then
-        stopped with a traceback when Ctrl-C came right after a page load, while Voila started
-        the next pre-heated kernel.
+        jupyter_server refuses each of those ("Kernel does not exist", HTTP 404): the server
+        stopped with a traceback when Ctrl-C came right after a page load, while Voila started the
+        next pre-heated kernel. Its start cannot be waited for either (the server's loop has
+        stopped by then); such a kernel exits once the server has gone (ipykernel watches its
+        parent process), and Voila shuts down its pool's kernels after this.
         """
-        starting = list(getattr(self, "_pending_kernels", {}).values())  # jupyter_client's own
-        if starting:
-            await asyncio.wait(starting, timeout=STARTING_WAIT_S)
-        await super().shutdown_all(now=now)
+        started = list(self.list_kernel_ids())
+        await asyncio.gather(*(self.shutdown_kernel(kernel_id, now=now) for kernel_id in started))  # type: ignore[no-untyped-call]
 
     def _output(self) -> IO[str] | None:
         """``kernel_log`` opened once per server (this run's kernels only), None when not set."""
