@@ -103,19 +103,16 @@ def dashboard_notebook() -> Path:
     return path
 
 
-def voila_command(
-    notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "", kernel_log: Path | None = None
-) -> list[str]:
+def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: str = "") -> list[str]:
     """Voila serving ``notebook`` on ``ip:port``, no browser, no traceback ever shown on the page.
 
     One kernel is kept pre-heated (the notebook already run, the Zenoh session already open), so
     a page opens without waiting for a kernel to start: the map is drawn seconds sooner. Voila
     may not try another port (the printed URL must be the one that answers); a kernel whose page
     has gone is shut down (:data:`CULL_AFTER_S`); ``token`` (required beyond loopback) guards
-    every request; the kernels' output goes to ``kernel_log`` (default :func:`kernel_log_path`),
-    not to the terminal (``birs_gui.culling``).
+    every request; the kernels' output goes to :func:`kernel_log_path`, not to the terminal
+    (``birs_gui.culling``).
     """
-    log = kernel_log if kernel_log is not None else kernel_log_path(port)
     return [
         sys.executable, "-m", "voila", str(notebook),
         f"--port={port}", "--no-browser", f"--Voila.ip={ip}", "--show_tracebacks=False",
@@ -124,7 +121,7 @@ def voila_command(
         f"--MappingKernelManager.cull_idle_timeout={CULL_AFTER_S}",
         f"--MappingKernelManager.cull_interval={CULL_EVERY_S}",
         f"--Voila.token={token}",
-        f"--DisconnectedKernelCuller.kernel_log={log}",
+        f"--DisconnectedKernelCuller.kernel_log={kernel_log_path(port)}",
     ]  # fmt: skip
 
 
