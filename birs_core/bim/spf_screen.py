@@ -28,21 +28,23 @@ import ifcopenshell
 import numpy as np
 
 from birs_core.bim.schema_rules import Rule, rules_of
+from birs_core.bim.spf_names import WHITESPACE, names_between
 
 __all__ = ["TextVerdict", "confirmed", "parsed_ids", "screen_text", "suspects"]
 
 MAX_DIGITS = 19  # an instance name longer than this is a suspect (int64)
-_WHITESPACE = b" \t\r\n"
 _STRUCTURE, _SPACE = 1, 2
 _CATEGORY = np.zeros(256, dtype=np.uint8)
 """What matters about each byte: structure (``'(),#=/``) or whitespace."""
 _CATEGORY[np.frombuffer(b"'(),#=/", dtype=np.uint8)] = _STRUCTURE
-_CATEGORY[np.frombuffer(_WHITESPACE, dtype=np.uint8)] = _SPACE
+_CATEGORY[np.frombuffer(WHITESPACE, dtype=np.uint8)] = _SPACE
 _STRUCTURE_BYTES = bytes(c if c in b"'(),#=/" else 0 for c in range(256))
 """``bytes.translate`` table keeping the structural characters and zeroing the rest (one C pass)."""
 _NAME_CHAR = np.zeros(256, dtype=bool)
 """Which bytes may be part of a name: ASCII letters, digits and ``_``."""
-_NAME_CHAR[np.frombuffer(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_", dtype=np.uint8)] = True
+_NAME_CHAR[
+    np.frombuffer(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_", dtype=np.uint8)
+] = True
 # token kinds, by the first character of a value
 REF, STRING, NUMBER, TRUE_FALSE, UNKNOWN, ENUM, NULL, OPEN, EMPTY, TYPED, OTHER = range(11)
 _KIND_OF_FIRST = np.full(256, OTHER, dtype=np.int64)
@@ -136,7 +138,7 @@ def screen_text(data: bytes, schema: str, stop: threading.Event | None = None) -
     if _stopped(stop):
         return None
     index = _entity_index(schema)
-    kinds = _name_indices(_slices(data, equals + (start + 1), firsts + start), index)
+    kinds = names_between(data, equals + (start + 1), firsts + start, index)
     kinds = np.where(_is_entity(schema)[kinds], kinds, -1)  # index -1: the appended False
     suspect = kinds < 0  # a complex instance (#1=(A()B())) or a name the schema lacks
 
@@ -254,7 +256,7 @@ def _keywords(data: bytes, word: bytes, start: int) -> Iterator[tuple[int, int]]
     at = data.find(word, start)
     while at >= 0:
         end = at + len(word)
-        while end < len(data) and data[end] in _WHITESPACE:
+        while end < len(data) and data[end] in WHITESPACE:
             end += 1
         if (at == 0 or not _is_name_byte(data[at - 1])) and data[end : end + 1] == b";":
             yield at, end + 1
@@ -346,23 +348,6 @@ def _is_entity(schema_name: str) -> np.ndarray:
     return np.array([n in names for n in _entities(schema_name)] + [False], dtype=bool)
 
 
-def _slices(data: bytes, starts: np.ndarray, ends: np.ndarray) -> list[bytes]:
-    """``data[s:e]`` for each pair of ``starts`` and ``ends``."""
-    return list(map(data.__getitem__, map(slice, starts.tolist(), ends.tolist())))
-
-
-def _name_indices(names: list[bytes], index: dict[bytes, int]) -> np.ndarray:
-    """The index of each of ``names`` (SPF spelling, whitespace around allowed) in ``index``, else ``-1``.
-
-    Each distinct name is looked up once (a file has ~100 among its 10⁵ statements).
-    """
-    codes = {name: i for i, name in enumerate(dict.fromkeys(names))}
-    known = np.array([index.get(n.strip(_WHITESPACE).upper(), -1) for n in codes] + [-1], dtype=np.int64)
-    which = np.fromiter(map(codes.__getitem__, names), dtype=np.int64, count=len(names))
-    found: np.ndarray = known[which]
-    return found
-
-
 def _typed_names(
     data: bytes,
     start: int,
@@ -382,7 +367,7 @@ def _typed_names(
         return out
     nxt = np.minimum(np.searchsorted(where, at), len(where) - 1)
     opened = (where[nxt] > at) & (chars[nxt] == ord("("))
-    named = _name_indices(_slices(data, at + start, where[nxt] + start), index)
+    named = names_between(data, at + start, where[nxt] + start, index)
     out[typed] = np.where(opened, named, -1)
     return out
 
