@@ -28,14 +28,9 @@ from birs_core.bim.model import Building
 from birs_core.bim.xml_db import XML_DB_VERSION, read_building_xml, write_building
 from birs_core.cache_folder import cache_folder
 
-__all__ = ["cache_dir", "cached_building", "code_digest", "content_hash", "entry_path"]
+__all__ = ["cached_building", "code_digest", "content_hash", "entry_path"]
 
 _CHUNK = 1 << 20  # bytes hashed per read [B]
-
-
-def cache_dir() -> Path:
-    """The per-user cache folder: ``$BIRS_CACHE_DIR``, else ``~/.cache/birs`` (:mod:`birs_core.cache_folder`)."""
-    return cache_folder()
 
 
 def content_hash(path: Path) -> str:
@@ -69,7 +64,7 @@ def entry_path(file_hash: str, variant: str) -> Path:
     ``variant`` holds whatever else the model depends on (the options' ``repr``).
     """
     key = f"{file_hash}\n{__version__}\n{code_digest()}\n{XML_DB_VERSION}\n{variant}".encode()
-    return cache_dir() / "buildings" / f"{hashlib.sha256(key).hexdigest()[:40]}.xml"
+    return cache_folder() / "buildings" / f"{hashlib.sha256(key).hexdigest()[:40]}.xml"
 
 
 def cached_building(path: Path, variant: str, build: Callable[[], Building]) -> Building:
