@@ -318,9 +318,7 @@ def merge_duplicates(doors: Sequence[Door], inputs: Sequence[DoorInput]) -> tupl
         return list(doors), []
     xyz = np.array([(*d.center, 0.0 if d.floor_z is None else d.floor_z) for d in doors])
     xyz[:, 2] *= DUPLICATE_DISTANCE / FLOOR_TOLERANCE  # a floor apart counts as far apart
-    from scipy.spatial import KDTree  # imported here: 0.3 s that a model read from the cache never needs
-
-    pairs = KDTree(xyz).query_pairs(DUPLICATE_DISTANCE, output_type="ndarray")
+    pairs = close_pairs(xyz, DUPLICATE_DISTANCE)
     axes = np.array([d.axis for d in doors])
     if len(pairs):
         parallel = np.abs(np.einsum("ij,ij->i", axes[pairs[:, 0]], axes[pairs[:, 1]])) > 0.9
@@ -362,3 +360,26 @@ def merge_duplicates(doors: Sequence[Door], inputs: Sequence[DoorInput]) -> tupl
         kept.append(best)
     order = {d.global_id: i for i, d in enumerate(doors)}
     return sorted(kept, key=lambda d: order[d.global_id]), warnings
+
+
+def close_pairs(points: npt.NDArray[np.float64], radius: float) -> npt.NDArray[np.int64]:
+    """``(m, 2)`` indices ``i < j`` of the points at most ``radius`` apart (Euclidean), in no set order.
+
+    What ``scipy.spatial.KDTree.query_pairs`` finds, without importing ``scipy.spatial`` (0.27 s,
+    more than the whole read of most models) for a few hundred doors. The points are sorted by x;
+    step ``k`` compares each point with the ``k``-th next one and stops at the first step where no
+    two are within ``radius`` in x, since none further on can be. Memory stays O(n); time is
+    O(n) a step, and there are as many steps as points share an x slab ``radius`` wide (a few).
+    """
+    order = np.argsort(points[:, 0], kind="stable")
+    ranked = points[order]
+    found = [np.zeros((0, 2), dtype=np.int64)]
+    for k in range(1, len(ranked)):
+        near = np.flatnonzero(ranked[k:, 0] - ranked[:-k, 0] <= radius)
+        if not len(near):
+            break
+        apart = ranked[near + k] - ranked[near]
+        hits = near[np.einsum("ij,ij->i", apart, apart) <= radius * radius]
+        firsts, seconds = order[hits], order[hits + k]
+        found.append(np.column_stack([np.minimum(firsts, seconds), np.maximum(firsts, seconds)]))
+    return np.concatenate(found)
