@@ -144,7 +144,7 @@ class RobotConfig:
     record_scans: bool = True  # a mission dates the rooms it stayed in as scanned (data collection)
     scan_min_stay: float = 1.0  # simulated time in a room that counts as scanning it [s]
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
-    drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics (robot.service.DRIVES)
+    drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics (robot.drives.DRIVES)
     ros2: Ros2Config = field(default_factory=Ros2Config)
     lift_delay: float | None = None  # sim drive: waiting_lift ends by itself after this [s] drive clock; None: cmd/lift_done only
 

@@ -50,8 +50,8 @@ from birs_core.navigation.drive import ExternalPose, LaserReading, Readings, las
 from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
+from birs_core.robot.drives import DriveSite, OpenedDrive, Pace
 from birs_core.robot.ros2_session import RosSession
-from birs_core.robot.service import DriveSite, OpenedDrive, Pace
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -307,7 +307,7 @@ class Ros2Drive:
 
 
 def open_ros2_drive(site: DriveSite) -> OpenedDrive:
-    """The ROS 2 drive for the mission service (``robot.service.DRIVES["ros2"]``): its node, pace and navigation.
+    """The ROS 2 drive for the mission service (``robot.drives.DRIVES["ros2"]``): its node, pace and navigation.
 
     The loop runs at ``control_rate`` (20 Hz) of wall-clock time and at once on every scan; no
     returns are ``inf``, so every finite range is a hit.

@@ -46,11 +46,11 @@ from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.simulation import SimulatedRobot, SimulationConfig
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
+from birs_core.robot.drives import start_pose, start_space
 from birs_core.robot.errors import RobotConfigError, RobotError
 from birs_core.robot.lift import LiftWait, change_from_json, exit_pose
 from birs_core.robot.ros2_graph import LATCHED
 from birs_core.robot.ros2_session import RosSession
-from birs_core.robot.service import start_pose, start_space
 from birs_core.topology.planner import StoreyChange
 
 __all__ = ["Ros2Sim", "Ros2SimConfig"]

@@ -20,9 +20,10 @@ import pytest
 from birs_core.navigation.drive import Readings
 from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import messages as msg
-from birs_core.robot import service as service_module
+from birs_core.robot import drives
 from birs_core.robot.config import RobotConfig
-from birs_core.robot.service import DriveSite, MissionService, OpenedDrive, Pace
+from birs_core.robot.drives import DriveSite, OpenedDrive, Pace
+from birs_core.robot.service import MissionService
 from tests.conftest import sample_path
 
 pytestmark = pytest.mark.timeout(300)
@@ -72,7 +73,7 @@ class Kept:
 def test_a_failing_control_cycle_fails_the_mission_naming_its_goal_and_the_loop_goes_on(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    monkeypatch.setitem(service_module.DRIVES, "faulty", _faulty_drive)
+    monkeypatch.setitem(drives.DRIVES, "faulty", _faulty_drive)
     FaultyJackal.broken.clear()
     config = RobotConfig(
         model=sample_path(), site=tmp_path / "site.json", speed=4.0, start_room="CORRIDOR CENTRAL", drive="faulty"

@@ -1,0 +1,125 @@
+"""The drives the mission service steps, and where the robot starts.
+
+A drive (:class:`~birs_core.navigation.drive.Drive`) is what the control loop reads and commands:
+the simulated Jackal, or a ROS 2 robot's topics. :func:`open_drive` builds the one
+``RobotConfig.drive`` names from :data:`DRIVES`, given the robot's map and start pose
+(:class:`DriveSite`), and hands back what the loop needs to step it (:class:`OpenedDrive`). The
+ROS 2 drive is imported only when asked for, so the library works without ``rclpy``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from birs_core.bim.errors import AmbiguousSpaceError, UnknownSpaceError
+from birs_core.bim.model import Building, Space
+from birs_core.bim.rooms import resolve_space
+from birs_core.mapping.grid import OccupancyGrid
+from birs_core.navigation.drive import Drive
+from birs_core.navigation.navigator import NavigatorConfig
+from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.robot.config import RobotConfig, require_ros2
+from birs_core.robot.errors import RobotConfigError, RobotError
+
+__all__ = [
+    "DRIVES",
+    "DriveFactory",
+    "DriveSite",
+    "OpenedDrive",
+    "Pace",
+    "open_drive",
+    "start_pose",
+    "start_space",
+]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class Pace:
+    """How the loop keeps time: its wall-clock period, and whether it catches up after a delay."""
+
+    period: float  # wall-clock time of one control cycle [s]
+    catch_up: (
+        bool  # True: cycles stay in step with the wall clock (a simulated clock); False: each wake realigns
+    )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class DriveSite:
+    """What a drive factory gets: the robot's map, where it starts, its noise and the loop's waker."""
+
+    config: RobotConfig
+    grid: OccupancyGrid
+    start_pose: tuple[float, float, float]  # [m, m, rad]
+    rng: np.random.Generator
+    wake: Callable[[], None]  # wakes the control loop (fresh data)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class OpenedDrive:
+    """A drive ready to be stepped, and what the service needs to know to step it."""
+
+    drive: Drive
+    pace: Pace
+    navigation: NavigatorConfig  # the navigation's configuration for this drive
+    odometry: FloatArray  # (3,) the drive's odometry pose now, where the start pose is anchored
+    close: Callable[[], None]  # releases the drive (joins its threads, closes its node)
+
+
+DriveFactory = Callable[[DriveSite], OpenedDrive]
+"""Builds a drive from the robot's site."""
+
+
+def _sim_drive(site: DriveSite) -> OpenedDrive:
+    cfg = site.config
+    robot = SimulatedRobot(site.grid, site.start_pose, site.rng, config=cfg.simulation)
+    pace = Pace(cfg.dt / cfg.speed, catch_up=True)
+    return OpenedDrive(robot, pace, cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
+
+
+def _ros2_drive(site: DriveSite) -> OpenedDrive:
+    require_ros2("--drive ros2")
+    from birs_core.robot.ros2_drive import open_ros2_drive  # rclpy only when asked for
+
+    return open_ros2_drive(site)
+
+
+DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive, "ros2": _ros2_drive}
+"""The drives ``birs robot --drive`` offers."""
+
+
+def open_drive(name: str, site: DriveSite) -> OpenedDrive:
+    """The drive called ``name``; :class:`RobotConfigError` for an unknown one."""
+    factory = DRIVES.get(name)
+    if factory is None:
+        raise RobotConfigError(f"unknown drive {name!r} (drives: {', '.join(DRIVES)})")
+    return factory(site)
+
+
+def start_space(
+    building: Building, grids: Mapping[str, OccupancyGrid], start_room: str | None, model: Path
+) -> Space:
+    """The room the robot starts in: ``start_room`` (``--start``), else the first room on a mapped storey."""
+    if start_room is not None:
+        try:
+            space = resolve_space(building, start_room)
+        except (UnknownSpaceError, AmbiguousSpaceError) as exc:
+            raise RobotConfigError(f"--start: {exc}") from exc
+        if space.storey not in grids:
+            raise RobotConfigError(f"--start: {space.display_name} is on no mapped storey")
+        return space
+    for space in building.spaces:
+        if space.storey in grids:
+            return space
+    raise RobotError(f"{model}: no room on a mapped storey to start in")
+
+
+def start_pose(space: Space) -> tuple[float, float, float]:
+    """Where a robot starting in ``space`` stands: its centre, facing east (+x) [m, m, rad]."""
+    return (float(space.center[0]), float(space.center[1]), 0.0)
