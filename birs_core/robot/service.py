@@ -49,7 +49,6 @@ Jackal; ``ros2``: imported only when asked, so the library works without ``rclpy
 
 from __future__ import annotations
 
-import base64
 import contextlib
 import dataclasses
 import datetime as dt
@@ -72,7 +71,6 @@ from scipy import ndimage
 
 from birs_core.atomic import write_atomically
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
-from birs_core.bim.json_view import door_json, passage_json, rings, vertical_json
 from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
@@ -81,7 +79,6 @@ from birs_core.bim.site_status import parse_scan_date
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
-from birs_core.mapping.preview import grid_png
 from birs_core.mapping.rasterize import rasterize_building
 from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_status
 from birs_core.navigation.navigator import Navigator, StepResult
@@ -104,9 +101,10 @@ from birs_core.robot.mission_record import (
 )
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
+from birs_core.robot.replies import building_reply, map_reply
 from birs_core.robot.warmup import warm_kernels
 from birs_core.topology.errors import TopologyError
-from birs_core.topology.export import hypergraph_to_json, plan_to_json, storey_change_to_json
+from birs_core.topology.export import plan_to_json, storey_change_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
@@ -257,7 +255,7 @@ class MissionService:
             [s.footprint for s in spaces],
         )
         self._room_spaces: tuple[Space, ...] = spaces
-        self._maps = {gid: self._map_reply(g) for gid, g in self.grids.items()}
+        self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
         self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
         self._wake = threading.Event()
         self._stopping = threading.Event()
@@ -1059,44 +1057,7 @@ class MissionService:
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
-        site = self._site
-        nodes = hypergraph_to_json(site.graph)["nodes"]
-        rooms: list[msg.RoomJson] = []
-        for i, node in enumerate(nodes):
-            space = self.building.space(node["global_id"])
-            terms = site.weights.node_terms[i]
-            rooms.append(
-                {
-                    **node,
-                    "footprint": rings(space.footprint)[0][0],
-                    "floor_z": round(space.floor_z, 4),
-                    "weight": float(site.weights.node[i]),
-                    "weight_terms": {
-                        k: float(v) for k, v in zip(("w_m", "w_a", "w_s", "w_h"), terms, strict=True)
-                    },
-                }
-            )
-        b = self.building
-        return {
-            "v": msg.VERSION,
-            "robot_id": self.robot_id,
-            "name": b.name,
-            "schema": b.schema,
-            "storeys": [
-                {
-                    "global_id": s.global_id,
-                    "name": s.name,
-                    "elevation": s.elevation,
-                    "map_key": keys.storey_key(s.global_id),
-                }
-                for s in b.storeys
-            ],
-            "rooms": rooms,
-            "doors": [door_json(d) for d in b.doors],  # type: ignore[misc]
-            "passages": [passage_json(p) for p in b.passages],  # type: ignore[misc]
-            "vertical_connections": [vertical_json(v) for v in b.verticals],  # type: ignore[misc]
-            "warnings": list(b.warnings),
-        }
+        return building_reply(self.robot_id, self.building, self._site)
 
     # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
 
@@ -1237,19 +1198,6 @@ class MissionService:
 
     def _start_space(self) -> Space:
         return start_space(self.building, self.grids, self.config.start_room, self.model_path)
-
-    def _map_reply(self, grid: OccupancyGrid) -> msg.MapReply:
-        h, w = grid.shape
-        return {
-            "v": msg.VERSION,
-            "storey": grid.storey,
-            "storey_name": grid.storey_name,
-            "resolution": grid.resolution,
-            "origin": [float(grid.origin[0]), float(grid.origin[1])],
-            "width": w,
-            "height": h,
-            "png": base64.b64encode(grid_png(grid)).decode("ascii"),
-        }
 
 
 def weights_path_beside(site_path: Path) -> Path:
