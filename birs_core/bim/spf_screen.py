@@ -101,17 +101,25 @@ def screen_text(data: bytes, schema: str, stop: threading.Event | None = None) -
     ``None`` when the text cannot be followed (check every instance), or when ``stop`` is set
     (the caller no longer wants the verdict; checked between stages).
     """
-    section = _section(data)
+    section = _section(data, exact=False)
     if section is None or _stopped(stop):
         return None
     start, end = section
     whole = np.frombuffer(data, dtype=np.uint8)
-    text = whole[start:end]
     # the characters that structure the text, outside strings, and the nesting depth after each
-    structure = np.frombuffer(data.translate(_STRUCTURE_BYTES), dtype=np.uint8)[start:end]
-    where = np.flatnonzero(structure.view(bool))
-    chars = structure[where]
+    structure = np.frombuffer(data.translate(_STRUCTURE_BYTES), dtype=np.uint8)
+    where = np.flatnonzero(structure[start:end].view(bool))
+    chars = structure[start:end][where]
     quote = chars == ord("'")
+    if np.count_nonzero(quote) % 2:  # the section's first ENDSEC lies inside a string: the one outside
+        section = _section(data, exact=True)
+        if section is None:
+            return None
+        start, end = section
+        where = np.flatnonzero(structure[start:end].view(bool))
+        chars = structure[start:end][where]
+        quote = chars == ord("'")
+    text = whole[start:end]
     keep = ~(np.logical_xor.accumulate(quote) | quote)  # odd parity: inside a string; '' toggles twice
     where, chars = where[keep], chars[keep]
     slash = where[chars == ord("/")]
@@ -233,12 +241,19 @@ def _types_named(
     return found
 
 
-def _section(data: bytes) -> tuple[int, int] | None:
-    """Start and end of the one DATA section, outside strings (an even number of ``'`` before it)."""
+def _section(data: bytes, *, exact: bool) -> tuple[int, int] | None:
+    """Start and end of the one DATA section: its keywords outside strings (an even number of ``'`` before).
+
+    Not ``exact``: the section ends at the first ENDSEC keyword after DATA, whether or not it lies
+    in a string. It lies outside strings when the section holds an even number of ``'``, which
+    :func:`screen_text` counts in the section's structure at no cost, where counting them here
+    would read the whole file once more (~1 ms on a 1.4 MB file).
+    """
     starts = [end for at, end in _keywords(data, b"DATA", 0) if _outside(data, at)]
     if len(starts) != 1:
         return None
-    end = next((at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if _outside(data, at)), None)
+    ends = (at for at, _ in _keywords(data, b"ENDSEC", starts[0]) if not exact or _outside(data, at))
+    end = next(ends, None)
     return None if end is None else (starts[0], end)
 
 

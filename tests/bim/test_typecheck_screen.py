@@ -89,3 +89,17 @@ def test_whitespace_inside_a_statement_sends_it_to_the_exact_check(tmp_path: Pat
     ifc = ifcopenshell.open(str(path))
     assert suspects(ifc, data) == [2179]
     open_spf(path)  # the value is right: read exactly, it passes
+
+
+@pytest.mark.parametrize("keyword", [b"ENDSEC;", b"DATA;", b"ENDSEC; DATA;"])
+def test_section_keywords_inside_a_string_neither_end_the_data_section_nor_start_one(
+    tmp_path: Path, keyword: bytes
+) -> None:
+    # the section ends at its first ENDSEC only when that one lies outside strings
+    path, data = _damaged(tmp_path, b"IFCLABEL('Rooms')", b"IFCLABEL('" + keyword + b"')")
+    ifc = ifcopenshell.open(str(path))
+    assert suspects(ifc, data) == []  # screened to the end: every statement read and passed
+    statement = b"#268= IFCPROPERTYSINGLEVALUE('Category',$,IFCLABEL('Rooms'),$);"
+    wrong = b"#268= IFCPROPERTYSINGLEVALUE('" + keyword + b"',$,IFCGLOBALLYUNIQUEID('Rooms'),$);"
+    path, data = _damaged(tmp_path, statement, wrong)
+    assert suspects(ifcopenshell.open(str(path)), data) == [268]  # and a wrong value beside it is found
