@@ -1,7 +1,8 @@
 """The left panel: the selected room's attributes, and the site controls that change them.
 
 Hazard and scan date are saved through the robot's ``cmd/site`` and shown saved only once the
-robot acknowledges them (``state.site_state``); until then the panel says "saving…".
+robot acknowledges them (``state.site_state``); until then the panel says "saving…". "saved"
+goes as soon as the controls no longer hold the room's status, or another room is chosen.
 """
 
 from __future__ import annotations
@@ -82,6 +83,9 @@ class AttributePanel:
         self.save.on_click(lambda _: self.on_save())
         state.observe(self._on_room, names=["selected_room", "building", "weights", "today"])
         state.observe(self._on_feedback, names=["site_state"])
+        state.observe(self._on_other_room, names=["selected_room"])
+        for control in (self.hazard, self.description, self.scan_date):
+            control.observe(self._on_edit, names=["value"])
         self._on_room()
 
     def _on_room(self, _: object = None) -> None:
@@ -103,21 +107,39 @@ class AttributePanel:
         css = "saved" if text == "saved" else "pending" if text.startswith("saving") else "error"
         self.feedback.value = f'<span class="birs-site-{css}">{html.escape(text)}</span>' if text else ""
 
+    def _on_other_room(self, _: object = None) -> None:
+        if self.state.site_state == "saved":
+            self.state.site_state = ""  # it was another room's status that was saved
+
+    def _on_edit(self, _: object = None) -> None:
+        room = self.state.room(self.state.selected_room)
+        if self.state.site_state == "saved" and (room is None or self._status() != _status_of(room)):
+            self.state.site_state = ""  # "saved" spoke of other values than the controls hold now
+
+    def _status(self) -> tuple[bool, str, str | None]:
+        """The controls' values as a room's status says them: hazard, its description, scan date."""
+        day: dt.date | None = self.scan_date.value
+        hazard = bool(self.hazard.value)
+        return hazard, self.description.value if hazard else "", None if day is None else day.isoformat()
+
     def on_save(self) -> None:
         """Send the controls' values; the panel shows them saved after the robot's ack."""
         room = self.state.room(self.state.selected_room)
         if room is None:
             return
-        day: dt.date | None = self.scan_date.value
-        current = room["last_scan_date"]
-        new = None if day is None else day.isoformat()
+        hazard, description, new = self._status()
         self.actions.save_site(
             room["display_name"] if _unique_name(self.state, room) else room["global_id"],
-            hazard=bool(self.hazard.value),
-            description=self.description.value if self.hazard.value else "",
+            hazard=hazard,
+            description=description,
             last_scan_date=new,
-            set_scan=new != current,
+            set_scan=new != room["last_scan_date"],
         )
+
+
+def _status_of(room: RoomJson) -> tuple[bool, str, str | None]:
+    """A room's hazard, its description and its scan date, as :meth:`AttributePanel._status` gives them."""
+    return room["hazard"], room["hazard_description"] if room["hazard"] else "", room["last_scan_date"]
 
 
 def _unique_name(state: DashboardState, room: RoomJson) -> bool:

@@ -2,7 +2,9 @@
 
 A refused box turns red with the reason under it and Save is disabled, so a value the robot
 would reject never leaves the page; Save sends ``cmd/weights`` and says "saved" only on the
-robot's acknowledgement. Reset fills the paper's defaults back in (Save then sends them).
+robot's acknowledgement, and only while the boxes hold the weights the robot has in force (an
+edit, or Reset, takes "saved" away). Reset fills the paper's defaults back in (Save then sends
+them).
 """
 
 from __future__ import annotations
@@ -119,6 +121,8 @@ class WeightEditor:
             else:
                 box.remove_class("birs-weight-invalid")
         self.save.disabled = result.config is None
+        if self.state.weights_state == "saved" and result.config != self._in_force():
+            self.state.weights_state = ""  # "saved" spoke of other values than the boxes hold now
         self.errors.value = "".join(
             f'<div class="birs-weight-error">{html.escape(plain(message))}</div>'
             for message in result.errors.values()
@@ -126,6 +130,15 @@ class WeightEditor:
         for name, bands in self.bands.items():
             thresholds_name = "area_thresholds_m2" if name == "area_weights" else "scan_thresholds_days"
             bands.value = _bands_html(name, self.boxes[thresholds_name].value, self.boxes[name].value)
+
+    def _in_force(self) -> WeightsConfig | None:
+        """The weights the robot has in force, once it has said."""
+        if self.state.weights is None:
+            return None
+        try:
+            return config_from_tables(self.state.weights)
+        except WeightsError:
+            return None
 
     def _on_weights(self, change: dict[str, Any]) -> None:
         """The robot's weights in force arrived: show them unless the supervisor is editing."""

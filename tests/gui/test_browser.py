@@ -95,6 +95,8 @@ def save_hazard(page: Any, on: bool) -> None:
     box = page.locator(".birs-hazard-toggle input")
     if box.is_checked() != on:
         box.click()
+        # the box no longer holds the room's status: "saved" goes, so the next one is this save's
+        page.wait_for_function("() => !document.querySelector('.birs-site-saved')", timeout=TIMEOUT_MS)
     page.locator("button.birs-site-save").click()
     page.wait_for_selector(".birs-site-saved", timeout=TIMEOUT_MS)
 
@@ -246,6 +248,8 @@ def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(
         assert path_weight(page) > before
     finally:
         page.locator("button.birs-weights-reset").click()
+        # the boxes no longer hold the weights in force: "saved" goes, so the next one is this save's
+        page.wait_for_function("() => !document.querySelector('.birs-weights-saved')", timeout=TIMEOUT_MS)
         save.click()
         page.wait_for_selector(".birs-weights-saved", timeout=TIMEOUT_MS)
         generate(page)

@@ -225,6 +225,23 @@ def test_a_hazard_is_shown_saved_only_after_the_robots_acknowledgement(
     assert "birs-site-saved" in panel.feedback.value
 
 
+def test_saved_goes_once_the_site_controls_change_or_another_room_is_chosen(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    state.selected_room = gid(state, "CORRIDOR CENTRAL")
+    panel = application.attributes
+    state.site_state = "saved"
+    panel.description.value = "plastering"  # no hazard: its description is not part of the status
+    assert state.site_state == "saved"
+    panel.hazard.value = True  # not what the room's status says
+    assert state.site_state == ""
+    assert "saved" not in panel.feedback.value
+    state.site_state = "saved"
+    state.selected_room = gid(state, "CORRIDOR EST")
+    assert state.site_state == ""
+
+
 def test_a_refused_site_command_says_why(app: tuple[App, DashboardState, Recorder]) -> None:
     _, state, _ = app
     state.site_pending = {"c8": "x"}
@@ -285,6 +302,25 @@ def test_the_editor_shows_the_robots_weights_unless_being_edited(
     editor.boxes["material_glass"].value = "20"
     state.weights = {"hazard": {"active": 800.0}}
     assert editor.boxes["hazard_active"].value == "900"  # the supervisor's edit is kept
+
+
+def test_saved_goes_once_the_boxes_no_longer_hold_the_weights_in_force(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    editor = application.weights
+    editor.boxes["hazard_active"].value = "900"
+    editor.save.click()
+    state.weights_state = "saved"  # the robot's acknowledgement
+    state.weights = {"hazard": {"active": 900.0}}  # and the weights it has in force
+    assert "birs-weights-saved" in editor.feedback.value
+    editor.boxes["hazard_active"].value = "900.0"  # the same weights, written otherwise
+    assert state.weights_state == "saved"
+    editor.reset.click()  # the paper's weights in the boxes, not the robot's
+    assert state.weights_state == ""
+    assert "saved" not in editor.feedback.value
+    editor.boxes["hazard_active"].value = "900"  # back to what the robot has: saved, not claimed again
+    assert state.weights_state == ""
 
 
 def test_the_map_has_no_tiles_and_draws_the_grid_rooms_and_doors(
