@@ -45,9 +45,7 @@ class Pace:
     """How the loop keeps time: its wall-clock period, and whether it catches up after a delay."""
 
     period: float  # wall-clock time of one control cycle [s]
-    catch_up: (
-        bool  # True: cycles stay in step with the wall clock (a simulated clock); False: each wake realigns
-    )
+    catch_up: bool  # True: in step with the wall clock (a simulated clock); False: each wake realigns
 
 
 @dataclass(frozen=True, slots=True, eq=False)
