@@ -108,17 +108,13 @@ def screen_text(data: bytes, schema: str, stop: threading.Event | None = None) -
     whole = np.frombuffer(data, dtype=np.uint8)
     # the characters that structure the text, outside strings, and the nesting depth after each
     structure = np.frombuffer(data.translate(_STRUCTURE_BYTES), dtype=np.uint8)
-    where = np.flatnonzero(structure[start:end].view(bool))
-    chars = structure[start:end][where]
-    quote = chars == ord("'")
+    where, chars, quote = _structure_of(structure, start, end)
     if np.count_nonzero(quote) % 2:  # the section's first ENDSEC lies inside a string: the one outside
         section = _section(data, exact=True)
         if section is None:
             return None
         start, end = section
-        where = np.flatnonzero(structure[start:end].view(bool))
-        chars = structure[start:end][where]
-        quote = chars == ord("'")
+        where, chars, quote = _structure_of(structure, start, end)
     text = whole[start:end]
     keep = ~(np.logical_xor.accumulate(quote) | quote)  # odd parity: inside a string; '' toggles twice
     where, chars = where[keep], chars[keep]
@@ -201,6 +197,13 @@ def screen_text(data: bytes, schema: str, stop: threading.Event | None = None) -
         ok[checked] = fine
     suspect[statement[~ok]] = True
     return TextVerdict(schema, known_ids, tuple(ids[suspect].tolist()))
+
+
+def _structure_of(structure: np.ndarray, start: int, end: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where ``structure[start:end]`` holds a structural character (from ``start``), which, and its quotes."""
+    where = np.flatnonzero(structure[start:end].view(bool))
+    chars = structure[start:end][where]
+    return where, chars, chars == ord("'")
 
 
 def _stopped(stop: threading.Event | None) -> bool:
