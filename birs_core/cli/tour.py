@@ -16,7 +16,7 @@ from birs_core.cli.common import add_model_argument, open_model
 from birs_core.cli.plan import format_plan
 from birs_core.cli.route import add_site_arguments, parse_count, site_status
 from birs_core.topology.build import build_hypergraph
-from birs_core.topology.tours import Tour, TourConfig, TourError, plan_tour, tour_to_json
+from birs_core.topology.tours import Tour, TourConfig, TourError, order_text, plan_tour, tour_to_json
 from birs_core.topology.weights import WeightsConfig, compute_weights
 from birs_core.topology.weights_file import load_weights
 
@@ -83,7 +83,7 @@ def _leg_lines(number: int, count: int, tour: Tour) -> list[str]:
 
 def format_tour(tour: Tour) -> str:
     """The round as the supervisor reads it: the order, each leg's plan, the total and the warning."""
-    stops = " → ".join(r.display_name for r in (tour.start, *tour.order))
+    stops = order_text(tour) if tour.here else f"{tour.start.display_name} → {order_text(tour)}"
     if len(tour.legs) > len(tour.order):
         stops += f" → {tour.start.display_name}"
     how = "exact" if tour.method == "exact" else "heuristic, not proven optimal"
@@ -110,14 +110,9 @@ def run(args: argparse.Namespace) -> int:
     if args.rooms is not None:
         rooms = [resolve_space(building, room).global_id for room in args.rooms]
     else:
-        rooms = [
-            gid for gid in stale_rooms(building, status, args.stale_days, today) if gid != start.global_id
-        ]
+        rooms = stale_rooms(building, status, args.stale_days, today)  # the start too: scanned first
         if not rooms:
-            raise TourError(
-                f"no room besides {start.display_name} has gone {args.stale_days} days without a scan "
-                f"on {today.isoformat()}"
-            )
+            raise TourError(f"no room has gone {args.stale_days} days without a scan on {today.isoformat()}")
     graph = build_hypergraph(building, status)
     weights = compute_weights(graph, weights_config, today)
     tour = plan_tour(graph, weights, start.global_id, rooms, TourConfig(return_to_start=args.return_to_start))

@@ -49,6 +49,7 @@ __all__ = [
     "RoomMap",
     "RoomVisit",
     "label_rooms",
+    "scanned_rooms",
     "scanned_status",
     "storey_rooms",
 ]
@@ -137,6 +138,21 @@ def storey_rooms(building: Building, grid: OccupancyGrid) -> RoomMap:
     )
 
 
+def scanned_rooms(visits: Sequence[RoomVisit], min_stay: float = 0.0) -> list[str]:
+    """GlobalIds of the rooms visited for at least ``min_stay [s]`` (an open visit lasts on), once each.
+
+    >>> v = [RoomVisit("A", "Room A", 0.0, 5.0), RoomVisit("B", "Room B", 5.0, 5.5), RoomVisit("A", "Room A", 6.0)]
+    >>> scanned_rooms(v, min_stay=1.0)
+    ['A']
+    """
+    rooms: dict[str, None] = {}
+    for visit in visits:
+        stay = (visit.left if visit.left is not None else math.inf) - visit.entered
+        if stay >= min_stay:
+            rooms[visit.space_id] = None
+    return list(rooms)
+
+
 def scanned_status(
     status: Mapping[str, SpaceStatus], visits: Sequence[RoomVisit], day: dt.date, min_stay: float = 0.0
 ) -> dict[str, SpaceStatus]:
@@ -148,10 +164,8 @@ def scanned_status(
     ['A']
     """
     out = dict(status)
-    for visit in visits:
-        stay = (visit.left if visit.left is not None else math.inf) - visit.entered
-        if stay >= min_stay:
-            out = with_scan(out, visit.space_id, day)
+    for space_id in scanned_rooms(visits, min_stay):
+        out = with_scan(out, space_id, day)
     return out
 
 

@@ -103,3 +103,4 @@ class TourJson(TypedDict):
     warning: WarningJson
     unreachable: list[str]  # display names of the rooms left out
     method: str  # exact | heuristic
+    here: bool  # the start was asked for: order[0], scanned first where the robot stands

@@ -393,6 +393,7 @@ class PathMessage(TypedDict):
     plan_id: NotRequired[str | None]  # the plan_id driven (a supervisor's choice), null when the robot planned
     tour_order: NotRequired[list[str]]  # a scan round: its rooms in visiting order (display names)
     tour_room: NotRequired[int]  # a scan round: the room this leg leads to, 1-based
+    tour_here: NotRequired[bool]  # a scan round begun in one of its rooms: tour_order[0], where the robot stood
 
 
 class TourQuery(TypedDict):

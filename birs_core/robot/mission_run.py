@@ -23,7 +23,7 @@ from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import SemanticPath
 from birs_core.topology.tours import Tour
 
-__all__ = ["MAX_EVENTS", "MissionRun", "RoundProgress", "stale_spaces"]
+__all__ = ["MAX_EVENTS", "MissionRun", "RoundProgress", "duration_text", "stale_spaces"]
 
 MAX_EVENTS = 2000
 """Events one record keeps; later ones are dropped (the record's own cap trims further)."""
@@ -82,10 +82,16 @@ class MissionRun:
 
 @dataclass(slots=True, eq=False)
 class RoundProgress:
-    """A scan round being driven: its tour and the leg under way (0-based)."""
+    """A scan round being driven: its tour, the leg under way (0-based) and the rooms scanned so far.
+
+    Every room the round names ends either scanned (the robot stayed in it long enough to collect
+    data: ``RobotConfig.scan_min_stay``) or named in the round's end as not scanned, with why
+    (:meth:`summary`): a room is never dropped because the robot was taken to stand in it.
+    """
 
     tour: Tour
     leg: int = 0
+    scanned: set[str] = field(default_factory=set)  # GlobalIds of every room scanned during the round
 
     @property
     def rooms(self) -> int:
@@ -100,6 +106,46 @@ class RoundProgress:
     def last(self) -> bool:
         """Whether the leg under way is the round's last."""
         return self.leg + 1 >= self.rooms
+
+    def summary(self, outcome: Outcome, elapsed: float, why: str = "") -> str:
+        """The round's end in plain words: what was scanned, in how long, and each room that was not.
+
+        ``why`` says how a round that did not arrive ended ("stopped by the supervisor").
+        """
+        done = [r.display_name for r in self.tour.order if r.global_id in self.scanned]
+        missed = [r.display_name for r in self.tour.order if r.global_id not in self.scanned]
+        took = f"in {duration_text(elapsed)}"
+        if outcome == Outcome.ARRIVED and not missed:
+            text = f"round done: {_rooms(len(done))} scanned {took} ({', '.join(done)})"
+        else:
+            head = "round done" if outcome == Outcome.ARRIVED else f"round {outcome.value}"
+            text = f"{head}: {len(done)} of {_rooms(len(self.tour.order))} scanned {took}"
+            if done:
+                text += f" ({', '.join(done)})"
+            reason = "the robot stayed too briefly to scan" if outcome == Outcome.ARRIVED else why or outcome.value
+            text += f"; not scanned: {', '.join(missed)} ({reason})"
+        if self.tour.unreachable:
+            names = ", ".join(r.display_name for r in self.tour.unreachable)
+            text += f"; not scanned: {names} (cannot be reached from {self.tour.start.display_name})"
+        return text
+
+
+def _rooms(n: int) -> str:
+    return f"{n} room{'' if n == 1 else 's'}"
+
+
+def duration_text(seconds: float) -> str:
+    """A duration as a supervisor reads it.
+
+    >>> duration_text(42.4), duration_text(372.0), duration_text(3725.0)
+    ('42 s', '6 min 12 s', '1 h 2 min')
+    """
+    total = round(max(seconds, 0.0))
+    hours, rest = divmod(total, 3600)
+    minutes, secs = divmod(rest, 60)
+    if hours:
+        return f"{hours} h {minutes} min"
+    return f"{minutes} min {secs} s" if minutes else f"{secs} s"
 
 
 def stale_spaces(

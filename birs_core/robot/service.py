@@ -75,12 +75,12 @@ from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
-from birs_core.bim.site_status import parse_scan_date
+from birs_core.bim.site_status import parse_scan_date, with_scan
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
-from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_status
+from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import keys
@@ -108,7 +108,7 @@ from birs_core.topology.export import plan_to_json, storey_change_to_json
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
-from birs_core.topology.tours import Tour, plan_tour, tour_to_json
+from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
 from birs_core.topology.weights import WeightsConfig
 from birs_core.topology.weights_file import dump_weights, load_weights
 
@@ -295,6 +295,7 @@ class MissionService:
         self._plans = PlanBook()
         self._run: MissionRun | None = None
         self._round: RoundProgress | None = None
+        self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -497,9 +498,26 @@ class MissionService:
         goal_id = None if self._goal is None else self._goal.command_id
         if state == MissionState.ARRIVED and self._lift_begin(goal_id):
             return  # at a lift or ramp: the mission goes on on the next storey
-        self._event(_ENDS[state], self._nav.executor.message, command_id=goal_id, room=self._room_name())
-        self._record_scans(goal_id)
+        scanned = self._scanned_now()
+        message = self._nav.executor.message
+        progress = self._round
+        if progress is not None and (state != MissionState.ARRIVED or progress.last()):
+            message = progress.summary(Outcome(_ENDS[state]), self._round_time(), message)
+            self._round_end = message  # the status says it until the next mission
+        self._event(_ENDS[state], message, command_id=goal_id, room=self._room_name())
+        self._record_scans(goal_id, scanned)
         self._mission_ended(state)
+
+    def _scanned_now(self) -> list[str]:
+        """The rooms the mission under way stayed in long enough to scan (GlobalIds); a round keeps them."""
+        scanned = scanned_rooms(self._nav.executor.visits, self.config.scan_min_stay)
+        if self._round is not None:
+            self._round.scanned.update(scanned)
+        return scanned
+
+    def _round_time(self) -> float:
+        """How long the round under way has taken, on the mission clock [s]."""
+        return 0.0 if self._run is None else self.time - self._run.clock_start
 
     def _publish_step(self, result: StepResult) -> None:
         cfg = self.config
@@ -541,21 +559,31 @@ class MissionService:
             self._path_due = False
             self._publish("path", self._path_message(self._goal))
 
-    def _record_scans(self, goal_id: msg.CommandId | None) -> None:
-        """Date the rooms the mission stayed in as scanned today: saved first, then announced.
+    def _record_scans(self, goal_id: msg.CommandId | None, scanned: Sequence[str]) -> None:
+        """Date the rooms ``scanned`` (GlobalIds) as scanned today: saved first, then announced.
 
         The paper's missions collect data on the way, and stale rooms weigh less so that later
-        missions pass through them (w_s); the dates are what keeps that loop going.
+        missions pass through them (w_s); the dates are what keeps that loop going. Every room
+        scanned is named, also one already dated today (a round's rooms are each seen scanned).
         """
-        if not self.config.record_scans:
+        if not self.config.record_scans or not scanned:
             return
-        visits = self._nav.executor.visits
         with self._lock:
             site = self._site
             base = site.overrides if self._unsaved is None else self._unsaved
-            scanned = scanned_status({**site.status, **base}, visits, self._today(), self.config.scan_min_stay)
-            changed = {gid: s for gid, s in scanned.items() if s != {**site.status, **base}.get(gid)}
+            before = {**site.status, **base}
+            dated = dict(before)
+            for space_id in scanned:
+                dated = with_scan(dated, space_id, self._today())
+            changed = {gid: s for gid, s in dated.items() if s != before.get(gid)}
             if not changed:
+                self._event(
+                    "scanned",
+                    f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
+                    "(already dated today)",
+                    command_id=goal_id,
+                    room=self._room_name(),
+                )
                 return
             try:
                 self._commit_site({**base, **changed})
@@ -574,7 +602,7 @@ class MissionService:
                 return
         self._event(
             "scanned",
-            f"scanned {self._today().isoformat()}: {', '.join(self._names_of(changed))} "
+            f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
             f"(saved to {self.site_path.name})",
             command_id=goal_id,
             room=self._room_name(),
@@ -679,6 +707,8 @@ class MissionService:
         if self._round is not None and goal is not None:
             message["tour_room"], message["tour_rooms"] = self._round.leg + 1, self._round.rooms
             message["message"] = f"room {self._round.leg + 1} of {self._round.rooms}: {status.message}"
+        elif self._round_end is not None:
+            message["message"] = self._round_end
         self._publish("status", message)
 
     def _path_message(self, goal: _Goal) -> msg.PathMessage:
@@ -698,6 +728,7 @@ class MissionService:
         }
         if self._round is not None:
             message["tour_order"], message["tour_room"] = self._round.order, self._round.leg + 1
+            message["tour_here"] = self._round.tour.here
         return message
 
     def _event(
@@ -866,7 +897,7 @@ class MissionService:
                 raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
         else:
             days = float(command["stale_days"])
-            spaces = [s for s in stale_spaces(self._room_spaces, site.status, days, self._today()) if s is not start]
+            spaces = stale_spaces(self._room_spaces, site.status, days, self._today())  # the robot's own too
             if not spaces:
                 raise CommandError(f"no room of this storey has gone {days:g} days or more without a scan", "stale_days")
         try:
@@ -922,7 +953,7 @@ class MissionService:
     def _begin_goal(self, goal: _Goal) -> None:
         """A goal begins (loop thread): the mission before it is recorded as replaced, this one opens."""
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._round = None
+        self._round, self._round_end = None, None
         dest = goal.plan.best.rooms[-1]
         self._run = MissionRun(
             kind=MissionKind.GOAL,
@@ -954,12 +985,12 @@ class MissionService:
             started=dt.datetime.now(dt.UTC),
             clock_start=self.time,
         )
-        self._round = RoundProgress(tour)
-        order = " → ".join(r.display_name for r in tour.order)
+        self._round, self._round_end = RoundProgress(tour), None
         left_out = f" ({tour.warning.message})" if tour.warning.active else ""
+        count = len(tour.order)
         self._event(
             "ack",
-            f"scan round of {len(tour.order)} rooms ({tour.method} order): {order}{left_out}",
+            f"scan round of {count} room{'' if count == 1 else 's'} ({tour.method} order): {order_text(tour)}{left_out}",
             command_id=command.command_id,
             command="tour",
         )
@@ -985,11 +1016,20 @@ class MissionService:
         self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
 
     def _close_run(self, outcome: Outcome, message: str) -> None:
-        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it)."""
+        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
+
+        A round ended by another mission or by the shutdown says here what it scanned and what not;
+        one that arrived, stopped or failed has said it in its last event.
+        """
+        progress = self._round
+        elapsed = self._round_time()
         run, self._run = self._run, None
         self._round = None
         if run is None:
             return
+        said = ""
+        if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
+            said = f" ({progress.summary(outcome, elapsed, message)})"
         record = run.record(self.robot_id, self._nav.executor.visits, outcome, message)
         path = missions_path(self.site_path)
         try:
@@ -997,7 +1037,7 @@ class MissionService:
         except MissionRecordError as exc:
             self._event("error", str(exc))  # a record lost must not stop the robot
             return
-        self._event("recorded", f"mission {outcome.value}: recorded in {path.name}", command_id=run.command_id)
+        self._event("recorded", f"mission {outcome.value}: recorded in {path.name}{said}", command_id=run.command_id)
 
     def _nearest_reachable_space(self) -> Space:
         """The room of the storey nearest the estimate among those its free space reaches.
@@ -1067,6 +1107,9 @@ class MissionService:
         self._legs, self._mission_legs, self._lift = list(legs[1:]), legs, None
         before, after = leg_numbering(legs, 0)
         self._nav.start(legs[0].waypoints, legs_before=before, legs_after=after)
+        # the new mission's own state from here: one that arrives in its first cycle (a room's centre
+        # where the robot already stands) is an end even though the mission before it arrived too
+        self._last_state = self._nav.executor.state
 
     def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
         """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
@@ -1074,7 +1117,7 @@ class MissionService:
             return False
         change = self._legs[0].arrive_by
         assert change is not None
-        self._record_scans(goal_id)  # this storey's rooms; the navigator is replaced on the next
+        self._record_scans(goal_id, self._scanned_now())  # this storey's rooms; the navigator is replaced next
         self._lift = LiftWait(change, self.time, self._estimate[2], float(self._nav.odometry[2]))
         self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
         self._publish_status(force=True)

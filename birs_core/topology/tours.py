@@ -26,7 +26,10 @@ The order is
 
 Each leg is then planned with ``topology.planner.plan``, so it reads, weighs and warns exactly as
 ``birs plan`` between the same two rooms does. Rooms the start does not reach (or, for a round
-that returns, that cannot reach the start) are left out of the round and named.
+that returns, that cannot reach the start) are left out of the round and named. A start that is
+itself one of the rooms asked for is the round's first room (``Tour.here``), its leg a path of that
+one room: the robot drives to its centre and scans it before going on, rather than taking it as
+scanned because it was guessed to stand there (stopped in a doorway, that guess is a neighbour).
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ __all__ = [
     "leg_costs",
     "local_search",
     "nearest_neighbour",
+    "order_text",
     "order_weight",
     "plan_tour",
     "tour_to_json",
@@ -103,12 +107,13 @@ class Tour:
     """A scan round: the rooms in visiting order and the plan of each leg."""
 
     start: SpaceNode
-    order: tuple[SpaceNode, ...]  # the rooms to visit, in order (the start not among them)
+    order: tuple[SpaceNode, ...]  # the rooms to visit, in order (the start first when ``here``)
     legs: tuple[Plan, ...]  # leg i leads to order[i]; with return_to_start one more, back to start
     total_weight: float  # W_V(start) + Σ (leg weight − W_V(leg start)): the round as one path
     warning: PathWarning  # the legs' warnings, each named by its leg, and the rooms left out
     unreachable: tuple[SpaceNode, ...]  # rooms asked for that the round cannot include
     method: str  # "exact" (Held–Karp) or "heuristic" (nearest neighbour + 2-opt + Or-opt)
+    here: bool = False  # the start was asked for: it is order[0], scanned first where the robot stands
 
 
 # -- leg costs ---------------------------------------------------------------------------------
@@ -459,7 +464,8 @@ def plan_tour(
 ) -> Tour:
     """The scan round from space ``start`` through ``rooms`` (GlobalIds) that weighs least.
 
-    Repeated rooms and the start itself are visited once (the start is where the round begins).
+    Repeated rooms are visited once. The start, when asked for, is the round's first room: its leg
+    is the path of that one room, from where the robot stands to its centre (``Tour.here``).
     ``rng`` draws the heuristic's kicks (default: seeded, so a round is reproducible).
     Raises :class:`UnknownNodeError` for a GlobalId the map lacks and :class:`TourError` when no
     room is left to visit, more than ``config.max_rooms`` are asked for, none can be reached, or
@@ -467,16 +473,18 @@ def plan_tour(
     """
     config = config or TourConfig()
     s = _node(graph, start)
-    targets = [i for i in dict.fromkeys(_node(graph, r) for r in rooms) if i != s]
-    if not targets:
+    asked = list(dict.fromkeys(_node(graph, r) for r in rooms))
+    here = s in asked
+    targets = [i for i in asked if i != s]
+    if not asked:
+        raise TourError(f"no rooms to visit from {graph.nodes[s].display_name}: name at least one room")
+    if len(asked) > config.max_rooms:
         raise TourError(
-            f"no rooms to visit from {graph.nodes[s].display_name}: name at least one room besides the start"
-        )
-    if len(targets) > config.max_rooms:
-        raise TourError(
-            f"a scan round visits at most {config.max_rooms} rooms, {len(targets)} were asked for: "
+            f"a scan round visits at most {config.max_rooms} rooms, {len(asked)} were asked for: "
             "split it (by storey, or fewer stale days)"
         )
+    if not targets:  # the start alone: scanned where the robot stands
+        return _round_of_the_start(graph, weights, s, config)
     nodes = [s, *targets]
     cost = leg_costs(graph, weights, nodes)
     ok = np.isfinite(cost[0])
@@ -501,21 +509,49 @@ def plan_tour(
             f"no order visits every room reachable from {graph.nodes[s].display_name}: "
             "some rooms can be entered but not left towards the others"
         )
-    visit = [nodes[int(i)] for i in order]
+    visit = [*([s] if here else []), *(nodes[int(i)] for i in order)]
     stops = [s, *visit, *([s] if config.return_to_start else [])]
-    legs = tuple(
-        plan(graph, weights, graph.nodes[a].global_id, graph.nodes[b].global_id, config.leg_planner)
-        for a, b in itertools.pairwise(stops)
-    )
+    legs = tuple(_leg(graph, weights, a, b, config) for a, b in itertools.pairwise(stops))
     start_node = graph.nodes[s]
     return Tour(
         start=start_node,
         order=tuple(graph.nodes[i] for i in visit),
         legs=legs,
-        total_weight=float(weights.node[s]) + best,
+        total_weight=float(weights.node[s]) + best,  # c(s, s) = 0: scanning the start adds nothing
         warning=_summary(legs, unreachable, start_node, config.return_to_start),
         unreachable=unreachable,
         method=method,
+        here=here,
+    )
+
+
+def _leg(graph: Hypergraph, weights: Weights, a: int, b: int, config: TourConfig) -> Plan:
+    """The plan of one leg, a to b (a one-room path when a is b: the start scanned where it is)."""
+    return plan(graph, weights, graph.nodes[a].global_id, graph.nodes[b].global_id, config.leg_planner)
+
+
+def _round_of_the_start(graph: Hypergraph, weights: Weights, s: int, config: TourConfig) -> Tour:
+    """A round of the start alone: its one leg, to the start's own centre (and nothing to return from)."""
+    legs = (_leg(graph, weights, s, s, config),)
+    start_node = graph.nodes[s]
+    return Tour(
+        start=start_node,
+        order=(start_node,),
+        legs=legs,
+        total_weight=float(weights.node[s]),
+        warning=_summary(legs, (), start_node, config.return_to_start),
+        unreachable=(),
+        method="exact",
+        here=True,
+    )
+
+
+def order_text(tour: Tour) -> str:
+    """The round's rooms in visiting order as the supervisor reads them: "A (here) → B" when the
+    robot starts in A, one of the rooms asked for."""
+    return " → ".join(
+        f"{room.display_name} (here)" if tour.here and i == 0 else room.display_name
+        for i, room in enumerate(tour.order)
     )
 
 
@@ -537,4 +573,5 @@ def tour_to_json(tour: Tour) -> TourJson:
         },
         "unreachable": [r.display_name for r in tour.unreachable],
         "method": tour.method,
+        "here": tour.here,
     }

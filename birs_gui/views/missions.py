@@ -113,17 +113,21 @@ class MissionsPanel:
         )
         order = [] if path is None else path.get("tour_order", [])
         current = int(path.get("tour_room", 0)) if path is not None and order else 0
+        here = bool(path.get("tour_here", False)) if path is not None and order else False
         if order:
             title = f"Scan round order (room {current} of {len(order)})"
         elif preview is not None:
             order = list(preview["order"])
+            here = bool(preview.get("here", False))
             left = f"; {preview['warning']['message']}" if preview["warning"]["active"] else ""
             title = f"Scan round from {html.escape(preview['start'])}, cost {preview['total_weight']:g}{html.escape(left)}"
         if not order:
             self.order.value = ""
             return
+        mark = ' <span class="birs-tour-here">(here)</span>'  # the room the robot stands in, scanned first
         items = "".join(
-            f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}</li>'
+            f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}'
+            f"{mark if here and i == 1 else ''}</li>"
             for i, name in enumerate(order, start=1)
         )
         self.order.value = f"<div>{title}:<ol>{items}</ol></div>"

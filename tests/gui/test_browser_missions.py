@@ -149,3 +149,53 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_dated_and_recorded(
         timeout=TIMEOUT_MS,
     )
     shot(page, tmp_path, "round-recorded")
+
+
+def drive_round_in_page(page: Any, watcher: Robot, rooms: list[str]) -> tuple[list[str], str]:
+    """Pick ``rooms`` for a round and press Go; once the robot says the round ended and the page
+    shows it, the order the page lists and the page's status line."""
+    e0 = len(watcher.events)
+    page.locator(".birs-tour-rooms select").select_option(label=rooms)
+    page.locator("button.birs-tour-go").click()
+    ack = watcher.events.wait_for(lambda e: e["kind"] == "ack" and e["command"] == "tour", 30.0, e0)
+    end = watcher.events.wait_for(
+        lambda e: e["id"] == ack["id"] and e["message"].startswith("round "), 300.0, e0
+    )
+    page.wait_for_function(
+        "text => document.querySelector('.birs-status')?.textContent.includes(text)",
+        arg=end["message"],
+        timeout=TIMEOUT_MS,
+    )
+    listed = [str(t) for t in page.locator(".birs-tour-order li").all_inner_texts()]
+    return listed, str(page.locator(".birs-status").inner_text())
+
+
+def test_a_round_from_a_doorway_scans_every_room_it_names_even_the_one_beside_the_robot(
+    page: Any, watcher: Robot, tmp_path: Path
+) -> None:
+    """Issue 26 in the page: stopped in BUREAU 101's doorway, a round of BUREAU 101 and LABORATOIRE 102
+    scans both, whichever side the robot is taken to stand on."""
+    e0 = len(watcher.events)
+    put(watcher.session, RID, "goal", {"v": 1, "id": "to101", "to": "BUREAU 101"})
+    watcher.events.wait_for(lambda e: e["id"] == "to101" and e["kind"] == "arrived", 180.0, e0)
+    sides = ("CORRIDOR CENTRAL", "BUREAU 101")
+    rests = stop_in_doorway(watcher.session, RID, watcher.poses, watcher.events, "D-101", sides, "rd")
+    assert rests[-1]["room"] is None, [r["room"] for r in rests]
+    wait_state(page, "stopped")
+    rooms = ["BUREAU 101", "LABORATOIRE 102"]
+    listed, status = drive_round_in_page(page, watcher, rooms)
+    assert sorted(name.removesuffix(" (here)") for name in listed) == sorted(rooms)
+    assert "round done: 2 rooms scanned in " in status, status
+    assert all(room in status for room in rooms), status
+    shot(page, tmp_path, "round-from-a-doorway")
+
+
+def test_a_round_from_inside_one_of_its_rooms_lists_that_room_first_as_here(
+    page: Any, watcher: Robot, tmp_path: Path
+) -> None:
+    here = watcher.poses.messages[-1]["room"]  # where the round from the doorway ended
+    other = "SALLE 103"
+    listed, status = drive_round_in_page(page, watcher, [other, here])
+    assert listed == [f"{here} (here)", other]
+    assert "round done: 2 rooms scanned in " in status and f"({here}, {other})" in status, status
+    shot(page, tmp_path, "round-from-inside")

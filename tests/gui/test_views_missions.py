@@ -111,6 +111,19 @@ def test_the_round_order_and_the_robots_route_follow_its_path_message(
     assert tuple(marks[1].location) == (centre[1], centre[0])
 
 
+def test_a_round_begun_in_one_of_its_rooms_marks_that_room_here(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    """Issue 26: the room the robot stands in stays in the round, first, marked "(here)"."""
+    application, state, _ = app
+    plan = dict(replies.plan_reply("SALLE 103", "SALLE 103"))
+    state.apply_path({"v": 1, "t": 1.0, "goal_id": "t1", "plan": plan, "legs": [], "leg": 1,  # type: ignore[typeddict-item]
+                      "plan_id": None, "tour_order": ["SALLE 103", "BUREAU 101"], "tour_room": 1,
+                      "tour_here": True})  # fmt: skip
+    items = application.missions.order.value.split("<li")[1:]
+    assert len(items) == 2 and "SALLE 103" in items[0] and "(here)" in items[0] and "(here)" not in items[1]
+
+
 def test_mission_records_are_listed_in_words_and_one_is_drawn_on_the_map(
     app: tuple[App, DashboardState, Recorder],
 ) -> None:

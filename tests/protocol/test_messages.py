@@ -118,6 +118,7 @@ EXAMPLES: dict[str, dict[str, Any]] = {
         "warning": {"active": False, "message": "", "rooms": []},
         "unreachable": [],
         "method": "exact",
+        "here": False,
     },
     "missions_reply": {
         "v": 1,

@@ -158,14 +158,67 @@ def test_a_scan_round_of_three_rooms_is_ordered_driven_and_dates_the_three_rooms
     assert all(room in entered for room in order)  # the stays reach the rooms in that order
 
 
+def scanned_in(robot: Robot, since: int, command_id: str) -> set[str]:
+    """The rooms the ``scanned`` events of round ``command_id`` name, from event ``since`` on."""
+    said = " ".join(e["message"] for e in robot.events.messages[since:] if e["id"] == command_id and e["kind"] == "scanned")
+    return {name for name in ROOMS if re.search(rf"(: |, ){re.escape(name)}(,| \()", said)}
+
+
+ROOMS = ("BUREAU 101", "LABORATOIRE 102", "SALLE 103", "BUREAU 104", "ARCHIVES 105", "CORRIDOR CENTRAL")
+
+
+def drive_round(robot: Robot, command_id: str, rooms: list[str]) -> tuple[str, dict[str, Any], int]:
+    """Send a round of ``rooms`` and wait for its end: the ack's text, the last event, the first event index."""
+    e0 = len(robot.events)
+    put(robot.session, RID, "tour", {"v": 1, "id": command_id, "rooms": rooms, "requested_by": "tests"})
+    ack = robot.event(e0, command_id, "ack")["message"]
+    end = robot.events.wait_for(
+        lambda e: e["id"] == command_id and e["kind"] in ("arrived", "failed", "stopped")
+        and e["message"].startswith("round "),
+        300.0, e0,
+    )  # fmt: skip
+    robot.event(e0, command_id, "recorded")
+    return ack, end, e0
+
+
+def test_a_round_sent_from_inside_one_of_its_rooms_scans_that_room_first(robot: Robot) -> None:
+    """Issue 26: the room the robot stands in is not dropped from the round: it is scanned first."""
+    here = robot.status.messages[-1]["current_room"]  # where the round of three ended
+    other = "BUREAU 101" if here != "BUREAU 101" else "LABORATOIRE 102"
+    ack, end, e0 = drive_round(robot, "h1", [other, here])
+    assert ack.startswith(f"scan round of 2 rooms (exact order): {here} (here) → {other}"), ack
+    assert end["kind"] == "arrived"
+    assert end["message"].startswith("round done: 2 rooms scanned in ") and end["message"].endswith(f"({here}, {other})")
+    assert scanned_in(robot, e0, "h1") >= {here, other}
+    assert robot.status.wait_for(lambda s: s["message"] == end["message"], 10.0)  # the status says it too
+    record = robot.missions(1)[-1]
+    assert [t["name"] for t in record["targets"]] == [here, other]
+
+
+def test_a_round_sent_from_a_doorway_scans_every_room_it_names(robot: Robot) -> None:
+    """Issue 26: stopped in a doorway (its pose in no room), the room guessed there is still scanned."""
+    sides = ("CORRIDOR CENTRAL", "BUREAU 101")  # the robot stands in BUREAU 101
+    rests = stop_in_doorway(robot.session, RID, robot.poses, robot.events, "D-101", sides, "r")
+    assert rests[-1]["room"] is None, [(r["room"], r["truth"]) for r in rests]
+    rooms = ["LABORATOIRE 102", "BUREAU 101"]
+    ack, end, e0 = drive_round(robot, "h2", rooms)
+    listed = ack.split(": ", 1)[1].split(" → ")
+    assert sorted(name.removesuffix(" (here)") for name in listed) == sorted(rooms), ack  # every room asked for
+    assert end["kind"] == "arrived" and end["message"].startswith("round done: 2 rooms scanned in "), end
+    assert scanned_in(robot, e0, "h2") >= set(rooms)
+
+
 def test_a_stale_round_takes_the_rooms_not_scanned_for_n_days(robot: Robot) -> None:
     e0 = len(robot.events)
     put(robot.session, RID, "tour", {"v": 1, "id": "t2", "stale_days": 0})  # every room is 0 days old or more
     ack = robot.event(e0, "t2", "ack")
-    assert "scan round of 10 rooms" in ack["message"]  # the storey's 11 rooms, the robot's own left out
+    assert "scan round of 11 rooms" in ack["message"]  # the storey's 11 rooms, the robot's own first
+    assert "(here)" in ack["message"]
     put(robot.session, RID, "stop", {"v": 1, "id": "t3"})
     robot.event(e0, "t3", "ack")
-    robot.event(e0, "t2", "stopped")
+    stopped = robot.event(e0, "t2", "stopped")
+    assert stopped["message"].startswith("round stopped: ") and "not scanned: " in stopped["message"]
+    assert "(stopped by the supervisor)" in stopped["message"]
     robot.event(e0, "t2", "recorded")
     record = robot.missions(1)[-1]
     assert (record["kind"], record["outcome"]) == ("tour", "stopped")

@@ -124,7 +124,8 @@ def test_stale_days_picks_the_rooms_not_scanned_for_that_long_or_never(
 ) -> None:
     # the sample dates SALLE DE REUNION 106 2026-12-01: 12 days old on the 13th
     everything = tour_json(capsys, str(model), "--from", "CORRIDOR OUEST", "--stale-days", "12")
-    assert len(everything["order"]) == 12  # every room but the start, the first storey's two too
+    assert len(everything["order"]) == 13  # every room, the first storey's two too
+    assert everything["here"] and everything["order"][0] == "CORRIDOR OUEST"  # the start scanned first
     assert "SALLE DE REUNION 106" in everything["order"]
     recent = tour_json(
         capsys, str(model), "--from", "CORRIDOR OUEST", "--stale-days", "13",
@@ -133,7 +134,7 @@ def test_stale_days_picks_the_rooms_not_scanned_for_that_long_or_never(
     assert "SALLE DE REUNION 106" not in recent["order"]
     assert "BUREAU 101" not in recent["order"]
     assert "CORRIDOR EST" in recent["order"]
-    assert len(recent["order"]) == 10
+    assert len(recent["order"]) == 11
 
 
 def test_a_room_scanned_after_the_reference_date_is_not_stale(
@@ -187,11 +188,16 @@ def test_a_bad_number_of_days_is_refused(model: Path, capsys: pytest.CaptureFixt
     assert "--stale-days" in refused(capsys, str(model), "--from", "C01", "--stale-days", days)
 
 
+def test_a_round_of_the_start_alone_scans_it_where_it_stands(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    document = tour_json(capsys, str(model), "--from", "C01", "--rooms", "CORRIDOR OUEST")
+    assert document["here"] and document["order"] == ["CORRIDOR OUEST"]
+    assert [leg["rooms"] for leg in document["legs"]] == [["CORRIDOR OUEST"]]
+
+
 def test_an_empty_set_of_rooms_is_refused(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert "no rooms to visit" in refused(capsys, str(model), "--from", "C01", "--rooms", "CORRIDOR OUEST")
     line = refused(
         capsys, str(model), "--from", "C01", "--stale-days", "30", "--now", NOW,
-        "--scanned", *(f"{r}=2026-12-12" for r in ("C02", "C03", "C04", "101", "102", "103", "104", "105", "106", "107", "C11", "201")),
+        "--scanned", *(f"{r}=2026-12-12" for r in ("C01", "C02", "C03", "C04", "101", "102", "103", "104", "105", "106", "107", "C11", "201")),
     )  # fmt: skip
     assert "has gone 30 days without a scan" in line
     assert "expected at least one argument" in refused(capsys, str(model), "--from", "C01", "--rooms")

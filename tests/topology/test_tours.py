@@ -33,6 +33,7 @@ from birs_core.topology.tours import (
     leg_costs,
     local_search,
     nearest_neighbour,
+    order_text,
     order_weight,
     plan_tour,
     tour_to_json,
@@ -319,11 +320,36 @@ def test_a_round_whose_rooms_are_all_cut_off_is_refused() -> None:
         plan_tour(graph, weights, gid("A"), [gid("C")])
 
 
-@pytest.mark.parametrize("rooms", [[], ["GID-A"], ["GID-A", "GID-A"]])
-def test_a_round_with_nothing_to_visit_besides_the_start_is_refused(rooms: list[str]) -> None:
+def test_a_round_of_no_rooms_is_refused() -> None:
     graph, weights = weigh(island_building())
     with pytest.raises(TourError, match="no rooms to visit"):
-        plan_tour(graph, weights, gid("A"), rooms)
+        plan_tour(graph, weights, gid("A"), [])
+
+
+@pytest.mark.parametrize("rooms", [["GID-A"], ["GID-A", "GID-A"]])
+def test_a_round_of_the_start_alone_scans_it_where_the_robot_stands(rooms: list[str]) -> None:
+    graph, weights = weigh(island_building())
+    tour = plan_tour(graph, weights, gid("A"), rooms)
+    assert tour.here and [r.global_id for r in tour.order] == [gid("A")]
+    assert [[r.global_id for r in leg.best.rooms] for leg in tour.legs] == [[gid("A")]]  # to its own centre
+    assert tour.total_weight == float(weights.node[graph.index[gid("A")]])
+    assert order_text(tour) == "SALLE A (here)"
+
+
+def test_the_start_asked_for_is_the_rounds_first_room_and_weighs_nothing_more(sample: Building) -> None:
+    """Issue 26: the room the robot is taken to stand in is scanned first, not dropped from the round."""
+    graph, weights = weigh(sample)
+    by_name = {n.display_name: n.global_id for n in graph.nodes}
+    start, rooms = by_name["SALLE 103"], [by_name["BUREAU 101"], by_name["SALLE 103"], by_name["BUREAU 104"]]
+    without = plan_tour(graph, weights, start, [rooms[0], rooms[2]])
+    tour = plan_tour(graph, weights, start, rooms)
+    assert tour.here and not without.here
+    assert tour.order == (graph.nodes[graph.index[start]], *without.order)
+    assert [r.global_id for r in tour.legs[0].best.rooms] == [start]
+    assert [leg.best.rooms for leg in tour.legs[1:]] == [leg.best.rooms for leg in without.legs]
+    assert tour.total_weight == without.total_weight
+    assert order_text(tour).startswith("SALLE 103 (here) → ")
+    assert tour_to_json(tour)["here"] is True and tour_to_json(without)["here"] is False
 
 
 def test_a_round_of_more_rooms_than_the_limit_is_refused(sample: Building) -> None:
@@ -335,9 +361,9 @@ def test_a_round_of_more_rooms_than_the_limit_is_refused(sample: Building) -> No
 
 def test_repeated_rooms_are_visited_once() -> None:
     graph, weights = weigh(island_building())
-    tour = plan_tour(graph, weights, gid("A"), [gid("B"), gid("B"), gid("A")])
-    assert [r.global_id for r in tour.order] == [gid("B")]
-    assert len(tour.legs) == 1
+    tour = plan_tour(graph, weights, gid("A"), [gid("B"), gid("B"), gid("A"), gid("A")])
+    assert [r.global_id for r in tour.order] == [gid("A"), gid("B")]  # the start first, scanned where it is
+    assert len(tour.legs) == 2
 
 
 def test_an_unknown_global_id_is_refused() -> None:
