@@ -16,10 +16,16 @@ numbers finite and inside the building) and put it on one queue; the loop drains
 of every cycle and applies the commands in arrival order (:meth:`MissionService._apply`): a goal
 is planned there, on the loop thread, so a stop sent just after a goal always wins, and a goal a
 later goal or stop replaces in the same cycle is acknowledged without being planned (a flood of
-goals plans at most one per cycle). A command never wakes the loop: it waits for the next cycle,
-so commands never add cycles and the simulated clock advances with the wall clock alone. A drive
-that says it has fresh data wakes it (``wake``, given to the drive factory: the ROS 2 drive calls
-it on every scan), so a scan is acted on at once. A failure while applying a command or stepping
+goals plans at most one per cycle); of the pose estimates (``initialpose``) queued in one cycle
+only the last is set, the others acknowledged as replaced, so a flood of them costs one filter
+restart a cycle. A motion command (goal, round, stop) wakes the loop, and the cycle after the one
+that applied it runs at once on a simulated clock (a cycle reads the drive before commanding it,
+so the motion a command starts shows in the next reading): a goal is seen moving within a few
+milliseconds. Those early cycles are bounded: the loop runs at most :data:`MAX_LEAD` periods ahead
+of its schedule (a real-time drive: at most one cycle per half period), so no flood of commands
+moves the simulated clock faster than the wall clock beyond that lead. A drive that says it has
+fresh data wakes it too (``wake``, given to the drive factory: the ROS 2 drive calls it on every
+scan), so a scan is acted on at once. A failure while applying a command or stepping
 a cycle is an error event naming the command (a cycle's failure fails the mission under way,
 announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
 one lock; queries read the current swap without waiting for the loop. A site file that cannot be
@@ -205,6 +211,11 @@ _COMMAND_NAMES = {
 }
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
+_MOTION = (_GoalRequest, _Tour, _Stop)  # the commands that wake the loop, and what a later one of them replaces
+
+MAX_LEAD = 3
+"""Control periods a simulated clock may run ahead of the wall clock through early cycles (a motion
+command's effect shown at once): beyond it, commands wait for the scheduled cycle."""
 
 
 class MissionService:
@@ -260,6 +271,7 @@ class MissionService:
         self._wake = threading.Event()
         self._stopping = threading.Event()
         self._thread: threading.Thread | None = None
+        self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
         self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
@@ -349,22 +361,47 @@ class MissionService:
     # -- the control loop (its own thread) --------------------------------------------------------
 
     def _loop(self) -> None:
-        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken."""
+        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken (within :data:`MAX_LEAD`)."""
         period = self.pace.period
         wall0, k0 = self._clock(), self._cycles
         while not self._stopping.is_set():
+            started = self._clock()
             try:
                 self.cycle()
             except Exception as exc:  # the process must outlive any bug in one cycle
                 self._cycle_failed(exc)
+            eager, self._eager = self._eager, False
             ahead = wall0 + (self._cycles - k0) * period - self._clock()
             if ahead > 0.0:
-                woke = self._wake.wait(ahead)
-                self._wake.clear()
-                if woke and not self.pace.catch_up:
+                if eager and self.pace.catch_up and ahead <= (MAX_LEAD - 1) * period:
+                    continue  # a motion command was applied: its effect shows in the next reading, now
+                if self._wait_for_cycle(wall0, k0, started) and not self.pace.catch_up:
                     wall0, k0 = self._clock(), self._cycles  # realign on fresh data
             elif -ahead > self.config.max_lag or not self.pace.catch_up:
                 wall0, k0 = self._clock(), self._cycles
+
+    def _wait_for_cycle(self, wall0: float, k0: int, started: float) -> bool:
+        """Until the next scheduled cycle, or a wake that may run one early; whether it was a wake.
+
+        On a simulated clock an early cycle is allowed while the loop is less than ``MAX_LEAD - 1``
+        periods ahead of its schedule; on a real-time one, half a period after the last one began.
+        A wake that may not run a cycle yet leaves its command for the scheduled one.
+        """
+        period = self.pace.period
+        while not self._stopping.is_set():
+            now = self._clock()
+            ahead = wall0 + (self._cycles - k0) * period - now
+            if ahead <= 0.0:
+                return False
+            hold = ahead - (MAX_LEAD - 2) * period if self.pace.catch_up else started + period / 2 - now
+            if hold > 0.0:  # too far ahead for an early cycle: sleep until one may run, wakes or not
+                if self._stopping.wait(min(hold, ahead)):
+                    return False
+                continue
+            woke = self._wake.wait(ahead)
+            self._wake.clear()
+            return woke
+        return False
 
     def cycle(self) -> StepResult:
         """One control cycle: apply the queued commands, read the drive, command it, publish."""
@@ -406,8 +443,9 @@ class MissionService:
                 commands.append(self._commands.get_nowait())
             except queue.Empty:
                 break
-        motion = (_GoalRequest, _Tour, _Stop)  # what a later goal, round or stop of the same cycle replaces
-        last_motion = max((i for i, c in enumerate(commands) if isinstance(c, motion)), default=-1)
+        last_motion = max((i for i, c in enumerate(commands) if isinstance(c, _MOTION)), default=-1)
+        last_pose = max((i for i, c in enumerate(commands) if isinstance(c, _InitialPose)), default=-1)
+        self._eager = last_motion >= 0
         for i, command in enumerate(commands):
             name = _COMMAND_NAMES[type(command)]
             try:
@@ -416,6 +454,13 @@ class MissionService:
                     self._nav.stop()
                     self._drive.stop()
                     self._event("ack", "stopped", command_id=command.command_id, command="stop")
+                elif isinstance(command, _InitialPose) and i < last_pose:  # one filter restart a cycle
+                    self._event(
+                        "ack",
+                        "pose estimate replaced by a later one before it was set",
+                        command_id=command.command_id,
+                        command=name,
+                    )
                 elif isinstance(command, _InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
@@ -1061,7 +1106,9 @@ class MissionService:
         return min(candidates, key=lambda s: s.footprint.distance(point))
 
     def _queue(self, command: _Command) -> None:
-        self._commands.put(command)  # no wake: applied at the next cycle, which time alone brings
+        self._commands.put(command)
+        if isinstance(command, _MOTION):  # applied now if the loop may run early, else at its next cycle
+            self._wake.set()
 
     # -- queries (the transports' threads) --------------------------------------------------------
 
