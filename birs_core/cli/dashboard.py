@@ -186,10 +186,18 @@ def serve_at(ip: str, port: int) -> Served:
     return Served(ip, port, token, url)
 
 
-def port_free(host: str, port: int) -> bool:
-    """Whether a TCP server could listen on ``host:port`` now."""
+def port_free(host: str, port: int, *, reuse_address: bool) -> bool:
+    """Whether a TCP server could listen on ``host:port`` now, binding as that server does.
+
+    ``reuse_address``: the server sets SO_REUSEADDR, as Voila's (tornado's) does and Zenoh's does
+    not. Such a server may listen where only TIME-WAIT sockets hold the port (the connections
+    of a dashboard just stopped, for a minute after Ctrl-C), so the probe binds the same way; a
+    live listener still holds it either way.
+    """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as probe:
+        if reuse_address:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError as exc:
@@ -208,20 +216,22 @@ def free_port(host: str) -> int:
     return port
 
 
-def choose_port(requested: int | None, host: str, default: int, what: str, option: str) -> tuple[int, str]:
+def choose_port(
+    requested: int | None, host: str, default: int, what: str, option: str, *, reuse_address: bool
+) -> tuple[int, str]:
     """The port to use and a note for the user ("" if none).
 
     A port asked for and taken is a one-line :class:`DashboardError`; the default, taken, gives
-    way to a free port, with a note saying so.
+    way to a free port, with a note saying so. ``reuse_address``: as :func:`port_free`.
     """
     if requested is not None:
-        if not port_free(host, requested):
+        if not port_free(host, requested, reuse_address=reuse_address):
             raise DashboardError(
                 f"port {requested} on {host} is in use (another dashboard or demo?): choose another "
                 f"with {option}, or leave {option} out to take a free one"
             )
         return requested, ""
-    if port_free(host, default):
+    if port_free(host, default, reuse_address=reuse_address):
         return default, ""
     port = free_port(host)
     return port, f"birs: port {default} is in use (another dashboard or demo?): the {what} uses {port}"
@@ -370,7 +380,7 @@ def dashboard_server(
     args: argparse.Namespace, env: Mapping[str, str]
 ) -> tuple[Served, list[str], dict[str, str]]:
     """Where the dashboard answers, its Voila command and environment, from ``--port``/``--ip``."""
-    port, note = choose_port(args.port, args.ip, DEFAULT_PORT, "dashboard", "--port")
+    port, note = choose_port(args.port, args.ip, DEFAULT_PORT, "dashboard", "--port", reuse_address=True)
     if note:
         print(note, file=sys.stderr, flush=True)
     served = serve_at(args.ip, port)

@@ -176,6 +176,7 @@ def robot_endpoint(requested: str | None) -> tuple[str, str, int]:
         int(port_text),
         "robot's Zenoh endpoint",
         "--endpoint",
+        reuse_address=False,  # Zenoh's listener does not set SO_REUSEADDR: TIME-WAIT holds it
     )
     if note:
         print(note, file=sys.stderr, flush=True)

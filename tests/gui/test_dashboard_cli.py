@@ -26,6 +26,7 @@ from birs_core.cli.dashboard import (
     DEFAULT_PORT,
     DashboardError,
     dashboard_environment,
+    port_free,
     serve_at,
     voila_command,
     voila_environment,
@@ -141,9 +142,12 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
 
 
 @contextlib.contextmanager
-def listening(port: int) -> Iterator[bool]:
-    """Hold ``127.0.0.1:port`` with a listening socket; yields False when someone else holds it already."""
+def listening(port: int, *, reuse_address: bool = False) -> Iterator[bool]:
+    """Hold ``127.0.0.1:port`` with a listening socket (SO_REUSEADDR as tornado's, if asked); yields
+    False when someone else holds it already."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as holder:
+        if reuse_address:
+            holder.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             holder.bind(("127.0.0.1", port))
         except OSError:
@@ -151,6 +155,49 @@ def listening(port: int) -> Iterator[bool]:
             return
         holder.listen()
         yield True
+
+
+def time_wait_sockets(port: int) -> int:
+    """How many TCP sockets on 127.0.0.1:``port`` are in TIME-WAIT (``/proc/net/tcp`` state 06)."""
+    local = f"0100007F:{port:04X}"
+    rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
+    return sum(1 for row in rows if row.split()[1] == local and row.split()[3] == "06")
+
+
+@contextlib.contextmanager
+def left_in_time_wait() -> Iterator[int]:
+    """A port on 127.0.0.1 that only a TIME-WAIT socket holds, as after a server's Ctrl-C.
+
+    The side that closes first keeps TIME-WAIT: here the server's accepted socket, whose local
+    port is the listening port, closes before its client. The server sets SO_REUSEADDR as
+    tornado's does: Linux lets a new listener past a TIME-WAIT socket only when both set it.
+    """
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as server:
+        server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port: int = server.getsockname()[1]
+        with socket.create_connection(("127.0.0.1", port), timeout=5.0) as client:
+            accepted, _ = server.accept()
+            accepted.close()  # the server's side first: it goes through FIN-WAIT to TIME-WAIT
+            assert client.recv(1) == b""  # the client saw the server's FIN
+    deadline = time.monotonic() + 10  # the client's FIN reaches the server's socket
+    while not time_wait_sockets(port) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert time_wait_sockets(port), f"no TIME-WAIT socket on port {port}"
+    yield port
+
+
+def test_a_port_only_a_time_wait_socket_holds_is_free_as_the_server_binds_it() -> None:
+    """Right after Ctrl-C the old dashboard's connections linger in TIME-WAIT for a minute; Voila
+    (tornado) binds with SO_REUSEADDR and would listen there, so the check must not refuse it."""
+    with left_in_time_wait() as port:
+        assert port_free("127.0.0.1", port, reuse_address=True)
+        # Zenoh's listener does not reuse the address: for the robot's endpoint the port is taken
+        with pytest.raises(DashboardError, match=f"port {port} on 127.0.0.1 is in use"):
+            robot_endpoint(f"tcp/127.0.0.1:{port}")
+        with listening(port, reuse_address=True) as held:
+            assert held and not port_free("127.0.0.1", port, reuse_address=True)  # a live listener holds it
 
 
 def test_a_port_asked_for_and_taken_is_one_line_and_exit_code_2() -> None:
