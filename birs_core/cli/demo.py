@@ -2,9 +2,10 @@
 
 It starts ``birs robot MODEL`` (listening on 127.0.0.1 only) and ``birs dashboard``'s Voila
 server connected to it, says where the site file is, prints the URL once the robot listens and
-the page answers, and stops both cleanly on Ctrl-C: the dashboard first, then the robot, which
-writes its site-status file as it stops. A second demo beside the first takes free ports for
-both (the Zenoh endpoint and the HTTP port) instead of failing on them.
+the page answers, and stops both cleanly on Ctrl-C: the dashboard first, then the robot (which
+writes its site-status file when the status changes, not because it stops). A second demo
+beside the first takes free ports for both (the Zenoh endpoint and the HTTP port) instead of
+failing on them.
 """
 
 from __future__ import annotations

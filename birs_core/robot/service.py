@@ -318,7 +318,13 @@ class MissionService:
         self._thread.start()
 
     def close(self) -> None:
-        """Stop the loop and the robot, close the drive, write the site status, publish a last status."""
+        """Stop the loop and the robot, close the drive, write what the site file lacks, publish a last status.
+
+        Every change of the site status is saved when it is made (:meth:`_commit_site`), so the
+        site file is written here only for the scan dates a failed write left in memory: a robot
+        stopped with nothing changed leaves the user's model folder as it was (no new file beside
+        the model, an existing one untouched).
+        """
         self._stopping.set()
         self._wake.set()
         if self._thread is not None:
@@ -332,11 +338,11 @@ class MissionService:
             self._last_state = MissionState.STOPPED
             self._end_mission(MissionState.STOPPED)
         with self._lock:
-            overrides = self._site.overrides if self._unsaved is None else self._unsaved
-            try:
-                save_site_status(self.site_path, overrides, self._names())
-            except SiteStatusError as exc:
-                print(f"birs robot: {exc}", file=sys.stderr)
+            if self._unsaved is not None:
+                try:
+                    save_site_status(self.site_path, self._unsaved, self._names())
+                except SiteStatusError as exc:
+                    print(f"birs robot: {exc}", file=sys.stderr)
         self._publish_status(force=True)
         self._sinks = []
 

@@ -285,6 +285,9 @@ def test_initial_pose_moves_the_estimate(robot: Robot) -> None:
 
 
 def test_sigterm_shuts_down_cleanly_and_flushes_the_site_status(robot: Robot) -> None:
+    e0 = len(robot.events)  # a change, so that there is a site file (none is written without one)
+    put(robot.session, RID, "site", {"v": 1, "id": "h3", "room": "CORRIDOR CENTRAL", "hazard": False})
+    robot.event(e0, "h3", "ack")
     robot.process.signal(signal.SIGTERM)
     assert robot.process.wait(20.0) == 0
     robot.presence.wait(RID, "gone", 20.0)
