@@ -10,6 +10,7 @@ import pytest
 from scipy.spatial import KDTree
 
 from birs_core.bim.doors import close_pairs
+from tests.conftest import shared_model
 
 
 def _as_set(pairs: np.ndarray) -> set[tuple[int, int]]:
@@ -35,13 +36,15 @@ def test_none_or_one_point_has_no_pair() -> None:
 
 
 def test_reading_a_model_with_doors_does_not_import_scipy_spatial() -> None:
+    model = shared_model("smallhouse_revit2016.ifc")  # here, not in the child: a missing one skips
     code = (
         "import sys\n"
         "from birs_core.bim.ifc_io import read_building\n"
-        "from tests.conftest import shared_model\n"
-        "building = read_building(shared_model('smallhouse_revit2016.ifc'))\n"
+        "building = read_building(sys.argv[1])\n"
         "assert len(building.doors) >= 2, len(building.doors)\n"
         "print('scipy.spatial' in sys.modules)\n"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [sys.executable, "-c", code, str(model)], capture_output=True, text=True, check=True
+    )
     assert result.stdout.strip() == "False"
