@@ -69,6 +69,8 @@ CULL_AFTER_S = 60  # a kernel no page is connected to is shut down after this [s
 CULL_EVERY_S = 10  # how often the kernels are checked [s]
 # a JUPYTER_PATH entry: holds voila/templates/birs
 _JUPYTER_DATA = Path(__file__).resolve().parents[2] / "birs_gui"
+# a JUPYTER_CONFIG_PATH entry: holds voila.json, which leaves out the lines not for the supervisor
+_JUPYTER_CONFIG = _JUPYTER_DATA / "jupyter_config"
 
 _NOTEBOOK_SOURCE = "from birs_gui.app import dashboard\n\ndashboard()"
 
@@ -125,16 +127,47 @@ def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: st
     ]  # fmt: skip
 
 
+def notary_files() -> tuple[Path, Path]:
+    """The signature database and the secret that trust the dashboard's notebook: in the per-user
+    cache folder, so that the user's own Jupyter data is left alone."""
+    folder = cache_folder() / "notary"
+    return folder / "nbsignatures.db", folder / "notebook_secret"
+
+
+def trust_notebook(notebook: Path) -> list[str]:
+    """Sign ``notebook`` in :func:`notary_files`; the Voila options that look there.
+
+    The notebook is BIRS's own, so trusting it is true; unsigned, Voila warns on the terminal
+    at every page ("Notebook dashboard.ipynb is not trusted"). Signed at every start: the
+    cache folder may have been emptied, and Voila pointed at a store that does not exist fails
+    every page. Without nbformat (no Voila either) there is nothing to sign and no option: the
+    dashboard's start says what is missing.
+    """
+    try:
+        import nbformat
+        from nbformat.sign import NotebookNotary
+    except ImportError:
+        return []
+    database, secret = notary_files()
+    database.parent.mkdir(parents=True, exist_ok=True)
+    with NotebookNotary(db_file=str(database), secret_file=str(secret)) as notary:  # type: ignore[no-untyped-call]
+        notary.sign(nbformat.read(notebook, as_version=4))  # type: ignore[no-untyped-call]
+    return [f"--NotebookNotary.db_file={database}", f"--NotebookNotary.secret_file={secret}"]
+
+
 def kernel_log_path(port: int) -> Path:
     """Where the dashboard on ``port`` writes its kernels' output: the per-user cache folder."""
     return cache_folder() / "logs" / f"dashboard-kernels-{port}.log"
 
 
 def voila_environment(env: Mapping[str, str]) -> dict[str, str]:
-    """``env`` with the birs Voila template on ``JUPYTER_PATH`` and the checkout importable (the
-    culling kernel manager runs in the Voila server)."""
+    """``env`` with the birs Voila template on ``JUPYTER_PATH``, its logging on
+    ``JUPYTER_CONFIG_PATH`` (``birs_gui.voila_log``) and the checkout importable (the culling
+    kernel manager and the log filter run in the Voila server)."""
     out = dict(env)
     out["JUPYTER_PATH"] = os.pathsep.join(p for p in (str(_JUPYTER_DATA), env.get("JUPYTER_PATH", "")) if p)
+    config = (str(_JUPYTER_CONFIG), env.get("JUPYTER_CONFIG_PATH", ""))
+    out["JUPYTER_CONFIG_PATH"] = os.pathsep.join(p for p in config if p)
     root = str(_JUPYTER_DATA.parent)
     out["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
     return out
@@ -384,7 +417,8 @@ def dashboard_server(
     if note:
         print(note, file=sys.stderr, flush=True)
     served = serve_at(args.ip, port)
-    command = voila_command(dashboard_notebook(), port, ip=args.ip, token=served.token)
+    notebook = dashboard_notebook()
+    command = voila_command(notebook, port, ip=args.ip, token=served.token) + trust_notebook(notebook)
     return served, command, voila_environment(env)
 
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import datetime as dt
+import json
 import os
 import re
 import signal
@@ -17,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from tornado.websocket import websocket_connect
 
 from birs_core.cache_folder import cache_folder
 from birs_core.cli import build_parser
@@ -128,6 +132,8 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         # a page: Voila hands it the pre-heated kernel and starts the next, which is still answering
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60) as response:
             assert response.status == 200
+            page = response.read().decode("utf-8", "replace")
+        ask_the_kernel_as_the_page_does(port, page)
         spawned = children(demo.pid)
         assert len(spawned) >= 2
         os.kill(demo.pid, sig)
@@ -136,9 +142,41 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         while any(alive(p) for p in spawned) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not [p for p in spawned if alive(p)]
-        assert "Traceback" not in log.read_text(errors="replace")  # stopped while a kernel answers
+        text = log.read_text(errors="replace")
+        assert "Traceback" not in text  # stopped while a kernel answers
+        # issue 25, item 14: no line that is not for the supervisor; the one URL is BIRS's own
+        assert "is not trusted" not in text and "websocket_ping_timeout" not in text, text
+        assert "Voilà is running at" not in text and text.count(f"http://127.0.0.1:{port}/") == 1, text
     finally:
         stop(demo)
+
+
+def ask_the_kernel_as_the_page_does(port: int, page: str) -> None:
+    """Open the websocket of the kernel Voila gave ``page`` and wait for its answer to a
+    kernel_info_request, as the page's script does: by then the server has logged what a page's
+    connection makes it log."""
+    kernel = re.search(r'"kernelId": "([0-9a-f-]+)"', page)
+    assert kernel is not None, page[:500]
+    url = f"ws://127.0.0.1:{port}/api/kernels/{kernel.group(1)}/channels?session_id=birs-test"
+    header = {"msg_id": "info-1", "msg_type": "kernel_info_request", "session": "birs-test",
+              "username": "test", "version": "5.3", "date": dt.datetime.now(dt.UTC).isoformat()}  # fmt: skip
+    request = {"header": header, "parent_header": {}, "metadata": {}, "content": {}, "channel": "shell"}
+
+    async def ask() -> None:
+        connection = await websocket_connect(url)
+        try:
+            await connection.write_message(json.dumps(request))
+            while True:
+                message = await asyncio.wait_for(connection.read_message(), 60.0)
+                assert message is not None, "the kernel's websocket closed before it answered"
+                if isinstance(message, str) and json.loads(message)["msg_type"] == "kernel_info_reply":
+                    return
+        finally:
+            connection.close()
+            while await asyncio.wait_for(connection.read_message(), 30.0) is not None:
+                pass  # until the server's close frame: the socket is closed before the loop ends
+
+    asyncio.run(ask())
 
 
 @contextlib.contextmanager
