@@ -70,6 +70,7 @@ CSS = """
 .birs-path-chosen { background: #eef5fb; }
 .birs-path-drives { color: #1f77b4; font-size: 12px; }
 .birs-tour-current { font-weight: bold; }
+.birs-tour-note { font-size: 13px; color: #8a4b00; }
 .birs-tour-mark { width: 22px; height: 22px; border-radius: 11px; background: #2ca02c; color: #fff;
   font-weight: bold; text-align: center; line-height: 22px; font-size: 13px; }
 .birs-mission-list { margin: 0; padding-left: 18px; font-size: 12px; }

@@ -381,22 +381,31 @@ class RobotClient:
         return str(command["id"])
 
     def request_tour(self, rooms: list[str] | None = None, stale_days: float | None = None) -> None:
-        """Show order: the round the robot would drive from where it stands (``state.tour_preview``)."""
+        """Show order: the round the robot would drive from where it stands (``state.tour_preview``).
+
+        It always answers beside the buttons (``state.tour_note``): that the robot is asked, then
+        the order, or why there is none (no robot, the robot's refusal, no answer).
+        """
         robot = self._robot()
         if robot is None:
+            self.state.tour_note = "no robot online to ask the round's order"
             return
         query: TourQuery = {"v": VERSION}
         if rooms:
             query["rooms"] = list(rooms)
         else:
             query["stale_days"] = float(stale_days if stale_days is not None else self.state.stale_days())
+        self.state.tour_note = "asking the robot for the round's order…"
 
         def show(reply: TourReply) -> None:
-            self.state.tour_preview = dict(reply)
+            with self.state.hold_trait_notifications():
+                self.state.tour_preview = dict(reply)
+                self.state.tour_note = ""
 
         def refused(text: str) -> None:
             with self.state.hold_trait_notifications():
                 self.state.set_trait("tour_preview", None)
+                self.state.tour_note = f"no order: {text}"
                 self.state.add_message(f"scan round: {text}")
 
         self._query(keys.tour(robot), dict(query), TourReply, show, refused)

@@ -49,7 +49,10 @@ class DashboardState(t.HasTraits):
     warning_open = t.Bool(False, help="the hazard banner waits for go anyway / pick another")
     chosen = t.Int(0, help="the path of the plan Move Robot drives: 0 the planned route, i route i + 1")
     missions: t.List[dict[str, Any]] = t.List(help="the robot's last mission records (MissionsReply documents), oldest first")
-    tour_preview = t.Dict(default_value=None, allow_none=True, help="the TourReply of the last Show order")
+    tour_preview = t.Dict(
+        default_value=None, allow_none=True, help="the TourReply of the last Show order, until a new mission"
+    )
+    tour_note = t.Unicode("", help="beside the scan round's buttons: the robot is asked, or why no order")
     mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
@@ -172,8 +175,17 @@ class DashboardState(t.HasTraits):
             self.storey = storey
 
     def apply_path(self, message: PathMessage) -> None:
-        """The robot chose (or replanned) its path."""
-        self.path = cast(dict[str, Any], message)
+        """The robot chose (or replanned) its path.
+
+        The order Show order asked for is shown over the robot's round until the robot starts
+        another mission (a path with another goal id): asked during a round, or after one, it
+        would otherwise be hidden by that round's order, and the button would seem to do nothing.
+        """
+        with self.hold_trait_notifications():
+            if self.path is None or self.path.get("goal_id") != message["goal_id"]:
+                self.set_trait("tour_preview", None)
+                self.tour_note = ""
+            self.path = cast(dict[str, Any], message)
 
     def apply_event(self, event: Event) -> None:
         """An acknowledgement, an error, or something that happened on the mission."""

@@ -381,11 +381,13 @@ class MapView:
         self.legs.locations = [latlngs(leg) for leg in legs if leg]
 
     def _on_tour(self, _: object = None) -> None:
-        """A scan round's rooms numbered on the map in the robot's visiting order."""
+        """A scan round's rooms numbered on the map in visiting order: the order Show order asked
+        for (until the robot starts another mission: ``DashboardState.apply_path``), else the robot's round."""
         path, preview = self.state.path, self.state.tour_preview
-        order = [] if path is None else list(path.get("tour_order", []))
-        if not order and preview is not None:
-            order = list(preview["order"])  # the order shown before the round goes
+        if preview is not None:
+            order = list(preview["order"])
+        else:
+            order = [] if path is None else list(path.get("tour_order", []))
         key = tuple(order)
         if key == self._tour_drawn:
             return

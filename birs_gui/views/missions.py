@@ -41,6 +41,32 @@ def mission_line(record: dict[str, Any]) -> str:
     return f"{when} UTC: {what}: {outcome}. Planned: {rooms}"
 
 
+def _note_html(text: str) -> str:
+    return f'<div class="birs-tour-note">{html.escape(text)}</div>'
+
+
+def _order_html(title: str, order: list[str], current: int) -> str:
+    """``title`` over the rooms of ``order`` numbered, the ``current``-th (from 1) marked."""
+    items = "".join(
+        f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}</li>'
+        for i, name in enumerate(order, start=1)
+    )
+    return f"<div>{html.escape(title)}:<ol>{items}</ol></div>"
+
+
+def _preview_html(preview: dict[str, Any]) -> str:
+    """A TourReply: its order, or in words why it has none (no room of it can be reached)."""
+    start, order, unreachable = preview["start"], list(preview["order"]), list(preview["unreachable"])
+    if not order:
+        rooms = f": {', '.join(unreachable)}" if unreachable else ""
+        return _note_html(f"no room of the round can be reached from {start}{rooms}")
+    notes = [preview["warning"]["message"]] if preview["warning"]["active"] else []
+    if unreachable:
+        notes.append(f"{', '.join(unreachable)} cannot be reached")
+    title = f"Scan round from {start}, cost {preview['total_weight']:g}" + "".join(f"; {n}" for n in notes)
+    return _order_html(title, order, 0)
+
+
 class MissionsPanel:
     """Scan rounds and mission records."""
 
@@ -89,7 +115,7 @@ class MissionsPanel:
         self.refresh.on_click(lambda _: self.actions.request_missions())
         self.draw.observe(self._on_draw, names=["value"])
         state.observe(self._on_rooms, names=["building", "storey"])
-        state.observe(self._on_order, names=["path", "status", "tour_preview"])
+        state.observe(self._on_order, names=["path", "status", "tour_preview", "tour_note"])
         state.observe(self._on_missions, names=["missions", "mission_shown"])
         state.observe(self._on_weights, names=["weights"])
         self._on_rooms()
@@ -104,29 +130,22 @@ class MissionsPanel:
         self.days.value = int(self.state.stale_days())
 
     def _on_order(self, _: object = None) -> None:
-        path, preview = self.state.path, self.state.tour_preview
+        """The robot's route, then beside the buttons: the note (asked, or why no order), then the
+        order Show order asked for, else the robot's round."""
+        path, preview, note = self.state.path, self.state.tour_preview, self.state.tour_note
         rooms = [] if path is None else path["plan"]["rooms"]
         self.driving.value = (
             f'Robot\'s route: <span class="birs-driving-rooms">{html.escape(" → ".join(rooms))}</span>'
             if rooms
             else ""
         )
-        order = [] if path is None else path.get("tour_order", [])
-        current = int(path.get("tour_room", 0)) if path is not None and order else 0
-        if order:
-            title = f"Scan round order (room {current} of {len(order)})"
-        elif preview is not None:
-            order = list(preview["order"])
-            left = f"; {preview['warning']['message']}" if preview["warning"]["active"] else ""
-            title = f"Scan round from {html.escape(preview['start'])}, cost {preview['total_weight']:g}{html.escape(left)}"
-        if not order:
-            self.order.value = ""
-            return
-        items = "".join(
-            f'<li class="{"birs-tour-current" if i == current else ""}">{html.escape(name)}</li>'
-            for i, name in enumerate(order, start=1)
-        )
-        self.order.value = f"<div>{title}:<ol>{items}</ol></div>"
+        shown = _note_html(note) if note else ""
+        if preview is not None:
+            shown += _preview_html(preview)
+        elif path is not None and path.get("tour_order"):
+            order, current = list(path["tour_order"]), int(path.get("tour_room", 0))
+            shown += _order_html(f"Scan round order (room {current} of {len(order)})", order, current)
+        self.order.value = shown
 
     def _on_missions(self, _: object = None) -> None:
         records = self.state.missions

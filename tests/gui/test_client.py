@@ -129,6 +129,21 @@ def test_the_client_sends_a_scan_round_and_lists_its_record_once_written(node: t
         assert (record["kind"], record["outcome"], record["requested_by"]) == ("tour", "stopped", "dashboard")
 
 
+def test_show_order_answers_beside_its_buttons_with_the_order_or_why_not(node: tuple[RobotNode, str]) -> None:
+    _, endpoint = node
+    state = DashboardState()
+    with RobotClient.open(state, DashboardConfig(connect=endpoint)) as client:
+        until(lambda: state.online and state.building and state.pose)
+        client.request_tour(stale_days=0.0)  # every room of the storey
+        until(lambda: state.tour_preview is not None)
+        assert state.tour_preview is not None and len(state.tour_preview["order"]) >= 2
+        assert state.tour_note == ""
+        upstairs = next(r["global_id"] for r in state.rooms() if r["display_name"] == "COULOIR ETAGE")
+        client.request_tour(rooms=[upstairs])
+        until(lambda: state.tour_note.startswith("no order: "))
+        assert "COULOIR ETAGE not on the robot's storey" in state.tour_note and state.tour_preview is None
+
+
 def test_the_client_shows_offline_when_the_robot_undeclares_its_token(node: tuple[RobotNode, str]) -> None:
     robot, endpoint = node
     state = DashboardState()

@@ -82,17 +82,59 @@ def test_scan_round_buttons_send_the_rooms_picked_or_the_stale_days(
     assert actions.calls[-1] == ("request_tour", (), {"rooms": None, "stale_days": 3.0})
 
 
+PREVIEW: dict[str, Any] = {
+    "v": 1, "start": "CORRIDOR OUEST", "order": ["SALLE 103", "BUREAU 101"], "order_ids": [], "legs": [],
+    "total_weight": 52.0, "warning": {"active": False, "message": "", "rooms": []}, "unreachable": [],
+    "method": "exact",
+}  # fmt: skip
+
+
+def _round_path(goal_id: str, order: list[str], room: int, t: float = 1.0) -> Any:
+    """The robot's PathMessage of a scan round under way, at ``t`` [s]."""
+    plan = dict(replies.plan_reply("CORRIDOR OUEST", "BUREAU 101"))
+    return {"v": 1, "t": t, "goal_id": goal_id, "plan": plan, "legs": [], "leg": 1, "plan_id": None,
+            "tour_order": order, "tour_room": room}  # fmt: skip
+
+
 def test_the_order_shown_before_a_round_is_listed_and_numbered_on_the_map(
     app: tuple[App, DashboardState, Recorder],
 ) -> None:
     application, state, _ = app
-    state.tour_preview = {
-        "v": 1, "start": "CORRIDOR OUEST", "order": ["SALLE 103", "BUREAU 101"], "order_ids": [], "legs": [],
-        "total_weight": 52.0, "warning": {"active": False, "message": "", "rooms": []}, "unreachable": [],
-        "method": "exact",
-    }  # fmt: skip
+    state.tour_preview = dict(PREVIEW)
     assert "Scan round from CORRIDOR OUEST, cost 52" in application.missions.order.value
     assert [m.name for m in application.map.tour_marks.layers] == ["round room 1", "round room 2"]
+
+
+def test_show_stale_rooms_answers_while_a_round_is_under_way_until_a_new_mission_starts(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    """Issue 25, item 4: the round under way (or the last one) hid the order asked for."""
+    application, state, _ = app
+    panel = application.missions
+    state.apply_path(_round_path("t1", ["ATELIER 107"], 1))
+    state.tour_preview = {**PREVIEW, "order": ["SALLE 103", "BUREAU 101", "ATELIER 107"]}
+    assert "Scan round from CORRIDOR OUEST" in panel.order.value and panel.order.value.count("<li") == 3
+    assert len(application.map.tour_marks.layers) == 3
+    state.apply_path(_round_path("t1", ["ATELIER 107"], 1, t=2.0))  # the same round replans
+    assert "Scan round from CORRIDOR OUEST" in panel.order.value
+    state.apply_path(_round_path("t2", ["BUREAU 101", "SALLE 103"], 1))  # a new round: its order now
+    assert state.tour_preview is None
+    assert "room 1 of 2" in panel.order.value and len(application.map.tour_marks.layers) == 2
+
+
+def test_show_stale_rooms_says_in_words_why_it_shows_no_order(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    panel = application.missions
+    state.tour_note = "no order: no room of this storey has gone 30 days or more without a scan"
+    assert "no room of this storey has gone 30 days or more without a scan" in panel.order.value
+    state.tour_note = ""
+    state.tour_preview = {**PREVIEW, "order": [], "unreachable": ["ARCHIVES 105", "BUREAU 104"]}
+    unreached = "no room of the round can be reached from CORRIDOR OUEST: ARCHIVES 105, BUREAU 104"
+    assert unreached in panel.order.value
+    state.tour_preview = {**PREVIEW, "unreachable": ["ARCHIVES 105"]}
+    assert "ARCHIVES 105 cannot be reached" in panel.order.value and panel.order.value.count("<li") == 2
 
 
 def test_the_round_order_and_the_robots_route_follow_its_path_message(
