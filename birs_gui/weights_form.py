@@ -2,10 +2,10 @@
 
 Each :class:`~birs_core.protocol.weights.WeightsConfig` field is one text box: a number
 (``12``) or a comma-separated list (``50, 100``), labelled in words (:mod:`birs_gui.words`). A
-box is refused when it does not parse, and the whole form when the config refuses it (thresholds
-that do not increase, one weight too few, a value too large to add up), with the error on the box
-it names, so the supervisor never sends the robot a file it rejects. On the wire the weights
-travel through the protocol's one codec (``protocol.weights.weights_json`` and
+box is refused when it does not parse or the config refuses its value (thresholds that do not
+increase, one weight too few, a value too large to add up), every refused box at once with the
+error on the box it names, so the supervisor never sends the robot a file it rejects. On the
+wire the weights travel through the protocol's one codec (``protocol.weights.weights_json`` and
 ``config_from_tables``), the same that reads the weights file.
 """
 
@@ -16,7 +16,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
 from birs_core.protocol.errors import WeightsError
-from birs_core.protocol.weights import WeightsConfig, field_path, is_plural
+from birs_core.protocol.weights import WeightsConfig, field_path, is_plural, weights_problems
 from birs_gui.words import WEIGHTS, WeightWords
 
 __all__ = [
@@ -45,8 +45,6 @@ FIELDS: tuple[FieldSpec, ...] = tuple(
     FieldSpec(f.name, field_path(f.name), is_plural(f.name), WEIGHTS[f.name]) for f in fields(WeightsConfig)
 )
 """Every weight and threshold, in the weights file's order."""
-
-_BY_PATH = {spec.path: spec for spec in FIELDS}
 
 
 def format_value(value: float | tuple[float, ...]) -> str:
@@ -96,10 +94,17 @@ class FormResult:
 
 
 def validate(texts: Mapping[str, str]) -> FormResult:
-    """Check every box, then the config as a whole; a box left out keeps the paper's default.
+    """Check every box, alone and against the others, and give every reason at once; a box left
+    out keeps the paper's default.
+
+    The config's own check (:func:`~birs_core.protocol.weights.weights_problems`) decides, so
+    the editor refuses exactly what the robot would; a box that does not parse is left out of
+    the comparisons it takes part in (its band's thresholds and weights).
 
     >>> validate({"area_thresholds_m2": "100, 50"}).errors
     {'area_thresholds_m2': 'area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]'}
+    >>> sorted(validate({"material_glass": "x", "scan_weights": "1, 2"}).errors)
+    ['material_glass', 'scan_weights']
     >>> validate({"hazard_active": "1000"}).config.hazard_active
     1000.0
     """
@@ -112,14 +117,10 @@ def validate(texts: Mapping[str, str]) -> FormResult:
             values[spec.name] = parse_value(texts[spec.name], spec)
         except WeightsError as exc:
             errors[spec.name] = str(exc)
+    errors.update(weights_problems(values, unknown=errors.keys()))
     if errors:
-        return FormResult(None, errors)
-    try:
-        config = WeightsConfig(**values)  # type: ignore[arg-type]
-    except WeightsError as exc:
-        named = _BY_PATH.get(exc.field)
-        return FormResult(None, {named.name if named else FIELDS[0].name: str(exc)})
-    return FormResult(config, {})
+        return FormResult(None, {spec.name: errors[spec.name] for spec in FIELDS if spec.name in errors})
+    return FormResult(WeightsConfig(**values), {})  # type: ignore[arg-type]
 
 
 def texts_of(config: WeightsConfig) -> dict[str, str]:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, fields
 from numbers import Real
 from typing import Any
@@ -40,6 +40,7 @@ __all__ = [
     "is_plural",
     "weights_config",
     "weights_json",
+    "weights_problems",
 ]
 
 MAX_WEIGHT = 1e9
@@ -73,43 +74,16 @@ class WeightsConfig:
     warning_max_path_weight: float = 500.0  # a path heavier than this warns, as a hazard does
 
     def __post_init__(self) -> None:
+        """Refuse the first of :func:`weights_problems`, then make every value a float."""
+        problems = weights_problems({f.name: getattr(self, f.name) for f in fields(self)})
+        if problems:
+            name, message = next(iter(problems.items()))
+            raise WeightsError(message, field_path(name))
         for f in fields(self):
             value = getattr(self, f.name)
-            plural = isinstance(f.default, tuple)  # thresholds and band weights
-            where = field_path(f.name)
-            if plural != isinstance(value, tuple | list):
-                raise WeightsError(
-                    f"{where}: expected {'a list of numbers' if plural else 'a number'}, got {value!r}", where
-                )
-            values = tuple(value) if plural else (value,)
-            for v in values:
-                # bool is an int, numpy's bool is no Real: both refused
-                if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) or v < 0:
-                    raise WeightsError(f"{where}: every value must be a finite number >= 0, got {v!r}", where)
-                if f.name in SUMMED and float(v) > MAX_WEIGHT:
-                    raise WeightsError(
-                        f"{where}: {float(v):g} is too large: every value must be at most {MAX_WEIGHT:g}, "
-                        "so that adding up the weights along a path cannot overflow",
-                        where,
-                    )
             # numpy scalars and ints become floats, so configs compare and print alike
-            normal = tuple(float(v) for v in values) if plural else float(value)
+            normal = tuple(float(v) for v in value) if isinstance(f.default, tuple) else float(value)
             object.__setattr__(self, f.name, normal)
-        for name, thresholds_name in (("area", "area_thresholds_m2"), ("scan", "scan_thresholds_days")):
-            thresholds: tuple[float, ...] = getattr(self, thresholds_name)
-            weights: tuple[float, ...] = getattr(self, f"{name}_weights")
-            if any(b <= a for a, b in itertools.pairwise(thresholds)):
-                raise WeightsError(
-                    f"{field_path(thresholds_name)}: thresholds must be strictly increasing, "
-                    f"got {list(thresholds)}",
-                    field_path(thresholds_name),
-                )
-            if len(weights) != len(thresholds) + 1:
-                raise WeightsError(
-                    f"{field_path(name + '_weights')}: needs {len(thresholds) + 1} values, one per band "
-                    f"of {field_path(thresholds_name)}, got {len(weights)}",
-                    field_path(name + "_weights"),
-                )
 
 
 SUMMED = frozenset(
@@ -120,6 +94,72 @@ SUMMED = frozenset(
 )  # fmt: skip
 """The fields whose values add up along a path (bounded by :data:`MAX_WEIGHT`); thresholds and
 the warning level are only compared."""
+
+
+_BANDS = (("area_thresholds_m2", "area_weights"), ("scan_thresholds_days", "scan_weights"))
+"""Each band table's thresholds and its weights, one more than the thresholds."""
+
+
+def weights_problems(values: Mapping[str, object], unknown: Collection[str] = ()) -> dict[str, str]:
+    """Every reason a :class:`WeightsConfig` of ``values`` is refused, by field name, field order first.
+
+    ``values`` maps field names to values; one left out keeps its default. A field in ``unknown``
+    (a box of the dashboard that does not parse) is checked neither alone nor against its band
+    partner, so that its default does not stand in for what was typed. The config raises the
+    first reason; the dashboard's editor shows them all at once, each beside its own box.
+
+    >>> for name, why in weights_problems({"hazard_active": -1, "area_thresholds_m2": (100, 50),
+    ...                                    "scan_weights": (1,)}).items():
+    ...     print(name, "|", why)
+    hazard_active | hazard.active: every value must be a finite number >= 0, got -1
+    area_thresholds_m2 | area.thresholds_m2: thresholds must be strictly increasing, got [100.0, 50.0]
+    scan_weights | scan.weights: needs 3 values, one per band of scan.thresholds_days, got 1
+    """
+    problems: dict[str, str] = {}
+    for f in fields(WeightsConfig):
+        if f.name not in unknown:
+            problem = _value_problem(f.name, values.get(f.name, f.default), isinstance(f.default, tuple))
+            if problem is not None:
+                problems[f.name] = problem
+    defaults = {f.name: f.default for f in fields(WeightsConfig)}
+    for thresholds_name, weights_name in _BANDS:
+        if {thresholds_name, weights_name} & (set(problems) | set(unknown)):
+            continue  # a value that is not numbers, or not known, cannot be compared
+        thresholds = _checked_numbers(values.get(thresholds_name, defaults[thresholds_name]))
+        weights = _checked_numbers(values.get(weights_name, defaults[weights_name]))
+        if any(b <= a for a, b in itertools.pairwise(thresholds)):
+            problems[thresholds_name] = (
+                f"{field_path(thresholds_name)}: thresholds must be strictly increasing, got {list(thresholds)}"
+            )
+        if len(weights) != len(thresholds) + 1:
+            problems[weights_name] = (
+                f"{field_path(weights_name)}: needs {len(thresholds) + 1} values, one per band "
+                f"of {field_path(thresholds_name)}, got {len(weights)}"
+            )
+    return problems
+
+
+def _checked_numbers(value: object) -> tuple[float, ...]:
+    """A list of numbers :func:`_value_problem` has passed, as floats."""
+    assert isinstance(value, tuple | list)
+    return tuple(float(v) for v in value)
+
+
+def _value_problem(name: str, value: object, plural: bool) -> str | None:
+    """Why field ``name`` cannot hold ``value`` alone (a number, or a list of them), or None."""
+    where = field_path(name)
+    if plural != isinstance(value, tuple | list):
+        return f"{where}: expected {'a list of numbers' if plural else 'a number'}, got {value!r}"
+    for v in tuple(value) if isinstance(value, tuple | list) else (value,):
+        # bool is an int, numpy's bool is no Real: both refused
+        if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(v) or v < 0:
+            return f"{where}: every value must be a finite number >= 0, got {v!r}"
+        if name in SUMMED and float(v) > MAX_WEIGHT:
+            return (
+                f"{where}: {float(v):g} is too large: every value must be at most {MAX_WEIGHT:g}, "
+                "so that adding up the weights along a path cannot overflow"
+            )
+    return None
 
 
 def field_path(name: str) -> str:

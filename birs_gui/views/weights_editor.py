@@ -1,7 +1,7 @@
 """The right panel: every weight and threshold, checked as typed, Save and Reset to defaults.
 
-A refused box turns red with the reason under it and Save is disabled, so a value the robot
-would reject never leaves the page; Save sends ``cmd/weights`` and says "saved" only on the
+A refused box turns red with the reason right under it, every refused box at once (beside Save
+only how many wait), and Save is disabled, so a value the robot would reject never leaves the page; Save sends ``cmd/weights`` and says "saved" only on the
 robot's acknowledgement, and only while the boxes hold the weights the robot has in force (an
 edit, or Reset, takes "saved" away). Reset fills the paper's defaults back in (Save then sends
 them).
@@ -32,6 +32,7 @@ class WeightEditor:
         self.actions = actions
         self.boxes: dict[str, w.Text] = {}
         self.bands: dict[str, w.HTML] = {}  # band weights: what each value of the list is for
+        self.reasons: dict[str, w.HTML] = {}  # under each box: why it is refused, or nothing
         rows: list[w.Widget] = []
         for spec in FIELDS:
             words = spec.words
@@ -45,7 +46,11 @@ class WeightEditor:
             box.observe(self._on_typed, names=["value"])
             self.boxes[spec.name] = box
             help_line = w.HTML(f'<div class="birs-weight-help">{html.escape(words.help)}</div>')
-            parts: list[w.Widget] = [label, box]
+            reason = w.HTML()
+            reason.add_class("birs-weight-reason")
+            reason.add_class("birs-weight-reason-" + spec.path.replace(".", "-"))
+            self.reasons[spec.name] = reason
+            parts: list[w.Widget] = [label, box, reason]
             if spec.name in ("area_weights", "scan_weights"):
                 self.bands[spec.name] = w.HTML()
                 self.bands[spec.name].add_class("birs-weight-bands")
@@ -115,17 +120,22 @@ class WeightEditor:
 
     def _on_typed(self, _: object = None) -> None:
         result = validate(self.texts())
-        for name, box in self.boxes.items():
-            if name in result.errors:
+        for spec in FIELDS:
+            box, message = self.boxes[spec.name], result.errors.get(spec.name)
+            if message is not None:
                 box.add_class("birs-weight-invalid")
             else:
                 box.remove_class("birs-weight-invalid")
+            self.reasons[spec.name].value = "" if message is None else _reason_html(message, spec.path)
         self.save.disabled = result.config is None
         if self.state.weights_state == "saved" and result.config != self._in_force():
             self.state.weights_state = ""  # "saved" spoke of other values than the boxes hold now
-        self.errors.value = "".join(
-            f'<div class="birs-weight-error">{html.escape(plain(message))}</div>'
-            for message in result.errors.values()
+        refused = len(result.errors)
+        self.errors.value = (
+            f'<div class="birs-weight-error">Save waits for {refused} value{"s" if refused != 1 else ""} '
+            "in red: each says why under its box</div>"
+            if refused
+            else ""
         )
         for name, bands in self.bands.items():
             thresholds_name = "area_thresholds_m2" if name == "area_weights" else "scan_thresholds_days"
@@ -159,6 +169,15 @@ class WeightEditor:
         config = self.config()
         if config is not None:
             self.actions.save_weights(config)
+
+
+def _reason_html(message: str, path: str) -> str:
+    """A codec error in words, shown under the box of ``path``: without that box's name in front.
+
+    >>> _reason_html("scan.weights: needs 3 values, one per band of scan.thresholds_days, got 2", "scan.weights")
+    '<div class="birs-weight-error">needs 3 values, one per band of “Scan age limits”, got 2</div>'
+    """
+    return f'<div class="birs-weight-error">{html.escape(plain(message.removeprefix(f"{path}: ")))}</div>'
 
 
 def _bands_html(name: str, thresholds_text: str, weights_text: str) -> str:

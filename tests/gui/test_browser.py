@@ -227,12 +227,13 @@ def test_a_bad_weight_is_refused_in_the_editor_and_a_good_one_changes_the_path(
         glass.fill(bad)
         page.wait_for_selector(".birs-weight-material-glass.birs-weight-invalid", timeout=TIMEOUT_MS)
         assert save.is_disabled()
-        assert "Room has a glass wall" in page.locator(".birs-weight-errors").inner_text()
+        assert "is not" in page.locator(".birs-weight-reason-material-glass").inner_text()  # under its box
     shot(page, tmp_path, "refused")
     page.locator(".birs-weight-area-thresholds_m2 input").fill("100, 50")
     glass.fill("12")
     page.wait_for_selector(".birs-weight-area-thresholds_m2.birs-weight-invalid", timeout=TIMEOUT_MS)
-    assert "strictly increasing" in page.locator(".birs-weight-errors").inner_text()
+    assert "strictly increasing" in page.locator(".birs-weight-reason-area-thresholds_m2").inner_text()
+    assert "in red" in page.locator(".birs-weight-errors").inner_text()  # beside Save: only how many
     page.locator("button.birs-weights-reset").click()
     page.wait_for_function("() => !document.querySelector('.birs-weight-invalid')", timeout=TIMEOUT_MS)
     assert not save.is_disabled()

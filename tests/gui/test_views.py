@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+import html
 from typing import Any
 
 import ipywidgets as w
@@ -269,12 +270,44 @@ def test_the_weight_editor_refuses_a_bad_value_as_typed(
     box.value = text
     assert "birs-weight-invalid" in box._dom_classes
     assert editor.save.disabled
-    assert needle in editor.errors.value
+    name = next(n for n, b in editor.boxes.items() if b is box)
+    assert needle in editor.reasons[name].value  # beside its own box
     editor.on_save()
     assert "save_weights" not in actions.names()
     editor.reset.click()
     assert "birs-weight-invalid" not in box._dom_classes
     assert not editor.save.disabled
+
+
+def test_every_weight_typed_wrong_says_why_beside_its_own_box_all_at_once(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    """Issue 25, item 12: the reasons came one at a time, a screen lower, beside Save."""
+    editor = app[0].weights
+    typed = {
+        "material_glass": ("-3", "-3 is not a finite number >= 0"),
+        "hazard_active": ("", "'' is not a number"),
+        "area_thresholds_m2": ("100, 50", "thresholds must be strictly increasing"),
+        "scan_weights": ("1, 2", "needs 3 values, one per band of “Scan age limits”, got 2"),
+    }
+    for name, (text, _) in typed.items():
+        editor.boxes[name].value = text
+    for name, box in editor.boxes.items():
+        refused = name in typed
+        assert ("birs-weight-invalid" in box._dom_classes) == refused, name
+        assert bool(editor.reasons[name].value) == refused, name
+    for name, (_, reason) in typed.items():
+        assert reason in html.unescape(editor.reasons[name].value), editor.reasons[name].value
+        assert editor.reasons[name] in _row_of(editor, name).children  # right under the box
+    assert editor.save.disabled and "4 values" in editor.errors.value
+    editor.boxes["scan_weights"].value = "1, 2, 3"
+    assert editor.reasons["scan_weights"].value == "" and editor.reasons["material_glass"].value
+
+
+def _row_of(editor: Any, name: str) -> w.VBox:
+    """The editor's row holding the box of field ``name``."""
+    box = editor.boxes[name]
+    return next(row for row in editor.widget.children if isinstance(row, w.VBox) and box in row.children)
 
 
 def test_save_sends_the_weights_and_reset_restores_the_papers(
