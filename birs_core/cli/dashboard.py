@@ -69,6 +69,8 @@ CULL_AFTER_S = 60  # a kernel no page is connected to is shut down after this [s
 CULL_EVERY_S = 10  # how often the kernels are checked [s]
 # a JUPYTER_PATH entry: holds voila/templates/birs
 _JUPYTER_DATA = Path(__file__).resolve().parents[2] / "birs_gui"
+# a JUPYTER_CONFIG_PATH entry: holds voila.json, which leaves out the lines not for the supervisor
+_JUPYTER_CONFIG = _JUPYTER_DATA / "jupyter_config"
 
 _NOTEBOOK_SOURCE = "from birs_gui.app import dashboard\n\ndashboard()"
 
@@ -125,16 +127,47 @@ def voila_command(notebook: Path, port: int, *, ip: str = "127.0.0.1", token: st
     ]  # fmt: skip
 
 
+def notary_files() -> tuple[Path, Path]:
+    """The signature database and the secret that trust the dashboard's notebook: in the per-user
+    cache folder, so that the user's own Jupyter data is left alone."""
+    folder = cache_folder() / "notary"
+    return folder / "nbsignatures.db", folder / "notebook_secret"
+
+
+def trust_notebook(notebook: Path) -> list[str]:
+    """Sign ``notebook`` in :func:`notary_files`; the Voila options that look there.
+
+    The notebook is BIRS's own, so trusting it is true; unsigned, Voila warns on the terminal
+    at every page ("Notebook dashboard.ipynb is not trusted"). Signed at every start: the
+    cache folder may have been emptied, and Voila pointed at a store that does not exist fails
+    every page. Without nbformat (no Voila either) there is nothing to sign and no option: the
+    dashboard's start says what is missing.
+    """
+    try:
+        import nbformat
+        from nbformat.sign import NotebookNotary
+    except ImportError:
+        return []
+    database, secret = notary_files()
+    database.parent.mkdir(parents=True, exist_ok=True)
+    with NotebookNotary(db_file=str(database), secret_file=str(secret)) as notary:  # type: ignore[no-untyped-call]
+        notary.sign(nbformat.read(notebook, as_version=4))  # type: ignore[no-untyped-call]
+    return [f"--NotebookNotary.db_file={database}", f"--NotebookNotary.secret_file={secret}"]
+
+
 def kernel_log_path(port: int) -> Path:
     """Where the dashboard on ``port`` writes its kernels' output: the per-user cache folder."""
     return cache_folder() / "logs" / f"dashboard-kernels-{port}.log"
 
 
 def voila_environment(env: Mapping[str, str]) -> dict[str, str]:
-    """``env`` with the birs Voila template on ``JUPYTER_PATH`` and the checkout importable (the
-    culling kernel manager runs in the Voila server)."""
+    """``env`` with the birs Voila template on ``JUPYTER_PATH``, its logging on
+    ``JUPYTER_CONFIG_PATH`` (``birs_gui.voila_log``) and the checkout importable (the culling
+    kernel manager and the log filter run in the Voila server)."""
     out = dict(env)
     out["JUPYTER_PATH"] = os.pathsep.join(p for p in (str(_JUPYTER_DATA), env.get("JUPYTER_PATH", "")) if p)
+    config = (str(_JUPYTER_CONFIG), env.get("JUPYTER_CONFIG_PATH", ""))
+    out["JUPYTER_CONFIG_PATH"] = os.pathsep.join(p for p in config if p)
     root = str(_JUPYTER_DATA.parent)
     out["PYTHONPATH"] = os.pathsep.join(p for p in (root, env.get("PYTHONPATH", "")) if p)
     return out
@@ -186,10 +219,18 @@ def serve_at(ip: str, port: int) -> Served:
     return Served(ip, port, token, url)
 
 
-def port_free(host: str, port: int) -> bool:
-    """Whether a TCP server could listen on ``host:port`` now."""
+def port_free(host: str, port: int, *, reuse_address: bool) -> bool:
+    """Whether a TCP server could listen on ``host:port`` now, binding as that server does.
+
+    ``reuse_address``: the server sets SO_REUSEADDR, as Voila's (tornado's) does and Zenoh's does
+    not. Such a server may listen where only TIME-WAIT sockets hold the port (the connections
+    of a dashboard just stopped, for a minute after Ctrl-C), so the probe binds the same way; a
+    live listener still holds it either way.
+    """
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     with socket.socket(family, socket.SOCK_STREAM) as probe:
+        if reuse_address:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind((host, port))
         except OSError as exc:
@@ -208,20 +249,22 @@ def free_port(host: str) -> int:
     return port
 
 
-def choose_port(requested: int | None, host: str, default: int, what: str, option: str) -> tuple[int, str]:
+def choose_port(
+    requested: int | None, host: str, default: int, what: str, option: str, *, reuse_address: bool
+) -> tuple[int, str]:
     """The port to use and a note for the user ("" if none).
 
     A port asked for and taken is a one-line :class:`DashboardError`; the default, taken, gives
-    way to a free port, with a note saying so.
+    way to a free port, with a note saying so. ``reuse_address``: as :func:`port_free`.
     """
     if requested is not None:
-        if not port_free(host, requested):
+        if not port_free(host, requested, reuse_address=reuse_address):
             raise DashboardError(
                 f"port {requested} on {host} is in use (another dashboard or demo?): choose another "
                 f"with {option}, or leave {option} out to take a free one"
             )
         return requested, ""
-    if port_free(host, default):
+    if port_free(host, default, reuse_address=reuse_address):
         return default, ""
     port = free_port(host)
     return port, f"birs: port {default} is in use (another dashboard or demo?): the {what} uses {port}"
@@ -370,11 +413,12 @@ def dashboard_server(
     args: argparse.Namespace, env: Mapping[str, str]
 ) -> tuple[Served, list[str], dict[str, str]]:
     """Where the dashboard answers, its Voila command and environment, from ``--port``/``--ip``."""
-    port, note = choose_port(args.port, args.ip, DEFAULT_PORT, "dashboard", "--port")
+    port, note = choose_port(args.port, args.ip, DEFAULT_PORT, "dashboard", "--port", reuse_address=True)
     if note:
         print(note, file=sys.stderr, flush=True)
     served = serve_at(args.ip, port)
-    command = voila_command(dashboard_notebook(), port, ip=args.ip, token=served.token)
+    notebook = dashboard_notebook()
+    command = voila_command(notebook, port, ip=args.ip, token=served.token) + trust_notebook(notebook)
     return served, command, voila_environment(env)
 
 

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
+import datetime as dt
+import json
 import os
 import re
 import signal
@@ -17,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from tornado.websocket import websocket_connect
 
 from birs_core.cache_folder import cache_folder
 from birs_core.cli import build_parser
@@ -26,6 +30,7 @@ from birs_core.cli.dashboard import (
     DEFAULT_PORT,
     DashboardError,
     dashboard_environment,
+    port_free,
     serve_at,
     voila_command,
     voila_environment,
@@ -127,6 +132,8 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         # a page: Voila hands it the pre-heated kernel and starts the next, which is still answering
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=60) as response:
             assert response.status == 200
+            page = response.read().decode("utf-8", "replace")
+        ask_the_kernel_as_the_page_does(port, page)
         spawned = children(demo.pid)
         assert len(spawned) >= 2
         os.kill(demo.pid, sig)
@@ -135,15 +142,50 @@ def test_demo_serves_the_dashboard_and_stops_robot_and_voila_on_ctrl_c(tmp_path:
         while any(alive(p) for p in spawned) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not [p for p in spawned if alive(p)]
-        assert "Traceback" not in log.read_text(errors="replace")  # stopped while a kernel answers
+        text = log.read_text(errors="replace")
+        assert "Traceback" not in text  # stopped while a kernel answers
+        # issue 25, item 14: no line that is not for the supervisor; the one URL is BIRS's own
+        assert "is not trusted" not in text and "websocket_ping_timeout" not in text, text
+        assert "Voilà is running at" not in text and text.count(f"http://127.0.0.1:{port}/") == 1, text
     finally:
         stop(demo)
 
 
+def ask_the_kernel_as_the_page_does(port: int, page: str) -> None:
+    """Open the websocket of the kernel Voila gave ``page`` and wait for its answer to a
+    kernel_info_request, as the page's script does: by then the server has logged what a page's
+    connection makes it log."""
+    kernel = re.search(r'"kernelId": "([0-9a-f-]+)"', page)
+    assert kernel is not None, page[:500]
+    url = f"ws://127.0.0.1:{port}/api/kernels/{kernel.group(1)}/channels?session_id=birs-test"
+    header = {"msg_id": "info-1", "msg_type": "kernel_info_request", "session": "birs-test",
+              "username": "test", "version": "5.3", "date": dt.datetime.now(dt.UTC).isoformat()}  # fmt: skip
+    request = {"header": header, "parent_header": {}, "metadata": {}, "content": {}, "channel": "shell"}
+
+    async def ask() -> None:
+        connection = await websocket_connect(url)
+        try:
+            await connection.write_message(json.dumps(request))
+            while True:
+                message = await asyncio.wait_for(connection.read_message(), 60.0)
+                assert message is not None, "the kernel's websocket closed before it answered"
+                if isinstance(message, str) and json.loads(message)["msg_type"] == "kernel_info_reply":
+                    return
+        finally:
+            connection.close()
+            while await asyncio.wait_for(connection.read_message(), 30.0) is not None:
+                pass  # until the server's close frame: the socket is closed before the loop ends
+
+    asyncio.run(ask())
+
+
 @contextlib.contextmanager
-def listening(port: int) -> Iterator[bool]:
-    """Hold ``127.0.0.1:port`` with a listening socket; yields False when someone else holds it already."""
+def listening(port: int, *, reuse_address: bool = False) -> Iterator[bool]:
+    """Hold ``127.0.0.1:port`` with a listening socket (SO_REUSEADDR as tornado's, if asked); yields
+    False when someone else holds it already."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as holder:
+        if reuse_address:
+            holder.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             holder.bind(("127.0.0.1", port))
         except OSError:
@@ -151,6 +193,49 @@ def listening(port: int) -> Iterator[bool]:
             return
         holder.listen()
         yield True
+
+
+def time_wait_sockets(port: int) -> int:
+    """How many TCP sockets on 127.0.0.1:``port`` are in TIME-WAIT (``/proc/net/tcp`` state 06)."""
+    local = f"0100007F:{port:04X}"
+    rows = Path("/proc/net/tcp").read_text().splitlines()[1:]
+    return sum(1 for row in rows if row.split()[1] == local and row.split()[3] == "06")
+
+
+@contextlib.contextmanager
+def left_in_time_wait() -> Iterator[int]:
+    """A port on 127.0.0.1 that only a TIME-WAIT socket holds, as after a server's Ctrl-C.
+
+    The side that closes first keeps TIME-WAIT: here the server's accepted socket, whose local
+    port is the listening port, closes before its client. The server sets SO_REUSEADDR as
+    tornado's does: Linux lets a new listener past a TIME-WAIT socket only when both set it.
+    """
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as server:
+        server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port: int = server.getsockname()[1]
+        with socket.create_connection(("127.0.0.1", port), timeout=5.0) as client:
+            accepted, _ = server.accept()
+            accepted.close()  # the server's side first: it goes through FIN-WAIT to TIME-WAIT
+            assert client.recv(1) == b""  # the client saw the server's FIN
+    deadline = time.monotonic() + 10  # the client's FIN reaches the server's socket
+    while not time_wait_sockets(port) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert time_wait_sockets(port), f"no TIME-WAIT socket on port {port}"
+    yield port
+
+
+def test_a_port_only_a_time_wait_socket_holds_is_free_as_the_server_binds_it() -> None:
+    """Right after Ctrl-C the old dashboard's connections linger in TIME-WAIT for a minute; Voila
+    (tornado) binds with SO_REUSEADDR and would listen there, so the check must not refuse it."""
+    with left_in_time_wait() as port:
+        assert port_free("127.0.0.1", port, reuse_address=True)
+        # Zenoh's listener does not reuse the address: for the robot's endpoint the port is taken
+        with pytest.raises(DashboardError, match=f"port {port} on 127.0.0.1 is in use"):
+            robot_endpoint(f"tcp/127.0.0.1:{port}")
+        with listening(port, reuse_address=True) as held:
+            assert held and not port_free("127.0.0.1", port, reuse_address=True)  # a live listener holds it
 
 
 def test_a_port_asked_for_and_taken_is_one_line_and_exit_code_2() -> None:
