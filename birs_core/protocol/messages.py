@@ -24,8 +24,10 @@ birs_core.protocol.errors.MessageError: goal command: to: 101 is not of type 'st
 
 import base64
 import functools
+import itertools
 import json
 import math
+import re
 import sys
 import typing
 from collections.abc import Mapping
@@ -94,6 +96,7 @@ __all__ = [
     "decode",
     "encode",
     "message_name",
+    "nested_too_deep",
     "png_from_map",
     "schema",
     "weights_config",
@@ -531,6 +534,12 @@ MAX_INTEGER = 2**53 - 1
 INBOUND = frozenset({*(name for name in MESSAGES if name.startswith("cmd_")), "plan_query"})
 """What a robot receives from the network: commands and plan queries, capped tightly."""
 
+_COUNTED = INBOUND | {"tour_query", "missions_query"}
+"""What a robot receives (at most 64 KiB, ``robot/node.py``): its nesting is counted before ``json``
+reads it (:func:`nested_too_deep`, a millisecond). What a robot sends, a building reply of
+megabytes, is not counted (it would cost half as much again as ``json``): ``json``'s
+``RecursionError`` gives the same error."""
+
 LIMITS: dict[str, Limits] = {
     name: Limits(64 * 1024, 1024)
     if name in INBOUND
@@ -539,6 +548,37 @@ LIMITS: dict[str, Limits] = {
 }
 """Caps per message type: 64 KiB and 1024-character strings for what a robot receives; 64 MiB and
 1 MiB strings for what it sends (a building reply, a map's PNG, which only the payload cap bounds)."""
+
+
+_STRING_TEXT = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
+_STRING_BYTES = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)
+_NOT_BRACKET_TEXT = re.compile(r"[^\[\]{}]+")
+_NOT_BRACKET_BYTES = re.compile(rb"[^\[\]{}]+")
+_STEP = {ord("["): 1, ord("{"): 1, ord("]"): -1, ord("}"): -1}
+
+
+def nested_too_deep(text: str | bytes | bytearray | memoryview) -> bool:
+    """Whether a JSON text opens arrays and objects deeper than any message may, read without parsing it.
+
+    Python's ``json`` recurses once per level, so a payload of 20 000 brackets ends in a
+    ``RecursionError`` wherever it is read; this counts the brackets outside strings in one pass
+    (regular expressions and ``itertools``, no recursion), so that every reader can refuse such a
+    text before ``json.loads``. A document's outermost array or object holds values at level 1,
+    so a text within :data:`MAX_DEPTH` levels has at most ``MAX_DEPTH + 1`` open at once; the
+    boundary itself, and the field at fault, are :func:`_check_values`' to name.
+
+    >>> nested_too_deep('{"v": 1, "to": "[[[[[[[[[[[[[[[[[[[[[[[["}'), nested_too_deep(b"[" * 18 + b"]" * 18)
+    (False, True)
+    """
+    data = text if isinstance(text, str | bytes) else bytes(text)
+    opened = data.count("[") + data.count("{") if isinstance(data, str) else data.count(b"[") + data.count(b"{")
+    if opened <= MAX_DEPTH + 1:
+        return False  # the common case: too few brackets to nest too deep, counted in C
+    if isinstance(data, str):
+        brackets = _NOT_BRACKET_TEXT.sub("", _STRING_TEXT.sub("", data)).encode("ascii")
+    else:
+        brackets = _NOT_BRACKET_BYTES.sub(b"", _STRING_BYTES.sub(b"", data))
+    return max(itertools.accumulate(map(_STEP.__getitem__, brackets)), default=0) > MAX_DEPTH + 1
 
 
 def _check_values(document: object, name: str) -> None:
@@ -721,16 +761,29 @@ def decode(payload: bytes | bytearray | memoryview | str, kind: type[T]) -> T:
         raise MessageError(f"{title}: a payload of {size} bytes, at most {cap}")
     try:
         text = payload if isinstance(payload, str) else bytes(payload).decode("utf-8")
-        document = json.loads(text)
     except UnicodeDecodeError as exc:
         raise MessageError(f"{title}: not UTF-8 text ({exc.reason} at byte {exc.start})") from exc
+    if name in _COUNTED and nested_too_deep(text):  # before json, which recurses once per level
+        raise _too_deep(title)
+    try:
+        document = json.loads(text)
     except json.JSONDecodeError as exc:
         raise MessageError(f"{title}: not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
-    except RecursionError:
-        raise MessageError(f"{title}: nested deeper than {MAX_DEPTH} levels") from None
+    except RecursionError:  # what the count lets through cannot recurse this deep; kept as a guard
+        raise _too_deep(title) from None
     except ValueError as exc:  # an integer of more than 4300 digits, beyond Python's conversion limit
         raise MessageError(f"{title}: not JSON a robot can read: {shorten(str(exc))}") from exc
     return check(document, kind)
+
+
+def _too_deep(title: str) -> MessageError:
+    """The documented refusal of a payload nested too deep.
+
+    Built where it is raised, never held in a local: an exception in a local of the frame it is
+    raised from is a reference cycle that keeps the caller's frames, and a Zenoh query in one of
+    them stays unanswered until the garbage collector runs.
+    """
+    return MessageError(f"{title}: nested deeper than {MAX_DEPTH} levels")
 
 
 def command_id(payload: bytes | bytearray | memoryview | str) -> CommandId | None:
@@ -748,8 +801,11 @@ def command_id(payload: bytes | bytearray | memoryview | str) -> CommandId | Non
     size = len(payload) if not isinstance(payload, memoryview) else payload.nbytes
     if size > max(LIMITS[n].payload_bytes for n in INBOUND):
         return None
+    text = payload if isinstance(payload, str) else bytes(payload)
+    if nested_too_deep(text):
+        return None
     try:
-        document = json.loads(payload if isinstance(payload, str) else bytes(payload))
+        document = json.loads(text)
     except (ValueError, RecursionError):
         return None
     found = document.get("id") if isinstance(document, dict) else None

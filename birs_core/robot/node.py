@@ -215,11 +215,11 @@ class RobotNode:
     def _on_tour(self, query: zenoh.Query) -> None:
         if query.payload is None:
             raise MessageError("tour query: a payload {v, rooms? | stale_days?} is needed")
-        request = msg.decode(query.payload.to_bytes(), msg.TourQuery)
+        request = msg.decode(_capped(query.payload), msg.TourQuery)
         query.reply(query.key_expr, msg.encode(self.service.tour_reply(request)))
 
     def _on_missions(self, query: zenoh.Query) -> None:
-        request = None if query.payload is None else msg.decode(query.payload.to_bytes(), msg.MissionsQuery)
+        request = None if query.payload is None else msg.decode(_capped(query.payload), msg.MissionsQuery)
         query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
 
 
@@ -244,7 +244,13 @@ def _command_id(document: object) -> msg.CommandId | None:
 
 
 def _raw(payload: bytes) -> object:
-    """The JSON document of a payload, or None when it is none (to fish out a command's id)."""
+    """The JSON document of a payload, or None when it is none (to fish out a command's id).
+
+    A payload nested too deep is not read (``json`` would recurse once per level, into a
+    ``RecursionError``): the command's decode refuses it with the protocol's one-line error.
+    """
+    if msg.nested_too_deep(payload):
+        return None
     try:
         return json.loads(payload)
     except ValueError:  # not UTF-8 or not JSON: decode() names the problem

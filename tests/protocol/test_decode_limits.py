@@ -147,3 +147,30 @@ def test_command_id_gives_a_valid_id_and_none_for_anything_else() -> None:
     assert msg.command_id(b"{not json") is None
     assert msg.command_id(b"[" * 100_000) is None
     assert msg.command_id(json.dumps({"id": "g", "pad": "x" * 100_000})) is None
+
+
+@pytest.mark.parametrize("name", sorted({*msg.INBOUND, "tour_query", "missions_query"}))
+@pytest.mark.parametrize(
+    "payload",
+    ["[" * 20_000 + "]" * 20_000, '{"a":' * 10_000 + "1" + "}" * 10_000],  # objects: 10 000 within 64 KiB
+    ids=["arrays", "objects"],
+)
+def test_every_command_and_query_nested_thousands_deep_is_one_documented_error(name: str, payload: str) -> None:
+    error = _refused(payload, msg.MESSAGES[name])
+    words = name.removeprefix("cmd_").replace("_", " ")
+    assert str(error) in {f"{words} command: nested deeper than 16 levels", f"{words}: nested deeper than 16 levels"}
+    assert error.field == ""
+
+
+@pytest.mark.parametrize("text", [str, str.encode])
+def test_nesting_is_counted_outside_strings_up_to_the_level_the_schema_check_names(text: Any) -> None:
+    deepest = "[" * 17 + "]" * 17  # values at level 16 at most: the schema check's to judge
+    assert not msg.nested_too_deep(text(deepest))
+    assert msg.nested_too_deep(text("[" * 18 + "]" * 18))
+    quoted = '{"v": 1, "to": "' + '\\"[{' * 40 + '", "from": "]]"}'
+    assert not msg.nested_too_deep(text(quoted))
+    assert msg.nested_too_deep(text('{"a": "\\\\", "b": ' + "[" * 30 + "]" * 30 + "}"))
+
+
+def test_command_id_of_a_payload_nested_too_deep_is_none_without_reading_it() -> None:
+    assert msg.command_id(b'{"id": "deep", "x": ' + b"[" * 20 + b"]" * 20 + b"}") is None

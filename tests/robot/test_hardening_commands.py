@@ -143,3 +143,28 @@ def test_oversized_plan_queries_get_short_error_replies(robot: Robot) -> None:
         assert reply.err is not None
         assert len(reply.err.payload) < MAX_EVENT
         assert msg.decode(reply.err.payload.to_bytes(), msg.ErrorReply)["error"]
+
+
+# -- issue 24: nesting, keys naming no command ---------------------------------------------------
+
+
+def test_commands_and_queries_nested_thousands_deep_get_the_documented_one_line_error(robot: Robot) -> None:
+    e0 = len(robot.events)
+    payloads = ("[" * 20_000 + "]" * 20_000, '{"a":' * 10_000 + "1" + "}" * 10_000)  # within 64 KiB
+    for command in keys.COMMANDS:
+        for payload in payloads:
+            _raw(robot, command, payload)
+    put(robot.session, RID, "stop", {"v": 1, "id": "deep-after"})  # commands are answered in order
+    robot.event(e0, "deep-after", "ack")
+    errors = [e for e in robot.events.messages[e0:] if e["kind"] == "error"]
+    expected = [
+        (c, f"{c.replace('_', ' ')} command: nested deeper than 16 levels") for c in keys.COMMANDS for _ in payloads
+    ]
+    assert [(e["command"], e["message"]) for e in errors] == expected
+    for key, title in ((keys.plan(RID), "plan query"), (keys.tour(RID), "tour query"),
+                       (keys.missions(RID), "missions query")):  # fmt: skip
+        for payload in payloads:
+            reply = query(robot.session, key, payload.encode("utf-8"))
+            assert reply.err is not None
+            error = msg.decode(reply.err.payload.to_bytes(), msg.ErrorReply)
+            assert error["error"] == f"{title}: nested deeper than 16 levels"
