@@ -30,6 +30,7 @@ __all__ = [
     "check_robot_id",
     "cmd",
     "cmd_any",
+    "command_of",
     "events",
     "map_",
     "map_any",
@@ -129,8 +130,22 @@ def cmd(robot_id: str, name: str) -> str:
 
 
 def cmd_any(robot_id: str) -> str:
-    """Every command of one robot (for a subscriber declaration)."""
-    return _key(robot_id, "cmd", "*")
+    """Every key under one robot's ``cmd`` (for a subscriber declaration).
+
+    ``**``, not ``*``: a put on a key naming no command (``cmd/goal/extra``, ``cmd`` itself) must
+    reach the robot too, so that it answers with an error event rather than nothing.
+    """
+    return _key(robot_id, "cmd", "**")
+
+
+def command_of(key: str) -> str:
+    """What a key under ``birs/<id>/cmd`` names: a command of :data:`COMMANDS` or anything else.
+
+    >>> command_of("birs/r1/cmd/goal"), command_of("birs/r1/cmd/goal/extra"), command_of("birs/r1/cmd")
+    ('goal', 'goal/extra', '')
+    """
+    parts = key.split("/", 3)
+    return parts[3] if len(parts) == 4 and parts[0] == ROOT and parts[2] == "cmd" else ""
 
 
 COMMANDS = ("goal", "stop", "weights", "site", "initialpose", "lift_done", "tour")

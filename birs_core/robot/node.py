@@ -146,13 +146,13 @@ class RobotNode:
             self._on_command(sample)
 
     def _on_command(self, sample: zenoh.Sample) -> None:
-        name = str(sample.key_expr).rsplit("/", 1)[-1]
+        name = keys.command_of(str(sample.key_expr))
         command_id: msg.CommandId | None = None
         event = self.service.event
         try:
             handler = self._handlers().get(name)
             if handler is None:
-                raise CommandError(f"unknown command {excerpt(name)} (commands: {', '.join(keys.COMMANDS)})")
+                raise CommandError(_unknown(str(sample.key_expr), name))
             payload = _capped(sample.payload)
             command_id = _command_id(_raw(payload))
             handler(payload)
@@ -221,6 +221,12 @@ class RobotNode:
     def _on_missions(self, query: zenoh.Query) -> None:
         request = None if query.payload is None else msg.decode(_capped(query.payload), msg.MissionsQuery)
         query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
+
+
+def _unknown(key: str, name: str) -> str:
+    """The error for a put on ``key`` under ``cmd`` naming no command (``name``: what follows ``cmd/``)."""
+    what = f"unknown command {excerpt(name)}" if name else f"{excerpt(key)} names no command"
+    return f"{what} (commands: {', '.join(keys.COMMANDS)})"
 
 
 def _capped(payload: zenoh.ZBytes) -> bytes:

@@ -168,3 +168,21 @@ def test_commands_and_queries_nested_thousands_deep_get_the_documented_one_line_
             assert reply.err is not None
             error = msg.decode(reply.err.payload.to_bytes(), msg.ErrorReply)
             assert error["error"] == f"{title}: nested deeper than 16 levels"
+
+
+def test_a_put_on_a_key_under_cmd_naming_no_command_gets_an_error_event(robot: Robot) -> None:
+    e0 = len(robot.events)
+    cmd = keys.cmd(RID, "goal").rsplit("/", 1)[0]  # birs/<id>/cmd
+    goal = {"v": 1, "id": "under", "to": "BUREAU 101"}
+    for key in (f"{cmd}/goal/extra", f"{cmd}/stop/now/please", cmd, f"{cmd}/dance"):
+        robot.session.put(key, msg.encode(goal))
+    put(robot.session, RID, "stop", {"v": 1, "id": "under-after"})  # commands are answered in order
+    robot.event(e0, "under-after", "ack")
+    errors = [e for e in robot.events.messages[e0:] if e["kind"] == "error"]
+    assert [(e["command"], e["id"]) for e in errors] == [(None, None)] * 4
+    assert "unknown command 'goal/extra'" in errors[0]["message"]
+    assert "unknown command 'stop/now/please'" in errors[1]["message"]
+    assert f"'{cmd}' names no command" in errors[2]["message"]
+    assert "unknown command 'dance'" in errors[3]["message"]
+    assert all("commands: goal, stop" in e["message"] for e in errors)
+    assert not any(e["kind"] == "ack" and e["id"] == "under" for e in robot.events.messages[e0:])
