@@ -1,6 +1,6 @@
 """Write a file all at once or not at all.
 
-Site-status files, XML databases, written-back IFC files, maps and the sample building are
+Site-status files, weights files, XML databases, written-back IFC files, maps and the sample building are
 replaced atomically: a crash or a full disk mid-write leaves the old file, never half a new one.
 
 A process killed mid-write (``kill -9``, a power cut) leaves its temporary file behind.

@@ -69,7 +69,7 @@ import numpy.typing as npt
 import shapely
 from scipy import ndimage
 
-from birs_core.atomic import write_atomically
+from birs_core.atomic import remove_stale_temporaries, write_atomically
 from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
@@ -122,6 +122,7 @@ __all__ = [
     "Sink",
     "SiteWeights",
     "plan_goal",
+    "saved_weights",
     "weigh_site",
     "weights_path_beside",
 ]
@@ -236,8 +237,7 @@ class MissionService:
         self.building: Building = cached_drivable_building(self.model_path, load_building(self.model_path)).building
         overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
         self.weights_path = config.weights or weights_path_beside(self.site_path)
-        restore = config.weights is not None or self.weights_path.is_file()  # cmd/weights saved it
-        weights_config = load_weights(self.weights_path) if restore else WeightsConfig()
+        weights_config = saved_weights(self.weights_path, given=config.weights is not None)
         self._lock = threading.Lock()
         self._site = self._weigh(overrides, weights_config)
         self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
@@ -1198,6 +1198,18 @@ class MissionService:
 
     def _start_space(self) -> Space:
         return start_space(self.building, self.grids, self.config.start_room, self.model_path)
+
+
+def saved_weights(path: Path, *, given: bool) -> WeightsConfig:
+    """The weights a robot starts with: the file at ``path`` when ``given`` or saved by ``cmd/weights``, else the paper's.
+
+    First removes the temporary files a ``cmd/weights`` killed mid-write left beside ``path``, as
+    :func:`~birs_core.bim.site_file.load_site_status` does for the site file (both with
+    :func:`~birs_core.atomic.remove_stale_temporaries`); also when that write was the first and
+    left no file, which would otherwise keep its orphan for good.
+    """
+    remove_stale_temporaries(path)
+    return load_weights(path) if given or path.is_file() else WeightsConfig()
 
 
 def weights_path_beside(site_path: Path) -> Path:
