@@ -201,7 +201,7 @@ class _Reader:
                 passages=tuple(passages),
                 verticals=verticals,
                 site_status=self._site_status(spaces_ifc, {s.global_id for s in spaces}),
-                warnings=tuple(self.warnings),
+                warnings=(*self.warnings, *self.relations.warnings),
             )
         finally:
             stairs.close()  # no meshing thread outlives the read, nor the file it reads, when it fails

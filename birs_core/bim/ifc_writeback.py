@@ -22,6 +22,7 @@ import ifcopenshell.util.element
 
 from birs_core.atomic import atomic_output
 from birs_core.bim.errors import IfcImportError, IfcWriteBackError, SiteStatusError
+from birs_core.bim.malformed import ifcopenshell_failures
 from birs_core.bim.model import SpaceStatus
 from birs_core.bim.site_pset import CONSTRUCTION_ACTIVITY, HAZARD_ACTIVE, LAST_SCAN_DATE, PSET_NAME
 from birs_core.bim.spf import open_spf
@@ -74,12 +75,15 @@ def write_back(ifc_path: Path, status: Mapping[str, SpaceStatus], out_path: Path
     unknown = sorted(set(status) - set(spaces))
     if unknown:
         raise SiteStatusError(f"{ifc_path}: no IfcSpace with GlobalId {', '.join(unknown)}")
-    for gid, st in status.items():
-        space = spaces[gid]
-        pset = _own_pset(model, space)
-        if pset is None:
-            pset = ifcopenshell.api.pset.add_pset(model, product=space, name=PSET_NAME)
-        ifcopenshell.api.pset.edit_pset(model, pset=pset, properties=_properties(model, st))
+    # ifcopenshell's pset helpers assume what the schema requires (a `$` RelatingPropertyDefinition
+    # is an AttributeError inside get_psets): one line naming the file, before anything is written
+    with ifcopenshell_failures(ifc_path):
+        for gid, st in status.items():
+            space = spaces[gid]
+            pset = _own_pset(model, space)
+            if pset is None:
+                pset = ifcopenshell.api.pset.add_pset(model, product=space, name=PSET_NAME)
+            ifcopenshell.api.pset.edit_pset(model, pset=pset, properties=_properties(model, st))
     try:
         with atomic_output(target) as tmp:
             model.write(str(tmp))

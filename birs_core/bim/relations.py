@@ -84,6 +84,9 @@ class Relations:
         )
         self._name = self._entity("IfcRoot").attribute_index("Name")  # of every property set definition
         self._material_names: dict[int, tuple[str, ...]] = {}
+        self.warnings: list[str] = []
+        """What was skipped while answering, one line naming the entity each (the reader's warnings)."""
+        self._skipped: set[int] = set()
 
     # -- classes ------------------------------------------------------------------------
 
@@ -258,12 +261,21 @@ class Relations:
                 if not self.is_a(rel, "IfcRelDefinesByProperties"):
                     continue
                 definition = rel.get_argument(self._relating_definition)
+                if definition is None:  # required, yet `$` passes the parser: nothing to read
+                    self._skip(rel, "its RelatingPropertyDefinition is $ (none)")
+                    continue
                 if _class_of(definition) == "IfcPropertySetDefinitionSet":
                     known.extend(definition.wrappedValue)
                 else:
                     known.append(definition)
             self._definitions[key] = known
         return known
+
+    def _skip(self, entity: Entity, why: str) -> None:
+        """Warn once that ``entity`` is skipped, however many elements it relates."""
+        if entity.id() not in self._skipped:
+            self._skipped.add(entity.id())
+            self.warnings.append(f"#{entity.id()} ({_class_of(entity)}) skipped: {why}")
 
     def pset(self, element: Entity, name: str, prop: str | None = None, psets_only: bool = False) -> Any:
         """``ifcopenshell.util.element.get_pset(element, name, prop, psets_only)``."""

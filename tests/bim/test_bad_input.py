@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import ifcopenshell
+import ifcopenshell.api
 import pytest
 
 from birs_core import cli
@@ -265,3 +266,35 @@ def test_a_value_of_the_wrong_type_is_refused_naming_the_attribute(
         f"{path}: #2094 (IfcDoor) has {found} as its OverallWidth, which must be an "
         "IfcPositiveLengthMeasure: the file is corrupt"
     )
+
+
+def _space_definition_missing(tmp_path: Path) -> tuple[Path, int]:
+    """The tiny model, its spaces' hazard in BIRS_SiteStatus and one IfcRelDefinesByProperties with ``$``."""
+    ifc = tiny_model()
+    spaces = ifc.by_type("IfcSpace")
+    for space in spaces:
+        pset = ifcopenshell.api.run("pset.add_pset", ifc, product=space, name="BIRS_SiteStatus")
+        ifcopenshell.api.run("pset.edit_pset", ifc, pset=pset, properties={"ConstructionActivity": "Ponçage"})
+    rel = ifc.createIfcRelDefinesByProperties(ifcopenshell.guid.new(), None, None, None, spaces, None)
+    path = tmp_path / "no-definition.ifc"
+    ifc.write(str(path))
+    return path, rel.id()
+
+
+def test_a_property_relation_without_its_definition_is_skipped_with_one_warning(tmp_path: Path) -> None:
+    path, rel = _space_definition_missing(tmp_path)
+    building = read_building(path)
+    assert [w for w in building.warnings if f"#{rel}" in w] == [
+        f"#{rel} (IfcRelDefinesByProperties) skipped: its RelatingPropertyDefinition is $ (none)"
+    ]  # once, though it relates both spaces
+    assert [s.name for s in building.spaces] == ["S0", "S1"]
+    assert [st.hazard_description for _, st in building.site_status] == ["Ponçage", "Ponçage"]
+
+
+def test_a_writeback_into_a_property_relation_without_its_definition_is_one_error(tmp_path: Path) -> None:
+    path, _ = _space_definition_missing(tmp_path)
+    before = path.read_bytes()
+    space = str(ifcopenshell.open(str(path)).by_type("IfcSpace")[0].GlobalId)
+    with pytest.raises(IfcImportError, match="breaks a rule of its schema that ifcopenshell relies on"):
+        write_back(path, {space: SpaceStatus(hazard=True)})
+    assert path.read_bytes() == before
