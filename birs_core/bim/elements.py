@@ -115,21 +115,23 @@ def axis2placement(placement: ifcopenshell.entity_instance) -> npt.NDArray[np.fl
 
     The same floating-point operations in the same order (the norms as ``x.dot(x)``, the cross
     product's terms as ``np.cross`` computes them), without numpy's overhead on 3-vectors; a
-    matrix of the same memory layout, so the products of a chain are the same too. Anything
-    else (a linear or 1D placement, a location that is no point, a malformed vector) is
-    ifcopenshell's to read, and to fail on.
+    matrix of the same memory layout, so the products of a chain are the same too. An Axis or
+    RefDirection of zero length, which ifcopenshell divides by (numpy's RuntimeWarning, then NaNs
+    that lose the element), is read as absent: IFC's default (:data:`DEFAULT_DIRECTIONS`); the
+    reader warns about it (:func:`zero_directions`). Anything else (a linear or 1D placement, a
+    location that is no point, a malformed vector) is ifcopenshell's to read, and to fail on.
     """
     ifc_class = placement.is_a()
     # attributes by index (IfcPlacement.Location first, then Axis and RefDirection or RefDirection)
     if ifc_class == "IfcAxis2Placement3D":
-        axis, ref = placement.get_argument(1), placement.get_argument(2)
-        z = axis.get_argument(0) if axis else (0.0, 0.0, 1.0)
-        x = ref.get_argument(0) if ref else (1.0, 0.0, 0.0)
+        axis, ref = _given(placement.get_argument(1)), _given(placement.get_argument(2))
+        z = axis.get_argument(0) if axis else DEFAULT_DIRECTIONS["Axis"]
+        x = ref.get_argument(0) if ref else DEFAULT_DIRECTIONS["RefDirection"]
         origin = _point(placement.get_argument(0))
     elif ifc_class == "IfcAxis2Placement2D":
-        ref = placement.get_argument(1)
-        z = (0.0, 0.0, 1.0)
-        x = (*ref.get_argument(0), 0.0)[:3] if ref else (1.0, 0.0, 0.0)
+        ref = _given(placement.get_argument(1))
+        z = DEFAULT_DIRECTIONS["Axis"]
+        x = (*ref.get_argument(0), 0.0)[:3] if ref else DEFAULT_DIRECTIONS["RefDirection"]
         location = _point(placement.get_argument(0))
         origin = None if location is None else (*location, 0.0)
         if ref is not None and len(ref.get_argument(0)) != 2:
@@ -145,6 +147,42 @@ def axis2placement(placement: ifcopenshell.entity_instance) -> npt.NDArray[np.fl
         return ifc_placement.get_axis2placement(placement)
     rows = np.array(((*x, 0.0), (*y, 0.0), (*z, 0.0), (*origin, 1.0)), dtype=np.float64)
     return rows.T
+
+
+DEFAULT_DIRECTIONS = {"Axis": (0.0, 0.0, 1.0), "RefDirection": (1.0, 0.0, 0.0)}
+"""What IFC's IfcAxis2Placement takes when an Axis or a RefDirection is absent."""
+
+
+def zero_directions(element: ifcopenshell.entity_instance) -> list[tuple[str, ifcopenshell.entity_instance]]:
+    """The Axis and RefDirection of the element's own placement that have zero length, by attribute name.
+
+    :func:`axis2placement` reads them as absent, IFC's defaults; this names them, so that the
+    reader can warn that the element stands where the default puts it rather than where it was
+    meant to.
+    """
+    placement = getattr(element, "ObjectPlacement", None)
+    if placement is None or not placement.is_a("IfcLocalPlacement"):
+        return []
+    axes = placement.RelativePlacement
+    found = []
+    for name in DEFAULT_DIRECTIONS:
+        direction = getattr(axes, name, None)  # a 2D placement has no Axis
+        if direction is not None and _given(direction) is None:
+            found.append((name, direction))
+    return found
+
+
+def _given(direction: ifcopenshell.entity_instance | None) -> ifcopenshell.entity_instance | None:
+    """``direction``, or None when it is absent or of zero length (IFC's default then holds).
+
+    Zero length as :func:`_normalised` measures it: every square 0, so tiny ratios whose squares
+    underflow count too. Python floats, not numpy: this runs for every placement of a read.
+    """
+    if direction is None:
+        return None
+    ratios = direction.get_argument(0)
+    zero = isinstance(ratios, tuple) and bool(ratios) and all(isinstance(r, int | float) and r * r == 0.0 for r in ratios)
+    return None if zero else direction
 
 
 def _point(location: ifcopenshell.entity_instance | None) -> tuple[float, ...] | None:

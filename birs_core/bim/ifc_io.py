@@ -26,6 +26,7 @@ from birs_core.bim import malformed, placements, spf
 from birs_core.bim.bounds import WallIndex, bounding_walls, clear_center
 from birs_core.bim.doors import DoorInput, SpaceIndex, blocks_at, build_door, merge_duplicates
 from birs_core.bim.elements import (
+    DEFAULT_DIRECTIONS,
     attribute,
     is_external,
     operation_type,
@@ -34,6 +35,7 @@ from birs_core.bim.elements import (
     quantity,
     storey_index,
     text,
+    zero_directions,
 )
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.geometry import as_areal, clean_polygon, interior_point, largest_polygon, union_of_polygons
@@ -524,9 +526,11 @@ class _Reader:
             opening_mesh = meshes.get(opening.GlobalId) if opening is not None else None
             width = attribute(element, "OverallWidth")
             op, source = operation_type(element, self.relations)
+            name = text(element.Name) or text(attribute(element, "Tag")) or gid
+            self._warn_zero_directions(element, f"door {gid} ({name})")
             door_input = DoorInput(
                 global_id=gid,
-                name=text(element.Name) or text(attribute(element, "Tag")) or gid,
+                name=name,
                 storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
@@ -545,6 +549,19 @@ class _Reader:
         merged, notes = merge_duplicates(doors, inputs)
         self.warnings.extend(notes)
         return tuple(merged)
+
+    def _warn_zero_directions(self, element: ifcopenshell.entity_instance, what: str) -> None:
+        """Warn that ``element`` is placed with IFC's default direction for each of its zero-length ones.
+
+        ``placement_matrix`` reads them so (``elements.axis2placement``); unsaid, the element would
+        stand turned from where it was meant to without anyone knowing why.
+        """
+        for attribute_name, direction in zero_directions(element):
+            default = ", ".join(f"{v:g}" for v in DEFAULT_DIRECTIONS[attribute_name])
+            self.warn(
+                f"{what}: the {attribute_name} of its placement, #{direction.id()} (IfcDirection), has "
+                f"zero length; read as absent, IFC's default ({default})"
+            )
 
     def _verticals(
         self,

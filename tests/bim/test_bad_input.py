@@ -19,6 +19,7 @@ from birs_core.bim.model import SpaceStatus
 from birs_core.bim.placements import check_placements
 from tests.bim.tiny_ifc import tiny_model
 from tests.conftest import sample_building, sample_path, shared_building, shared_model
+from tests.mapping.synthetic_ifc import PlanModel, rectangle
 
 SMALLHOUSE = "smallhouse_revit2016.ifc"
 
@@ -298,3 +299,38 @@ def test_a_writeback_into_a_property_relation_without_its_definition_is_one_erro
     with pytest.raises(IfcImportError, match="breaks a rule of its schema that ifcopenshell relies on"):
         write_back(path, {space: SpaceStatus(hazard=True)})
     assert path.read_bytes() == before
+
+
+def _door_placed_with_a_zero_direction(tmp_path: Path, attribute: str) -> tuple[Path, str, int]:
+    """Rooms A (south) and B (north) and a door between them whose placement's ``attribute`` is (0, 0, 0).
+
+    The door runs along x on the floor, so IFC's default for either direction is the one it was
+    meant to have.
+    """
+    m = PlanModel("Zero direction")
+    t = 0.2
+    m.wall("south", (-t, -t, 4 + t, 0))
+    m.wall("north", (-t, 8, 4 + t, 8 + t))
+    m.wall("west", (-t, 0, 0, 8))
+    m.wall("east", (4, 0, 4 + t, 8))
+    between = m.wall("between", (0, 3.9, 4, 4.1))
+    m.space("A", rectangle(0, 0, 4, 3.9))
+    m.space("B", rectangle(0, 4.1, 4, 8))
+    door = m.door(between, "D1", (2.0, 4.0), 0.9, 0.2, along_x=True)
+    zero = m.ifc.createIfcDirection((0.0, 0.0, 0.0))
+    setattr(door.ObjectPlacement.RelativePlacement, attribute, zero)
+    return m.write(tmp_path / "zero.ifc"), str(door.GlobalId), zero.id()
+
+
+@pytest.mark.parametrize(("attribute", "default"), [("RefDirection", "(1, 0, 0)"), ("Axis", "(0, 0, 1)")])
+def test_a_door_placed_with_a_zero_length_direction_is_kept_with_the_default_and_a_warning(
+    tmp_path: Path, attribute: str, default: str
+) -> None:
+    path, gid, direction = _door_placed_with_a_zero_direction(tmp_path, attribute)
+    building = read_building(path)  # numpy's RuntimeWarning would fail the test (-W error)
+    [door] = building.doors
+    assert door.global_id == gid
+    names = {s.global_id: s.name for s in building.spaces}
+    assert sorted(names[c] for c in door.connects) == ["A", "B"]
+    assert f"door {gid} (D1): the {attribute} of its placement, #{direction} (IfcDirection), has zero length; " \
+        f"read as absent, IFC's default {default}" in building.warnings
