@@ -12,6 +12,7 @@ import importlib
 import os
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from birs_core import __version__
 from birs_core.errors import BirsError
@@ -35,14 +36,30 @@ COMMAND_MODULES = (
 """Subcommand modules, in the order ``birs --help`` lists them."""
 
 
+PROG = "birs"
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse's parser, its errors one line on stderr (``birs: error: ...``, exit code 2) as every birs error.
+
+    argparse prints the whole usage block before its error, six to eleven lines for ``birs plan``
+    or ``birs robot``, where the README promises one line; ``--help`` still prints all of it. The
+    subcommands' parsers are of this class too: ``add_subparsers`` gives them its parser's class.
+    """
+
+    def error(self, message: str) -> NoReturn:
+        """Exit 2 with ``birs: error: message`` on one line, as :func:`main` prints a library error."""
+        self.exit(2, f"{PROG}: error: {' '.join(message.split())}\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The top-level parser with every subcommand registered, or only ``command`` when it names one.
 
     Each command module imports its stages (robot, dashboard, IFC writing: half a second in all),
     so ``main`` registers only the command it runs; ``birs --help`` and typos get them all.
     """
-    parser = argparse.ArgumentParser(
-        prog="birs",
+    parser = OneLineParser(
+        prog=PROG,
         description="Building Information Robotic System: send a robot to a room by name.",
     )
     parser.add_argument("--version", action="version", version=f"birs {__version__}")

@@ -1,7 +1,7 @@
 """Argument types for argparse (a number checked on the way in), and the simulation options ``birs robot`` and ``birs simulate`` share.
 
 Every type turns a bad value into one line of ``argparse.ArgumentTypeError``, so the command
-exits with code 2 and a usage line rather than a traceback.
+exits with code 2 and one ``birs: error:`` line (``cli.OneLineParser``) rather than a traceback.
 """
 
 from __future__ import annotations

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from birs_core import cli
+from tests.fuzzing import run_cli
 
 ROUTE = ["--from", "CORRIDOR OUEST", "--to", "BUREAU 101"]
 
@@ -46,3 +47,29 @@ def test_a_bad_number_is_refused_in_one_line_with_exit_code_2(
 def test_the_simulation_options_default_per_command(argv: list[str], seen: dict[str, object]) -> None:
     args = cli.build_parser(argv[0]).parse_args(argv)
     assert {key: getattr(args, key) for key in seen} == seen
+
+
+@pytest.mark.parametrize(
+    ("argv", "error"),
+    [
+        (["plan", "--bogus"], "birs: error: the following arguments are required: --from, --to"),
+        (["plan", *ROUTE, "--bogus"], "birs: error: unrecognized arguments: --bogus"),
+        (["robot", "--speed", "abc"], "birs: error: argument --speed: 'abc' is not a speed factor > 0"),
+        (["robot", "--drive", "car"], "birs: error: argument --drive: invalid choice: 'car' (choose from 'sim', 'ros2')"),
+        (["site", "set"], "birs: error: the following arguments are required: ROOM"),
+        (["bogus"], "birs: error: argument COMMAND: invalid choice: 'bogus' (choose from 'extract', "),
+        ([], "birs: error: the following arguments are required: COMMAND"),
+    ],
+)
+def test_every_argparse_error_is_one_line_without_the_usage_block(argv: list[str], error: str) -> None:
+    outcome = run_cli(argv)
+    outcome.assert_clean()  # exit code 2, one line "birs: error: ..."
+    assert outcome.stderr.startswith(error)
+    assert outcome.stdout == ""
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["robot", "--help"], ["site", "set", "--help"]])
+def test_help_still_prints_the_whole_usage(argv: list[str]) -> None:
+    outcome = run_cli(argv)
+    assert outcome.code == 0 and outcome.stderr == ""
+    assert outcome.stdout.startswith("usage: birs") and len(outcome.stdout.splitlines()) > 5
