@@ -9,7 +9,7 @@ nowhere for a client). ``listen``/``connect`` given on the command line replace 
 
 Then :func:`check_exposure` refuses a session that can be reached from beyond the machine
 without authentication: a listener on anything but loopback that is not TLS with mutual
-authentication, or multicast scouting turned on, unless the caller passes ``insecure``.
+authentication, or multicast or gossip scouting turned on, unless the caller passes ``insecure``.
 docs/security.md says what each setting protects against.
 """
 
@@ -157,7 +157,8 @@ def check_exposure(conf: zenoh.Config, insecure_flag: str | None = "--insecure")
     """:class:`SessionConfigError` if ``conf`` can be reached unauthenticated beyond this machine.
 
     That is a listener on anything but loopback that is not TLS (or QUIC) with mutual
-    authentication, or multicast scouting, which answers anyone on the network.
+    authentication, multicast scouting, which answers anyone on the network, or gossip scouting,
+    which tells every peer met where this process listens and connects it to the peers they know.
     """
     unless = f", or pass {insecure_flag} to accept the risk" if insecure_flag else ""
     mtls = _mutual_tls(conf)
@@ -172,4 +173,9 @@ def check_exposure(conf: zenoh.Config, insecure_flag: str | None = "--insecure")
         raise SessionConfigError(
             "refusing multicast scouting: it announces this process to everyone on the network; "
             f"set scouting/multicast/enabled to false, {_HOW_TO_SECURE}{unless}"
+        )
+    if _get(conf, "scouting/gossip/enabled") is True:
+        raise SessionConfigError(
+            "refusing gossip scouting: it tells every peer this process meets where it listens, and "
+            f"connects it to the peers they know; set scouting/gossip/enabled to false, {_HOW_TO_SECURE}{unless}"
         )

@@ -46,7 +46,8 @@ def test_what_a_file_sets_explicitly_holds(tmp_path: Path) -> None:
         tmp_path,
         '{ mode: "client", connect: { endpoints: ["tcp/127.0.0.1:7448"] }, scouting: { gossip: { enabled: true } } }',
     )
-    conf = session_config(file, default_listen=LOOPBACK, default_connect=["tcp/127.0.0.1:1"])
+    # insecure: gossip scouting is refused otherwise (test_gossip_scouting_...)
+    conf = session_config(file, default_listen=LOOPBACK, default_connect=["tcp/127.0.0.1:1"], insecure=True)
     assert _get(conf, "mode") == "client"
     assert _get(conf, "connect/endpoints") == ["tcp/127.0.0.1:7448"]
     assert _get(conf, "listen/endpoints") == []  # a client listens nowhere
@@ -112,6 +113,25 @@ def test_multicast_scouting_turned_on_by_a_file_is_refused_unless_insecure(tmp_p
     with pytest.raises(SessionConfigError, match="multicast scouting"):
         session_config(file)
     assert _get(session_config(file, insecure=True), "scouting/multicast/enabled") is True
+
+
+def test_gossip_scouting_turned_on_by_a_file_is_refused_in_one_line_unless_insecure(tmp_path: Path) -> None:
+    file = _file(tmp_path, "{ scouting: { gossip: { enabled: true } } }")
+    with pytest.raises(SessionConfigError, match="refusing gossip scouting") as refused:
+        session_config(file)
+    assert "set scouting/gossip/enabled to false" in str(refused.value) and "--insecure" in str(refused.value)
+    assert "\n" not in str(refused.value)
+    assert _get(session_config(file, insecure=True), "scouting/gossip/enabled") is True
+
+
+@pytest.mark.parametrize("command", ["robot", "dashboard"])
+def test_the_cli_refuses_a_zenoh_file_turning_gossip_scouting_on_in_one_line(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    gossip = _file(tmp_path, "{ scouting: { gossip: { enabled: true } } }")
+    assert birs([command, "--zenoh-config", str(gossip)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("birs: error: refusing gossip scouting") and err.count("\n") == 1
 
 
 @pytest.mark.parametrize(
