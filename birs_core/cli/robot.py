@@ -4,12 +4,17 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from birs_core.cli.arguments import add_simulation_arguments, parse_finite
 from birs_core.cli.arguments import parse_speed_factor as parse_speed
 from birs_core.cli.common import add_model_argument
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, Ros2Config
+
+if TYPE_CHECKING:
+    import zenoh
 
 __all__ = [
     "add_ros_arguments",
@@ -18,6 +23,7 @@ __all__ = [
     "register",
     "ros2_config_from_args",
     "run",
+    "warn_if_exposed",
 ]
 
 
@@ -171,5 +177,20 @@ def run(args: argparse.Namespace) -> int:
     from birs_core.robot.node import main, zenoh_config
 
     config = config_from_args(args)
-    zenoh_config(config)  # an unsafe or broken Zenoh configuration is refused before the model loads
+    conf = zenoh_config(config)  # an unsafe or broken Zenoh configuration is refused before the model loads
+    if config.insecure:
+        warn_if_exposed(conf)
     return main(config)
+
+
+def warn_if_exposed(conf: zenoh.Config) -> None:
+    """One ``birs: warning:`` line when ``--insecure`` let the robot be reached unauthenticated.
+
+    Only when it does: ``--insecure`` with the default loopback listener exposes nothing, and
+    the warning would teach people to ignore it.
+    """
+    from birs_core.protocol.session import exposure
+
+    exposed = exposure(conf)
+    if exposed is not None:
+        print(f"birs: warning: --insecure: the robot {exposed} (docs/security.md)", file=sys.stderr, flush=True)

@@ -29,8 +29,11 @@ __all__ = [
     "SECURE_PROTOCOLS",
     "SessionConfigError",
     "check_exposure",
+    "exposure",
     "is_loopback",
+    "scouting_on",
     "session_config",
+    "unauthenticated_listeners",
 ]
 
 SECURE_PROTOCOLS = ("tls", "quic")
@@ -153,6 +156,47 @@ def _mutual_tls(conf: zenoh.Config) -> bool:
     )
 
 
+def unauthenticated_listeners(conf: zenoh.Config) -> list[str]:
+    """The endpoints ``conf`` listens on beyond loopback without TLS (or QUIC) and mutual authentication.
+
+    >>> unauthenticated_listeners(session_config(listen=["tcp/127.0.0.1:7447", "tcp/0.0.0.0:7448"], insecure=True))
+    ['tcp/0.0.0.0:7448']
+    """
+    mtls = _mutual_tls(conf)
+    return [
+        endpoint
+        for endpoint in _get(conf, "listen/endpoints") or ()
+        if not (is_loopback(endpoint) or (endpoint.partition("/")[0] in SECURE_PROTOCOLS and mtls))
+    ]
+
+
+def scouting_on(conf: zenoh.Config) -> list[str]:
+    """Which of multicast and gossip scouting ``conf`` turns on, in that order."""
+    return [name for name in ("multicast", "gossip") if _get(conf, f"scouting/{name}/enabled") is True]
+
+
+def exposure(conf: zenoh.Config) -> str | None:
+    """How a session of ``conf`` can be reached unauthenticated from beyond this machine, in a few words; None: it cannot.
+
+    What :func:`check_exposure` refuses, said once more where ``--insecure`` accepted it.
+
+    >>> exposure(session_config(listen=["tcp/0.0.0.0:7447"], insecure=True))
+    'listens on tcp/0.0.0.0:7447 without authentication: anyone on that network can command the robot'
+    >>> exposure(session_config(listen=["tcp/127.0.0.1:7447"], insecure=True)) is None
+    True
+    """
+    parts = []
+    listeners = unauthenticated_listeners(conf)
+    if listeners:
+        parts.append(
+            f"listens on {', '.join(listeners)} without authentication: anyone on that network can command the robot"
+        )
+    scouting = scouting_on(conf)
+    if scouting:
+        parts.append(f"{' and '.join(scouting)} scouting on: it announces itself to the network")
+    return "; ".join(parts) or None
+
+
 def check_exposure(conf: zenoh.Config, insecure_flag: str | None = "--insecure") -> None:
     """:class:`SessionConfigError` if ``conf`` can be reached unauthenticated beyond this machine.
 
@@ -161,20 +205,18 @@ def check_exposure(conf: zenoh.Config, insecure_flag: str | None = "--insecure")
     which tells every peer met where this process listens and connects it to the peers they know.
     """
     unless = f", or pass {insecure_flag} to accept the risk" if insecure_flag else ""
-    mtls = _mutual_tls(conf)
-    for endpoint in _get(conf, "listen/endpoints") or ():
-        if is_loopback(endpoint) or (endpoint.partition("/")[0] in SECURE_PROTOCOLS and mtls):
-            continue
+    for endpoint in unauthenticated_listeners(conf)[:1]:
         raise SessionConfigError(
             f"refusing to listen on {endpoint} without authentication: anyone on that network could "
             f"command the robot; {_HOW_TO_SECURE}{unless}"
         )
-    if _get(conf, "scouting/multicast/enabled") is True:
+    scouting = scouting_on(conf)
+    if "multicast" in scouting:
         raise SessionConfigError(
             "refusing multicast scouting: it announces this process to everyone on the network; "
             f"set scouting/multicast/enabled to false, {_HOW_TO_SECURE}{unless}"
         )
-    if _get(conf, "scouting/gossip/enabled") is True:
+    if "gossip" in scouting:
         raise SessionConfigError(
             "refusing gossip scouting: it tells every peer this process meets where it listens, and "
             f"connects it to the peers they know; set scouting/gossip/enabled to false, {_HOW_TO_SECURE}{unless}"
