@@ -146,13 +146,13 @@ class RobotNode:
             self._on_command(sample)
 
     def _on_command(self, sample: zenoh.Sample) -> None:
-        name = str(sample.key_expr).rsplit("/", 1)[-1]
+        name = keys.command_of(str(sample.key_expr))
         command_id: msg.CommandId | None = None
         event = self.service.event
         try:
             handler = self._handlers().get(name)
             if handler is None:
-                raise CommandError(f"unknown command {excerpt(name)} (commands: {', '.join(keys.COMMANDS)})")
+                raise CommandError(_unknown(str(sample.key_expr), name))
             payload = _capped(sample.payload)
             command_id = _command_id(_raw(payload))
             handler(payload)
@@ -215,12 +215,18 @@ class RobotNode:
     def _on_tour(self, query: zenoh.Query) -> None:
         if query.payload is None:
             raise MessageError("tour query: a payload {v, rooms? | stale_days?} is needed")
-        request = msg.decode(query.payload.to_bytes(), msg.TourQuery)
+        request = msg.decode(_capped(query.payload), msg.TourQuery)
         query.reply(query.key_expr, msg.encode(self.service.tour_reply(request)))
 
     def _on_missions(self, query: zenoh.Query) -> None:
-        request = None if query.payload is None else msg.decode(query.payload.to_bytes(), msg.MissionsQuery)
+        request = None if query.payload is None else msg.decode(_capped(query.payload), msg.MissionsQuery)
         query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
+
+
+def _unknown(key: str, name: str) -> str:
+    """The error for a put on ``key`` under ``cmd`` naming no command (``name``: what follows ``cmd/``)."""
+    what = f"unknown command {excerpt(name)}" if name else f"{excerpt(key)} names no command"
+    return f"{what} (commands: {', '.join(keys.COMMANDS)})"
 
 
 def _capped(payload: zenoh.ZBytes) -> bytes:
@@ -244,7 +250,13 @@ def _command_id(document: object) -> msg.CommandId | None:
 
 
 def _raw(payload: bytes) -> object:
-    """The JSON document of a payload, or None when it is none (to fish out a command's id)."""
+    """The JSON document of a payload, or None when it is none (to fish out a command's id).
+
+    A payload nested too deep is not read (``json`` would recurse once per level, into a
+    ``RecursionError``): the command's decode refuses it with the protocol's one-line error.
+    """
+    if msg.nested_too_deep(payload):
+        return None
     try:
         return json.loads(payload)
     except ValueError:  # not UTF-8 or not JSON: decode() names the problem

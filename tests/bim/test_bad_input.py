@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import ifcopenshell
+import ifcopenshell.api
 import pytest
 
 from birs_core import cli
@@ -18,6 +19,7 @@ from birs_core.bim.model import SpaceStatus
 from birs_core.bim.placements import check_placements
 from tests.bim.tiny_ifc import tiny_model
 from tests.conftest import sample_building, sample_path, shared_building, shared_model
+from tests.mapping.synthetic_ifc import PlanModel, rectangle
 
 SMALLHOUSE = "smallhouse_revit2016.ifc"
 
@@ -265,3 +267,70 @@ def test_a_value_of_the_wrong_type_is_refused_naming_the_attribute(
         f"{path}: #2094 (IfcDoor) has {found} as its OverallWidth, which must be an "
         "IfcPositiveLengthMeasure: the file is corrupt"
     )
+
+
+def _space_definition_missing(tmp_path: Path) -> tuple[Path, int]:
+    """The tiny model, its spaces' hazard in BIRS_SiteStatus and one IfcRelDefinesByProperties with ``$``."""
+    ifc = tiny_model()
+    spaces = ifc.by_type("IfcSpace")
+    for space in spaces:
+        pset = ifcopenshell.api.run("pset.add_pset", ifc, product=space, name="BIRS_SiteStatus")
+        ifcopenshell.api.run("pset.edit_pset", ifc, pset=pset, properties={"ConstructionActivity": "Ponçage"})
+    rel = ifc.createIfcRelDefinesByProperties(ifcopenshell.guid.new(), None, None, None, spaces, None)
+    path = tmp_path / "no-definition.ifc"
+    ifc.write(str(path))
+    return path, rel.id()
+
+
+def test_a_property_relation_without_its_definition_is_skipped_with_one_warning(tmp_path: Path) -> None:
+    path, rel = _space_definition_missing(tmp_path)
+    building = read_building(path)
+    assert [w for w in building.warnings if f"#{rel}" in w] == [
+        f"#{rel} (IfcRelDefinesByProperties) skipped: its RelatingPropertyDefinition is $ (none)"
+    ]  # once, though it relates both spaces
+    assert [s.name for s in building.spaces] == ["S0", "S1"]
+    assert [st.hazard_description for _, st in building.site_status] == ["Ponçage", "Ponçage"]
+
+
+def test_a_writeback_into_a_property_relation_without_its_definition_is_one_error(tmp_path: Path) -> None:
+    path, _ = _space_definition_missing(tmp_path)
+    before = path.read_bytes()
+    space = str(ifcopenshell.open(str(path)).by_type("IfcSpace")[0].GlobalId)
+    with pytest.raises(IfcImportError, match="breaks a rule of its schema that ifcopenshell relies on"):
+        write_back(path, {space: SpaceStatus(hazard=True)})
+    assert path.read_bytes() == before
+
+
+def _door_placed_with_a_zero_direction(tmp_path: Path, attribute: str) -> tuple[Path, str, int]:
+    """Rooms A (south) and B (north) and a door between them whose placement's ``attribute`` is (0, 0, 0).
+
+    The door runs along x on the floor, so IFC's default for either direction is the one it was
+    meant to have.
+    """
+    m = PlanModel("Zero direction")
+    t = 0.2
+    m.wall("south", (-t, -t, 4 + t, 0))
+    m.wall("north", (-t, 8, 4 + t, 8 + t))
+    m.wall("west", (-t, 0, 0, 8))
+    m.wall("east", (4, 0, 4 + t, 8))
+    between = m.wall("between", (0, 3.9, 4, 4.1))
+    m.space("A", rectangle(0, 0, 4, 3.9))
+    m.space("B", rectangle(0, 4.1, 4, 8))
+    door = m.door(between, "D1", (2.0, 4.0), 0.9, 0.2, along_x=True)
+    zero = m.ifc.createIfcDirection((0.0, 0.0, 0.0))
+    setattr(door.ObjectPlacement.RelativePlacement, attribute, zero)
+    return m.write(tmp_path / "zero.ifc"), str(door.GlobalId), zero.id()
+
+
+@pytest.mark.parametrize(("attribute", "default"), [("RefDirection", "(1, 0, 0)"), ("Axis", "(0, 0, 1)")])
+def test_a_door_placed_with_a_zero_length_direction_is_kept_with_the_default_and_a_warning(
+    tmp_path: Path, attribute: str, default: str
+) -> None:
+    path, gid, direction = _door_placed_with_a_zero_direction(tmp_path, attribute)
+    building = read_building(path)  # numpy's RuntimeWarning would fail the test (-W error)
+    [door] = building.doors
+    assert door.global_id == gid
+    names = {s.global_id: s.name for s in building.spaces}
+    assert sorted(names[c] for c in door.connects) == ["A", "B"]
+    assert f"door {gid} (D1): the {attribute} of its placement, #{direction} (IfcDirection), has zero length; " \
+        f"read as absent, IFC's default {default}" in building.warnings
