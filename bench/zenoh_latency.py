@@ -11,7 +11,7 @@ Measured from a client session on loopback TCP:
   pose differs from the robot's at rest (the command's trip, the planning, the cycle the command
   wakes, the first A* leg, the first motion step and the cycle that reads it). Between trials the
   robot is stopped and left to stand still; goals alternate between rooms. The robot runs in real
-  time (``--speed 1``) with 20 ms control periods: the goal is < 50 ms p95.
+  time (``--speed 1``) with 20 ms control periods: the goal is < 10 ms p95 (issue 24).
 
     python bench/zenoh_latency.py [--trials 30] [--port 17490]
 """
@@ -35,6 +35,9 @@ from _latency import latency_table, percentile, process, zenoh_client
 from birs_core.bim.sample import default_sample_path
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+
+GOAL_MS = 10.0
+"""Issue 24's goal: goal -> first moving pose under this at p95 [ms]."""
 
 ECHO = """
 import sys, threading, zenoh
@@ -177,7 +180,7 @@ def main(trials: int, port: int) -> None:
     ]
     print(latency_table(rows, baseline))
     p95 = percentile(motion_ms, 95)
-    print(f"\ngoal → motion p95 {p95:.1f} ms: {'within' if p95 < 50.0 else 'OVER'} the 50 ms goal")
+    print(f"\ngoal → motion p95 {p95:.1f} ms: {'within' if p95 < GOAL_MS else 'OVER'} the {GOAL_MS:g} ms goal")
 
 
 if __name__ == "__main__":

@@ -52,7 +52,9 @@ def shorten(text: str, limit: int = 2 * EXCERPT_CHARS) -> str:
     >>> shorten("IFCWALL\\udca7\\x1b[2J")
     'IFCWALL\\\\udca7\\\\x1b[2J'
     """
-    flat = "".join(_printable(c) for c in " ".join(text[: 4 * limit].split()))
+    flat = " ".join(text[: 4 * limit].split())
+    if not flat.isprintable():  # escape only when there is something to escape: every event passes here
+        flat = "".join(_printable(c) for c in flat)
     return flat if len(flat) <= limit else flat[: limit - 1] + "…"
 
 

@@ -22,14 +22,16 @@ SIGTERM and closes.
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import json
 import signal
 import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Mapping
 from types import FrameType
-from typing import Any
+from typing import Any, TypeVar
 
 import zenoh
 
@@ -48,6 +50,12 @@ MAX_PAYLOAD = 64 * 1024  # bytes of a command or query payload at most
 MAX_ID = 128  # characters of a command id at most
 MAX_INT_ID = 2**53  # an integer id's magnitude below this (exact in every JSON reader)
 COMMAND_BACKLOG = 256  # commands received and not yet checked; Zenoh holds back the rest
+MAX_PENDING = 2048  # commands taken from the channel and not yet checked; the oldest beyond are refused
+MAX_PENDING_BYTES = 8 * 1024 * 1024  # and their payloads' bytes
+MAX_RUN = 32  # site edits (or weights commands) checked together and saved once
+
+R = TypeVar("R")
+T = TypeVar("T")
 
 
 def zenoh_config(config: RobotConfig) -> zenoh.Config:
@@ -141,21 +149,139 @@ class RobotNode:
     # -- commands (Zenoh's threads) ---------------------------------------------------------------
 
     def _take_commands(self, commands: zenoh.Subscriber[zenoh.Handler[zenoh.Sample]]) -> None:
-        """Check and queue the commands one at a time, in the order Zenoh received them (until undeclared)."""
-        for sample in commands:
-            self._on_command(sample)
+        """Check and queue the commands in the order Zenoh received them (until undeclared).
 
-    def _on_command(self, sample: zenoh.Sample) -> None:
+        What has arrived is taken from the channel before each command (or run of site edits or
+        weights) is checked, so a stop waits behind no flood, however long its backlog: it goes
+        first (:meth:`_stops_first`). A backlog beyond :data:`MAX_PENDING` commands or
+        :data:`MAX_PENDING_BYTES` (commands coming faster than they can be checked) is shed: the
+        oldest are refused unread, each with an error event, rather than held (memory) or left in
+        the link (where a stop would wait behind them).
+        """
+        pending = _Pending()
+        arrived = functools.partial(self._take_arrived, commands, pending)
+        for sample in commands:
+            self._admit(sample, pending)
+            while pending.items or pending.refused:
+                arrived()
+                if pending.refused:  # a few at a time: what arrives meanwhile is taken in between
+                    self._refuse([pending.refused.popleft() for _ in range(min(MAX_RUN, len(pending.refused)))])
+                elif pending.items:
+                    self._on_run(pending.take_run(MAX_RUN), arrived)
+
+    def _take_arrived(self, commands: zenoh.Subscriber[zenoh.Handler[zenoh.Sample]], pending: _Pending) -> None:
+        """Move what has arrived into ``pending``; its stops first, then the backlog held to its caps."""
+        try:
+            while (more := commands.try_recv()) is not None:
+                self._admit(more, pending)
+        except zenoh.ZError:  # undeclared (the node closes): what was taken is still checked
+            pass
+        if pending.stops:
+            self._stops_first(pending)
+        if len(pending.items) > MAX_PENDING or pending.size > MAX_PENDING_BYTES:
+            self._shed(pending)
+
+    def _admit(self, sample: zenoh.Sample, pending: _Pending) -> None:
+        """Into ``pending``, but a payload over :data:`MAX_PAYLOAD`: refused unread at once, its bytes not held."""
+        if len(sample.payload) > MAX_PAYLOAD:
+            self._on_command(sample)
+        else:
+            pending.add(sample)
+
+    def _shed(self, pending: _Pending) -> None:
+        """Set aside the oldest commands but the stops until the backlog is within its caps: each is
+        refused unread (:meth:`_refuse`), once the stops and the commands arrived meanwhile are taken."""
+        waiting = len(pending.items)
+        over, over_bytes = waiting - MAX_PENDING, pending.size - MAX_PENDING_BYTES
+        items = list(pending.items)
+        pending.clear()  # the refused ones stay
+        for name, sample in items:
+            if name == "stop" or (over <= 0 and over_bytes <= 0):
+                pending.add(sample, name)
+            else:
+                over, over_bytes = over - 1, over_bytes - len(sample.payload)
+                pending.refused.append((name, sample, waiting))
+
+    def _refuse(self, refused: list[tuple[str, zenoh.Sample, int]]) -> None:
+        """The error events of commands shed unread (the backlog was over its caps)."""
+        for name, sample, waiting in refused:
+            payload = sample.payload.to_bytes() if len(sample.payload) <= MAX_PAYLOAD else b""
+            self.service.event(
+                "error",
+                f"{excerpt(name)}: refused unread, {waiting} commands were waiting to be checked "
+                f"(at most {MAX_PENDING}): send fewer",
+                command_id=msg.command_id(payload),
+                command=name if name in keys.COMMANDS else None,
+            )
+
+    def _stops_first(self, pending: _Pending) -> None:
+        """Take the stops out of ``pending`` and queue them now: the goals and rounds received before
+        the last valid one are acknowledged as replaced (as the loop would, applying them in order)
+        and dropped, before the stop is queued, so the acknowledgements keep the order received."""
+        items = list(pending.items)
+        stops = [
+            (i, stop)
+            for i, (name, sample) in enumerate(items)
+            if name == "stop"
+            for stop in self._checked(sample, lambda p: msg.decode(p, msg.StopCommand))
+        ]
+        last = stops[-1][0] if stops else 0
+        replaced = {i for i, (name, _) in enumerate(items[:last]) if name in ("goal", "tour")}
+        for i in sorted(replaced):
+            self._replaced_by_stop(*items[i])
+        for _, stop in stops:
+            self.service.stop(stop)
+        pending.clear()
+        for i, (name, sample) in enumerate(items):
+            if name != "stop" and i not in replaced:
+                pending.add(sample, name)
+
+    def _on_run(self, run: list[tuple[str, zenoh.Sample]], between: Callable[[], None]) -> None:
+        """One command, or a run of site edits saved once or of weights commands putting the last in
+        force (``MissionService.set_site_many``, ``set_weights_many``), ``between`` called after each
+        is checked (the stops that arrived meanwhile go first)."""
+        name, batch = run[0][0], [sample for _, sample in run]
+        if name == "site" and len(batch) > 1:
+            self._on_many(batch, msg.SiteCommand, self.service.set_site_many, between)
+        elif name == "weights" and len(batch) > 1:
+            self._on_many(batch, msg.WeightsCommand, self.service.set_weights_many, between)
+        else:
+            self._on_command(batch[0])
+
+    def _replaced_by_stop(self, name: str, sample: zenoh.Sample) -> None:
+        """A goal or round a later stop of the same burst replaces: acknowledged, never checked or driven."""
+        payload = sample.payload.to_bytes() if len(sample.payload) <= MAX_PAYLOAD else b""
+        self.service.event(
+            "ack", f"{name}: replaced by a later stop before it started", command_id=msg.command_id(payload), command=name
+        )
+
+    def _on_many(
+        self, samples: list[zenoh.Sample], kind: type[T], apply: Callable[[list[T]], None], between: Callable[[], None]
+    ) -> None:
+        """Commands of one kind checked one by one (each refusal its error event), then applied together."""
+        valid: list[T] = []
+        for sample in samples:
+            valid += self._checked(sample, lambda p: msg.decode(p, kind))
+            between()
+        if valid:
+            self._checked(samples[-1], lambda _: apply(valid))
+
+    def _on_command(self, sample: zenoh.Sample) -> bool:
+        """Check and hand one command to the service; whether it was taken (else an error event says why)."""
+        handler = self._handlers().get(keys.command_of(str(sample.key_expr)))
+        return bool(self._checked(sample, handler))
+
+    def _checked(self, sample: zenoh.Sample, handler: Callable[[bytes], R] | None) -> list[R]:
+        """``[handler(payload)]``, or ``[]`` after the error event naming what was wrong."""
         name = keys.command_of(str(sample.key_expr))
         command_id: msg.CommandId | None = None
         event = self.service.event
         try:
-            handler = self._handlers().get(name)
             if handler is None:
                 raise CommandError(_unknown(str(sample.key_expr), name))
             payload = _capped(sample.payload)
             command_id = _command_id(_raw(payload))
-            handler(payload)
+            return [handler(payload)]
         except (MessageError, CommandError) as exc:
             known = name if name in keys.COMMANDS else None
             event("error", str(exc), command_id=command_id, command=known, field=exc.field)
@@ -165,6 +291,7 @@ class RobotNode:
         except Exception as exc:  # never let a command take the process down
             known = name if name in keys.COMMANDS else None
             event("error", f"{excerpt(name)}: {type(exc).__name__}: {exc}", command_id=command_id, command=known)
+        return []
 
     def _handlers(self) -> dict[str, Callable[[bytes], None]]:
         s = self.service
@@ -227,6 +354,37 @@ def _unknown(key: str, name: str) -> str:
     """The error for a put on ``key`` under ``cmd`` naming no command (``name``: what follows ``cmd/``)."""
     what = f"unknown command {excerpt(name)}" if name else f"{excerpt(key)} names no command"
     return f"{what} (commands: {', '.join(keys.COMMANDS)})"
+
+
+class _Pending:
+    """Commands taken from the channel and not checked yet, in order, with their stops and bytes counted."""
+
+    def __init__(self) -> None:
+        self.items: deque[tuple[str, zenoh.Sample]] = deque()
+        self.stops = 0
+        self.size = 0  # payload bytes
+        self.refused: deque[tuple[str, zenoh.Sample, int]] = deque()  # shed, to be answered: name, sample, backlog
+
+    def add(self, sample: zenoh.Sample, name: str | None = None) -> None:
+        name = keys.command_of(str(sample.key_expr)) if name is None else name
+        self.items.append((name, sample))
+        self.stops += name == "stop"
+        self.size += len(sample.payload)
+
+    def clear(self) -> None:
+        """Empty the commands to check (not those refused, still to be answered)."""
+        self.items.clear()
+        self.stops = self.size = 0
+
+    def take_run(self, most: int) -> list[tuple[str, zenoh.Sample]]:
+        """The first command, with those of the same kind right behind it when it edits the site or weights."""
+        first = self.items.popleft()
+        run = [first]
+        while first[0] in ("site", "weights") and self.items and self.items[0][0] == first[0] and len(run) < most:
+            run.append(self.items.popleft())
+        for _, sample in run:
+            self.size -= len(sample.payload)
+        return run
 
 
 def _capped(payload: zenoh.ZBytes) -> bytes:

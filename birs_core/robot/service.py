@@ -111,7 +111,6 @@ from birs_core.robot.replies import building_reply, map_reply
 from birs_core.robot.warmup import warm_kernels
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import plan_to_json, storey_change_to_json
-from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import Plan, PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
@@ -165,10 +164,9 @@ class _Goal:
 
 @dataclass(frozen=True, slots=True)
 class _Tour:
-    """A scan round on its way to the control loop."""
+    """A scan round checked at the door, to be ordered on the loop thread from where the robot is then."""
 
-    tour: Tour
-    graph: Hypergraph  # the map it was planned on
+    command: msg.TourCommand
     command_id: msg.CommandId | None
     requested_by: str
 
@@ -213,6 +211,9 @@ _COMMAND_NAMES = {
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
 _MOTION = (_GoalRequest, _Tour, _Stop)  # the commands that wake the loop, and what a later one of them replaces
+
+MAX_NAMES_SEEN = 4096
+"""Room names a robot remembers having looked up (the table starts again when full)."""
 
 MAX_LEAD = 3
 """Control periods a simulated clock may run ahead of the wall clock through early cycles (a motion
@@ -268,6 +269,7 @@ class MissionService:
         self._room_spaces: tuple[Space, ...] = spaces
         self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
         self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
+        self._names_seen: dict[str, Space | str] = {}  # room names looked up: the room, or why none
         self._wake = threading.Event()
         self._stopping = threading.Event()
         self._thread: threading.Thread | None = None
@@ -868,7 +870,28 @@ class MissionService:
 
     def set_weights(self, command: msg.WeightsCommand) -> None:
         """Replace the weights; acknowledged once in force."""
-        config = msg.weights_config(command["weights"])
+        self._commit_weights(msg.weights_config(command["weights"]), command.get("id"))
+
+    def set_weights_many(self, commands: Sequence[msg.WeightsCommand]) -> None:
+        """Weights commands taken together (a burst): the last valid one is saved and put in force,
+        the earlier valid ones acknowledged as replaced by it, each invalid one an error event."""
+        valid: list[tuple[WeightsConfig, msg.CommandId | None]] = []
+        for command in commands:
+            try:
+                valid.append((msg.weights_config(command["weights"]), command.get("id")))
+            except BirsError as exc:
+                self._event("error", str(exc), command_id=command.get("id"), command="weights",
+                            field=getattr(exc, "field", ""))  # fmt: skip
+        for _, command_id in valid[:-1]:
+            self._event("ack", "weights replaced by a later weights command before they were saved",
+                        command_id=command_id, command="weights")  # fmt: skip
+        if valid:
+            try:
+                self._commit_weights(*valid[-1])
+            except BirsError as exc:
+                self._event("error", str(exc), command_id=valid[-1][1], command="weights", field="weights")
+
+    def _commit_weights(self, config: WeightsConfig, command_id: msg.CommandId | None) -> None:
         with self._lock:
             try:  # saved before the acknowledgement: a restart restores them
                 write_atomically(self.weights_path, dump_weights(config).encode("utf-8"))
@@ -880,39 +903,74 @@ class MissionService:
                 ) from exc
             self._site = self._weigh(self._site.overrides, config)
         self._event(
-            "ack",
-            f"weights replaced (saved to {self.weights_path.name})",
-            command_id=command.get("id"),
-            command="weights",
+            "ack", f"weights replaced (saved to {self.weights_path.name})", command_id=command_id, command="weights"
         )
 
     def set_site(self, command: msg.SiteCommand) -> None:
         """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
+        with self._lock:
+            base = self._site_base()
+            space, new = self._site_edit(command, base)
+            self._commit_site({**base, space.global_id: new})  # before the acknowledgement
+        self._site_ack(command, space, new)
+
+    def set_site_many(self, commands: Sequence[msg.SiteCommand]) -> None:
+        """Site edits taken together (a burst), in order: saved once and planned with once, then each
+        acknowledged; an edit that cannot be made is an error event naming it and leaves the others.
+
+        One save and one re-weighing for the lot is what lets the robot take a flood of edits at
+        the rate they come, so that a stop behind them never waits (docs/protocol.md, "Floods").
+        """
+        done: list[tuple[msg.SiteCommand, Space, SpaceStatus]] = []
+        with self._lock:
+            base = self._site_base()
+            for command in commands:
+                try:
+                    space, new = self._site_edit(command, base)
+                except CommandError as exc:
+                    self._event("error", str(exc), command_id=command.get("id"), command="site", field=exc.field)
+                    continue
+                base[space.global_id] = new
+                done.append((command, space, new))
+            if not done:
+                return
+            try:
+                self._commit_site(base)
+            except BirsError as exc:
+                for command, _, _ in done:
+                    self._event("error", str(exc), command_id=command.get("id"), command="site")
+                return
+        for command, space, new in done:
+            self._site_ack(command, space, new)
+
+    def _site_base(self) -> dict[str, SpaceStatus]:
+        """The site overrides edits start from (those not saved yet, if a write failed); the caller holds ``_lock``."""
+        return dict(self._site.overrides if self._unsaved is None else self._unsaved)
+
+    def _site_edit(self, command: msg.SiteCommand, base: Mapping[str, SpaceStatus]) -> tuple[Space, SpaceStatus]:
+        """The room ``command`` edits and its new status on top of ``base``; CommandError naming the field."""
         space = self._resolve(command["room"], "room")
         description = command.get("hazard_description", "")
         if len(description) > MAX_NAME:
             raise CommandError(
                 f"hazard_description: {len(description)} characters, at most {MAX_NAME}", "hazard_description"
             )
-        with self._lock:
-            site = self._site
-            base = site.overrides if self._unsaved is None else self._unsaved
-            new = base.get(space.global_id, site.status[space.global_id])
-            if "hazard" in command:
-                description = (
-                    command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
-                )
-                new = dataclasses.replace(new, hazard=command["hazard"], hazard_description=description)
-            elif "hazard_description" in command:
-                new = dataclasses.replace(new, hazard_description=command["hazard_description"])
-            if "last_scan_date" in command:
-                day = command["last_scan_date"]
-                try:  # the one check birs site set makes too
-                    parsed = None if day is None else parse_scan_date(day, self._today())
-                except SiteStatusError as exc:
-                    raise CommandError(f"last_scan_date: {exc}", "last_scan_date") from None
-                new = dataclasses.replace(new, last_scan_date=parsed)
-            self._commit_site({**base, space.global_id: new})  # before the acknowledgement
+        new = base.get(space.global_id, self._site.status[space.global_id])
+        if "hazard" in command:
+            description = command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
+            new = dataclasses.replace(new, hazard=command["hazard"], hazard_description=description)
+        elif "hazard_description" in command:
+            new = dataclasses.replace(new, hazard_description=command["hazard_description"])
+        if "last_scan_date" in command:
+            day = command["last_scan_date"]
+            try:  # the one check birs site set makes too
+                parsed = None if day is None else parse_scan_date(day, self._today())
+            except SiteStatusError as exc:
+                raise CommandError(f"last_scan_date: {exc}", "last_scan_date") from None
+            new = dataclasses.replace(new, last_scan_date=parsed)
+        return space, new
+
+    def _site_ack(self, command: msg.SiteCommand, space: Space, new: SpaceStatus) -> None:
         self._event(
             "ack",
             f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
@@ -929,10 +987,22 @@ class MissionService:
     # -- issue 13: chosen plans, scan rounds, mission records ---------------------------------------
 
     def tour(self, command: msg.TourCommand) -> None:
-        """Order a scan round from where the robot stands now; the loop drives it leg by leg."""
-        site = self._site
-        result = self._plan_round(site, command)
-        self._queue(_Tour(result, site.graph, command.get("id"), command.get("requested_by", "")))
+        """Check a scan round's rooms; the loop orders it from where the robot stands and drives it.
+
+        Ordered on the loop, as a goal is planned there: a flood of rounds orders at most one a
+        cycle (the last), and the transport's thread never spends a round's SBTs per command.
+        """
+        if "rooms" in command:
+            self._round_rooms(command["rooms"])
+        self._queue(_Tour(command, command.get("id"), command.get("requested_by", "")))
+
+    def _round_rooms(self, names: Sequence[str]) -> list[Space]:
+        """The rooms of a round by name, refused unless all on the robot's storey."""
+        spaces = [self._resolve(name, "rooms") for name in names]
+        off = [s.display_name for s in spaces if s.storey != self.storey]
+        if off:
+            raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
+        return spaces
 
     def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
         """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
@@ -942,10 +1012,7 @@ class MissionService:
         """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
         start = self._current_space()
         if "rooms" in command:
-            spaces = [self._resolve(name, "rooms") for name in command["rooms"]]
-            off = [s.display_name for s in spaces if s.storey != self.storey]
-            if off:
-                raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
+            spaces = self._round_rooms(command["rooms"])
         else:
             days = float(command["stale_days"])
             spaces = stale_spaces(self._room_spaces, site.status, days, self._today())  # the robot's own too
@@ -1021,15 +1088,17 @@ class MissionService:
         self._start_mission(goal)
 
     def _start_round(self, command: _Tour) -> None:
-        """A scan round begins (loop thread): opened as one mission, driven leg by leg."""
+        """A scan round begins (loop thread): ordered from where the robot is, opened as one mission,
+        driven leg by leg."""
+        site = self._site
+        tour = self._plan_round(site, command.command)  # a refusal leaves the mission under way as it is
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        tour = command.tour
         self._run = MissionRun(
             kind=MissionKind.TOUR,
             targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
             paths=[],
             planned_weight=tour.total_weight,
-            graph=command.graph,
+            graph=site.graph,
             requested_by=command.requested_by,
             command_id=command.command_id,
             plan_id=None,
@@ -1279,12 +1348,25 @@ class MissionService:
         return {s.global_id: s.display_name for s in self.building.spaces}
 
     def _resolve(self, name: str, field: str) -> Space:
+        """The room ``name`` names, else CommandError naming ``field``; remembered, as floods repeat names.
+
+        Refusing a name costs its suggestions (0.4 ms on the sample building, more on a large one):
+        a flood of one bad name must cost a lookup, or the commands behind it wait.
+        """
         if len(name) > MAX_NAME:
             raise CommandError(f"{field}: a room name of {len(name)} characters (at most {MAX_NAME})", field)
-        try:
-            return resolve_space(self.building, name)
-        except (UnknownSpaceError, AmbiguousSpaceError) as exc:
-            raise CommandError(f"{field}: {exc}", field) from exc
+        known = self._names_seen.get(name)
+        if known is None:
+            try:
+                known = resolve_space(self.building, name)
+            except (UnknownSpaceError, AmbiguousSpaceError) as exc:
+                known = str(exc)
+            if len(self._names_seen) >= MAX_NAMES_SEEN:
+                self._names_seen.clear()
+            self._names_seen[name] = known
+        if isinstance(known, str):
+            raise CommandError(f"{field}: {known}", field)
+        return known
 
     def _current_space(self) -> Space:
         """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""

@@ -148,19 +148,23 @@ def test_oversized_plan_queries_get_short_error_replies(robot: Robot) -> None:
 # -- issue 24: nesting, keys naming no command ---------------------------------------------------
 
 
+def _errors_since(robot: Robot, e0: int) -> int:
+    return sum(e["kind"] == "error" for e in robot.events.messages[e0:])
+
+
 def test_commands_and_queries_nested_thousands_deep_get_the_documented_one_line_error(robot: Robot) -> None:
     e0 = len(robot.events)
     payloads = ("[" * 20_000 + "]" * 20_000, '{"a":' * 10_000 + "1" + "}" * 10_000)  # within 64 KiB
     for command in keys.COMMANDS:
         for payload in payloads:
             _raw(robot, command, payload)
-    put(robot.session, RID, "stop", {"v": 1, "id": "deep-after"})  # commands are answered in order
-    robot.event(e0, "deep-after", "ack")
-    errors = [e for e in robot.events.messages[e0:] if e["kind"] == "error"]
     expected = [
         (c, f"{c.replace('_', ' ')} command: nested deeper than 16 levels") for c in keys.COMMANDS for _ in payloads
     ]
-    assert [(e["command"], e["message"]) for e in errors] == expected
+    robot.events.wait_for(lambda e: _errors_since(robot, e0) >= len(expected), 30.0, e0)
+    errors = [e for e in robot.events.messages[e0:] if e["kind"] == "error"]
+    # a stop is checked before the commands received with it (docs/protocol.md, "Floods"): any order
+    assert sorted((e["command"], e["message"]) for e in errors) == sorted(expected)
     for key, title in ((keys.plan(RID), "plan query"), (keys.tour(RID), "tour query"),
                        (keys.missions(RID), "missions query")):  # fmt: skip
         for payload in payloads:
@@ -176,7 +180,7 @@ def test_a_put_on_a_key_under_cmd_naming_no_command_gets_an_error_event(robot: R
     goal = {"v": 1, "id": "under", "to": "BUREAU 101"}
     for key in (f"{cmd}/goal/extra", f"{cmd}/stop/now/please", cmd, f"{cmd}/dance"):
         robot.session.put(key, msg.encode(goal))
-    put(robot.session, RID, "stop", {"v": 1, "id": "under-after"})  # commands are answered in order
+    put(robot.session, RID, "goal", {"v": 1, "id": "under-after", "to": "BUREAU 101"})  # answered in order
     robot.event(e0, "under-after", "ack")
     errors = [e for e in robot.events.messages[e0:] if e["kind"] == "error"]
     assert [(e["command"], e["id"]) for e in errors] == [(None, None)] * 4
@@ -186,3 +190,5 @@ def test_a_put_on_a_key_under_cmd_naming_no_command_gets_an_error_event(robot: R
     assert "unknown command 'dance'" in errors[3]["message"]
     assert all("commands: goal, stop" in e["message"] for e in errors)
     assert not any(e["kind"] == "ack" and e["id"] == "under" for e in robot.events.messages[e0:])
+    put(robot.session, RID, "stop", {"v": 1, "id": "under-stop"})
+    robot.event(e0, "under-stop", "ack")

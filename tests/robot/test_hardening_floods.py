@@ -160,3 +160,80 @@ def test_a_goal_and_a_stop_from_two_clients_take_effect_in_the_order_the_robot_r
             )
     print(f"the stop reached the robot before the goal {reordered} times in 30")
     assert ends == ["ok"] * 30, json.dumps(ends)
+
+
+# -- issue 24 item 1: a flood of any command kind, and a stop that never waits behind it ------------
+
+WEIGHTS = {"hazard": {"active": 600.0}}
+FLOODS: dict[str, tuple[str, Any]] = {  # kind: (the command key's last chunk, the i-th payload)
+    "initialpose": ("initialpose", lambda i: {"v": 1, "id": f"p{i}", "x": 14.0, "y": 12.0, "yaw": 0.0}),
+    "goal": ("goal", lambda i: {"v": 1, "id": f"g{i}", "to": ("BUREAU 101", "SALLE 103")[i % 2]}),
+    "tour": ("tour", lambda i: {"v": 1, "id": f"t{i}", "rooms": ["BUREAU 101", "SALLE 103", "BUREAU 104"]}),
+    "weights": ("weights", lambda i: {"v": 1, "id": f"w{i}", "weights": WEIGHTS}),
+    "site": ("site", lambda i: {"v": 1, "id": f"s{i}", "room": "ARCHIVES 105", "hazard": i % 2 == 0}),
+    "bad site": ("site", lambda i: {"v": 1, "id": f"b{i}", "room": "NO SUCH ROOM", "hazard": True}),
+    "lift_done": ("lift_done", lambda i: {"v": 1, "id": f"l{i}"}),  # not at a lift: an error each
+    "not json": ("goal", lambda i: b"{not json" * 4),
+    "no command": ("dance", lambda i: {"v": 1, "id": f"d{i}"}),
+}
+FLOOD_RATE = 1000.0  # commands per second
+FLOOD_TIME = 2.0  # [s]
+LONGER = {"initialpose": 6.0}  # [s]: the filter restarts piled up over seconds before (issue 24)
+STOP_WITHIN = 0.5  # simulated seconds from the stop's sending to the cycle that acts on it (25 cycles)
+
+
+@pytest.mark.parametrize("kind", list(FLOODS))
+def test_under_a_1_khz_flood_of_any_command_poses_keep_their_rate_and_a_stop_never_waits(
+    robot: Robot, kind: str
+) -> None:
+    """Issue 24 item 1: a flood of one command kind, valid or not, from one session; a stop sent
+    mid-flood from the same session and one from a second session are each acted on at once (within
+    ``STOP_WITHIN`` of simulated time, i.e. of control cycles: not wall time), and the poses and
+    the status keep their rates (``_check_rates``)."""
+    command, make = FLOODS[kind]
+    e0 = len(robot.events)
+    put(robot.session, RID, "goal", {"v": 1, "id": f"{kind}-go", "to": "CORRIDOR EST"})
+    robot.event(e0, f"{kind}-go", "ack")
+    p0, s0 = len(robot.poses), len(robot.status)
+    wall0 = time.monotonic()
+    count = int(FLOOD_RATE * LONGER.get(kind, FLOOD_TIME))
+    sent: dict[str, float] = {}  # the stops' ids -> the robot's simulated time when each was sent
+    with client_session(robot.port) as other:
+        _connected(robot, other, f"{kind}-other")
+        for i in range(count):
+            payload = make(i)
+            data = payload if isinstance(payload, bytes) else msg.encode(payload)
+            robot.session.put(f"{keys.ROOT}/{RID}/cmd/{command}", data)  # "dance" names no command
+            if i in (count // 3, 2 * count // 3):  # mid-flood: from the flooding session, then the other
+                stop_id = f"{kind}-stop-{i}"
+                sent[stop_id] = robot.poses.messages[-1]["t"]
+                (robot.session if i == count // 3 else other).put(
+                    keys.cmd(RID, "stop"), msg.encode({"v": 1, "id": stop_id})
+                )
+            if i % 50 == 49:
+                time.sleep(max(wall0 + (i + 1) / FLOOD_RATE - time.monotonic(), 0.0))
+        for stop_id, t_sent in sent.items():
+            ack = robot.event(e0, stop_id, "ack", timeout=60.0)
+            assert ack["t"] - t_sent <= STOP_WITHIN, f"{stop_id} acted on {ack['t'] - t_sent:.2f} s (simulated) later"
+    _check_rates(robot, p0, s0, wall0)
+    put(robot.session, RID, "stop", {"v": 1, "id": f"{kind}-end"})
+    robot.event(e0, f"{kind}-end", "ack", timeout=60.0)
+
+
+def test_a_stop_behind_5000_weights_commands_from_the_same_session_is_acted_on_at_once(robot: Robot) -> None:
+    """Issue 24 item 1: 5000 weights commands as fast as one session sends them, then a stop: the
+    stop waits for none of them (``STOP_WITHIN`` of simulated time), and every command is answered,
+    acknowledged or refused, none silently lost."""
+    e0 = len(robot.events)
+    put(robot.session, RID, "goal", {"v": 1, "id": "burst-go", "to": "CORRIDOR EST"})
+    robot.event(e0, "burst-go", "ack")
+    count = 5000
+    for i in range(count):
+        robot.session.put(keys.cmd(RID, "weights"), msg.encode({"v": 1, "id": f"wb{i}", "weights": WEIGHTS}))
+    t_sent = robot.poses.messages[-1]["t"]
+    put(robot.session, RID, "stop", {"v": 1, "id": "burst-stop"})
+    ack = robot.event(e0, "burst-stop", "ack", timeout=60.0)
+    assert ack["t"] - t_sent <= STOP_WITHIN, f"the stop was acted on {ack['t'] - t_sent:.2f} s (simulated) later"
+    robot.events.wait_for(lambda e: e["id"] == f"wb{count - 1}", 120.0, e0)
+    answered = {e["id"] for e in robot.events.messages[e0:] if str(e["id"]).startswith("wb")}
+    assert answered == {f"wb{i}" for i in range(count)}
