@@ -141,7 +141,7 @@ def storey_rooms(building: Building, grid: OccupancyGrid) -> RoomMap:
 def scanned_rooms(visits: Sequence[RoomVisit], min_stay: float = 0.0) -> list[str]:
     """GlobalIds of the rooms visited for at least ``min_stay [s]`` (an open visit lasts on), once each.
 
-    >>> v = [RoomVisit("A", "Room A", 0.0, 5.0), RoomVisit("B", "Room B", 5.0, 5.5), RoomVisit("A", "Room A", 6.0)]
+    >>> v = [RoomVisit("A", "Room A", 0.0, 5.0), RoomVisit("B", "Room B", 5.0, 5.5), RoomVisit("A", "Room A", 6.0, None)]
     >>> scanned_rooms(v, min_stay=1.0)
     ['A']
     """
