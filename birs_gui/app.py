@@ -50,7 +50,7 @@ CSS = """
 .birs-room-stale { color: #8a4b00; }
 .leaflet-div-icon { background: transparent; border: none; pointer-events: none !important; }
 .birs-destination-hint { font-size: 13px; margin: 0 8px 0 90px; }
-.birs-destination-none, .birs-destination-ambiguous { color: #b00000; font-weight: bold; }
+.birs-destination-none, .birs-destination-ambiguous, .birs-needs-robot { color: #b00000; font-weight: bold; }
 .birs-weight-label { font-size: 13px; font-weight: bold; }
 .birs-weight-unit, .birs-weight-help { font-size: 11px; color: #555; }
 .birs-weight-band-list { margin: 0; padding-left: 16px; font-size: 11px; color: #333; }

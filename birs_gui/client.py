@@ -6,6 +6,11 @@ weights are queried again each time its token comes back, so a restarted robot r
 the page without a reload. The session is a Zenoh peer that connects to the robot's endpoint
 with multicast scouting off and retries the connection while the robot is away.
 
+A robot is online while its token is up **and** it keeps talking: a process suspended, hung or
+cut off keeps its token until Zenoh's lease runs out, so a watch thread also takes a robot that
+sent no status for ``silence_s`` (it sends one at least every second) for disconnected
+(``state.silent``) until its next status.
+
 Zenoh calls back on its own threads; every state change is posted to the kernel's event loop
 (``post``), where the widgets live. Poses and scans are coalesced there: only the newest one is
 drawn, at most ``pose_rate_hz`` / ``scan_rate_hz`` times a second.
@@ -55,7 +60,7 @@ from birs_gui.config import DashboardConfig, session_zenoh_config
 from birs_gui.errors import RobotUnreachable
 from birs_gui.geometry import subsample
 from birs_gui.guard import LOGGER, Post, guarded_post
-from birs_gui.state import DashboardState
+from birs_gui.state import DISCONNECTED, DashboardState
 
 __all__ = ["Post", "RobotClient", "event_loop_post", "zenoh_config"]
 
@@ -99,6 +104,7 @@ class RobotClient:
         self._scheduled: set[str] = set()
         self._drawn_at: dict[str, float] = {}
         self._closed = False
+        self._closing = threading.Event()
         state.observe(self._on_robot, names=["robot_id"])
         state.observe(self._on_storey, names=["storey"])
         self._liveliness = session.liveliness().declare_subscriber(
@@ -106,6 +112,8 @@ class RobotClient:
         )
         if state.robot_id is not None:
             self._follow(state.robot_id)
+        self._watch = threading.Thread(target=self._watch_silence, name="birs-gui-silence", daemon=True)
+        self._watch.start()
 
     @classmethod
     def open(cls, state: DashboardState, config: DashboardConfig, post: Post | None = None) -> RobotClient:
@@ -127,11 +135,22 @@ class RobotClient:
         if self._closed:
             return
         self._closed = True
+        self._closing.set()
         self.state.unobserve(self._on_robot, names=["robot_id"])
         self.state.unobserve(self._on_storey, names=["storey"])
         self.session.close()  # type: ignore[no-untyped-call]
 
     # -- presence ----------------------------------------------------------------------------
+
+    def _watch_silence(self) -> None:
+        """Every quarter of ``silence_s`` (at most 0.5 s), check on the event loop that the robot talks."""
+        period = min(0.5, self.config.silence_s / 4)
+        while not self._closing.wait(period):
+            self._post(lambda: self.state.check_silence(time.monotonic(), self.config.silence_s))
+
+    def _apply_status(self, status: Status) -> None:
+        self.state.heard(time.monotonic())
+        self.state.apply_status(status)
 
     def _on_alive(self, sample: zenoh.Sample) -> None:
         try:
@@ -152,6 +171,7 @@ class RobotClient:
             return
         if alive and not was_online:
             with state.hold_trait_notifications():
+                state.heard(time.monotonic())  # its first status is due within a period from now
                 state.set_trait("pose", None)  # a restarted robot is wherever it starts: wait for its pose
                 state.set_trait("status", None)
                 state.add_message(f"robot {robot} is up")
@@ -174,12 +194,14 @@ class RobotClient:
         self._subscribers = [
             declare(keys.pose(robot), self._coalesced("pose", robot, Pose)),
             declare(keys.scan(robot), self._coalesced("scan", robot, Scan)),
-            declare(keys.status(robot), self._decoded(robot, Status, self.state.apply_status)),
+            declare(keys.status(robot), self._decoded(robot, Status, self._apply_status)),
             declare(keys.path(robot), self._decoded(robot, PathMessage, self.state.apply_path)),
             declare(keys.events(robot), self._decoded(robot, Event, self._apply_event)),
         ]
         with self.state.hold_trait_notifications():
             self.state.online = robot in self.state.robots
+            self.state.silent = False
+            self.state.heard(time.monotonic())
             for name in ("building", "weights", "plan", "path", "pose", "status", "scan"):
                 self.state.set_trait(name, None)
             self.state.maps = {}
@@ -332,8 +354,8 @@ class RobotClient:
 
     def _robot(self) -> str | None:
         robot = self.state.robot_id
-        if robot is None or not self.state.online:
-            self.state.add_message("no robot online")
+        if robot is None or not self.state.connected():
+            self.state.add_message(f"not sent: {DISCONNECTED}")
             return None
         return robot
 
@@ -388,7 +410,7 @@ class RobotClient:
         """
         robot = self._robot()
         if robot is None:
-            self.state.tour_note = "no robot online to ask the round's order"
+            self.state.tour_note = f"cannot ask the round's order: {DISCONNECTED}"
             return
         query: TourQuery = {"v": VERSION}
         if rooms:
@@ -425,8 +447,12 @@ class RobotClient:
                 self.state.mission_shown = -1
 
     def stop(self) -> None:
-        """Stop: the robot halts within one control cycle."""
-        robot = self._robot()
+        """Stop: the robot halts within one control cycle.
+
+        Sent while the robot's token is up even if it seems silent: it may only be slow to talk,
+        and a stop must never be held back by the dashboard's guess.
+        """
+        robot = self.state.robot_id if self.state.online else self._robot()
         if robot is not None:
             command: StopCommand = {"v": VERSION, "id": self._next_id()}
             self.session.put(keys.cmd(robot, "stop"), encode(command))
@@ -435,6 +461,7 @@ class RobotClient:
         """Save: the robot puts these weights in force and writes its weights file; acked by event."""
         robot = self._robot()
         if robot is None:
+            self.state.weights_state = f"not saved: {DISCONNECTED}"  # beside Save, where it was pressed
             return
         command: WeightsCommand = {"v": VERSION, "id": self._next_id(), "weights": weights_json(config)}
         with self.state.hold_trait_notifications():
@@ -448,6 +475,7 @@ class RobotClient:
         """Save a room's hazard (and scan date when ``set_scan``); shown saved once acknowledged."""
         robot = self._robot()
         if robot is None:
+            self.state.site_state = f"not saved: {DISCONNECTED}"  # beside Save, where it was pressed
             return
         command: SiteCommand = {
             "v": VERSION,

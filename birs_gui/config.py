@@ -39,6 +39,7 @@ class DashboardConfig:
     robot_id: str | None = None  # the robot to select when several are up; None: the first one
     query_timeout_s: float = 5.0  # how long a query to the robot may take [s]
     reconnect_period_s: float = 0.5  # Zenoh's retry period while the robot is away [s]
+    silence_s: float = 3.5  # no status for this long: the robot is gone (it sends one at least every 1 s) [s]
     pose_rate_hz: float = 20.0  # at most this many pose redraws a second [Hz]
     scan_rate_hz: float = 5.0  # at most this many lidar redraws a second [Hz]
     scan_max_points: int = 360  # lidar points drawn at most, evenly subsampled
@@ -48,7 +49,7 @@ class DashboardConfig:
     log: Path | None = None  # a file the dashboard appends its failures and queries to (birs_gui.guard)
 
     def __post_init__(self) -> None:
-        for name in ("query_timeout_s", "reconnect_period_s", "pose_rate_hz", "scan_rate_hz"):
+        for name in ("query_timeout_s", "reconnect_period_s", "silence_s", "pose_rate_hz", "scan_rate_hz"):
             value = getattr(self, name)
             if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0:
                 raise DashboardConfigError(f"DashboardConfig.{name} must be a number > 0, got {value!r}")

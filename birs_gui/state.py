@@ -28,7 +28,10 @@ from birs_core.protocol.messages import (
 )
 from birs_core.protocol.weights import config_from_tables
 
-__all__ = ["DashboardState"]
+__all__ = ["DISCONNECTED", "DashboardState"]
+
+DISCONNECTED = "disconnected — the robot process is not running"
+"""What the page says while the followed robot cannot be reached: its token gone, or silent."""
 
 
 class DashboardState(t.HasTraits):
@@ -37,6 +40,8 @@ class DashboardState(t.HasTraits):
     robots = t.List(t.Unicode(), help="ids of the robots whose liveliness token is up, sorted")
     robot_id = t.Unicode(None, allow_none=True, help="the robot the dashboard follows")
     online = t.Bool(False, help="whether the followed robot's liveliness token is up")
+    silent = t.Bool(False, help="the token is up but no status came for DashboardConfig.silence_s")
+    heard_at = t.Float(0.0, help="when the followed robot last sent a status, on the client's clock [s]")
     building = t.Dict(default_value=None, allow_none=True, help="the robot's BuildingReply")
     storey = t.Unicode(None, allow_none=True, help="GlobalId of the storey shown")
     maps = t.Dict(help="storey GlobalId -> MapReply")
@@ -104,6 +109,14 @@ class DashboardState(t.HasTraits):
         if self.status is not None:
             return cast(Status, self.status)["current_room"]
         return None
+
+    def connected(self) -> bool:
+        """Whether the followed robot can be reached: its token is up and it is not silent.
+
+        The token alone is not enough: a robot process suspended, hung or cut off by the network
+        keeps its token until Zenoh's lease runs out (10 s), and commands sent meanwhile go nowhere.
+        """
+        return bool(self.online and not self.silent)
 
     def chosen_path(self) -> dict[str, Any] | None:
         """The path of the last plan that Move Robot drives (the one chosen in the summary)."""
@@ -174,6 +187,25 @@ class DashboardState(t.HasTraits):
         if self.building is None or any(s["global_id"] == storey for s in self.building["storeys"]):
             self.storey = storey
 
+    def heard(self, now: float) -> None:
+        """The robot said something (a status, its token back) at ``now`` [s]: it is not silent."""
+        with self.hold_trait_notifications():
+            self.heard_at = now
+            if self.silent:
+                self.silent = False
+                self.add_message(f"robot {self.robot_id} answers again")
+
+    def check_silence(self, now: float, limit: float) -> None:
+        """No status for more than ``limit`` [s] at ``now`` [s]: the robot is taken for gone.
+
+        The robot publishes a status at least every second, so a few periods without one mean
+        its process is stopped or cut off, well before Zenoh's lease drops its token.
+        """
+        if self.online and not self.silent and now - self.heard_at > limit:
+            with self.hold_trait_notifications():
+                self.silent = True
+                self.add_message(f"robot {self.robot_id}: no status for {limit:g} s: {DISCONNECTED}")
+
     def apply_path(self, message: PathMessage) -> None:
         """The robot chose (or replanned) its path.
 
@@ -214,3 +246,5 @@ class DashboardState(t.HasTraits):
             if self.robot_id is None and alive:
                 self.robot_id = robot_id
             self.online = self.robot_id in robots
+            if not self.online:
+                self.silent = False  # gone for good; silence counts again once its token is back

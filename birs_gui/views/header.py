@@ -3,6 +3,11 @@
 **Go to** takes a room in any case, by display name, Name, LongName or number
 (:func:`birs_gui.rooms.match_room`): one room is chosen at once, several are offered as buttons,
 none is said so under the box. Nothing typed is silently ignored.
+
+While the robot cannot be reached (:meth:`DashboardState.connected`) the header says
+"disconnected — the robot process is not running", and Generate path, Move Robot and Stop stay
+pressable but say under the box that they need the robot: a greyed button does nothing, and the
+supervisor would not know why.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import ipywidgets as w
 
 from birs_gui.guard import LOGGER
 from birs_gui.rooms import match_room
-from birs_gui.state import DashboardState
+from birs_gui.state import DISCONNECTED, DashboardState
 from birs_gui.views import Actions
 
 __all__ = ["OFFLINE", "Header", "room_labels"]
@@ -89,8 +94,8 @@ class Header:
         self.destination.observe(self._on_destination_typed, names=["value"])
         self.generate.on_click(lambda _: self.on_generate())
         self.move.on_click(lambda _: self.on_move())
-        self.stop.on_click(lambda _: self.actions.stop())
-        state.observe(self._on_robots, names=["robots", "robot_id", "online"])
+        self.stop.on_click(lambda _: self.on_stop())
+        state.observe(self._on_robots, names=["robots", "robot_id", "online", "silent"])
         state.observe(self._on_building, names=["building", "storey"])
         state.observe(self._on_destination, names=["destination"])
         state.observe(self._on_plan, names=["plan", "plan_error"])
@@ -108,13 +113,24 @@ class Header:
             self.robot.options = options
         self.robot.value = state.robot_id if state.robot_id in robots else options[0]
         self.robot.disabled = not robots
-        up = state.online
-        label = f"online: {state.robot_id}" if up else OFFLINE
+        up = state.connected()
+        label = f"online: {state.robot_id}" if up else DISCONNECTED
         self.connection.value = (
-            f'<span class="birs-connection-{"online" if up else "offline"}">{label}</span>'
+            f'<span class="birs-connection-{"online" if up else "offline"}">{html.escape(label)}</span>'
         )
-        for button in (self.generate, self.move):
-            button.disabled = not up
+        for button in (self.generate, self.move, self.stop):
+            button.tooltip = "" if up else f"needs the robot: {DISCONNECTED}"
+        if up and self.hint.value.startswith('<span class="birs-needs-robot"'):
+            self.hint.value = ""
+
+    def _needs_robot(self, button: str) -> bool:
+        """Say under the box that ``button`` needs the robot, when it cannot be reached; True then."""
+        if self.state.connected():
+            return False
+        self._move_when_planned = False
+        text = html.escape(f"{button} needs the robot: {DISCONNECTED}.")
+        self.hint.value = f'<span class="birs-needs-robot">{text}</span>'
+        return True
 
     def _on_building(self, _: object = None) -> None:
         building = self.state.building
@@ -193,6 +209,8 @@ class Header:
 
     def on_generate(self) -> None:
         """Ask the planner for the path to the destination."""
+        if self._needs_robot("Generate path"):
+            return
         if self.state.destination is None:
             self.state.plan_error = "choose a destination first"
             return
@@ -202,6 +220,8 @@ class Header:
     def on_move(self) -> None:
         """Send the robot; a path that warns needs "go anyway" in the banner first."""
         state = self.state
+        if self._needs_robot("Move Robot"):
+            return
         if state.destination is None:
             state.plan_error = "choose a destination first"
             return
@@ -215,6 +235,11 @@ class Header:
             state.warning_open = True  # the banner asks: go anyway, or pick another destination
             return
         self.actions.send_goal(state.destination, path.get("plan_id"))  # exactly the path chosen
+
+    def on_stop(self) -> None:
+        """Stop the robot (sent anyway when it seems gone: a stop is never held back)."""
+        self._needs_robot("Stop")
+        self.actions.stop()
 
     def _on_plan(self, change: dict[str, Any]) -> None:
         if not self._move_when_planned:

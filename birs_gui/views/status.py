@@ -6,15 +6,15 @@ import html
 
 import ipywidgets as w
 
-from birs_gui.state import DashboardState
+from birs_gui.state import DISCONNECTED, DashboardState
 
 __all__ = ["StatusLine", "status_text"]
 
 
 def status_text(state: DashboardState) -> str:
     """The one-line summary: ``moving · leg 2 of 5 · in CORRIDOR CENTRAL · to CORRIDOR EST``."""
-    if not state.online:
-        return "offline" if state.robot_id is None else f"offline: waiting for {state.robot_id}"
+    if not state.connected():
+        return DISCONNECTED if state.robot_id is None else f"{DISCONNECTED}: waiting for {state.robot_id}"
     status = state.status
     if status is None:
         return "online"
@@ -41,16 +41,16 @@ class StatusLine:
         self.messages = w.HTML()
         self.messages.add_class("birs-messages")
         self.widget = w.VBox([self.line, self.messages])
-        state.observe(self._on_change, names=["status", "online", "robot_id", "pose", "messages"])
+        state.observe(self._on_change, names=["status", "online", "silent", "robot_id", "pose", "messages"])
         self._on_change()
 
     def _on_change(self, _: object = None) -> None:
         state = self.state
         css = (
             state.status["state"]
-            if state.online and state.status is not None
+            if state.connected() and state.status is not None
             else "offline"
-            if not state.online
+            if not state.connected()
             else "online"
         )
         text = f'<span class="birs-state birs-state-{css}">{html.escape(status_text(state))}</span>'

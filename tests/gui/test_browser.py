@@ -382,7 +382,7 @@ def test_killing_the_robot_shows_offline_and_a_restart_comes_back_without_reload
     robot.kill()
     page.wait_for_selector(".birs-connection-offline", timeout=TIMEOUT_MS)
     page.wait_for_selector(".birs-state-offline", timeout=TIMEOUT_MS)
-    assert "offline" in page.locator(".birs-status").inner_text()
+    assert "disconnected" in page.locator(".birs-status").inner_text()
     shot(page, tmp_path, "offline")
     robot.start()
     page.wait_for_selector(".birs-connection-online", timeout=60_000)

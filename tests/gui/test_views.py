@@ -87,14 +87,13 @@ def test_the_robot_selector_shows_offline_until_a_token_appears() -> None:
     header = application.header
     assert header.robot.options == (OFFLINE,)
     assert header.robot.disabled
-    assert "offline" in header.connection.value
-    assert header.generate.disabled
+    assert "disconnected — the robot process is not running" in header.connection.value
     state.set_robot_alive("jackal-2", True)
     assert header.robot.value == "jackal-2"
     assert "online: jackal-2" in header.connection.value
     state.set_robot_alive("jackal-2", False)
-    assert "offline" in header.connection.value
-    assert status_text(state).startswith("offline")
+    assert "disconnected — the robot process is not running" in header.connection.value
+    assert status_text(state).startswith("disconnected")
 
 
 def test_the_destination_drop_down_lists_every_room_sorted(app: tuple[App, DashboardState, Recorder]) -> None:
