@@ -4,6 +4,10 @@ The supervisor picks several rooms of the storey, or asks for every room not sca
 of days; the robot orders the round for the least weight from where it stands and drives it room
 after room (the order is listed here and the status line says "room i of n"). Below, the last
 missions the robot recorded, newest last; choosing one draws its planned rooms on the map.
+
+A round is sent only once the robot has said how it would drive it (its ``birs/<id>/tour``
+preview, asked first): a round one of whose legs crosses a hazard asks "The round passes through a
+hazard: <rooms>. Go anyway?", as a single goal's banner does, and is sent only on yes.
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import ipywidgets as w
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 
-__all__ = ["MissionsPanel", "mission_line"]
+__all__ = ["MissionsPanel", "mission_line", "round_question"]
 
 _OUTCOMES = {
     "arrived": "done",
@@ -39,6 +43,21 @@ def mission_line(record: dict[str, Any]) -> str:
     rooms = " → ".join(r["name"] for r in record["planned_rooms"])
     outcome = _OUTCOMES.get(record["outcome"], record["outcome"])
     return f"{when} UTC: {what}: {outcome}. Planned: {rooms}"
+
+
+def round_question(preview: dict[str, Any]) -> str | None:
+    """What to ask before a round whose legs warn (a TourReply), or None when none does.
+
+    Only the legs count: the rooms a round leaves out (unreachable) also make its warning active,
+    but they are not driven through, and the order already names them.
+    """
+    warned = [leg["warning"] for leg in preview["legs"] if leg["warning"]["active"]]
+    if not warned:
+        return None
+    rooms = list(dict.fromkeys(room for warning in warned for room in warning["rooms"]))
+    if rooms:
+        return f"The round passes through a hazard: {', '.join(rooms)}. Go anyway?"
+    return f"The round warns: {'; '.join(w['message'] for w in warned)}. Go anyway?"
 
 
 def _note_html(text: str) -> str:
@@ -99,9 +118,20 @@ class MissionsPanel:
         self.draw.add_class("birs-mission-draw")
         self.refresh = w.Button(description="Refresh", icon="refresh")
         self.refresh.add_class("birs-missions-refresh")
+        self._pending: tuple[list[str] | None, float | None] | None = None  # a round awaiting its preview
+        self.question = w.HTML()
+        self.question.add_class("birs-round-question")
+        self.go_anyway = w.Button(description="Go anyway", icon="exclamation-triangle", button_style="danger")
+        self.go_anyway.add_class("birs-round-go-anyway")
+        self.cancel = w.Button(description="Do not send", icon="times")
+        self.cancel.add_class("birs-round-cancel")
+        self.ask = w.VBox([self.question, w.HBox([self.go_anyway, self.cancel])])
+        self.ask.add_class("birs-round-warning")
+        self.ask.layout.display = "none"
         self.widget = w.VBox(
             [
                 self.driving,
+                self.ask,
                 w.HTML("<b>Scan round</b>: pick rooms (Ctrl-click for several), or scan the stale ones"),
                 w.HBox([self.rooms, w.VBox([self.preview, self.go, self.days, self.preview_stale, self.stale])]),
                 self.order,
@@ -116,6 +146,10 @@ class MissionsPanel:
         self.preview_stale.on_click(lambda _: self.actions.request_tour(stale_days=float(self.days.value)))
         self.stale.on_click(lambda _: self.on_stale())
         self.refresh.on_click(lambda _: self.actions.request_missions())
+        self.go_anyway.on_click(lambda _: self.on_go_anyway())
+        self.cancel.on_click(lambda _: self.on_cancel())
+        state.observe(self._on_preview_reply, names=["tour_preview"])
+        state.observe(self._on_tour_note, names=["tour_note"])
         self.draw.observe(self._on_draw, names=["value"])
         state.observe(self._on_rooms, names=["building", "storey"])
         state.observe(self._on_order, names=["path", "status", "tour_preview", "tour_note"])
@@ -183,10 +217,64 @@ class MissionsPanel:
             self.actions.request_tour(rooms=picked)
 
     def on_go(self) -> None:
-        """Send a round through the rooms picked."""
+        """Send a round through the rooms picked, once its preview says it crosses no hazard."""
         if picked := self._picked():
-            self.actions.send_tour(rooms=picked)
+            self.send_checked(rooms=picked)
 
     def on_stale(self) -> None:
-        """Send a round through every room not scanned for the days given."""
-        self.actions.send_tour(stale_days=float(self.days.value))
+        """Send a round through every room not scanned for the days given, checked the same way."""
+        self.send_checked(stale_days=float(self.days.value))
+
+    def send_checked(self, rooms: list[str] | None = None, stale_days: float | None = None) -> None:
+        """Ask the robot for the round's preview; send the round when it comes and warns of nothing.
+
+        The preview shown is dropped first: the robot's answer to the same round would be equal
+        to it and, a trait not changing, never be noticed.
+        """
+        self._pending = (rooms, stale_days)
+        self.ask.layout.display = "none"
+        self.state.set_trait("tour_preview", None)
+        self.actions.request_tour(rooms=rooms, stale_days=stale_days)
+
+    def _on_preview_reply(self, change: dict[str, Any]) -> None:
+        preview = change["new"]
+        if self._pending is None or preview is None:
+            return
+        if not preview["order"]:  # nothing to drive: the order says why
+            self._pending = None
+            return
+        question = round_question(preview)
+        if question is None:
+            self._send()
+            return
+        self.question.value = (
+            '<div class="birs-round-question-text" style="background:#fde2e1;border:2px solid #d62728;'
+            f'padding:6px;font-weight:bold">⚠ {html.escape(question)}</div>'
+        )
+        self.ask.layout.display = None
+
+    def _on_tour_note(self, change: dict[str, Any]) -> None:
+        note = str(change["new"])
+        if self._pending is not None and note and not note.startswith("asking"):
+            self._pending = None  # no preview (refused, no answer, no robot): the note says why
+
+    def _send(self) -> None:
+        assert self._pending is not None
+        rooms, stale_days = self._pending
+        self._pending = None
+        self.ask.layout.display = "none"
+        if rooms:
+            self.actions.send_tour(rooms=rooms)
+        else:
+            self.actions.send_tour(stale_days=stale_days)
+
+    def on_go_anyway(self) -> None:
+        """Yes: send the round that crosses a hazard."""
+        if self._pending is not None:
+            self._send()
+
+    def on_cancel(self) -> None:
+        """No: the round is not sent."""
+        self._pending = None
+        self.ask.layout.display = "none"
+        self.state.tour_note = "round not sent"

@@ -86,3 +86,18 @@ def status(state: str, leg: int = 0, legs: int = 0, room: str | None = "CORRIDOR
          "goal_id": None, "warning": "", "message": ""},
         msg.Status,
     )  # fmt: skip
+
+
+def tour_reply(start: str, rooms: tuple[str, ...], hazards: tuple[str, ...] = ()) -> msg.TourReply:
+    """The robot's answer to ``birs/<id>/tour``: the round from ``start`` through ``rooms`` (names)."""
+    from birs_core.topology.tours import plan_tour, tour_to_json
+
+    building = sample_building()
+    status = effective_status(building, {})
+    for room in hazards:
+        status = with_hazard(status, resolve_space(building, room).global_id, "works")
+    graph = build_hypergraph(building, status)
+    weights = compute_weights(graph, WeightsConfig(), TODAY)
+    ids = [resolve_space(building, r).global_id for r in rooms]
+    tour = plan_tour(graph, weights, resolve_space(building, start).global_id, ids)
+    return msg.check({"v": 1, **tour_to_json(tour)}, msg.TourReply)

@@ -71,10 +71,13 @@ def test_scan_round_buttons_send_the_rooms_picked_or_the_stale_days(
     assert state.messages[0] == "pick the rooms of the round first"
     picked = (gid(state, "BUREAU 101"), gid(state, "SALLE 103"))
     panel.rooms.value = picked
-    panel.go.click()
+    panel.go.click()  # the preview first (issue 25 item 2), then the round when it warns of nothing
+    assert actions.calls[-1] == ("request_tour", (), {"rooms": list(picked), "stale_days": None})
+    state.tour_preview = dict(replies.tour_reply("CORRIDOR OUEST", ("BUREAU 101", "SALLE 103")))
     assert actions.calls[-1] == ("send_tour", (), {"rooms": list(picked), "stale_days": None})
     panel.days.value = 3
     panel.stale.click()
+    state.tour_preview = dict(replies.tour_reply("CORRIDOR OUEST", ("BUREAU 101", "SALLE 103")))
     assert actions.calls[-1] == ("send_tour", (), {"rooms": None, "stale_days": 3.0})
     panel.preview.click()
     assert actions.calls[-1] == ("request_tour", (), {"rooms": list(picked), "stale_days": None})
