@@ -10,6 +10,7 @@ so observers may touch widgets.
 from __future__ import annotations
 
 import datetime as dt
+import re
 from typing import Any, cast
 
 import numpy as np
@@ -28,10 +29,40 @@ from birs_core.protocol.messages import (
 )
 from birs_core.protocol.weights import config_from_tables
 
-__all__ = ["DISCONNECTED", "DashboardState"]
+__all__ = ["DISCONNECTED", "LEGS_DONE", "ROUND_ENDS", "DashboardState", "capitalised", "scanned_names"]
 
 DISCONNECTED = "disconnected — the robot process is not running"
 """What the page says while the followed robot cannot be reached: its token gone, or silent."""
+
+
+ROUND_ENDS = ("arrived", "stopped", "failed")
+"""Event kinds that end a scan round; its last one says "round …: what was scanned"."""
+LEGS_DONE = re.compile(r"(: )?arrived after \d+ legs?$")  # the executor's words at each leg's end
+
+
+def capitalised(text: str) -> str:
+    """``text`` with its first letter upper-case, as a sentence on the page.
+
+    >>> capitalised("round done: 4 rooms scanned in 6 min 12 s")
+    'Round done: 4 rooms scanned in 6 min 12 s'
+    """
+    return text[:1].upper() + text[1:]
+
+
+def scanned_names(message: str, names: list[str]) -> list[str]:
+    """Which of ``names`` a ``scanned`` event's message names.
+
+    The robot writes ``scanned 2026-12-13: A, B (saved to site.json)``: the rooms sorted and
+    joined by ", ". A name is looked for between separators, so that "SALLE 1" is not found in
+    "SALLE 103" and a name with a comma of its own is still found whole.
+
+    >>> scanned_names("scanned 2026-12-13: BUREAU 101, SALLE 103 (saved to site.json)",
+    ...               ["SALLE 1", "SALLE 103", "ATELIER 107"])
+    ['SALLE 103']
+    """
+    _, _, rest = message.partition(": ")
+    listed = f", {rest.rsplit(' (', 1)[0]}, "
+    return [name for name in names if f", {name}, " in listed]
 
 
 class DashboardState(t.HasTraits):
@@ -58,6 +89,10 @@ class DashboardState(t.HasTraits):
         default_value=None, allow_none=True, help="the TourReply of the last Show order, until a new mission"
     )
     tour_note = t.Unicode("", help="beside the scan round's buttons: the robot is asked, or why no order")
+    round_id = t.Unicode(None, allow_none=True, help="goal id of the last scan round the robot drove")
+    round_rooms = t.List(t.Unicode(), help="its rooms in visiting order (display names, the path's tour_order)")
+    round_scanned = t.List(t.Unicode(), help="its rooms its scanned events named (display names)")
+    round_end = t.Dict(default_value=None, allow_none=True, help="its last Event: round done, stopped or failed")
     mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
@@ -124,6 +159,30 @@ class DashboardState(t.HasTraits):
             return None
         paths = [self.plan, *self.plan["alternatives"]]
         return cast(dict[str, Any], paths[min(max(self.chosen, 0), len(paths) - 1)])
+
+    def round_outcome(self) -> str:
+        """What the last round ended with, as a sentence ("Round done: 4 rooms scanned in …"); "" before."""
+        return "" if self.round_end is None else capitalised(str(self.round_end["message"]))
+
+    def round_left(self) -> list[str]:
+        """The rooms of the last round not scanned (display names), once it was stopped or failed.
+
+        Only a round that did not arrive is resumed: one that arrived has said which rooms it could
+        not scan and why (too brief a stay, unreachable), and driving them again would not help.
+        """
+        if self.round_end is None or self.round_end["kind"] not in ("stopped", "failed"):
+            return []
+        return [name for name in self.round_rooms if name not in self.round_scanned]
+
+    def round_left_ids(self) -> list[str]:
+        """:meth:`round_left` as GlobalIds, a name on the robot's storey before one elsewhere."""
+        ids = []
+        for name in self.round_left():
+            rooms = [r for r in self.rooms() if r["display_name"] == name]
+            rooms.sort(key=lambda r: r["storey"] != self.robot_storey)
+            if rooms:
+                ids.append(rooms[0]["global_id"])
+        return ids
 
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
@@ -217,6 +276,13 @@ class DashboardState(t.HasTraits):
             if self.path is None or self.path.get("goal_id") != message["goal_id"]:
                 self.set_trait("tour_preview", None)
                 self.tour_note = ""
+            order = message.get("tour_order")
+            if order and message["goal_id"] is not None:
+                if message["goal_id"] != self.round_id:  # a new round: nothing scanned, no end yet
+                    self.round_id = str(message["goal_id"])
+                    self.round_scanned = []
+                    self.set_trait("round_end", None)
+                self.round_rooms = list(order)
             self.path = cast(dict[str, Any], message)
 
     def apply_event(self, event: Event) -> None:
@@ -230,7 +296,18 @@ class DashboardState(t.HasTraits):
             if command == "weights" and key is not None and key == self.weights_pending:
                 self.weights_pending = None
                 self.weights_state = "saved" if kind == "ack" else f"not saved: {message}"
-            if kind != "ack" or command not in ("site", "weights"):
+            ours = key is not None and key == self.round_id
+            if ours and kind == "scanned":
+                found = scanned_names(message, list(self.round_rooms))
+                self.round_scanned = list(dict.fromkeys([*self.round_scanned, *found]))
+            ends = ours and kind in ROUND_ENDS and message.startswith("round ")
+            if ends:
+                self.round_end = cast(dict[str, Any], event)
+            if ends or message.startswith("round "):
+                self.add_message(capitalised(message))  # the round's outcome is the sentence itself
+            elif ours and kind == "arrived" and event["room"]:
+                self.add_message(f"reached {event['room']}")  # not "arrived after 4 legs": the round goes on
+            elif kind != "ack" or command not in ("site", "weights"):
                 self.add_message(f"{kind}: {message}" if message else kind)
 
     def add_message(self, text: str) -> None:

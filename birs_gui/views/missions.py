@@ -8,6 +8,11 @@ missions the robot recorded, newest last; choosing one draws its planned rooms o
 A round is sent only once the robot has said how it would drive it (its ``birs/<id>/tour``
 preview, asked first): a round one of whose legs crosses a hazard asks "The round passes through a
 hazard: <rooms>. Go anyway?", as a single goal's banner does, and is sent only on yes.
+
+A round's end is said in words under the buttons ("Round stopped: 1 of 3 rooms scanned in 40 s
+(A); not scanned: B, C (stopped by the supervisor)"), and a round stopped or failed offers
+**Resume round**: a round of its rooms not scanned yet (``DashboardState.round_left``), checked
+for hazards like any other.
 """
 
 from __future__ import annotations
@@ -128,12 +133,18 @@ class MissionsPanel:
         self.ask = w.VBox([self.question, w.HBox([self.go_anyway, self.cancel])])
         self.ask.add_class("birs-round-warning")
         self.ask.layout.display = "none"
+        self.outcome = w.HTML()
+        self.outcome.add_class("birs-round-outcome")
+        self.resume = w.Button(description="Resume round", icon="play-circle", button_style="info")
+        self.resume.add_class("birs-tour-resume")
+        self.resume.layout.display = "none"
         self.widget = w.VBox(
             [
                 self.driving,
                 self.ask,
                 w.HTML("<b>Scan round</b>: pick rooms (Ctrl-click for several), or scan the stale ones"),
                 w.HBox([self.rooms, w.VBox([self.preview, self.go, self.days, self.preview_stale, self.stale])]),
+                w.HBox([self.outcome, self.resume], layout=w.Layout(align_items="center")),
                 self.order,
                 w.HTML("<b>Last missions</b>"),
                 self.list,
@@ -148,6 +159,8 @@ class MissionsPanel:
         self.refresh.on_click(lambda _: self.actions.request_missions())
         self.go_anyway.on_click(lambda _: self.on_go_anyway())
         self.cancel.on_click(lambda _: self.on_cancel())
+        self.resume.on_click(lambda _: self.on_resume())
+        state.observe(self._on_round, names=["round_end", "round_rooms", "round_scanned"])
         state.observe(self._on_preview_reply, names=["tour_preview"])
         state.observe(self._on_tour_note, names=["tour_note"])
         self.draw.observe(self._on_draw, names=["value"])
@@ -162,6 +175,18 @@ class MissionsPanel:
         options = [(r["display_name"], r["global_id"]) for r in self.state.rooms_on(self.state.storey)]
         if list(self.rooms.options) != options:
             self.rooms.options = options
+
+    def _on_round(self, _: object = None) -> None:
+        outcome, left = self.state.round_outcome(), self.state.round_left()
+        self.outcome.value = f"<b>{html.escape(outcome)}</b>" if outcome else ""
+        self.resume.layout.display = None if left else "none"
+        self.resume.tooltip = f"scan {', '.join(left)}" if left else ""
+        self.resume.description = f"Resume round ({len(left)} left)" if left else "Resume round"
+
+    def on_resume(self) -> None:
+        """A round of the last round's rooms not scanned yet, asked and checked like any round."""
+        if rooms := self.state.round_left_ids():
+            self.send_checked(rooms=rooms)
 
     def _on_weights(self, _: object = None) -> None:
         self.days.value = int(self.state.stale_days())

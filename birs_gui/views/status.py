@@ -6,7 +6,7 @@ import html
 
 import ipywidgets as w
 
-from birs_gui.state import DISCONNECTED, DashboardState
+from birs_gui.state import DISCONNECTED, LEGS_DONE, ROUND_ENDS, DashboardState, capitalised
 
 __all__ = ["StatusLine", "status_text"]
 
@@ -18,6 +18,12 @@ def status_text(state: DashboardState) -> str:
     status = state.status
     if status is None:
         return "online"
+    message = LEGS_DONE.sub("", status["message"])  # the state word says it arrived already
+    ended = status["state"] in ROUND_ENDS and status["goal_id"] is not None and status["goal_id"] == state.round_id
+    outcome = capitalised(message) if message.startswith("round ") else state.round_outcome() if ended else ""
+    if outcome:  # a round's end in words, the room it ended in after it
+        room = status["current_room"] or state.current_room()
+        return " · ".join([outcome, *([f"in {room}"] if room else [])])
     parts = [status["state"]]
     if status["legs"]:
         parts.append(f"leg {status['leg']} of {status['legs']}")
@@ -26,8 +32,8 @@ def status_text(state: DashboardState) -> str:
         parts.append(f"in {room}")
     if status["goal"]:
         parts.append(f"to {status['goal']}")
-    if status["message"] and status["message"] not in parts:
-        parts.append(status["message"])
+    if message and message not in parts:
+        parts.append(message)
     return " · ".join(parts)
 
 
@@ -41,7 +47,9 @@ class StatusLine:
         self.messages = w.HTML()
         self.messages.add_class("birs-messages")
         self.widget = w.VBox([self.line, self.messages])
-        state.observe(self._on_change, names=["status", "online", "silent", "robot_id", "pose", "messages"])
+        state.observe(
+            self._on_change, names=["status", "online", "silent", "robot_id", "pose", "messages", "round_end"]
+        )
         self._on_change()
 
     def _on_change(self, _: object = None) -> None:

@@ -19,6 +19,7 @@ import pytest
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from birs_gui.state import capitalised
 from tests.gui.processes import RobotProcess
 from tests.gui.test_browser import TIMEOUT_MS, choose_destination, generate, shot, wait_state
 from tests.robot.doorway import stop_in_doorway
@@ -163,7 +164,7 @@ def drive_round_in_page(page: Any, watcher: Robot, rooms: list[str]) -> tuple[li
     )
     page.wait_for_function(
         "text => document.querySelector('.birs-status')?.textContent.includes(text)",
-        arg=end["message"],
+        arg=capitalised(end["message"]),  # the page says it as a sentence
         timeout=TIMEOUT_MS,
     )
     listed = [str(t) for t in page.locator(".birs-tour-order li").all_inner_texts()]
@@ -185,7 +186,7 @@ def test_a_round_from_a_doorway_scans_every_room_it_names_even_the_one_beside_th
     rooms = ["BUREAU 101", "LABORATOIRE 102"]
     listed, status = drive_round_in_page(page, watcher, rooms)
     assert sorted(name.removesuffix(" (here)") for name in listed) == sorted(rooms)
-    assert "round done: 2 rooms scanned in " in status, status
+    assert "Round done: 2 rooms scanned in " in status, status
     assert all(room in status for room in rooms), status
     shot(page, tmp_path, "round-from-a-doorway")
 
@@ -197,5 +198,5 @@ def test_a_round_from_inside_one_of_its_rooms_lists_that_room_first_as_here(
     other = "SALLE 103"
     listed, status = drive_round_in_page(page, watcher, [other, here])
     assert listed == [f"{here} (here)", other]
-    assert "round done: 2 rooms scanned in " in status and f"({here}, {other})" in status, status
+    assert "Round done: 2 rooms scanned in " in status and f"({here}, {other})" in status, status
     shot(page, tmp_path, "round-from-inside")

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import pytest
 
 from birs_gui.app import App
 from birs_gui.state import DashboardState
+from birs_gui.views.status import status_text
 from tests.gui import replies
 from tests.gui.test_views import ROBOT, Recorder, gid
 
@@ -72,3 +75,65 @@ def test_the_same_preview_again_still_sends_the_round(app: tuple[App, DashboardS
     panel.go.click()
     state.tour_preview = dict(reply)
     assert actions.names()[-1] == "send_tour"
+
+
+THREE = ["BUREAU 101", "LABORATOIRE 102", "SALLE 103"]
+STOPPED = (
+    "round stopped: 1 of 3 rooms scanned in 40 s (BUREAU 101); not scanned: LABORATOIRE 102, "
+    "SALLE 103 (stopped by the supervisor)"
+)
+
+
+def _round_path(goal_id: str, order: list[str], room: int) -> Any:
+    plan = dict(replies.plan_reply("CORRIDOR OUEST", "BUREAU 101"))
+    return {"v": 1, "t": 1.0, "goal_id": goal_id, "plan": plan, "legs": [], "leg": 1, "plan_id": None,
+            "tour_order": order, "tour_room": room}  # fmt: skip
+
+
+def _event(kind: str, message: str, room: str | None = None) -> Any:
+    return {**replies.event(kind, None, "t1", message), "room": room}
+
+
+def _status(state: str, message: str) -> Any:
+    return {**replies.status(state, room="BUREAU 101"), "goal_id": "t1", "message": message}
+
+
+def test_a_stopped_round_offers_resume_round_which_sends_the_rooms_not_scanned(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, actions = app
+    panel = application.missions
+    state.apply_path(_round_path("t1", THREE, 1))
+    assert panel.resume.layout.display == "none"
+    state.apply_event(_event("scanned", "scanned 2026-12-13: BUREAU 101, CORRIDOR CENTRAL (saved to site.json)"))
+    state.apply_event(_event("stopped", STOPPED, "BUREAU 101"))
+    assert panel.resume.layout.display is None
+    assert panel.resume.description == "Resume round (2 left)"
+    assert "Round stopped: 1 of 3 rooms scanned in 40 s (BUREAU 101)" in panel.outcome.value
+    state.apply_status(_status("stopped", STOPPED))
+    assert status_text(state).startswith("Round stopped: 1 of 3 rooms scanned")
+    panel.resume.click()
+    left = [gid(state, "LABORATOIRE 102"), gid(state, "SALLE 103")]
+    assert actions.calls[-1] == ("request_tour", (), {"rooms": left, "stale_days": None})
+    state.tour_preview = dict(replies.tour_reply("BUREAU 101", ("LABORATOIRE 102", "SALLE 103")))
+    assert actions.calls[-1] == ("send_tour", (), {"rooms": left, "stale_days": None})
+    state.apply_path(_round_path("t2", ["LABORATOIRE 102", "SALLE 103"], 1))  # the resumed round
+    assert panel.resume.layout.display == "none" and panel.outcome.value == ""
+
+
+def test_a_round_done_is_said_in_words_not_arrived_after_n_legs(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    application, state, _ = app
+    state.apply_path(_round_path("t1", THREE, 1))
+    state.apply_event(_event("arrived", "arrived after 2 legs", "BUREAU 101"))
+    assert state.messages[0] == "reached BUREAU 101"
+    state.apply_status(_status("arrived", "room 3 of 3: arrived after 4 legs"))
+    assert "arrived after" not in status_text(state)
+    done = "round done: 3 rooms scanned in 6 min 12 s (BUREAU 101, LABORATOIRE 102, SALLE 103)"
+    state.apply_event(_event("arrived", done, "SALLE 103"))
+    assert state.messages[0] == "Round done: 3 rooms scanned in 6 min 12 s (BUREAU 101, LABORATOIRE 102, SALLE 103)"
+    assert status_text(state).startswith("Round done: 3 rooms scanned in 6 min 12 s")
+    assert "arrived after" not in application.status.line.value
+    assert "Round done: 3 rooms scanned" in application.missions.outcome.value
+    assert application.missions.resume.layout.display == "none"  # it arrived: nothing to resume
