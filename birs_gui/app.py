@@ -68,6 +68,7 @@ CSS = """
 .birs-lift { align-items: center; background: #fff4d6; padding: 4px 8px; }
 .birs-lift-text { font-weight: bold; margin-right: 8px; }
 .birs-path-chosen { background: #eef5fb; }
+.birs-plan-stale, .birs-plan-note { color: #8a4b00; font-weight: bold; font-size: 13px; }
 .birs-path-drives { color: #1f77b4; font-size: 12px; }
 .birs-tour-current { font-weight: bold; }
 .birs-tour-note { font-size: 13px; color: #8a4b00; }

@@ -29,7 +29,15 @@ from birs_core.protocol.messages import (
 )
 from birs_core.protocol.weights import config_from_tables
 
-__all__ = ["DISCONNECTED", "LEGS_DONE", "ROUND_ENDS", "DashboardState", "capitalised", "scanned_names"]
+__all__ = [
+    "DISCONNECTED",
+    "LEGS_DONE",
+    "ROUND_ENDS",
+    "DashboardState",
+    "capitalised",
+    "scanned_names",
+    "without_plan_ids",
+]
 
 DISCONNECTED = "disconnected — the robot process is not running"
 """What the page says while the followed robot cannot be reached: its token gone, or silent."""
@@ -47,6 +55,18 @@ def capitalised(text: str) -> str:
     'Round done: 4 rooms scanned in 6 min 12 s'
     """
     return text[:1].upper() + text[1:]
+
+
+_PLAN_ID = re.compile(r"\bplan [0-9a-z]+(?:-\d+)+\b")
+
+
+def without_plan_ids(text: str) -> str:
+    """A robot's message with its plan ids put in words: the supervisor knows routes, not ids.
+
+    >>> without_plan_ids("plan b687e3-3-1 starts in SALLE 103: the new plan b687e3-4-1 goes on")
+    'route starts in SALLE 103: the new route goes on'
+    """
+    return _PLAN_ID.sub("route", text)
 
 
 def scanned_names(message: str, names: list[str]) -> list[str]:
@@ -93,6 +113,11 @@ class DashboardState(t.HasTraits):
     round_rooms = t.List(t.Unicode(), help="its rooms in visiting order (display names, the path's tour_order)")
     round_scanned = t.List(t.Unicode(), help="its rooms its scanned events named (display names)")
     round_end = t.Dict(default_value=None, allow_none=True, help="its last Event: round done, stopped or failed")
+    plan_stale = t.Unicode("", help="why the plan shown no longer holds (the robot moved, the site changed); '' while it does")
+    plan_note = t.Unicode("", help="over the routes: the route chosen went out of date, choose again")
+    plan_room = t.Unicode(None, allow_none=True, help="the robot's room when the plan shown was made")
+    site_changes = t.Int(0, help="site and weights acknowledgements and scans since the page opened")
+    plan_site_changes = t.Int(0, help="site_changes when the plan shown was made")
     mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
@@ -217,13 +242,18 @@ class DashboardState(t.HasTraits):
             self.chosen = 0
             self.plan_error = ""
             self.warning_open = bool(reply["warning"]["active"])
+            self.plan_room = self.current_room()
+            self.plan_site_changes = self.site_changes
+            self.plan_stale = ""
 
     def clear_plan(self, error: str = "") -> None:
         """Forget the last Generate path (a new destination, a failed plan): no paths, no banner."""
         with self.hold_trait_notifications():
             self.set_trait("plan", None)
             self.warning_open = False
-            self.plan_error = error
+            self.plan_error = without_plan_ids(error)
+            self.plan_stale = ""
+            self.plan_note = ""
 
     def apply_pose(self, pose: Pose) -> None:
         """A pose drawn."""
@@ -231,12 +261,25 @@ class DashboardState(t.HasTraits):
             self.pose = cast(dict[str, Any], pose)
             self.pose_count += 1
             self.follow_storey(pose.get("storey"))
+            self._check_plan()
 
     def apply_status(self, status: Status) -> None:
         """The mission state changed (or its 1 Hz repeat); the map follows the robot's storey."""
         with self.hold_trait_notifications():
             self.status = cast(dict[str, Any], status)
             self.follow_storey(status.get("storey"))
+            self._check_plan()
+
+    def _check_plan(self) -> None:
+        """Say the moment the plan shown stops holding: the robot plans from where it stands, with
+        the site and weights in force, and refuses a plan made from elsewhere or before a change."""
+        if self.plan is None or self.plan_stale:
+            return
+        room = self.current_room()
+        if self.site_changes != self.plan_site_changes:
+            self.plan_stale = "the site or the weights changed since it was planned"
+        elif room is not None and self.plan_room is not None and room != self.plan_room:
+            self.plan_stale = f"the robot is in {room} now, not in {self.plan_room}"
 
     def follow_storey(self, storey: str | None) -> None:
         """Show the robot's storey when it changes (a lift ride); a storey picked by hand stays otherwise."""
@@ -296,6 +339,10 @@ class DashboardState(t.HasTraits):
             if command == "weights" and key is not None and key == self.weights_pending:
                 self.weights_pending = None
                 self.weights_state = "saved" if kind == "ack" else f"not saved: {message}"
+            if kind == "scanned" or (kind == "ack" and command in ("site", "weights")):
+                self.site_changes += 1
+                self._check_plan()
+            message = without_plan_ids(message)
             ours = key is not None and key == self.round_id
             if ours and kind == "scanned":
                 found = scanned_names(message, list(self.round_rooms))

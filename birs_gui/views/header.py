@@ -56,6 +56,7 @@ class Header:
         self.actions = actions
         self._labels: dict[str, str] = {}
         self._move_when_planned = False  # Move Robot pressed before any path to this destination
+        self._fresh = False  # that plan replaces one out of date: drive it without its plan id
         self._typing = False  # the destination is being cleared because of what is typed
         self.robot = w.Dropdown(description="Robot", options=[OFFLINE], value=OFFLINE, disabled=True)
         self.robot.add_class("birs-robot")
@@ -230,11 +231,34 @@ class Header:
             self._move_when_planned = True  # plan first: a path that warns needs the banner
             self.actions.request_plan(state.destination)
             return
+        if state.plan_stale:
+            self._replan_stale()
+            return
+        state.plan_note = ""  # chosen again among fresh routes
         path = state.chosen_path() or plan
         if path["warning"]["active"]:
             state.warning_open = True  # the banner asks: go anyway, or pick another destination
             return
         self.actions.send_goal(state.destination, path.get("plan_id"))  # exactly the path chosen
+
+    def _replan_stale(self) -> None:
+        """Move Robot on a route that no longer holds: plan again rather than be refused.
+
+        With the planned route chosen, the fresh plan is driven at once (as the robot's own plan,
+        no plan id, unless it warns: then the banner asks); with another route chosen, the
+        supervisor is asked once, in words, to choose again among the fresh routes.
+        """
+        state = self.state
+        assert state.destination is not None
+        other = state.chosen != 0
+        self._move_when_planned = not other
+        self._fresh = not other
+        if other:
+            state.plan_note = (
+                f"The route you chose no longer holds ({state.plan_stale}): the routes are planned "
+                "again from where the robot is; choose one and press Move Robot."
+            )
+        self.actions.request_plan(state.destination)
 
     def on_stop(self) -> None:
         """Stop the robot (sent anyway when it seems gone: a stop is never held back)."""
@@ -245,6 +269,9 @@ class Header:
         if not self._move_when_planned:
             return
         self._move_when_planned = False
+        fresh, self._fresh = self._fresh, False
         plan = self.state.plan
         if change["name"] == "plan" and plan is not None and not plan["warning"]["active"]:
-            self.actions.send_goal(plan["room_ids"][-1], plan.get("plan_id"))
+            # replanned because the route went out of date: the robot's own plan from where it
+            # stands, which a change in between cannot make it refuse
+            self.actions.send_goal(plan["room_ids"][-1], None if fresh else plan.get("plan_id"))

@@ -63,7 +63,7 @@ class PathSummary:
         self.widget = w.VBox([self.banner, self.choice, self.text])
         self.go_anyway.on_click(lambda _: self.on_go_anyway())
         self.pick_another.on_click(lambda _: self.on_pick_another())
-        state.observe(self._on_plan, names=["plan", "plans", "plan_error", "warning_open", "chosen"])
+        state.observe(self._on_plan, names=["plan", "plans", "plan_error", "warning_open", "chosen", "plan_stale", "plan_note"])
         self._on_plan()
 
     def _on_plan(self, _: object = None) -> None:
@@ -77,7 +77,16 @@ class PathSummary:
             )
         else:
             paths = [plan, *plan["alternatives"]]
-            self.text.value = "".join(
+            notes = "".join(
+                f'<div class="{css}">{html.escape(text)}</div>'
+                for css, text in (
+                    ("birs-plan-stale", f"⟳ Out of date: {state.plan_stale}. Move Robot plans it again."
+                     if state.plan_stale else ""),
+                    ("birs-plan-note", state.plan_note),
+                )
+                if text
+            )  # fmt: skip
+            self.text.value = notes + "".join(
                 path_html(i + 1, p, self.colours[min(i, len(self.colours) - 1)], state.plans, i == state.chosen)
                 for i, p in enumerate(paths)
             )
