@@ -10,6 +10,7 @@ so observers may touch widgets.
 from __future__ import annotations
 
 import datetime as dt
+import re
 from typing import Any, cast
 
 import numpy as np
@@ -28,7 +29,60 @@ from birs_core.protocol.messages import (
 )
 from birs_core.protocol.weights import config_from_tables
 
-__all__ = ["DashboardState"]
+__all__ = [
+    "DISCONNECTED",
+    "LEGS_DONE",
+    "ROUND_ENDS",
+    "DashboardState",
+    "capitalised",
+    "scanned_names",
+    "without_plan_ids",
+]
+
+DISCONNECTED = "disconnected — the robot process is not running"
+"""What the page says while the followed robot cannot be reached: its token gone, or silent."""
+
+
+ROUND_ENDS = ("arrived", "stopped", "failed")
+"""Event kinds that end a scan round; its last one says "round …: what was scanned"."""
+LEGS_DONE = re.compile(r"(: )?arrived after \d+ legs?$")  # the executor's words at each leg's end
+
+
+def capitalised(text: str) -> str:
+    """``text`` with its first letter upper-case, as a sentence on the page.
+
+    >>> capitalised("round done: 4 rooms scanned in 6 min 12 s")
+    'Round done: 4 rooms scanned in 6 min 12 s'
+    """
+    return text[:1].upper() + text[1:]
+
+
+_PLAN_ID = re.compile(r"\bplan [0-9a-z]+(?:-\d+)+\b")
+
+
+def without_plan_ids(text: str) -> str:
+    """A robot's message with its plan ids put in words: the supervisor knows routes, not ids.
+
+    >>> without_plan_ids("plan b687e3-3-1 starts in SALLE 103: the new plan b687e3-4-1 goes on")
+    'route starts in SALLE 103: the new route goes on'
+    """
+    return _PLAN_ID.sub("route", text)
+
+
+def scanned_names(message: str, names: list[str]) -> list[str]:
+    """Which of ``names`` a ``scanned`` event's message names.
+
+    The robot writes ``scanned 2026-12-13: A, B (saved to site.json)``: the rooms sorted and
+    joined by ", ". A name is looked for between separators, so that "SALLE 1" is not found in
+    "SALLE 103" and a name with a comma of its own is still found whole.
+
+    >>> scanned_names("scanned 2026-12-13: BUREAU 101, SALLE 103 (saved to site.json)",
+    ...               ["SALLE 1", "SALLE 103", "ATELIER 107"])
+    ['SALLE 103']
+    """
+    _, _, rest = message.partition(": ")
+    listed = f", {rest.rsplit(' (', 1)[0]}, "
+    return [name for name in names if f", {name}, " in listed]
 
 
 class DashboardState(t.HasTraits):
@@ -37,6 +91,8 @@ class DashboardState(t.HasTraits):
     robots = t.List(t.Unicode(), help="ids of the robots whose liveliness token is up, sorted")
     robot_id = t.Unicode(None, allow_none=True, help="the robot the dashboard follows")
     online = t.Bool(False, help="whether the followed robot's liveliness token is up")
+    silent = t.Bool(False, help="the token is up but no status came for DashboardConfig.silence_s")
+    heard_at = t.Float(0.0, help="when the followed robot last sent a status, on the client's clock [s]")
     building = t.Dict(default_value=None, allow_none=True, help="the robot's BuildingReply")
     storey = t.Unicode(None, allow_none=True, help="GlobalId of the storey shown")
     maps = t.Dict(help="storey GlobalId -> MapReply")
@@ -53,6 +109,15 @@ class DashboardState(t.HasTraits):
         default_value=None, allow_none=True, help="the TourReply of the last Show order, until a new mission"
     )
     tour_note = t.Unicode("", help="beside the scan round's buttons: the robot is asked, or why no order")
+    round_id = t.Unicode(None, allow_none=True, help="goal id of the last scan round the robot drove")
+    round_rooms = t.List(t.Unicode(), help="its rooms in visiting order (display names, the path's tour_order)")
+    round_scanned = t.List(t.Unicode(), help="its rooms its scanned events named (display names)")
+    round_end = t.Dict(default_value=None, allow_none=True, help="its last Event: round done, stopped or failed")
+    plan_stale = t.Unicode("", help="why the plan shown no longer holds (the robot moved, the site changed); '' while it does")
+    plan_note = t.Unicode("", help="over the routes: the route chosen went out of date, choose again")
+    plan_room = t.Unicode(None, allow_none=True, help="the robot's room when the plan shown was made")
+    site_changes = t.Int(0, help="site and weights acknowledgements and scans since the page opened")
+    plan_site_changes = t.Int(0, help="site_changes when the plan shown was made")
     mission_shown = t.Int(-1, help="index into missions of the record drawn on the map, -1 for none")
     path = t.Dict(
         default_value=None, allow_none=True, help="the robot's last PathMessage: its path and A* legs"
@@ -105,12 +170,44 @@ class DashboardState(t.HasTraits):
             return cast(Status, self.status)["current_room"]
         return None
 
+    def connected(self) -> bool:
+        """Whether the followed robot can be reached: its token is up and it is not silent.
+
+        The token alone is not enough: a robot process suspended, hung or cut off by the network
+        keeps its token until Zenoh's lease runs out (10 s), and commands sent meanwhile go nowhere.
+        """
+        return bool(self.online and not self.silent)
+
     def chosen_path(self) -> dict[str, Any] | None:
         """The path of the last plan that Move Robot drives (the one chosen in the summary)."""
         if self.plan is None:
             return None
         paths = [self.plan, *self.plan["alternatives"]]
         return cast(dict[str, Any], paths[min(max(self.chosen, 0), len(paths) - 1)])
+
+    def round_outcome(self) -> str:
+        """What the last round ended with, as a sentence ("Round done: 4 rooms scanned in …"); "" before."""
+        return "" if self.round_end is None else capitalised(str(self.round_end["message"]))
+
+    def round_left(self) -> list[str]:
+        """The rooms of the last round not scanned (display names), once it was stopped or failed.
+
+        Only a round that did not arrive is resumed: one that arrived has said which rooms it could
+        not scan and why (too brief a stay, unreachable), and driving them again would not help.
+        """
+        if self.round_end is None or self.round_end["kind"] not in ("stopped", "failed"):
+            return []
+        return [name for name in self.round_rooms if name not in self.round_scanned]
+
+    def round_left_ids(self) -> list[str]:
+        """:meth:`round_left` as GlobalIds, a name on the robot's storey before one elsewhere."""
+        ids = []
+        for name in self.round_left():
+            rooms = [r for r in self.rooms() if r["display_name"] == name]
+            rooms.sort(key=lambda r: r["storey"] != self.robot_storey)
+            if rooms:
+                ids.append(rooms[0]["global_id"])
+        return ids
 
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
@@ -145,13 +242,18 @@ class DashboardState(t.HasTraits):
             self.chosen = 0
             self.plan_error = ""
             self.warning_open = bool(reply["warning"]["active"])
+            self.plan_room = self.current_room()
+            self.plan_site_changes = self.site_changes
+            self.plan_stale = ""
 
     def clear_plan(self, error: str = "") -> None:
         """Forget the last Generate path (a new destination, a failed plan): no paths, no banner."""
         with self.hold_trait_notifications():
             self.set_trait("plan", None)
             self.warning_open = False
-            self.plan_error = error
+            self.plan_error = without_plan_ids(error)
+            self.plan_stale = ""
+            self.plan_note = ""
 
     def apply_pose(self, pose: Pose) -> None:
         """A pose drawn."""
@@ -159,12 +261,25 @@ class DashboardState(t.HasTraits):
             self.pose = cast(dict[str, Any], pose)
             self.pose_count += 1
             self.follow_storey(pose.get("storey"))
+            self._check_plan()
 
     def apply_status(self, status: Status) -> None:
         """The mission state changed (or its 1 Hz repeat); the map follows the robot's storey."""
         with self.hold_trait_notifications():
             self.status = cast(dict[str, Any], status)
             self.follow_storey(status.get("storey"))
+            self._check_plan()
+
+    def _check_plan(self) -> None:
+        """Say the moment the plan shown stops holding: the robot plans from where it stands, with
+        the site and weights in force, and refuses a plan made from elsewhere or before a change."""
+        if self.plan is None or self.plan_stale:
+            return
+        room = self.current_room()
+        if self.site_changes != self.plan_site_changes:
+            self.plan_stale = "the site or the weights changed since it was planned"
+        elif room is not None and self.plan_room is not None and room != self.plan_room:
+            self.plan_stale = f"the robot is in {room} now, not in {self.plan_room}"
 
     def follow_storey(self, storey: str | None) -> None:
         """Show the robot's storey when it changes (a lift ride); a storey picked by hand stays otherwise."""
@@ -173,6 +288,25 @@ class DashboardState(t.HasTraits):
         self.robot_storey = storey
         if self.building is None or any(s["global_id"] == storey for s in self.building["storeys"]):
             self.storey = storey
+
+    def heard(self, now: float) -> None:
+        """The robot said something (a status, its token back) at ``now`` [s]: it is not silent."""
+        with self.hold_trait_notifications():
+            self.heard_at = now
+            if self.silent:
+                self.silent = False
+                self.add_message(f"robot {self.robot_id} answers again")
+
+    def check_silence(self, now: float, limit: float) -> None:
+        """No status for more than ``limit`` [s] at ``now`` [s]: the robot is taken for gone.
+
+        The robot publishes a status at least every second, so a few periods without one mean
+        its process is stopped or cut off, well before Zenoh's lease drops its token.
+        """
+        if self.online and not self.silent and now - self.heard_at > limit:
+            with self.hold_trait_notifications():
+                self.silent = True
+                self.add_message(f"robot {self.robot_id}: no status for {limit:g} s: {DISCONNECTED}")
 
     def apply_path(self, message: PathMessage) -> None:
         """The robot chose (or replanned) its path.
@@ -185,6 +319,13 @@ class DashboardState(t.HasTraits):
             if self.path is None or self.path.get("goal_id") != message["goal_id"]:
                 self.set_trait("tour_preview", None)
                 self.tour_note = ""
+            order = message.get("tour_order")
+            if order and message["goal_id"] is not None:
+                if message["goal_id"] != self.round_id:  # a new round: nothing scanned, no end yet
+                    self.round_id = str(message["goal_id"])
+                    self.round_scanned = []
+                    self.set_trait("round_end", None)
+                self.round_rooms = list(order)
             self.path = cast(dict[str, Any], message)
 
     def apply_event(self, event: Event) -> None:
@@ -198,7 +339,22 @@ class DashboardState(t.HasTraits):
             if command == "weights" and key is not None and key == self.weights_pending:
                 self.weights_pending = None
                 self.weights_state = "saved" if kind == "ack" else f"not saved: {message}"
-            if kind != "ack" or command not in ("site", "weights"):
+            if kind == "scanned" or (kind == "ack" and command in ("site", "weights")):
+                self.site_changes += 1
+                self._check_plan()
+            message = without_plan_ids(message)
+            ours = key is not None and key == self.round_id
+            if ours and kind == "scanned":
+                found = scanned_names(message, list(self.round_rooms))
+                self.round_scanned = list(dict.fromkeys([*self.round_scanned, *found]))
+            ends = ours and kind in ROUND_ENDS and message.startswith("round ")
+            if ends:
+                self.round_end = cast(dict[str, Any], event)
+            if ends or message.startswith("round "):
+                self.add_message(capitalised(message))  # the round's outcome is the sentence itself
+            elif ours and kind == "arrived" and event["room"]:
+                self.add_message(f"reached {event['room']}")  # not "arrived after 4 legs": the round goes on
+            elif kind != "ack" or command not in ("site", "weights"):
                 self.add_message(f"{kind}: {message}" if message else kind)
 
     def add_message(self, text: str) -> None:
@@ -214,3 +370,5 @@ class DashboardState(t.HasTraits):
             if self.robot_id is None and alive:
                 self.robot_id = robot_id
             self.online = self.robot_id in robots
+            if not self.online:
+                self.silent = False  # gone for good; silence counts again once its token is back
