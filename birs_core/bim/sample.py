@@ -11,9 +11,9 @@ The file is reproducible: every GlobalId derives from a name through :data:`GUID
 unordered SETs of the relationships are written in creation order, the header carries a fixed
 time stamp and there is no IfcOwnerHistory (optional in IFC4), so no clock reaches the data.
 Two writes with the same ifcopenshell version are byte-for-byte identical. Change the building
-and you must bump :data:`~birs_core.bim.sample_path.SAMPLE_FILE_NAME` so stale caches are not
-reused (it lives in ``bim/sample_path.py`` with :func:`default_sample_path`, which imports this
-module only to write the file).
+and you must bump :data:`~birs_core.bim.sample_cache.SAMPLE_FILE_NAME` so stale caches are not
+reused (it lives in ``bim/sample_cache.py``, below this module and ``bim/sample_path.py``, whose
+:func:`~birs_core.bim.sample_path.default_sample_path` imports this module only to write the file).
 
 Coordinates are the doc's: x east, y north, metres [m], the ground storey at elevation 0 m. Above
 its east wing, a first storey (an office and a corridor) is reached by a lift and a ramp that both
@@ -47,7 +47,7 @@ import numpy.typing as npt
 
 from birs_core import __version__
 from birs_core.atomic import atomic_output
-from birs_core.bim.sample_path import SAMPLE_FILE_NAME, default_sample_path
+from birs_core.bim.sample_cache import SAMPLE_FILE_NAME, sample_cache_path
 
 __all__ = [
     "GUID_NAMESPACE",
@@ -246,6 +246,14 @@ def write_sample_building(path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_output(path) as tmp:
         model.write(str(tmp), format=".ifc")
+    return path
+
+
+def default_sample_path() -> Path:
+    """The cached sample, written on first use (as :func:`birs_core.bim.sample_path.default_sample_path`)."""
+    path = sample_cache_path()
+    if not path.is_file():
+        write_sample_building(path)
     return path
 
 

@@ -3,27 +3,23 @@
 A drive (:class:`~birs_core.navigation.drive.Drive`) is what the control loop reads and commands:
 the simulated Jackal, or a ROS 2 robot's topics. :func:`open_drive` builds the one
 ``RobotConfig.drive`` names from :data:`DRIVES`, given the robot's map and start pose
-(:class:`DriveSite`), and hands back what the loop needs to step it (:class:`OpenedDrive`). The
-ROS 2 drive is imported only when asked for, so the library works without ``rclpy``.
+(:class:`DriveSite`), and hands back what the loop needs to step it (:class:`OpenedDrive`); those
+records live in ``robot/drive_site.py``, which the drives import. The ROS 2 drive is imported
+only when asked for, so the library works without ``rclpy``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
-
-import numpy as np
-import numpy.typing as npt
 
 from birs_core.bim.errors import AmbiguousSpaceError, UnknownSpaceError
 from birs_core.bim.model import Building, Space
 from birs_core.bim.rooms import resolve_space
 from birs_core.mapping.grid import OccupancyGrid
-from birs_core.navigation.drive import Drive
-from birs_core.navigation.navigator import NavigatorConfig
 from birs_core.navigation.simulation import SimulatedRobot
-from birs_core.robot.config import RobotConfig, require_ros2
+from birs_core.robot.config import require_ros2
+from birs_core.robot.drive_site import DriveFactory, DriveSite, OpenedDrive, Pace
 from birs_core.robot.errors import RobotConfigError, RobotError
 
 __all__ = [
@@ -36,42 +32,6 @@ __all__ = [
     "start_pose",
     "start_space",
 ]
-
-FloatArray = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True, slots=True)
-class Pace:
-    """How the loop keeps time: its wall-clock period, and whether it catches up after a delay."""
-
-    period: float  # wall-clock time of one control cycle [s]
-    catch_up: bool  # True: in step with the wall clock (a simulated clock); False: each wake realigns
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class DriveSite:
-    """What a drive factory gets: the robot's map, where it starts, its noise and the loop's waker."""
-
-    config: RobotConfig
-    grid: OccupancyGrid
-    start_pose: tuple[float, float, float]  # [m, m, rad]
-    rng: np.random.Generator
-    wake: Callable[[], None]  # wakes the control loop (fresh data)
-
-
-@dataclass(frozen=True, slots=True, eq=False)
-class OpenedDrive:
-    """A drive ready to be stepped, and what the service needs to know to step it."""
-
-    drive: Drive
-    pace: Pace
-    navigation: NavigatorConfig  # the navigation's configuration for this drive
-    odometry: FloatArray  # (3,) the drive's odometry pose now, where the start pose is anchored
-    close: Callable[[], None]  # releases the drive (joins its threads, closes its node)
-
-
-DriveFactory = Callable[[DriveSite], OpenedDrive]
-"""Builds a drive from the robot's site."""
 
 
 def _sim_drive(site: DriveSite) -> OpenedDrive:

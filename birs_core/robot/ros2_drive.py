@@ -50,7 +50,7 @@ from birs_core.navigation.drive import ExternalPose, LaserReading, Readings, las
 from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
-from birs_core.robot.drives import DriveSite, OpenedDrive, Pace
+from birs_core.robot.drive_site import DriveSite, OpenedDrive, Pace
 from birs_core.robot.ros2_session import RosSession
 
 FloatArray = npt.NDArray[np.float64]

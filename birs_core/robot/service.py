@@ -94,6 +94,7 @@ from birs_core.protocol import messages as msg
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
 from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip, excerpt
+from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
     MissionKind,
@@ -108,7 +109,6 @@ from birs_core.robot.mission_record import (
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
 from birs_core.robot.replies import building_reply, map_reply
-from birs_core.robot.warmup import warm_kernels
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import plan_to_json, storey_change_to_json
 from birs_core.topology.planner import Plan, PlannerConfig
@@ -319,7 +319,7 @@ class MissionService:
 
     def warm_up(self) -> float:
         """Compile, or load from numba's cache, the kernels of planning and driving now, not on the
-        first query (:mod:`birs_core.robot.warmup`); the seconds it took. Before :meth:`start`."""
+        first query (:mod:`birs_core.robot.kernels`); the seconds it took. Before :meth:`start`."""
         assert self._thread is None, "warm up before the loop starts: the navigator is the loop's"
         try:
             start = self._current_space()
