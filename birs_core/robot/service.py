@@ -21,11 +21,12 @@ only the last is set, the others acknowledged as replaced, so a flood of them co
 restart a cycle. A motion command (goal, round, stop) wakes the loop, and the cycle after the one
 that applied it runs at once on a simulated clock (a cycle reads the drive before commanding it,
 so the motion a command starts shows in the next reading): a goal is seen moving within a few
-milliseconds. Those early cycles are bounded: the loop runs at most :data:`MAX_LEAD` periods ahead
-of its schedule (a real-time drive: at most one cycle per half period), so no flood of commands
+milliseconds. Those early cycles are bounded: the loop runs at most
+:data:`~birs_core.robot.pacing.MAX_LEAD` periods ahead of its schedule (a real-time drive: at most one cycle per half period), so no flood of commands
 moves the simulated clock faster than the wall clock beyond that lead. A drive that says it has
 fresh data wakes it too (``wake``, given to the drive factory: the ROS 2 drive calls it on every
-scan), so a scan is acted on at once. A failure while applying a command or stepping
+scan), so a scan is acted on at once. That timing is :class:`~birs_core.robot.pacing.Pacer`'s
+(``robot/pacing.py``): the service hands it one cycle to call. A failure while applying a command or stepping
 a cycle is an error event naming the command (a cycle's failure fails the mission under way,
 announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
 one lock; queries read the current swap without waiting for the loop. A site file that cannot be
@@ -107,6 +108,7 @@ from birs_core.robot.mission_record import (
     read_missions,
 )
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
+from birs_core.robot.pacing import Pacer
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
 from birs_core.robot.replies import building_reply, map_reply
 from birs_core.topology.errors import TopologyError
@@ -215,11 +217,6 @@ _MOTION = (_GoalRequest, _Tour, _Stop)  # the commands that wake the loop, and w
 MAX_NAMES_SEEN = 4096
 """Room names a robot remembers having looked up (the table starts again when full)."""
 
-MAX_LEAD = 3
-"""Control periods a simulated clock may run ahead of the wall clock through early cycles (a motion
-command's effect shown at once): beyond it, commands wait for the scheduled cycle."""
-
-
 class MissionService:
     """One robot: the building, its maps, a drive and the loop that drives it. See the module docstring.
 
@@ -270,14 +267,13 @@ class MissionService:
         self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
         self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
         self._names_seen: dict[str, Space | str] = {}  # room names looked up: the room, or why none
-        self._wake = threading.Event()
-        self._stopping = threading.Event()
+        self._pacer = Pacer(clock, config.max_lag)
         self._thread: threading.Thread | None = None
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
         self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
-        site = DriveSite(config, grid, pose, rng, self._wake.set)
+        site = DriveSite(config, grid, pose, rng, self._pacer.wake)
         opened = open_drive(config.drive, site)
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._nav = Navigator(
@@ -340,8 +336,7 @@ class MissionService:
         stopped with nothing changed leaves the user's model folder as it was (no new file beside
         the model, an existing one untouched).
         """
-        self._stopping.set()
-        self._wake.set()
+        self._pacer.stop()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
             self._thread = None
@@ -369,47 +364,17 @@ class MissionService:
     # -- the control loop (its own thread) --------------------------------------------------------
 
     def _loop(self) -> None:
-        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken (within :data:`MAX_LEAD`)."""
-        period = self.pace.period
-        wall0, k0 = self._clock(), self._cycles
-        while not self._stopping.is_set():
-            started = self._clock()
-            try:
-                self.cycle()
-            except Exception as exc:  # the process must outlive any bug in one cycle
-                self._cycle_failed(exc)
-            eager, self._eager = self._eager, False
-            ahead = wall0 + (self._cycles - k0) * period - self._clock()
-            if ahead > 0.0:
-                if eager and self.pace.catch_up and ahead <= (MAX_LEAD - 1) * period:
-                    continue  # a motion command was applied: its effect shows in the next reading, now
-                if self._wait_for_cycle(wall0, k0, started) and not self.pace.catch_up:
-                    wall0, k0 = self._clock(), self._cycles  # realign on fresh data
-            elif -ahead > self.config.max_lag or not self.pace.catch_up:
-                wall0, k0 = self._clock(), self._cycles
+        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken (``robot/pacing.py``)."""
+        self._pacer.run(self.pace, self._paced_cycle, lambda: self._cycles)
 
-    def _wait_for_cycle(self, wall0: float, k0: int, started: float) -> bool:
-        """Until the next scheduled cycle, or a wake that may run one early; whether it was a wake.
-
-        On a simulated clock an early cycle is allowed while the loop is less than ``MAX_LEAD - 1``
-        periods ahead of its schedule; on a real-time one, half a period after the last one began.
-        A wake that may not run a cycle yet leaves its command for the scheduled one.
-        """
-        period = self.pace.period
-        while not self._stopping.is_set():
-            now = self._clock()
-            ahead = wall0 + (self._cycles - k0) * period - now
-            if ahead <= 0.0:
-                return False
-            hold = ahead - (MAX_LEAD - 2) * period if self.pace.catch_up else started + period / 2 - now
-            if hold > 0.0:  # too far ahead for an early cycle: sleep until one may run, wakes or not
-                if self._stopping.wait(min(hold, ahead)):
-                    return False
-                continue
-            woke = self._wake.wait(ahead)
-            self._wake.clear()
-            return woke
-        return False
+    def _paced_cycle(self) -> bool:
+        """One cycle of the loop, never raising; whether it applied a motion command (run the next now)."""
+        try:
+            self.cycle()
+        except Exception as exc:  # the process must outlive any bug in one cycle
+            self._cycle_failed(exc)
+        eager, self._eager = self._eager, False
+        return eager
 
     def cycle(self) -> StepResult:
         """One control cycle: apply the queued commands, read the drive, command it, publish."""
@@ -1183,7 +1148,7 @@ class MissionService:
     def _queue(self, command: _Command) -> None:
         self._commands.put(command)
         if isinstance(command, _MOTION):  # applied now if the loop may run early, else at its next cycle
-            self._wake.set()
+            self._pacer.wake()
 
     # -- queries (the transports' threads) --------------------------------------------------------
 
