@@ -40,9 +40,10 @@ several rooms would queue its next leg, a lift wait would begin), and ends in ex
 failed or stopped; where the record would close and the scan dates are written today). A goal
 that replaces a mission under way ends it without an end state (the new goal's ack says it
 replaces it): a mission record would close it in ``_start_mission``. A new command kind is a new
-queued record and a branch of ``_apply``. The cycle itself is ``Navigator.cycle(drive)``, the same
-one :func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks)
-steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
+queued record (``robot/commands.py``, where commands are checked at the door) and a branch of
+``_apply``; goals are planned, and the paths offered kept, by ``robot/planning.py``. The cycle
+itself is ``Navigator.cycle(drive)``, the same one
+:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
 
 Missions across storeys (``robot/lift.py``) hook in at those two places: ``_start_mission``
 drives the path's first storey leg and keeps the others, ``_end_mission`` on an arrival with legs
@@ -61,40 +62,37 @@ import dataclasses
 import datetime as dt
 import math
 import os
-import queue
 import sys
 import tempfile
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
-import shapely
-from scipy import ndimage
 
 from birs_core.atomic import remove_stale_temporaries, write_atomically
-from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
+from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.load import load_building
 from birs_core.bim.model import Building, Space, SpaceStatus
-from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
 from birs_core.bim.site_status import parse_scan_date, with_scan
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
-from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_rooms
+from birs_core.navigation.mission import MissionState, RoomMap, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from birs_core.robot import commands as cmd
+from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
-from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip, excerpt
+from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip
 from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
@@ -109,11 +107,12 @@ from birs_core.robot.mission_record import (
 )
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.pacing import Pacer
-from birs_core.robot.plans import KEEP, PlanBook, PlanStale
+from birs_core.robot.planning import Goal, GoalPlanner
 from birs_core.robot.replies import building_reply, map_reply
+from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import plan_to_json, storey_change_to_json
-from birs_core.topology.planner import Plan, PlannerConfig
+from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
 from birs_core.topology.weights import WeightsConfig
@@ -134,7 +133,6 @@ __all__ = [
     "weights_path_beside",
 ]
 
-MAX_NAME = 256  # characters of a room name or a hazard description a command may give
 MAX_MESSAGE = 1000  # characters of an event's message at most (a client's values are quoted in excerpts)
 SAVE_RETRY = (1.0, 60.0)  # first and longest wait between two attempts to write the site file [s]
 ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
@@ -153,69 +151,8 @@ class Sink(Protocol):
         ...
 
 
-@dataclass(frozen=True, slots=True)
-class _Goal:
-    """A planned goal on its way to the control loop."""
-
-    plan: Plan
-    destination: str  # display name
-    command_id: msg.CommandId | None
-    plan_id: str | None = None  # the plan reply's path the supervisor chose
-    requested_by: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class _Tour:
-    """A scan round checked at the door, to be ordered on the loop thread from where the robot is then."""
-
-    command: msg.TourCommand
-    command_id: msg.CommandId | None
-    requested_by: str
-
-
-@dataclass(frozen=True, slots=True)
-class _GoalRequest:
-    """A goal checked at the door, to be planned on the loop thread in arrival order."""
-
-    goal: Space
-    start: Space | None  # None: from where the robot is when the goal is planned
-    weights: WeightsConfig | None  # the goal's own weights
-    command_id: msg.CommandId | None
-    plan_id: str | None = None  # the plan reply's path the supervisor chose (cmd/goal's plan_id)
-    requested_by: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class _Stop:
-    command_id: msg.CommandId | None
-
-
-@dataclass(frozen=True, slots=True)
-class _InitialPose:
-    pose: tuple[float, float, float]  # [m, m, rad]
-    std: tuple[float, float, float]  # [m, m, rad]
-    command_id: msg.CommandId | None
-
-
-@dataclass(frozen=True, slots=True)
-class _LiftDone:
-    command_id: msg.CommandId | None
-
-
-_Command = _GoalRequest | _Tour | _Stop | _InitialPose | _LiftDone
-_COMMAND_NAMES = {
-    _GoalRequest: "goal",
-    _Tour: "tour",
-    _Stop: "stop",
-    _InitialPose: "initialpose",
-    _LiftDone: "lift_done",
-}
-
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
-_MOTION = (_GoalRequest, _Tour, _Stop)  # the commands that wake the loop, and what a later one of them replaces
 
-MAX_NAMES_SEEN = 4096
-"""Room names a robot remembers having looked up (the table starts again when full)."""
 
 class MissionService:
     """One robot: the building, its maps, a drive and the loop that drives it. See the module docstring.
@@ -244,6 +181,7 @@ class MissionService:
         _check_writable(self.site_path, "site file")  # now, not when the first mission ends
         # plan only through the doors and passages the robot can drive on the map (mapping.drivable)
         self.building: Building = cached_drivable_building(self.model_path, load_building(self.model_path)).building
+        self._room_names = cmd.RoomNames(self.building)
         overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
         self.weights_path = config.weights or weights_path_beside(self.site_path)
         weights_config = saved_weights(self.weights_path, given=config.weights is not None)
@@ -252,36 +190,25 @@ class MissionService:
         self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
         if not self.grids:
             raise RobotError(f"{self.model_path}: no storey has anything to map")
-        start = self._start_space()
+        start = start_space(self.building, self.grids, config.start_room, self.model_path)
         assert start.storey is not None
-        self.storey = start.storey
-        self.grid = grid = self.grids[self.storey]
-        spaces = self.building.spaces_on(self.storey)
-        self.rooms: RoomMap = label_rooms(
-            grid,
-            [s.global_id for s in spaces],
-            [s.display_name for s in spaces],
-            [s.footprint for s in spaces],
-        )
-        self._room_spaces: tuple[Space, ...] = spaces
+        self._here: StoreyMap = storey_map(self.building, self.grids, start.storey)
         self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
-        self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
-        self._names_seen: dict[str, Space | str] = {}  # room names looked up: the room, or why none
         self._pacer = Pacer(clock, config.max_lag)
+        self._inbox = cmd.Inbox(self._pacer.wake)
         self._thread: threading.Thread | None = None
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
         self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
-        site = DriveSite(config, grid, pose, rng, self._pacer.wake)
-        opened = open_drive(config.drive, site)
+        opened = open_drive(config.drive, DriveSite(config, self.grid, pose, rng, self._pacer.wake))
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._nav = Navigator(
-            grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
+            self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
         self._estimate: tuple[float, float, float] = tuple(float(v) for v in self._nav.estimate)  # type: ignore[assignment]
         self._room = self._nav.room_at(self._nav.estimate[:2])
-        self._goal: _Goal | None = None
+        self._goal: Goal | None = None
         self._path_due = False
         self._await_motion: FloatArray | None = None  # the pose when a goal started
         self._last_truth: FloatArray = np.asarray(pose, dtype=np.float64)
@@ -302,10 +229,39 @@ class MissionService:
         self._lift: LiftWait | None = None
         self._rides = 0  # storey changes so far: seeds each new storey's filter
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
-        self._plans = PlanBook()
+        self._planner = GoalPlanner(lambda: self._site, today)
         self._run: MissionRun | None = None
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
+
+    # -- where the robot is -----------------------------------------------------------------------
+
+    @property
+    def storey(self) -> str:
+        """GlobalId of the storey the robot drives (it changes at a lift ride)."""
+        return self._here.storey
+
+    @property
+    def grid(self) -> OccupancyGrid:
+        """The map of :attr:`storey`."""
+        return self._here.grid
+
+    @property
+    def rooms(self) -> RoomMap:
+        """The rooms of :attr:`storey`, labelled on :attr:`grid`."""
+        return self._here.rooms
+
+    @property
+    def time(self) -> float:
+        """The drive's clock at the last cycle [s]."""
+        return self._nav.time
+
+    def _room_name(self) -> str | None:
+        return None if self._room < 0 else self.rooms.names[self._room]
+
+    def _current_space(self) -> Space:
+        """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""
+        return current_space(self.building, self._here, self._room, self._estimate)
 
     # -- lifecycle --------------------------------------------------------------------------------
 
@@ -321,7 +277,7 @@ class MissionService:
             start = self._current_space()
         except CommandError:  # the robot is in no room it can leave: the first query says so anyway
             return 0.0
-        return warm_kernels(self._site, start, self._room_spaces, self._nav, self._today())
+        return warm_kernels(self._site, start, self._here.spaces, self._nav, self._today())
 
     def start(self) -> None:
         """Start the control loop in a background thread."""
@@ -355,11 +311,6 @@ class MissionService:
                     print(f"birs robot: {exc}", file=sys.stderr)
         self._publish_status(force=True)
         self._sinks = []
-
-    @property
-    def time(self) -> float:
-        """The drive's clock at the last cycle [s]."""
-        return self._nav.time
 
     # -- the control loop (its own thread) --------------------------------------------------------
 
@@ -410,44 +361,31 @@ class MissionService:
 
     def _apply(self) -> None:
         """Apply the queued commands in arrival order, each failure an error event naming its command."""
-        commands: list[_Command] = []
-        while True:
-            try:
-                commands.append(self._commands.get_nowait())
-            except queue.Empty:
-                break
-        last_motion = max((i for i, c in enumerate(commands) if isinstance(c, _MOTION)), default=-1)
-        last_pose = max((i for i, c in enumerate(commands) if isinstance(c, _InitialPose)), default=-1)
+        commands = self._inbox.take()
+        last_motion = cmd.last_of(commands, cmd.MOTION)
+        last_pose = cmd.last_of(commands, cmd.InitialPose)
         self._eager = last_motion >= 0
         for i, command in enumerate(commands):
-            name = _COMMAND_NAMES[type(command)]
+            name = cmd.COMMAND_NAMES[type(command)]
             try:
-                if isinstance(command, _Stop):
+                if isinstance(command, cmd.Stop):
                     self._lift_cancel()
                     self._nav.stop()
                     self._drive.stop()
                     self._event("ack", "stopped", command_id=command.command_id, command="stop")
-                elif isinstance(command, _InitialPose) and i < last_pose:  # one filter restart a cycle
-                    self._event(
-                        "ack",
-                        "pose estimate replaced by a later one before it was set",
-                        command_id=command.command_id,
-                        command=name,
-                    )
-                elif isinstance(command, _InitialPose):
+                elif isinstance(command, cmd.InitialPose) and i < last_pose:  # one filter restart a cycle
+                    self._event("ack", "pose estimate replaced by a later one before it was set",
+                                command_id=command.command_id, command=name)  # fmt: skip
+                elif isinstance(command, cmd.InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
                     self._publish_initial_pose(command.pose, command.std)
-                elif isinstance(command, _LiftDone):
+                elif isinstance(command, cmd.LiftDone):
                     self._lift_done(command.command_id)
-                elif isinstance(command, _Tour) and i < last_motion:
-                    self._event(
-                        "ack",
-                        "scan round: replaced by a later command before it started",
-                        command_id=command.command_id,
-                        command=name,
-                    )
-                elif isinstance(command, _Tour):
+                elif isinstance(command, cmd.TourRequest) and i < last_motion:
+                    self._event("ack", "scan round: replaced by a later command before it started",
+                                command_id=command.command_id, command=name)  # fmt: skip
+                elif isinstance(command, cmd.TourRequest):
                     self._start_round(command)
                 elif i < last_motion:  # a later goal or stop of this cycle replaces it: not planned
                     self._event(
@@ -464,33 +402,15 @@ class MissionService:
             except BirsError as exc:
                 self._event("error", str(exc), command_id=command.command_id, command=name)
             except Exception as exc:  # a bug applying one command: the loop and the mission carry on
-                self._event(
-                    "error",
-                    f"{name}: {type(exc).__name__}: {exc}",
-                    command_id=command.command_id,
-                    command=name,
-                )
+                self._event("error", f"{name}: {type(exc).__name__}: {exc}", command_id=command.command_id,
+                            command=name)  # fmt: skip
 
-    def _plan(self, request: _GoalRequest) -> _Goal:
+    def _plan(self, request: cmd.GoalRequest) -> Goal:
         """The path of a goal from where the robot is now (loop thread); CommandError naming the field."""
         start = request.start if request.start is not None else self._current_space()
-        if request.plan_id is not None:  # the path the supervisor chose, if it still holds
-            return self._chosen_goal(request, start)
-        try:
-            result = plan_goal(self._site, start, request.goal, self._today(), weights_config=request.weights)
-        except TopologyError as exc:
-            raise CommandError(str(exc), "to") from exc
-        off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
-        if result.best.storey_changes and result.best.rooms[0].storey != self.storey:
-            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
-        if off and not result.best.storey_changes:  # across storeys only through a lift or ramp
-            raise CommandError(
-                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
-                "to",
-            )
-        return _Goal(result, request.goal.display_name, request.command_id, requested_by=request.requested_by)
+        return self._planner.plan(request, start, self.storey)
 
-    def _start_mission(self, goal: _Goal) -> None:
+    def _start_mission(self, goal: Goal) -> None:
         """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
         replaced = self._goal is not None and (not self._nav.executor.done or self._lift is not None)
         self._start_legs(goal)
@@ -663,9 +583,6 @@ class MissionService:
         for sink in self._sinks:
             sink.publish(name, message)
 
-    def _room_name(self) -> str | None:
-        return None if self._room < 0 else self.rooms.names[self._room]
-
     def _pose_message(self, r: StepResult) -> msg.Pose:
         return {
             "v": msg.VERSION,
@@ -729,7 +646,7 @@ class MissionService:
             message["message"] = self._round_end
         self._publish("status", message)
 
-    def _path_message(self, goal: _Goal) -> msg.PathMessage:
+    def _path_message(self, goal: Goal) -> msg.PathMessage:
         executor = self._nav.executor
         legs = self._nav.leg_paths(executor.waypoints)
         current = executor.status().leg - executor.legs_before  # legs[] are the storey's
@@ -781,57 +698,16 @@ class MissionService:
 
     def goal(self, command: msg.GoalCommand) -> None:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
-        goal = self._resolve(command["to"], "to")
-        start = self._resolve(command["from"], "from") if "from" in command else None
-        if start is not None and start.storey != self.storey:  # the robot drives from where it is
-            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
-        own = msg.weights_config(command["weights"]) if "weights" in command else None
-        self._queue(
-            _GoalRequest(
-                goal, start, own, command.get("id"), command.get("plan_id"), command.get("requested_by", "")
-            )
-        )
+        self._inbox.put(cmd.goal_request(command, self._room_names.resolve, self.storey))
 
     def stop(self, command: msg.StopCommand) -> None:
         """Stop at the next cycle."""
-        self._queue(_Stop(command.get("id")))
+        self._inbox.put(cmd.Stop(command.get("id")))
 
     def initial_pose(self, command: msg.InitialPoseCommand) -> None:
         """Restart the localisation around the pose given, at the next cycle."""
-        pose, std = self._check_pose(command)
-        self._queue(_InitialPose(pose, std, command.get("id")))
-
-    def _check_pose(
-        self, command: msg.InitialPoseCommand
-    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        """The pose and std of ``command``, refused unless finite, on the storey's map and sane."""
-        values = {"x": command["x"], "y": command["y"], "yaw": command["yaw"]}
-        for k, v in values.items():
-            if not math.isfinite(v):
-                raise CommandError(f"{k}: {excerpt(v)} is not a finite number", k)
-        grid = self.grid
-        h, w = grid.shape
-        low = (float(grid.origin[0]), float(grid.origin[1]))
-        high = (low[0] + w * grid.resolution, low[1] + h * grid.resolution)
-        for i, k in enumerate(("x", "y")):
-            if not low[i] <= values[k] <= high[i]:
-                raise CommandError(
-                    f"{k}: {excerpt(values[k])} m is outside the building's map "
-                    f"({low[i]:.2f} .. {high[i]:.2f} m on storey {grid.storey_name or grid.storey})",
-                    k,
-                )
-        yaw = math.atan2(math.sin(values["yaw"]), math.cos(values["yaw"]))
-        std = command.get("std", list(self.config.simulation.initial_std))
-        if len(std) != 3:
-            raise CommandError(f"std: [sx, sy, syaw] has 3 numbers, got {len(std)}", "std")
-        span = math.hypot(high[0] - low[0], high[1] - low[1])
-        for i, (s, top, unit) in enumerate(zip(std, (span, span, math.pi), ("m", "m", "rad"), strict=True)):
-            if not (math.isfinite(s) and 0.0 <= s <= top):
-                raise CommandError(
-                    f"std.{i}: {excerpt(s)} {unit} is outside 0 .. {top:.3g} {unit} (the map's diagonal, or π)",
-                    f"std.{i}",
-                )
-        return (values["x"], values["y"], yaw), (float(std[0]), float(std[1]), float(std[2]))
+        pose, std = cmd.check_pose(command, self.grid, self.config.simulation.initial_std)
+        self._inbox.put(cmd.InitialPose(pose, std, command.get("id")))
 
     def set_weights(self, command: msg.WeightsCommand) -> None:
         """Replace the weights; acknowledged once in force."""
@@ -914,7 +790,7 @@ class MissionService:
 
     def _site_edit(self, command: msg.SiteCommand, base: Mapping[str, SpaceStatus]) -> tuple[Space, SpaceStatus]:
         """The room ``command`` edits and its new status on top of ``base``; CommandError naming the field."""
-        space = self._resolve(command["room"], "room")
+        space = self._room_names.resolve(command["room"], "room")
         description = command.get("hazard_description", "")
         if len(description) > MAX_NAME:
             raise CommandError(
@@ -947,7 +823,7 @@ class MissionService:
 
     def lift_done(self, command: msg.LiftDoneCommand) -> None:
         """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
-        self._queue(_LiftDone(command.get("id")))
+        self._inbox.put(cmd.LiftDone(command.get("id")))
 
     # -- issue 13: chosen plans, scan rounds, mission records ---------------------------------------
 
@@ -958,16 +834,8 @@ class MissionService:
         cycle (the last), and the transport's thread never spends a round's SBTs per command.
         """
         if "rooms" in command:
-            self._round_rooms(command["rooms"])
-        self._queue(_Tour(command, command.get("id"), command.get("requested_by", "")))
-
-    def _round_rooms(self, names: Sequence[str]) -> list[Space]:
-        """The rooms of a round by name, refused unless all on the robot's storey."""
-        spaces = [self._resolve(name, "rooms") for name in names]
-        off = [s.display_name for s in spaces if s.storey != self.storey]
-        if off:
-            raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
-        return spaces
+            cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
+        self._inbox.put(cmd.TourRequest(command, command.get("id"), command.get("requested_by", "")))
 
     def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
         """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
@@ -977,10 +845,10 @@ class MissionService:
         """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
         start = self._current_space()
         if "rooms" in command:
-            spaces = self._round_rooms(command["rooms"])
+            spaces = cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
         else:
             days = float(command["stale_days"])
-            spaces = stale_spaces(self._room_spaces, site.status, days, self._today())  # the robot's own too
+            spaces = stale_spaces(self._here.spaces, site.status, days, self._today())  # the robot's own too
             if not spaces:
                 raise CommandError(f"no room of this storey has gone {days:g} days or more without a scan", "stale_days")
         try:
@@ -1006,34 +874,7 @@ class MissionService:
             "skipped": list(log.skipped),
         }
 
-    def _chosen_goal(self, request: _GoalRequest, start: Space) -> _Goal:
-        """The goal along the path the supervisor chose, if it still holds; else say why and offer a new one."""
-        plan_id, goal = request.plan_id, request.goal
-        assert plan_id is not None
-        offered = self._plans.get(plan_id)
-        if offered is None:
-            raise CommandError(
-                f"plan {excerpt(plan_id)} is unknown or expired (the robot keeps its last {KEEP} plans): "
-                "generate the path again",
-                "plan_id",
-            )
-        try:
-            self._plans.check(offered, start.global_id, goal.global_id, self._site, start.display_name)
-        except PlanStale as exc:
-            fresh = self.plan_reply({"v": msg.VERSION, "from": start.global_id, "to": goal.global_id})
-            raise CommandError(
-                f"{exc}: the new plan {fresh['plan_id']} goes {' → '.join(fresh['rooms'])}; choose it and move again",
-                "plan_id",
-            ) from None
-        best = offered.plan.best
-        off = [r.display_name for r in best.rooms if r.storey != self.storey]
-        if off and not best.storey_changes:  # across storeys only through a lift or ramp
-            raise CommandError(
-                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey", "plan_id"
-            )
-        return _Goal(offered.plan, goal.display_name, request.command_id, plan_id, request.requested_by)
-
-    def _begin_goal(self, goal: _Goal) -> None:
+    def _begin_goal(self, goal: Goal) -> None:
         """A goal begins (loop thread): the mission before it is recorded as replaced, this one opens."""
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
         self._round, self._round_end = None, None
@@ -1052,7 +893,7 @@ class MissionService:
         )
         self._start_mission(goal)
 
-    def _start_round(self, command: _Tour) -> None:
+    def _start_round(self, command: cmd.TourRequest) -> None:
         """A scan round begins (loop thread): ordered from where the robot is, opened as one mission,
         driven leg by leg."""
         site = self._site
@@ -1088,7 +929,7 @@ class MissionService:
         leg = progress.tour.legs[progress.leg]
         run.paths.append(leg.best)
         target = progress.tour.order[progress.leg]
-        self._start_mission(_Goal(leg, target.display_name, run.command_id, None, run.requested_by))
+        self._start_mission(Goal(leg, target.display_name, run.command_id, None, run.requested_by))
 
     def _mission_ended(self, state: MissionState) -> None:
         """After ``_end_mission``: a round arrived at a room drives on to the next, else the record closes."""
@@ -1124,32 +965,6 @@ class MissionService:
             return
         self._event("recorded", f"mission {outcome.value}: recorded in {path.name}{said}", command_id=run.command_id)
 
-    def _nearest_reachable_space(self) -> Space:
-        """The room of the storey nearest the estimate among those its free space reaches.
-
-        Stopped in a doorway, the estimate is in no room; the rooms on the far side of a wall are
-        near too, but not reachable: only rooms with a cell in the estimate's free component count.
-        """
-        x, y, _ = self._estimate
-        point = shapely.Point(x, y)
-        candidates: Sequence[Space] = self._room_spaces
-        free = self.grid.free
-        ix, iy = (int(v) for v in self.grid.world_to_cell((x, y)))
-        h, w = free.shape
-        if 0 <= ix < w and 0 <= iy < h and free[iy, ix]:
-            components, _ = ndimage.label(free)
-            mine = components == components[iy, ix]
-            reached = {int(k) for k in np.unique(self.rooms.labels[mine]) if k >= 0}
-            ids = {self.rooms.space_ids[k] for k in reached}
-            near = [s for s in self._room_spaces if s.global_id in ids]
-            candidates = near or candidates
-        return min(candidates, key=lambda s: s.footprint.distance(point))
-
-    def _queue(self, command: _Command) -> None:
-        self._commands.put(command)
-        if isinstance(command, _MOTION):  # applied now if the loop may run early, else at its next cycle
-            self._pacer.wake()
-
     # -- queries (the transports' threads) --------------------------------------------------------
 
     def map_reply(self, chunk: str) -> msg.MapReply:
@@ -1166,21 +981,11 @@ class MissionService:
 
     def plan_reply(self, request: msg.PlanQuery) -> msg.PlanReply:
         """The plan ``birs/<id>/plan`` answers: the best path and its alternatives, not driven."""
-        start = self._resolve(request["from"], "from") if "from" in request else self._current_space()
-        goal = self._resolve(request["to"], "to")
+        start = self._room_names.resolve(request["from"], "from") if "from" in request else self._current_space()
+        goal = self._room_names.resolve(request["to"], "to")
         own = msg.weights_config(request["weights"]) if "weights" in request else None
         alternatives = request.get("alternatives", PlannerConfig().alternatives)
-        site = self._site
-        try:
-            result = plan_goal(site, start, goal, self._today(), alternatives=alternatives, weights_config=own)
-        except TopologyError as exc:
-            raise CommandError(str(exc), "to") from exc
-        reply: msg.PlanReply = {"v": msg.VERSION, **plan_to_json(result)}
-        ids = self._plans.offer(result, start.global_id, goal.global_id, site)
-        reply["plan_id"] = ids[0]
-        for alternative, plan_id in zip(reply["alternatives"], ids[1:], strict=True):
-            alternative["plan_id"] = plan_id
-        return reply
+        return self._planner.reply(start, goal, alternatives=alternatives, weights=own)
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
@@ -1188,7 +993,7 @@ class MissionService:
 
     # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
 
-    def _start_legs(self, goal: _Goal) -> None:
+    def _start_legs(self, goal: Goal) -> None:
         """Drive the first storey leg of ``goal``; the later legs wait in ``_legs``."""
         legs = storey_legs(goal.plan.best)
         self._legs, self._mission_legs, self._lift = list(legs[1:]), legs, None
@@ -1233,21 +1038,17 @@ class MissionService:
                 "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
             )
             return
-        grid = self.grids[storey]
-        spaces = self.building.spaces_on(storey)
-        rooms = label_rooms(
-            grid, [s.global_id for s in spaces], [s.display_name for s in spaces], [s.footprint for s in spaces]
-        )
+        here = storey_map(self.building, self.grids, storey)
         odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
         pose = exit_pose(wait, float(odometry[2]))
         if isinstance(self._drive, SimulatedRobot):
-            self._drive.change_storey(grid, pose)
+            self._drive.change_storey(here.grid, pose)
         self._rides += 1
         rng = np.random.default_rng([self.config.seed, self._rides])
         clock = self._nav.time
-        self._nav = Navigator(grid, pose, rng, rooms=rooms, config=self._nav.config, odometry=odometry)
+        self._nav = Navigator(here.grid, pose, rng, rooms=here.rooms, config=self._nav.config, odometry=odometry)
         self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
-        self.storey, self.grid, self.rooms, self._room_spaces = storey, grid, rooms, spaces
+        self._here = here
         self._estimate = pose
         self._room = self._nav.room_at(np.asarray(pose[:2]))
         self._lift = None
@@ -1311,37 +1112,6 @@ class MissionService:
 
     def _names(self) -> dict[str, str]:
         return {s.global_id: s.display_name for s in self.building.spaces}
-
-    def _resolve(self, name: str, field: str) -> Space:
-        """The room ``name`` names, else CommandError naming ``field``; remembered, as floods repeat names.
-
-        Refusing a name costs its suggestions (0.4 ms on the sample building, more on a large one):
-        a flood of one bad name must cost a lookup, or the commands behind it wait.
-        """
-        if len(name) > MAX_NAME:
-            raise CommandError(f"{field}: a room name of {len(name)} characters (at most {MAX_NAME})", field)
-        known = self._names_seen.get(name)
-        if known is None:
-            try:
-                known = resolve_space(self.building, name)
-            except (UnknownSpaceError, AmbiguousSpaceError) as exc:
-                known = str(exc)
-            if len(self._names_seen) >= MAX_NAMES_SEEN:
-                self._names_seen.clear()
-            self._names_seen[name] = known
-        if isinstance(known, str):
-            raise CommandError(f"{field}: {known}", field)
-        return known
-
-    def _current_space(self) -> Space:
-        """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""
-        if self._room >= 0:
-            return self.building.space(self.rooms.space_ids[self._room])
-        return self._nearest_reachable_space()
-
-    def _start_space(self) -> Space:
-        return start_space(self.building, self.grids, self.config.start_room, self.model_path)
-
 
 def saved_weights(path: Path, *, given: bool) -> WeightsConfig:
     """The weights a robot starts with: the file at ``path`` when ``given`` or saved by ``cmd/weights``, else the paper's.
