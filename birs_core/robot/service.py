@@ -7,7 +7,8 @@ the rooms a mission scanned, and steps the control loop: each cycle it reads a
 :class:`~birs_core.navigation.navigator.Navigator` compute a command from the readings and sends
 it to the drive. What it has to say goes out as ``protocol.messages`` documents to the
 :class:`Sink` objects attached to it: the Zenoh node (``robot/node.py``) puts them on their keys,
-the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as ROS messages.
+the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as ROS messages. The
+messages are built, and their rates kept, by ``robot/publications.py``.
 
 Threads. The control loop is one thread and owns the drive and the navigator. The transports'
 threads call :meth:`MissionService.goal`, :meth:`~MissionService.stop` and
@@ -68,7 +69,6 @@ import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -92,7 +92,7 @@ from birs_core.robot import commands as cmd
 from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
-from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip
+from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
 from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
@@ -108,10 +108,19 @@ from birs_core.robot.mission_record import (
 from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
 from birs_core.robot.pacing import Pacer
 from birs_core.robot.planning import Goal, GoalPlanner
+from birs_core.robot.publications import (
+    MAX_MESSAGE,
+    Publisher,
+    Sink,
+    event_message,
+    goal_warning,
+    initial_pose_message,
+    path_message,
+    status_message,
+)
 from birs_core.robot.replies import building_reply, map_reply
 from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
 from birs_core.topology.errors import TopologyError
-from birs_core.topology.export import plan_to_json, storey_change_to_json
 from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
@@ -133,22 +142,8 @@ __all__ = [
     "weights_path_beside",
 ]
 
-MAX_MESSAGE = 1000  # characters of an event's message at most (a client's values are quoted in excerpts)
 SAVE_RETRY = (1.0, 60.0)  # first and longest wait between two attempts to write the site file [s]
 ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
-
-
-class Sink(Protocol):
-    """Where the service's publications go: ``name`` is pose, status, path, scan or events (docs/protocol.md).
-
-    One more, ``initialpose`` (an :class:`~birs_core.protocol.messages.InitialPoseCommand`
-    document), says where the localisation was restarted: the supervisor's pose, or the lift exit
-    on a new storey. It has no Zenoh key; the ROS 2 graph publishes it as ``/initialpose``.
-    """
-
-    def publish(self, name: str, message: Mapping[str, object]) -> None:
-        """Send one ``protocol.messages`` document; called from the loop and the transports' threads."""
-        ...
 
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
@@ -198,7 +193,6 @@ class MissionService:
         self._inbox = cmd.Inbox(self._pacer.wake)
         self._thread: threading.Thread | None = None
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
-        self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
         opened = open_drive(config.drive, DriveSite(config, self.grid, pose, rng, self._pacer.wake))
@@ -206,15 +200,11 @@ class MissionService:
         self._nav = Navigator(
             self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
+        self._pub = Publisher(config, self.pace.period, clock, np.asarray(pose, dtype=np.float64))
         self._estimate: tuple[float, float, float] = tuple(float(v) for v in self._nav.estimate)  # type: ignore[assignment]
         self._room = self._nav.room_at(self._nav.estimate[:2])
         self._goal: Goal | None = None
         self._path_due = False
-        self._await_motion: FloatArray | None = None  # the pose when a goal started
-        self._last_truth: FloatArray = np.asarray(pose, dtype=np.float64)
-        self._last_status: tuple[object, ...] = ()
-        self._last_status_wall = -math.inf
-        self._last_scan_wall = -math.inf
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
@@ -267,7 +257,7 @@ class MissionService:
 
     def attach(self, sink: Sink) -> None:
         """Send every publication to ``sink`` from now on (before :meth:`start`)."""
-        self._sinks.append(sink)
+        self._pub.attach(sink)
 
     def warm_up(self) -> float:
         """Compile, or load from numba's cache, the kernels of planning and driving now, not on the
@@ -310,7 +300,7 @@ class MissionService:
                 except SiteStatusError as exc:
                     print(f"birs robot: {exc}", file=sys.stderr)
         self._publish_status(force=True)
-        self._sinks = []
+        self._pub.detach_all()
 
     # -- the control loop (its own thread) --------------------------------------------------------
 
@@ -379,7 +369,7 @@ class MissionService:
                 elif isinstance(command, cmd.InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
-                    self._publish_initial_pose(command.pose, command.std)
+                    self._pub.publish("initialpose", initial_pose_message(command.pose, command.std))
                 elif isinstance(command, cmd.LiftDone):
                     self._lift_done(command.command_id)
                 elif isinstance(command, cmd.TourRequest) and i < last_motion:
@@ -417,8 +407,7 @@ class MissionService:
         self._goal = goal
         self._path_due = True
         self._replans = 0
-        # the first pose of a mission goes out as soon as the robot moves; a replaced goal is already moving
-        self._await_motion = None if replaced else self._last_truth.copy()
+        self._pub.mission_started(replaced=replaced)
         best = goal.plan.best
         via = " → ".join(r.display_name for r in best.rooms)
         self._event(
@@ -458,26 +447,13 @@ class MissionService:
         return 0.0 if self._run is None else self.time - self._run.clock_start
 
     def _publish_step(self, result: StepResult) -> None:
-        cfg = self.config
+        """Publish what a cycle produced, and act on a change of the mission's state."""
         self._estimate = (float(result.estimate[0]), float(result.estimate[1]), float(result.estimate[2]))
         self._room = self._nav.room_at(result.estimate[:2])
         executor = self._nav.executor
         state = executor.state
         changed = state != self._last_state
-        moved = self._await_motion is not None and bool(
-            np.any(np.abs(result.truth - self._await_motion) > 1e-9)
-        )
-        if moved:
-            self._await_motion = None
-        self._last_truth = result.truth
-        pose_every = max(int(1.0 / (self.pace.period * cfg.pose_rate)), 1)
-        if changed or moved or self._cycles % pose_every == 0:
-            self._publish("pose", self._pose_message(result))
-        if result.hits is not None:
-            now = self._clock()
-            if now - self._last_scan_wall >= 1.0 / cfg.scan_rate - 1e-3:
-                self._last_scan_wall = now
-                self._publish_scan(result)
+        self._pub.step(result, self._room_name(), self.storey, changed=changed, cycle=self._cycles)
         if result.emergency_stop:
             self._event("emergency_stop", "the depth camera's stop zone is occupied", room=self._room_name())
         replans = executor.counters.replans
@@ -495,7 +471,7 @@ class MissionService:
         self._publish_status()
         if self._path_due and self._goal is not None:
             self._path_due = False
-            self._publish("path", self._path_message(self._goal))
+            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
 
     def _record_scans(self, goal_id: msg.CommandId | None, scanned: Sequence[str]) -> None:
         """Date the rooms ``scanned`` (GlobalIds) as scanned today: saved first, then announced.
@@ -579,92 +555,19 @@ class MissionService:
 
     # -- publications -----------------------------------------------------------------------------
 
-    def _publish(self, name: str, message: Mapping[str, object]) -> None:
-        for sink in self._sinks:
-            sink.publish(name, message)
-
-    def _pose_message(self, r: StepResult) -> msg.Pose:
-        return {
-            "v": msg.VERSION,
-            "t": round(r.t, 4),
-            "estimate": {
-                "x": float(r.estimate[0]),
-                "y": float(r.estimate[1]),
-                "yaw": float(r.estimate[2]),
-                "cov": [[float(c) for c in row] for row in r.covariance],
-            },
-            "truth": {"x": float(r.truth[0]), "y": float(r.truth[1]), "yaw": float(r.truth[2])},
-            "room": self._room_name(),
-            "storey": self.storey,
-        }
-
-    def _publish_scan(self, r: StepResult) -> None:
-        assert r.hits is not None
-        hits = r.hits[np.isfinite(r.hits).all(axis=1)]
-        n = self.config.scan_points
-        if hits.shape[0] > n:
-            hits = hits[np.linspace(0, hits.shape[0] - 1, n).astype(np.int64)]
-        message: msg.Scan = {"v": msg.VERSION, "t": round(r.t, 4), "points": np.round(hits, 3).tolist()}
-        self._publish("scan", message)
-
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()
         goal = self._goal
-        warning = goal.plan.best.warning.message if goal is not None and goal.plan.best.warning.active else ""
-        key = (
-            status.state,
-            status.leg,
-            status.legs,
-            self._room,
-            None if goal is None else id(goal),
-            warning,
-            self.storey,
-            self._lift,
-        )
-        now = self._clock()
-        if not force and key == self._last_status and now - self._last_status_wall < self.config.status_period:
+        key = (status.state, status.leg, status.legs, self._room, None if goal is None else id(goal),
+               goal_warning(goal), self.storey, self._lift)  # fmt: skip
+        if not self._pub.status_due(key, force=force):
             return
-        self._last_status = key
-        self._last_status_wall = now
-        message: msg.Status = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "state": status.state.value,
-            "leg": status.leg,
-            "legs": status.legs,
-            "current_room": self._room_name(),
-            "goal": None if goal is None else goal.destination,
-            "goal_id": None if goal is None else goal.command_id,
-            "warning": warning,
-            "message": status.message,
-        }
-        self._lift_status(message)
-        if self._round is not None and goal is not None:
-            message["tour_room"], message["tour_rooms"] = self._round.leg + 1, self._round.rooms
-            message["message"] = f"room {self._round.leg + 1} of {self._round.rooms}: {status.message}"
-        elif self._round_end is not None:
-            message["message"] = self._round_end
-        self._publish("status", message)
-
-    def _path_message(self, goal: Goal) -> msg.PathMessage:
-        executor = self._nav.executor
-        legs = self._nav.leg_paths(executor.waypoints)
-        current = executor.status().leg - executor.legs_before  # legs[] are the storey's
-        if executor.path is not None and 1 <= current <= len(legs):
-            legs[current - 1] = executor.path
-        message: msg.PathMessage = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "goal_id": goal.command_id,
-            "plan": plan_to_json(goal.plan),
-            "legs": [np.round(leg, 3).tolist() for leg in legs],
-            "leg": current,
-            "plan_id": goal.plan_id,
-        }
-        if self._round is not None:
-            message["tour_order"], message["tour_room"] = self._round.order, self._round.leg + 1
-            message["tour_here"] = self._round.tour.here
-        return message
+        storey_name = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
+        message = status_message(
+            self.time, status, room=self._room_name(), goal=goal, storey=self.storey, storey_name=storey_name,
+            lift=self._lift, round_progress=self._round, round_end=self._round_end,
+        )  # fmt: skip
+        self._pub.publish("status", message)
 
     def _event(
         self,
@@ -676,20 +579,11 @@ class MissionService:
         field: str = "",
         room: str | None = None,
     ) -> None:
-        event: msg.Event = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "kind": kind,
-            "message": clip(message, MAX_MESSAGE),
-            "id": command_id,
-            "command": command,
-            "field": field,
-            "room": room,
-        }
+        event = event_message(self.time, kind, message, command_id=command_id, command=command, field=field, room=room)
         run = self._run
         if run is not None:
             run.add_event(event)
-        self._publish("events", event)
+        self._pub.publish("events", event)
 
     event = _event  # publish one event (``birs/<id>/events``) from any thread: the transports' and the drive's
 
@@ -1065,18 +959,8 @@ class MissionService:
             command=None if command_id is None else "lift_done",
             room=self._room_name(),
         )
-        self._publish_initial_pose(pose, self._nav.config.initial_std)  # after the event: the new map first
-
-    def _publish_initial_pose(self, pose: Sequence[float], std: Sequence[float]) -> None:
-        """Tell the sinks where the localisation restarted (ROS 2: ``/initialpose``, for the robot's own)."""
-        message: msg.InitialPoseCommand = {
-            "v": msg.VERSION,
-            "x": float(pose[0]),
-            "y": float(pose[1]),
-            "yaw": float(pose[2]),
-            "std": [float(v) for v in std],
-        }
-        self._publish("initialpose", message)
+        # after the event: the new map first
+        self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
 
     def _lift_cancel(self) -> None:
         """A stop while waiting at a lift ends the mission there."""
@@ -1085,16 +969,6 @@ class MissionService:
         self._lift, self._legs = None, []
         goal_id = None if self._goal is None else self._goal.command_id
         self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
-
-    def _lift_status(self, message: msg.Status) -> None:
-        """Add the storey keys to a status, and ``waiting_lift`` over the executor's state while waiting."""
-        message["storey"] = self.storey
-        message["storey_name"] = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
-        message["lift"] = None
-        if self._lift is not None:
-            message["state"] = "waiting_lift"
-            message["message"] = lift_message(self._lift.change)
-            message["lift"] = storey_change_to_json(self._lift.change)
 
     # -- the building and its weights -------------------------------------------------------------
 
