@@ -32,7 +32,8 @@ a cycle is an error event naming the command (a cycle's failure fails the missio
 announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
 one lock; queries read the current swap without waiting for the loop. A site file that cannot be
 written at a mission's end is one error event: the scan dates wait in memory and the write is
-retried with backoff (:data:`SAVE_RETRY`).
+retried with backoff (:data:`SAVE_RETRY`). The site status, the weights, their files and the scan
+dates are ``robot/site_keeper.py``'s.
 
 Seams for what a mission will grow (not implemented): a mission starts in exactly one place,
 :meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
@@ -44,7 +45,8 @@ replaces it): a mission record would close it in ``_start_mission``. A new comma
 queued record (``robot/commands.py``, where commands are checked at the door) and a branch of
 ``_apply``; goals are planned, and the paths offered kept, by ``robot/planning.py``. The cycle
 itself is ``Navigator.cycle(drive)``, the same one
-:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
+:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps;
+``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
 
 Missions across storeys (``robot/lift.py``) hook in at those two places: ``_start_mission``
 drives the path's first storey leg and keeps the others, ``_end_mission`` on an arrival with legs
@@ -59,26 +61,18 @@ Jackal; ``ros2``: imported only when asked, so the library works without ``rclpy
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import datetime as dt
 import math
-import os
-import sys
-import tempfile
 import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
-import numpy.typing as npt
 
-from birs_core.atomic import remove_stale_temporaries, write_atomically
-from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.load import load_building
-from birs_core.bim.model import Building, Space, SpaceStatus
-from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
-from birs_core.bim.site_status import parse_scan_date, with_scan
+from birs_core.bim.model import Building, Space
+from birs_core.bim.site_file import default_site_path
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
@@ -92,7 +86,7 @@ from birs_core.robot import commands as cmd
 from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
-from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
+from birs_core.robot.errors import CommandError, RobotError
 from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
@@ -119,15 +113,18 @@ from birs_core.robot.publications import (
     status_message,
 )
 from birs_core.robot.replies import building_reply, map_reply
+from birs_core.robot.site_keeper import (
+    SAVE_RETRY,
+    SiteKeeper,
+    check_writable,
+    saved_weights,
+    weights_path_beside,
+)
 from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
-from birs_core.topology.weights import WeightsConfig
-from birs_core.topology.weights_file import dump_weights, load_weights
-
-FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
     "MAX_MESSAGE",
@@ -142,7 +139,6 @@ __all__ = [
     "weights_path_beside",
 ]
 
-SAVE_RETRY = (1.0, 60.0)  # first and longest wait between two attempts to write the site file [s]
 ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
 
 
@@ -173,15 +169,16 @@ class MissionService:
             model = default_sample_path()
         self.model_path = Path(model)
         self.site_path = config.site or default_site_path(self.model_path)
-        _check_writable(self.site_path, "site file")  # now, not when the first mission ends
+        check_writable(self.site_path, "site file")  # now, not when the first mission ends
         # plan only through the doors and passages the robot can drive on the map (mapping.drivable)
         self.building: Building = cached_drivable_building(self.model_path, load_building(self.model_path)).building
         self._room_names = cmd.RoomNames(self.building)
-        overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
         self.weights_path = config.weights or weights_path_beside(self.site_path)
-        weights_config = saved_weights(self.weights_path, given=config.weights is not None)
-        self._lock = threading.Lock()
-        self._site = self._weigh(overrides, weights_config)
+        self._keeper = SiteKeeper(
+            self.building, self.site_path, self.weights_path, weights_given=config.weights is not None,
+            today=today, clock=clock, record_scans=config.record_scans, announce=self.event,
+            resolve=self._room_names.resolve,
+        )  # fmt: skip
         self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
         if not self.grids:
             raise RobotError(f"{self.model_path}: no storey has anything to map")
@@ -208,10 +205,6 @@ class MissionService:
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
-        self._unsaved: dict[str, SpaceStatus] | None = None  # site overrides the site file lacks
-        self._unsaved_rooms: set[str] = set()  # GlobalIds dated but not saved yet
-        self._save_delay = SAVE_RETRY[0]
-        self._save_at = math.inf  # wall-clock time of the next attempt [s]
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
         # missions across storeys (robot/lift.py): the legs still to drive, the lift waited at
         self._legs: list[StoreyLeg] = []
@@ -219,7 +212,7 @@ class MissionService:
         self._lift: LiftWait | None = None
         self._rides = 0  # storey changes so far: seeds each new storey's filter
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
-        self._planner = GoalPlanner(lambda: self._site, today)
+        self._planner = GoalPlanner(lambda: self._keeper.site, today)
         self._run: MissionRun | None = None
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
@@ -267,7 +260,7 @@ class MissionService:
             start = self._current_space()
         except CommandError:  # the robot is in no room it can leave: the first query says so anyway
             return 0.0
-        return warm_kernels(self._site, start, self._here.spaces, self._nav, self._today())
+        return warm_kernels(self._keeper.site, start, self._here.spaces, self._nav, self._today())
 
     def start(self) -> None:
         """Start the control loop in a background thread."""
@@ -277,10 +270,10 @@ class MissionService:
     def close(self) -> None:
         """Stop the loop and the robot, close the drive, write what the site file lacks, publish a last status.
 
-        Every change of the site status is saved when it is made (:meth:`_commit_site`), so the
-        site file is written here only for the scan dates a failed write left in memory: a robot
-        stopped with nothing changed leaves the user's model folder as it was (no new file beside
-        the model, an existing one untouched).
+        Every change of the site status is saved when it is made (``robot/site_keeper.py``), so
+        the site file is written here only for the scan dates a failed write left in memory: a
+        robot stopped with nothing changed leaves the user's model folder as it was (no new file
+        beside the model, an existing one untouched).
         """
         self._pacer.stop()
         if self._thread is not None:
@@ -293,12 +286,7 @@ class MissionService:
             self._nav.stop()  # shutting down mid-mission ends it as a stop does: announced, rooms dated
             self._last_state = MissionState.STOPPED
             self._end_mission(MissionState.STOPPED)
-        with self._lock:
-            if self._unsaved is not None:
-                try:
-                    save_site_status(self.site_path, self._unsaved, self._names())
-                except SiteStatusError as exc:
-                    print(f"birs robot: {exc}", file=sys.stderr)
+        self._keeper.flush()
         self._publish_status(force=True)
         self._pub.detach_all()
 
@@ -324,7 +312,7 @@ class MissionService:
         result = self._nav.cycle(self._drive)
         self._cycles += 1
         self._publish_step(result)
-        self._retry_save()
+        self._keeper.retry_save(self._room_name())
         return result
 
     def _cycle_failed(self, exc: Exception) -> None:
@@ -432,7 +420,7 @@ class MissionService:
             message = progress.summary(Outcome(_ENDS[state]), self._round_time(), message)
             self._round_end = message  # the status says it until the next mission
         self._event(_ENDS[state], message, command_id=goal_id, room=self._room_name())
-        self._record_scans(goal_id, scanned)
+        self._keeper.record_scans(goal_id, scanned, self._room_name())
         self._mission_ended(state)
 
     def _scanned_now(self) -> list[str]:
@@ -472,86 +460,6 @@ class MissionService:
         if self._path_due and self._goal is not None:
             self._path_due = False
             self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
-
-    def _record_scans(self, goal_id: msg.CommandId | None, scanned: Sequence[str]) -> None:
-        """Date the rooms ``scanned`` (GlobalIds) as scanned today: saved first, then announced.
-
-        The paper's missions collect data on the way, and stale rooms weigh less so that later
-        missions pass through them (w_s); the dates are what keeps that loop going. Every room
-        scanned is named, also one already dated today (a round's rooms are each seen scanned).
-        """
-        if not self.config.record_scans or not scanned:
-            return
-        with self._lock:
-            site = self._site
-            base = site.overrides if self._unsaved is None else self._unsaved
-            before = {**site.status, **base}
-            dated = dict(before)
-            for space_id in scanned:
-                dated = with_scan(dated, space_id, self._today())
-            changed = {gid: s for gid, s in dated.items() if s != before.get(gid)}
-            if not changed:
-                self._event(
-                    "scanned",
-                    f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
-                    "(already dated today)",
-                    command_id=goal_id,
-                    room=self._room_name(),
-                )
-                return
-            try:
-                self._commit_site({**base, **changed})
-            except SiteStatusError as exc:
-                first = self._unsaved is None
-                self._defer_save({**base, **changed}, changed)
-                if not first:
-                    return  # already announced; the retries go on
-                self._event(
-                    "error",
-                    f"{exc}; the scan dates of {', '.join(self._names_of(changed))} are kept and the "
-                    f"write retried (first in {SAVE_RETRY[0]:g} s, then at most every {SAVE_RETRY[1]:g} s)",
-                    command_id=goal_id,
-                    command=None if goal_id is None else "goal",
-                )
-                return
-        self._event(
-            "scanned",
-            f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
-            f"(saved to {self.site_path.name})",
-            command_id=goal_id,
-            room=self._room_name(),
-        )
-
-    def _names_of(self, gids: Mapping[str, object] | set[str]) -> list[str]:
-        return sorted(self.building.space(gid).display_name for gid in gids)
-
-    def _defer_save(self, overrides: dict[str, SpaceStatus], dated: Mapping[str, SpaceStatus]) -> None:
-        """Keep ``overrides`` for a later write; the caller holds ``_lock``."""
-        if self._unsaved is None:
-            self._save_delay = SAVE_RETRY[0]
-        self._unsaved = overrides
-        self._unsaved_rooms |= set(dated)
-        self._save_at = self._clock() + self._save_delay
-
-    def _retry_save(self) -> None:
-        """Write the site overrides a failed write left in memory, when their backoff is over (loop thread)."""
-        if self._unsaved is None or self._clock() < self._save_at:
-            return
-        with self._lock:
-            overrides, rooms = self._unsaved, self._unsaved_rooms
-            if overrides is None:
-                return
-            try:
-                self._commit_site(overrides)
-            except SiteStatusError:
-                self._save_delay = min(2.0 * self._save_delay, SAVE_RETRY[1])
-                self._save_at = self._clock() + self._save_delay
-                return
-        self._event(
-            "scanned",
-            f"scanned: {', '.join(self._names_of(rooms))} (saved to {self.site_path.name} on a retry)",
-            room=self._room_name(),
-        )
 
     # -- publications -----------------------------------------------------------------------------
 
@@ -604,116 +512,20 @@ class MissionService:
         self._inbox.put(cmd.InitialPose(pose, std, command.get("id")))
 
     def set_weights(self, command: msg.WeightsCommand) -> None:
-        """Replace the weights; acknowledged once in force."""
-        self._commit_weights(msg.weights_config(command["weights"]), command.get("id"))
+        """Replace the weights; acknowledged once in force (``robot/site_keeper.py``)."""
+        self._keeper.set_weights(command)
 
     def set_weights_many(self, commands: Sequence[msg.WeightsCommand]) -> None:
-        """Weights commands taken together (a burst): the last valid one is saved and put in force,
-        the earlier valid ones acknowledged as replaced by it, each invalid one an error event."""
-        valid: list[tuple[WeightsConfig, msg.CommandId | None]] = []
-        for command in commands:
-            try:
-                valid.append((msg.weights_config(command["weights"]), command.get("id")))
-            except BirsError as exc:
-                self._event("error", str(exc), command_id=command.get("id"), command="weights",
-                            field=getattr(exc, "field", ""))  # fmt: skip
-        for _, command_id in valid[:-1]:
-            self._event("ack", "weights replaced by a later weights command before they were saved",
-                        command_id=command_id, command="weights")  # fmt: skip
-        if valid:
-            try:
-                self._commit_weights(*valid[-1])
-            except BirsError as exc:
-                self._event("error", str(exc), command_id=valid[-1][1], command="weights", field="weights")
-
-    def _commit_weights(self, config: WeightsConfig, command_id: msg.CommandId | None) -> None:
-        with self._lock:
-            try:  # saved before the acknowledgement: a restart restores them
-                write_atomically(self.weights_path, dump_weights(config).encode("utf-8"))
-            except OSError as exc:
-                raise CommandError(
-                    f"{self.weights_path}: cannot write the weights file: {exc.strerror or exc}; "
-                    "the weights in force are unchanged",
-                    "weights",
-                ) from exc
-            self._site = self._weigh(self._site.overrides, config)
-        self._event(
-            "ack", f"weights replaced (saved to {self.weights_path.name})", command_id=command_id, command="weights"
-        )
+        """Weights commands taken together (a burst): the last valid one is put in force."""
+        self._keeper.set_weights_many(commands)
 
     def set_site(self, command: msg.SiteCommand) -> None:
         """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
-        with self._lock:
-            base = self._site_base()
-            space, new = self._site_edit(command, base)
-            self._commit_site({**base, space.global_id: new})  # before the acknowledgement
-        self._site_ack(command, space, new)
+        self._keeper.set_site(command)
 
     def set_site_many(self, commands: Sequence[msg.SiteCommand]) -> None:
-        """Site edits taken together (a burst), in order: saved once and planned with once, then each
-        acknowledged; an edit that cannot be made is an error event naming it and leaves the others.
-
-        One save and one re-weighing for the lot is what lets the robot take a flood of edits at
-        the rate they come, so that a stop behind them never waits (docs/protocol.md, "Floods").
-        """
-        done: list[tuple[msg.SiteCommand, Space, SpaceStatus]] = []
-        with self._lock:
-            base = self._site_base()
-            for command in commands:
-                try:
-                    space, new = self._site_edit(command, base)
-                except CommandError as exc:
-                    self._event("error", str(exc), command_id=command.get("id"), command="site", field=exc.field)
-                    continue
-                base[space.global_id] = new
-                done.append((command, space, new))
-            if not done:
-                return
-            try:
-                self._commit_site(base)
-            except BirsError as exc:
-                for command, _, _ in done:
-                    self._event("error", str(exc), command_id=command.get("id"), command="site")
-                return
-        for command, space, new in done:
-            self._site_ack(command, space, new)
-
-    def _site_base(self) -> dict[str, SpaceStatus]:
-        """The site overrides edits start from (those not saved yet, if a write failed); the caller holds ``_lock``."""
-        return dict(self._site.overrides if self._unsaved is None else self._unsaved)
-
-    def _site_edit(self, command: msg.SiteCommand, base: Mapping[str, SpaceStatus]) -> tuple[Space, SpaceStatus]:
-        """The room ``command`` edits and its new status on top of ``base``; CommandError naming the field."""
-        space = self._room_names.resolve(command["room"], "room")
-        description = command.get("hazard_description", "")
-        if len(description) > MAX_NAME:
-            raise CommandError(
-                f"hazard_description: {len(description)} characters, at most {MAX_NAME}", "hazard_description"
-            )
-        new = base.get(space.global_id, self._site.status[space.global_id])
-        if "hazard" in command:
-            description = command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
-            new = dataclasses.replace(new, hazard=command["hazard"], hazard_description=description)
-        elif "hazard_description" in command:
-            new = dataclasses.replace(new, hazard_description=command["hazard_description"])
-        if "last_scan_date" in command:
-            day = command["last_scan_date"]
-            try:  # the one check birs site set makes too
-                parsed = None if day is None else parse_scan_date(day, self._today())
-            except SiteStatusError as exc:
-                raise CommandError(f"last_scan_date: {exc}", "last_scan_date") from None
-            new = dataclasses.replace(new, last_scan_date=parsed)
-        return space, new
-
-    def _site_ack(self, command: msg.SiteCommand, space: Space, new: SpaceStatus) -> None:
-        self._event(
-            "ack",
-            f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
-            f"{new.last_scan_date.isoformat() if new.last_scan_date else 'never'} (saved to {self.site_path.name})",
-            command_id=command.get("id"),
-            command="site",
-            room=space.display_name,
-        )
+        """Site edits taken together (a burst), in order: saved once and planned with once."""
+        self._keeper.set_site_many(commands)
 
     def lift_done(self, command: msg.LiftDoneCommand) -> None:
         """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
@@ -733,7 +545,7 @@ class MissionService:
 
     def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
         """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
-        return {"v": msg.VERSION, **tour_to_json(self._plan_round(self._site, request))}
+        return {"v": msg.VERSION, **tour_to_json(self._plan_round(self._keeper.site, request))}
 
     def _plan_round(self, site: SiteWeights, command: msg.TourCommand | msg.TourQuery) -> Tour:
         """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
@@ -778,7 +590,7 @@ class MissionService:
             targets=(RoomRef(dest.global_id, dest.display_name),),
             paths=[goal.plan.best],
             planned_weight=goal.plan.best.total_weight,
-            graph=self._site.graph,
+            graph=self._keeper.site.graph,
             requested_by=goal.requested_by,
             command_id=goal.command_id,
             plan_id=goal.plan_id,
@@ -790,7 +602,7 @@ class MissionService:
     def _start_round(self, command: cmd.TourRequest) -> None:
         """A scan round begins (loop thread): ordered from where the robot is, opened as one mission,
         driven leg by leg."""
-        site = self._site
+        site = self._keeper.site
         tour = self._plan_round(site, command.command)  # a refusal leaves the mission under way as it is
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
         self._run = MissionRun(
@@ -871,7 +683,7 @@ class MissionService:
 
     def weights_reply(self) -> msg.WeightsReply:
         """The weights in force."""
-        return {"v": msg.VERSION, "weights": msg.weights_json(self._site.weights_config)}
+        return {"v": msg.VERSION, "weights": msg.weights_json(self._keeper.site.weights_config)}
 
     def plan_reply(self, request: msg.PlanQuery) -> msg.PlanReply:
         """The plan ``birs/<id>/plan`` answers: the best path and its alternatives, not driven."""
@@ -883,7 +695,7 @@ class MissionService:
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
-        return building_reply(self.robot_id, self.building, self._site)
+        return building_reply(self.robot_id, self.building, self._keeper.site)
 
     # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
 
@@ -903,7 +715,8 @@ class MissionService:
             return False
         change = self._legs[0].arrive_by
         assert change is not None
-        self._record_scans(goal_id, self._scanned_now())  # this storey's rooms; the navigator is replaced next
+        # this storey's rooms; the navigator is replaced next
+        self._keeper.record_scans(goal_id, self._scanned_now(), self._room_name())
         self._lift = LiftWait(change, self.time, self._estimate[2], float(self._nav.odometry[2]))
         self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
         self._publish_status(force=True)
@@ -969,60 +782,3 @@ class MissionService:
         self._lift, self._legs = None, []
         goal_id = None if self._goal is None else self._goal.command_id
         self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
-
-    # -- the building and its weights -------------------------------------------------------------
-
-    def _weigh(self, overrides: dict[str, SpaceStatus], weights_config: WeightsConfig) -> SiteWeights:
-        return weigh_site(self.building, overrides, weights_config, self._today())
-
-    def _commit_site(self, overrides: dict[str, SpaceStatus]) -> None:
-        """Save ``overrides`` to the site file, then plan with them; the caller holds ``_lock``.
-
-        Saved first: what the robot acts on is never ahead of what survives a crash.
-        """
-        save_site_status(self.site_path, overrides, self._names())
-        self._site = self._weigh(overrides, self._site.weights_config)
-        self._unsaved, self._unsaved_rooms = None, set()
-
-    def _names(self) -> dict[str, str]:
-        return {s.global_id: s.display_name for s in self.building.spaces}
-
-def saved_weights(path: Path, *, given: bool) -> WeightsConfig:
-    """The weights a robot starts with: the file at ``path`` when ``given`` or saved by ``cmd/weights``, else the paper's.
-
-    First removes the temporary files a ``cmd/weights`` killed mid-write left beside ``path``, as
-    :func:`~birs_core.bim.site_file.load_site_status` does for the site file (both with
-    :func:`~birs_core.atomic.remove_stale_temporaries`); also when that write was the first and
-    left no file, which would otherwise keep its orphan for good.
-    """
-    remove_stale_temporaries(path)
-    return load_weights(path) if given or path.is_file() else WeightsConfig()
-
-
-def weights_path_beside(site_path: Path) -> Path:
-    """Where ``cmd/weights`` saves the weights when ``--weights`` is not given: beside the site file.
-
-    >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
-    '/site/tour-b.weights.toml'
-    >>> weights_path_beside(Path("/site/robot-2.json")).as_posix()
-    '/site/robot-2.weights.toml'
-    """
-    name = site_path.name
-    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
-    return site_path.with_name(f"{stem}.weights.toml")
-
-
-def _check_writable(path: Path, what: str) -> None:
-    """Refuse at start a ``path`` the robot could not write later: a directory, a missing or read-only folder."""
-    if path.is_dir():
-        raise RobotConfigError(f"{path}: the {what} is a directory")
-    folder = path.parent
-    if not folder.is_dir():
-        raise RobotConfigError(f"{path}: the {what}'s folder {folder} does not exist")
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        raise RobotConfigError(f"{path}: cannot write the {what} in {folder}: {exc.strerror or exc}") from exc
-    if path.exists() and not os.access(path, os.W_OK):
-        raise RobotConfigError(f"{path}: the {what} is read-only")
