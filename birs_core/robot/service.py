@@ -43,7 +43,8 @@ failed or stopped; where the record would close and the scan dates are written t
 that replaces a mission under way ends it without an end state (the new goal's ack says it
 replaces it): a mission record would close it in ``_start_mission``. A new command kind is a new
 queued record (``robot/commands.py``, where commands are checked at the door) and a branch of
-``_apply``; goals are planned, and the paths offered kept, by ``robot/planning.py``. The cycle
+``_apply``; goals are planned, and the paths offered kept, by ``robot/planning.py``, scan rounds
+ordered by ``robot/rounds.py``, and the mission under way recorded by ``robot/recorder.py``. The cycle
 itself is ``Navigator.cycle(drive)``, the same one
 :func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps;
 ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
@@ -90,16 +91,10 @@ from birs_core.robot.errors import CommandError, RobotError
 from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
 from birs_core.robot.mission_record import (
-    MissionKind,
-    MissionRecordError,
     Outcome,
-    RoomRef,
-    append_mission,
-    encode_record,
     missions_path,
-    read_missions,
 )
-from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
+from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.pacing import Pacer
 from birs_core.robot.planning import Goal, GoalPlanner
 from birs_core.robot.publications import (
@@ -112,7 +107,9 @@ from birs_core.robot.publications import (
     path_message,
     status_message,
 )
+from birs_core.robot.recorder import Recorder
 from birs_core.robot.replies import building_reply, map_reply
+from birs_core.robot.rounds import leg_goal, order_round, round_ack
 from birs_core.robot.site_keeper import (
     SAVE_RETRY,
     SiteKeeper,
@@ -121,10 +118,9 @@ from birs_core.robot.site_keeper import (
     weights_path_beside,
 )
 from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
-from birs_core.topology.errors import TopologyError
 from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
-from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
+from birs_core.topology.tours import tour_to_json
 
 __all__ = [
     "MAX_MESSAGE",
@@ -213,7 +209,7 @@ class MissionService:
         self._rides = 0  # storey changes so far: seeds each new storey's filter
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
         self._planner = GoalPlanner(lambda: self._keeper.site, today)
-        self._run: MissionRun | None = None
+        self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
 
@@ -409,7 +405,7 @@ class MissionService:
             self._event("hazard_warning", best.warning.message, command_id=goal.command_id, command="goal")
 
     def _end_mission(self, state: MissionState) -> None:
-        """The one place a mission ends (loop thread, once per mission): announce it, date the rooms scanned."""
+        """The one place a mission ends (once per mission): announce it, date the rooms scanned."""
         goal_id = None if self._goal is None else self._goal.command_id
         if state == MissionState.ARRIVED and self._lift_begin(goal_id):
             return  # at a lift or ramp: the mission goes on on the next storey
@@ -417,11 +413,17 @@ class MissionService:
         message = self._nav.executor.message
         progress = self._round
         if progress is not None and (state != MissionState.ARRIVED or progress.last()):
-            message = progress.summary(Outcome(_ENDS[state]), self._round_time(), message)
+            message = progress.summary(Outcome(_ENDS[state]), self._recorder.elapsed(self.time), message)
             self._round_end = message  # the status says it until the next mission
         self._event(_ENDS[state], message, command_id=goal_id, room=self._room_name())
         self._keeper.record_scans(goal_id, scanned, self._room_name())
-        self._mission_ended(state)
+        progress, run = self._round, self._recorder.run
+        if progress is not None and run is not None and state == MissionState.ARRIVED and not progress.last():
+            run.end_leg(self._nav.executor.visits, self.time)  # a round drives on to its next room
+            progress.leg += 1
+            self._start_leg()
+            return
+        self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
 
     def _scanned_now(self) -> list[str]:
         """The rooms the mission under way stayed in long enough to scan (GlobalIds); a round keeps them."""
@@ -429,10 +431,6 @@ class MissionService:
         if self._round is not None:
             self._round.scanned.update(scanned)
         return scanned
-
-    def _round_time(self) -> float:
-        """How long the round under way has taken, on the mission clock [s]."""
-        return 0.0 if self._run is None else self.time - self._run.clock_start
 
     def _publish_step(self, result: StepResult) -> None:
         """Publish what a cycle produced, and act on a change of the mission's state."""
@@ -488,9 +486,7 @@ class MissionService:
         room: str | None = None,
     ) -> None:
         event = event_message(self.time, kind, message, command_id=command_id, command=command, field=field, room=room)
-        run = self._run
-        if run is not None:
-            run.add_event(event)
+        self._recorder.add_event(event)
         self._pub.publish("events", event)
 
     event = _event  # publish one event (``birs/<id>/events``) from any thread: the transports' and the drive's
@@ -545,107 +541,41 @@ class MissionService:
 
     def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
         """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
-        return {"v": msg.VERSION, **tour_to_json(self._plan_round(self._keeper.site, request))}
-
-    def _plan_round(self, site: SiteWeights, command: msg.TourCommand | msg.TourQuery) -> Tour:
-        """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
-        start = self._current_space()
-        if "rooms" in command:
-            spaces = cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
-        else:
-            days = float(command["stale_days"])
-            spaces = stale_spaces(self._here.spaces, site.status, days, self._today())  # the robot's own too
-            if not spaces:
-                raise CommandError(f"no room of this storey has gone {days:g} days or more without a scan", "stale_days")
-        try:
-            result = plan_tour(site.graph, site.weights, start.global_id, [s.global_id for s in spaces])
-        except TopologyError as exc:
-            raise CommandError(str(exc), "rooms" if "rooms" in command else "stale_days") from exc
-        off = sorted({r.display_name for leg in result.legs for r in leg.best.rooms if r.storey != self.storey})
-        if off:
-            raise CommandError(
-                f"the round leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
-                "rooms" if "rooms" in command else "stale_days",
-            )
-        return result
+        tour = order_round(
+            self._keeper.site, request, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
+        return {"v": msg.VERSION, **tour_to_json(tour)}
 
     def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
         """The newest mission records (``birs/<id>/missions``), oldest first."""
-        last = 20 if request is None else request.get("last", 20)
-        log = read_missions(missions_path(self.site_path))
-        records = log.records[-last:]
-        return {
-            "v": msg.VERSION,
-            "missions": [dict(encode_record(r)) for r in records],
-            "skipped": list(log.skipped),
-        }
+        return self._recorder.reply(request)
 
     def _begin_goal(self, goal: Goal) -> None:
-        """A goal begins (loop thread): the mission before it is recorded as replaced, this one opens."""
+        """A goal begins: the mission before it is recorded as replaced, this one opens."""
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
         self._round, self._round_end = None, None
-        dest = goal.plan.best.rooms[-1]
-        self._run = MissionRun(
-            kind=MissionKind.GOAL,
-            targets=(RoomRef(dest.global_id, dest.display_name),),
-            paths=[goal.plan.best],
-            planned_weight=goal.plan.best.total_weight,
-            graph=self._keeper.site.graph,
-            requested_by=goal.requested_by,
-            command_id=goal.command_id,
-            plan_id=goal.plan_id,
-            started=dt.datetime.now(dt.UTC),
-            clock_start=self.time,
-        )
+        self._recorder.open_goal(goal, self._keeper.site.graph, self.time)
         self._start_mission(goal)
 
     def _start_round(self, command: cmd.TourRequest) -> None:
-        """A scan round begins (loop thread): ordered from where the robot is, opened as one mission,
-        driven leg by leg."""
+        """A scan round begins: ordered from where the robot is, opened as one mission, driven leg by leg."""
         site = self._keeper.site
-        tour = self._plan_round(site, command.command)  # a refusal leaves the mission under way as it is
+        tour = order_round(  # a refusal leaves the mission under way as it is
+            site, command.command, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
         self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._run = MissionRun(
-            kind=MissionKind.TOUR,
-            targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
-            paths=[],
-            planned_weight=tour.total_weight,
-            graph=site.graph,
-            requested_by=command.requested_by,
-            command_id=command.command_id,
-            plan_id=None,
-            started=dt.datetime.now(dt.UTC),
-            clock_start=self.time,
-        )
+        self._recorder.open_round(tour, site.graph, command.command_id, command.requested_by, self.time)
         self._round, self._round_end = RoundProgress(tour), None
-        left_out = f" ({tour.warning.message})" if tour.warning.active else ""
-        count = len(tour.order)
-        self._event(
-            "ack",
-            f"scan round of {count} room{'' if count == 1 else 's'} ({tour.method} order): {order_text(tour)}{left_out}",
-            command_id=command.command_id,
-            command="tour",
-        )
+        self._event("ack", round_ack(tour), command_id=command.command_id, command="tour")
         self._start_leg()
 
     def _start_leg(self) -> None:
         """Drive the round's leg under way, as one mission of the executor."""
-        progress, run = self._round, self._run
+        progress, run = self._round, self._recorder.run
         assert progress is not None and run is not None
-        leg = progress.tour.legs[progress.leg]
-        run.paths.append(leg.best)
-        target = progress.tour.order[progress.leg]
-        self._start_mission(Goal(leg, target.display_name, run.command_id, None, run.requested_by))
-
-    def _mission_ended(self, state: MissionState) -> None:
-        """After ``_end_mission``: a round arrived at a room drives on to the next, else the record closes."""
-        progress, run = self._round, self._run
-        if progress is not None and run is not None and state == MissionState.ARRIVED and not progress.last():
-            run.end_leg(self._nav.executor.visits, self.time)
-            progress.leg += 1
-            self._start_leg()
-            return
-        self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
+        goal = leg_goal(progress, run.command_id, run.requested_by)
+        run.paths.append(goal.plan.best)
+        self._start_mission(goal)
 
     def _close_run(self, outcome: Outcome, message: str) -> None:
         """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
@@ -653,23 +583,11 @@ class MissionService:
         A round ended by another mission or by the shutdown says here what it scanned and what not;
         one that arrived, stopped or failed has said it in its last event.
         """
-        progress = self._round
-        elapsed = self._round_time()
-        run, self._run = self._run, None
-        self._round = None
-        if run is None:
-            return
+        progress, self._round = self._round, None
         said = ""
         if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
-            said = f" ({progress.summary(outcome, elapsed, message)})"
-        record = run.record(self.robot_id, self._nav.executor.visits, outcome, message)
-        path = missions_path(self.site_path)
-        try:
-            append_mission(path, record)
-        except MissionRecordError as exc:
-            self._event("error", str(exc))  # a record lost must not stop the robot
-            return
-        self._event("recorded", f"mission {outcome.value}: recorded in {path.name}{said}", command_id=run.command_id)
+            said = f" ({progress.summary(outcome, self._recorder.elapsed(self.time), message)})"
+        self._recorder.close(self._nav.executor.visits, outcome, message, said)
 
     # -- queries (the transports' threads) --------------------------------------------------------
 

@@ -1,0 +1,119 @@
+"""The mission record under way: opened when a goal or a round begins, closed once into the missions file.
+
+The service opens a :class:`~birs_core.robot.mission_run.MissionRun` here when a mission begins
+(:meth:`Recorder.open_goal`, :meth:`Recorder.open_round`), hands it every event published
+meanwhile, and closes it once at the mission's end: arrived, failed, stopped, replaced by a new
+mission or interrupted by the robot shutting down (:meth:`Recorder.close`). The record is one
+line appended to ``<model>.missions.jsonl`` beside the site file (``robot/mission_record.py``);
+a line that cannot be written is one error event, and the robot drives on.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from collections.abc import Sequence
+from pathlib import Path
+
+from birs_core.navigation.mission import RoomVisit
+from birs_core.protocol import messages as msg
+from birs_core.robot.mission_record import (
+    MissionKind,
+    MissionRecordError,
+    Outcome,
+    RoomRef,
+    append_mission,
+    encode_record,
+    read_missions,
+)
+from birs_core.robot.mission_run import MissionRun
+from birs_core.robot.planning import Goal
+from birs_core.robot.publications import Announce
+from birs_core.topology.hypergraph import Hypergraph
+from birs_core.topology.tours import Tour
+
+__all__ = ["Recorder"]
+
+
+class Recorder:
+    """One robot's missions file (``path``) and the mission under way, if any (loop thread).
+
+    ``announce`` publishes the ``recorded`` event, or the error of a record lost.
+    """
+
+    def __init__(self, robot_id: str, path: Path, announce: Announce) -> None:
+        self._robot_id = robot_id
+        self.path = path
+        self._announce = announce
+        self.run: MissionRun | None = None
+
+    def open_goal(self, goal: Goal, graph: Hypergraph, now: float) -> None:
+        """A goal's mission begins at ``now`` (mission clock [s]), planned on ``graph``."""
+        dest = goal.plan.best.rooms[-1]
+        self.run = MissionRun(
+            kind=MissionKind.GOAL,
+            targets=(RoomRef(dest.global_id, dest.display_name),),
+            paths=[goal.plan.best],
+            planned_weight=goal.plan.best.total_weight,
+            graph=graph,
+            requested_by=goal.requested_by,
+            command_id=goal.command_id,
+            plan_id=goal.plan_id,
+            started=dt.datetime.now(dt.UTC),
+            clock_start=now,
+        )
+
+    def open_round(
+        self, tour: Tour, graph: Hypergraph, command_id: msg.CommandId | None, requested_by: str, now: float
+    ) -> None:
+        """A scan round begins at ``now`` as one mission; each leg adds its path when it starts."""
+        self.run = MissionRun(
+            kind=MissionKind.TOUR,
+            targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
+            paths=[],
+            planned_weight=tour.total_weight,
+            graph=graph,
+            requested_by=requested_by,
+            command_id=command_id,
+            plan_id=None,
+            started=dt.datetime.now(dt.UTC),
+            clock_start=now,
+        )
+
+    def add_event(self, event: msg.Event) -> None:
+        """Keep an event published during the mission under way (none: nothing to keep)."""
+        run = self.run
+        if run is not None:
+            run.add_event(event)
+
+    def elapsed(self, now: float) -> float:
+        """How long the mission under way has taken at ``now``, on the mission clock [s]; 0 without one."""
+        return 0.0 if self.run is None else now - self.run.clock_start
+
+    def close(self, visits: Sequence[RoomVisit], outcome: Outcome, message: str, said: str = "") -> None:
+        """Record the mission under way, if any, with the executor's ``visits`` of its last leg.
+
+        ``said`` is added to the ``recorded`` event (a round's summary, when it ended unannounced).
+        """
+        run, self.run = self.run, None
+        if run is None:
+            return
+        record = run.record(self._robot_id, visits, outcome, message)
+        try:
+            append_mission(self.path, record)
+        except MissionRecordError as exc:
+            self._announce("error", str(exc))  # a record lost must not stop the robot
+            return
+        self._announce(
+            "recorded", f"mission {outcome.value}: recorded in {self.path.name}{said}", command_id=run.command_id
+        )
+
+    def reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
+        """The newest mission records (``birs/<id>/missions``), oldest first."""
+        last = 20 if request is None else request.get("last", 20)
+        log = read_missions(self.path)
+        records = log.records[-last:]
+        return {
+            "v": msg.VERSION,
+            "missions": [dict(encode_record(r)) for r in records],
+            "skipped": list(log.skipped),
+        }
