@@ -1,62 +1,45 @@
-"""The mission service: one robot's building, site status, planning and control loop, whatever carries it.
+"""The mission service: one robot's building, missions and control loop, whatever transport carries it.
 
-:class:`MissionService` knows nothing of Zenoh or ROS 2. It owns the building and its storey maps,
-the site status and the weights (and the topological map weighed with them), plans goals, dates
-the rooms a mission scanned, and steps the control loop: each cycle it reads a
-:class:`~birs_core.navigation.drive.Drive` (the simulated Jackal, or a ROS 2 robot), lets the
-:class:`~birs_core.navigation.navigator.Navigator` compute a command from the readings and sends
-it to the drive. What it has to say goes out as ``protocol.messages`` documents to the
-:class:`Sink` objects attached to it: the Zenoh node (``robot/node.py``) puts them on their keys,
-the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as ROS messages. The
-messages are built, and their rates kept, by ``robot/publications.py``.
+:class:`MissionService` knows nothing of Zenoh or ROS 2. It coordinates collaborators that each
+own one job and its state, as Nav2's ``bt_navigator`` asks its planner, controller and waypoint
+follower (docs/protocol.md, "Threads and timing"):
 
-Threads. The control loop is one thread and owns the drive and the navigator. The transports'
-threads call :meth:`MissionService.goal`, :meth:`~MissionService.stop` and
-:meth:`~MissionService.initial_pose`, which only check the command at the door (names resolved,
-numbers finite and inside the building) and put it on one queue; the loop drains it at the start
-of every cycle and applies the commands in arrival order (:meth:`MissionService._apply`): a goal
-is planned there, on the loop thread, so a stop sent just after a goal always wins, and a goal a
-later goal or stop replaces in the same cycle is acknowledged without being planned (a flood of
-goals plans at most one per cycle); of the pose estimates (``initialpose``) queued in one cycle
-only the last is set, the others acknowledged as replaced, so a flood of them costs one filter
-restart a cycle. A motion command (goal, round, stop) wakes the loop, and the cycle after the one
-that applied it runs at once on a simulated clock (a cycle reads the drive before commanding it,
-so the motion a command starts shows in the next reading): a goal is seen moving within a few
-milliseconds. Those early cycles are bounded: the loop runs at most
-:data:`~birs_core.robot.pacing.MAX_LEAD` periods ahead of its schedule (a real-time drive: at most one cycle per half period), so no flood of commands
-moves the simulated clock faster than the wall clock beyond that lead. A drive that says it has
-fresh data wakes it too (``wake``, given to the drive factory: the ROS 2 drive calls it on every
-scan), so a scan is acted on at once. That timing is :class:`~birs_core.robot.pacing.Pacer`'s
-(``robot/pacing.py``): the service hands it one cycle to call. A failure while applying a command or stepping
-a cycle is an error event naming the command (a cycle's failure fails the mission under way,
-announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
-one lock; queries read the current swap without waiting for the loop. A site file that cannot be
-written at a mission's end is one error event: the scan dates wait in memory and the write is
-retried with backoff (:data:`SAVE_RETRY`). The site status, the weights, their files and the scan
-dates are ``robot/site_keeper.py``'s.
+- ``robot/commands.py``: the commands checked at the door (room names, poses) and queued;
+- ``robot/planning.py``: goals planned from where the robot stands, the paths offered (plan book);
+- ``robot/rounds.py``: scan rounds ordered from where the robot stands, driven leg by leg;
+- ``robot/lift_ride.py``: a mission's storey legs and the wait at a lift or ramp between them;
+- ``robot/site_keeper.py``: the site status and weights, their files, the scan dates, the save retry;
+- ``robot/recorder.py``: the mission record under way, closed into the missions file;
+- ``robot/publications.py``: the pose, scan, status, path and event messages, their sinks and rates;
+- ``robot/pacing.py``: when the control loop runs its next cycle (:data:`~birs_core.robot.pacing.MAX_LEAD`).
 
-Seams for what a mission will grow (not implemented): a mission starts in exactly one place,
-:meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
-several rooms would queue its next leg, a lift wait would begin), and ends in exactly one place,
-:meth:`MissionService._end_mission` (loop thread, once per mission, with the final state: arrived,
-failed or stopped; where the record would close and the scan dates are written today). A goal
-that replaces a mission under way ends it without an end state (the new goal's ack says it
-replaces it): a mission record would close it in ``_start_mission``. A new command kind is a new
-queued record (``robot/commands.py``, where commands are checked at the door) and a branch of
-``_apply``; goals are planned, and the paths offered kept, by ``robot/planning.py``, scan rounds
-ordered by ``robot/rounds.py``, and the mission under way recorded by ``robot/recorder.py``. The cycle
-itself is ``Navigator.cycle(drive)``, the same one
-:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps;
-``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
+Each cycle the loop reads a :class:`~birs_core.navigation.drive.Drive` (the simulated Jackal, or a
+ROS 2 robot, from ``robot/drives.py``), lets the :class:`~birs_core.navigation.navigator.Navigator`
+compute a command and sends it to the drive: ``Navigator.cycle(drive)``, the same cycle
+:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps.
+What it has to say goes out as ``protocol.messages`` documents to the :class:`Sink` objects
+attached: the Zenoh node (``robot/node.py``) puts them on their keys, the ROS 2 graph
+(``robot/ros2_graph.py``) republishes the pose and the path as ROS messages.
 
-Missions across storeys (``robot/lift.py``) hook in at those two places: ``_start_mission``
-drives the path's first storey leg and keeps the others, ``_end_mission`` on an arrival with legs
-left begins the wait at the lift or ramp (state ``waiting_lift``) instead of ending the mission;
-``cmd/lift_done`` (or ``RobotConfig.lift_delay`` on the sim drive) moves the robot, its map, rooms
-and navigator to the next storey. That code is the "missions across storeys" block of the class.
+Threads. The control loop is one thread and owns the drive, the navigator and the mission under
+way. The transports' threads call the command methods, which only check the command at the door
+and queue it; the loop takes the queue at the start of every cycle and applies the commands in
+arrival order (:meth:`MissionService._apply`): a goal is planned there, so a stop sent just after
+a goal always wins, a goal or round a later motion command of the same cycle replaces is
+acknowledged unplanned, and of the pose estimates of one cycle only the last is set. A failure
+while applying a command or stepping a cycle is an error event naming the command (a cycle's
+failure fails the mission under way, announced); it never stops the loop. Site edits and weights
+are saved, then swapped whole under the keeper's lock; queries read the current swap without
+waiting for the loop.
 
-Drives are chosen by name from :data:`~birs_core.robot.drives.DRIVES` (``sim``: the simulated
-Jackal; ``ros2``: imported only when asked, so the library works without ``rclpy``).
+A mission starts in exactly one place, :meth:`MissionService._start_mission` (a goal, or a round's
+leg; a mission across storeys drives its first storey leg), and ends in exactly one place,
+:meth:`MissionService._end_mission` (once per mission, with its final state: arrived, failed or
+stopped; a leg with storeys left begins the wait at the lift instead, a round's leg drives on to
+the next room, and the scan dates are written). A goal that replaces a mission under way ends it
+without an end state: its record closes as replaced. A new command kind is a new record in
+``robot/commands.py`` and a branch of ``_apply``; ``cli/route.py`` plans with :func:`weigh_site`
+and :func:`plan_goal`, as the planner here does.
 """
 
 from __future__ import annotations
@@ -89,11 +72,9 @@ from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
 from birs_core.robot.errors import CommandError, RobotError
 from birs_core.robot.kernels import warm_kernels
-from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
-from birs_core.robot.mission_record import (
-    Outcome,
-    missions_path,
-)
+from birs_core.robot.lift import exit_pose, lift_message
+from birs_core.robot.lift_ride import LiftRide
+from birs_core.robot.mission_record import Outcome, missions_path
 from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.pacing import Pacer
 from birs_core.robot.planning import Goal, GoalPlanner
@@ -136,7 +117,6 @@ __all__ = [
 ]
 
 ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
-
 
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
 
@@ -202,11 +182,7 @@ class MissionService:
         self._replans = 0
         self._cycles = 0
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
-        # missions across storeys (robot/lift.py): the legs still to drive, the lift waited at
-        self._legs: list[StoreyLeg] = []
-        self._mission_legs: tuple[StoreyLeg, ...] = ()  # all of them, to number the legs across storeys
-        self._lift: LiftWait | None = None
-        self._rides = 0  # storey changes so far: seeds each new storey's filter
+        self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
         self._planner = GoalPlanner(lambda: self._keeper.site, today)
         self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
@@ -384,10 +360,43 @@ class MissionService:
         start = request.start if request.start is not None else self._current_space()
         return self._planner.plan(request, start, self.storey)
 
+    # -- missions: their one start and one end (loop thread) --------------------------------------
+
+    def _begin_goal(self, goal: Goal) -> None:
+        """A goal begins: the mission before it is recorded as replaced, this one opens."""
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        self._round, self._round_end = None, None
+        self._recorder.open_goal(goal, self._keeper.site.graph, self.time)
+        self._start_mission(goal)
+
+    def _start_round(self, command: cmd.TourRequest) -> None:
+        """A scan round begins: ordered from where the robot is, opened as one mission, driven leg by leg."""
+        site = self._keeper.site
+        tour = order_round(  # a refusal leaves the mission under way as it is
+            site, command.command, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        self._recorder.open_round(tour, site.graph, command.command_id, command.requested_by, self.time)
+        self._round, self._round_end = RoundProgress(tour), None
+        self._event("ack", round_ack(tour), command_id=command.command_id, command="tour")
+        self._start_leg()
+
+    def _start_leg(self) -> None:
+        """Drive the round's leg under way, as one mission of the executor."""
+        progress, run = self._round, self._recorder.run
+        assert progress is not None and run is not None
+        goal = leg_goal(progress, run.command_id, run.requested_by)
+        run.paths.append(goal.plan.best)
+        self._start_mission(goal)
+
     def _start_mission(self, goal: Goal) -> None:
-        """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
-        replaced = self._goal is not None and (not self._nav.executor.done or self._lift is not None)
-        self._start_legs(goal)
+        """The one place a mission starts: a new goal replaces the mission under way."""
+        replaced = self._goal is not None and (not self._nav.executor.done or self._ride.wait is not None)
+        leg, before, after = self._ride.begin(goal.plan.best)  # the first storey leg; the others wait
+        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
+        # the new mission's own state from here: one that arrives in its first cycle (a room's centre
+        # where the robot already stands) is an end even though the mission before it arrived too
+        self._last_state = self._nav.executor.state
         self._goal = goal
         self._path_due = True
         self._replans = 0
@@ -432,6 +441,89 @@ class MissionService:
             self._round.scanned.update(scanned)
         return scanned
 
+    def _close_run(self, outcome: Outcome, message: str) -> None:
+        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
+
+        A round ended by another mission or by the shutdown says here what it scanned and what not;
+        one that arrived, stopped or failed has said it in its last event.
+        """
+        progress, self._round = self._round, None
+        said = ""
+        if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
+            said = f" ({progress.summary(outcome, self._recorder.elapsed(self.time), message)})"
+        self._recorder.close(self._nav.executor.visits, outcome, message, said)
+
+    # -- missions across storeys (loop thread; robot/lift.py, robot/lift_ride.py) ------------------
+
+    def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
+        """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
+        if not self._ride.legs_left:
+            return False
+        # this storey's rooms; the navigator is replaced next
+        self._keeper.record_scans(goal_id, self._scanned_now(), self._room_name())
+        change = self._ride.wait_at(self.time, self._estimate[2], float(self._nav.odometry[2]))
+        self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
+        self._publish_status(force=True)
+        return True
+
+    def _lift_tick(self) -> None:
+        """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
+        wait = self._ride.wait
+        if wait is not None and isinstance(self._drive, SimulatedRobot) and wait.due(self.time, self.config.lift_delay):
+            self._lift_done(None)
+
+    def _lift_done(self, command_id: msg.CommandId | None) -> None:
+        """The robot is on the next storey: its map, rooms and AMCL (at the lift exit), then the next leg."""
+        wait = self._ride.wait
+        if wait is None:
+            self._event(
+                "error", "the robot is not waiting at a lift", command_id=command_id, command="lift_done"
+            )
+            return
+        leg = self._ride.next_leg()
+        goal_id = None if self._goal is None else self._goal.command_id
+        if leg.storey is None or leg.storey not in self.grids:
+            self._ride.cancel()
+            self._event(
+                "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
+            )
+            return
+        here = storey_map(self.building, self.grids, leg.storey)
+        odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
+        pose = exit_pose(wait, float(odometry[2]))
+        if isinstance(self._drive, SimulatedRobot):
+            self._drive.change_storey(here.grid, pose)
+        rng = np.random.default_rng([self.config.seed, self._ride.arrive()])
+        clock = self._nav.time
+        self._nav = Navigator(here.grid, pose, rng, rooms=here.rooms, config=self._nav.config, odometry=odometry)
+        self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
+        self._here = here
+        self._estimate = pose
+        self._room = self._nav.room_at(np.asarray(pose[:2]))
+        self._last_state = MissionState.IDLE
+        before, after = self._ride.numbering()
+        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
+        self._path_due = True
+        self._event(
+            "storey_changed",
+            f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
+            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
+            command_id=goal_id if command_id is None else command_id,
+            command=None if command_id is None else "lift_done",
+            room=self._room_name(),
+        )
+        # after the event: the new map first
+        self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
+
+    def _lift_cancel(self) -> None:
+        """A stop while waiting at a lift ends the mission there."""
+        if self._ride.cancel() is None:
+            return
+        goal_id = None if self._goal is None else self._goal.command_id
+        self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
+
+    # -- publications -----------------------------------------------------------------------------
+
     def _publish_step(self, result: StepResult) -> None:
         """Publish what a cycle produced, and act on a change of the mission's state."""
         self._estimate = (float(result.estimate[0]), float(result.estimate[1]), float(result.estimate[2]))
@@ -459,19 +551,17 @@ class MissionService:
             self._path_due = False
             self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
 
-    # -- publications -----------------------------------------------------------------------------
-
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()
         goal = self._goal
         key = (status.state, status.leg, status.legs, self._room, None if goal is None else id(goal),
-               goal_warning(goal), self.storey, self._lift)  # fmt: skip
+               goal_warning(goal), self.storey, self._ride.wait)  # fmt: skip
         if not self._pub.status_due(key, force=force):
             return
         storey_name = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
         message = status_message(
             self.time, status, room=self._room_name(), goal=goal, storey=self.storey, storey_name=storey_name,
-            lift=self._lift, round_progress=self._round, round_end=self._round_end,
+            lift=self._ride.wait, round_progress=self._round, round_end=self._round_end,
         )  # fmt: skip
         self._pub.publish("status", message)
 
@@ -491,8 +581,7 @@ class MissionService:
 
     event = _event  # publish one event (``birs/<id>/events``) from any thread: the transports' and the drive's
 
-    # -- commands (the transports' threads) -------------------------------------------------------
-
+    # -- commands (the transports' threads): checked here, applied by the loop --------------------
 
     def goal(self, command: msg.GoalCommand) -> None:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
@@ -506,6 +595,20 @@ class MissionService:
         """Restart the localisation around the pose given, at the next cycle."""
         pose, std = cmd.check_pose(command, self.grid, self.config.simulation.initial_std)
         self._inbox.put(cmd.InitialPose(pose, std, command.get("id")))
+
+    def lift_done(self, command: msg.LiftDoneCommand) -> None:
+        """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
+        self._inbox.put(cmd.LiftDone(command.get("id")))
+
+    def tour(self, command: msg.TourCommand) -> None:
+        """Check a scan round's rooms; the loop orders it from where the robot stands and drives it.
+
+        Ordered on the loop, as a goal is planned there: a flood of rounds orders at most one a
+        cycle (the last), and the transport's thread never spends a round's SBTs per command.
+        """
+        if "rooms" in command:
+            cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
+        self._inbox.put(cmd.TourRequest(command, command.get("id"), command.get("requested_by", "")))
 
     def set_weights(self, command: msg.WeightsCommand) -> None:
         """Replace the weights; acknowledged once in force (``robot/site_keeper.py``)."""
@@ -522,72 +625,6 @@ class MissionService:
     def set_site_many(self, commands: Sequence[msg.SiteCommand]) -> None:
         """Site edits taken together (a burst), in order: saved once and planned with once."""
         self._keeper.set_site_many(commands)
-
-    def lift_done(self, command: msg.LiftDoneCommand) -> None:
-        """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
-        self._inbox.put(cmd.LiftDone(command.get("id")))
-
-    # -- issue 13: chosen plans, scan rounds, mission records ---------------------------------------
-
-    def tour(self, command: msg.TourCommand) -> None:
-        """Check a scan round's rooms; the loop orders it from where the robot stands and drives it.
-
-        Ordered on the loop, as a goal is planned there: a flood of rounds orders at most one a
-        cycle (the last), and the transport's thread never spends a round's SBTs per command.
-        """
-        if "rooms" in command:
-            cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
-        self._inbox.put(cmd.TourRequest(command, command.get("id"), command.get("requested_by", "")))
-
-    def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
-        """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
-        tour = order_round(
-            self._keeper.site, request, self._current_space(), self._here, self._today(), self._room_names.resolve
-        )
-        return {"v": msg.VERSION, **tour_to_json(tour)}
-
-    def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
-        """The newest mission records (``birs/<id>/missions``), oldest first."""
-        return self._recorder.reply(request)
-
-    def _begin_goal(self, goal: Goal) -> None:
-        """A goal begins: the mission before it is recorded as replaced, this one opens."""
-        self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._round, self._round_end = None, None
-        self._recorder.open_goal(goal, self._keeper.site.graph, self.time)
-        self._start_mission(goal)
-
-    def _start_round(self, command: cmd.TourRequest) -> None:
-        """A scan round begins: ordered from where the robot is, opened as one mission, driven leg by leg."""
-        site = self._keeper.site
-        tour = order_round(  # a refusal leaves the mission under way as it is
-            site, command.command, self._current_space(), self._here, self._today(), self._room_names.resolve
-        )
-        self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._recorder.open_round(tour, site.graph, command.command_id, command.requested_by, self.time)
-        self._round, self._round_end = RoundProgress(tour), None
-        self._event("ack", round_ack(tour), command_id=command.command_id, command="tour")
-        self._start_leg()
-
-    def _start_leg(self) -> None:
-        """Drive the round's leg under way, as one mission of the executor."""
-        progress, run = self._round, self._recorder.run
-        assert progress is not None and run is not None
-        goal = leg_goal(progress, run.command_id, run.requested_by)
-        run.paths.append(goal.plan.best)
-        self._start_mission(goal)
-
-    def _close_run(self, outcome: Outcome, message: str) -> None:
-        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
-
-        A round ended by another mission or by the shutdown says here what it scanned and what not;
-        one that arrived, stopped or failed has said it in its last event.
-        """
-        progress, self._round = self._round, None
-        said = ""
-        if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
-            said = f" ({progress.summary(outcome, self._recorder.elapsed(self.time), message)})"
-        self._recorder.close(self._nav.executor.visits, outcome, message, said)
 
     # -- queries (the transports' threads) --------------------------------------------------------
 
@@ -611,92 +648,17 @@ class MissionService:
         alternatives = request.get("alternatives", PlannerConfig().alternatives)
         return self._planner.reply(start, goal, alternatives=alternatives, weights=own)
 
+    def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
+        """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
+        tour = order_round(
+            self._keeper.site, request, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
+        return {"v": msg.VERSION, **tour_to_json(tour)}
+
+    def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
+        """The newest mission records (``birs/<id>/missions``), oldest first."""
+        return self._recorder.reply(request)
+
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
         return building_reply(self.robot_id, self.building, self._keeper.site)
-
-    # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
-
-    def _start_legs(self, goal: Goal) -> None:
-        """Drive the first storey leg of ``goal``; the later legs wait in ``_legs``."""
-        legs = storey_legs(goal.plan.best)
-        self._legs, self._mission_legs, self._lift = list(legs[1:]), legs, None
-        before, after = leg_numbering(legs, 0)
-        self._nav.start(legs[0].waypoints, legs_before=before, legs_after=after)
-        # the new mission's own state from here: one that arrives in its first cycle (a room's centre
-        # where the robot already stands) is an end even though the mission before it arrived too
-        self._last_state = self._nav.executor.state
-
-    def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
-        """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
-        if not self._legs:
-            return False
-        change = self._legs[0].arrive_by
-        assert change is not None
-        # this storey's rooms; the navigator is replaced next
-        self._keeper.record_scans(goal_id, self._scanned_now(), self._room_name())
-        self._lift = LiftWait(change, self.time, self._estimate[2], float(self._nav.odometry[2]))
-        self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
-        self._publish_status(force=True)
-        return True
-
-    def _lift_tick(self) -> None:
-        """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
-        wait = self._lift
-        if wait is not None and isinstance(self._drive, SimulatedRobot) and wait.due(self.time, self.config.lift_delay):
-            self._lift_done(None)
-
-    def _lift_done(self, command_id: msg.CommandId | None) -> None:
-        """The robot is on the next storey: its map, rooms and AMCL (at the lift exit), then the next leg."""
-        wait = self._lift
-        if wait is None:
-            self._event(
-                "error", "the robot is not waiting at a lift", command_id=command_id, command="lift_done"
-            )
-            return
-        leg = self._legs.pop(0)
-        storey = leg.storey
-        if storey is None or storey not in self.grids:
-            self._lift, self._legs = None, []
-            goal_id = None if self._goal is None else self._goal.command_id
-            self._event(
-                "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
-            )
-            return
-        here = storey_map(self.building, self.grids, storey)
-        odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
-        pose = exit_pose(wait, float(odometry[2]))
-        if isinstance(self._drive, SimulatedRobot):
-            self._drive.change_storey(here.grid, pose)
-        self._rides += 1
-        rng = np.random.default_rng([self.config.seed, self._rides])
-        clock = self._nav.time
-        self._nav = Navigator(here.grid, pose, rng, rooms=here.rooms, config=self._nav.config, odometry=odometry)
-        self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
-        self._here = here
-        self._estimate = pose
-        self._room = self._nav.room_at(np.asarray(pose[:2]))
-        self._lift = None
-        self._last_state = MissionState.IDLE
-        before, after = leg_numbering(self._mission_legs, len(self._mission_legs) - len(self._legs) - 1)
-        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
-        self._path_due = True
-        goal_id = None if self._goal is None else self._goal.command_id
-        self._event(
-            "storey_changed",
-            f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
-            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
-            command_id=goal_id if command_id is None else command_id,
-            command=None if command_id is None else "lift_done",
-            room=self._room_name(),
-        )
-        # after the event: the new map first
-        self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
-
-    def _lift_cancel(self) -> None:
-        """A stop while waiting at a lift ends the mission there."""
-        if self._lift is None:
-            return
-        self._lift, self._legs = None, []
-        goal_id = None if self._goal is None else self._goal.command_id
-        self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
