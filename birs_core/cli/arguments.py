@@ -1,4 +1,4 @@
-"""Argument types for argparse (a number checked on the way in), and the simulation options ``birs robot`` and ``birs simulate`` share.
+"""Argument types for argparse (a number checked on the way in), and the simulation options the commands share.
 
 Every type turns a bad value into one line of ``argparse.ArgumentTypeError``, so the command
 exits with code 2 and one ``birs: error:`` line (``cli.OneLineParser``) rather than a traceback.
@@ -9,9 +9,11 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TypeVar
 
 __all__ = [
+    "SimulationDefaults",
     "add_simulation_arguments",
     "checked",
     "parse_finite",
@@ -89,50 +91,31 @@ def parse_lift_delay(text: str) -> float:
     return checked(text, float, lambda v: math.isfinite(v) and v >= 0.0, "is not a number of seconds >= 0")
 
 
-def add_simulation_arguments(parser: argparse.ArgumentParser, *, headless: bool) -> None:
-    """``--seed``, ``--speed`` and ``--lift-delay`` of the simulated Jackal.
+@dataclass(frozen=True, slots=True)
+class SimulationDefaults:
+    """What one command's ``--seed``, ``--speed`` and ``--lift-delay`` default to and say.
 
-    ``headless`` (``birs simulate``): the speed may be ``max`` (the default) and a ride takes
-    5 s; otherwise (``birs robot``, which serves a supervisor) the speed is a factor, 1 by
-    default, and a ride waits for ``cmd/lift_done`` unless ``--lift-delay`` is given (the
-    defaults of :class:`birs_core.robot.config.RobotConfig`).
+    The three are declared once, by :func:`add_simulation_arguments`; each command that drives
+    the simulated Jackal (``birs simulate``, ``birs robot``, ``birs ros2-sim``) gives its own
+    defaults and help here.
     """
-    if headless:
-        parser.add_argument(
-            "--seed", type=int, default=0, metavar="N", help="random seed (default: %(default)s)"
-        )
-        parser.add_argument(
-            "--speed",
-            type=parse_speed_or_max,
-            default=None,
-            metavar="FACTOR|max",
-            help="times real time (default: max)",
-        )
-        parser.add_argument(
-            "--lift-delay",
-            type=parse_lift_delay,
-            default=5.0,
-            metavar="SECONDS",
-            help="simulated time a lift or ramp ride between storeys takes (default: %(default)s)",
-        )
-        return
-    # imported here: robot.config pulls in the navigation stage (0.6 s), which commands that only check numbers skip
-    from birs_core.robot.config import RobotConfig
 
-    defaults = RobotConfig()
-    parser.add_argument("--seed", type=int, default=defaults.seed, help="noise seed (default: %(default)s)")
+    seed: int
+    seed_help: str
+    speed: float | None  # None: as fast as possible (``max``)
+    parse_speed: Callable[[str], float | None]
+    speed_metavar: str
+    speed_help: str
+    lift_delay: float | None  # [s]; None: no ride happens by itself
+    lift_delay_help: str
+    seed_metavar: str | None = None
+
+
+def add_simulation_arguments(parser: argparse.ArgumentParser, defaults: SimulationDefaults) -> None:
+    """``--seed``, ``--speed`` and ``--lift-delay`` of the simulated Jackal, with one command's ``defaults``."""
+    d = defaults
+    parser.add_argument("--seed", type=int, default=d.seed, metavar=d.seed_metavar, help=d.seed_help)
+    parser.add_argument("--speed", type=d.parse_speed, default=d.speed, metavar=d.speed_metavar, help=d.speed_help)
     parser.add_argument(
-        "--speed",
-        type=parse_speed_factor,
-        default=defaults.speed,
-        metavar="FACTOR",
-        help="simulated time over wall time (default: %(default)s)",
-    )
-    parser.add_argument(
-        "--lift-delay",
-        type=parse_lift_delay,
-        default=defaults.lift_delay,
-        metavar="SECONDS",
-        help="sim drive: carry the robot to the next storey by itself after this much simulated "
-        "time at a lift or ramp (default: wait for cmd/lift_done)",
+        "--lift-delay", type=parse_lift_delay, default=d.lift_delay, metavar="SECONDS", help=d.lift_delay_help
     )

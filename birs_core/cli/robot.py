@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from birs_core.cli.arguments import add_simulation_arguments, parse_finite
+from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments, parse_finite
 from birs_core.cli.arguments import parse_speed_factor as parse_speed
 from birs_core.cli.common import add_model_argument
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, Ros2Config
@@ -21,6 +21,7 @@ __all__ = [
     "config_from_args",
     "parse_speed",
     "register",
+    "robot_simulation",
     "ros2_config_from_args",
     "run",
     "warn_if_exposed",
@@ -89,6 +90,22 @@ def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ro
     )
 
 
+def robot_simulation(defaults: RobotConfig) -> SimulationDefaults:
+    """The simulation options of ``birs robot``, which serves a supervisor: real time by default, and a
+    ride waits for ``cmd/lift_done`` unless ``--lift-delay`` is given (``RobotConfig``'s defaults)."""
+    return SimulationDefaults(
+        seed=defaults.seed,
+        seed_help="noise seed (default: %(default)s)",
+        speed=defaults.speed,
+        parse_speed=parse_speed,
+        speed_metavar="FACTOR",
+        speed_help="simulated time over wall time (default: %(default)s)",
+        lift_delay=defaults.lift_delay,
+        lift_delay_help="sim drive: carry the robot to the next storey by itself after this much simulated "
+        "time at a lift or ramp (default: wait for cmd/lift_done)",
+    )
+
+
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add ``birs robot``."""
     defaults = RobotConfig()
@@ -133,7 +150,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--connect", action="append", metavar="ENDPOINT", help="Zenoh endpoint to connect to, repeatable"
     )
-    add_simulation_arguments(parser, headless=False)
+    add_simulation_arguments(parser, robot_simulation(defaults))
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
     parser.add_argument(
         "--drive",

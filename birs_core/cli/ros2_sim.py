@@ -10,12 +10,26 @@ import signal
 import sys
 from types import FrameType
 
-from birs_core.cli.arguments import parse_lift_delay
+from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.robot import add_ros_arguments, parse_speed, ros2_config_from_args
 from birs_core.robot.config import require_ros2
 
-__all__ = ["register", "run"]
+__all__ = ["SIMULATION", "register", "run"]
+
+SIMULATION = SimulationDefaults(
+    seed=0,
+    seed_help="noise seed (default: %(default)s)",
+    seed_metavar="N",
+    speed=1.0,
+    parse_speed=parse_speed,
+    speed_metavar="FACTOR",
+    speed_help="simulated time over wall time (default: %(default)s)",
+    lift_delay=None,
+    lift_delay_help="play the people at the lift: when BIRS asks for a ride on /birs/lift, carry the robot to the "
+    "lift exit on the other storey after this much simulated time (default: never)",
+)
+"""The simulated Jackal on ROS 2: real time by default, and rides only when BIRS asks for one."""
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -31,24 +45,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     add_model_argument(parser)
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
-    parser.add_argument("--seed", type=int, default=0, metavar="N", help="noise seed (default: %(default)s)")
-    parser.add_argument(
-        "--speed",
-        type=parse_speed,
-        default=1.0,
-        metavar="FACTOR",
-        help="simulated time over wall time (default: %(default)s)",
-    )
+    add_simulation_arguments(parser, SIMULATION)
     parser.add_argument(
         "--laser-frame", default="base_laser", metavar="FRAME", help="frame of the scans (default: %(default)s)"
-    )
-    parser.add_argument(
-        "--lift-delay",
-        type=parse_lift_delay,
-        default=None,
-        metavar="SECONDS",
-        help="play the people at the lift: when BIRS asks for a ride on /birs/lift, carry the robot to the "
-        "lift exit on the other storey after this much simulated time (default: never)",
     )
     add_ros_arguments(parser, robot=False)
     parser.set_defaults(func=run)

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from birs_core.cli.arguments import add_simulation_arguments, parse_whole
+from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments, parse_whole
 from birs_core.cli.arguments import parse_speed_or_max as parse_speed
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.route import add_route_arguments, plan_route
@@ -42,7 +42,20 @@ from birs_core.navigation.simulation import (
 from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
 from birs_core.robot.lift import lift_message, storey_legs
 
-__all__ = ["format_report", "parse_speed", "register", "run"]
+__all__ = ["SIMULATION", "format_report", "parse_speed", "register", "run"]
+
+SIMULATION = SimulationDefaults(
+    seed=0,
+    seed_help="random seed (default: %(default)s)",
+    seed_metavar="N",
+    speed=None,
+    parse_speed=parse_speed,
+    speed_metavar="FACTOR|max",
+    speed_help="times real time (default: max)",
+    lift_delay=5.0,
+    lift_delay_help="simulated time a lift or ramp ride between storeys takes (default: %(default)s)",
+)
+"""A headless mission: as fast as possible, and a ride takes 5 s."""
 
 
 def parse_obstacle_count(text: str) -> int:
@@ -80,7 +93,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default="fused",
         help="odometry source: wheels fused with the tracking camera, or wheels alone (default: %(default)s)",
     )
-    add_simulation_arguments(parser, headless=True)
+    add_simulation_arguments(parser, SIMULATION)
     parser.add_argument("--json", action="store_true", help="print the report as JSON on stdout")
     parser.add_argument(
         "--record", type=Path, metavar="FILE", help="write the trajectory (.npz, else JSON lines)"
