@@ -15,111 +15,30 @@ from typing import Any
 import pytest
 
 from birs_core.cli.dashboard import CULL_AFTER_S, CULL_EVERY_S
+from tests.gui.page import (
+    PATH_LINE,
+    ROBOT_ARROW,
+    WAYPOINT,
+    arrow,
+    choose_destination,
+    click_room_on_map,
+    generate,
+    move_robot,
+    path_weight,
+    save_hazard,
+    shot,
+    wait_room_chosen,
+    wait_state,
+)
 from tests.gui.processes import TIMEOUT_MS, RobotProcess
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
-
-ROBOT_ARROW = 'path[stroke="#000080"]'  # MapStyle.estimate
-PATH_LINE = 'path[stroke="#1f77b4"]'  # MapStyle.path
-WAYPOINT = 'path[fill="#ffd700"]'  # MapStyle.waypoint
 
 
 @pytest.fixture(scope="module")
 def page(open_dashboard: Callable[..., Any]) -> Any:
     """The dashboard, opened once, recording the URLs it asks for (no tile server, no host beyond loopback)."""
     return open_dashboard(record_requests=True)
-
-
-def shot(page: Any, folder: Path, name: str) -> None:
-    page.screenshot(path=str(folder / f"{name}.png"), full_page=True)
-
-
-def choose_destination(page: Any, name: str) -> None:
-    field = page.locator(".birs-destination input")
-    field.fill(name)
-    field.press("Enter")
-    page.wait_for_function(
-        "name => document.querySelector('.birs-room-title')?.textContent === name",
-        arg=name,
-        timeout=TIMEOUT_MS,
-    )
-
-
-def generate(page: Any) -> str:
-    """Click Generate path; the rooms of path 1 as the summary lists them."""
-    before = page.evaluate("() => document.querySelector('.birs-path-1')?.dataset.plan ?? ''")
-    page.locator("button.birs-generate").click()
-    try:
-        page.wait_for_function(
-            "before => { const p = document.querySelector('.birs-path-1');"
-            " return (p && p.dataset.plan !== before) || document.querySelector('.birs-plan-error') !== null; }",
-            arg=before,
-            timeout=TIMEOUT_MS,
-        )
-    except Exception as exc:  # Playwright's TimeoutError: say what the page shows instead
-        pytest.fail(f"no path after Generate path ({exc}); the page says: {page_messages(page)}")
-    error = page.locator(".birs-plan-error")
-    if error.count():
-        pytest.fail(f"Generate path failed: {error.inner_text()}; the page says: {page_messages(page)}")
-    return str(page.locator(".birs-path-1 .birs-path-rooms").inner_text())
-
-
-def page_messages(page: Any) -> str:
-    """The status line and its messages, the summary and the header as the page shows them now."""
-    parts = [
-        ".birs-connection-online, .birs-connection-offline",
-        ".birs-status",
-        ".birs-messages",
-        ".birs-summary",
-    ]
-    return " | ".join(
-        page.evaluate("s => [...document.querySelectorAll(s)].map(e => e.innerText).join(' / ')", selector)
-        for selector in parts
-    )
-
-
-def click_room_on_map(page: Any, name: str) -> None:
-    """Click the room's name on the map (its full name is the label's hover title)."""
-    label = page.locator(f'.birs-room-label[title="{name}"]').first
-    label.wait_for(state="visible", timeout=TIMEOUT_MS)
-    label.click()
-    page.wait_for_function(
-        "name => document.querySelector('.birs-room-title')?.textContent === name",
-        arg=name,
-        timeout=TIMEOUT_MS,
-    )
-
-
-def save_hazard(page: Any, on: bool) -> None:
-    """Tick or untick the hazard box, save, and wait for the robot's acknowledgement."""
-    box = page.locator(".birs-hazard-toggle input")
-    if box.is_checked() != on:
-        box.click()
-        # the box no longer holds the room's status: "saved" goes, so the next one is this save's
-        page.wait_for_function("() => !document.querySelector('.birs-site-saved')", timeout=TIMEOUT_MS)
-    page.locator("button.birs-site-save").click()
-    page.wait_for_selector(".birs-site-saved", timeout=TIMEOUT_MS)
-
-
-def path_weight(page: Any) -> float:
-    """The cost of the planned route as the summary shows it ("cost 40")."""
-    text = str(page.locator(".birs-path-1 .birs-path-weight").inner_text())
-    return float(text.removeprefix("cost "))
-
-
-def arrow(page: Any) -> str:
-    return str(page.locator(ROBOT_ARROW).get_attribute("d"))
-
-
-def wait_arrow_moved(page: Any, start: str) -> None:
-    """Until the robot's arrow on the map is no longer where it was (``start``, from :func:`arrow`)."""
-    page.wait_for_function(
-        f"d => document.querySelector('{ROBOT_ARROW}').getAttribute('d') !== d", arg=start, timeout=TIMEOUT_MS
-    )
-
-
-def wait_state(page: Any, state: str, timeout_ms: int = TIMEOUT_MS) -> None:
-    page.wait_for_selector(f".birs-state-{state}", timeout=timeout_ms)
 
 
 def test_page_renders_the_grid_and_rooms_without_web_tiles(page: Any, tmp_path: Path) -> None:
@@ -188,11 +107,7 @@ def test_a_destination_behind_a_hazard_shows_the_warning_banner(page: Any, tmp_p
 
 
 def test_move_robot_moves_the_marker_until_the_status_says_arrived(page: Any, tmp_path: Path) -> None:
-    choose_destination(page, "BUREAU 104")
-    start = arrow(page)
-    page.locator("button.birs-move").click()
-    wait_state(page, "moving")
-    wait_arrow_moved(page, start)
+    start = move_robot(page, "BUREAU 104")
     assert (
         "leg 1 of" in page.locator(".birs-status").inner_text()
         or "leg" in page.locator(".birs-status").inner_text()
@@ -296,9 +211,7 @@ def test_go_to_finds_a_lower_case_name_and_offers_the_candidates_of_an_ambiguous
 ) -> None:
     field = page.locator(".birs-destination input")
     field.fill("corridor est")
-    page.wait_for_function(
-        "() => document.querySelector('.birs-room-title')?.textContent === 'CORRIDOR EST'", timeout=TIMEOUT_MS
-    )
+    wait_room_chosen(page, "CORRIDOR EST")
     page.wait_for_function(
         "() => document.querySelector('.birs-destination input').value === 'CORRIDOR EST'", timeout=TIMEOUT_MS
     )
@@ -310,10 +223,7 @@ def test_go_to_finds_a_lower_case_name_and_offers_the_candidates_of_an_ambiguous
     assert field.input_value() == "corridor"  # what was typed stays
     shot(page, tmp_path, "candidates")
     page.locator("button.birs-candidate", has_text="CORRIDOR VITRE").click()
-    page.wait_for_function(
-        "() => document.querySelector('.birs-room-title')?.textContent === 'CORRIDOR VITRE'",
-        timeout=TIMEOUT_MS,
-    )
+    wait_room_chosen(page, "CORRIDOR VITRE")
     assert page.locator("button.birs-candidate").count() == 0
     field.fill("cuisine")
     page.wait_for_selector(".birs-destination-none", timeout=TIMEOUT_MS)

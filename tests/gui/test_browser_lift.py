@@ -14,8 +14,8 @@ from typing import Any
 
 import pytest
 
+from tests.gui.page import TIMEOUT_MS, choose_destination, shot, wait_state
 from tests.gui.processes import RobotProcess, robot_process
-from tests.gui.test_browser import TIMEOUT_MS, choose_destination, shot, wait_state
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(300)]
 

@@ -19,8 +19,8 @@ import pytest
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from tests.gui.page import TIMEOUT_MS, choose_destination, generate, shot, wait_state
 from tests.gui.processes import RobotProcess
-from tests.gui.test_browser import TIMEOUT_MS, choose_destination, generate, shot, wait_state
 from tests.robot.doorway import stop_in_doorway
 from tests.robot.harness import Inbox, client_session, put
 

@@ -23,8 +23,8 @@ from rclpy.qos import qos_profile_sensor_data
 
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from tests.gui.page import arrow, move_robot, shot, wait_state
 from tests.gui.processes import free_port, stop, wait_for_port
-from tests.gui.test_browser import arrow, choose_destination, shot, wait_arrow_moved, wait_state
 from tests.robot.harness import Inbox, client_session
 from tests.robot.ros2_harness import Peer, in_domain, random_domain, ros_env
 
@@ -82,11 +82,7 @@ def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Ros2Robot]:
 
 
 def test_move_robot_works_with_the_ros2_drive(page: Any, tmp_path: Path) -> None:
-    choose_destination(page, "CORRIDOR EST")
-    start = arrow(page)
-    page.locator("button.birs-move").click()
-    wait_state(page, "moving")
-    wait_arrow_moved(page, start)
+    start = move_robot(page, "CORRIDOR EST")
     shot(page, tmp_path, "moving-ros2")
     wait_state(page, "arrived", 240_000)
     assert "in CORRIDOR EST" in page.locator(".birs-status").inner_text()
