@@ -39,6 +39,7 @@ __all__ = [
     "SITE_FILE_VERSION",
     "SiteFile",
     "SiteFileEntry",
+    "beside_site_file",
     "decode_site_status",
     "default_site_path",
     "encode_site_status",
@@ -104,6 +105,19 @@ def default_site_path(model_path: Path) -> Path:
         ]
         return _made(_user_site_folder()) / f"{model_path.stem}-{digest}.site.json"
     return model_path.with_name(name)
+
+
+def beside_site_file(site_path: Path, suffix: str) -> Path:
+    """A robot's other file beside its site file: ``x.site.json`` → ``x<suffix>`` (the weights, the missions).
+
+    >>> beside_site_file(Path("/site/tour-b.site.json"), ".missions.jsonl").as_posix()
+    '/site/tour-b.missions.jsonl'
+    >>> beside_site_file(Path("/site/robot-2.json"), ".weights.toml").as_posix()
+    '/site/robot-2.weights.toml'
+    """
+    name = site_path.name
+    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
+    return site_path.with_name(f"{stem}{suffix}")
 
 
 def _user_site_folder() -> Path:

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypedDict
 
 from birs_core.atomic import _fsync_directory  # the one helper that makes a new directory entry durable
+from birs_core.bim.site_file import beside_site_file
 from birs_core.robot.errors import RobotError
 
 if TYPE_CHECKING:  # types only: ``birs missions`` reads records without loading the planner
@@ -182,9 +183,7 @@ def missions_path(site_path: Path) -> Path:
     >>> missions_path(Path("/site/status.json")).as_posix()
     '/site/status.missions.jsonl'
     """
-    name = site_path.name
-    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
-    return site_path.with_name(f"{stem}.missions.jsonl")
+    return beside_site_file(site_path, ".missions.jsonl")
 
 
 # -- building a record from what the robot knows ------------------------------------------------------

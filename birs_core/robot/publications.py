@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Protocol
+from typing import Protocol, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +32,7 @@ from birs_core.topology.export import plan_to_json, storey_change_to_json
 __all__ = [
     "MAX_MESSAGE",
     "Announce",
+    "EventAbout",
     "Publisher",
     "Sink",
     "event_message",
@@ -61,20 +62,21 @@ class Sink(Protocol):
         ...
 
 
+class EventAbout(TypedDict, total=False):
+    """What an event concerns, each key optional: the command (its ``id`` and name), the payload field
+    at fault, the room (a display name)."""
+
+    command_id: msg.CommandId | None
+    command: str | None
+    field: str
+    room: str | None
+
+
 class Announce(Protocol):
     """Publishes one event (``birs/<id>/events``): the service's ``event``, which collaborators are given."""
 
-    def __call__(
-        self,
-        kind: str,
-        message: str,
-        *,
-        command_id: msg.CommandId | None = None,
-        command: str | None = None,
-        field: str = "",
-        room: str | None = None,
-    ) -> None:
-        """Publish an event of ``kind`` saying ``message``, naming the command and room it concerns."""
+    def __call__(self, kind: str, message: str, **about: Unpack[EventAbout]) -> None:
+        """Publish an event of ``kind`` saying ``message``, naming what it is ``about``."""
         ...
 
 
@@ -174,26 +176,17 @@ def path_message(t: float, goal: Goal, nav: Navigator, round_progress: RoundProg
     return message
 
 
-def event_message(
-    t: float,
-    kind: str,
-    message: str,
-    *,
-    command_id: msg.CommandId | None = None,
-    command: str | None = None,
-    field: str = "",
-    room: str | None = None,
-) -> msg.Event:
+def event_message(t: float, kind: str, message: str, **about: Unpack[EventAbout]) -> msg.Event:
     """An event at ``t``, its message cut to :data:`MAX_MESSAGE` characters."""
     return {
         "v": msg.VERSION,
         "t": round(t, 4),
         "kind": kind,
         "message": clip(message, MAX_MESSAGE),
-        "id": command_id,
-        "command": command,
-        "field": field,
-        "room": room,
+        "id": about.get("command_id"),
+        "command": about.get("command"),
+        "field": about.get("field", ""),
+        "room": about.get("room"),
     }
 
 

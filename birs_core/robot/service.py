@@ -51,6 +51,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Unpack
 
 import numpy as np
 
@@ -80,6 +81,7 @@ from birs_core.robot.pacing import Pacer
 from birs_core.robot.planning import Goal, GoalPlanner
 from birs_core.robot.publications import (
     MAX_MESSAGE,
+    EventAbout,
     Publisher,
     Sink,
     event_message,
@@ -160,7 +162,7 @@ class MissionService:
             raise RobotError(f"{self.model_path}: no storey has anything to map")
         start = start_space(self.building, self.grids, config.start_room, self.model_path)
         assert start.storey is not None
-        self._here: StoreyMap = storey_map(self.building, self.grids, start.storey)
+        self._drive_on(storey_map(self.building, self.grids, start.storey))
         self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
         self._pacer = Pacer(clock, config.max_lag)
         self._inbox = cmd.Inbox(self._pacer.wake)
@@ -191,20 +193,12 @@ class MissionService:
 
     # -- where the robot is -----------------------------------------------------------------------
 
-    @property
-    def storey(self) -> str:
-        """GlobalId of the storey the robot drives (it changes at a lift ride)."""
-        return self._here.storey
-
-    @property
-    def grid(self) -> OccupancyGrid:
-        """The map of :attr:`storey`."""
-        return self._here.grid
-
-    @property
-    def rooms(self) -> RoomMap:
-        """The rooms of :attr:`storey`, labelled on :attr:`grid`."""
-        return self._here.rooms
+    def _drive_on(self, here: StoreyMap) -> None:
+        """The storey the robot drives from now on (at the start, and after a lift ride)."""
+        self._here = here
+        self.storey: str = here.storey  # GlobalId
+        self.grid: OccupancyGrid = here.grid  # its map
+        self.rooms: RoomMap = here.rooms  # its rooms, labelled on the map
 
     @property
     def time(self) -> float:
@@ -497,7 +491,7 @@ class MissionService:
         clock = self._nav.time
         self._nav = Navigator(here.grid, pose, rng, rooms=here.rooms, config=self._nav.config, odometry=odometry)
         self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
-        self._here = here
+        self._drive_on(here)
         self._estimate = pose
         self._room = self._nav.room_at(np.asarray(pose[:2]))
         self._last_state = MissionState.IDLE
@@ -565,17 +559,8 @@ class MissionService:
         )  # fmt: skip
         self._pub.publish("status", message)
 
-    def _event(
-        self,
-        kind: str,
-        message: str,
-        *,
-        command_id: msg.CommandId | None = None,
-        command: str | None = None,
-        field: str = "",
-        room: str | None = None,
-    ) -> None:
-        event = event_message(self.time, kind, message, command_id=command_id, command=command, field=field, room=room)
+    def _event(self, kind: str, message: str, **about: Unpack[EventAbout]) -> None:
+        event = event_message(self.time, kind, message, **about)
         self._recorder.add_event(event)
         self._pub.publish("events", event)
 

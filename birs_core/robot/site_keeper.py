@@ -26,7 +26,7 @@ from pathlib import Path
 from birs_core.atomic import remove_stale_temporaries, write_atomically
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import Building, Space, SpaceStatus
-from birs_core.bim.site_file import load_site_status, save_site_status
+from birs_core.bim.site_file import beside_site_file, load_site_status, save_site_status
 from birs_core.bim.site_status import parse_scan_date, with_scan
 from birs_core.errors import BirsError
 from birs_core.protocol import messages as msg
@@ -328,12 +328,8 @@ def weights_path_beside(site_path: Path) -> Path:
 
     >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
     '/site/tour-b.weights.toml'
-    >>> weights_path_beside(Path("/site/robot-2.json")).as_posix()
-    '/site/robot-2.weights.toml'
     """
-    name = site_path.name
-    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
-    return site_path.with_name(f"{stem}.weights.toml")
+    return beside_site_file(site_path, ".weights.toml")
 
 
 def check_writable(path: Path, what: str) -> None:
