@@ -1,123 +1,109 @@
-"""The mission service: one robot's building, site status, planning and control loop, whatever carries it.
+"""The mission service: one robot's building, missions and control loop, whatever transport carries it.
 
-:class:`MissionService` knows nothing of Zenoh or ROS 2. It owns the building and its storey maps,
-the site status and the weights (and the topological map weighed with them), plans goals, dates
-the rooms a mission scanned, and steps the control loop: each cycle it reads a
-:class:`~birs_core.navigation.drive.Drive` (the simulated Jackal, or a ROS 2 robot), lets the
-:class:`~birs_core.navigation.navigator.Navigator` compute a command from the readings and sends
-it to the drive. What it has to say goes out as ``protocol.messages`` documents to the
-:class:`Sink` objects attached to it: the Zenoh node (``robot/node.py``) puts them on their keys,
-the ROS 2 graph (``robot/ros2_graph.py``) republishes the pose and the path as ROS messages.
+:class:`MissionService` knows nothing of Zenoh or ROS 2. It coordinates collaborators that each
+own one job and its state, as Nav2's ``bt_navigator`` asks its planner, controller and waypoint
+follower (docs/protocol.md, "Threads and timing"):
 
-Threads. The control loop is one thread and owns the drive and the navigator. The transports'
-threads call :meth:`MissionService.goal`, :meth:`~MissionService.stop` and
-:meth:`~MissionService.initial_pose`, which only check the command at the door (names resolved,
-numbers finite and inside the building) and put it on one queue; the loop drains it at the start
-of every cycle and applies the commands in arrival order (:meth:`MissionService._apply`): a goal
-is planned there, on the loop thread, so a stop sent just after a goal always wins, and a goal a
-later goal or stop replaces in the same cycle is acknowledged without being planned (a flood of
-goals plans at most one per cycle); of the pose estimates (``initialpose``) queued in one cycle
-only the last is set, the others acknowledged as replaced, so a flood of them costs one filter
-restart a cycle. A motion command (goal, round, stop) wakes the loop, and the cycle after the one
-that applied it runs at once on a simulated clock (a cycle reads the drive before commanding it,
-so the motion a command starts shows in the next reading): a goal is seen moving within a few
-milliseconds. Those early cycles are bounded: the loop runs at most :data:`MAX_LEAD` periods ahead
-of its schedule (a real-time drive: at most one cycle per half period), so no flood of commands
-moves the simulated clock faster than the wall clock beyond that lead. A drive that says it has
-fresh data wakes it too (``wake``, given to the drive factory: the ROS 2 drive calls it on every
-scan), so a scan is acted on at once. A failure while applying a command or stepping
-a cycle is an error event naming the command (a cycle's failure fails the mission under way,
-announced); it never stops the loop. Site edits and weights are saved, then swapped whole under
-one lock; queries read the current swap without waiting for the loop. A site file that cannot be
-written at a mission's end is one error event: the scan dates wait in memory and the write is
-retried with backoff (:data:`SAVE_RETRY`).
+- ``robot/commands.py``: the commands checked at the door (room names, poses) and queued;
+- ``robot/planning.py``: goals planned from where the robot stands, the paths offered (plan book);
+- ``robot/rounds.py``: scan rounds ordered from where the robot stands, driven leg by leg;
+- ``robot/lift_ride.py``: a mission's storey legs and the wait at a lift or ramp between them;
+- ``robot/site_keeper.py``: the site status and weights, their files, the scan dates, the save retry;
+- ``robot/recorder.py``: the mission record under way, closed into the missions file;
+- ``robot/publications.py``: the pose, scan, status, path and event messages, their sinks and rates;
+- ``robot/pacing.py``: when the control loop runs its next cycle (:data:`~birs_core.robot.pacing.MAX_LEAD`).
 
-Seams for what a mission will grow (not implemented): a mission starts in exactly one place,
-:meth:`MissionService._start_mission` (loop thread; where a mission record would open, a tour of
-several rooms would queue its next leg, a lift wait would begin), and ends in exactly one place,
-:meth:`MissionService._end_mission` (loop thread, once per mission, with the final state: arrived,
-failed or stopped; where the record would close and the scan dates are written today). A goal
-that replaces a mission under way ends it without an end state (the new goal's ack says it
-replaces it): a mission record would close it in ``_start_mission``. A new command kind is a new
-queued record and a branch of ``_apply``. The cycle itself is ``Navigator.cycle(drive)``, the same
-one :func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks)
-steps; ``cli/route.py`` plans with :func:`weigh_site` and :func:`plan_goal`, as the service does.
+Each cycle the loop reads a :class:`~birs_core.navigation.drive.Drive` (the simulated Jackal, or a
+ROS 2 robot, from ``robot/drives.py``), lets the :class:`~birs_core.navigation.navigator.Navigator`
+compute a command and sends it to the drive: ``Navigator.cycle(drive)``, the same cycle
+:func:`~birs_core.navigation.simulation.run_mission` (``birs simulate``, the benchmarks) steps.
+What it has to say goes out as ``protocol.messages`` documents to the :class:`Sink` objects
+attached: the Zenoh node (``robot/node.py``) puts them on their keys, the ROS 2 graph
+(``robot/ros2_graph.py``) republishes the pose and the path as ROS messages.
 
-Missions across storeys (``robot/lift.py``) hook in at those two places: ``_start_mission``
-drives the path's first storey leg and keeps the others, ``_end_mission`` on an arrival with legs
-left begins the wait at the lift or ramp (state ``waiting_lift``) instead of ending the mission;
-``cmd/lift_done`` (or ``RobotConfig.lift_delay`` on the sim drive) moves the robot, its map, rooms
-and navigator to the next storey. That code is the "missions across storeys" block of the class.
+Threads. The control loop is one thread and owns the drive, the navigator and the mission under
+way. The transports' threads call the command methods, which only check the command at the door
+and queue it; the loop takes the queue at the start of every cycle and applies the commands in
+arrival order (:meth:`MissionService._apply`): a goal is planned there, so a stop sent just after
+a goal always wins, a goal or round a later motion command of the same cycle replaces is
+acknowledged unplanned, and of the pose estimates of one cycle only the last is set. A failure
+while applying a command or stepping a cycle is an error event naming the command (a cycle's
+failure fails the mission under way, announced); it never stops the loop. Site edits and weights
+are saved, then swapped whole under the keeper's lock; queries read the current swap without
+waiting for the loop.
 
-Drives are chosen by name from :data:`~birs_core.robot.drives.DRIVES` (``sim``: the simulated
-Jackal; ``ros2``: imported only when asked, so the library works without ``rclpy``).
+A mission starts in exactly one place, :meth:`MissionService._start_mission` (a goal, or a round's
+leg; a mission across storeys drives its first storey leg), and ends in exactly one place,
+:meth:`MissionService._end_mission` (once per mission, with its final state: arrived, failed or
+stopped; a leg with storeys left begins the wait at the lift instead, a round's leg drives on to
+the next room, and the scan dates are written). A goal that replaces a mission under way ends it
+without an end state: its record closes as replaced. A new command kind is a new record in
+``robot/commands.py`` and a branch of ``_apply``; ``cli/route.py`` plans with :func:`weigh_site`
+and :func:`plan_goal`, as the planner here does.
 """
 
 from __future__ import annotations
 
 import contextlib
-import dataclasses
 import datetime as dt
 import math
-import os
-import queue
-import sys
-import tempfile
 import threading
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Protocol
+from typing import Unpack
 
 import numpy as np
-import numpy.typing as npt
-import shapely
-from scipy import ndimage
 
-from birs_core.atomic import remove_stale_temporaries, write_atomically
-from birs_core.bim.errors import AmbiguousSpaceError, SiteStatusError, UnknownSpaceError
 from birs_core.bim.load import load_building
-from birs_core.bim.model import Building, Space, SpaceStatus
-from birs_core.bim.rooms import resolve_space
-from birs_core.bim.site_file import default_site_path, load_site_status, save_site_status
-from birs_core.bim.site_status import parse_scan_date, with_scan
+from birs_core.bim.model import Building, Space
+from birs_core.bim.site_file import default_site_path
 from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
-from birs_core.navigation.mission import MissionState, RoomMap, label_rooms, scanned_rooms
+from birs_core.navigation.mission import MissionState, RoomMap, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from birs_core.robot import commands as cmd
+from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
-from birs_core.robot.errors import CommandError, RobotConfigError, RobotError, clip, excerpt
-from birs_core.robot.lift import LiftWait, StoreyLeg, exit_pose, leg_numbering, lift_message, storey_legs
-from birs_core.robot.mission_record import (
-    MissionKind,
-    MissionRecordError,
-    Outcome,
-    RoomRef,
-    append_mission,
-    encode_record,
-    missions_path,
-    read_missions,
+from birs_core.robot.errors import CommandError, RobotError
+from birs_core.robot.kernels import warm_kernels
+from birs_core.robot.lift import exit_pose, lift_message
+from birs_core.robot.lift_ride import LiftRide
+from birs_core.robot.mission_record import Outcome, missions_path
+from birs_core.robot.mission_run import RoundProgress
+from birs_core.robot.pacing import Pacer
+from birs_core.robot.planning import Goal, GoalPlanner
+from birs_core.robot.publications import (
+    MAX_MESSAGE,
+    EventAbout,
+    Publisher,
+    Sink,
+    event_message,
+    goal_warning,
+    initial_pose_message,
+    path_message,
+    status_message,
 )
-from birs_core.robot.mission_run import MissionRun, RoundProgress, stale_spaces
-from birs_core.robot.plans import KEEP, PlanBook, PlanStale
+from birs_core.robot.recorder import Recorder
 from birs_core.robot.replies import building_reply, map_reply
-from birs_core.robot.warmup import warm_kernels
-from birs_core.topology.errors import TopologyError
-from birs_core.topology.export import plan_to_json, storey_change_to_json
-from birs_core.topology.planner import Plan, PlannerConfig
+from birs_core.robot.rounds import leg_goal, order_round, round_ack
+from birs_core.robot.site_keeper import (
+    SAVE_RETRY,
+    SiteKeeper,
+    check_writable,
+    saved_weights,
+    weights_path_beside,
+)
+from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
+from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
-from birs_core.topology.tours import Tour, order_text, plan_tour, tour_to_json
-from birs_core.topology.weights import WeightsConfig
-from birs_core.topology.weights_file import dump_weights, load_weights
-
-FloatArray = npt.NDArray[np.float64]
+from birs_core.topology.tours import tour_to_json
 
 __all__ = [
     "MAX_MESSAGE",
@@ -132,92 +118,9 @@ __all__ = [
     "weights_path_beside",
 ]
 
-MAX_NAME = 256  # characters of a room name or a hazard description a command may give
-MAX_MESSAGE = 1000  # characters of an event's message at most (a client's values are quoted in excerpts)
-SAVE_RETRY = (1.0, 60.0)  # first and longest wait between two attempts to write the site file [s]
 ERROR_REPEAT = 1.0  # the same control-loop error is published at most this often [s]
 
-
-class Sink(Protocol):
-    """Where the service's publications go: ``name`` is pose, status, path, scan or events (docs/protocol.md).
-
-    One more, ``initialpose`` (an :class:`~birs_core.protocol.messages.InitialPoseCommand`
-    document), says where the localisation was restarted: the supervisor's pose, or the lift exit
-    on a new storey. It has no Zenoh key; the ROS 2 graph publishes it as ``/initialpose``.
-    """
-
-    def publish(self, name: str, message: Mapping[str, object]) -> None:
-        """Send one ``protocol.messages`` document; called from the loop and the transports' threads."""
-        ...
-
-
-@dataclass(frozen=True, slots=True)
-class _Goal:
-    """A planned goal on its way to the control loop."""
-
-    plan: Plan
-    destination: str  # display name
-    command_id: msg.CommandId | None
-    plan_id: str | None = None  # the plan reply's path the supervisor chose
-    requested_by: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class _Tour:
-    """A scan round checked at the door, to be ordered on the loop thread from where the robot is then."""
-
-    command: msg.TourCommand
-    command_id: msg.CommandId | None
-    requested_by: str
-
-
-@dataclass(frozen=True, slots=True)
-class _GoalRequest:
-    """A goal checked at the door, to be planned on the loop thread in arrival order."""
-
-    goal: Space
-    start: Space | None  # None: from where the robot is when the goal is planned
-    weights: WeightsConfig | None  # the goal's own weights
-    command_id: msg.CommandId | None
-    plan_id: str | None = None  # the plan reply's path the supervisor chose (cmd/goal's plan_id)
-    requested_by: str = ""
-
-
-@dataclass(frozen=True, slots=True)
-class _Stop:
-    command_id: msg.CommandId | None
-
-
-@dataclass(frozen=True, slots=True)
-class _InitialPose:
-    pose: tuple[float, float, float]  # [m, m, rad]
-    std: tuple[float, float, float]  # [m, m, rad]
-    command_id: msg.CommandId | None
-
-
-@dataclass(frozen=True, slots=True)
-class _LiftDone:
-    command_id: msg.CommandId | None
-
-
-_Command = _GoalRequest | _Tour | _Stop | _InitialPose | _LiftDone
-_COMMAND_NAMES = {
-    _GoalRequest: "goal",
-    _Tour: "tour",
-    _Stop: "stop",
-    _InitialPose: "initialpose",
-    _LiftDone: "lift_done",
-}
-
 _ENDS = {MissionState.ARRIVED: "arrived", MissionState.FAILED: "failed", MissionState.STOPPED: "stopped"}
-_MOTION = (_GoalRequest, _Tour, _Stop)  # the commands that wake the loop, and what a later one of them replaces
-
-MAX_NAMES_SEEN = 4096
-"""Room names a robot remembers having looked up (the table starts again when full)."""
-
-MAX_LEAD = 3
-"""Control periods a simulated clock may run ahead of the wall clock through early cycles (a motion
-command's effect shown at once): beyond it, commands wait for the scheduled cycle."""
 
 
 class MissionService:
@@ -244,88 +147,86 @@ class MissionService:
             model = default_sample_path()
         self.model_path = Path(model)
         self.site_path = config.site or default_site_path(self.model_path)
-        _check_writable(self.site_path, "site file")  # now, not when the first mission ends
+        check_writable(self.site_path, "site file")  # now, not when the first mission ends
         # plan only through the doors and passages the robot can drive on the map (mapping.drivable)
         self.building: Building = cached_drivable_building(self.model_path, load_building(self.model_path)).building
-        overrides = load_site_status(self.site_path) if self.site_path.is_file() else {}
+        self._room_names = cmd.RoomNames(self.building)
         self.weights_path = config.weights or weights_path_beside(self.site_path)
-        weights_config = saved_weights(self.weights_path, given=config.weights is not None)
-        self._lock = threading.Lock()
-        self._site = self._weigh(overrides, weights_config)
+        self._keeper = SiteKeeper(
+            self.building, self.site_path, self.weights_path, weights_given=config.weights is not None,
+            today=today, clock=clock, record_scans=config.record_scans, announce=self.event,
+            resolve=self._room_names.resolve,
+        )  # fmt: skip
         self.grids: dict[str, OccupancyGrid] = rasterize_building(self.building)
         if not self.grids:
             raise RobotError(f"{self.model_path}: no storey has anything to map")
-        start = self._start_space()
+        start = start_space(self.building, self.grids, config.start_room, self.model_path)
         assert start.storey is not None
-        self.storey = start.storey
-        self.grid = grid = self.grids[self.storey]
-        spaces = self.building.spaces_on(self.storey)
-        self.rooms: RoomMap = label_rooms(
-            grid,
-            [s.global_id for s in spaces],
-            [s.display_name for s in spaces],
-            [s.footprint for s in spaces],
-        )
-        self._room_spaces: tuple[Space, ...] = spaces
+        self._drive_on(storey_map(self.building, self.grids, start.storey))
         self._maps = {gid: map_reply(g) for gid, g in self.grids.items()}
-        self._commands: queue.SimpleQueue[_Command] = queue.SimpleQueue()
-        self._names_seen: dict[str, Space | str] = {}  # room names looked up: the room, or why none
-        self._wake = threading.Event()
-        self._stopping = threading.Event()
+        self._pacer = Pacer(clock, config.max_lag)
+        self._inbox = cmd.Inbox(self._pacer.wake)
         self._thread: threading.Thread | None = None
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
-        self._sinks: list[Sink] = []
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
-        site = DriveSite(config, grid, pose, rng, self._wake.set)
-        opened = open_drive(config.drive, site)
+        opened = open_drive(config.drive, DriveSite(config, self.grid, pose, rng, self._pacer.wake))
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._nav = Navigator(
-            grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
+            self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
+        self._pub = Publisher(config, self.pace.period, clock, np.asarray(pose, dtype=np.float64))
         self._estimate: tuple[float, float, float] = tuple(float(v) for v in self._nav.estimate)  # type: ignore[assignment]
         self._room = self._nav.room_at(self._nav.estimate[:2])
-        self._goal: _Goal | None = None
+        self._goal: Goal | None = None
         self._path_due = False
-        self._await_motion: FloatArray | None = None  # the pose when a goal started
-        self._last_truth: FloatArray = np.asarray(pose, dtype=np.float64)
-        self._last_status: tuple[object, ...] = ()
-        self._last_status_wall = -math.inf
-        self._last_scan_wall = -math.inf
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
-        self._unsaved: dict[str, SpaceStatus] | None = None  # site overrides the site file lacks
-        self._unsaved_rooms: set[str] = set()  # GlobalIds dated but not saved yet
-        self._save_delay = SAVE_RETRY[0]
-        self._save_at = math.inf  # wall-clock time of the next attempt [s]
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
-        # missions across storeys (robot/lift.py): the legs still to drive, the lift waited at
-        self._legs: list[StoreyLeg] = []
-        self._mission_legs: tuple[StoreyLeg, ...] = ()  # all of them, to number the legs across storeys
-        self._lift: LiftWait | None = None
-        self._rides = 0  # storey changes so far: seeds each new storey's filter
+        self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
-        self._plans = PlanBook()
-        self._run: MissionRun | None = None
+        self._planner = GoalPlanner(lambda: self._keeper.site, today)
+        self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
+
+    # -- where the robot is -----------------------------------------------------------------------
+
+    def _drive_on(self, here: StoreyMap) -> None:
+        """The storey the robot drives from now on (at the start, and after a lift ride)."""
+        self._here = here
+        self.storey: str = here.storey  # GlobalId
+        self.grid: OccupancyGrid = here.grid  # its map
+        self.rooms: RoomMap = here.rooms  # its rooms, labelled on the map
+
+    @property
+    def time(self) -> float:
+        """The drive's clock at the last cycle [s]."""
+        return self._nav.time
+
+    def _room_name(self) -> str | None:
+        return None if self._room < 0 else self.rooms.names[self._room]
+
+    def _current_space(self) -> Space:
+        """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""
+        return current_space(self.building, self._here, self._room, self._estimate)
 
     # -- lifecycle --------------------------------------------------------------------------------
 
     def attach(self, sink: Sink) -> None:
         """Send every publication to ``sink`` from now on (before :meth:`start`)."""
-        self._sinks.append(sink)
+        self._pub.attach(sink)
 
     def warm_up(self) -> float:
         """Compile, or load from numba's cache, the kernels of planning and driving now, not on the
-        first query (:mod:`birs_core.robot.warmup`); the seconds it took. Before :meth:`start`."""
+        first query (:mod:`birs_core.robot.kernels`); the seconds it took. Before :meth:`start`."""
         assert self._thread is None, "warm up before the loop starts: the navigator is the loop's"
         try:
             start = self._current_space()
         except CommandError:  # the robot is in no room it can leave: the first query says so anyway
             return 0.0
-        return warm_kernels(self._site, start, self._room_spaces, self._nav, self._today())
+        return warm_kernels(self._keeper.site, start, self._here.spaces, self._nav, self._today())
 
     def start(self) -> None:
         """Start the control loop in a background thread."""
@@ -335,13 +236,12 @@ class MissionService:
     def close(self) -> None:
         """Stop the loop and the robot, close the drive, write what the site file lacks, publish a last status.
 
-        Every change of the site status is saved when it is made (:meth:`_commit_site`), so the
-        site file is written here only for the scan dates a failed write left in memory: a robot
-        stopped with nothing changed leaves the user's model folder as it was (no new file beside
-        the model, an existing one untouched).
+        Every change of the site status is saved when it is made (``robot/site_keeper.py``), so
+        the site file is written here only for the scan dates a failed write left in memory: a
+        robot stopped with nothing changed leaves the user's model folder as it was (no new file
+        beside the model, an existing one untouched).
         """
-        self._stopping.set()
-        self._wake.set()
+        self._pacer.stop()
         if self._thread is not None:
             self._thread.join(timeout=5.0)
             self._thread = None
@@ -352,64 +252,24 @@ class MissionService:
             self._nav.stop()  # shutting down mid-mission ends it as a stop does: announced, rooms dated
             self._last_state = MissionState.STOPPED
             self._end_mission(MissionState.STOPPED)
-        with self._lock:
-            if self._unsaved is not None:
-                try:
-                    save_site_status(self.site_path, self._unsaved, self._names())
-                except SiteStatusError as exc:
-                    print(f"birs robot: {exc}", file=sys.stderr)
+        self._keeper.flush()
         self._publish_status(force=True)
-        self._sinks = []
-
-    @property
-    def time(self) -> float:
-        """The drive's clock at the last cycle [s]."""
-        return self._nav.time
+        self._pub.detach_all()
 
     # -- the control loop (its own thread) --------------------------------------------------------
 
     def _loop(self) -> None:
-        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken (within :data:`MAX_LEAD`)."""
-        period = self.pace.period
-        wall0, k0 = self._clock(), self._cycles
-        while not self._stopping.is_set():
-            started = self._clock()
-            try:
-                self.cycle()
-            except Exception as exc:  # the process must outlive any bug in one cycle
-                self._cycle_failed(exc)
-            eager, self._eager = self._eager, False
-            ahead = wall0 + (self._cycles - k0) * period - self._clock()
-            if ahead > 0.0:
-                if eager and self.pace.catch_up and ahead <= (MAX_LEAD - 1) * period:
-                    continue  # a motion command was applied: its effect shows in the next reading, now
-                if self._wait_for_cycle(wall0, k0, started) and not self.pace.catch_up:
-                    wall0, k0 = self._clock(), self._cycles  # realign on fresh data
-            elif -ahead > self.config.max_lag or not self.pace.catch_up:
-                wall0, k0 = self._clock(), self._cycles
+        """One cycle per ``pace.period`` of wall-clock time, or sooner when woken (``robot/pacing.py``)."""
+        self._pacer.run(self.pace, self._paced_cycle, lambda: self._cycles)
 
-    def _wait_for_cycle(self, wall0: float, k0: int, started: float) -> bool:
-        """Until the next scheduled cycle, or a wake that may run one early; whether it was a wake.
-
-        On a simulated clock an early cycle is allowed while the loop is less than ``MAX_LEAD - 1``
-        periods ahead of its schedule; on a real-time one, half a period after the last one began.
-        A wake that may not run a cycle yet leaves its command for the scheduled one.
-        """
-        period = self.pace.period
-        while not self._stopping.is_set():
-            now = self._clock()
-            ahead = wall0 + (self._cycles - k0) * period - now
-            if ahead <= 0.0:
-                return False
-            hold = ahead - (MAX_LEAD - 2) * period if self.pace.catch_up else started + period / 2 - now
-            if hold > 0.0:  # too far ahead for an early cycle: sleep until one may run, wakes or not
-                if self._stopping.wait(min(hold, ahead)):
-                    return False
-                continue
-            woke = self._wake.wait(ahead)
-            self._wake.clear()
-            return woke
-        return False
+    def _paced_cycle(self) -> bool:
+        """One cycle of the loop, never raising; whether it applied a motion command (run the next now)."""
+        try:
+            self.cycle()
+        except Exception as exc:  # the process must outlive any bug in one cycle
+            self._cycle_failed(exc)
+        eager, self._eager = self._eager, False
+        return eager
 
     def cycle(self) -> StepResult:
         """One control cycle: apply the queued commands, read the drive, command it, publish."""
@@ -418,7 +278,7 @@ class MissionService:
         result = self._nav.cycle(self._drive)
         self._cycles += 1
         self._publish_step(result)
-        self._retry_save()
+        self._keeper.retry_save(self._room_name())
         return result
 
     def _cycle_failed(self, exc: Exception) -> None:
@@ -445,44 +305,31 @@ class MissionService:
 
     def _apply(self) -> None:
         """Apply the queued commands in arrival order, each failure an error event naming its command."""
-        commands: list[_Command] = []
-        while True:
-            try:
-                commands.append(self._commands.get_nowait())
-            except queue.Empty:
-                break
-        last_motion = max((i for i, c in enumerate(commands) if isinstance(c, _MOTION)), default=-1)
-        last_pose = max((i for i, c in enumerate(commands) if isinstance(c, _InitialPose)), default=-1)
+        commands = self._inbox.take()
+        last_motion = cmd.last_of(commands, cmd.MOTION)
+        last_pose = cmd.last_of(commands, cmd.InitialPose)
         self._eager = last_motion >= 0
         for i, command in enumerate(commands):
-            name = _COMMAND_NAMES[type(command)]
+            name = cmd.COMMAND_NAMES[type(command)]
             try:
-                if isinstance(command, _Stop):
+                if isinstance(command, cmd.Stop):
                     self._lift_cancel()
                     self._nav.stop()
                     self._drive.stop()
                     self._event("ack", "stopped", command_id=command.command_id, command="stop")
-                elif isinstance(command, _InitialPose) and i < last_pose:  # one filter restart a cycle
-                    self._event(
-                        "ack",
-                        "pose estimate replaced by a later one before it was set",
-                        command_id=command.command_id,
-                        command=name,
-                    )
-                elif isinstance(command, _InitialPose):
+                elif isinstance(command, cmd.InitialPose) and i < last_pose:  # one filter restart a cycle
+                    self._event("ack", "pose estimate replaced by a later one before it was set",
+                                command_id=command.command_id, command=name)  # fmt: skip
+                elif isinstance(command, cmd.InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
-                    self._publish_initial_pose(command.pose, command.std)
-                elif isinstance(command, _LiftDone):
+                    self._pub.publish("initialpose", initial_pose_message(command.pose, command.std))
+                elif isinstance(command, cmd.LiftDone):
                     self._lift_done(command.command_id)
-                elif isinstance(command, _Tour) and i < last_motion:
-                    self._event(
-                        "ack",
-                        "scan round: replaced by a later command before it started",
-                        command_id=command.command_id,
-                        command=name,
-                    )
-                elif isinstance(command, _Tour):
+                elif isinstance(command, cmd.TourRequest) and i < last_motion:
+                    self._event("ack", "scan round: replaced by a later command before it started",
+                                command_id=command.command_id, command=name)  # fmt: skip
+                elif isinstance(command, cmd.TourRequest):
                     self._start_round(command)
                 elif i < last_motion:  # a later goal or stop of this cycle replaces it: not planned
                     self._event(
@@ -499,41 +346,55 @@ class MissionService:
             except BirsError as exc:
                 self._event("error", str(exc), command_id=command.command_id, command=name)
             except Exception as exc:  # a bug applying one command: the loop and the mission carry on
-                self._event(
-                    "error",
-                    f"{name}: {type(exc).__name__}: {exc}",
-                    command_id=command.command_id,
-                    command=name,
-                )
+                self._event("error", f"{name}: {type(exc).__name__}: {exc}", command_id=command.command_id,
+                            command=name)  # fmt: skip
 
-    def _plan(self, request: _GoalRequest) -> _Goal:
+    def _plan(self, request: cmd.GoalRequest) -> Goal:
         """The path of a goal from where the robot is now (loop thread); CommandError naming the field."""
         start = request.start if request.start is not None else self._current_space()
-        if request.plan_id is not None:  # the path the supervisor chose, if it still holds
-            return self._chosen_goal(request, start)
-        try:
-            result = plan_goal(self._site, start, request.goal, self._today(), weights_config=request.weights)
-        except TopologyError as exc:
-            raise CommandError(str(exc), "to") from exc
-        off = [r.display_name for r in result.best.rooms if r.storey != self.storey]
-        if result.best.storey_changes and result.best.rooms[0].storey != self.storey:
-            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
-        if off and not result.best.storey_changes:  # across storeys only through a lift or ramp
-            raise CommandError(
-                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
-                "to",
-            )
-        return _Goal(result, request.goal.display_name, request.command_id, requested_by=request.requested_by)
+        return self._planner.plan(request, start, self.storey)
 
-    def _start_mission(self, goal: _Goal) -> None:
-        """The one place a mission starts (loop thread): a new goal replaces the mission under way."""
-        replaced = self._goal is not None and (not self._nav.executor.done or self._lift is not None)
-        self._start_legs(goal)
+    # -- missions: their one start and one end (loop thread) --------------------------------------
+
+    def _begin_goal(self, goal: Goal) -> None:
+        """A goal begins: the mission before it is recorded as replaced, this one opens."""
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        self._round, self._round_end = None, None
+        self._recorder.open_goal(goal, self._keeper.site.graph, self.time)
+        self._start_mission(goal)
+
+    def _start_round(self, command: cmd.TourRequest) -> None:
+        """A scan round begins: ordered from where the robot is, opened as one mission, driven leg by leg."""
+        site = self._keeper.site
+        tour = order_round(  # a refusal leaves the mission under way as it is
+            site, command.command, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
+        self._close_run(Outcome.REPLACED, "replaced by a new mission")
+        self._recorder.open_round(tour, site.graph, command.command_id, command.requested_by, self.time)
+        self._round, self._round_end = RoundProgress(tour), None
+        self._event("ack", round_ack(tour), command_id=command.command_id, command="tour")
+        self._start_leg()
+
+    def _start_leg(self) -> None:
+        """Drive the round's leg under way, as one mission of the executor."""
+        progress, run = self._round, self._recorder.run
+        assert progress is not None and run is not None
+        goal = leg_goal(progress, run.command_id, run.requested_by)
+        run.paths.append(goal.plan.best)
+        self._start_mission(goal)
+
+    def _start_mission(self, goal: Goal) -> None:
+        """The one place a mission starts: a new goal replaces the mission under way."""
+        replaced = self._goal is not None and (not self._nav.executor.done or self._ride.wait is not None)
+        leg, before, after = self._ride.begin(goal.plan.best)  # the first storey leg; the others wait
+        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
+        # the new mission's own state from here: one that arrives in its first cycle (a room's centre
+        # where the robot already stands) is an end even though the mission before it arrived too
+        self._last_state = self._nav.executor.state
         self._goal = goal
         self._path_due = True
         self._replans = 0
-        # the first pose of a mission goes out as soon as the robot moves; a replaced goal is already moving
-        self._await_motion = None if replaced else self._last_truth.copy()
+        self._pub.mission_started(replaced=replaced)
         best = goal.plan.best
         via = " → ".join(r.display_name for r in best.rooms)
         self._event(
@@ -547,7 +408,7 @@ class MissionService:
             self._event("hazard_warning", best.warning.message, command_id=goal.command_id, command="goal")
 
     def _end_mission(self, state: MissionState) -> None:
-        """The one place a mission ends (loop thread, once per mission): announce it, date the rooms scanned."""
+        """The one place a mission ends (once per mission): announce it, date the rooms scanned."""
         goal_id = None if self._goal is None else self._goal.command_id
         if state == MissionState.ARRIVED and self._lift_begin(goal_id):
             return  # at a lift or ramp: the mission goes on on the next storey
@@ -555,11 +416,17 @@ class MissionService:
         message = self._nav.executor.message
         progress = self._round
         if progress is not None and (state != MissionState.ARRIVED or progress.last()):
-            message = progress.summary(Outcome(_ENDS[state]), self._round_time(), message)
+            message = progress.summary(Outcome(_ENDS[state]), self._recorder.elapsed(self.time), message)
             self._round_end = message  # the status says it until the next mission
         self._event(_ENDS[state], message, command_id=goal_id, room=self._room_name())
-        self._record_scans(goal_id, scanned)
-        self._mission_ended(state)
+        self._keeper.record_scans(goal_id, scanned, self._room_name())
+        progress, run = self._round, self._recorder.run
+        if progress is not None and run is not None and state == MissionState.ARRIVED and not progress.last():
+            run.end_leg(self._nav.executor.visits, self.time)  # a round drives on to its next room
+            progress.leg += 1
+            self._start_leg()
+            return
+        self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
 
     def _scanned_now(self) -> list[str]:
         """The rooms the mission under way stayed in long enough to scan (GlobalIds); a round keeps them."""
@@ -568,31 +435,97 @@ class MissionService:
             self._round.scanned.update(scanned)
         return scanned
 
-    def _round_time(self) -> float:
-        """How long the round under way has taken, on the mission clock [s]."""
-        return 0.0 if self._run is None else self.time - self._run.clock_start
+    def _close_run(self, outcome: Outcome, message: str) -> None:
+        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
+
+        A round ended by another mission or by the shutdown says here what it scanned and what not;
+        one that arrived, stopped or failed has said it in its last event.
+        """
+        progress, self._round = self._round, None
+        said = ""
+        if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
+            said = f" ({progress.summary(outcome, self._recorder.elapsed(self.time), message)})"
+        self._recorder.close(self._nav.executor.visits, outcome, message, said)
+
+    # -- missions across storeys (loop thread; robot/lift.py, robot/lift_ride.py) ------------------
+
+    def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
+        """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
+        if not self._ride.legs_left:
+            return False
+        # this storey's rooms; the navigator is replaced next
+        self._keeper.record_scans(goal_id, self._scanned_now(), self._room_name())
+        change = self._ride.wait_at(self.time, self._estimate[2], float(self._nav.odometry[2]))
+        self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
+        self._publish_status(force=True)
+        return True
+
+    def _lift_tick(self) -> None:
+        """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
+        wait = self._ride.wait
+        if wait is not None and isinstance(self._drive, SimulatedRobot) and wait.due(self.time, self.config.lift_delay):
+            self._lift_done(None)
+
+    def _lift_done(self, command_id: msg.CommandId | None) -> None:
+        """The robot is on the next storey: its map, rooms and AMCL (at the lift exit), then the next leg."""
+        wait = self._ride.wait
+        if wait is None:
+            self._event(
+                "error", "the robot is not waiting at a lift", command_id=command_id, command="lift_done"
+            )
+            return
+        leg = self._ride.next_leg()
+        goal_id = None if self._goal is None else self._goal.command_id
+        if leg.storey is None or leg.storey not in self.grids:
+            self._ride.cancel()
+            self._event(
+                "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
+            )
+            return
+        here = storey_map(self.building, self.grids, leg.storey)
+        odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
+        pose = exit_pose(wait, float(odometry[2]))
+        if isinstance(self._drive, SimulatedRobot):
+            self._drive.change_storey(here.grid, pose)
+        rng = np.random.default_rng([self.config.seed, self._ride.arrive()])
+        clock = self._nav.time
+        self._nav = Navigator(here.grid, pose, rng, rooms=here.rooms, config=self._nav.config, odometry=odometry)
+        self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
+        self._drive_on(here)
+        self._estimate = pose
+        self._room = self._nav.room_at(np.asarray(pose[:2]))
+        self._last_state = MissionState.IDLE
+        before, after = self._ride.numbering()
+        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
+        self._path_due = True
+        self._event(
+            "storey_changed",
+            f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
+            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
+            command_id=goal_id if command_id is None else command_id,
+            command=None if command_id is None else "lift_done",
+            room=self._room_name(),
+        )
+        # after the event: the new map first
+        self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
+
+    def _lift_cancel(self) -> None:
+        """A stop while waiting at a lift ends the mission there."""
+        if self._ride.cancel() is None:
+            return
+        goal_id = None if self._goal is None else self._goal.command_id
+        self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
+
+    # -- publications -----------------------------------------------------------------------------
 
     def _publish_step(self, result: StepResult) -> None:
-        cfg = self.config
+        """Publish what a cycle produced, and act on a change of the mission's state."""
         self._estimate = (float(result.estimate[0]), float(result.estimate[1]), float(result.estimate[2]))
         self._room = self._nav.room_at(result.estimate[:2])
         executor = self._nav.executor
         state = executor.state
         changed = state != self._last_state
-        moved = self._await_motion is not None and bool(
-            np.any(np.abs(result.truth - self._await_motion) > 1e-9)
-        )
-        if moved:
-            self._await_motion = None
-        self._last_truth = result.truth
-        pose_every = max(int(1.0 / (self.pace.period * cfg.pose_rate)), 1)
-        if changed or moved or self._cycles % pose_every == 0:
-            self._publish("pose", self._pose_message(result))
-        if result.hits is not None:
-            now = self._clock()
-            if now - self._last_scan_wall >= 1.0 / cfg.scan_rate - 1e-3:
-                self._last_scan_wall = now
-                self._publish_scan(result)
+        self._pub.step(result, self._room_name(), self.storey, changed=changed, cycle=self._cycles)
         if result.emergency_stop:
             self._event("emergency_stop", "the depth camera's stop zone is occupied", room=self._room_name())
         replans = executor.counters.replans
@@ -610,381 +543,47 @@ class MissionService:
         self._publish_status()
         if self._path_due and self._goal is not None:
             self._path_due = False
-            self._publish("path", self._path_message(self._goal))
-
-    def _record_scans(self, goal_id: msg.CommandId | None, scanned: Sequence[str]) -> None:
-        """Date the rooms ``scanned`` (GlobalIds) as scanned today: saved first, then announced.
-
-        The paper's missions collect data on the way, and stale rooms weigh less so that later
-        missions pass through them (w_s); the dates are what keeps that loop going. Every room
-        scanned is named, also one already dated today (a round's rooms are each seen scanned).
-        """
-        if not self.config.record_scans or not scanned:
-            return
-        with self._lock:
-            site = self._site
-            base = site.overrides if self._unsaved is None else self._unsaved
-            before = {**site.status, **base}
-            dated = dict(before)
-            for space_id in scanned:
-                dated = with_scan(dated, space_id, self._today())
-            changed = {gid: s for gid, s in dated.items() if s != before.get(gid)}
-            if not changed:
-                self._event(
-                    "scanned",
-                    f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
-                    "(already dated today)",
-                    command_id=goal_id,
-                    room=self._room_name(),
-                )
-                return
-            try:
-                self._commit_site({**base, **changed})
-            except SiteStatusError as exc:
-                first = self._unsaved is None
-                self._defer_save({**base, **changed}, changed)
-                if not first:
-                    return  # already announced; the retries go on
-                self._event(
-                    "error",
-                    f"{exc}; the scan dates of {', '.join(self._names_of(changed))} are kept and the "
-                    f"write retried (first in {SAVE_RETRY[0]:g} s, then at most every {SAVE_RETRY[1]:g} s)",
-                    command_id=goal_id,
-                    command=None if goal_id is None else "goal",
-                )
-                return
-        self._event(
-            "scanned",
-            f"scanned {self._today().isoformat()}: {', '.join(self._names_of(set(scanned)))} "
-            f"(saved to {self.site_path.name})",
-            command_id=goal_id,
-            room=self._room_name(),
-        )
-
-    def _names_of(self, gids: Mapping[str, object] | set[str]) -> list[str]:
-        return sorted(self.building.space(gid).display_name for gid in gids)
-
-    def _defer_save(self, overrides: dict[str, SpaceStatus], dated: Mapping[str, SpaceStatus]) -> None:
-        """Keep ``overrides`` for a later write; the caller holds ``_lock``."""
-        if self._unsaved is None:
-            self._save_delay = SAVE_RETRY[0]
-        self._unsaved = overrides
-        self._unsaved_rooms |= set(dated)
-        self._save_at = self._clock() + self._save_delay
-
-    def _retry_save(self) -> None:
-        """Write the site overrides a failed write left in memory, when their backoff is over (loop thread)."""
-        if self._unsaved is None or self._clock() < self._save_at:
-            return
-        with self._lock:
-            overrides, rooms = self._unsaved, self._unsaved_rooms
-            if overrides is None:
-                return
-            try:
-                self._commit_site(overrides)
-            except SiteStatusError:
-                self._save_delay = min(2.0 * self._save_delay, SAVE_RETRY[1])
-                self._save_at = self._clock() + self._save_delay
-                return
-        self._event(
-            "scanned",
-            f"scanned: {', '.join(self._names_of(rooms))} (saved to {self.site_path.name} on a retry)",
-            room=self._room_name(),
-        )
-
-    # -- publications -----------------------------------------------------------------------------
-
-    def _publish(self, name: str, message: Mapping[str, object]) -> None:
-        for sink in self._sinks:
-            sink.publish(name, message)
-
-    def _room_name(self) -> str | None:
-        return None if self._room < 0 else self.rooms.names[self._room]
-
-    def _pose_message(self, r: StepResult) -> msg.Pose:
-        return {
-            "v": msg.VERSION,
-            "t": round(r.t, 4),
-            "estimate": {
-                "x": float(r.estimate[0]),
-                "y": float(r.estimate[1]),
-                "yaw": float(r.estimate[2]),
-                "cov": [[float(c) for c in row] for row in r.covariance],
-            },
-            "truth": {"x": float(r.truth[0]), "y": float(r.truth[1]), "yaw": float(r.truth[2])},
-            "room": self._room_name(),
-            "storey": self.storey,
-        }
-
-    def _publish_scan(self, r: StepResult) -> None:
-        assert r.hits is not None
-        hits = r.hits[np.isfinite(r.hits).all(axis=1)]
-        n = self.config.scan_points
-        if hits.shape[0] > n:
-            hits = hits[np.linspace(0, hits.shape[0] - 1, n).astype(np.int64)]
-        message: msg.Scan = {"v": msg.VERSION, "t": round(r.t, 4), "points": np.round(hits, 3).tolist()}
-        self._publish("scan", message)
+            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
 
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()
         goal = self._goal
-        warning = goal.plan.best.warning.message if goal is not None and goal.plan.best.warning.active else ""
-        key = (
-            status.state,
-            status.leg,
-            status.legs,
-            self._room,
-            None if goal is None else id(goal),
-            warning,
-            self.storey,
-            self._lift,
-        )
-        now = self._clock()
-        if not force and key == self._last_status and now - self._last_status_wall < self.config.status_period:
+        key = (status.state, status.leg, status.legs, self._room, None if goal is None else id(goal),
+               goal_warning(goal), self.storey, self._ride.wait)  # fmt: skip
+        if not self._pub.status_due(key, force=force):
             return
-        self._last_status = key
-        self._last_status_wall = now
-        message: msg.Status = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "state": status.state.value,
-            "leg": status.leg,
-            "legs": status.legs,
-            "current_room": self._room_name(),
-            "goal": None if goal is None else goal.destination,
-            "goal_id": None if goal is None else goal.command_id,
-            "warning": warning,
-            "message": status.message,
-        }
-        self._lift_status(message)
-        if self._round is not None and goal is not None:
-            message["tour_room"], message["tour_rooms"] = self._round.leg + 1, self._round.rooms
-            message["message"] = f"room {self._round.leg + 1} of {self._round.rooms}: {status.message}"
-        elif self._round_end is not None:
-            message["message"] = self._round_end
-        self._publish("status", message)
+        storey_name = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
+        message = status_message(
+            self.time, status, room=self._room_name(), goal=goal, storey=self.storey, storey_name=storey_name,
+            lift=self._ride.wait, round_progress=self._round, round_end=self._round_end,
+        )  # fmt: skip
+        self._pub.publish("status", message)
 
-    def _path_message(self, goal: _Goal) -> msg.PathMessage:
-        executor = self._nav.executor
-        legs = self._nav.leg_paths(executor.waypoints)
-        current = executor.status().leg - executor.legs_before  # legs[] are the storey's
-        if executor.path is not None and 1 <= current <= len(legs):
-            legs[current - 1] = executor.path
-        message: msg.PathMessage = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "goal_id": goal.command_id,
-            "plan": plan_to_json(goal.plan),
-            "legs": [np.round(leg, 3).tolist() for leg in legs],
-            "leg": current,
-            "plan_id": goal.plan_id,
-        }
-        if self._round is not None:
-            message["tour_order"], message["tour_room"] = self._round.order, self._round.leg + 1
-            message["tour_here"] = self._round.tour.here
-        return message
-
-    def _event(
-        self,
-        kind: str,
-        message: str,
-        *,
-        command_id: msg.CommandId | None = None,
-        command: str | None = None,
-        field: str = "",
-        room: str | None = None,
-    ) -> None:
-        event: msg.Event = {
-            "v": msg.VERSION,
-            "t": round(self.time, 4),
-            "kind": kind,
-            "message": clip(message, MAX_MESSAGE),
-            "id": command_id,
-            "command": command,
-            "field": field,
-            "room": room,
-        }
-        run = self._run
-        if run is not None:
-            run.add_event(event)
-        self._publish("events", event)
+    def _event(self, kind: str, message: str, **about: Unpack[EventAbout]) -> None:
+        event = event_message(self.time, kind, message, **about)
+        self._recorder.add_event(event)
+        self._pub.publish("events", event)
 
     event = _event  # publish one event (``birs/<id>/events``) from any thread: the transports' and the drive's
 
-    # -- commands (the transports' threads) -------------------------------------------------------
-
+    # -- commands (the transports' threads): checked here, applied by the loop --------------------
 
     def goal(self, command: msg.GoalCommand) -> None:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
-        goal = self._resolve(command["to"], "to")
-        start = self._resolve(command["from"], "from") if "from" in command else None
-        if start is not None and start.storey != self.storey:  # the robot drives from where it is
-            raise CommandError(f"from: {start.display_name} is not on the robot's storey", "from")
-        own = msg.weights_config(command["weights"]) if "weights" in command else None
-        self._queue(
-            _GoalRequest(
-                goal, start, own, command.get("id"), command.get("plan_id"), command.get("requested_by", "")
-            )
-        )
+        self._inbox.put(cmd.goal_request(command, self._room_names.resolve, self.storey))
 
     def stop(self, command: msg.StopCommand) -> None:
         """Stop at the next cycle."""
-        self._queue(_Stop(command.get("id")))
+        self._inbox.put(cmd.Stop(command.get("id")))
 
     def initial_pose(self, command: msg.InitialPoseCommand) -> None:
         """Restart the localisation around the pose given, at the next cycle."""
-        pose, std = self._check_pose(command)
-        self._queue(_InitialPose(pose, std, command.get("id")))
-
-    def _check_pose(
-        self, command: msg.InitialPoseCommand
-    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        """The pose and std of ``command``, refused unless finite, on the storey's map and sane."""
-        values = {"x": command["x"], "y": command["y"], "yaw": command["yaw"]}
-        for k, v in values.items():
-            if not math.isfinite(v):
-                raise CommandError(f"{k}: {excerpt(v)} is not a finite number", k)
-        grid = self.grid
-        h, w = grid.shape
-        low = (float(grid.origin[0]), float(grid.origin[1]))
-        high = (low[0] + w * grid.resolution, low[1] + h * grid.resolution)
-        for i, k in enumerate(("x", "y")):
-            if not low[i] <= values[k] <= high[i]:
-                raise CommandError(
-                    f"{k}: {excerpt(values[k])} m is outside the building's map "
-                    f"({low[i]:.2f} .. {high[i]:.2f} m on storey {grid.storey_name or grid.storey})",
-                    k,
-                )
-        yaw = math.atan2(math.sin(values["yaw"]), math.cos(values["yaw"]))
-        std = command.get("std", list(self.config.simulation.initial_std))
-        if len(std) != 3:
-            raise CommandError(f"std: [sx, sy, syaw] has 3 numbers, got {len(std)}", "std")
-        span = math.hypot(high[0] - low[0], high[1] - low[1])
-        for i, (s, top, unit) in enumerate(zip(std, (span, span, math.pi), ("m", "m", "rad"), strict=True)):
-            if not (math.isfinite(s) and 0.0 <= s <= top):
-                raise CommandError(
-                    f"std.{i}: {excerpt(s)} {unit} is outside 0 .. {top:.3g} {unit} (the map's diagonal, or π)",
-                    f"std.{i}",
-                )
-        return (values["x"], values["y"], yaw), (float(std[0]), float(std[1]), float(std[2]))
-
-    def set_weights(self, command: msg.WeightsCommand) -> None:
-        """Replace the weights; acknowledged once in force."""
-        self._commit_weights(msg.weights_config(command["weights"]), command.get("id"))
-
-    def set_weights_many(self, commands: Sequence[msg.WeightsCommand]) -> None:
-        """Weights commands taken together (a burst): the last valid one is saved and put in force,
-        the earlier valid ones acknowledged as replaced by it, each invalid one an error event."""
-        valid: list[tuple[WeightsConfig, msg.CommandId | None]] = []
-        for command in commands:
-            try:
-                valid.append((msg.weights_config(command["weights"]), command.get("id")))
-            except BirsError as exc:
-                self._event("error", str(exc), command_id=command.get("id"), command="weights",
-                            field=getattr(exc, "field", ""))  # fmt: skip
-        for _, command_id in valid[:-1]:
-            self._event("ack", "weights replaced by a later weights command before they were saved",
-                        command_id=command_id, command="weights")  # fmt: skip
-        if valid:
-            try:
-                self._commit_weights(*valid[-1])
-            except BirsError as exc:
-                self._event("error", str(exc), command_id=valid[-1][1], command="weights", field="weights")
-
-    def _commit_weights(self, config: WeightsConfig, command_id: msg.CommandId | None) -> None:
-        with self._lock:
-            try:  # saved before the acknowledgement: a restart restores them
-                write_atomically(self.weights_path, dump_weights(config).encode("utf-8"))
-            except OSError as exc:
-                raise CommandError(
-                    f"{self.weights_path}: cannot write the weights file: {exc.strerror or exc}; "
-                    "the weights in force are unchanged",
-                    "weights",
-                ) from exc
-            self._site = self._weigh(self._site.overrides, config)
-        self._event(
-            "ack", f"weights replaced (saved to {self.weights_path.name})", command_id=command_id, command="weights"
-        )
-
-    def set_site(self, command: msg.SiteCommand) -> None:
-        """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
-        with self._lock:
-            base = self._site_base()
-            space, new = self._site_edit(command, base)
-            self._commit_site({**base, space.global_id: new})  # before the acknowledgement
-        self._site_ack(command, space, new)
-
-    def set_site_many(self, commands: Sequence[msg.SiteCommand]) -> None:
-        """Site edits taken together (a burst), in order: saved once and planned with once, then each
-        acknowledged; an edit that cannot be made is an error event naming it and leaves the others.
-
-        One save and one re-weighing for the lot is what lets the robot take a flood of edits at
-        the rate they come, so that a stop behind them never waits (docs/protocol.md, "Floods").
-        """
-        done: list[tuple[msg.SiteCommand, Space, SpaceStatus]] = []
-        with self._lock:
-            base = self._site_base()
-            for command in commands:
-                try:
-                    space, new = self._site_edit(command, base)
-                except CommandError as exc:
-                    self._event("error", str(exc), command_id=command.get("id"), command="site", field=exc.field)
-                    continue
-                base[space.global_id] = new
-                done.append((command, space, new))
-            if not done:
-                return
-            try:
-                self._commit_site(base)
-            except BirsError as exc:
-                for command, _, _ in done:
-                    self._event("error", str(exc), command_id=command.get("id"), command="site")
-                return
-        for command, space, new in done:
-            self._site_ack(command, space, new)
-
-    def _site_base(self) -> dict[str, SpaceStatus]:
-        """The site overrides edits start from (those not saved yet, if a write failed); the caller holds ``_lock``."""
-        return dict(self._site.overrides if self._unsaved is None else self._unsaved)
-
-    def _site_edit(self, command: msg.SiteCommand, base: Mapping[str, SpaceStatus]) -> tuple[Space, SpaceStatus]:
-        """The room ``command`` edits and its new status on top of ``base``; CommandError naming the field."""
-        space = self._resolve(command["room"], "room")
-        description = command.get("hazard_description", "")
-        if len(description) > MAX_NAME:
-            raise CommandError(
-                f"hazard_description: {len(description)} characters, at most {MAX_NAME}", "hazard_description"
-            )
-        new = base.get(space.global_id, self._site.status[space.global_id])
-        if "hazard" in command:
-            description = command.get("hazard_description", new.hazard_description) if command["hazard"] else ""
-            new = dataclasses.replace(new, hazard=command["hazard"], hazard_description=description)
-        elif "hazard_description" in command:
-            new = dataclasses.replace(new, hazard_description=command["hazard_description"])
-        if "last_scan_date" in command:
-            day = command["last_scan_date"]
-            try:  # the one check birs site set makes too
-                parsed = None if day is None else parse_scan_date(day, self._today())
-            except SiteStatusError as exc:
-                raise CommandError(f"last_scan_date: {exc}", "last_scan_date") from None
-            new = dataclasses.replace(new, last_scan_date=parsed)
-        return space, new
-
-    def _site_ack(self, command: msg.SiteCommand, space: Space, new: SpaceStatus) -> None:
-        self._event(
-            "ack",
-            f"{space.display_name}: hazard {'on' if new.hazard else 'off'}, last scan "
-            f"{new.last_scan_date.isoformat() if new.last_scan_date else 'never'} (saved to {self.site_path.name})",
-            command_id=command.get("id"),
-            command="site",
-            room=space.display_name,
-        )
+        pose, std = cmd.check_pose(command, self.grid, self.config.simulation.initial_std)
+        self._inbox.put(cmd.InitialPose(pose, std, command.get("id")))
 
     def lift_done(self, command: msg.LiftDoneCommand) -> None:
         """The supervisor has taken the robot to the storey it waits for: drive on there, next cycle."""
-        self._queue(_LiftDone(command.get("id")))
-
-    # -- issue 13: chosen plans, scan rounds, mission records ---------------------------------------
+        self._inbox.put(cmd.LiftDone(command.get("id")))
 
     def tour(self, command: msg.TourCommand) -> None:
         """Check a scan round's rooms; the loop orders it from where the robot stands and drives it.
@@ -993,197 +592,24 @@ class MissionService:
         cycle (the last), and the transport's thread never spends a round's SBTs per command.
         """
         if "rooms" in command:
-            self._round_rooms(command["rooms"])
-        self._queue(_Tour(command, command.get("id"), command.get("requested_by", "")))
+            cmd.round_rooms(command["rooms"], self._room_names.resolve, self.storey)
+        self._inbox.put(cmd.TourRequest(command, command.get("id"), command.get("requested_by", "")))
 
-    def _round_rooms(self, names: Sequence[str]) -> list[Space]:
-        """The rooms of a round by name, refused unless all on the robot's storey."""
-        spaces = [self._resolve(name, "rooms") for name in names]
-        off = [s.display_name for s in spaces if s.storey != self.storey]
-        if off:
-            raise CommandError(f"rooms: {', '.join(off)} not on the robot's storey: the robot drives one storey", "rooms")
-        return spaces
+    def set_weights(self, command: msg.WeightsCommand) -> None:
+        """Replace the weights; acknowledged once in force (``robot/site_keeper.py``)."""
+        self._keeper.set_weights(command)
 
-    def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
-        """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
-        return {"v": msg.VERSION, **tour_to_json(self._plan_round(self._site, request))}
+    def set_weights_many(self, commands: Sequence[msg.WeightsCommand]) -> None:
+        """Weights commands taken together (a burst): the last valid one is put in force."""
+        self._keeper.set_weights_many(commands)
 
-    def _plan_round(self, site: SiteWeights, command: msg.TourCommand | msg.TourQuery) -> Tour:
-        """The round of ``command`` (its rooms, or the stale ones) from where the robot stands, on ``site``."""
-        start = self._current_space()
-        if "rooms" in command:
-            spaces = self._round_rooms(command["rooms"])
-        else:
-            days = float(command["stale_days"])
-            spaces = stale_spaces(self._room_spaces, site.status, days, self._today())  # the robot's own too
-            if not spaces:
-                raise CommandError(f"no room of this storey has gone {days:g} days or more without a scan", "stale_days")
-        try:
-            result = plan_tour(site.graph, site.weights, start.global_id, [s.global_id for s in spaces])
-        except TopologyError as exc:
-            raise CommandError(str(exc), "rooms" if "rooms" in command else "stale_days") from exc
-        off = sorted({r.display_name for leg in result.legs for r in leg.best.rooms if r.storey != self.storey})
-        if off:
-            raise CommandError(
-                f"the round leaves the robot's storey through {', '.join(off)}: the robot drives one storey",
-                "rooms" if "rooms" in command else "stale_days",
-            )
-        return result
+    def set_site(self, command: msg.SiteCommand) -> None:
+        """Edit one room's site status: saved to the site file, then planned with, then acknowledged."""
+        self._keeper.set_site(command)
 
-    def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
-        """The newest mission records (``birs/<id>/missions``), oldest first."""
-        last = 20 if request is None else request.get("last", 20)
-        log = read_missions(missions_path(self.site_path))
-        records = log.records[-last:]
-        return {
-            "v": msg.VERSION,
-            "missions": [dict(encode_record(r)) for r in records],
-            "skipped": list(log.skipped),
-        }
-
-    def _chosen_goal(self, request: _GoalRequest, start: Space) -> _Goal:
-        """The goal along the path the supervisor chose, if it still holds; else say why and offer a new one."""
-        plan_id, goal = request.plan_id, request.goal
-        assert plan_id is not None
-        offered = self._plans.get(plan_id)
-        if offered is None:
-            raise CommandError(
-                f"plan {excerpt(plan_id)} is unknown or expired (the robot keeps its last {KEEP} plans): "
-                "generate the path again",
-                "plan_id",
-            )
-        try:
-            self._plans.check(offered, start.global_id, goal.global_id, self._site, start.display_name)
-        except PlanStale as exc:
-            fresh = self.plan_reply({"v": msg.VERSION, "from": start.global_id, "to": goal.global_id})
-            raise CommandError(
-                f"{exc}: the new plan {fresh['plan_id']} goes {' → '.join(fresh['rooms'])}; choose it and move again",
-                "plan_id",
-            ) from None
-        best = offered.plan.best
-        off = [r.display_name for r in best.rooms if r.storey != self.storey]
-        if off and not best.storey_changes:  # across storeys only through a lift or ramp
-            raise CommandError(
-                f"the path leaves the robot's storey through {', '.join(off)}: the robot drives one storey", "plan_id"
-            )
-        return _Goal(offered.plan, goal.display_name, request.command_id, plan_id, request.requested_by)
-
-    def _begin_goal(self, goal: _Goal) -> None:
-        """A goal begins (loop thread): the mission before it is recorded as replaced, this one opens."""
-        self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._round, self._round_end = None, None
-        dest = goal.plan.best.rooms[-1]
-        self._run = MissionRun(
-            kind=MissionKind.GOAL,
-            targets=(RoomRef(dest.global_id, dest.display_name),),
-            paths=[goal.plan.best],
-            planned_weight=goal.plan.best.total_weight,
-            graph=self._site.graph,
-            requested_by=goal.requested_by,
-            command_id=goal.command_id,
-            plan_id=goal.plan_id,
-            started=dt.datetime.now(dt.UTC),
-            clock_start=self.time,
-        )
-        self._start_mission(goal)
-
-    def _start_round(self, command: _Tour) -> None:
-        """A scan round begins (loop thread): ordered from where the robot is, opened as one mission,
-        driven leg by leg."""
-        site = self._site
-        tour = self._plan_round(site, command.command)  # a refusal leaves the mission under way as it is
-        self._close_run(Outcome.REPLACED, "replaced by a new mission")
-        self._run = MissionRun(
-            kind=MissionKind.TOUR,
-            targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
-            paths=[],
-            planned_weight=tour.total_weight,
-            graph=site.graph,
-            requested_by=command.requested_by,
-            command_id=command.command_id,
-            plan_id=None,
-            started=dt.datetime.now(dt.UTC),
-            clock_start=self.time,
-        )
-        self._round, self._round_end = RoundProgress(tour), None
-        left_out = f" ({tour.warning.message})" if tour.warning.active else ""
-        count = len(tour.order)
-        self._event(
-            "ack",
-            f"scan round of {count} room{'' if count == 1 else 's'} ({tour.method} order): {order_text(tour)}{left_out}",
-            command_id=command.command_id,
-            command="tour",
-        )
-        self._start_leg()
-
-    def _start_leg(self) -> None:
-        """Drive the round's leg under way, as one mission of the executor."""
-        progress, run = self._round, self._run
-        assert progress is not None and run is not None
-        leg = progress.tour.legs[progress.leg]
-        run.paths.append(leg.best)
-        target = progress.tour.order[progress.leg]
-        self._start_mission(_Goal(leg, target.display_name, run.command_id, None, run.requested_by))
-
-    def _mission_ended(self, state: MissionState) -> None:
-        """After ``_end_mission``: a round arrived at a room drives on to the next, else the record closes."""
-        progress, run = self._round, self._run
-        if progress is not None and run is not None and state == MissionState.ARRIVED and not progress.last():
-            run.end_leg(self._nav.executor.visits, self.time)
-            progress.leg += 1
-            self._start_leg()
-            return
-        self._close_run(Outcome(_ENDS[state]), self._nav.executor.message)
-
-    def _close_run(self, outcome: Outcome, message: str) -> None:
-        """Record the mission under way, if any, with ``outcome`` (loop thread, or ``close`` after it).
-
-        A round ended by another mission or by the shutdown says here what it scanned and what not;
-        one that arrived, stopped or failed has said it in its last event.
-        """
-        progress = self._round
-        elapsed = self._round_time()
-        run, self._run = self._run, None
-        self._round = None
-        if run is None:
-            return
-        said = ""
-        if progress is not None and outcome in (Outcome.REPLACED, Outcome.INTERRUPTED):
-            said = f" ({progress.summary(outcome, elapsed, message)})"
-        record = run.record(self.robot_id, self._nav.executor.visits, outcome, message)
-        path = missions_path(self.site_path)
-        try:
-            append_mission(path, record)
-        except MissionRecordError as exc:
-            self._event("error", str(exc))  # a record lost must not stop the robot
-            return
-        self._event("recorded", f"mission {outcome.value}: recorded in {path.name}{said}", command_id=run.command_id)
-
-    def _nearest_reachable_space(self) -> Space:
-        """The room of the storey nearest the estimate among those its free space reaches.
-
-        Stopped in a doorway, the estimate is in no room; the rooms on the far side of a wall are
-        near too, but not reachable: only rooms with a cell in the estimate's free component count.
-        """
-        x, y, _ = self._estimate
-        point = shapely.Point(x, y)
-        candidates: Sequence[Space] = self._room_spaces
-        free = self.grid.free
-        ix, iy = (int(v) for v in self.grid.world_to_cell((x, y)))
-        h, w = free.shape
-        if 0 <= ix < w and 0 <= iy < h and free[iy, ix]:
-            components, _ = ndimage.label(free)
-            mine = components == components[iy, ix]
-            reached = {int(k) for k in np.unique(self.rooms.labels[mine]) if k >= 0}
-            ids = {self.rooms.space_ids[k] for k in reached}
-            near = [s for s in self._room_spaces if s.global_id in ids]
-            candidates = near or candidates
-        return min(candidates, key=lambda s: s.footprint.distance(point))
-
-    def _queue(self, command: _Command) -> None:
-        self._commands.put(command)
-        if isinstance(command, _MOTION):  # applied now if the loop may run early, else at its next cycle
-            self._wake.set()
+    def set_site_many(self, commands: Sequence[msg.SiteCommand]) -> None:
+        """Site edits taken together (a burst), in order: saved once and planned with once."""
+        self._keeper.set_site_many(commands)
 
     # -- queries (the transports' threads) --------------------------------------------------------
 
@@ -1197,223 +623,27 @@ class MissionService:
 
     def weights_reply(self) -> msg.WeightsReply:
         """The weights in force."""
-        return {"v": msg.VERSION, "weights": msg.weights_json(self._site.weights_config)}
+        return {"v": msg.VERSION, "weights": msg.weights_json(self._keeper.site.weights_config)}
 
     def plan_reply(self, request: msg.PlanQuery) -> msg.PlanReply:
         """The plan ``birs/<id>/plan`` answers: the best path and its alternatives, not driven."""
-        start = self._resolve(request["from"], "from") if "from" in request else self._current_space()
-        goal = self._resolve(request["to"], "to")
+        start = self._room_names.resolve(request["from"], "from") if "from" in request else self._current_space()
+        goal = self._room_names.resolve(request["to"], "to")
         own = msg.weights_config(request["weights"]) if "weights" in request else None
         alternatives = request.get("alternatives", PlannerConfig().alternatives)
-        site = self._site
-        try:
-            result = plan_goal(site, start, goal, self._today(), alternatives=alternatives, weights_config=own)
-        except TopologyError as exc:
-            raise CommandError(str(exc), "to") from exc
-        reply: msg.PlanReply = {"v": msg.VERSION, **plan_to_json(result)}
-        ids = self._plans.offer(result, start.global_id, goal.global_id, site)
-        reply["plan_id"] = ids[0]
-        for alternative, plan_id in zip(reply["alternatives"], ids[1:], strict=True):
-            alternative["plan_id"] = plan_id
-        return reply
+        return self._planner.reply(start, goal, alternatives=alternatives, weights=own)
+
+    def tour_reply(self, request: msg.TourQuery) -> msg.TourReply:
+        """The round ``birs/<id>/tour`` answers: ordered from where the robot stands, not driven."""
+        tour = order_round(
+            self._keeper.site, request, self._current_space(), self._here, self._today(), self._room_names.resolve
+        )
+        return {"v": msg.VERSION, **tour_to_json(tour)}
+
+    def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
+        """The newest mission records (``birs/<id>/missions``), oldest first."""
+        return self._recorder.reply(request)
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""
-        return building_reply(self.robot_id, self.building, self._site)
-
-    # -- missions across storeys (loop thread; robot/lift.py) ---------------------------------------
-
-    def _start_legs(self, goal: _Goal) -> None:
-        """Drive the first storey leg of ``goal``; the later legs wait in ``_legs``."""
-        legs = storey_legs(goal.plan.best)
-        self._legs, self._mission_legs, self._lift = list(legs[1:]), legs, None
-        before, after = leg_numbering(legs, 0)
-        self._nav.start(legs[0].waypoints, legs_before=before, legs_after=after)
-        # the new mission's own state from here: one that arrives in its first cycle (a room's centre
-        # where the robot already stands) is an end even though the mission before it arrived too
-        self._last_state = self._nav.executor.state
-
-    def _lift_begin(self, goal_id: msg.CommandId | None) -> bool:
-        """At the end of a leg: wait for the lift or ramp to the next one, if there is one."""
-        if not self._legs:
-            return False
-        change = self._legs[0].arrive_by
-        assert change is not None
-        self._record_scans(goal_id, self._scanned_now())  # this storey's rooms; the navigator is replaced next
-        self._lift = LiftWait(change, self.time, self._estimate[2], float(self._nav.odometry[2]))
-        self._event("waiting_lift", lift_message(change), command_id=goal_id, room=self._room_name())
-        self._publish_status(force=True)
-        return True
-
-    def _lift_tick(self) -> None:
-        """The simulation's own lift: with ``lift_delay``, the ride happens when no one answers."""
-        wait = self._lift
-        if wait is not None and isinstance(self._drive, SimulatedRobot) and wait.due(self.time, self.config.lift_delay):
-            self._lift_done(None)
-
-    def _lift_done(self, command_id: msg.CommandId | None) -> None:
-        """The robot is on the next storey: its map, rooms and AMCL (at the lift exit), then the next leg."""
-        wait = self._lift
-        if wait is None:
-            self._event(
-                "error", "the robot is not waiting at a lift", command_id=command_id, command="lift_done"
-            )
-            return
-        leg = self._legs.pop(0)
-        storey = leg.storey
-        if storey is None or storey not in self.grids:
-            self._lift, self._legs = None, []
-            goal_id = None if self._goal is None else self._goal.command_id
-            self._event(
-                "failed", f"no map of {wait.change.to_storey_name}, where the lift leads", command_id=goal_id
-            )
-            return
-        grid = self.grids[storey]
-        spaces = self.building.spaces_on(storey)
-        rooms = label_rooms(
-            grid, [s.global_id for s in spaces], [s.display_name for s in spaces], [s.footprint for s in spaces]
-        )
-        odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
-        pose = exit_pose(wait, float(odometry[2]))
-        if isinstance(self._drive, SimulatedRobot):
-            self._drive.change_storey(grid, pose)
-        self._rides += 1
-        rng = np.random.default_rng([self.config.seed, self._rides])
-        clock = self._nav.time
-        self._nav = Navigator(grid, pose, rng, rooms=rooms, config=self._nav.config, odometry=odometry)
-        self._nav.time = clock  # the drive's clock runs on; the new filter reads it at its first cycle
-        self.storey, self.grid, self.rooms, self._room_spaces = storey, grid, rooms, spaces
-        self._estimate = pose
-        self._room = self._nav.room_at(np.asarray(pose[:2]))
-        self._lift = None
-        self._last_state = MissionState.IDLE
-        before, after = leg_numbering(self._mission_legs, len(self._mission_legs) - len(self._legs) - 1)
-        self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
-        self._path_due = True
-        goal_id = None if self._goal is None else self._goal.command_id
-        self._event(
-            "storey_changed",
-            f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
-            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
-            command_id=goal_id if command_id is None else command_id,
-            command=None if command_id is None else "lift_done",
-            room=self._room_name(),
-        )
-        self._publish_initial_pose(pose, self._nav.config.initial_std)  # after the event: the new map first
-
-    def _publish_initial_pose(self, pose: Sequence[float], std: Sequence[float]) -> None:
-        """Tell the sinks where the localisation restarted (ROS 2: ``/initialpose``, for the robot's own)."""
-        message: msg.InitialPoseCommand = {
-            "v": msg.VERSION,
-            "x": float(pose[0]),
-            "y": float(pose[1]),
-            "yaw": float(pose[2]),
-            "std": [float(v) for v in std],
-        }
-        self._publish("initialpose", message)
-
-    def _lift_cancel(self) -> None:
-        """A stop while waiting at a lift ends the mission there."""
-        if self._lift is None:
-            return
-        self._lift, self._legs = None, []
-        goal_id = None if self._goal is None else self._goal.command_id
-        self._event("stopped", "stopped while waiting at a lift", command_id=goal_id, room=self._room_name())
-
-    def _lift_status(self, message: msg.Status) -> None:
-        """Add the storey keys to a status, and ``waiting_lift`` over the executor's state while waiting."""
-        message["storey"] = self.storey
-        message["storey_name"] = next((s.name for s in self.building.storeys if s.global_id == self.storey), "")
-        message["lift"] = None
-        if self._lift is not None:
-            message["state"] = "waiting_lift"
-            message["message"] = lift_message(self._lift.change)
-            message["lift"] = storey_change_to_json(self._lift.change)
-
-    # -- the building and its weights -------------------------------------------------------------
-
-    def _weigh(self, overrides: dict[str, SpaceStatus], weights_config: WeightsConfig) -> SiteWeights:
-        return weigh_site(self.building, overrides, weights_config, self._today())
-
-    def _commit_site(self, overrides: dict[str, SpaceStatus]) -> None:
-        """Save ``overrides`` to the site file, then plan with them; the caller holds ``_lock``.
-
-        Saved first: what the robot acts on is never ahead of what survives a crash.
-        """
-        save_site_status(self.site_path, overrides, self._names())
-        self._site = self._weigh(overrides, self._site.weights_config)
-        self._unsaved, self._unsaved_rooms = None, set()
-
-    def _names(self) -> dict[str, str]:
-        return {s.global_id: s.display_name for s in self.building.spaces}
-
-    def _resolve(self, name: str, field: str) -> Space:
-        """The room ``name`` names, else CommandError naming ``field``; remembered, as floods repeat names.
-
-        Refusing a name costs its suggestions (0.4 ms on the sample building, more on a large one):
-        a flood of one bad name must cost a lookup, or the commands behind it wait.
-        """
-        if len(name) > MAX_NAME:
-            raise CommandError(f"{field}: a room name of {len(name)} characters (at most {MAX_NAME})", field)
-        known = self._names_seen.get(name)
-        if known is None:
-            try:
-                known = resolve_space(self.building, name)
-            except (UnknownSpaceError, AmbiguousSpaceError) as exc:
-                known = str(exc)
-            if len(self._names_seen) >= MAX_NAMES_SEEN:
-                self._names_seen.clear()
-            self._names_seen[name] = known
-        if isinstance(known, str):
-            raise CommandError(f"{field}: {known}", field)
-        return known
-
-    def _current_space(self) -> Space:
-        """The room the estimate is in, else the nearest room it can reach (stopped in a doorway)."""
-        if self._room >= 0:
-            return self.building.space(self.rooms.space_ids[self._room])
-        return self._nearest_reachable_space()
-
-    def _start_space(self) -> Space:
-        return start_space(self.building, self.grids, self.config.start_room, self.model_path)
-
-
-def saved_weights(path: Path, *, given: bool) -> WeightsConfig:
-    """The weights a robot starts with: the file at ``path`` when ``given`` or saved by ``cmd/weights``, else the paper's.
-
-    First removes the temporary files a ``cmd/weights`` killed mid-write left beside ``path``, as
-    :func:`~birs_core.bim.site_file.load_site_status` does for the site file (both with
-    :func:`~birs_core.atomic.remove_stale_temporaries`); also when that write was the first and
-    left no file, which would otherwise keep its orphan for good.
-    """
-    remove_stale_temporaries(path)
-    return load_weights(path) if given or path.is_file() else WeightsConfig()
-
-
-def weights_path_beside(site_path: Path) -> Path:
-    """Where ``cmd/weights`` saves the weights when ``--weights`` is not given: beside the site file.
-
-    >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
-    '/site/tour-b.weights.toml'
-    >>> weights_path_beside(Path("/site/robot-2.json")).as_posix()
-    '/site/robot-2.weights.toml'
-    """
-    name = site_path.name
-    stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
-    return site_path.with_name(f"{stem}.weights.toml")
-
-
-def _check_writable(path: Path, what: str) -> None:
-    """Refuse at start a ``path`` the robot could not write later: a directory, a missing or read-only folder."""
-    if path.is_dir():
-        raise RobotConfigError(f"{path}: the {what} is a directory")
-    folder = path.parent
-    if not folder.is_dir():
-        raise RobotConfigError(f"{path}: the {what}'s folder {folder} does not exist")
-    try:
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        raise RobotConfigError(f"{path}: cannot write the {what} in {folder}: {exc.strerror or exc}") from exc
-    if path.exists() and not os.access(path, os.W_OK):
-        raise RobotConfigError(f"{path}: the {what} is read-only")
+        return building_reply(self.robot_id, self.building, self._keeper.site)

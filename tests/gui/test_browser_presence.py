@@ -18,7 +18,7 @@ import pytest
 
 from birs_gui.state import DISCONNECTED
 from tests.gui.processes import TIMEOUT_MS, RobotProcess
-from tests.gui.test_browser import choose_destination, shot, wait_state
+from tests.gui.page import choose_destination, shot, wait_state
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
 
