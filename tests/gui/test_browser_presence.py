@@ -17,8 +17,8 @@ from typing import Any
 import pytest
 
 from birs_gui.state import DISCONNECTED
-from tests.gui.processes import TIMEOUT_MS, RobotProcess
 from tests.gui.page import choose_destination, shot, wait_state
+from tests.gui.processes import TIMEOUT_MS, RobotProcess
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(240)]
 

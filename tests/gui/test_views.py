@@ -66,15 +66,20 @@ def building(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return dict(replies.building_reply(tmp_path_factory.mktemp("site") / "site.json"))
 
 
-@pytest.fixture
-def app(building: dict[str, Any]) -> tuple[App, DashboardState, Recorder]:
+def open_app(building: Any) -> tuple[App, DashboardState, Recorder]:
+    """The dashboard on a robot online with ``building``, standing in CORRIDOR OUEST; its actions recorded."""
     state = DashboardState(today=replies.TODAY)
     actions = Recorder()
     application = App(state, actions)
     state.set_robot_alive(ROBOT, True)
-    state.apply_building(building)  # type: ignore[arg-type]
+    state.apply_building(building)
     state.apply_pose(replies.pose(1.5, 12.0, 0.0))
     return application, state, actions
+
+
+@pytest.fixture
+def app(building: dict[str, Any]) -> tuple[App, DashboardState, Recorder]:
+    return open_app(building)
 
 
 def gid(state: DashboardState, name: str) -> str:

@@ -9,17 +9,12 @@ import pytest
 from birs_gui.app import App
 from birs_gui.state import DashboardState
 from tests.gui import replies
-from tests.gui.test_views import ROBOT, Recorder, gid
+from tests.gui.test_views import Recorder, gid, open_app
 
 
 @pytest.fixture
 def app(tmp_path_factory: pytest.TempPathFactory) -> tuple[App, DashboardState, Recorder]:
-    state = DashboardState(today=replies.TODAY)
-    actions = Recorder()
-    application = App(state, actions)
-    state.set_robot_alive(ROBOT, True)
-    state.apply_building(replies.building_reply(tmp_path_factory.mktemp("site") / "site.json"))
-    state.apply_pose(replies.pose(1.5, 12.0, 0.0))
+    application, state, actions = open_app(replies.building_reply(tmp_path_factory.mktemp("site") / "site.json"))
     application.header.destination.value = "CORRIDOR EST"
     return application, state, actions
 
