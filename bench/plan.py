@@ -11,7 +11,13 @@ Baseline, measured in the same run on the same graph: ``networkx.dijkstra_path``
 ``topology.export.to_networkx(graph, weights)`` (edge weight W_E + W_V(head)). Figures are the
 median of repeated queries after one warm-up (which also loads the compiled SBT).
 
-    python bench/plan.py [--sizes 100 1000 10000] [--repeat 30] [--seed 7]
+Issue 24's goal for the alternatives: k = 3 paths on 10 000 spaces in 50 ms or less (233 ms before,
+when the best path alone took 2.0 ms: 25 times that). Its row compares, in the same run, the plan
+with k = 3 against the plan of the best path alone (the ratio decides the goal, so that a loaded
+machine does not), and the k best paths against the code they replaced
+(``tests/topology/kpaths_reference.py``), which must find the same paths in the same order.
+
+    PYTHONPATH=. python bench/plan.py [--sizes 100 1000 10000] [--repeat 30] [--seed 7]
 """
 
 from __future__ import annotations
@@ -40,6 +46,7 @@ from birs_core.bim.model import (
 from birs_core.kernel_tier import compile_from_now
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.export import to_networkx
+from birs_core.topology.kpaths import k_best_hyperpaths
 from birs_core.topology.planner import PlannerConfig, plan
 from birs_core.topology.sbt import shortest_sum_b_tree
 from birs_core.topology.weights import WeightsConfig, compute_weights
@@ -149,6 +156,40 @@ def median_ms(query: Callable[[], object], repeat: int) -> float:
     return 1e3 * statistics.median(times)
 
 
+K3_GOAL_MS = 50.0  # issue 24: plan k = 3 on 10 000 spaces [ms]
+K3_GOAL_RATIO = 25.0  # the same goal against the best path alone (2.0 ms when it was set)
+
+
+def k3_goal_row(n: int, rng: np.random.Generator, repeat: int) -> str:
+    """Issue 24's row: plan k = 3 beside the best path alone and the k best paths before issue 24."""
+    # the reference lives with the tests: the repository's root must be on the path (PYTHONPATH=.)
+    from tests.topology.kpaths_reference import k_best_hyperpaths as k_best_before
+
+    building = synthetic_building(n, rng)
+    graph = build_hypergraph(building)
+    weights = compute_weights(graph, WeightsConfig(), NOW)
+    start, goal = building.spaces[0].global_id, building.spaces[-1].global_id
+    one, three = PlannerConfig(alternatives=1), PlannerConfig(alternatives=3)
+    best = plan(graph, weights, start, goal, one).best.hyperpath
+    paths = [p.hyperpath for p in plan(graph, weights, start, goal, three).paths]
+    if paths != k_best_before(graph, weights.node, weights.edge, best, 3):
+        raise SystemExit(f"{n} spaces: the k = 3 paths differ from those of the code before issue 24")
+    t_one = median_ms(lambda: plan(graph, weights, start, goal, one), repeat)
+    t_three = median_ms(lambda: plan(graph, weights, start, goal, three), repeat)
+    t_now = median_ms(lambda: k_best_hyperpaths(graph, weights.node, weights.edge, best, 3), repeat)
+    t_before = median_ms(
+        lambda: k_best_before(graph, weights.node, weights.edge, best, 3), max(3, repeat // 10)
+    )
+    ratio = t_three / t_one
+    met = "met" if ratio <= K3_GOAL_RATIO else "NOT met"
+    return (
+        f"goal (issue 24): plan k=3 on {n} spaces {t_three:.1f} ms = {ratio:.1f} x the best path alone "
+        f"({t_one:.2f} ms, same run); goal <= {K3_GOAL_MS:.0f} ms, i.e. <= {K3_GOAL_RATIO:.0f} x: {met}\n"
+        f"                 k best paths {t_now:.1f} ms, before issue 24 {t_before:.1f} ms "
+        f"({t_before / t_now:.1f} x faster, same paths in the same order)"
+    )
+
+
 def measure(n: int, rng: np.random.Generator, repeat: int) -> tuple[int, int, float, float, float, float]:
     """(spaces, hyperarcs, networkx, plan, SBT, plan k=3) for one building, times in [ms]."""
     building = synthetic_building(n, rng)
@@ -192,6 +233,7 @@ def main(sizes: list[int], repeat: int, seed: int) -> None:
     print(
         "(birs plan k=1: SBT stopped at the goal, path, waypoints, breakdown, warning; weights agree with networkx)"
     )
+    print(k3_goal_row(10_000, np.random.default_rng(seed), repeat))
 
 
 if __name__ == "__main__":

@@ -11,7 +11,11 @@ tails the root's nodes cannot feed the spur's hyperarcs, so some deviations are 
 there; buildings have none. On maps whose hyperarcs all have one tail, each spur search settles
 nodes by label + the exact remaining weight to the goal on the unmasked map (A*, Hart, Nilsson
 and Raphael 1968): masking only lengthens paths, so that bound stays consistent, and the search
-keeps to the neighbourhood of the goal instead of sweeping the building.
+keeps to the neighbourhood of the goal instead of sweeping the building. There the spur searches
+along one path also run in one compiled call (``topology.kpaths_kernel``) on buffers blanked
+between searches, rather than one SBT call per spur node: on a 10 000-room floor the best path
+has about 200 rooms, and 400 calls spent far more on allocating, filling and unfolding than on
+searching (233 ms for k = 3 where the best path alone took 2 ms, issue 24).
 """
 
 from __future__ import annotations
@@ -22,7 +26,9 @@ import itertools
 import numpy as np
 import numpy.typing as npt
 
+from birs_core.kernel_tier import TieredKernel
 from birs_core.topology.hypergraph import Hypergraph
+from birs_core.topology.kpaths_kernel import spur_searches
 from birs_core.topology.sbt import (
     HyperPath,
     additive_weight,
@@ -30,11 +36,16 @@ from birs_core.topology.sbt import (
     remaining_weight,
     shortest_sum_b_tree,
 )
+from birs_core.topology.sbt_kernel import HELPERS
 
 __all__ = ["cheapest_parallel_arcs", "k_best_hyperpaths"]
 
 FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
+
+# compiled where it pays (``birs_core.kernel_tier``), as the SBT; ``nogil``: the robot plans from threads
+_spur_kernel = TieredKernel(spur_searches, cache=True, nogil=True, helpers=HELPERS)
 
 
 def cheapest_parallel_arcs(graph: Hypergraph, arc_weight: FloatArray) -> BoolArray:
@@ -75,6 +86,109 @@ def _prune(graph: Hypergraph, path: HyperPath) -> HyperPath:
     )
 
 
+def _deviations_one_by_one(
+    graph: Hypergraph,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    base: BoolArray,
+    accepted: list[HyperPath],
+    goal: int,
+) -> list[tuple[HyperPath, float]]:
+    """The deviations from the last accepted path and their weights, in the order of their spur
+    nodes, one SBT call per spur node (any map; those with hyperarcs of several tails)."""
+    last = accepted[-1]
+    found: list[tuple[HyperPath, float]] = []
+    for i in range(len(last.arcs)):
+        root_nodes, root_arcs = last.nodes[: i + 1], last.arcs[:i]
+        arc_mask = base.copy()
+        for p in accepted:
+            if len(p.arcs) > i and p.nodes[: i + 1] == root_nodes and p.arcs[:i] == root_arcs:
+                arc_mask[p.arcs[i]] = False
+        node_mask = np.ones(graph.n_nodes, dtype=np.bool_)
+        node_mask[list(root_nodes[:-1])] = False
+        spur_node = root_nodes[-1]
+        if spur_node == goal:
+            continue
+        tree = shortest_sum_b_tree(
+            graph, node_weight, arc_weight, spur_node, goal=goal, node_mask=node_mask, arc_mask=arc_mask
+        )
+        if not tree.reached(goal):
+            continue
+        spur = hyperpath(graph, tree, goal)
+        candidate = _prune(graph, HyperPath(root_nodes + spur.nodes[1:], root_arcs + spur.arcs))
+        found.append((candidate, float(additive_weight(graph, candidate, node_weight, arc_weight))))
+    return found
+
+
+def _common_prefix(a: tuple[int, ...], b: tuple[int, ...]) -> int:
+    """How many leading entries ``a`` and ``b`` share."""
+    size = min(len(a), len(b))
+    differ = np.flatnonzero(np.asarray(a[:size]) != np.asarray(b[:size]))
+    return int(differ[0]) if differ.size else size
+
+
+def _deviations_in_one_call(
+    graph: Hypergraph,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    base: BoolArray,
+    accepted: list[HyperPath],
+    goal: int,
+    potential: FloatArray,
+) -> list[tuple[HyperPath, float]]:
+    """What :func:`_deviations_one_by_one` returns, the spurs searched in one kernel call
+    (single-tail maps, A* order of ``potential``).
+
+    The arcs switched off at spur node i are those by which the accepted paths with the same root
+    (the first i + 1 nodes and i arcs) leave it: for path p, its arc i for every i below its
+    common node prefix with the last path, up to their common arc prefix. With one tail per arc
+    :func:`_prune` keeps every step (each arc's tail is the node before it), so it is not called,
+    and a deviation's weight is the plain sum :func:`additive_weight` takes, over the same values
+    in the same order (so equal to the last bit).
+    """
+    last = accepted[-1]
+    count = len(last.arcs)
+    index: list[IntArray] = []
+    switched_off: list[IntArray] = []
+    for p in accepted:
+        upto = min(_common_prefix(p.nodes, last.nodes), _common_prefix(p.arcs, last.arcs) + 1, len(p.arcs))
+        index.append(np.arange(min(upto, count), dtype=np.int64))
+        switched_off.append(np.asarray(p.arcs[: min(upto, count)], dtype=np.int64))
+    spur_of = np.concatenate(index)
+    off_arc = np.concatenate(switched_off)[np.argsort(spur_of, kind="stable")]
+    off_ptr = np.zeros(count + 1, dtype=np.int64)
+    np.cumsum(np.bincount(spur_of, minlength=count), out=off_ptr[1:])
+    last_nodes = np.asarray(last.nodes, dtype=np.int64)
+    last_arcs = np.asarray(last.arcs, dtype=np.int64)
+    node_ptr, nodes, arc_ptr, arcs = _spur_kernel.run(
+        count * (graph.n_nodes + graph.out_arc.size + graph.head_idx.size),
+        last_nodes,
+        off_ptr,
+        off_arc,
+        goal,
+        np.ascontiguousarray(node_weight, dtype=np.float64),
+        np.ascontiguousarray(arc_weight, dtype=np.float64),
+        graph.tail_count,
+        graph.out_ptr,
+        graph.out_arc,
+        graph.head_ptr,
+        graph.head_idx,
+        graph.tail_ptr,
+        graph.tail_idx,
+        base.copy(),
+        np.ascontiguousarray(potential, dtype=np.float64),
+    )
+    found: list[tuple[HyperPath, float]] = []
+    for i in range(count):
+        if node_ptr[i + 1] == node_ptr[i]:
+            continue  # the goal is cut off from this spur node
+        path_nodes = np.concatenate((last_nodes[: i + 1], nodes[node_ptr[i] + 1 : node_ptr[i + 1]]))
+        path_arcs = np.concatenate((last_arcs[:i], arcs[arc_ptr[i] : arc_ptr[i + 1]]))
+        weight = float(node_weight[path_nodes].sum(axis=0) + arc_weight[path_arcs].sum(axis=0))
+        found.append((HyperPath(tuple(path_nodes.tolist()), tuple(path_arcs.tolist())), weight))
+    return found
+
+
 def k_best_hyperpaths(
     graph: Hypergraph,
     node_weight: FloatArray,
@@ -102,37 +216,17 @@ def k_best_hyperpaths(
     queued = {(best.nodes, best.arcs)}
     counter = itertools.count()
     while len(result) < k:
-        last = accepted[-1]
-        for i in range(len(last.arcs)):
-            root_nodes, root_arcs = last.nodes[: i + 1], last.arcs[:i]
-            arc_mask = base.copy()
-            for p in accepted:
-                if len(p.arcs) > i and p.nodes[: i + 1] == root_nodes and p.arcs[:i] == root_arcs:
-                    arc_mask[p.arcs[i]] = False
-            node_mask = np.ones(graph.n_nodes, dtype=np.bool_)
-            node_mask[list(root_nodes[:-1])] = False
-            spur_node = root_nodes[-1]
-            if spur_node == goal:
-                continue
-            tree = shortest_sum_b_tree(
-                graph,
-                node_weight,
-                arc_weight,
-                spur_node,
-                goal=goal,
-                node_mask=node_mask,
-                arc_mask=arc_mask,
-                potential=potential,
+        if potential is None:
+            deviations = _deviations_one_by_one(graph, node_weight, arc_weight, base, accepted, goal)
+        else:
+            deviations = _deviations_in_one_call(
+                graph, node_weight, arc_weight, base, accepted, goal, potential
             )
-            if not tree.reached(goal):
-                continue
-            spur = hyperpath(graph, tree, goal)
-            candidate = _prune(graph, HyperPath(root_nodes + spur.nodes[1:], root_arcs + spur.arcs))
+        for candidate, weight in deviations:
             key = (candidate.nodes, candidate.arcs)
             if key in queued:
                 continue
             queued.add(key)
-            weight = float(additive_weight(graph, candidate, node_weight, arc_weight))
             heapq.heappush(candidates, (weight, next(counter), candidate))
         if not candidates:
             break

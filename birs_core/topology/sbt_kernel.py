@@ -59,11 +59,7 @@ def sift_down(heap: IntArray, pos: IntArray, key: FloatArray, size: int) -> None
     pos[v] = i
 
 
-HELPERS = (sift_up, sift_down)
-"""What :func:`label_setting` calls, compiled with it."""
-
-
-def label_setting(
+def settle(
     start: int,
     start_weight: float,
     goal: int,
@@ -77,25 +73,31 @@ def label_setting(
     node_ok: BoolArray,
     arc_ok: BoolArray,
     potential: FloatArray,
-) -> tuple[FloatArray, IntArray]:
-    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries).
+    label: FloatArray,
+    key: FloatArray,
+    pred: IntArray,
+    pos: IntArray,
+    heap: IntArray,
+    seen: IntArray,
+    tail_sum: FloatArray,
+    labelled: IntArray,
+) -> int:
+    """Label setting over hyperarcs with an indexed binary heap (decrease-key, no stale entries),
+    into buffers the caller owns; returns how many nodes it labelled.
 
     Nodes are settled by label + potential (ties: smaller node first); with a zero potential that
-    is the SBT itself. Returns the label (n,) and the entering hyperarc (n,) of every node.
+    is the SBT itself. The buffers must come in blank: ``label`` and ``key`` (n,) inf, ``pred``
+    and ``pos`` (n,) -1, ``seen`` and ``tail_sum`` (m,) 0; ``heap`` (n,) is scratch. Every node
+    given a label is listed in ``labelled`` (n,), in order, so that a caller running many searches
+    (``kpaths_kernel.spur_searches``) blanks those entries again instead of the whole buffers;
+    only hyperarcs of several tails write ``seen`` and ``tail_sum``.
     """
-    n = node_weight.shape[0]
-    m = arc_weight.shape[0]
-    label = np.full(n, np.inf)
-    key = np.full(n, np.inf)  # label + potential: the heap's order
-    pred = np.full(n, -1, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)  # place in the heap; -1 never queued, -2 settled
-    heap = np.empty(n, dtype=np.int64)
-    seen = np.zeros(m, dtype=np.int64)  # tails of each arc settled so far
-    tail_sum = np.zeros(m)  # Σ W(t) over those tails
     label[start] = start_weight
     key[start] = start_weight + potential[start]
     heap[0] = start
     pos[start] = 0
+    labelled[0] = start
+    count = 1
     size = 1
     while size > 0:
         u = heap[0]
@@ -132,7 +134,62 @@ def label_setting(
                         heap[size] = h
                         pos[h] = size
                         size += 1
+                        labelled[count] = h
+                        count += 1
                     sift_up(heap, pos, key, pos[h])
+    return count
+
+
+HELPERS = (sift_up, sift_down, settle)
+"""What :func:`label_setting` (and ``kpaths_kernel.spur_searches``) call, compiled with them."""
+
+
+def label_setting(
+    start: int,
+    start_weight: float,
+    goal: int,
+    node_weight: FloatArray,
+    arc_weight: FloatArray,
+    tail_count: IntArray,
+    out_ptr: IntArray,
+    out_arc: IntArray,
+    head_ptr: IntArray,
+    head_idx: IntArray,
+    node_ok: BoolArray,
+    arc_ok: BoolArray,
+    potential: FloatArray,
+) -> tuple[FloatArray, IntArray]:
+    """The SBT's label setting (:func:`settle`) in fresh buffers.
+
+    Returns the label (n,) and the entering hyperarc (n,) of every node.
+    """
+    n = node_weight.shape[0]
+    m = arc_weight.shape[0]
+    label = np.full(n, np.inf)
+    pred = np.full(n, -1, dtype=np.int64)
+    settle(
+        start,
+        start_weight,
+        goal,
+        node_weight,
+        arc_weight,
+        tail_count,
+        out_ptr,
+        out_arc,
+        head_ptr,
+        head_idx,
+        node_ok,
+        arc_ok,
+        potential,
+        label,
+        np.full(n, np.inf),  # label + potential: the heap's order
+        pred,
+        np.full(n, -1, dtype=np.int64),  # place in the heap; -1 never queued, -2 settled
+        np.empty(n, dtype=np.int64),
+        np.zeros(m, dtype=np.int64),  # tails of each arc settled so far
+        np.zeros(m),  # their labels' sum
+        np.empty(n, dtype=np.int64),
+    )
     return label, pred
 
 

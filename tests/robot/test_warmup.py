@@ -15,6 +15,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 KERNELS = {
     "birs_core.topology.sbt": ["_sbt_kernel", "_walk_back"],
+    "birs_core.topology.kpaths": ["_spur_kernel"],
     "birs_core.topology.tours": [
         "_held_karp_kernel",
         "_nearest_kernel",
