@@ -9,7 +9,12 @@ exactly the same metric (path costs are printed under BIRS's model for both).
 Two maps: a building floor (8 m rooms on a grid, 0.15 m walls with 1 m doors, seeded clutter,
 inflated as Nav2's inflation layer does) and an open floor (no obstacles, the easy case).
 
-    python bench/astar.py [--repeat 5] [--seed 0]
+Issue 24's goal: ``astar_cells`` on the building floor in 50 ms or less where pyastar2d took 187 ms,
+i.e. at least 3.74 times as fast as pyastar2d in the same run (the ratio decides, so that a loaded
+machine does not), at the same path cost as BIRS's A* before issue 24
+(``tests/navigation/astar_reference.py``, also timed in the same run: it took 84 ms).
+
+    PYTHONPATH=. python bench/astar.py [--repeat 5] [--seed 0]
 """
 
 from __future__ import annotations
@@ -28,6 +33,8 @@ from birs_core.navigation.astar import AStarConfig, astar_cells, path_cost, plan
 
 RESOLUTION = 0.05  # [m]
 SIZE = 2000  # cells per side
+GOAL_MS = 50.0  # issue 24: astar_cells on the building floor [ms] ...
+GOAL_RATIO = 187.0 / GOAL_MS  # ... when pyastar2d took 187 ms: pyastar2d's time / ours at least this
 
 
 def inflate(lethal: npt.NDArray[np.bool_], resolution: float) -> npt.NDArray[np.uint8]:
@@ -127,6 +134,37 @@ def main(repeat: int, seed: int) -> None:
             print(f"{name:<10} {label:<22} {t * 1e3:10.1f} {points:7d} {c:9.1f} {t_base / t:7.2f}")
     print("cost: of the A* cell path under BIRS's model [cells]; points: path length in cells or waypoints")
     print("ratio = baseline time / this time (> 1 is faster than pyastar2d); goal: < 100 ms and ratio >= 1")
+    print(issue24_row(building_floor(seed), config, repeat))
+
+
+def issue24_row(cost: npt.NDArray[np.uint8], config: AStarConfig, repeat: int) -> str:
+    """Issue 24's goal on the building floor, against pyastar2d and BIRS's A* before issue 24."""
+    # the previous A* lives with the tests: the repository's root must be on the path (PYTHONPATH=.)
+    from tests.navigation import astar_reference as before
+
+    start = free_corner(cost, (0, 0))
+    goal = free_corner(cost, (SIZE - 1, SIZE - 1))
+    factor = (1.0 + config.cost_weight * np.arange(256) / 252.0).astype(np.float32)
+    factor[config.lethal_threshold :] = np.inf
+    weights = factor[cost]
+    old_config = before.AStarConfig(config.allow_diagonal, config.cost_weight, config.lethal_threshold)
+    before.astar_cells(cost, start, goal, old_config)  # JIT warm-up
+    t_base, _ = timed(
+        partial(pyastar2d.astar_path, weights, (start[1], start[0]), (goal[1], goal[0]), allow_diagonal=True),
+        repeat,
+    )
+    t_before, old = timed(partial(before.astar_cells, cost, start, goal, old_config), repeat)
+    t_now, new = timed(partial(astar_cells, cost, start, goal, config), repeat)
+    c_old, c_new = path_cost(cost, np.asarray(old), config), path_cost(cost, np.asarray(new), config)
+    same = "the same path cost" if abs(c_new - c_old) <= 1e-6 * c_old else f"COST {c_new} != {c_old}"
+    ratio = t_base / t_now
+    met = "met" if ratio >= GOAL_RATIO else "NOT met"
+    return (
+        f"goal (issue 24): building astar_cells {t_now * 1e3:.1f} ms, pyastar2d {t_base * 1e3:.1f} ms "
+        f"(same run): {ratio:.2f} x; goal <= {GOAL_MS:.0f} ms, i.e. >= {GOAL_RATIO:.2f} x: {met}\n"
+        f"                 BIRS A* before issue 24 {t_before * 1e3:.1f} ms: now {t_now / t_before:.2f} of it, "
+        f"{same} ({c_new:.1f})"
+    )
 
 
 if __name__ == "__main__":

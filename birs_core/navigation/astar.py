@@ -11,15 +11,29 @@ corner.
 The search runs in one compiled kernel (numba ``@njit(cache=True)``; the first call of a fresh
 install compiles for a few seconds, later processes load the cache), never cell by cell in Python,
 on a copy of the costmap with a blocked border and rows a power of two wide (no bounds checks, no
-division). The heuristic being consistent, the popped priorities (quantised ``int64``) never
-decrease (but for the quantum and the nudge below), and every open one lies within one costliest
-step plus the change of ``h`` over it above the last popped one, so the open list is a monotone
-two-level bucket queue (Dial 1969, "Algorithm 360: Shortest-path forest with topological ordering";
-Denardo & Fox 1979, "Shortest-route methods: 1. Reaching, pruning, and buckets"): a ring of narrow
-buckets over that window, and a small 4-ary heap that orders the current bucket exactly. The path
-is optimal up to a relative 1e-6 (the tie-breaking nudge towards the goal). The smoother is greedy
-line-of-sight shortcutting (string pulling) along an exact supercover line, which only accepts a
-shortcut whose cells are no costlier than the costliest cell of the stretch it replaces.
+division). Costs are fixed-point integers (2^-24 of a cell), so the octile heuristic is exactly
+consistent and sums carry no rounding drift. The heuristic being consistent, the popped priorities
+never decrease (but for the nudge below), and every open one lies within one costliest step plus
+the change of ``h`` over it above the last popped one, so the open list is a ring of buckets over
+that window (Dial 1969, "Algorithm 360: Shortest-path forest with topological ordering"), a quarter
+of a cell wide and unordered inside, the approximate buckets of Cherkassky, Goldberg & Radzik (1996,
+"Shortest paths algorithms: theory and experimental evaluation"): a cell expanded before its
+cheapest parent is reopened, and the search ends once the goal's bucket is empty. The path is
+optimal up to a relative 1e-6 (the tie-breaking nudge towards the goal) and the rounding.
+
+Why so (issue 24: corner to corner on a 2000 x 2000 floor took 84 ms, 1.4 million expansions): the
+previous kernel ordered each narrow bucket exactly with a 4-ary heap and kept ``g`` (float64) and
+the state in two arrays. With wide unordered buckets a push and a pop are a few stores, reopenings
+stay rare (0.02 % more expansions), and one ``int64`` word per cell holds ``g``, the closed
+flag and the parent step, so an expansion reads one array line per neighbour row; a cell also skips
+the neighbours its parent reached more cheaply. Together 0.6 times the previous time, at the same
+path cost (``tests/navigation/test_astar.py`` checks it against that kernel, kept in
+``tests/navigation/astar_reference.py``). Bidirectional search (Sewell & Jacobson 2021's DIBBS
+bounds) expanded 24 % fewer cells but cost 30-60 % more per expansion here, so it is not used.
+
+The smoother is greedy line-of-sight shortcutting (string pulling) along an exact supercover line,
+which only accepts a shortcut whose cells are no costlier than the costliest cell of the stretch it
+replaces.
 
 Costmap values are Nav2's (``uint8``): 0 free .. 252, 253 inscribed, 254 lethal, 255 unknown.
 Cells are indexed ``cost[iy, ix]`` with row 0 at the south edge (:mod:`birs_core.mapping.grid`).
@@ -30,10 +44,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any, cast
 
 import numba
 import numpy as np
 import numpy.typing as npt
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from birs_core.navigation.errors import GoalOccupied, NoPathFound, StartOccupied
 
@@ -41,7 +59,8 @@ __all__ = ["AStarConfig", "astar_cells", "path_cost", "plan_world", "smooth_cell
 
 _UNKNOWN = 255  # Nav2 NO_INFORMATION
 _MAX_NON_LETHAL = 252.0  # Nav2 MAX_NON_OBSTACLE: the cost normaliser of Smac 2D
-_SENTINEL = np.int64(0x7FFFFFFFFFFFFFFF)  # an empty slot of the search's heap: never the smallest
+_G_SHIFT = 5  # a search word is (_BIG - g) << _G_SHIFT | scratch << 4 | closed << 3 | direction
+_BIG = 1 << 57  # g of an unreached cell [quanta]: above any path's (the quanta are chosen so)
 
 
 @dataclass(frozen=True, slots=True)
@@ -69,90 +88,70 @@ def _step_factors(config: AStarConfig) -> npt.NDArray[np.float64]:
     return factor
 
 
-@numba.njit(cache=True, nogil=True)
-def _compact(heap: np.ndarray, size: int, state: np.ndarray, cell_mask: int) -> int:  # pragma: no cover
-    """Drop the stale entries of a full queue in place; returns the new size (a sorted array is a heap).
-
-    Keeps one entry, the smallest, per open cell (``state & 3 == 1``): at most one per cell, so it
-    always fits.
+@intrinsic
+def _prefetch_intrinsic(typingctx: object, array: types.Array, index: types.Integer) -> tuple[object, object]:
+    """``_prefetch(array, index)``: hint the CPU to fetch ``array[index]``'s cache line (LLVM's
+    ``llvm.prefetch``), so that a load the search makes a little later finds it cached; no effect
+    on values. ``index`` must lie in the array: it is not checked.
     """
-    live = np.sort(heap[:size])
-    m = 0
-    for e in live:
-        c = e & cell_mask
-        if (state[c] & 3) == 1:
-            heap[m] = e
-            m += 1
-            state[c] |= 2  # kept: later (larger) duplicates of this cell are dropped
-    for i in range(m):
-        state[heap[i] & cell_mask] ^= 2  # unmark
-    return m
+    signature = types.void(array, index)
+
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:  # pragma: no cover - compiled
+        array_type = sig.args[0]
+        view = context.make_array(array_type)(context, builder, args[0])
+        item: Callable[..., Any] = cgutils.get_item_pointer
+        pointer = item(context, builder, array_type, view, [args[1]], wraparound=False, boundscheck=False)
+        byte = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        declare: Callable[..., Any] = cgutils.get_or_insert_function
+        hint = declare(
+            builder.module, ir.FunctionType(ir.VoidType(), [byte, i32, i32, i32]), "llvm.prefetch.p0"
+        )
+        read, keep, data = (ir.Constant(i32, v) for v in (0, 3, 1))  # highest temporal locality
+        builder.call(hint, [builder.bitcast(pointer, byte), read, keep, data])
+        return context.get_dummy_value()
+
+    return signature, codegen
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
-def _heap_push(heap: np.ndarray, size: int, entry: int) -> int:  # pragma: no cover - compiled
-    """Sift ``entry`` up into the 4-ary heap ``heap[:size]``; returns the new size.
-
-    Keeps the invariant that ``heap[size : size + 4]`` are sentinels (missing children never win).
-    """
-    i = size
-    size += 1
-    while i > 0:
-        up = (i - 1) >> 2
-        if entry < heap[up]:
-            heap[i] = heap[up]
-            i = up
-        else:
-            break
-    heap[i] = entry
-    heap[size + 3] = _SENTINEL
-    return size
+# what compiled code calls it as (numba's stubs type an intrinsic by its typing function)
+_prefetch = cast("Callable[[np.ndarray, int], None]", _prefetch_intrinsic)
 
 
 @numba.njit(cache=True, nogil=True)
-def _rebuild(
-    hot: np.ndarray,
-    size: int,
-    pool: np.ndarray,
-    head: np.ndarray,
-    state: np.ndarray,
-    cell_mask: int,
-    cell_bits: int,
-    width_shift: int,
-    bucket: int,
-) -> tuple[int, int]:  # pragma: no cover - compiled
-    """Compact a full queue: gather every entry, keep the smallest per open cell, and requeue them.
+def _compact_queue(
+    head: np.ndarray, cells: np.ndarray, links: np.ndarray, word: np.ndarray, bucket: int
+) -> int:  # pragma: no cover - compiled
+    """Drop the stale entries of a full queue; returns how many entries it keeps.
 
-    Returns the new ``(size, listed)``; the pool's free list is empty and its first ``listed``
-    nodes are in use afterwards.
+    A cell's latest entry sits in the lowest bucket of its entries (its priority only falls, and
+    no entry goes below the current bucket), so the first entry met of each open cell, scanning the
+    buckets from the current one up, is kept and the others go: at most one per open cell, so it
+    always fits. The lists are rebuilt in pool nodes ``0 .. kept - 1`` (no free list), each in its
+    former order. Bit 4 of ``word`` marks a kept cell meanwhile.
     """
-    total = size
-    for slot in range(head.size):
-        node = head[slot]
-        while node >= 0:
-            hot[total] = pool[2 * node]
-            total += 1
-            node = pool[2 * node + 1]
-        head[slot] = -1
-    m = _compact(hot, total, state, cell_mask)
-    if m + 5 >= hot.size - 4:  # only with a capacity below the number of cells (a test's)
-        raise MemoryError("the A* queue holds more open cells than its capacity")
-    entries = hot[:m].copy()
-    hot[: m + 4] = _SENTINEL
-    size = 0
-    listed = 0
     slot_mask = head.size - 1
-    for entry in entries:
-        kb = (entry >> cell_bits) >> width_shift
-        if kb <= bucket:
-            size = _heap_push(hot, size, entry)
-        else:
-            slot = kb & slot_mask
-            pool[2 * listed] = entry
-            pool[2 * listed + 1] = head[slot]
-            head[slot] = listed
-            listed += 1
-    return size, listed
+    kept_cell = np.empty(cells.size, np.int32)
+    kept_slot = np.empty(cells.size, np.int64)
+    kept = 0
+    for i in range(head.size):
+        slot = (bucket + i) & slot_mask
+        node = head[slot]
+        head[slot] = -1
+        while node >= 0:
+            c = cells[node]
+            if not word[c] & 0x18:  # open, not kept yet
+                word[c] |= 0x10
+                kept_cell[kept] = c
+                kept_slot[kept] = slot
+                kept += 1
+            node = links[node]
+    for j in range(kept - 1, -1, -1):
+        word[kept_cell[j]] &= ~0x10
+        cells[j] = kept_cell[j]
+        links[j] = head[kept_slot[j]]
+        head[kept_slot[j]] = j
+    return kept
 
 
 @numba.njit(cache=True, nogil=True)
@@ -163,216 +162,198 @@ def _search(
     goal: int,
     factor: np.ndarray,
     diagonal: bool,
-    state: np.ndarray,
-    g: np.ndarray,
+    word: np.ndarray,
     capacity: int = 0,
 ) -> int:  # pragma: no cover - compiled
-    """A* over the padded flat costmap; marks each reached cell's step in ``state``; returns the
+    """A* over the padded flat costmap; leaves each reached cell's step in ``word``; returns the
     number of expansions, -1 if the goal is unreachable.
 
     ``cost`` is the costmap padded with a blocked border: cell ``(ix, iy)`` sits at
     ``(iy + 1) << shift | ix`` and ``1 << shift > W`` (so the row and column indices are bit fields
-    and the border needs no bounds checks). ``state`` must come in zeroed: bit 0 reached, bit 1
-    closed, bits 2-4 the direction of the step that reached the cell (the parent pointer, in the
-    same byte). ``g`` is only read where ``state > 0``, so it may come in uninitialised.
+    and the border needs no bounds checks). ``word`` (the padded size, ``int64``) must come in
+    zeroed (calloc: pages the search never touches are never paid for); it holds a cell's whole
+    state, ``(_BIG - g) << _G_SHIFT | closed << 3 | direction``, 0 when unreached, so an expansion
+    reads one array: ``g`` in fixed point (``2 ** qbits`` quanta per cell), bit 3 closed, bits 0-2
+    the direction of the step that reached the cell (the parent pointer), bit 4 scratch.
 
-    The priority is ``g + h (1 + 1e-6)`` (at equal ``f`` the cell nearer the goal comes first),
-    quantised in the high bits of an ``int64`` entry whose low bits hold the cell. The heuristic is
-    consistent up to the nudge, so the popped priorities never decrease by more than a quantum, and
-    every open priority lies less than ``span`` quanta (the costliest diagonal step plus the most h
-    can change over it) above the last popped one. The open list is therefore a two-level bucket
-    queue (Dial 1969; Denardo & Fox 1979): a ring of ``nbuckets`` linked lists of ``2 **
-    width_shift`` quanta each, covering twice that window, and a 4-ary heap of the current bucket,
-    so entries are ordered exactly but only a few at a time are sifted. A new entry below the
-    last popped priority (by the quantum or the nudge) joins the current bucket at that priority.
-    Stale entries are dropped when their bucket moves into the heap or when popped (lazy deletion),
-    and a closed cell reached more cheaply is reopened, so the path is optimal up to a relative
-    1e-6. ``capacity`` (default: one more entry than cells) bounds the live entries before the
+    Costs are integers: each step's cost is rounded to a quantum (2^-24 of a cell on maps up to
+    2^25 cells), and the octile heuristic in the same quanta (straight ``2 ** qbits``, diagonal the
+    rounded cheapest diagonal step) stays exactly consistent, so sums neither drift nor need a
+    tolerance. The priority is ``g + h + h 2^-20`` (at equal ``f`` the cell nearer the goal comes
+    first). The open list is a ring of LIFO buckets a quarter of a cell wide (Dial 1969; the
+    approximate buckets of Cherkassky, Goldberg & Radzik 1996): entries are not ordered within a
+    bucket, so a cell may be expanded before its cheapest parent; it is then reopened when reached
+    more cheaply, and the search goes on until the goal's bucket is empty, so the path is optimal
+    up to the nudge (a relative 1e-6) and the rounding. An entry is only a cell (``int32``) in a
+    singly linked pool; its priority is that of the cell's latest ``g`` (a stale duplicate finds
+    its cell closed). ``capacity`` (default: one more entry than cells) bounds the pool before the
     queue is compacted; only tests lower it.
+
+    A cell reached by a step from its parent ``p`` does not try the cells that ``p`` reaches by one
+    straight step (nor ``p``): ``p`` offered them for less, since a straight step from ``p`` costs
+    what entering the cell costs and the detour through this cell costs more (the part of Harabor
+    & Grastien 2011's neighbour pruning that holds when cells cost differently), which leaves 5 of
+    8 neighbours. While a cell expands, the next cell of its bucket's list is prefetched.
     """
     n = cost.size
     wp = 1 << shift
     xmask = wp - 1
     sqrt2 = math.sqrt(2.0)
-    tie = 1.0 + 1e-6
-    cell_bits = 1
-    while (1 << cell_bits) < n:
-        cell_bits += 1
-    cell_mask = (1 << cell_bits) - 1
     max_factor = 1.0
     for v in range(256):
         max_factor = max(max_factor, factor[v])
-    f_bound = 2.0 * n * sqrt2 * max_factor + 4.0 * n
-    scale = float((1 << (62 - cell_bits)) - 1) / f_bound  # priority quanta per unit of cost
-    # step cost per cost value: straight (column 0) and diagonal (column 1); negative = blocked
-    step = np.empty((256, 2), np.float64)
+    # quanta per cell: as many (up to 2^24) as keep every path cost and priority below 2^56
+    bound = n * (sqrt2 * max_factor + 2.0)
+    qbits = 24
+    while qbits > 8 and bound * float(1 << qbits) >= 2.0**56:
+        qbits -= 1
+    quantum = float(1 << qbits)
+    # step cost per cost value: straight (column 0) and diagonal (column 1); -1 = blocked
+    step = np.empty((256, 2), np.int64)
     for v in range(256):
-        step[v, 0] = factor[v]
-        step[v, 1] = sqrt2 * factor[v] if factor[v] >= 0.0 else -1.0
+        step[v, 0] = round(factor[v] * quantum) if factor[v] >= 0.0 else -1
+        step[v, 1] = round(sqrt2 * factor[v] * quantum) if factor[v] >= 0.0 else -1
+    h_straight = np.int64(1) << qbits
+    h_diagonal = np.int64(round(sqrt2 * quantum)) if diagonal else 2 * h_straight
     # neighbour offsets: 4 orthogonal, then 4 diagonal
     ox = (1, -1, 0, 0, 1, -1, 1, -1)
     oy = (0, 0, 1, -1, 1, 1, -1, -1)
     offsets = (1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1)
-    needs = (1, 2, 4, 8, 1 | 4, 2 | 4, 1 | 8, 2 | 8)
+    needs = (1, 2, 4, 8, 1 | 4, 2 | 4, 1 | 8, 2 | 8)  # the orthogonal cells a step passes between
     n_nb = 8 if diagonal else 4
+    # the directions a cell tries, per the direction that reached it (8: none, the start)
+    tries = np.zeros(9, np.int64)
+    for k in range(9):
+        for j in range(n_nb):
+            if k == 8 or abs(ox[j] + ox[k]) + abs(oy[j] + oy[k]) > 1:
+                tries[k] |= 1 << j
+    # the diagonals whose two orthogonal cells are open, per the 4 bits of the open ones
+    corners = np.zeros(16, np.int64)
+    for open4 in range(16):
+        for j in range(4):
+            if (open4 & needs[4 + j]) == needs[4 + j]:
+                corners[open4] |= 1 << (4 + j)
     gx = goal & xmask
     gy = goal >> shift
 
-    # the bucket ring: twice the window in buckets of a power of two quanta
-    nbuckets = 16384
-    span = math.ceil(sqrt2 * (max_factor + tie) * scale) + 2
-    width_shift = 0
-    while ((nbuckets - 2) << width_shift) < 2 * span:
-        width_shift += 1
+    # the bucket ring: a quarter of a cell per bucket (narrower ones cost more scanning than the
+    # reopenings they save), twice the widest step in priority
+    width_shift = qbits - 2
+    span = (2 * (round(sqrt2 * max_factor * quantum) + h_diagonal) >> width_shift) + 2
+    nbuckets = 16
+    while nbuckets < 2 * span + 8:
+        nbuckets *= 2
     slot_mask = nbuckets - 1
-    head = np.full(nbuckets, -1, np.int64)  # first pool node of each bucket, -1 if empty
-    # one allocation each for the whole search (reassigning an array in the loop would cost a
-    # reference count update per access); pages are committed only as the queue grows into them
-    cap = capacity if capacity > 0 else n + 16  # live entries before a compaction (tests set it)
-    pool = np.empty(2 * cap, np.int64)  # list nodes: (entry, next node)
-    hot = np.empty(cap + 4, np.int64)  # the current bucket's heap, four sentinels after it
-    hot[:5] = _SENTINEL
+    head = np.full(nbuckets, -1, np.int32)  # first pool node of each bucket, -1 if empty
+    # one allocation each for the whole search; pages are committed only as the queue grows into them
+    cap = capacity if capacity > 0 else n + 16
+    cells = np.empty(cap, np.int32)  # pool nodes: the entry's cell ...
+    links = np.empty(cap, np.int32)  # ... and the next node of its bucket (or of the free list)
     free = -1  # free list of pool nodes
     top = 0  # pool nodes [top, cap) never used yet
-    listed = 0  # entries in the ring
     dx = abs((start & xmask) - gx)
     dy = abs((start >> shift) - gy)
-    h = max(dx, dy) + (sqrt2 - 1.0) * min(dx, dy) if diagonal else float(dx + dy)
-    last = int(h * tie * scale)  # the last popped priority
-    bucket = last >> width_shift  # the current bucket (absolute; its slot is bucket & slot_mask)
-    g[start] = 0.0
-    state[start] = 1
-    size = _heap_push(hot, 0, (last << cell_bits) | start)
+    h = (max(dx, dy) - min(dx, dy)) * h_straight + min(dx, dy) * h_diagonal
+    bucket = (h + (h >> 20)) >> width_shift  # the current bucket (absolute; its slot is & slot_mask)
+    word[start] = _BIG << _G_SHIFT  # g = 0, open
+    cells[0] = start
+    links[0] = -1
+    head[bucket & slot_mask] = 0
+    top = 1
+    listed = 1  # entries in the queue
     expansions = 0
     while True:
-        while size == 0:
-            # the current bucket is done: move the next non-empty one into the heap
+        slot = bucket & slot_mask
+        node = head[slot]
+        if node < 0:
+            if word[goal] & 8:
+                return expansions  # the goal's bucket is done: no open cell can beat it
             if listed == 0:
                 return -1
             bucket += 1
-            node = head[bucket & slot_mask]
-            while node < 0:
-                bucket += 1
-                node = head[bucket & slot_mask]
-            head[bucket & slot_mask] = -1
-            while node >= 0:
-                entry = pool[2 * node]
-                if not state[entry & cell_mask] & 2:  # drop entries of cells closed meanwhile
-                    size = _heap_push(hot, size, entry)
-                nxt = pool[2 * node + 1]
-                pool[2 * node + 1] = free
-                free = node
-                listed -= 1
-                node = nxt
-        # pop the root (Floyd; written out here, a helper returning the entry was 20 % slower): walk
-        # the hole down to a leaf along the smallest children without comparing against the moved
-        # last entry, then sift that entry up from there
-        entry = hot[0]
-        size -= 1
-        lst = hot[size]
-        hot[size] = _SENTINEL
-        i = 0
-        child = 1
-        while child < size:
-            # smallest of the four children by selects, not branches (the order is random)
-            a = hot[child]
-            b = hot[child + 1]
-            c = hot[child + 2]
-            d = hot[child + 3]
-            i_ab = child + 1 if b < a else child
-            v_ab = min(a, b)
-            i_cd = child + 3 if d < c else child + 2
-            v_cd = min(c, d)
-            best = i_cd if v_cd < v_ab else i_ab
-            hot[i] = min(v_ab, v_cd)
-            i = best
-            child = 4 * i + 1
-        while i > 0:
-            up = (i - 1) >> 2
-            if lst < hot[up]:
-                hot[i] = hot[up]
-                i = up
-            else:
-                break
-        hot[i] = lst
-        if i == size:
-            hot[size] = _SENTINEL
-        cur = entry & cell_mask
-        sc = state[cur]
-        if sc & 2:
-            continue  # a stale duplicate (lazy deletion)
-        last = max(last, entry >> cell_bits)
-        state[cur] = sc | 2
+            continue
+        after = links[node]
+        head[slot] = after
+        cur = cells[node]
+        links[node] = free
+        free = node
+        listed -= 1
+        if after >= 0:  # the next cell of this bucket: fetch its rows while this one expands
+            ahead = int(cells[after])
+            _prefetch(word, ahead - wp)
+            _prefetch(word, ahead)
+            _prefetch(word, ahead + wp)
+        state = word[cur]
+        if state & 8:
+            continue  # a stale duplicate
+        word[cur] = state | 8
         expansions += 1
         if cur == goal:
-            return expansions
-        cur_g = g[cur]
+            continue  # nothing beyond the goal can make it cheaper; finish its bucket
+        cur_g = _BIG - (state >> _G_SHIFT)
         dx0 = (cur & xmask) - gx
         dy0 = (cur >> shift) - gy
-        # which orthogonal neighbours are open (not blocked; the border is), as 4 bits
-        m = 0
-        if factor[cost[cur + 1]] >= 0.0:
-            m |= 1
-        if factor[cost[cur - 1]] >= 0.0:
-            m |= 2
-        if factor[cost[cur + wp]] >= 0.0:
-            m |= 4
-        if factor[cost[cur - wp]] >= 0.0:
-            m |= 8
-        for k in range(n_nb):
-            # a diagonal needs both orthogonal cells it passes between open (no corner cutting)
-            need = needs[k]
-            if (m & need) != need:
+        # the orthogonal neighbours' step costs (-1: blocked; the border is), and which are open
+        s0 = step[cost[cur + 1], 0]
+        s1 = step[cost[cur - 1], 0]
+        s2 = step[cost[cur + wp], 0]
+        s3 = step[cost[cur - wp], 0]
+        open4 = (s0 >= 0) | ((s1 >= 0) << 1) | ((s2 >= 0) << 2) | ((s3 >= 0) << 3)
+        # a diagonal needs both orthogonal cells it passes between open (no corner cutting)
+        ok = tries[8 if cur == start else state & 7] & (open4 | corners[open4])
+        for k in range(8):
+            if not (ok >> k) & 1:
                 continue
             nb = cur + offsets[k]
-            un = np.uint64(nb)  # an unsigned index skips numba's negative-index wrap (7 % faster)
-            f = step[cost[un], k >> 2]
-            if f < 0.0:
-                continue
+            un = np.uint64(nb)  # an unsigned index skips numba's negative-index wrap
+            if k == 0:
+                f = s0
+            elif k == 1:
+                f = s1
+            elif k == 2:
+                f = s2
+            elif k == 3:
+                f = s3
+            else:
+                f = step[cost[un], 1]
+                if f < 0:
+                    continue
             ng = cur_g + f
-            old = g[un] if state[un] != 0 else np.inf
-            if ng >= old - 1e-12 * ng:
+            if ng >= _BIG - (word[un] >> _G_SHIFT):  # unreached reads as g = _BIG
                 continue
-            dx = abs(dx0 + ox[k])
-            dy = abs(dy0 + oy[k])
-            h = max(dx, dy) + (sqrt2 - 1.0) * min(dx, dy) if diagonal else float(dx + dy)
-            g[un] = ng
-            state[un] = 1 | (k << 2)
-            key = max(int((ng + h * tie) * scale), last)
-            entry = (key << cell_bits) | nb
-            if size + listed + 5 >= cap:  # full of stale entries: compact (never on a real map)
-                size, listed = _rebuild(
-                    hot, size, pool, head, state, cell_mask, cell_bits, width_shift, bucket
-                )
-                free = -1
-                top = listed
-            kb = key >> width_shift
-            if kb <= bucket:
-                size = _heap_push(hot, size, entry)
-                continue
+            ax = abs(dx0 + ox[k])
+            ay = abs(dy0 + oy[k])
+            h = (max(ax, ay) - min(ax, ay)) * h_straight + min(ax, ay) * h_diagonal
+            word[un] = ((_BIG - ng) << _G_SHIFT) | k  # open (again, if it was closed)
+            target = max((ng + h + (h >> 20)) >> width_shift, bucket)
             if free >= 0:
                 node = free
-                free = pool[2 * node + 1]
+                free = links[node]
             else:
+                if top == cap:  # full of stale entries: compact (never on a real map)
+                    top = _compact_queue(head, cells, links, word, int(bucket))
+                    listed = top
+                    if top == cap:
+                        raise MemoryError("the A* queue holds more open cells than its capacity")
                 node = top
                 top += 1
-            slot = kb & slot_mask
-            pool[2 * node] = entry
-            pool[2 * node + 1] = head[slot]
+            slot = target & slot_mask
+            cells[node] = nb
+            links[node] = head[slot]
             head[slot] = node
             listed += 1
 
 
 @numba.njit(cache=True, nogil=True)
-def _trace(state: np.ndarray, shift: int, start: int, goal: int) -> np.ndarray:  # pragma: no cover
+def _trace(word: np.ndarray, shift: int, start: int, goal: int) -> np.ndarray:  # pragma: no cover
     """The ``(N, 2)`` cells ``(ix, iy)`` from start to goal, stepping back along the directions in
-    ``state`` (bits 2-4, the step that reached each cell) from the goal."""
+    ``word`` (bits 0-2, the step that reached each cell) from the goal."""
     wp = 1 << shift
     offsets = (1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1)
     n = 1
     c = goal
     while c != start:
-        c -= offsets[state[c] >> 2]
+        c -= offsets[word[c] & 7]
         n += 1
     out = np.empty((n, 2), np.int64)
     c = goal
@@ -380,7 +361,7 @@ def _trace(state: np.ndarray, shift: int, start: int, goal: int) -> np.ndarray: 
         out[i, 0] = c & (wp - 1)
         out[i, 1] = (c >> shift) - 1
         if i > 0:
-            c -= offsets[state[c] >> 2]
+            c -= offsets[word[c] & 7]
     return out
 
 
@@ -508,13 +489,12 @@ def _search_or_raise(
             kind = "unknown" if value == _UNKNOWN else "lethal"
             raise error(f"the {what} {describe(cell)} is in a {kind} cell (cost {value})")
     padded, shift = _pad(cost)
-    state = np.zeros(padded.size, np.uint8)  # calloc: pages the search never touches are never paid for
-    g = np.empty(padded.size, np.float64)
+    word = np.zeros(padded.size, np.int64)  # calloc: pages the search never touches are never paid for
     s = ((start[1] + 1) << shift) | start[0]
     t = ((goal[1] + 1) << shift) | goal[0]
-    if _search(padded, shift, s, t, factor, config.allow_diagonal, state, g) < 0:
+    if _search(padded, shift, s, t, factor, config.allow_diagonal, word) < 0:
         raise NoPathFound(f"no traversable path from {describe(start)} to {describe(goal)}")
-    path: npt.NDArray[np.int64] = _trace(state, shift, s, t)
+    path: npt.NDArray[np.int64] = _trace(word, shift, s, t)
     return path
 
 

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import astuple
 
 import numpy as np
 import numpy.typing as npt
 import pytest
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from birs_core.navigation.astar import (
+from birs_core.navigation.astar import (  # the compiled search's private helpers too
     AStarConfig,
+    _compact_queue,
     _pad,
     _search,
     _step_factors,
@@ -22,8 +25,8 @@ from birs_core.navigation.astar import (
     plan_world,
     smooth_cells,
 )
-from birs_core.navigation.astar import _compact as compact_heap  # the compiled search's private helpers
 from birs_core.navigation.errors import GoalOccupied, NavigationError, NoPathFound, StartOccupied
+from tests.navigation import astar_reference as reference
 
 
 def random_costmap(rng: np.random.Generator, h: int, w: int) -> npt.NDArray[np.uint8]:
@@ -236,16 +239,34 @@ def test_unsmoothed_world_path_is_every_cell_centre() -> None:
     assert path.tolist() == [[-0.75, -0.75], [-0.25, -0.25], [0.25, 0.25], [0.75, 0.75]]
 
 
-def test_heap_compaction_keeps_the_smallest_entry_of_each_open_cell() -> None:
-    """When the preallocated queue fills up, stale entries go and one entry per open cell stays."""
-    bits = 3  # cells 0..7 in the low bits
-    state = np.array([1, 2, 1, 0, 1, 1, 2, 1], np.uint8)  # 1 open, 2 closed
-    entries = [(5, 0), (3, 0), (9, 1), (4, 2), (8, 4), (7, 4), (1, 6), (2, 7), (6, 7)]
-    heap = np.array([(key << bits) | cell for key, cell in entries] + [2**62] * 4, np.int64)
-    size = compact_heap(heap, len(entries), state, (1 << bits) - 1)
-    kept = [(int(e) >> bits, int(e) & 7) for e in heap[:size]]
-    assert kept == [(2, 7), (3, 0), (4, 2), (7, 4)]
-    assert state.tolist() == [1, 2, 1, 0, 1, 1, 2, 1]  # the marks are undone
+def test_queue_compaction_keeps_the_lowest_entry_of_each_open_cell() -> None:
+    """When the pool fills up, stale entries go and one entry per open cell stays, in its bucket."""
+    word = np.zeros(8, np.int64)
+    word[[0, 2, 4, 5, 7]] = 1 << 5  # open (reached, not closed)
+    word[[1, 6]] = (1 << 5) | 8  # closed
+    head = np.full(4, -1, np.int32)
+    cells = np.zeros(12, np.int32)
+    links = np.full(12, -1, np.int32)
+    # bucket (absolute) -> cells of its list, head first; the current bucket is 5 (slot 1)
+    lists = {5: [7, 0, 6], 6: [2, 0, 4], 7: [4, 5], 8: [7, 1]}
+    node = 0
+    for bucket, members in lists.items():
+        for c in reversed(members):
+            cells[node], links[node], head[bucket & 3] = c, head[bucket & 3], node
+            node += 1
+    kept = _compact_queue(head, cells, links, word, 5)
+
+    def bucket_list(bucket: int) -> list[int]:
+        out, n = [], head[bucket & 3]
+        while n >= 0:
+            out.append(int(cells[n]))
+            n = links[n]
+        return out
+
+    assert kept == 5
+    assert [bucket_list(b) for b in (5, 6, 7, 8)] == [[7, 0], [2, 4], [5], []]
+    assert sorted(cells[:kept].tolist()) == [0, 2, 4, 5, 7]
+    assert word.tolist() == [32, 40, 32, 0, 32, 32, 40, 32]  # the marks are undone
 
 
 @pytest.mark.parametrize("seed", [1, 2])
@@ -255,8 +276,7 @@ def test_heap_compaction_keeps_the_smallest_entry_of_each_open_cell() -> None:
 def test_a_queue_compacted_when_full_still_finds_the_least_cost_path(
     seed: int, config: AStarConfig, capacity: int
 ) -> None:
-    """A capacity a little above the open cells forces compactions (4 to 7 on these maps); one below
-    them is refused."""
+    """A capacity a little above the open cells forces compactions; one below them is refused."""
     rng = np.random.default_rng(seed)
     cost = rng.integers(0, 200, (30, 40)).astype(np.uint8)
     cost[rng.random((30, 40)) < 0.15] = 254
@@ -266,13 +286,55 @@ def test_a_queue_compacted_when_full_still_finds_the_least_cost_path(
     factor = _step_factors(config)
 
     def search(capacity: int) -> npt.NDArray[np.int64]:
-        state = np.zeros(padded.size, np.uint8)
-        g = np.empty(padded.size, np.float64)
-        assert _search(padded, shift, start, goal, factor, config.allow_diagonal, state, g, capacity) > 0
-        path: npt.NDArray[np.int64] = _trace(state, shift, start, goal)
+        word = np.zeros(padded.size, np.int64)
+        assert _search(padded, shift, start, goal, factor, config.allow_diagonal, word, capacity) > 0
+        path: npt.NDArray[np.int64] = _trace(word, shift, start, goal)
         return path
 
     best = dijkstra_cost(cost, (0, 0), (39, 29), config)
     assert path_cost(cost, search(capacity), config) == pytest.approx(best, rel=2e-6)
     with pytest.raises(MemoryError):
         search(16)
+
+
+def floor_of_rooms(rng: np.random.Generator, size: int) -> npt.NDArray[np.uint8]:
+    """Rooms 24 cells wide with 4-cell doors, clutter and an inflation-like cost band by the walls."""
+    lethal = np.zeros((size, size), bool)
+    for k in range(24, size, 24):
+        lethal[k, :] = lethal[:, k] = True
+        for s in range(0, size, 24):
+            lethal[k, s + int(rng.integers(2, 18)) :][:4] = False
+            lethal[s + int(rng.integers(2, 18)) :, k][:4] = False
+    for _ in range(size * size // 400):
+        x, y = rng.integers(0, size - 3, 2)
+        lethal[y : y + 3, x : x + 3] = True
+    distance = ndimage.distance_transform_edt(~lethal)
+    cost = np.where(distance <= 1.0, 253, np.clip(252 * np.exp(-(distance - 1.0)), 0, 252)).astype(np.uint8)
+    cost[lethal] = 254
+    return cost
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize(
+    "config",
+    [AStarConfig(), AStarConfig(cost_weight=0.0), AStarConfig(cost_weight=20.0, allow_diagonal=False)],
+)
+def test_path_cost_equals_the_previous_search_on_random_floors(seed: int, config: AStarConfig) -> None:
+    """The integer bucket search finds paths as cheap as the floating-point heap search it replaced
+    (``astar_reference``, issue 24), on floors of rooms and on noise, between random free cells."""
+    rng = np.random.default_rng(seed)
+    cost = floor_of_rooms(rng, 120) if seed % 2 else random_costmap(rng, 90, 110)
+    free = np.argwhere(cost < 253)
+    for _ in range(3):
+        i, j = rng.choice(len(free), 2, replace=False)
+        start, goal = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
+        try:
+            before = reference.astar_cells(cost, start, goal, reference.AStarConfig(*astuple(config)))
+        except reference.NoPathFound:
+            with pytest.raises(NoPathFound):
+                astar_cells(cost, start, goal, config)
+            continue
+        path = astar_cells(cost, start, goal, config)
+        assert tuple(path[0]) == start and tuple(path[-1]) == goal
+        assert_valid_path(cost, path, config)
+        assert path_cost(cost, path, config) == pytest.approx(path_cost(cost, before, config), rel=2e-6)
