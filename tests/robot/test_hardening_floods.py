@@ -92,8 +92,11 @@ def test_a_flood_of_1000_goals_in_a_second_leaves_time_pose_and_status_at_their_
             time.sleep(max(wall0 + (i + 1) / 1000 - time.monotonic(), 0.0))
     put(robot.session, RID, "stop", {"v": 1, "id": "fg-stop"})
     robot.event(e0, "fg-stop", "ack", timeout=60.0)
+    # from the stop on: a status of the robot stopped before the flood, naming no goal, may still
+    # arrive after s0 (it leaves in the cycle of the pose the previous test waited for)
+    stopped_since = len(robot.status)
     _check_rates(robot, p0, s0, wall0)
-    assert robot.wait_state("stopped", s0)["goal_id"] is not None
+    assert robot.wait_state("stopped", stopped_since)["goal_id"] is not None
 
 
 # -- item 9: arrival order across clients ----------------------------------------------------------
