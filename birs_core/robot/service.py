@@ -180,6 +180,7 @@ class MissionService:
         self._room = self._nav.room_at(self._nav.estimate[:2])
         self._goal: Goal | None = None
         self._path_due = False
+        self._path_after = 0  # the path message waits for this cycle (a mission's first: its A* legs cost ms)
         self._last_state = MissionState.IDLE
         self._replans = 0
         self._cycles = 0
@@ -393,6 +394,7 @@ class MissionService:
         self._last_state = self._nav.executor.state
         self._goal = goal
         self._path_due = True
+        self._path_after = self._cycles + 1  # the cycle after this one's: its motion's pose goes out first
         self._replans = 0
         self._pub.mission_started(replaced=replaced)
         best = goal.plan.best
@@ -541,7 +543,7 @@ class MissionService:
             elif state in _ENDS and before != state:
                 self._end_mission(state)
         self._publish_status()
-        if self._path_due and self._goal is not None:
+        if self._path_due and self._goal is not None and self._cycles > self._path_after:
             self._path_due = False
             self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
 
