@@ -115,14 +115,14 @@ class Header:
         self.robot.value = state.robot_id if state.robot_id in robots else options[0]
         self.robot.disabled = not robots
         up = state.connected()
+        if up and self.hint.value.startswith('<span class="birs-needs-robot"'):
+            self.hint.value = ""  # before the connection: the page never shows online beside the hint
         label = f"online: {state.robot_id}" if up else DISCONNECTED
         self.connection.value = (
             f'<span class="birs-connection-{"online" if up else "offline"}">{html.escape(label)}</span>'
         )
         for button in (self.generate, self.move, self.stop):
             button.tooltip = "" if up else f"needs the robot: {DISCONNECTED}"
-        if up and self.hint.value.startswith('<span class="birs-needs-robot"'):
-            self.hint.value = ""
 
     def _needs_robot(self, button: str) -> bool:
         """Say under the box that ``button`` needs the robot, when it cannot be reached; True then."""

@@ -57,7 +57,8 @@ def test_a_suspended_robot_is_disconnected_before_zenohs_lease_and_online_again_
     finally:
         os.killpg(pid, signal.SIGCONT)
     page.wait_for_selector(".birs-connection-online", timeout=TIMEOUT_MS)
-    assert page.locator(".birs-needs-robot").count() == 0
+    # the hint goes with the same update (each widget's value is its own message to the page)
+    page.locator(".birs-needs-robot").wait_for(state="detached", timeout=TIMEOUT_MS)
 
 
 def test_a_robot_stopped_by_pid_is_disconnected_and_online_again_once_started(
