@@ -14,6 +14,11 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from birs_core.navigation.astar import (  # unchanged by issue 24: the same smoothing, costs and padding
+    _as_costmap,
+    _pad,
+    _smooth,
+)
 from birs_core.navigation.errors import GoalOccupied, NoPathFound, StartOccupied
 
 __all__ = ["AStarConfig", "astar_cells", "path_cost", "plan_world", "smooth_cells"]
@@ -361,112 +366,6 @@ def _trace(state: np.ndarray, shift: int, start: int, goal: int) -> np.ndarray: 
         if i > 0:
             c -= offsets[state[c] >> 2]
     return out
-
-
-@numba.njit(cache=True, nogil=True)
-def _segment_max_cost(cost2d: np.ndarray, ax: int, ay: int, bx: int, by: int, limit: int) -> bool:
-    """Whether every cell the segment between two cell centres touches has cost <= ``limit``.
-
-    Supercover traversal (Amanatides & Woo in exact integer arithmetic): where the segment passes
-    through a cell corner both cells beside the corner count as touched.
-    """
-    dx = bx - ax
-    dy = by - ay
-    sx = 1 if dx > 0 else -1
-    sy = 1 if dy > 0 else -1
-    adx = abs(dx)
-    ady = abs(dy)
-    x = ax
-    y = ay
-    kx = 0
-    ky = 0
-    if cost2d[y, x] > limit:
-        return False
-    while kx < adx or ky < ady:
-        # next x boundary at t = (2kx+1)/(2adx), next y boundary at t = (2ky+1)/(2ady)
-        if ady == 0 or (adx > 0 and (2 * kx + 1) * ady < (2 * ky + 1) * adx):
-            x += sx
-            kx += 1
-        elif adx == 0 or (2 * kx + 1) * ady > (2 * ky + 1) * adx:
-            y += sy
-            ky += 1
-        else:
-            if cost2d[y, x + sx] > limit or cost2d[y + sy, x] > limit:
-                return False
-            x += sx
-            y += sy
-            kx += 1
-            ky += 1
-        if cost2d[y, x] > limit:
-            return False
-    return True
-
-
-@numba.njit(cache=True, nogil=True)
-def _shortcut_ok(cells: np.ndarray, cost2d: np.ndarray, a: int, b: int) -> bool:  # pragma: no cover
-    """Whether the segment from path cell ``a`` to ``b`` is no costlier than the stretch ``a..b``."""
-    limit = 0
-    for k in range(a, b + 1):
-        limit = max(limit, cost2d[cells[k, 1], cells[k, 0]])
-    return _segment_max_cost(cost2d, cells[a, 0], cells[a, 1], cells[b, 0], cells[b, 1], limit)
-
-
-@numba.njit(cache=True, nogil=True)
-def _smooth(cells: np.ndarray, cost2d: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
-    """Indices into ``cells`` kept by greedy line-of-sight shortcutting.
-
-    From each corner, gallop (doubling the reach) while the shortcut holds, then bisect between the
-    last good and the first bad reach: O(N log N) segment checks rather than O(N^2) cells.
-    """
-    n = cells.shape[0]
-    keep = np.empty(n, np.int64)
-    keep[0] = 0
-    m = 1
-    anchor = 0
-    while anchor < n - 1:
-        good = anchor + 1
-        bad = n
-        step = 1
-        while good < n - 1:
-            j = min(anchor + 1 + step, n - 1)
-            if _shortcut_ok(cells, cost2d, anchor, j):
-                good = j
-                step *= 2
-            else:
-                bad = j
-                break
-        while bad - good > 1:
-            mid = (good + bad) // 2
-            if _shortcut_ok(cells, cost2d, anchor, mid):
-                good = mid
-            else:
-                bad = mid
-        keep[m] = good
-        m += 1
-        anchor = good
-    return keep[:m]
-
-
-def _as_costmap(cost: npt.ArrayLike) -> npt.NDArray[np.uint8]:
-    arr = np.ascontiguousarray(cost)
-    if arr.ndim != 2 or arr.dtype != np.uint8:
-        raise ValueError(f"cost must be an (H, W) uint8 costmap, got {arr.dtype} {arr.shape}")
-    return arr
-
-
-def _pad(cost: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.uint8], int]:
-    """The flat costmap with a border of unknown cells and rows ``1 << shift > W`` wide, and ``shift``.
-
-    Cell ``(ix, iy)`` lands at ``(iy + 1) << shift | ix``: the search needs no bounds checks and
-    no division.
-    """
-    height, width = cost.shape
-    shift = width.bit_length()
-    padded = np.empty((height + 2, 1 << shift), np.uint8)
-    padded[[0, -1]] = _UNKNOWN
-    padded[1:-1, width:] = _UNKNOWN
-    padded[1:-1, :width] = cost
-    return padded.ravel(), shift
 
 
 def _search_or_raise(
