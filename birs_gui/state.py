@@ -28,6 +28,7 @@ from birs_core.protocol.messages import (
     WeightsJson,
 )
 from birs_core.protocol.weights import config_from_tables
+from birs_gui.words import event_line
 
 __all__ = [
     "DISCONNECTED",
@@ -355,7 +356,7 @@ class DashboardState(t.HasTraits):
             elif ours and kind == "arrived" and event["room"]:
                 self.add_message(f"reached {event['room']}")  # not "arrived after 4 legs": the round goes on
             elif kind != "ack" or command not in ("site", "weights"):
-                self.add_message(f"{kind}: {message}" if message else kind)
+                self.add_message(event_line(kind, message))
 
     def add_message(self, text: str) -> None:
         """Put a line at the top of the status line's messages."""

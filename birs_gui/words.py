@@ -9,10 +9,24 @@ test checks that every one has its words.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping, Sequence
+import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["TERMS", "WEIGHTS", "WeightWords", "band_names", "cost_words", "plain"]
+from birs_core.protocol.cost_words import TERMS, cost_words
+
+__all__ = [
+    "EVENTS",
+    "STATES",
+    "TERMS",
+    "WEIGHTS",
+    "WeightWords",
+    "band_names",
+    "cost_words",
+    "event_line",
+    "plain",
+    "state_words",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,28 +88,61 @@ WEIGHTS: dict[str, WeightWords] = {
 }  # fmt: skip
 """``WeightsConfig`` field name → its words."""
 
-TERMS: dict[str, str] = {
-    "w_m": "walls (glass costs more)",
-    "w_a": "room sizes",
-    "w_s": "time since the last scans",
-    "w_h": "construction activity",
-    "w_d": "doors to open",
+EVENTS: dict[str, str] = {
+    "ack": "Done",
+    "error": "Not done",
+    "arrived": "Arrived",
+    "failed": "Could not finish",
+    "stopped": "Stopped",
+    "blocked": "Held up",
+    "replanned": "Took another way",
+    "emergency_stop": "Stopped for an obstacle close ahead",
+    "hazard_warning": "Hazard on the way",
+    "scanned": "Scanned",
+    "waiting_lift": "Waiting at the lift",
+    "storey_changed": "Changed floor",
+    "recorded": "Saved",
 }
-"""A path's breakdown term → what it adds up."""
+"""An event's kind (the protocol's ``EVENT_KINDS``) → how the message line starts."""
+
+STATES: dict[str, str] = {
+    "idle": "idle",
+    "planning": "planning",
+    "moving": "moving",
+    "blocked": "held up",
+    "arrived": "arrived",
+    "failed": "could not finish",
+    "stopped": "stopped",
+    "waiting_lift": "waiting at the lift",
+}
+"""The robot's ``status.state`` (the protocol's ``STATES``) → the status line's first word."""
 
 
-def cost_words(total: float, breakdown: Mapping[str, float]) -> str:
-    """A path's or a room's cost in words, the largest part first, parts of 0 left out.
+def state_words(state: str) -> str:
+    """The robot's state in words: ``waiting_lift`` → ``waiting at the lift``."""
+    return STATES.get(state, state.replace("_", " "))
 
-    >>> cost_words(566, {"w_m": 12, "w_a": 28, "w_s": 20, "w_h": 500, "w_d": 6})
-    'cost 566 = 500 for construction activity + 28 for room sizes + 20 for time since the last scans + 12 for walls (glass costs more) + 6 for doors to open'
-    >>> cost_words(0, {"w_m": 0})
-    'cost 0'
+
+_SAVED_TO = re.compile(r"\(saved to [^\s()]+")
+
+
+def event_line(kind: str, message: str) -> str:
+    """An event as the message line shows it: ``Hazard on the way: the route crosses …``.
+
+    >>> event_line("ack", "goal CORRIDOR EST")
+    'Done: goal CORRIDOR EST'
+    >>> event_line("storey_changed", "")
+    'Changed floor'
+    >>> event_line("arrived", "arrived at CORRIDOR EST")
+    'Arrived at CORRIDOR EST'
+    >>> event_line("scanned", "scanned 2026-12-13: BUREAU 101 (saved to sample.site.json)")
+    'Scanned 2026-12-13: BUREAU 101 (saved)'
     """
-    parts = sorted(((v, k) for k, v in breakdown.items() if v), key=lambda p: -p[0])
-    return " + ".join([f"cost {total:g}", *(f"{v:g} for {TERMS.get(k, k)}" for v, k in parts)]).replace(
-        " + ", " = ", 1
-    )
+    message = _SAVED_TO.sub("(saved", message)  # the file's name is for experts (birs missions, the docs)
+    lead = EVENTS.get(kind, kind.replace("_", " ").capitalize())
+    if message.lower().startswith(lead.lower()):  # "stopped by the supervisor" says it already
+        return message[:1].upper() + message[1:]
+    return f"{lead}: {message}" if message else lead
 
 
 def _days(d: float) -> str:

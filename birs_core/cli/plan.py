@@ -8,6 +8,7 @@ import sys
 
 from birs_core.cli.common import add_model_argument
 from birs_core.cli.route import add_route_arguments, parse_count, plan_route
+from birs_core.protocol.cost_words import cost_words
 from birs_core.topology.export import plan_to_json
 from birs_core.topology.planner import Plan, PlannerConfig, SemanticPath
 
@@ -40,10 +41,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
 
 def _path_lines(number: int, path: SemanticPath) -> list[str]:
-    terms = " + ".join(f"{k} {v:g}" for k, v in path.breakdown.as_dict().items())
     lines = [
         f"path {number}: " + " → ".join(r.display_name for r in path.rooms),
-        f"  weight {path.total_weight:g} = {terms}",
+        f"  {cost_words(path.total_weight, path.breakdown.as_dict())}",
     ]
     if path.hyperedges:
         through = []

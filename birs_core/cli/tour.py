@@ -75,7 +75,7 @@ def _leg_lines(number: int, count: int, tour: Tour) -> list[str]:
     best = leg.best
     lines = [
         f"leg {number} of {count}: {best.rooms[0].display_name} → {best.rooms[-1].display_name}, "
-        f"weight {best.total_weight:g}"
+        f"cost {best.total_weight:g}"
     ]
     lines += ["  " + line for line in format_plan(leg).splitlines()]
     return lines
@@ -91,7 +91,7 @@ def format_tour(tour: Tour) -> str:
     for number in range(1, len(tour.legs) + 1):
         lines += _leg_lines(number, len(tour.legs), tour)
     lines.append(
-        f"total weight {tour.total_weight:g} (the legs' weights, each room where one leg ends and the "
+        f"total cost {tour.total_weight:g} (the legs' costs, each room where one leg ends and the "
         "next begins counted once)"
     )
     if tour.warning.active:

@@ -104,7 +104,7 @@ class Recorder:
             self._announce("error", str(exc))  # a record lost must not stop the robot
             return
         self._announce(
-            "recorded", f"mission {outcome.value}: recorded in {self.path.name}{said}", command_id=run.command_id
+            "recorded", f"the mission ({outcome.value}) is kept in the mission log{said}", command_id=run.command_id
         )
 
     def reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:

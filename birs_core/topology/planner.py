@@ -212,7 +212,7 @@ def _no_path(
         )
     cut_off = (
         f"{g.display_name} lies in a part of the building that {s.display_name} does not reach "
-        f"({len(names)} space{'' if len(names) == 1 else 's'}: {shown})"
+        f"({len(names)} room{'' if len(names) == 1 else 's'}: {shown})"
     )
     return NoPathError(
         f"no path from {s.display_name} to {g.display_name}: "
@@ -260,11 +260,11 @@ def _warning(
             for r in hazards
         ]
         messages.append(
-            f"the path crosses {len(hazards)} space{'' if len(hazards) == 1 else 's'} with an active "
-            f"construction hazard: {', '.join(described)}"
+            f"the route crosses {len(hazards)} room{'' if len(hazards) == 1 else 's'} with construction "
+            f"activity (hazard): {', '.join(described)}"
         )
     if total > threshold:
-        messages.append(f"the path weight {total:g} exceeds the warning threshold {threshold:g}")
+        messages.append(f"the route costs {total:g}, more than the warning limit {threshold:g}")
     if not messages:
         return PathWarning(active=False, message="", rooms=())
     if hazards:

@@ -63,7 +63,7 @@ class AttributePanel:
     def __init__(self, state: DashboardState, actions: Actions) -> None:
         self.state = state
         self.actions = actions
-        self.table = w.HTML("<i>Choose a room: in the drop-down, or click it on the map.</i>")
+        self.table = w.HTML("<i>Choose a room: type its name in Go to, or click it on the map.</i>")
         self.table.add_class("birs-attributes")
         self.hazard = w.Checkbox(description="construction hazard", indent=False)
         self.hazard.add_class("birs-hazard-toggle")

@@ -7,6 +7,7 @@ import html
 import ipywidgets as w
 
 from birs_gui.state import DISCONNECTED, LEGS_DONE, ROUND_ENDS, DashboardState, capitalised
+from birs_gui.words import state_words
 
 __all__ = ["StatusLine", "status_text"]
 
@@ -24,7 +25,7 @@ def status_text(state: DashboardState) -> str:
     if outcome:  # a round's end in words, the room it ended in after it
         room = status["current_room"] or state.current_room()
         return " · ".join([outcome, *([f"in {room}"] if room else [])])
-    parts = [status["state"]]
+    parts = [state_words(status["state"])]
     if status["legs"]:
         parts.append(f"leg {status['leg']} of {status['legs']}")
     room = status["current_room"] or state.current_room()

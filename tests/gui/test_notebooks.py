@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import nbclient
@@ -36,8 +37,13 @@ def test_the_weights_exploration_notebook_plots_how_the_path_changes() -> None:
     found = outputs(notebook)
     assert not [o for o in found if o["output_type"] == "error"]
     text = "".join(str(o.get("text", "")) for o in found if o["output_type"] == "stream")
-    assert "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST W = 40.0" in text
-    assert "the route leaves CORRIDOR VITRE from material.glass = 4" in text
+    assert "route: CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST" in text
+    assert "cost 40 = 28 for room sizes + 12 for walls (glass costs more)" in text
+    assert "the route leaves CORRIDOR VITRE once a room with a glass wall costs 4 points or more" in text
+    prose = "".join(str(cell.source) for cell in notebook.cells if cell.cell_type == "markdown")
+    words = text + re.sub(r"\(?\*For experts:\*[^\n]*", "", prose)  # the file's keys only behind "for experts"
+    for symbol in ("w_m", "w_h", "material.glass", "{'"):  # the paper's symbols, the file's keys, a raw dict
+        assert symbol not in words
     images = [o for o in found if "image/png" in o.get("data", {})]  # type: ignore[operator]
     assert len(images) == 3
 

@@ -35,7 +35,7 @@ def test_mission_events_go_to_the_messages_newest_first_and_acks_of_saves_do_not
     assert state.messages == []
     for kind in ("blocked", "replanned", "arrived"):
         state.apply_event(replies.event(kind, None, None, kind + "!"))
-    assert state.messages == ["arrived: arrived!", "replanned: replanned!"]
+    assert state.messages == ["Arrived!", "Took another way: replanned!"]
 
 
 def test_the_robots_room_comes_from_its_pose_then_its_status() -> None:

@@ -252,7 +252,7 @@ def test_a_refused_site_command_says_why(app: tuple[App, DashboardState, Recorde
     state.site_pending = {"c8": "x"}
     state.apply_event(replies.event("error", "site", "c8", "room: no room named 'x'"))
     assert state.site_state == "not saved: room: no room named 'x'"
-    assert state.messages[0] == "error: room: no room named 'x'"
+    assert state.messages[0] == "Not done: room: no room named 'x'"
 
 
 @pytest.mark.parametrize(
@@ -432,7 +432,7 @@ def test_the_status_line_shows_state_leg_and_room(app: tuple[App, DashboardState
     assert status_text(state) == "moving · leg 2 of 4 · in CORRIDOR CENTRAL"
     assert "birs-state-moving" in application.status.line.value
     state.apply_event(replies.event("arrived", None, None, "arrived at CORRIDOR EST"))
-    assert "arrived: arrived at CORRIDOR EST" in application.status.messages.value
+    assert "Arrived at CORRIDOR EST" in application.status.messages.value
 
 
 def test_a_new_scan_date_is_sent_with_the_hazard_box(app: tuple[App, DashboardState, Recorder]) -> None:
@@ -590,3 +590,21 @@ def test_room_names_fit_their_room_and_shrink_or_hide_when_zoomed_out(
     assert all('title="' + name + '"' in html for name, html in far.items())  # full name on hover
     assert all(">" + name + "<" not in html for name, html in far.items())  # none spills over its room
     assert sum("birs-room-label-small" in html for html in far.values()) >= 1
+
+
+def test_every_event_and_state_reads_in_words_with_no_protocol_names() -> None:
+    """The message line and the status line: no ``hazard_warning:``, ``waiting_lift``, nor a file's name."""
+    from birs_core.protocol.messages import EVENT_KINDS, STATES
+    from birs_gui.words import EVENTS
+    from birs_gui.words import STATES as STATE_WORDS
+
+    assert set(EVENTS) == set(EVENT_KINDS) and set(STATE_WORDS) == set(STATES)
+    state = DashboardState()
+    for kind in EVENT_KINDS:
+        state.apply_event(replies.event(kind, None, None, "scanned 2026-12-13: BUREAU 101 (saved to b.site.json)"))
+    for line in state.messages:
+        assert not any(line.startswith(f"{kind}:") for kind in EVENT_KINDS), line
+        assert "site.json" not in line
+    state.set_robot_alive("jackal", True)
+    state.apply_status(replies.status("waiting_lift"))
+    assert status_text(state).startswith("waiting at the lift")

@@ -149,7 +149,7 @@ def test_a_heavy_path_without_hazard_warns_and_names_the_heaviest_rooms(sample: 
     result = plan_rooms(sample, "CORRIDOR OUEST", "CORRIDOR EST", config=config)
     warning = result.best.warning
     assert warning.active
-    assert "path weight 40 exceeds the warning threshold 39" in warning.message
+    assert "the route costs 40, more than the warning limit 39" in warning.message
     assert warning.rooms[0] == "CORRIDOR EST"  # 4 + 12, the heaviest room
     assert set(warning.rooms) <= {"CORRIDOR OUEST", "CORRIDOR CENTRAL", "CORRIDOR EST"}
 

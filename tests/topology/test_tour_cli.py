@@ -105,11 +105,11 @@ def test_the_text_shows_the_order_each_leg_and_the_total(
     # D-103 swings into the corridor: pulled on the way into SALLE 103, pushed on the way out,
     # and D-101 the other way round, so SALLE 103 comes first
     assert lines[0] == "scan round of 2 rooms (exact): CORRIDOR OUEST → SALLE 103 → BUREAU 101"
-    assert lines[1].startswith("leg 1 of 2: CORRIDOR OUEST → SALLE 103, weight ")
+    assert lines[1].startswith("leg 1 of 2: CORRIDOR OUEST → SALLE 103, cost ")
     assert "  path 1: CORRIDOR OUEST → CORRIDOR CENTRAL → SALLE 103" in lines
-    assert any(line.startswith("leg 2 of 2: SALLE 103 → BUREAU 101, weight ") for line in lines)
+    assert any(line.startswith("leg 2 of 2: SALLE 103 → BUREAU 101, cost ") for line in lines)
     assert "    through: door D-103 (push); door D-101 (push)" in lines
-    assert lines[-1].startswith("total weight ")
+    assert lines[-1].startswith("total cost ")
     assert "WARNING" not in out
 
 
