@@ -45,6 +45,7 @@ __all__ = [
     "encode_site_status",
     "load_site_status",
     "save_site_status",
+    "weights_path_beside",
 ]
 
 SITE_FILE_VERSION = 1
@@ -118,6 +119,15 @@ def beside_site_file(site_path: Path, suffix: str) -> Path:
     name = site_path.name
     stem = name[: -len(".site.json")] if name.endswith(".site.json") else site_path.stem
     return site_path.with_name(f"{stem}{suffix}")
+
+
+def weights_path_beside(site_path: Path) -> Path:
+    """Where a robot's ``cmd/weights`` saves the weights when ``--weights`` is not given: beside the site file.
+
+    >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
+    '/site/tour-b.weights.toml'
+    """
+    return beside_site_file(site_path, ".weights.toml")
 
 
 def _user_site_folder() -> Path:

@@ -9,7 +9,7 @@ from pathlib import Path
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import Building, SpaceStatus
 from birs_core.bim.rooms import resolve_space
-from birs_core.bim.site_file import default_site_path, load_site_status
+from birs_core.bim.site_file import default_site_path, load_site_status, weights_path_beside
 from birs_core.bim.site_status import effective_status, with_hazard, with_scan
 from birs_core.cli.arguments import parse_whole
 from birs_core.cli.common import open_model
@@ -26,6 +26,7 @@ __all__ = [
     "parse_date",
     "parse_room_date",
     "plan_route",
+    "route_weights",
     "site_status",
 ]
 
@@ -121,12 +122,24 @@ def site_status(
     return status
 
 
+def route_weights(args: argparse.Namespace, site_file: Path) -> WeightsConfig:
+    """``--weights``, else the weights a robot on this site file saved (the dashboard's), else the paper's.
+
+    The same file the robot reads at start (``robot.site_keeper.weights_path_beside``): a route
+    planned here weighs what the robot would weigh. Read only; the robot cleans its temporaries.
+    """
+    if args.weights is not None:
+        return load_weights(args.weights)
+    saved = weights_path_beside(site_file)
+    return load_weights(saved) if saved.is_file() else WeightsConfig()
+
+
 def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Building, Plan]:
     """Read the model and plan between ``--from`` and ``--to`` with the weights and site status asked for."""
-    weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
     path, building = open_model(args)
     building = drivable_model(path, building)  # only doors and passages the robot can drive
     site_file = default_site_path(path) if args.site is None else args.site
+    weights_config = route_weights(args, site_file)
     scans = args.scanned
     status = site_status(building, site_file, args.hazard, scans, explicit=args.site is not None)
     start = resolve_space(building, args.start)

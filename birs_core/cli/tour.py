@@ -6,21 +6,19 @@ import argparse
 import datetime as dt
 import json
 import sys
-from collections.abc import Mapping
 
-from birs_core.bim.model import Building, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path
-from birs_core.bim.site_status import scan_age_days
 from birs_core.cli.common import add_model_argument, open_model
+from birs_core.cli.map import drivable_model
 from birs_core.cli.plan import format_plan
-from birs_core.cli.route import add_site_arguments, parse_count, site_status
+from birs_core.cli.route import add_site_arguments, parse_count, route_weights, site_status
+from birs_core.robot.mission_run import stale_spaces
 from birs_core.topology.build import build_hypergraph
 from birs_core.topology.tours import Tour, TourConfig, TourError, order_text, plan_tour, tour_to_json
-from birs_core.topology.weights import WeightsConfig, compute_weights
-from birs_core.topology.weights_file import load_weights
+from birs_core.topology.weights import compute_weights
 
-__all__ = ["format_tour", "register", "run", "stale_rooms"]
+__all__ = ["format_tour", "register", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -43,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--stale-days",
         type=parse_count,
         metavar="N",
-        help="visit every room not scanned for N days or more, or never scanned",
+        help="visit every room of the start's storey not scanned for N days or more, or never scanned",
     )
     parser.add_argument(
         "--return", dest="return_to_start", action="store_true", help="end the round back in the start room"
@@ -51,23 +49,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     add_site_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print the round as JSON on stdout")
     parser.set_defaults(func=run)
-
-
-def stale_rooms(
-    building: Building, status: Mapping[str, SpaceStatus], days: int, today: dt.date
-) -> list[str]:
-    """GlobalIds of the spaces not scanned for ``days`` days or more on ``today``, or never scanned.
-
-    >>> from birs_core.bim.model import Building
-    >>> stale_rooms(Building("b", "IFC4", "", (), (), (), (), (), ()), {}, 7, dt.date(2026, 12, 13))
-    []
-    """
-    stale = []
-    for space in building.spaces:
-        age = scan_age_days(status.get(space.global_id, SpaceStatus()), today)
-        if age is None or age >= days:
-            stale.append(space.global_id)
-    return stale
 
 
 def _leg_lines(number: int, count: int, tour: Tour) -> list[str]:
@@ -101,18 +82,28 @@ def format_tour(tour: Tour) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Read the model, weigh it, order the round and print it."""
-    weights_config = WeightsConfig() if args.weights is None else load_weights(args.weights)
     path, building = open_model(args)
+    building = drivable_model(path, building)  # the doors and passages the robot drives, as it plans
     site_file = default_site_path(path) if args.site is None else args.site
+    weights_config = route_weights(args, site_file)  # the weights the dashboard saved, as the robot reads
     status = site_status(building, site_file, args.hazard, args.scanned, explicit=args.site is not None)
     today = args.now or dt.date.today()
     start = resolve_space(building, args.start)
     if args.rooms is not None:
-        rooms = [resolve_space(building, room).global_id for room in args.rooms]
+        asked = [resolve_space(building, room) for room in args.rooms]
+        off = sorted({s.display_name for s in asked if s.storey != start.storey})
+        if off:  # as the robot refuses it (robot/commands.py round_rooms)
+            raise TourError(f"rooms: {', '.join(off)} not on the storey of {start.display_name}: a round drives one storey")
+        rooms = [s.global_id for s in asked]
     else:
-        rooms = stale_rooms(building, status, args.stale_days, today)  # the start too: scanned first
+        # the start's storey, as the robot's round: it drives one storey (and the start is scanned first)
+        here = building.spaces_on(start.storey)
+        rooms = [s.global_id for s in stale_spaces(here, status, args.stale_days, today)]
         if not rooms:
-            raise TourError(f"no room has gone {args.stale_days} days without a scan on {today.isoformat()}")
+            raise TourError(
+                f"no room of {start.display_name}'s storey has gone {args.stale_days} days without a scan "
+                f"on {today.isoformat()}"
+            )
     graph = build_hypergraph(building, status)
     weights = compute_weights(graph, weights_config, today)
     tour = plan_tour(graph, weights, start.global_id, rooms, TourConfig(return_to_start=args.return_to_start))

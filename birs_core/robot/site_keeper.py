@@ -26,7 +26,7 @@ from pathlib import Path
 from birs_core.atomic import remove_stale_temporaries, write_atomically
 from birs_core.bim.errors import SiteStatusError
 from birs_core.bim.model import Building, Space, SpaceStatus
-from birs_core.bim.site_file import beside_site_file, load_site_status, save_site_status
+from birs_core.bim.site_file import load_site_status, save_site_status, weights_path_beside
 from birs_core.bim.site_status import parse_scan_date, with_scan
 from birs_core.errors import BirsError
 from birs_core.protocol import messages as msg
@@ -321,15 +321,6 @@ def saved_weights(path: Path, *, given: bool) -> WeightsConfig:
     """
     remove_stale_temporaries(path)
     return load_weights(path) if given or path.is_file() else WeightsConfig()
-
-
-def weights_path_beside(site_path: Path) -> Path:
-    """Where ``cmd/weights`` saves the weights when ``--weights`` is not given: beside the site file.
-
-    >>> weights_path_beside(Path("/site/tour-b.site.json")).as_posix()
-    '/site/tour-b.weights.toml'
-    """
-    return beside_site_file(site_path, ".weights.toml")
 
 
 def check_writable(path: Path, what: str) -> None:

@@ -124,7 +124,8 @@ def test_stale_days_picks_the_rooms_not_scanned_for_that_long_or_never(
 ) -> None:
     # the sample dates SALLE DE REUNION 106 2026-12-01: 12 days old on the 13th
     everything = tour_json(capsys, str(model), "--from", "CORRIDOR OUEST", "--stale-days", "12")
-    assert len(everything["order"]) == 13  # every room, the first storey's two too
+    assert len(everything["order"]) == 11  # every room of the start's storey, as the robot's round
+    assert not {"COULOIR ETAGE", "BUREAU 201"} & set(everything["order"])  # upstairs: not this round
     assert everything["here"] and everything["order"][0] == "CORRIDOR OUEST"  # the start scanned first
     assert "SALLE DE REUNION 106" in everything["order"]
     recent = tour_json(
@@ -134,7 +135,7 @@ def test_stale_days_picks_the_rooms_not_scanned_for_that_long_or_never(
     assert "SALLE DE REUNION 106" not in recent["order"]
     assert "BUREAU 101" not in recent["order"]
     assert "CORRIDOR EST" in recent["order"]
-    assert len(recent["order"]) == 11
+    assert len(recent["order"]) == 9
 
 
 def test_a_room_scanned_after_the_reference_date_is_not_stale(
@@ -199,7 +200,7 @@ def test_an_empty_set_of_rooms_is_refused(model: Path, capsys: pytest.CaptureFix
         capsys, str(model), "--from", "C01", "--stale-days", "30", "--now", NOW,
         "--scanned", *(f"{r}=2026-12-12" for r in ("C01", "C02", "C03", "C04", "101", "102", "103", "104", "105", "106", "107", "C11", "201")),
     )  # fmt: skip
-    assert "has gone 30 days without a scan" in line
+    assert "storey has gone 30 days without a scan" in line
     assert "expected at least one argument" in refused(capsys, str(model), "--from", "C01", "--rooms")
 
 
@@ -226,3 +227,29 @@ def test_the_console_script_prints_the_round(model: Path) -> None:
     )
     assert done.returncode == 0, done.stderr
     assert json.loads(done.stdout)["order"] == ["ARCHIVES 105"]
+
+
+def test_a_round_weighs_with_the_weights_the_robot_saved_beside_the_site_file(
+    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The dashboard's weights (saved by ``cmd/weights`` as ``<site stem>.weights.toml``) are the CLI's too."""
+    from birs_core.topology.weights import WeightsConfig
+    from birs_core.topology.weights_file import dump_weights
+
+    argv = (str(model), "--from", "CORRIDOR OUEST", "--rooms", "CORRIDOR EST", "--hazard", "CORRIDOR CENTRAL")
+    paper = tour_json(capsys, *argv)
+    (tmp_path / "sample.weights.toml").write_text(dump_weights(WeightsConfig(hazard_active=0.0)), encoding="utf-8")
+    saved = tour_json(capsys, *argv)
+    assert "CORRIDOR CENTRAL" not in paper["legs"][0]["rooms"]  # the paper's 500 for the hazard: round it
+    assert "CORRIDOR CENTRAL" in saved["legs"][0]["rooms"] and saved["total_weight"] < paper["total_weight"]
+    given = tour_json(capsys, *argv, "--weights", str(tmp_path / "sample.weights.toml"))
+    assert given["total_weight"] == saved["total_weight"]
+    weight = plan_weight(capsys, model, "CORRIDOR OUEST", "CORRIDOR EST", "--hazard", "CORRIDOR CENTRAL")
+    assert weight == saved["total_weight"]  # birs plan reads the same file
+
+
+def test_a_round_with_a_room_on_another_storey_is_refused_as_the_robot_refuses_it(
+    model: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    line = refused(capsys, str(model), "--from", "CORRIDOR OUEST", "--rooms", "BUREAU 101", "BUREAU 201")
+    assert "BUREAU 201 not on the storey of CORRIDOR OUEST: a round drives one storey" in line
