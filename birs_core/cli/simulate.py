@@ -41,6 +41,7 @@ from birs_core.navigation.simulation import (
 )
 from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
 from birs_core.robot.lift import lift_message, storey_legs
+from birs_core.robot.transit import crossed_rooms
 
 __all__ = ["SIMULATION", "format_report", "parse_speed", "register", "run"]
 
@@ -181,7 +182,7 @@ def run(args: argparse.Namespace) -> int:
     """Plan, simulate and print; exit code 0 when the robot arrived, 1 when it did not."""
     _, building, result = plan_route(args, alternatives=1)
     semantic = result.paths[0]
-    legs = storey_legs(semantic)
+    legs = storey_legs(semantic, crossed_rooms(semantic, {s.global_id: s.footprint for s in building.spaces}))
     if any(leg.storey is None for leg in legs):
         raise NavigationError("the path crosses a room on no storey; the simulation drives storey by storey")
     rng = np.random.default_rng(args.seed)

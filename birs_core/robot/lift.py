@@ -67,23 +67,26 @@ class LiftWait:
         return delay is not None and now - self.since >= delay
 
 
-def storey_legs(path: SemanticPath) -> tuple[StoreyLeg, ...]:
+def storey_legs(path: SemanticPath, crossed: frozenset[int] = frozenset()) -> tuple[StoreyLeg, ...]:
     """``path`` cut into one leg per storey driven, in order (one leg when it changes no storey).
 
     Waypoint ``2 * step + 1`` is the centre of ``hyperedges[step]``: the leg before a change ends
     at the change's ``enter``, the leg after it starts at its ``leave`` and goes on from the
-    centre of ``rooms[step + 1]``.
+    centre of ``rooms[step + 1]``. The centres of the rooms ``crossed`` (indices into
+    ``path.rooms``, :func:`~birs_core.robot.transit.crossed_rooms`) are left out: driven door to door.
     """
-    points = list(path.waypoints)
+    skipped = {2 * i for i in crossed if 0 < i < len(path.rooms) - 1}
+    points: list[Point2 | None] = [None if k in skipped else p for k, p in enumerate(path.waypoints)]
     legs: list[StoreyLeg] = []
     begin, arrive_by = 0, None
     storey = path.rooms[0].storey
     head: list[Point2] = []
     for change in path.storey_changes:
         cut = 2 * change.step + 1
-        legs.append(StoreyLeg(storey, (*head, *points[begin:cut], change.enter), arrive_by))
+        kept = [p for p in points[begin:cut] if p is not None]
+        legs.append(StoreyLeg(storey, (*head, *kept, change.enter), arrive_by))
         begin, arrive_by, head, storey = cut + 1, change, [change.leave], change.to_storey
-    legs.append(StoreyLeg(storey, (*head, *points[begin:]), arrive_by))
+    legs.append(StoreyLeg(storey, (*head, *(p for p in points[begin:] if p is not None)), arrive_by))
     return tuple(legs)
 
 

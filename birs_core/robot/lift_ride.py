@@ -26,9 +26,12 @@ class LiftRide:
         self.wait: LiftWait | None = None  # the lift or ramp waited at, if any
         self.rides = 0  # storey changes so far: seeds each new storey's filter
 
-    def begin(self, path: SemanticPath) -> tuple[StoreyLeg, int, int]:
-        """A mission along ``path`` starts: its first leg, and the legs of the mission before and after it."""
-        legs = storey_legs(path)
+    def begin(self, path: SemanticPath, crossed: frozenset[int] = frozenset()) -> tuple[StoreyLeg, int, int]:
+        """A mission along ``path`` starts: its first leg, and the legs of the mission before and after it.
+
+        ``crossed``: the rooms of ``path`` driven door to door (:func:`~birs_core.robot.transit.crossed_rooms`).
+        """
+        legs = storey_legs(path, crossed)
         self._legs, self._all, self.wait = list(legs[1:]), legs, None
         before, after = leg_numbering(legs, 0)
         return legs[0], before, after

@@ -101,6 +101,7 @@ from birs_core.robot.site_keeper import (
     weights_path_beside,
 )
 from birs_core.robot.storey_map import StoreyMap, current_space, storey_map
+from birs_core.robot.transit import crossed_rooms
 from birs_core.topology.planner import PlannerConfig
 from birs_core.topology.site_plan import SiteWeights, plan_goal, weigh_site
 from birs_core.topology.tours import tour_to_json
@@ -151,6 +152,7 @@ class MissionService:
         # plan only through the doors and passages the robot can drive on the map (mapping.drivable)
         self.building: Building = cached_drivable_building(self.model_path, load_building(self.model_path)).building
         self._room_names = cmd.RoomNames(self.building)
+        self._footprints = {s.global_id: s.footprint for s in self.building.spaces}
         self.weights_path = config.weights or weights_path_beside(self.site_path)
         self._keeper = SiteKeeper(
             self.building, self.site_path, self.weights_path, weights_given=config.weights is not None,
@@ -387,7 +389,8 @@ class MissionService:
     def _start_mission(self, goal: Goal) -> None:
         """The one place a mission starts: a new goal replaces the mission under way."""
         replaced = self._goal is not None and (not self._nav.executor.done or self._ride.wait is not None)
-        leg, before, after = self._ride.begin(goal.plan.best)  # the first storey leg; the others wait
+        crossed = crossed_rooms(goal.plan.best, self._footprints)  # driven door to door
+        leg, before, after = self._ride.begin(goal.plan.best, crossed)  # the first storey leg; the others wait
         self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
         # the new mission's own state from here: one that arrives in its first cycle (a room's centre
         # where the robot already stands) is an end even though the mission before it arrived too
