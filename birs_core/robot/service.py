@@ -532,7 +532,12 @@ class MissionService:
         changed = state != self._last_state
         self._pub.step(result, self._room_name(), self.storey, changed=changed, cycle=self._cycles)
         if result.emergency_stop:
-            self._event("emergency_stop", "the depth camera's stop zone is occupied", room=self._room_name())
+            self._event(
+                "emergency_stop",
+                "something is close in front of the robot (its depth camera's stop zone): it waits and goes "
+                "on by itself once the way is clear",
+                room=self._room_name(),
+            )
         replans = executor.counters.replans
         if replans > self._replans and self._goal is not None:
             self._replans = replans

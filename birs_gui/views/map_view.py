@@ -132,14 +132,14 @@ class MapView:
         self._refit = False  # fitted before the page reported the map's size: fit again once it does
         self._label_zoom: float | None = None  # the zoom the labels were sized for
         self._drawn: object = None  # what _on_paths drew last, to skip the 1 Hz status repeats
-        self._tour_drawn: tuple[str, ...] = ()  # the scan round order numbered on the map
+        self._tour_drawn: tuple[str | None, ...] = ()  # the scan round order numbered on the map, and its storey
 
         state.observe(self._on_grid, names=["maps", "storey"])
         state.observe(self._on_rooms, names=["building", "storey", "weights", "today"])
         state.observe(self._on_highlight, names=["destination"])
         state.observe(self._on_paths, names=["plan", "plan_error", "path", "storey", "status", "expert", "chosen"])
         state.observe(self._on_mission, names=["missions", "mission_shown", "building"])
-        state.observe(self._on_tour, names=["path", "building", "tour_preview"])
+        state.observe(self._on_tour, names=["path", "building", "tour_preview", "storey"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
         state.observe(self._on_expert, names=["expert", "weights"])
@@ -388,11 +388,12 @@ class MapView:
             order = list(preview["order"])
         else:
             order = [] if path is None else list(path.get("tour_order", []))
-        key = tuple(order)
+        key = (*order, self.state.storey)
         if key == self._tour_drawn:
             return
         self._tour_drawn = key
-        centres = {r["display_name"]: r["center"] for r in self.state.rooms()}
+        # this storey's rooms only: a round's numbers never float over another storey's map
+        centres = {r["display_name"]: r["center"] for r in self.state.rooms_on(self.state.storey)}
         self.tour_marks.layers = tuple(
             leaflet.Marker(
                 location=(centres[name][1], centres[name][0]),

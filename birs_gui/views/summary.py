@@ -1,12 +1,13 @@
 """The path summary under the map: rooms in order, weight and breakdown, and the hazard banner.
 
 The banner names the rooms that cause the warning and asks for a decision: go anyway (the goal
-is sent) or pick another destination (the drop-down is cleared for a new choice).
+is sent) or pick another destination (Go to is cleared for a new choice).
 """
 
 from __future__ import annotations
 
 import html
+from collections.abc import Mapping
 from typing import Any
 
 import ipywidgets as w
@@ -15,14 +16,31 @@ from birs_gui.state import DashboardState
 from birs_gui.views import Actions
 from birs_gui.words import TERMS, cost_words
 
-__all__ = ["PathSummary", "path_html"]
+__all__ = ["PathSummary", "path_html", "route_text"]
+
+
+def route_text(path: Mapping[str, Any]) -> str:
+    """A path's rooms in order, each lift or ramp ridden named where it is taken.
+
+    >>> route_text({"rooms": ["CORRIDOR EST", "COULOIR ETAGE"], "storey_changes": [
+    ...     {"step": 0, "kind": "lift", "vertical_name": "Ascenseur A", "to_storey_name": "1er étage"}]})
+    'CORRIDOR EST → by lift Ascenseur A to 1er étage → COULOIR ETAGE'
+    """
+    rides = {c["step"]: f"by {c['kind']} {c['vertical_name']} to {c['to_storey_name']}".replace("  ", " ")
+             for c in path.get("storey_changes") or []}  # fmt: skip
+    parts: list[str] = []
+    for step, room in enumerate(path["rooms"]):
+        parts.append(room)
+        if step in rides:
+            parts.append(rides[step])
+    return " → ".join(parts)
 
 
 def path_html(number: int, path: dict[str, Any], colour: str, plan: int = 0, chosen: bool = False) -> str:
     """One path as a line of room names and its cost in words (the full sum on hover); ``plan``
     numbers the reply. The planner chooses the route of least cost: path 1; ``chosen`` marks the
     one Move Robot drives."""
-    rooms = " → ".join(html.escape(r) for r in path["rooms"])
+    rooms = html.escape(route_text(path))
     total = path["total_weight"]
     words = cost_words(total, path["breakdown"])
     parts = ", ".join(f"{TERMS.get(k, k)} {v:g}" for k, v in path["breakdown"].items() if v)

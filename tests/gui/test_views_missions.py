@@ -198,3 +198,21 @@ def test_a_click_on_a_dashed_route_on_the_map_chooses_it(app: tuple[App, Dashboa
     )]
     application.header.move.click()
     assert actions.calls[-1][2] == {"plan_id": "x-1-2"}
+
+
+def test_a_rounds_numbers_stay_on_its_own_storey_and_a_lift_ride_is_named_in_the_route(
+    app: tuple[App, DashboardState, Recorder],
+) -> None:
+    """Issue 25, item 11: ground-floor numbers floated over 1er étage; the route never said it took the lift."""
+    application, state, _ = app
+    state.tour_preview = dict(PREVIEW)
+    ground = state.storey
+    assert len(application.map.tour_marks.layers) == 2
+    upstairs = next(r["storey"] for r in state.rooms() if r["storey"] != ground)
+    state.storey = upstairs
+    assert application.map.tour_marks.layers == ()
+    state.storey = ground
+    assert len(application.map.tour_marks.layers) == 2
+    state.plan = dict(replies.plan_reply("CORRIDOR EST", "COULOIR ETAGE"))
+    rooms = application.summary.text.value
+    assert "CORRIDOR EST → by lift " in rooms and " to 1er étage → " in rooms
