@@ -10,6 +10,7 @@ if ! "$python" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null
     exit 1
 fi
 if [ ! -x .venv/bin/python ]; then
+    echo "setup: creating the virtual environment .venv (first start only)" >&2
     if ! "$python" -m venv .venv 2>/dev/null; then
         echo "setup: installing python3-venv" >&2
         apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv
@@ -18,8 +19,11 @@ if [ ! -x .venv/bin/python ]; then
 fi
 stamp=".venv/.birs-installed-$(sha1sum pyproject.toml | cut -c1-12)-${extras//,/-}"
 if [ ! -e "$stamp" ]; then
+    began=$SECONDS
+    echo "setup: step 1 of 2: installing BIRS and what it needs (${extras}) into .venv; a few minutes the first time, then never again" >&2
     .venv/bin/python -m pip install -q --upgrade pip
     .venv/bin/python -m pip install -q -e ".[${extras}]"
+    echo "setup: installed in $((SECONDS - began)) s; step 2 of 2: compiling the robot's fast code once" >&2
     if .venv/bin/python -m pip show -q lark-parser >/dev/null 2>&1; then
         # the ROS 2 wheels' rosidl parser pulls in lark-parser 0.12, which installs over the same
         # lark/ package as lark 1.x that ifcopenshell needs; nothing at run time needs the old one

@@ -221,15 +221,16 @@ class MissionService:
         """Send every publication to ``sink`` from now on (before :meth:`start`)."""
         self._pub.attach(sink)
 
-    def warm_up(self) -> float:
+    def warm_up(self, progress: Callable[[str], None] | None = None) -> float:
         """Compile, or load from numba's cache, the kernels of planning and driving now, not on the
-        first query (:mod:`birs_core.robot.kernels`); the seconds it took. Before :meth:`start`."""
+        first query (:mod:`birs_core.robot.kernels`); the seconds it took. Before :meth:`start`.
+        ``progress`` is told each kernel before it is compiled."""
         assert self._thread is None, "warm up before the loop starts: the navigator is the loop's"
         try:
             start = self._current_space()
         except CommandError:  # the robot is in no room it can leave: the first query says so anyway
             return 0.0
-        return warm_kernels(self._keeper.site, start, self._here.spaces, self._nav, self._today())
+        return warm_kernels(self._keeper.site, start, self._here.spaces, self._nav, self._today(), progress)
 
     def start(self) -> None:
         """Start the control loop in a background thread."""

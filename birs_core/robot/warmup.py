@@ -25,12 +25,18 @@ def main() -> int:
     from birs_core.robot.config import RobotConfig
     from birs_core.robot.service import MissionService
 
+    def say(step: str) -> None:
+        so_far = time.perf_counter() - began
+        print(f"birs warm-up: compiling {step} ({so_far:.0f} s so far)", file=sys.stderr, flush=True)
+
     began = time.perf_counter()
+    print("birs warm-up: reading the sample building, then compiling the robot's fast code once "
+          "(about a minute the first time, seconds after)", file=sys.stderr, flush=True)  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="birs-warmup-") as folder:
         try:
             service = MissionService(RobotConfig(site=Path(folder) / "site.json"))
             try:
-                service.warm_up()
+                service.warm_up(say)
             finally:
                 service.close()
         except BirsError as exc:

@@ -75,4 +75,8 @@ def test_nothing_is_compiled_without_it(tmp_path: Path) -> None:
 def test_setup_runs_it_once_on_the_sample_building() -> None:
     done = python("-m", "birs_core.robot.warmup")
     assert "planner and navigation kernels ready in" in done.stderr
+    # a first start says what it does while it compiles (issue 25 item 8): each step, in words
+    steps = [line for line in done.stderr.splitlines() if line.startswith("birs warm-up: compiling ")]
+    assert [line.split(":")[1].strip() for line in steps] == ["compiling 1 of 4", "compiling 2 of 4",
+                                                               "compiling 3 of 4", "compiling 4 of 4"]  # fmt: skip
     assert "warmup" in (REPO / "scripts" / "setup.sh").read_text(encoding="utf-8")
