@@ -194,6 +194,9 @@ class MissionConfig:
     max_relocalise_time: float = 60.0  # re-localising this long: the mission fails [s]
     settle_time: float = 3.0  # after re-localising, keep turning this long before trusting the estimate [s]
     max_mission_time: float = 1800.0  # [s]
+    # the mission's route left not 0.1 m shorter for this long: the mission fails instead of
+    # replanning on (time spent re-localising does not count) [s]; None: never (a replan per stuck_time)
+    max_no_progress_time: float | None = None
 
     def __post_init__(self) -> None:
         positive = (
@@ -228,6 +231,9 @@ class MissionConfig:
             raise ValueError("MissionConfig.max_replans must be >= 0")
         if self.waypoint_tolerance < self.goal_tolerance:
             raise ValueError("MissionConfig.waypoint_tolerance must be >= goal_tolerance")
+        limit = self.max_no_progress_time
+        if limit is not None and not (math.isfinite(limit) and limit > 0.0):
+            raise ValueError("MissionConfig.max_no_progress_time must be a finite number > 0, or None")
 
 
 @dataclass(slots=True)
@@ -302,6 +308,8 @@ class MissionExecutor:
         self._found_since: float | None = None
         self._cleared_leg = -1  # the leg whose local layer was last cleared by the recovery
         self._local_dirty = False
+        self._least_left = math.inf  # the shortest the route left has been this mission [m]
+        self._progress_since = 0.0  # mission clock when it last got 0.1 m shorter [s]
 
     # -- commands from the supervisor -------------------------------------------------------------
 
@@ -332,6 +340,8 @@ class MissionExecutor:
         self._backup_until = -math.inf
         self._cleared_leg = -1
         self._leg_index = 0
+        self._least_left = math.inf
+        self._progress_since = self.time
         self._set(MissionState.PLANNING, f"planning leg {self._leg_number}")
 
     def stop(self) -> None:
@@ -441,6 +451,12 @@ class MissionExecutor:
         if std > self.config.lost_std or mode_weight < self.config.min_mode_weight:
             return self._relocalise(std, mode_weight)
         self._track_room(pose)
+        if self._no_progress(pose):
+            limit = self.config.max_no_progress_time
+            return self._fail(
+                f"no progress for {limit:g} s ({self._least_left:.1f} m of the route left): the robot does not "
+                "get closer (held, or driven by something else?)"
+            )
         if self._lost_since is not None:
             if self._found_since is None:
                 self._found_since = self.time
@@ -475,7 +491,23 @@ class MissionExecutor:
         self._close_visit()
         return Command(0.0, 0.0)
 
+    def _no_progress(self, pose: npt.NDArray[np.float64]) -> bool:
+        """Whether the route left has not got 0.1 m shorter for ``max_no_progress_time``.
+
+        The route left is measured straight from the robot to the next waypoint and on through the
+        others, so replanning a leg does not reset it, as it resets the leg's own ``stuck_time``.
+        """
+        limit = self.config.max_no_progress_time
+        if limit is None:
+            return False
+        ahead = self.waypoints[min(self._leg_index + 1, self.legs) :]
+        left = float(np.hypot(*(ahead[0] - pose[:2]))) + float(np.linalg.norm(np.diff(ahead, axis=0), axis=1).sum())
+        if left < self._least_left - 0.1:
+            self._least_left, self._progress_since = left, self.time
+        return self.time - self._progress_since > limit
+
     def _relocalise(self, std: float, mode_weight: float) -> Command:
+        self._progress_since = self.time  # re-localising has its own limit: the time lost does not count
         self._found_since = None
         if self._lost_since is None:
             self._lost_since = self.time

@@ -193,6 +193,34 @@ def test_stop_ends_the_mission_and_commands_zero() -> None:
     assert executor.visits[-1].left is not None
 
 
+def _held(executor: MissionExecutor, seconds: float) -> list[MissionState]:
+    """Step ``executor`` for ``seconds`` with the robot held where it started (its wheels win nothing)."""
+    pose = np.array([2.0, 4.0, 0.0])
+    states = []
+    for _ in range(round(seconds / 0.02)):
+        executor.step(0.02, pose, GOOD_COV)
+        states.append(executor.state)
+        if executor.done:
+            break
+    return states
+
+
+def test_a_held_robot_replans_on_and_on_without_a_progress_limit() -> None:
+    executor = MissionExecutor(two_gap_grid())
+    executor.start([(2.0, 4.0), (10.0, 4.0)])
+    _held(executor, 45.0)
+    assert not executor.done and executor.counters.replans >= 3  # one per stuck_time (10 s)
+
+
+def test_no_progress_for_the_configured_time_fails_the_mission_instead_of_replanning_on() -> None:
+    executor = MissionExecutor(two_gap_grid(), config=MissionConfig(max_no_progress_time=30.0))
+    executor.start([(2.0, 4.0), (10.0, 4.0)])
+    states = _held(executor, 45.0)
+    assert executor.state == MissionState.FAILED
+    assert executor.message.startswith("no progress for 30 s (8.0 m of the route left)")
+    assert 30.0 < executor.time <= 30.1 and len(states) == round(executor.time / 0.02)
+
+
 def test_a_mission_needs_two_waypoints() -> None:
     executor = MissionExecutor(two_gap_grid())
     with pytest.raises(NavigationError, match="two waypoints"):
@@ -229,7 +257,8 @@ def test_visited_rooms_get_the_mission_day_as_last_scan_date() -> None:
 
 
 @pytest.mark.parametrize(
-    "kwargs", [{"goal_tolerance": 0.0}, {"waypoint_tolerance": 0.1}, {"min_mode_weight": 2.0}]
+    "kwargs",
+    [{"goal_tolerance": 0.0}, {"waypoint_tolerance": 0.1}, {"min_mode_weight": 2.0}, {"max_no_progress_time": 0.0}],
 )
 def test_mission_config_rejects_invalid_values(kwargs: dict[str, Any]) -> None:
     with pytest.raises(ValueError, match="MissionConfig"):
