@@ -130,6 +130,7 @@ EventKind = Literal[
     "waiting_lift",
     "storey_changed",
     "recorded",
+    "warning",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
@@ -138,7 +139,9 @@ happened on the way (``arrived``, ``failed``, ``stopped``, ``blocked``, ``replan
 collected data in (already saved to the site-status file); on a mission across storeys
 ``waiting_lift`` when the robot waits at a lift or ramp for the supervisor and ``storey_changed``
 when it is on the next storey (``cmd/lift_done``, or the simulation's own delay); ``recorded``
-once a mission's record is written (``birs/<id>/missions`` then lists it)."""
+once a mission's record is written (``birs/<id>/missions`` then lists it); ``warning`` for what the
+robot reports without refusing a command (another node publishing on the ROS 2 robot's
+``/cmd_vel``, a ROS pose in an empty frame taken as ``map``)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------
@@ -393,6 +396,7 @@ class PathMessage(TypedDict):
     plan: PlanJson
     legs: list[list[list[float]]]  # A* path of each leg, [[x, y], ...] [m]; [] until planned
     leg: int  # the leg being driven, 1-based
+    waypoints: NotRequired[list[list[float]]]  # the storey's waypoints [[x, y], ...] [m]: legs[k] joins k to k + 1
     plan_id: NotRequired[str | None]  # the plan_id driven (a supervisor's choice), null when the robot planned
     tour_order: NotRequired[list[str]]  # a scan round: its rooms in visiting order (display names)
     tour_room: NotRequired[int]  # a scan round: the room this leg leads to, 1-based

@@ -168,6 +168,7 @@ def path_message(t: float, goal: Goal, nav: Navigator, round_progress: RoundProg
         "plan": plan_to_json(goal.plan),
         "legs": [np.round(leg, 3).tolist() for leg in legs],
         "leg": current,
+        "waypoints": np.round(executor.waypoints, 3).tolist(),
         "plan_id": goal.plan_id,
     }
     if round_progress is not None:
@@ -190,15 +191,21 @@ def event_message(t: float, kind: str, message: str, **about: Unpack[EventAbout]
     }
 
 
-def initial_pose_message(pose: Sequence[float], std: Sequence[float]) -> msg.InitialPoseCommand:
-    """Where the localisation restarted (ROS 2: ``/initialpose``, for the robot's own)."""
-    return {
+def initial_pose_message(
+    pose: Sequence[float], std: Sequence[float], command_id: msg.CommandId | None = None
+) -> msg.InitialPoseCommand:
+    """Where the localisation restarted (ROS 2: ``/initialpose``, for the robot's own), and the id of the
+    command that said so (a pose that came from ROS 2 is not sent back there)."""
+    message: msg.InitialPoseCommand = {
         "v": msg.VERSION,
         "x": float(pose[0]),
         "y": float(pose[1]),
         "yaw": float(pose[2]),
         "std": [float(v) for v in std],
     }
+    if command_id is not None:
+        message["id"] = command_id
+    return message
 
 
 class Publisher:

@@ -8,8 +8,8 @@ drive. It publishes, in frame ``map`` (the building's world frame, metres):
 - ``/birs/glass_map`` (``nav_msgs/OccupancyGrid``): 100 on glass the lidar cannot see, 0 elsewhere;
 - ``/birs/rooms`` (``visualization_msgs/MarkerArray``): room footprints and labels, hazard rooms
   red, republished when the site status changes (latched as ``/map``);
-- ``/birs/path`` (``nav_msgs/Path``): the mission's A* legs joined, through the semantic
-  waypoints, republished on every replan (latched);
+- ``/birs/path`` and ``/birs/waypoints`` (``nav_msgs/Path``): the dense route driven and its room
+  and door waypoints, cleared when the mission ends (``robot/ros2_route.py``);
 - ``/birs/pose`` (``geometry_msgs/PoseWithCovarianceStamped``): BIRS's estimate, at the pose rate;
 - ``/initialpose`` (``geometry_msgs/PoseWithCovarianceStamped``, as RViz's "2D Pose Estimate"):
   where BIRS restarted its localisation, the supervisor's pose or the lift exit, for the robot's
@@ -17,6 +17,9 @@ drive. It publishes, in frame ``map`` (the building's world frame, metres):
 - ``/birs/lift`` (``std_msgs/String``, latched): while a mission waits at a lift or ramp, the
   storey change awaited as JSON (the status's ``lift``: ``to_storey``, ``leave`` ...), else ``""``;
   ``birs ros2-sim --lift-delay`` carries its robot when it reads one, as people do.
+
+It takes RViz's ``/goal_pose`` and ``/initialpose`` as goals and pose estimates
+(``robot/ros2_inputs.py``), ignoring its own ``/initialpose``.
 
 After a ride (``storey_changed``) ``/map``, ``/birs/glass_map`` and ``/birs/rooms`` are the new
 storey's, latched, so a late subscriber gets the storey the robot is on; ``/map`` comes before
@@ -27,19 +30,20 @@ storey's, latched, so a late subscriber gets the storey the robot is on; ``/map`
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid as GridMsg
-from nav_msgs.msg import Path
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
+from birs_core.robot.ros2_inputs import RosInputs, from_ros
+from birs_core.robot.ros2_route import RouteTopics
 from birs_core.robot.ros2_session import RosSession
 from birs_core.robot.service import MissionService
 
@@ -75,11 +79,12 @@ class RosGraph:
         self._map = node.create_publisher(GridMsg, topic("/map"), LATCHED)
         self._glass = node.create_publisher(GridMsg, topic("/birs/glass_map"), LATCHED)
         self._rooms = node.create_publisher(MarkerArray, topic("/birs/rooms"), LATCHED)
-        self._path = node.create_publisher(Path, topic("/birs/path"), LATCHED)
+        self._route = RouteTopics(node, topic, self._now)  # /birs/path, /birs/waypoints
         self._pose = node.create_publisher(PoseWithCovarianceStamped, topic("/birs/pose"), 10)
         self._initial = node.create_publisher(PoseWithCovarianceStamped, topic("/initialpose"), 10)
         self._lift = node.create_publisher(String, topic("/birs/lift"), LATCHED)
         self._lift_text: str | None = None  # what /birs/lift says now
+        self.inputs = RosInputs(node, service, config)  # /goal_pose, /initialpose (after the publisher above)
         self._publish_storey()
         self._publish_lift("")
 
@@ -105,19 +110,15 @@ class RosGraph:
 
     def publish(self, name: str, message: Mapping[str, object]) -> None:
         """Republish the service's pose, path and site changes (a :class:`~birs_core.robot.service.Sink`)."""
+        self._route.publish(name, message)
         if name == "pose":
             est: Any = message["estimate"]
             pose = (est["x"], est["y"], est["yaw"])
             self._pose.publish(conv.pose_cov_msg(self._now(), pose, est["cov"]))
-        elif name == "path":
-            legs: Sequence[Sequence[Sequence[float]]] = message["legs"]  # type: ignore[assignment]
-            points = [np.asarray(leg, dtype=np.float64).reshape(-1, 2) for leg in legs if len(leg)]
-            joined = np.vstack(points) if points else np.zeros((0, 2))
-            self._path.publish(conv.path_msg(self._now(), joined))
         elif name == "status":
             lift = message.get("lift")
             self._publish_lift("" if lift is None else json.dumps(lift, ensure_ascii=False))
-        elif name == "initialpose":
+        elif name == "initialpose" and not from_ros(message.get("id")):  # RViz's went to the robot already
             given: Any = message
             std = np.asarray(given["std"], dtype=np.float64)
             pose = (float(given["x"]), float(given["y"]), float(given["yaw"]))

@@ -79,6 +79,7 @@ from birs_core.robot.mission_record import Outcome, missions_path
 from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.pacing import Pacer
 from birs_core.robot.planning import Goal, GoalPlanner
+from birs_core.robot.point_goals import room_holding
 from birs_core.robot.publications import (
     MAX_MESSAGE,
     EventAbout,
@@ -327,7 +328,7 @@ class MissionService:
                 elif isinstance(command, cmd.InitialPose):
                     self._nav.set_pose(command.pose, command.std)
                     self._event("ack", "pose estimate set", command_id=command.command_id, command=name)
-                    self._pub.publish("initialpose", initial_pose_message(command.pose, command.std))
+                    self._pub.publish("initialpose", initial_pose_message(command.pose, command.std, command.command_id))
                 elif isinstance(command, cmd.LiftDone):
                     self._lift_done(command.command_id)
                 elif isinstance(command, cmd.TourRequest) and i < last_motion:
@@ -418,6 +419,7 @@ class MissionService:
         goal_id = None if self._goal is None else self._goal.command_id
         if state == MissionState.ARRIVED and self._lift_begin(goal_id):
             return  # at a lift or ramp: the mission goes on on the next storey
+        self._path_due = False  # an ended mission's path is not sent after its end (ROS 2 clears /birs/path)
         scanned = self._scanned_now()
         message = self._nav.executor.message
         progress = self._round
@@ -582,6 +584,14 @@ class MissionService:
     def goal(self, command: msg.GoalCommand) -> None:
         """Check ``command``'s rooms and weights; the loop plans it and starts the mission at its next cycle."""
         self._inbox.put(cmd.goal_request(command, self._room_names.resolve, self.storey))
+
+    def goal_at(self, x: float, y: float, command_id: msg.CommandId | None = None, requested_by: str = "") -> None:
+        """A goal given as a point of the robot's storey (RViz's 2D Goal Pose): the room holding it, as ``cmd/goal``."""
+        room = room_holding(self._here, x, y)
+        command: msg.GoalCommand = {"v": msg.VERSION, "to": room.global_id, "requested_by": requested_by}
+        if command_id is not None:
+            command["id"] = command_id
+        self.goal(command)
 
     def stop(self, command: msg.StopCommand) -> None:
         """Stop at the next cycle."""

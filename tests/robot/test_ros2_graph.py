@@ -7,6 +7,7 @@ domain (loopback only) subscribes as RViz would.
 from __future__ import annotations
 
 import datetime as dt
+import time
 from collections.abc import Iterator
 
 import numpy as np
@@ -111,3 +112,52 @@ def test_the_supervisors_initial_pose_goes_out_on_initialpose_for_the_robots_own
     _, frame, pose, cov = conv.pose_cov_from_msg(initial.snapshot()[-1][1])
     assert frame == "map" and np.allclose(pose, (x, y, 0.5))
     assert np.allclose(np.diag(cov), (0.04, 0.04, 0.01))
+
+
+def test_the_path_is_the_dense_route_driven_and_the_waypoints_have_their_own_topic(
+    graph: tuple[MissionService, Peer],
+) -> None:
+    service, peer = graph
+    paths = peer.listen(PathMsg, "/birs/path", LATCHED)
+    waypoints = peer.listen(PathMsg, "/birs/waypoints", LATCHED)
+    service.goal({"v": msg.VERSION, "to": "SALLE 103", "id": "g-dense"})
+    for _ in range(20):
+        service.cycle()
+    centre = np.asarray(next(r["center"] for r in service.building_reply()["rooms"] if r["display_name"] == "SALLE 103"))
+
+    def ends_in_salle_103(m: PathMsg) -> bool:  # not the route of an earlier test, latched
+        return len(m.poses) > 0 and bool(np.linalg.norm(conv.path_from_msg(m)[-1] - centre) < 0.3)
+
+    route = conv.path_from_msg(paths.wait_for(ends_in_salle_103, 30.0))
+    steps = np.hypot(*np.diff(route, axis=0).T)
+    assert steps.max() <= 0.1 + 1e-9 and route.shape[0] >= 10 * float(steps.sum())  # 0.1 m apart at most
+    points = conv.path_from_msg(waypoints.wait_for(ends_in_salle_103, 30.0))
+    assert points.shape[0] >= 3 and np.linalg.norm(points[-1] - centre) < 1e-3  # the room centre itself, via doors
+    assert float(np.hypot(*(points[0] - service._nav.executor.waypoints[0]))) < 1e-3  # where the robot started
+    assert all(m.header.frame_id == "map" for m in (paths.snapshot()[-1][1], waypoints.snapshot()[-1][1]))
+
+
+def test_the_path_and_the_waypoints_are_cleared_when_the_mission_ends(graph: tuple[MissionService, Peer]) -> None:
+    service, peer = graph
+    paths = peer.listen(PathMsg, "/birs/path", LATCHED)
+    waypoints = peer.listen(PathMsg, "/birs/waypoints", LATCHED)
+    service.goal({"v": msg.VERSION, "to": "LABORATOIRE 102", "id": "g-clear"})
+    for _ in range(20):
+        service.cycle()
+    paths.wait_for(lambda m: len(m.poses) > 0, 30.0)
+    since_paths, since_waypoints = len(paths), len(waypoints)
+    service.stop({"v": msg.VERSION, "id": "s-clear"})
+    for _ in range(5):
+        service.cycle()
+    paths.wait_for(lambda m: not m.poses, 30.0, since_paths)
+    waypoints.wait_for(lambda m: not m.poses, 30.0, since_waypoints)
+    for _ in range(50):
+        service.cycle()  # a second of the stopped robot: the route stays cleared
+    time.sleep(0.5)
+    assert not paths.snapshot()[-1][1].poses and not waypoints.snapshot()[-1][1].poses
+    with in_domain(peer.session.context.get_domain_id()):
+        late = Peer("birs_test_late_rviz")  # a late RViz gets the latched, empty route
+    try:
+        assert not late.listen(PathMsg, "/birs/path", LATCHED).wait_for(lambda m: True, 30.0).poses
+    finally:
+        late.close()
