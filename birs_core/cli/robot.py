@@ -63,6 +63,20 @@ def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) ->
     )
     group.add_argument("--laser-frame", default=d.laser_frame, metavar="FRAME", help="accept scans in this frame only")
     group.add_argument(
+        "--cmd-vel-others",
+        choices=("stop", "warn"),
+        default=d.cmd_vel_others,
+        help="another node publishing on the cmd_vel topic: stop the robot and refuse missions, or only warn "
+        "(default: %(default)s)",
+    )
+    group.add_argument(
+        "--progress-timeout",
+        type=parse_finite,
+        default=d.progress_timeout,
+        metavar="S",
+        help="a mission whose route gets no shorter for this long fails, 0 never (default: %(default)g s)",
+    )
+    group.add_argument(
         "--ros2-graph",
         action="store_true",
         help="with --drive sim, also publish /map, /birs/rooms, /birs/path and /birs/pose (always with ros2)",
@@ -86,6 +100,8 @@ def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ro
         amcl_pose_topic=args.amcl_pose_topic,
         laser_mount=(args.laser_mount[0], args.laser_mount[1], args.laser_mount[2]),
         laser_frame=args.laser_frame,
+        cmd_vel_others=args.cmd_vel_others,
+        progress_timeout=args.progress_timeout,
         graph=args.ros2_graph,
     )
 

@@ -83,6 +83,8 @@ class Ros2Config:
     control_rate: float = 20.0  # control cycles per second, as Nav2's controller_frequency [Hz]
     silence_timeout: float = 0.5  # /scan or /odom silent this long: stop, fail the mission [s]
     max_odom_jump: float = 1.0  # an odometry message this far from the last one is refused [m]
+    cmd_vel_others: str = "stop"  # another publisher on the cmd_vel topic: "stop" the robot (and warn), or only "warn"
+    progress_timeout: float = 30.0  # a mission whose route gets no shorter this long fails [s]; 0: never
     graph: bool = False  # publish /map, /birs/path, /birs/rooms, /birs/pose (always with the ros2 drive)
     node_name: str = "birs_robot"  # the ROS 2 node's name
 
@@ -104,6 +106,10 @@ class Ros2Config:
         check_ros_name("--base-frame", self.base_frame)
         if not all(math.isfinite(v) for v in self.laser_mount):
             raise RobotConfigError(f"--laser-mount: three finite numbers x y yaw, got {self.laser_mount!r}")
+        if self.cmd_vel_others not in ("stop", "warn"):
+            raise RobotConfigError(f"--cmd-vel-others: stop or warn, got {self.cmd_vel_others!r}")
+        if not (math.isfinite(self.progress_timeout) and self.progress_timeout >= 0.0):
+            raise RobotConfigError(f"--progress-timeout: a finite number of seconds >= 0, got {self.progress_timeout!r}")
         for name in ("control_rate", "silence_timeout", "max_odom_jump"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):

@@ -10,7 +10,7 @@ one, ``robot/ros2_drive.py``), so that neither imports the other's module to nam
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -42,6 +42,7 @@ class DriveSite:
     start_pose: tuple[float, float, float]  # [m, m, rad]
     rng: np.random.Generator
     wake: Callable[[], None]  # wakes the control loop (fresh data)
+    announce: Callable[[str, str], None] = field(default=lambda kind, text: None)  # an event (kind, message)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -53,6 +54,7 @@ class OpenedDrive:
     navigation: NavigatorConfig  # the navigation's configuration for this drive
     odometry: FloatArray  # (3,) the drive's odometry pose now, where the start pose is anchored
     close: Callable[[], None]  # releases the drive (joins its threads, closes its node)
+    refusal: Callable[[], str] = field(default=lambda: "")  # why a mission cannot start now; "" it can
 
 
 DriveFactory = Callable[[DriveSite], OpenedDrive]

@@ -19,7 +19,10 @@ What a real driver stack would do with bad data, it does here, each with a logge
   another robot: it is taken as the new reference, and the mission under way fails;
 - ``/scan`` or ``/odom`` silent for more than ``silence_timeout`` (0.5 s), or more than one
   publisher on either (two robots on one domain without namespaces), is a fault: the robot is
-  stopped and the mission fails with a message naming the topic.
+  stopped and the mission fails with a message naming the topic;
+- ``/cmd_vel`` is guarded (``robot/ros2_cmd_vel.py``): another publisher on it is a warning and, by
+  default, a fault; :meth:`Ros2Drive.refusal` refuses a mission nobody would obey (no subscriber,
+  or one of the other type, ``Twist`` against ``TwistStamped``).
 
 The drive's clock is the newest odometry stamp (the robot's clock, simulated time under
 ``birs ros2-sim``); silences are measured on the wall clock. Odometry is reported relative to the
@@ -51,6 +54,7 @@ from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
 from birs_core.robot.drive_site import DriveSite, OpenedDrive, Pace
+from birs_core.robot.ros2_cmd_vel import CmdVelWatch, cmd_vel_refusal
 from birs_core.robot.ros2_session import RosSession
 
 FloatArray = npt.NDArray[np.float64]
@@ -85,6 +89,7 @@ class Ros2Drive:
         *,
         wake: Callable[[], None] = lambda: None,
         wall: Callable[[], float] = time.monotonic,
+        announce: Callable[[str, str], None] = lambda kind, text: None,
     ) -> None:
         self.config = config
         self._session = session
@@ -133,6 +138,7 @@ class Ros2Drive:
             node.create_subscription(PoseStamped, config.topic(config.truth_topic), self._on_truth, sensor)
         kind = TwistStamped if config.cmd_vel_stamped else Twist
         self._cmd = node.create_publisher(kind, self.cmd_vel_topic, 10)
+        self._cmd_watch = CmdVelWatch(node, self.cmd_vel_topic, config.cmd_vel_others, announce)
 
     # -- the subscriptions (the executor's thread) ------------------------------------------------
 
@@ -282,7 +288,13 @@ class Ros2Drive:
                     "give each its own --ros-namespace or ROS_DOMAIN_ID; robot stopped"
                 )
                 return
-        self._publishers_fault = ""
+        self._publishers_fault = self._cmd_watch.check()
+
+    def refusal(self) -> str:
+        """Why a mission cannot start now ("" when it can): nobody would obey its ``/cmd_vel``, or another node drives."""
+        return cmd_vel_refusal(self._session.node, self.cmd_vel_topic, stamped=self.config.cmd_vel_stamped) or (
+            self._cmd_watch.check()
+        )
 
     def command(self, v: float, w: float) -> None:
         """Publish ``(v, w)`` while moving, and one zero twist when the motion ends."""
@@ -310,20 +322,24 @@ def open_ros2_drive(site: DriveSite) -> OpenedDrive:
     """The ROS 2 drive for the mission service (``robot.drives.DRIVES["ros2"]``): its node, pace and navigation.
 
     The loop runs at ``control_rate`` (20 Hz) of wall-clock time and at once on every scan; no
-    returns are ``inf``, so every finite range is a hit.
+    returns are ``inf``, so every finite range is a hit. A mission making no progress for
+    ``progress_timeout`` fails: on a real robot, replanning on and on hides what holds it.
     """
     cfg = site.config.ros2
     session = RosSession(cfg.node_name, cfg.namespace.strip("/"))
-    drive = Ros2Drive(session, cfg, wake=site.wake)
+    drive = Ros2Drive(session, cfg, wake=site.wake, announce=site.announce)
+    base = site.config.simulation.navigator
     navigation = dataclasses.replace(
-        site.config.simulation.navigator,
+        base,
         control_period=1.0 / cfg.control_rate,
         localisation="external" if cfg.localisation == "external" else "amcl",
         range_max=math.inf,
+        mission=dataclasses.replace(base.mission, max_no_progress_time=cfg.progress_timeout or None),
     )
 
     def close() -> None:
         drive.close()
         session.close()
 
-    return OpenedDrive(drive, Pace(1.0 / cfg.control_rate, catch_up=False), navigation, np.zeros(3), close)
+    pace = Pace(1.0 / cfg.control_rate, catch_up=False)
+    return OpenedDrive(drive, pace, navigation, np.zeros(3), close, refusal=drive.refusal)

@@ -173,8 +173,10 @@ class MissionService:
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
-        opened = open_drive(config.drive, DriveSite(config, self.grid, pose, rng, self._pacer.wake))
+        site = DriveSite(config, self.grid, pose, rng, self._pacer.wake, announce=self.event)
+        opened = open_drive(config.drive, site)
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
+        self._refusal = opened.refusal  # a drive that would not obey a mission says why (ROS 2: /cmd_vel)
         self._nav = Navigator(
             self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
@@ -356,8 +358,15 @@ class MissionService:
 
     def _plan(self, request: cmd.GoalRequest) -> Goal:
         """The path of a goal from where the robot is now (loop thread); CommandError naming the field."""
+        self._check_drive()
         start = request.start if request.start is not None else self._current_space()
         return self._planner.plan(request, start, self.storey)
+
+    def _check_drive(self) -> None:
+        """Refuse a mission the drive would not obey (nobody takes its commands): CommandError saying why."""
+        why = self._refusal()
+        if why:
+            raise CommandError(why)
 
     # -- missions: their one start and one end (loop thread) --------------------------------------
 
@@ -370,6 +379,7 @@ class MissionService:
 
     def _start_round(self, command: cmd.TourRequest) -> None:
         """A scan round begins: ordered from where the robot is, opened as one mission, driven leg by leg."""
+        self._check_drive()
         site = self._keeper.site
         tour = order_round(  # a refusal leaves the mission under way as it is
             site, command.command, self._current_space(), self._here, self._today(), self._room_names.resolve

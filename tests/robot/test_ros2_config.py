@@ -33,6 +33,9 @@ def test_topics_go_under_the_namespace() -> None:
         ({"laser_mount": (0.0, math.nan, 0.0)}, "--laser-mount"),
         ({"silence_timeout": 0.0}, "silence_timeout"),
         ({"control_rate": math.inf}, "control_rate"),
+        ({"cmd_vel_others": "ignore"}, "--cmd-vel-others: stop or warn"),
+        ({"progress_timeout": -1.0}, "--progress-timeout"),
+        ({"progress_timeout": math.nan}, "--progress-timeout"),
     ],
 )
 def test_a_bad_ros2_setting_is_refused_naming_it(kwargs: dict[str, object], fragment: str) -> None:

@@ -11,7 +11,9 @@ import logging
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -26,10 +28,12 @@ from birs_core.navigation.drive import ExternalPose, Readings
 from birs_core.navigation.mission import MissionState
 from birs_core.navigation.navigator import Navigator
 from birs_core.navigation.simulation import SimulationConfig
+from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
-from birs_core.robot.config import Ros2Config
+from birs_core.robot.config import RobotConfig, Ros2Config
 from birs_core.robot.ros2_drive import Ros2Drive
 from birs_core.robot.ros2_session import RosSession
+from birs_core.robot.service import MissionService
 from tests.navigation.test_simulated_robot import TO_BUREAU_101, _maps
 from tests.robot.ros2_harness import Inbox, Peer, in_domain, random_domain, until
 
@@ -59,6 +63,7 @@ class Rig:
     cmd: Inbox
     session: RosSession
     topics: tuple[str, str, str]  # scan, odom, cmd_vel
+    said: list[tuple[str, str]] = field(default_factory=list)  # the drive's events: (kind, message)
 
     def odom(self, t: float, x: float, y: float = 0.0, yaw: float = 0.0, v: float = 0.0) -> None:
         self.peer.pubs[self.topics[1]].publish(conv.odometry_msg(t, (x, y, yaw), v, 0.0))
@@ -77,8 +82,9 @@ def domain() -> Iterator[int]:
 @contextmanager
 def _rig(config: Ros2Config, name: str) -> Iterator[Rig]:
     wall = FakeWall()
+    said: list[tuple[str, str]] = []
     session = RosSession(f"birs_test_{name}", config.namespace.strip("/"))
-    drive = Ros2Drive(session, config, wall=wall)
+    drive = Ros2Drive(session, config, wall=wall, announce=lambda kind, text: said.append((kind, text)))
     peer = Peer(f"peer_{name}")
     scan, odom, cmd = (config.topic(config.scan_topic), config.topic(config.odom_topic), config.topic(config.cmd_vel_topic))
     peer.publisher(LaserScan, scan)
@@ -92,7 +98,7 @@ def _rig(config: Ros2Config, name: str) -> Iterator[Rig]:
     until(lambda: session.node.count_subscribers(cmd) >= 1, TIMEOUT, "the peer subscribes /cmd_vel")
     _wait_subscriptions_matched(session, fed)
     try:
-        yield Rig(drive, peer, wall, inbox, session, (scan, odom, cmd))
+        yield Rig(drive, peer, wall, inbox, session, (scan, odom, cmd), said)
     finally:
         peer.close()
         session.close()
@@ -375,3 +381,103 @@ def test_external_localisation_takes_the_robots_own_pose_in_the_map_frame_only(d
         pose = found[0].pose
         assert pose is not None and np.allclose(pose.pose, (4.0, 5.0, 0.3))
         assert pose.covariance[0, 0] == pytest.approx(0.01)
+
+
+def _tick(rig: Rig) -> Readings:
+    """Read the drive a second later: past its next graph check."""
+    rig.wall.now += 1.0
+    return rig.drive.read()
+
+
+def _fault_naming(rig: Rig, fragment: str) -> str:
+    """Read the drive, a graph check each time, until its fault contains ``fragment``."""
+
+    def fault() -> str:
+        message = _tick(rig).fault
+        return message if fragment in message else ""
+
+    return str(until(fault, TIMEOUT, f"a fault naming {fragment!r}"))
+
+
+def test_another_publisher_on_cmd_vel_is_a_warning_and_by_default_stops_the_robot(rig: Rig) -> None:
+    _settle(rig, 1.0, 0.0)
+    assert rig.drive.refusal() == ""  # the peer, the robot's base, takes BIRS's Twist
+    joystick = Peer("peer_joystick")
+    try:
+        joystick.publisher(Twist, rig.topics[2])  # zero twists at 20 Hz, or a joystick: it fights BIRS
+        fault = _fault_naming(rig, "another node publishes on /cmd_vel")
+        assert fault == "another node publishes on /cmd_vel (/peer_joystick): robot stopped"
+        for _ in range(3):
+            assert _tick(rig).fault == fault  # for as long as it publishes
+        warnings = [text for kind, text in rig.said if kind == "warning"]
+        assert len(warnings) == 1 and "(/peer_joystick)" in warnings[0] and "robot stopped" in warnings[0]
+        assert rig.drive.refusal() == fault  # no mission starts meanwhile
+    finally:
+        joystick.close()
+    until(lambda: "another" not in _tick(rig).fault, TIMEOUT, "the fault ends when the other publisher leaves")
+    assert rig.drive.refusal() == ""
+
+
+def test_with_cmd_vel_others_warn_another_publisher_is_only_a_warning(domain: int) -> None:
+    with _rig(Ros2Config(cmd_vel_others="warn"), "warn_only") as rig:
+        _settle(rig, 1.0, 0.0)
+        joystick = Peer("peer_teleop")
+        try:
+            joystick.publisher(Twist, rig.topics[2])
+            until(lambda: _tick(rig) and rig.said, TIMEOUT, "the warning")
+            assert rig.said[0][0] == "warning" and "(/peer_teleop)" in rig.said[0][1] and "drives on" in rig.said[0][1]
+            assert "another" not in _tick(rig).fault and rig.drive.refusal() == ""
+        finally:
+            joystick.close()
+
+
+@pytest.mark.parametrize(
+    ("stamped", "listens", "refusal"),
+    [
+        (True, Twist, "/cmd_vel: the robot (/peer_base) takes Twist, BIRS publishes TwistStamped: drop --cmd-vel-stamped"),
+        (False, TwistStamped, "/cmd_vel: the robot (/peer_base) takes TwistStamped, BIRS publishes Twist: add --cmd-vel-stamped"),
+        (False, None, "nobody subscribes to /cmd_vel: no robot base would take BIRS's Twist"),
+    ],
+)
+def test_a_mission_nobody_would_obey_is_refused_naming_the_mismatch(
+    domain: int, stamped: bool, listens: type | None, refusal: str
+) -> None:
+    session = RosSession(f"birs_test_mismatch_{int(stamped)}_{listens is None}")
+    drive = Ros2Drive(session, Ros2Config(cmd_vel_stamped=stamped))
+    base = Peer("peer_base")
+    try:
+        if listens is not None:
+            base.listen(listens, "/cmd_vel")
+            until(lambda: [e for e in session.node.get_subscriptions_info_by_topic("/cmd_vel") if e.node_name == "peer_base"],
+                  TIMEOUT, "the base is seen")  # fmt: skip
+        assert drive.refusal().startswith(refusal) and drive.refusal().endswith("mission refused")
+    finally:
+        base.close()
+        session.close()
+
+
+def test_the_mission_service_refuses_a_goal_the_robot_would_not_obey_with_the_goals_error_event(
+    domain: int, tmp_path: Path
+) -> None:
+    config = RobotConfig(
+        site=tmp_path / "site.json",
+        drive="ros2",
+        start_room="CORRIDOR CENTRAL",
+        ros2=Ros2Config(cmd_vel_stamped=True, node_name="birs_test_stamped"),
+    )
+    service = MissionService(config)
+    events: list[Any] = []
+    service.attach(type("Sink", (), {"publish": lambda self, name, m: events.append(m) if name == "events" else None})())
+    base = Peer("peer_base_twist")
+    try:
+        base.listen(Twist, "/cmd_vel")  # a base that takes Twist, against --cmd-vel-stamped
+        until(lambda: "peer_base_twist" in service._refusal(), TIMEOUT, "the base is seen")
+        service.goal({"v": msg.VERSION, "to": "SALLE 103", "id": "g-stamped"})
+        service.cycle()
+        refused = [e for e in events if e["id"] == "g-stamped"]
+        assert [e["kind"] for e in refused] == ["error"] and refused[0]["command"] == "goal"
+        assert "takes Twist, BIRS publishes TwistStamped: drop --cmd-vel-stamped" in refused[0]["message"]
+        assert service._goal is None and service._nav.executor.state == MissionState.IDLE
+    finally:
+        base.close()
+        service.close()
