@@ -48,7 +48,16 @@ from tests.robot.harness import (
     running_robot,
 )
 from tests.robot.harness import Inbox as ZenohInbox
-from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, robot_on_sim, ros_env
+from tests.robot.ros2_harness import (
+    Inbox,
+    Peer,
+    SimProcess,
+    in_domain,
+    random_domain,
+    robot_on_sim,
+    ros_env,
+    until,
+)
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
 
@@ -207,6 +216,36 @@ def test_stop_gives_a_zero_cmd_vel_at_the_next_control_cycle(pair: Pair) -> None
     time.sleep(1.0)
     later = pair.cmd_vel.snapshot()[before + index + 1 :]
     assert all(conv.twist_from_msg(m) == (0.0, 0.0) for _, m in later)  # and it stays stopped
+
+
+def test_a_goal_pose_from_a_ros_client_drives_the_robot_to_the_room_holding_it_on_a_dense_path_cleared_at_the_end(
+    pair: Pair,
+) -> None:
+    with in_domain(pair.domain):
+        rviz = Peer("birs_test_rviz_goal")  # an independent rclpy client, as RViz's "2D Goal Pose" tool
+    try:
+        goal_pose = rviz.publisher(PoseStamped, "/goal_pose")
+        waypoints = rviz.listen(PathMsg, "/birs/waypoints", LATCHED)
+        rviz.wait_matched("/goal_pose")
+        x, y = pair.room_center("SALLE 103")
+        since, paths = len(pair.status), len(pair.path)
+        goal_pose.publish(conv.pose_stamped_msg(0.0, (x + 1.0, y - 0.5, 0.0)))  # inside the room, off its centre
+        moving = pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal"] == "SALLE 103", 60.0, since)
+        goal_id = moving["goal_id"]
+        assert str(goal_id).startswith("ros2:/goal_pose#")
+        route = conv.path_from_msg(pair.path.wait_for(lambda m: len(m.poses) > 0, 30.0, paths))
+        assert float(np.hypot(*np.diff(route, axis=0).T).max()) <= 0.1 + 1e-9  # the dense route driven
+        assert math.dist(route[-1], (x, y)) < 0.3
+        pair.status.wait_for(lambda s: s["state"] == "arrived" and s["goal_id"] == goal_id, 240.0, since)
+        time.sleep(0.5)
+        tx, ty, _ = _latest_truth(pair)
+        assert math.hypot(tx - x, ty - y) < 0.5  # the robot stands at the room's centre
+        pair.path.wait_for(lambda m: not m.poses, 10.0, paths)  # cleared at the end
+        until(lambda: len(waypoints) and not waypoints.snapshot()[-1][1].poses, 10.0, "/birs/waypoints cleared")
+        time.sleep(0.5)
+        assert not pair.path.snapshot()[-1][1].poses
+    finally:
+        rviz.close()
 
 
 def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_path: Path) -> None:
