@@ -248,6 +248,34 @@ def test_a_goal_pose_from_a_ros_client_drives_the_robot_to_the_room_holding_it_o
         rviz.close()
 
 
+def test_a_second_cmd_vel_publisher_of_zero_twists_is_a_warning_and_stops_the_mission(pair: Pair) -> None:
+    since = len(pair.events)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "BUREAU 101", "id": "ros-rogue"})
+    pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal_id"] == "ros-rogue", 60.0)
+    with in_domain(pair.domain):
+        rogue = Peer("birs_test_rogue")  # zero twists at 20 Hz: it used to stall a mission for 90 s unsaid
+    try:
+        zero = rogue.publisher(Twist, "/cmd_vel")
+        timer = rogue.node.create_timer(0.05, lambda: zero.publish(Twist()))
+        warned = pair.events.wait_for(lambda e: e["kind"] == "warning", 15.0, since)
+        assert "another node publishes on /cmd_vel (/birs_test_rogue)" in warned["message"]
+        failed = pair.events.wait_for(lambda e: e["kind"] == "failed" and e["id"] == "ros-rogue", 15.0, since)
+        assert "/cmd_vel (/birs_test_rogue): robot stopped" in failed["message"]
+        refused_at = len(pair.events)
+        put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "BUREAU 101", "id": "ros-rogue-2"})
+        refused = pair.events.wait_for(lambda e: e["id"] == "ros-rogue-2", 15.0, refused_at)
+        assert refused["kind"] == "error" and "another node publishes on /cmd_vel" in refused["message"]
+        rogue.node.destroy_timer(timer)
+    finally:
+        rogue.close()
+    time.sleep(2.0)  # the rogue's endpoint leaves the graph
+    again = len(pair.status)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR CENTRAL", "id": "ros-after-rogue"})
+    pair.status.wait_for(lambda s: s["goal_id"] == "ros-after-rogue" and s["state"] == "moving", 60.0, again)
+    put(pair.session, RID, "stop", {"v": msg.VERSION, "id": "ros-after-rogue-stop"})  # the next test wants it still
+    pair.status.wait_for(lambda s: s["state"] == "stopped", 15.0, again)
+
+
 def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_path: Path) -> None:
     other_domain = random_domain()
     while other_domain == pair.domain:
