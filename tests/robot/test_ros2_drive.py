@@ -31,7 +31,8 @@ from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import RobotConfig, Ros2Config
-from birs_core.robot.ros2_drive import Ros2Drive
+from birs_core.robot.drive_site import DriveSite
+from birs_core.robot.ros2_drive import Ros2Drive, open_ros2_drive
 from birs_core.robot.ros2_session import RosSession
 from birs_core.robot.service import MissionService
 from tests.navigation.test_simulated_robot import TO_BUREAU_101, _maps
@@ -481,3 +482,17 @@ def test_the_mission_service_refuses_a_goal_the_robot_would_not_obey_with_the_go
     finally:
         base.close()
         service.close()
+
+
+@pytest.mark.parametrize(("timeout", "limit"), [(30.0, 30.0), (5.0, 5.0), (0.0, None)])
+def test_the_ros2_drive_fails_a_mission_with_no_progress_after_its_progress_timeout(
+    domain: int, timeout: float, limit: float | None
+) -> None:
+    grid, _ = _maps()
+    config = RobotConfig(drive="ros2", ros2=Ros2Config(progress_timeout=timeout, node_name="birs_test_progress"))
+    opened = open_ros2_drive(DriveSite(config, grid, (15.5, 11.5, 0.0), np.random.default_rng(0), lambda: None))
+    try:
+        assert opened.navigation.mission.max_no_progress_time == limit  # the simulated drive's stays None
+        assert config.simulation.navigator.mission.max_no_progress_time is None
+    finally:
+        opened.close()
