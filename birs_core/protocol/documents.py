@@ -8,7 +8,7 @@ that a reader needs no planner to know their fields. (No ``from __future__ impor
 
 from typing import NotRequired, TypedDict
 
-__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "StoreyChangeJson", "TourJson", "WallJson", "WarningJson"]
+__all__ = ["HyperEdgeJson", "NodeJson", "PathJson", "PlanJson", "RouteLineJson", "StoreyChangeJson", "TourJson", "WallJson", "WarningJson"]
 
 
 class HyperEdgeJson(TypedDict):
@@ -45,6 +45,13 @@ class StoreyChangeJson(TypedDict):
     message: str  # "take the robot to Erdgeschoss by lift A"
 
 
+class RouteLineJson(TypedDict):
+    """A path as the map draws it on one storey: on the floor of its rooms (``robot/route_line.py``)."""
+
+    storey: str | None  # GlobalId of the storey
+    points: list[list[float]]  # [[x, y], ...] [m]
+
+
 class PathJson(TypedDict):
     """One path of a plan; ``storey_changes`` only when it changes storey."""
 
@@ -57,6 +64,7 @@ class PathJson(TypedDict):
     warning: WarningJson
     storey_changes: NotRequired[list[StoreyChangeJson]]  # the lifts and ramps taken, in order
     plan_id: NotRequired[str]  # the robot's plan replies only: cmd/goal's plan_id drives exactly this path
+    lines: NotRequired[list[RouteLineJson]]  # the robot's replies only: the path drawn on the floor, per storey
 
 
 class PlanJson(PathJson):

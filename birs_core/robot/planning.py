@@ -12,14 +12,17 @@ The planning itself is :func:`~birs_core.topology.site_plan.plan_goal`, as ``bir
 from __future__ import annotations
 
 import datetime as dt
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.model import Space
 from birs_core.protocol import messages as msg
 from birs_core.robot.commands import GoalRequest
 from birs_core.robot.errors import CommandError, excerpt
 from birs_core.robot.plans import KEEP, PlanBook, PlanStale
+from birs_core.robot.route_line import with_floor_lines
 from birs_core.topology.errors import TopologyError
 from birs_core.topology.export import plan_to_json
 from birs_core.topology.planner import Plan, PlannerConfig
@@ -46,9 +49,15 @@ class GoalPlanner:
     ``reply`` from the transports' threads, ``plan`` on the loop thread; the book locks itself.
     """
 
-    def __init__(self, site: Callable[[], SiteWeights], today: Callable[[], dt.date]) -> None:
+    def __init__(
+        self,
+        site: Callable[[], SiteWeights],
+        today: Callable[[], dt.date],
+        footprints: Mapping[str, BaseGeometry] | None = None,
+    ) -> None:
         self._site = site
         self._today = today
+        self.footprints: Mapping[str, BaseGeometry] = footprints or {}  # the rooms' floors, to draw routes on
         self._book = PlanBook()
 
     def reply(
@@ -65,7 +74,7 @@ class GoalPlanner:
             result = plan_goal(site, start, goal, self._today(), alternatives=alternatives, weights_config=weights)
         except TopologyError as exc:
             raise CommandError(str(exc), "to") from exc
-        reply: msg.PlanReply = {"v": msg.VERSION, **plan_to_json(result)}
+        reply: msg.PlanReply = {"v": msg.VERSION, **with_floor_lines(plan_to_json(result), result, self.footprints)}
         ids = self._book.offer(result, start.global_id, goal.global_id, site)
         reply["plan_id"] = ids[0]
         for alternative, plan_id in zip(reply["alternatives"], ids[1:], strict=True):

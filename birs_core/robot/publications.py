@@ -18,6 +18,7 @@ from typing import Protocol, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.navigation.mission import MissionStatus
 from birs_core.navigation.navigator import Navigator, StepResult
@@ -27,6 +28,7 @@ from birs_core.robot.errors import clip
 from birs_core.robot.lift import LiftWait, lift_message
 from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.planning import Goal
+from birs_core.robot.route_line import with_floor_lines
 from birs_core.topology.export import plan_to_json, storey_change_to_json
 
 __all__ = [
@@ -154,8 +156,15 @@ def status_message(
     return message
 
 
-def path_message(t: float, goal: Goal, nav: Navigator, round_progress: RoundProgress | None) -> msg.PathMessage:
-    """The path of ``goal`` as ``nav`` drives it: the plan, each leg of this storey, the one under way."""
+def path_message(
+    t: float,
+    goal: Goal,
+    nav: Navigator,
+    round_progress: RoundProgress | None,
+    footprints: Mapping[str, BaseGeometry] | None = None,
+) -> msg.PathMessage:
+    """The path of ``goal`` as ``nav`` drives it: the plan (drawn on the rooms' ``footprints``), each
+    leg of this storey, the one under way."""
     executor = nav.executor
     legs = nav.leg_paths(executor.waypoints)
     current = executor.status().leg - executor.legs_before  # legs[] are the storey's
@@ -165,7 +174,7 @@ def path_message(t: float, goal: Goal, nav: Navigator, round_progress: RoundProg
         "v": msg.VERSION,
         "t": round(t, 4),
         "goal_id": goal.command_id,
-        "plan": plan_to_json(goal.plan),
+        "plan": with_floor_lines(plan_to_json(goal.plan), goal.plan, footprints or {}),
         "legs": [np.round(leg, 3).tolist() for leg in legs],
         "leg": current,
         "plan_id": goal.plan_id,

@@ -189,7 +189,7 @@ class MissionService:
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
         self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
-        self._planner = GoalPlanner(lambda: self._keeper.site, today)
+        self._planner = GoalPlanner(lambda: self._keeper.site, today, self._footprints)
         self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
@@ -554,7 +554,7 @@ class MissionService:
         self._publish_status()
         if self._path_due and self._goal is not None and self._cycles > self._path_after:
             self._path_due = False
-            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
+            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round, self._footprints))
 
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()

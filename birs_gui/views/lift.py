@@ -16,7 +16,7 @@ import ipywidgets as w
 
 from birs_gui.state import DashboardState
 
-__all__ = ["LiftActions", "LiftPanel", "lift_button_text", "waypoints_on"]
+__all__ = ["LiftActions", "LiftPanel", "lift_button_text", "line_on", "waypoints_on"]
 
 
 @runtime_checkable
@@ -39,6 +39,21 @@ def lift_button_text(status: dict[str, Any] | None) -> str | None:
         return None
     lift = status["lift"]
     return f"Robot is on {lift.get('to_storey_name') or lift.get('to_storey') or 'the next storey'}"
+
+
+def line_on(path: Mapping[str, Any], storey: str | None) -> list[list[float]]:
+    """The path as the map draws it on ``storey``: the robot's ``lines`` on the floor of its rooms,
+    else its waypoints joined straight (a reply without them, an older robot).
+
+    >>> line_on({"waypoints": [[0, 0], [4, 4]], "lines": [{"storey": "G", "points": [[0, 0], [4, 0], [4, 4]]}]}, "G")
+    [[0, 0], [4, 0], [4, 4]]
+    >>> line_on({"waypoints": [[0, 0], [4, 4]]}, None)
+    [[0, 0], [4, 4]]
+    """
+    lines = path.get("lines")
+    if not lines:
+        return waypoints_on(path, storey)
+    return [list(p) for line in lines if line["storey"] == storey for p in line["points"]]
 
 
 def waypoints_on(path: Mapping[str, Any], storey: str | None) -> list[list[float]]:

@@ -33,7 +33,7 @@ from birs_gui.geometry import (
     rooms_bounds,
 )
 from birs_gui.state import DashboardState
-from birs_gui.views.lift import waypoints_on
+from birs_gui.views.lift import line_on, waypoints_on
 
 __all__ = ["MapView"]
 
@@ -349,12 +349,12 @@ class MapView:
             self.waypoints.layers = ()
             self.legs.locations = []
             return
-        self.route.locations = latlngs(waypoints_on(plan, state.storey))  # across storeys: this one's part
+        self.route.locations = latlngs(line_on(plan, state.storey))  # on the rooms' floor; this storey's part
         lines = []
         for i, alt in enumerate(plan["alternatives"]):
             number = numbers[i] if numbers else i + 1
             line = leaflet.Polyline(
-                locations=latlngs(waypoints_on(alt, state.storey)),
+                locations=latlngs(line_on(alt, state.storey)),
                 color=s.path if number == 0 else s.alternatives[(number - 1) % len(s.alternatives)],
                 weight=3,
                 opacity=0.8,
