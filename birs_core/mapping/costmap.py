@@ -11,7 +11,10 @@ distance ``d`` [m] from the nearest lethal cell centre::
 and 255 (NO_INFORMATION) on UNKNOWN cells, which, as in Nav2 with ``inflate_unknown: false``,
 only take an inflated cost of 253 or more. Glass, which the lidar does not see, is kept at a
 larger distance: it costs as if it were ``glass_margin`` thicker, so inscribed and inflated
-bands around it are ``glass_margin`` wider.
+bands around it are ``glass_margin`` wider, except on the grid's ``doorway`` cells (a door's
+opening and the approach in front of it): the margin keeps the robot off the glass, not out of a
+door set in a glass partition, which there costs as a door in an opaque wall (without the
+exception a 1.0 m door in glass keeps 0.516 m from each jamb and closes).
 
 Distances come from an exact squared Euclidean distance transform (Felzenszwalb & Huttenlocher,
 "Distance Transforms of Sampled Functions", Theory of Computing 8, 2012), compiled with numba and
@@ -150,12 +153,11 @@ def inflate(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap
     res = grid.resolution
     lethal = grid.cells == OCCUPIED
     glass = grid.glass & lethal
-    solid = lethal & ~glass
     table = cost_table(res, config.inscribed_radius, config.inflation_radius, config.cost_scaling_factor)
     cost = np.zeros(grid.shape, dtype=np.uint8)
-    _raise_to_costs(solid, table, cost)
+    _raise_to_costs(lethal, table, cost)  # glass too: what it costs on a doorway
     rows, cols = np.flatnonzero(glass.any(axis=1)), np.flatnonzero(glass.any(axis=0))
-    if len(rows):
+    if len(rows) and config.glass_margin > 0:
         margin = config.glass_margin
         glass_table = cost_table(
             res,
@@ -166,7 +168,11 @@ def inflate(grid: OccupancyGrid, config: CostmapConfig | None = None) -> Costmap
         reach = math.isqrt(len(glass_table) - 1)  # [cells]
         r0, r1 = max(int(rows[0]) - reach, 0), int(rows[-1]) + reach + 1
         c0, c1 = max(int(cols[0]) - reach, 0), int(cols[-1]) + reach + 1
-        _raise_to_costs(glass[r0:r1, c0:c1], glass_table, cost[r0:r1, c0:c1])
+        wider = np.zeros(cost[r0:r1, c0:c1].shape, dtype=np.uint8)
+        _raise_to_costs(glass[r0:r1, c0:c1], glass_table, wider)
+        if grid.doorway is not None:
+            wider[grid.doorway[r0:r1, c0:c1]] = FREE_SPACE
+        np.maximum(cost[r0:r1, c0:c1], wider, out=cost[r0:r1, c0:c1])
     np.putmask(cost, (grid.cells == UNKNOWN) & (cost < INSCRIBED_INFLATED_OBSTACLE), NO_INFORMATION)
     return Costmap(grid=grid, cost=cost, config=config)
 

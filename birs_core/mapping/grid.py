@@ -27,7 +27,10 @@ class OccupancyGrid:
     """One storey's metric map.
 
     ``cells`` is ``(H, W) int8`` with FREE, OCCUPIED or UNKNOWN (ROS OccupancyGrid values);
-    ``glass`` is ``(H, W) bool``, True where the obstacle is glass the lidar cannot see.
+    ``glass`` is ``(H, W) bool``, True where the obstacle is glass the lidar cannot see;
+    ``doorway`` is ``(H, W) bool`` or None, True on each door's opening and the approach in front
+    of it, where the costmap keeps the robot no farther from glass than from an opaque wall (a
+    door in a glass partition stays as wide as one in a brick wall); None: no door is known.
     """
 
     storey: str  # storey GlobalId
@@ -36,6 +39,7 @@ class OccupancyGrid:
     origin: tuple[float, float]  # world position of the lower-left corner [m]
     cells: npt.NDArray[np.int8]
     glass: npt.NDArray[np.bool_]
+    doorway: npt.NDArray[np.bool_] | None = None
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -10,6 +10,9 @@ ceilings and anything overhead do not fill the rooms. Then, in this order:
 * each door's opening is FREE whatever the wall says (exporters often leave walls uncut, and a
   plan projection of the whole body keeps the lintel): the rectangle ``center ± width/2`` along
   the door's axis and ``± (depth/2 + door_margin)`` along its normal;
+* each door's **doorway** (the opening widened to ``door_approach`` beyond each wall face) is
+  marked on the grid's ``doorway`` layer: there the costmap keeps the robot no farther from glass
+  than from a wall it sees, so the glass margin does not close a door set in a glass partition;
 * each passage's shared edge is FREE where no wall stands, so a sliver gap between two space
   footprints does not cut a corridor in two;
 * every other cell is OCCUPIED when enclosed (shafts, gaps behind walls) and UNKNOWN when a
@@ -59,6 +62,10 @@ class GridConfig:
     band_max: float = 1.8  # top of the height band, above the storey's floor [m]
     margin: float = 1.0  # extra border around the storey's spaces and walls [m]
     door_margin: float = 0.1  # a door opening reaches this far beyond each wall face [m]
+    # the doorway layer reaches this far beyond each wall face [m]: at least the Jackal's inscribed
+    # radius plus the costmap's glass margin (0.516 m), so that the robot's way into a door in glass
+    # starts where the glass band ends
+    door_approach: float = 0.7
     passage_tolerance: float = 0.1  # gap between two spaces' footprints still bridged at a passage [m]
     furniture: bool = False  # let furniture records (see furniture_classes) block the robot too
     furniture_classes: tuple[str, ...] = (  # Wall.ifc_class values that are furniture
@@ -75,7 +82,7 @@ class GridConfig:
             raise MapConfigError(
                 f"height band must have band_min < band_max, got {self.band_min}, {self.band_max}"
             )
-        for name in ("margin", "door_margin", "passage_tolerance"):
+        for name in ("margin", "door_margin", "door_approach", "passage_tolerance"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise MapConfigError(f"{name} must be a non-negative number of metres, got {value}")
@@ -226,7 +233,9 @@ def _rasterize(
     glass = geometry_mask(glass_walls, origin, res, shape, outline=True)
     wall = opaque | glass
     space = geometry_mask([s.footprint for s in spaces], origin, res, shape)
-    door = _door_mask(storey_doors(building, storey), origin, shape, config)
+    doors = storey_doors(building, storey)
+    door = _door_mask(doors, origin, shape, res, config.door_margin)
+    doorway = _door_mask(doors, origin, shape, res, config.door_approach)
     passage = _passage_mask(building, storey, spaces, origin, shape, config) & ~wall
 
     from scipy import ndimage  # 0.2 s to import: not on the path of a cached `birs plan`
@@ -247,20 +256,21 @@ def _rasterize(
         origin=origin,
         cells=cells,
         glass=glass & ~opaque & (cells == OCCUPIED),
+        doorway=doorway,
     )
 
 
 def _door_mask(
-    doors: Sequence[Door], origin: tuple[float, float], shape: tuple[int, int], config: GridConfig
+    doors: Sequence[Door], origin: tuple[float, float], shape: tuple[int, int], res: float, reach: float
 ) -> npt.NDArray[np.bool_]:
-    """``(H, W) bool``: the door openings, each a rectangle through its wall plus its centre cell."""
+    """``(H, W) bool``: the door openings, each a rectangle through its wall ``reach`` [m] beyond
+    each face, plus its centre cell."""
     if not doors:
         return np.zeros(shape, dtype=np.bool_)
-    res = config.resolution
     c = np.array([d.center for d in doors], dtype=np.float64)  # (D, 2) [m]
     along = np.array([d.axis for d in doors], dtype=np.float64) * np.array([[d.width / 2] for d in doors])
     across = np.array([d.normal for d in doors], dtype=np.float64) * np.array(
-        [[max(d.depth, 0.0) / 2 + config.door_margin] for d in doors]
+        [[max(d.depth, 0.0) / 2 + reach] for d in doors]
     )
     corners = np.stack(
         [c - along - across, c + along - across, c + along + across, c - along + across], axis=1

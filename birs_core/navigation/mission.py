@@ -16,6 +16,7 @@ the tests can run it at any speed.
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
 import math
 from collections.abc import Mapping, Sequence
@@ -505,14 +506,7 @@ class MissionExecutor:
             self.cost = self.base_cost
             return
         cells = np.where(self.local, np.int8(OCCUPIED), self.grid.cells)
-        merged = OccupancyGrid(
-            self.grid.storey,
-            self.grid.storey_name,
-            self.grid.resolution,
-            self.grid.origin,
-            cells,
-            self.grid.glass,
-        )
+        merged = dataclasses.replace(self.grid, cells=cells)  # the glass and doorway layers kept
         self.cost = inflate(merged, self.costmap_config).cost
 
     def _snap(self, xy: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:

@@ -92,6 +92,14 @@ class PlanModel:
         """An opaque wall filling ``box`` from the floor to ``height`` [m]."""
         return self._element("IfcWall", name, _corners(box), (0.0, height))
 
+    def glass_wall(self, name: str, box: Box, height: float = 3.0) -> ifcopenshell.entity_instance:
+        """A glass partition: an IfcWall of material Glass filling ``box`` to ``height`` [m]."""
+        wall = self.wall(name, box, height)
+        ifcopenshell.api.material.assign_material(
+            self.ifc, products=[wall], type="IfcMaterial", material=self.glass
+        )
+        return wall
+
     def space(
         self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0
     ) -> ifcopenshell.entity_instance:
@@ -263,4 +271,33 @@ def glazing_model(path: Path) -> Path:
     m.curtain_wall(north, "Storefront", (1.0, 4.0, 5.0, 4.2))
     m.curtain_wall(north, "Revit curtain wall", (7.0, 4.0, 11.0, 4.2), fill=False)
     m.window(south, "Sill window", (2.0, -0.2, 4.0, 0.0), (0.9, 2.1))
+    return m.write(path)
+
+
+def glass_door_model(path: Path) -> Path:
+    """A meeting room whose only door (1.0 m) stands in an interior glass partition, to ``path``::
+
+        y=6   +-------------------+----------------+
+              |      Meeting      |     Office     |
+        y=2.1 +=glass==[D1]=glass=+------[D2]------+   glass partition 0.1 m, opaque wall
+              |             Corridor               |
+        y=0   +------------------------------------+
+             x=0       2.5        5      7.5       10
+
+    The glass keeps the robot 0.516 m away; a 1.0 m door in it must stay as wide as D2.
+    """
+    m = PlanModel("Glass door")
+    t = 0.2
+    m.wall("south", (-t, -t, 10 + t, 0))
+    m.wall("north", (-t, 6, 10 + t, 6 + t))
+    m.wall("west", (-t, 0, 0, 6))
+    m.wall("east", (10, 0, 10 + t, 6))
+    m.wall("split", (4.95, 2.1, 5.05, 6))
+    glass = m.glass_wall("Glass partition", (0, 2.0, 4.95, 2.1))
+    opaque = m.wall("Office wall", (4.95, 2.0, 10, 2.1))
+    m.space("Corridor", rectangle(0, 0, 10, 2.0))
+    m.space("Meeting", rectangle(0, 2.1, 4.95, 6))
+    m.space("Office", rectangle(5.05, 2.1, 10, 6))
+    m.door(glass, "D1", (2.5, 2.05), 1.0, 0.1, along_x=True)
+    m.door(opaque, "D2", (7.5, 2.05), 1.0, 0.1, along_x=True)
     return m.write(path)
