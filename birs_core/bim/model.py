@@ -83,6 +83,9 @@ class Space:
     walls: tuple[str, ...]  # GlobalIds of the bounding walls
     bounds_method: BoundsMethod
     top_z: float | None = None  # highest point of the space body [m]; a lift shaft spans storeys
+    # GlobalId of the IfcSpace this is a separate piece of drivable floor of (its own global_id is
+    # then "<that>#<k>"; mapping.drivable splits such spaces); None for a space as the IFC has it
+    piece_of: str | None = None
 
 
 @dataclass(frozen=True, slots=True)

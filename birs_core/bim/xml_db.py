@@ -350,6 +350,7 @@ _SPACE: _Fields = (
     ("floor_z", _NUM),
     ("top_z", _OPT_NUM),
     ("bounds_method", _enum(BoundsMethod)),
+    ("piece_of", _OPT_TEXT),
 )
 _WALL: _Fields = (
     ("global_id", _TEXT),

@@ -80,6 +80,13 @@ def tiny_building() -> Building:
         bounds_method=BoundsMethod.GEOMETRY,
         top_z=9.000000000000002,  # spans storeys: a lift shaft
     )
+    vestibule = dataclasses.replace(  # a separate piece of Réunion's floor (mapping.drivable)
+        reunion,
+        global_id="0xScRe$Reunion0000000a#2",
+        name="106 (2 of 2)",
+        display_name="Salle de Réunion 106 (2 of 2)",
+        piece_of="0xScRe$Reunion0000000a",
+    )
     nowhere = Space(
         "NOFOOT", "", None, "NOFOOT", "S1", Polygon(), (0.0, 0.0), 0.0, None, 0.0, (), BoundsMethod.NONE
     )
@@ -114,7 +121,7 @@ def tiny_building() -> Building:
         schema="IFC4",
         source="/site/essai.ifc",
         storeys=(Storey("S0", "Rez-de-chaussée", 0.0), Storey("S1", "Étage 1", 3.0000000000000004)),
-        spaces=(corridor, reunion, nowhere),
+        spaces=(corridor, reunion, nowhere, vestibule),
         walls=walls,
         doors=(door, door2),
         passages=(Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),),
@@ -160,7 +167,7 @@ def test_round_trip_keeps_types_the_model_declares() -> None:
 
 def test_none_and_empty_string_are_different_attributes() -> None:
     root = etree.fromstring(export_building(tiny_building()))
-    corridor, reunion, _ = root.find("spaces").findall("space")
+    corridor, reunion, *_ = root.find("spaces").findall("space")
     assert corridor.get("long_name") == "Коридор"
     assert reunion.get("long_name") == ""
     assert "stored_area_m2" not in corridor.attrib
