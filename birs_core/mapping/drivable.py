@@ -13,14 +13,24 @@ the mission uses, 4-connected: A* cuts no corners) and with the mission's own wa
    ``local_radius`` of the opening, the piece of drivable floor at its (snapped) centre holds
    cells of both spaces (each outside the other's footprint, so a footprint poking through the
    wall does not count);
-2. each space's **node** sits in one connected piece of drivable floor: the piece at its
-   (snapped) centre when that piece is the one most of its locally drivable openings reach,
-   otherwise that piece, and the centre moves to the cell of the space in it farthest from any
-   obstacle (a space cut in several pieces keeps the piece its doors reach);
-3. an opening is **drivable** when it passes 1 and both its spaces' nodes are in the piece at
-   its centre. Every other opening between two spaces of the storey leaves the topological map
-   with a warning naming it: a passage is dropped, a door keeps only the spaces it really joins
-   (it stays in the building, so the grid still has its opening).
+2. each space's footprint is cut into its pieces of drivable floor (4-connected, inside the
+   footprint: a partition or a counter splits a room even where the corridor joins the pieces
+   again), and each piece a locally drivable opening leads into is a **node**. The largest keeps
+   the space's GlobalId, name and centre (moved to its cell farthest from any obstacle when the
+   centre does not snap onto it); every other one is a space of its own, ``"<GlobalId>#<k>"``
+   named ``"NAME (k of n)"`` with ``Space.piece_of`` set, its centre on its cell farthest from
+   obstacles, listed right after the room, with a warning naming the split. (Voting for the piece
+   most doors reach, as before, put a dining room's node in a vestibule with 5 % of its floor and
+   cut the passages into its hall.) Pieces no opening leads into are no node: the robot cannot
+   get there; a space no opening reaches keeps its centre unless it snaps to no floor at all;
+3. an opening is **drivable** when it passes 1; its door or passage then joins the pieces its
+   floor enters on either side. Every other opening between two spaces of the storey leaves the
+   topological map with a warning naming it: a passage is dropped, a door keeps only the spaces it
+   really joins (it stays in the building, so the grid still has its opening).
+
+A piece keeps the room's whole footprint (what labels a cell with a room, ``navigation.mission.
+label_rooms``, takes the first space listed, the room) and its share of the room's area.
+A goal of the room reaches its largest piece the start reaches (``topology.site_plan.plan_goal``).
 
 Doors to the outside and openings between storeys are not judged here. The result feeds
 ``birs plan``, ``birs simulate`` and ``birs map``; :func:`cached_drivable_building` keeps it in
@@ -40,7 +50,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from birs_core.bim.model import OUTSIDE, Building, Door, Space
+from birs_core.bim.model import OUTSIDE, Building, Door, Passage, Space
 from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostmapConfig, inflate
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import OccupancyGrid
@@ -147,6 +157,9 @@ def check_drivable(
     door_sides: dict[str, set[str]] = {}  # door id → spaces of its storey it really joins
     judged_doors: dict[str, set[str]] = {}  # door id → spaces of its storey it claims to join
     dropped: set[tuple[str, str]] = set()
+    pieces: dict[str, list[Space]] = {}
+    into: dict[tuple[str, str], str] = {}  # (door, space) → the piece of the space it opens into
+    passage_sides: dict[tuple[str, str], tuple[str, str]] = {}
     for grid in grids.values():
         result = _check_storey(building, grid, config)
         notes.extend(result.notes)
@@ -155,18 +168,47 @@ def check_drivable(
             judged_doors.setdefault(gid, set()).update(sides)
             door_sides.setdefault(gid, set()).update(result.joined.get(gid, set()))
         dropped.update(result.dropped)
-    spaces = tuple(
-        dataclasses.replace(s, center=centres[s.global_id]) if s.global_id in centres else s
-        for s in building.spaces
-    )
+        pieces.update(result.pieces)
+        into.update(result.door_sides)
+        passage_sides.update(result.passage_sides)
+    spaces: list[Space] = []
+    for s in building.spaces:
+        spaces.append(dataclasses.replace(s, center=centres[s.global_id]) if s.global_id in centres else s)
+        spaces.extend(pieces.get(s.global_id, ()))  # after the room: its footprint labels the room first
     doors = tuple(
-        _cut_door(d, judged_doors.get(d.global_id), door_sides.get(d.global_id)) for d in building.doors
+        _door_into_pieces(_cut_door(d, judged_doors.get(d.global_id), door_sides.get(d.global_id)), into)
+        for d in building.doors
     )
-    passages = tuple(p for p in building.passages if p.spaces not in dropped)
+    passages = tuple(
+        _passage_into_pieces(p, passage_sides) for p in building.passages if p.spaces not in dropped
+    )
     checked = dataclasses.replace(
-        building, spaces=spaces, doors=doors, passages=passages, warnings=(*building.warnings, *notes)
+        building,
+        spaces=tuple(spaces),
+        doors=doors,
+        passages=passages,
+        warnings=(*building.warnings, *notes),
     )
     return Drivability(checked, tuple(notes))
+
+
+def _door_into_pieces(door: Door, into: Mapping[tuple[str, str], str]) -> Door:
+    """The door joining the pieces of split spaces it opens into (unchanged when it opens into none)."""
+    connects = tuple(into.get((door.global_id, s), s) for s in door.connects)
+    if connects == door.connects:
+        return door
+    swing = door.swings_into
+    swings_into = None if swing is None else into.get((door.global_id, swing), swing)
+    return dataclasses.replace(door, connects=connects, swings_into=swings_into)
+
+
+def _passage_into_pieces(passage: Passage, sides: Mapping[tuple[str, str], tuple[str, str]]) -> Passage:
+    """The passage between the pieces of split spaces it opens into (unchanged when none)."""
+    found = sides.get(passage.spaces)
+    if found is None or found == passage.spaces:
+        return passage
+    a, b = sorted(found)
+    return dataclasses.replace(passage, spaces=(a, b))
 
 
 def _cut_door(door: Door, claimed: set[str] | None, joined: set[str] | None) -> Door:
@@ -185,6 +227,9 @@ class _StoreyResult:
     claimed: dict[str, set[str]] = field(default_factory=dict)
     joined: dict[str, set[str]] = field(default_factory=lambda: defaultdict(set))
     dropped: set[tuple[str, str]] = field(default_factory=set)
+    pieces: dict[str, list[Space]] = field(default_factory=dict)  # space id → its other pieces' nodes
+    door_sides: dict[tuple[str, str], str] = field(default_factory=dict)  # (door, space) → piece id
+    passage_sides: dict[tuple[str, str], tuple[str, str]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
@@ -197,6 +242,18 @@ class _Opening:
     b: str
     center: tuple[float, float]  # the planner's waypoint [m]
     width: float  # [m]
+
+
+@dataclass(frozen=True, slots=True)
+class _Pieces:
+    """A space's footprint cut into its 4-connected pieces of drivable floor."""
+
+    rows: slice
+    cols: slice
+    origin: tuple[float, float]  # of the window [m]
+    inside: npt.NDArray[np.bool_]  # (h, w): cells of the footprint
+    labels: npt.NDArray[np.int32]  # (h, w): 1..n on each piece, 0 elsewhere
+    counts: npt.NDArray[np.int64]  # (n + 1,): cells per piece, 0 for label 0
 
 
 def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityConfig) -> _StoreyResult:
@@ -214,46 +271,67 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
     drivable = (cost < config.lethal_threshold) & (cost != NO_INFORMATION)
     labels, _ = ndimage.label(drivable)  # 4-connected pieces of drivable floor
     snap = max(int(config.snap_radius / grid.resolution), 1)
+    pieces = {gid: _space_pieces(drivable, grid, space) for gid, space in spaces.items()}
 
-    through: dict[int, int] = {}  # opening index → piece label at its centre, when locally drivable
+    # opening index → (piece of o.a, piece of o.b) its floor enters, when locally drivable
+    through: dict[int, tuple[int, int]] = {}
     for i, o in enumerate(openings):
         piece = _label_at(labels, grid, o.center, snap)
-        if piece and _joins_locally(labels, grid, o, spaces, piece, config):
-            through[i] = piece
+        cells = _joins_locally(labels, grid, o, spaces, piece, config) if piece else None
+        if cells is not None:
+            through[i] = (_piece_of(pieces[o.a], cells[0]), _piece_of(pieces[o.b], cells[1]))
 
-    node: dict[str, int] = {}
+    opened: dict[str, list[int]] = defaultdict(list)  # space → the pieces its openings lead into
+    for i, (pa, pb) in through.items():
+        opened[openings[i].a].append(pa)
+        opened[openings[i].b].append(pb)
+    node_ids: dict[tuple[str, int], str] = {}  # (space, piece) → the node's id
     for gid, space in spaces.items():
-        mine = [i for i, o in enumerate(openings) if gid in (o.a, o.b)]
-        node[gid], moved = _place_node(
-            labels, cost, grid, space, [through[i] for i in mine if i in through], snap
-        )
-        if moved is not None:
-            result.centres[gid] = moved
-            result.notes.append(
-                f"space {space.display_name} [{gid}]: its centre is not on the drivable floor its "
-                f"doors reach; moved to ({moved[0]:.2f}, {moved[1]:.2f})"
-            )
+        node_ids.update(_place_nodes(labels, cost, grid, space, pieces[gid], opened[gid], snap, result))
 
     for i, o in enumerate(openings):
-        reached = through.get(i)
-        if reached is not None and node[o.a] == reached == node[o.b]:
-            if o.global_id is not None:
+        sides = through.get(i)
+        if sides is not None:
+            na, nb = node_ids.get((o.a, sides[0]), o.a), node_ids.get((o.b, sides[1]), o.b)
+            if o.global_id is None:
+                result.passage_sides[(o.a, o.b)] = (na, nb)
+            else:
                 result.joined[o.global_id].update((o.a, o.b))
+                result.door_sides.setdefault((o.global_id, o.a), na)
+                result.door_sides.setdefault((o.global_id, o.b), nb)
             continue
-        why = (
-            "the opening does not join them on the map"
-            if reached is None
-            else "a room's centre is on floor the opening does not reach"
-        )
         a, b = spaces[o.a].display_name, spaces[o.b].display_name
         result.notes.append(
             f"{o.label} between {a} and {b}: the robot cannot drive through it "
-            f"({why}); removed from the topological map"
+            "(the opening does not join them on the map); removed from the topological map"
         )
         if o.global_id is None:
             result.dropped.add((o.a, o.b))
     return result
 
+
+def _space_pieces(drivable: npt.NDArray[np.bool_], grid: OccupancyGrid, space: Space) -> _Pieces:
+    """The pieces of drivable floor inside ``space``'s footprint, labelled on its bounding window."""
+    from scipy import ndimage
+
+    empty = space.footprint.is_empty  # no bounds (NaN): an empty window at the grid's corner
+    rows, cols, origin, shape = _window(grid, (*grid.origin, *grid.origin) if empty else space.footprint.bounds)
+    inside = geometry_mask([space.footprint], origin, grid.resolution, shape)
+    labels, n = ndimage.label(drivable[rows, cols] & inside)
+    counts = np.bincount(labels.ravel(), minlength=n + 1).astype(np.int64)
+    counts[0] = 0
+    return _Pieces(rows, cols, origin, inside, labels.astype(np.int32), counts)
+
+
+def _piece_of(pieces: _Pieces, cells: npt.NDArray[np.int64]) -> int:
+    """The piece holding most of ``cells`` (``(N, 2)`` grid ``(iy, ix)``); 0 when none does."""
+    iy = cells[:, 0] - (pieces.rows.start or 0)
+    ix = cells[:, 1] - (pieces.cols.start or 0)
+    h, w = pieces.labels.shape
+    ok = (iy >= 0) & (iy < h) & (ix >= 0) & (ix < w)
+    hit = pieces.labels[iy[ok], ix[ok]]
+    hit = hit[hit > 0]
+    return int(np.bincount(hit).argmax()) if len(hit) else 0
 
 def _openings(building: Building, grid: OccupancyGrid, spaces: Mapping[str, Space]) -> list[_Opening]:
     """Every door and passage between two spaces of the storey, one per pair of spaces.
@@ -318,13 +396,17 @@ def _joins_locally(
     spaces: Mapping[str, Space],
     piece: int,
     config: DrivabilityConfig,
-) -> bool:
-    """Whether, near the opening, the floor through it reaches both spaces (each outside the other)."""
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]] | None:
+    """Whether, near the opening, the floor through it reaches both spaces (each outside the other).
+
+    Returns the cells it reaches on either side, ``(N, 2)`` grid ``(iy, ix)`` each (a's, then
+    b's), which tell the piece of a split space the opening leads into; None when it does not.
+    """
     reach = opening.width / 2 + config.local_radius
     cx, cy = opening.center
     rows, cols, origin, shape = _window(grid, (cx - reach, cy - reach, cx + reach, cy + reach))
     if 0 in shape:
-        return False
+        return None
     from scipy import ndimage
 
     window = labels[rows, cols]
@@ -332,12 +414,17 @@ def _joins_locally(
     # the local component(s) of the global piece that hold the snapped centre: pick the one nearest it
     at_centre = _local_piece(local, window == piece, grid, origin, opening.center)
     if not at_centre:
-        return False
+        return None
     mine = local == at_centre
     a = geometry_mask([spaces[opening.a].footprint], origin, grid.resolution, shape)
     b = geometry_mask([spaces[opening.b].footprint], origin, grid.resolution, shape)
     need = config.min_side_cells
-    return int(np.count_nonzero(mine & a & ~b)) >= need and int(np.count_nonzero(mine & b & ~a)) >= need
+    offset = np.array([rows.start or 0, cols.start or 0], dtype=np.int64)
+    side_a = np.argwhere(mine & a & ~b).astype(np.int64) + offset
+    side_b = np.argwhere(mine & b & ~a).astype(np.int64) + offset
+    if len(side_a) < need or len(side_b) < need:
+        return None
+    return side_a, side_b
 
 
 def _local_piece(
@@ -356,38 +443,146 @@ def _local_piece(
     return int(local[wy[k], wx[k]])
 
 
-def _place_node(
+def _place_nodes(
     labels: npt.NDArray[np.int32],
     cost: npt.NDArray[np.uint8],
     grid: OccupancyGrid,
     space: Space,
-    reached: list[int],
+    pieces: _Pieces,
+    opened: list[int],
     snap: int,
-) -> tuple[int, tuple[float, float] | None]:
-    """The piece the space's node sits in, and its new centre [m] when it has to move (else None)."""
-    here = _label_at(labels, grid, space.center, snap)
-    rows, cols, origin, shape = _window(grid, space.footprint.bounds)
-    if 0 in shape:
-        return here, None
-    inside = geometry_mask([space.footprint], origin, grid.resolution, shape)
-    window = labels[rows, cols]
-    counts = np.bincount(window[inside], minlength=int(labels.max()) + 1)
-    counts[0] = 0
-    votes = np.bincount(np.asarray(reached, dtype=np.int64), minlength=len(counts))[: len(counts)]
-    if here and votes[here] == votes.max():
-        return here, None
-    if votes.max() == 0 and (here or counts.max() == 0):
-        return here, None  # no opening reaches it either way: leave the centre where it is
-    # the piece most openings reach, then the one with most of the space's floor
-    best = int(np.lexsort((counts, votes))[-1])
-    cells = inside & (window == best)
-    if not cells.any():
-        return here, None  # the piece only touches the space through snapping: nowhere to move to
+    result: _StoreyResult,
+) -> dict[tuple[str, int], str]:
+    """Give each piece of the space that an opening leads into a node; returns (space, piece) → node id.
+
+    The largest such piece keeps the space's GlobalId and name (a goal of the room's name reaches
+    it); every other one becomes a space of its own, ``"<GlobalId>#<k>"`` named ``"NAME (k of n)"``
+    with ``piece_of`` set, so that no door or passage leads to a node on floor it does not reach.
+    A centre off its piece moves to the piece's cell farthest from obstacles.
+    """
+    gid = space.global_id
+    reached = sorted({p for p in opened if p}, key=lambda p: (-int(pieces.counts[p]), p))
+    if not reached:
+        moved = _unreached_centre(labels, cost, grid, space, pieces, snap)
+        if moved is not None:
+            _note_moved(result, space, moved)
+        return {}
+    main = reached[0]
+    if not _centre_on(labels, grid, space, pieces, main, single=len(reached) == 1, snap=snap):
+        _note_moved(result, space, _farthest_cell(cost, grid, pieces, main))
+    ids = {(gid, main): gid}
+    if len(reached) == 1:
+        return ids
+    n = len(reached)
+    extra: list[Space] = []
+    for k, piece in enumerate(reached[1:], start=2):
+        suffix = f" ({k} of {n})"
+        share = float(pieces.counts[piece]) / max(float(pieces.counts.sum()), 1.0)
+        extra.append(
+            dataclasses.replace(
+                space,
+                global_id=f"{gid}#{k}",
+                name=space.name + suffix,
+                long_name=None if space.long_name is None else space.long_name + suffix,
+                display_name=space.display_name + suffix,
+                center=_farthest_cell(cost, grid, pieces, piece),
+                area_m2=round(space.area_m2 * share, 6),
+                piece_of=gid,
+            )
+        )
+        ids[(gid, piece)] = f"{gid}#{k}"
+    result.pieces[gid] = extra
+    cell = grid.resolution**2
+    sizes = ", ".join(f"{float(pieces.counts[p]) * cell:.1f}" for p in reached)
+    others = int(np.count_nonzero(pieces.counts)) - n
+    rest = f"; {others} more without any" if others > 0 else ""
+    result.notes.append(
+        f"space {space.display_name} [{gid}]: its footprint holds {n} separate pieces of drivable floor "
+        f"with a door or passage ({sizes} m²{rest}); the largest keeps the room's node, the others are "
+        "nodes of their own: " + ", ".join(f"{s.display_name} [{s.global_id}]" for s in extra)
+    )
+    return ids
+
+
+def _note_moved(result: _StoreyResult, space: Space, moved: tuple[float, float]) -> None:
+    result.centres[space.global_id] = moved
+    result.notes.append(
+        f"space {space.display_name} [{space.global_id}]: its centre is not on the drivable floor its "
+        f"doors reach; moved to ({moved[0]:.2f}, {moved[1]:.2f})"
+    )
+
+
+def _centre_on(
+    labels: npt.NDArray[np.int32],
+    grid: OccupancyGrid,
+    space: Space,
+    pieces: _Pieces,
+    piece: int,
+    *,
+    single: bool,
+    snap: int,
+) -> bool:
+    """Whether the mission, snapping the space's centre, lands on ``piece``.
+
+    A space of one piece keeps the older, looser rule: its centre snaps to the same floor of the
+    storey as the piece (it may reach it through a neighbour), so an unsplit room never moves.
+    """
+    cell = _snapped_cell(labels, grid, space.center, snap)
+    if cell is None:
+        return False
+    iy, ix = cell[0] - (pieces.rows.start or 0), cell[1] - (pieces.cols.start or 0)
+    h, w = pieces.labels.shape
+    if 0 <= iy < h and 0 <= ix < w and pieces.labels[iy, ix] == piece:
+        return True
+    if not single:
+        return False
+    cy, cx = np.argwhere(pieces.labels == piece)[0] + np.array([pieces.rows.start or 0, pieces.cols.start or 0])
+    return bool(labels[cell] == labels[cy, cx])
+
+
+def _snapped_cell(
+    labels: npt.NDArray[np.int32], grid: OccupancyGrid, xy: Sequence[float], snap: int
+) -> tuple[int, int] | None:
+    """The grid cell ``(iy, ix)`` the mission snaps ``xy`` [m] to (see :func:`_label_at`); None for none."""
+    h, w = labels.shape
+    ix, iy = (int(v) for v in grid.world_to_cell(np.asarray(xy, dtype=np.float64)))
+    if 0 <= ix < w and 0 <= iy < h and labels[iy, ix]:
+        return iy, ix
+    x0, x1, y0, y1 = max(ix - snap, 0), min(ix + snap + 1, w), max(iy - snap, 0), min(iy + snap + 1, h)
+    if x0 >= x1 or y0 >= y1:
+        return None
+    wy, wx = np.nonzero(labels[y0:y1, x0:x1])
+    if len(wy) == 0:
+        return None
+    d2 = (wx + x0 - ix) ** 2 + (wy + y0 - iy) ** 2
+    k = int(np.argmin(d2))
+    return (int(wy[k]) + y0, int(wx[k]) + x0) if d2[k] <= snap * snap else None
+
+
+def _unreached_centre(
+    labels: npt.NDArray[np.int32],
+    cost: npt.NDArray[np.uint8],
+    grid: OccupancyGrid,
+    space: Space,
+    pieces: _Pieces,
+    snap: int,
+) -> tuple[float, float] | None:
+    """A space no opening reaches: its centre moves only when it snaps to no floor at all."""
+    if _label_at(labels, grid, space.center, snap) or not pieces.counts.any():
+        return None
+    return _farthest_cell(cost, grid, pieces, int(np.argmax(pieces.counts)))
+
+
+def _farthest_cell(
+    cost: npt.NDArray[np.uint8], grid: OccupancyGrid, pieces: _Pieces, piece: int
+) -> tuple[float, float]:
+    """The centre [m] of the piece's cell farthest from any obstacle (ties: the cheaper cell)."""
     from scipy import ndimage
 
+    cells = pieces.labels == piece
     clearance = ndimage.distance_transform_edt(np.pad(cells, 1))[1:-1, 1:-1]
-    clearance = clearance - cost[rows, cols] / 1000.0  # ties: the cheaper cell
-    iy, ix = np.unravel_index(int(np.argmax(np.where(cells, clearance, -np.inf))), shape)
-    x = origin[0] + (ix + 0.5) * grid.resolution
-    y = origin[1] + (iy + 0.5) * grid.resolution
-    return best, (round(float(x), 6), round(float(y), 6))
+    clearance = clearance - cost[pieces.rows, pieces.cols] / 1000.0
+    iy, ix = np.unravel_index(int(np.argmax(np.where(cells, clearance, -np.inf))), cells.shape)
+    x = pieces.origin[0] + (ix + 0.5) * grid.resolution
+    y = pieces.origin[1] + (iy + 0.5) * grid.resolution
+    return round(float(x), 6), round(float(y), 6)

@@ -11,6 +11,10 @@ Across floors only vertical connections lead: the shaft of a lift (``VerticalCon
 is no node, a door or passage joins only spaces whose floors lie at its threshold (within
 ``bim.doors.FLOOR_TOLERANCE``), and stairs become :class:`Barrier` records that only explain a
 refusal ("only stairs join Keller and Erdgeschoss").
+
+A room the drivability check split into separate pieces of floor (``mapping.drivable``) arrives
+as one space per piece that has an opening, the pieces after the first with ``piece_of`` set:
+each is a node, with the room's site status and, as a shaft, no node at all.
 """
 
 from __future__ import annotations
@@ -61,14 +65,15 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
     floors = {s.global_id: s.floor_z for s in building.spaces}
     nodes: list[SpaceNode] = []
     for space in building.spaces:
-        if space.global_id in shafts:
+        ifc_id = space.piece_of or space.global_id  # a split room's pieces share its IFC record
+        if ifc_id in shafts:
             continue  # a lift shaft or stairwell: a way between storeys, no room
         infos = tuple(
             WallInfo(w.global_id, w.name, w.ifc_class, w.materials, w.is_glass)
             for w in (walls.get(gid) for gid in space.walls)
             if w is not None
         )
-        st = known.get(space.global_id, SpaceStatus())
+        st = known.get(ifc_id, SpaceStatus())  # the site marks rooms as the IFC has them
         nodes.append(
             SpaceNode(
                 global_id=space.global_id,

@@ -301,3 +301,69 @@ def glass_door_model(path: Path) -> Path:
     m.door(glass, "D1", (2.5, 2.05), 1.0, 0.1, along_x=True)
     m.door(opaque, "D2", (7.5, 2.05), 1.0, 0.1, along_x=True)
     return m.write(path)
+
+
+def split_room_model(path: Path) -> Path:
+    """A dining room cut by a full-height partition into a hall and a vestibule, to ``path``::
+
+        y=7   +------+-----------------------------+
+              | vest.|                             |
+              | ibule|       Dining (one IfcSpace) |
+        y=2.1 +-[D1]-+------------[D2]-------------+
+              |                Corridor            |
+        y=0   +------------------------------------+
+             x=0  1  2.1           6.5             10
+
+    Each piece has its own door to the corridor; the corridor joins them on the map, so the
+    storey's drivable floor is one piece while the room's footprint holds two.
+    """
+    m = PlanModel("Split room")
+    t = 0.2
+    m.wall("south", (-t, -t, 10 + t, 0))
+    m.wall("north", (-t, 7, 10 + t, 7 + t))
+    m.wall("west", (-t, 0, 0, 7))
+    m.wall("east", (10, 0, 10 + t, 7))
+    m.wall("partition", (2.0, 2.1, 2.1, 7))
+    front = m.wall("front", (0, 2.0, 10, 2.1))
+    m.space("Corridor", rectangle(0, 0, 10, 2.0))
+    m.space("Dining", rectangle(0, 2.1, 10, 7))
+    m.door(front, "D1", (1.0, 2.05), 0.9, 0.1, along_x=True)
+    m.door(front, "D2", (6.5, 2.05), 0.9, 0.1, along_x=True)
+    return m.write(path)
+
+
+def vestibule_model(path: Path) -> Path:
+    """The split dining room of a real export: its vestibule has most doors, its hall one, to ``path``::
+
+        y=9.1 +------+
+              | Porch|
+        y=7   +-[D3]-+------------------------+---------+
+              | vest.|                        |         |
+              | ibule|   Dining (one IfcSpace)D2 Terrace|
+        y=2.1 +-[D1]-+------------------------+---------+
+              |                 Corridor                |
+        y=0   +-----------------------------------------+
+             x=0  1  2.1                      10        13
+
+    The hall is reached only from the terrace. Voting by doors put the room's one node in the
+    vestibule (two doors to one) and removed D2, so the terrace led nowhere.
+    """
+    m = PlanModel("Vestibule")
+    t = 0.2
+    m.wall("south", (-t, -t, 13 + t, 0))
+    m.wall("west", (-t, 0, 0, 9.1))
+    m.wall("north", (-t, 9.1, 13 + t, 9.1 + t))
+    m.wall("east", (13, 0, 13 + t, 9.1))
+    front = m.wall("front", (0, 2.0, 13, 2.1))
+    back = m.wall("back", (0, 7.0, 13, 7.1))
+    m.wall("partition", (2.0, 2.1, 2.1, 7.0))
+    m.wall("porch side", (2.0, 7.1, 2.1, 9.1))
+    terrace_wall = m.wall("terrace wall", (10.0, 2.1, 10.1, 7.0))
+    m.space("Corridor", rectangle(0, 0, 13, 2.0))
+    m.space("Dining", rectangle(0, 2.1, 10, 7.0))
+    m.space("Terrace", rectangle(10.1, 2.1, 13, 7.0))
+    m.space("Porch", rectangle(0, 7.1, 2.0, 9.1))
+    m.door(front, "D1", (1.0, 2.05), 0.9, 0.1, along_x=True)
+    m.door(back, "D3", (1.0, 7.05), 0.9, 0.1, along_x=True)
+    m.door(terrace_wall, "D2", (10.05, 4.5), 0.9, 0.1, along_x=False)
+    return m.write(path)
