@@ -7,7 +7,7 @@ import datetime as dt
 from pathlib import Path
 
 from birs_core.bim.errors import SiteStatusError
-from birs_core.bim.model import Building, SpaceStatus
+from birs_core.bim.model import Building, Space, SpaceStatus
 from birs_core.bim.rooms import resolve_space
 from birs_core.bim.site_file import default_site_path, load_site_status
 from birs_core.bim.site_status import effective_status, with_hazard, with_scan
@@ -112,13 +112,16 @@ def site_status(
         raise SiteStatusError(f"{site_file}: no such site file")
     status = effective_status(building, load_site_status(site_file))
     for room in hazards:
-        space = resolve_space(building, room)
-        status = with_hazard(
-            status, space.global_id, status[space.global_id].hazard_description or "set with --hazard"
-        )
+        gid = _room_id(resolve_space(building, room))
+        status = with_hazard(status, gid, status[gid].hazard_description or "set with --hazard")
     for room, day in scans:
-        status = with_scan(status, resolve_space(building, room).global_id, day)
+        status = with_scan(status, _room_id(resolve_space(building, room)), day)
     return status
+
+
+def _room_id(space: Space) -> str:
+    """The GlobalId the site status keeps for ``space``: a piece of a split room's is the room's."""
+    return space.piece_of or space.global_id
 
 
 def plan_route(args: argparse.Namespace, alternatives: int) -> tuple[Path, Building, Plan]:

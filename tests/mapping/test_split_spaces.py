@@ -141,3 +141,10 @@ def test_a_goal_of_the_room_s_name_reaches_its_largest_reachable_piece(
     code = main(["simulate", str(vestibule), "--from", start, "--to", "Dining", "--speed", "max", "--json"])
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report["reached"] is True, report["message"]
+
+
+def test_a_hazard_named_by_a_piece_marks_the_whole_room(model: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    route = ["plan", str(model), "--from", "Corridor", "--to", "Dining", "--json"]
+    assert main([*route, "--hazard", "Dining (2 of 2)"]) == 0
+    plan = json.loads(capsys.readouterr().out)
+    assert plan["breakdown"]["w_h"] > 0
