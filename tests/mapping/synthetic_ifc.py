@@ -274,7 +274,7 @@ def glazing_model(path: Path) -> Path:
     return m.write(path)
 
 
-def glass_door_model(path: Path) -> Path:
+def glass_door_model(path: Path, *, curtain: bool = False) -> Path:
     """A meeting room whose only door (1.0 m) stands in an interior glass partition, to ``path``::
 
         y=6   +-------------------+----------------+
@@ -284,7 +284,9 @@ def glass_door_model(path: Path) -> Path:
         y=0   +------------------------------------+
              x=0       2.5        5      7.5       10
 
-    The glass keeps the robot 0.516 m away; a 1.0 m door in it must stay as wide as D2.
+    The glass keeps the robot 0.516 m away; a 1.0 m door in it must stay as wide as D2. The
+    partition is an IfcWall of glass, or with ``curtain`` a curtain wall (one IfcPlate of glass
+    between two mullions) the door is set in.
     """
     m = PlanModel("Glass door")
     t = 0.2
@@ -293,7 +295,8 @@ def glass_door_model(path: Path) -> Path:
     m.wall("west", (-t, 0, 0, 6))
     m.wall("east", (10, 0, 10 + t, 6))
     m.wall("split", (4.95, 2.1, 5.05, 6))
-    glass = m.glass_wall("Glass partition", (0, 2.0, 4.95, 2.1))
+    box = (0, 2.0, 4.95, 2.1)
+    glass = m.curtain_wall(None, "Glass partition", box) if curtain else m.glass_wall("Glass partition", box)
     opaque = m.wall("Office wall", (4.95, 2.0, 10, 2.1))
     m.space("Corridor", rectangle(0, 0, 10, 2.0))
     m.space("Meeting", rectangle(0, 2.1, 4.95, 6))

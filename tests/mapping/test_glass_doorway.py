@@ -11,20 +11,25 @@ import json
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
 from birs_core.cli import main
-from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, inflate
+from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, CostmapConfig, inflate
 from birs_core.mapping.drivable import drivable_building
+from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
 from tests.mapping.synthetic_ifc import glass_door_model
 
+Cost = npt.NDArray[np.uint8]
 
-@pytest.fixture(scope="module")
-def model(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return glass_door_model(tmp_path_factory.mktemp("glass_door") / "glass_door.ifc")
+
+@pytest.fixture(scope="module", params=["IfcWall", "IfcCurtainWall"])
+def model(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("glass_door") / f"{request.param}.ifc"
+    return glass_door_model(path, curtain=request.param == "IfcCurtainWall")
 
 
 @pytest.fixture(scope="module")
@@ -32,33 +37,39 @@ def extracted(model: Path) -> Building:
     return read_building(model)
 
 
-def _free_width_across(building: Building, x0: float, x1: float, y: float) -> float:
-    """How wide [m] the robot's centre may pass along the line ``y`` between ``x0`` and ``x1``."""
+def _costs(building: Building, glass_margin: float = CostmapConfig().glass_margin) -> tuple[OccupancyGrid, Cost]:
     grid = next(iter(rasterize_building(building).values()))
-    cost = inflate(grid).cost
-    (ix0, iy), (ix1, _) = grid.world_to_cell([(x0, y), (x1, y)])
-    return float(np.count_nonzero(cost[iy, ix0:ix1] < INSCRIBED_INFLATED_OBSTACLE)) * grid.resolution
+    return grid, inflate(grid, CostmapConfig(glass_margin=glass_margin)).cost
 
 
-def test_the_partition_is_glass_and_the_office_wall_is_not(extracted: Building) -> None:
-    glass = {w.name: w.is_glass for w in extracted.walls}
-    assert glass["Glass partition"] is True
-    assert glass["Office wall"] is False
+def _doorway(grid: OccupancyGrid, reach: float) -> tuple[slice, slice]:
+    """Rows and columns of D1's opening, ``reach`` [m] either side of the partition's mid-plane."""
+    (ix0, iy0), (ix1, iy1) = grid.world_to_cell([(2.0, 2.05 - reach), (3.0, 2.05 + reach)])
+    return slice(int(iy0), int(iy1) + 1), slice(int(ix0), int(ix1))
+
+
+def test_the_doorway_costs_as_if_the_glass_were_opaque(extracted: Building) -> None:
+    grid, cost = _costs(extracted)
+    _, opaque = _costs(extracted, glass_margin=0.0)  # every wall as the lidar sees it
+    rows, cols = _doorway(grid, 0.7)
+    assert np.array_equal(cost[rows, cols], opaque[rows, cols])
+    free = cost[grid.world_to_cell((2.5, 2.05))[1], cols] < INSCRIBED_INFLATED_OBSTACLE
+    assert np.count_nonzero(free) * grid.resolution >= 0.5  # 1.0 m less the robot's 0.216 m twice
 
 
 def test_a_door_in_glass_leaves_the_robot_as_much_room_as_a_door_in_an_opaque_wall(
     extracted: Building,
 ) -> None:
-    for y in (2.05, 2.3, 1.8, 2.6, 1.5):  # in the opening and on the approach on either side
-        in_glass = _free_width_across(extracted, 2.0, 3.0, y)
-        in_opaque = _free_width_across(extracted, 7.0, 8.0, y)
-        assert in_glass == pytest.approx(in_opaque, abs=0.051)
-        assert in_glass >= 0.5
+    grid, cost = _costs(extracted)
+    rows, cols = _doorway(grid, 0.0)
+    (ix0, _), (ix1, _) = grid.world_to_cell([(7.0, 2.05), (8.0, 2.05)])
+    in_glass = np.count_nonzero(cost[rows, cols] < INSCRIBED_INFLATED_OBSTACLE)
+    in_opaque = np.count_nonzero(cost[rows, int(ix0) : int(ix1)] < INSCRIBED_INFLATED_OBSTACLE)
+    assert in_glass == in_opaque > 0
 
 
 def test_the_glass_beside_the_door_keeps_its_margin(extracted: Building) -> None:
-    grid = next(iter(rasterize_building(extracted).values()))
-    cost = inflate(grid).cost
+    grid, cost = _costs(extracted)
     ix, iy = grid.world_to_cell((1.0, 2.0 - 0.4))  # 0.4 m from the glass, away from the door
     assert cost[iy, ix] >= INSCRIBED_INFLATED_OBSTACLE
     ix, iy = grid.world_to_cell((9.0, 2.0 - 0.4))  # as far from the opaque wall: drivable
