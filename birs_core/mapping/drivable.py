@@ -251,7 +251,6 @@ class _Pieces:
     rows: slice
     cols: slice
     origin: tuple[float, float]  # of the window [m]
-    inside: npt.NDArray[np.bool_]  # (h, w): cells of the footprint
     labels: npt.NDArray[np.int32]  # (h, w): 1..n on each piece, 0 elsewhere
     counts: npt.NDArray[np.int64]  # (n + 1,): cells per piece, 0 for label 0
 
@@ -320,7 +319,7 @@ def _space_pieces(drivable: npt.NDArray[np.bool_], grid: OccupancyGrid, space: S
     labels, n = ndimage.label(drivable[rows, cols] & inside)
     counts = np.bincount(labels.ravel(), minlength=n + 1).astype(np.int64)
     counts[0] = 0
-    return _Pieces(rows, cols, origin, inside, labels.astype(np.int32), counts)
+    return _Pieces(rows, cols, origin, labels.astype(np.int32), counts)
 
 
 def _piece_of(pieces: _Pieces, cells: npt.NDArray[np.int64]) -> int:
