@@ -92,6 +92,14 @@ class PlanModel:
         """An opaque wall filling ``box`` from the floor to ``height`` [m]."""
         return self._element("IfcWall", name, _corners(box), (0.0, height))
 
+    def glass_wall(self, name: str, box: Box, height: float = 3.0) -> ifcopenshell.entity_instance:
+        """A glass partition: an IfcWall of material Glass filling ``box`` to ``height`` [m]."""
+        wall = self.wall(name, box, height)
+        ifcopenshell.api.material.assign_material(
+            self.ifc, products=[wall], type="IfcMaterial", material=self.glass
+        )
+        return wall
+
     def space(
         self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0
     ) -> ifcopenshell.entity_instance:
@@ -263,4 +271,102 @@ def glazing_model(path: Path) -> Path:
     m.curtain_wall(north, "Storefront", (1.0, 4.0, 5.0, 4.2))
     m.curtain_wall(north, "Revit curtain wall", (7.0, 4.0, 11.0, 4.2), fill=False)
     m.window(south, "Sill window", (2.0, -0.2, 4.0, 0.0), (0.9, 2.1))
+    return m.write(path)
+
+
+def glass_door_model(path: Path, *, curtain: bool = False) -> Path:
+    """A meeting room whose only door (1.0 m) stands in an interior glass partition, to ``path``::
+
+        y=6   +-------------------+----------------+
+              |      Meeting      |     Office     |
+        y=2.1 +=glass==[D1]=glass=+------[D2]------+   glass partition 0.1 m, opaque wall
+              |             Corridor               |
+        y=0   +------------------------------------+
+             x=0       2.5        5      7.5       10
+
+    The glass keeps the robot 0.516 m away; a 1.0 m door in it must stay as wide as D2. The
+    partition is an IfcWall of glass, or with ``curtain`` a curtain wall (one IfcPlate of glass
+    between two mullions) the door is set in.
+    """
+    m = PlanModel("Glass door")
+    t = 0.2
+    m.wall("south", (-t, -t, 10 + t, 0))
+    m.wall("north", (-t, 6, 10 + t, 6 + t))
+    m.wall("west", (-t, 0, 0, 6))
+    m.wall("east", (10, 0, 10 + t, 6))
+    m.wall("split", (4.95, 2.1, 5.05, 6))
+    box = (0, 2.0, 4.95, 2.1)
+    glass = m.curtain_wall(None, "Glass partition", box) if curtain else m.glass_wall("Glass partition", box)
+    opaque = m.wall("Office wall", (4.95, 2.0, 10, 2.1))
+    m.space("Corridor", rectangle(0, 0, 10, 2.0))
+    m.space("Meeting", rectangle(0, 2.1, 4.95, 6))
+    m.space("Office", rectangle(5.05, 2.1, 10, 6))
+    m.door(glass, "D1", (2.5, 2.05), 1.0, 0.1, along_x=True)
+    m.door(opaque, "D2", (7.5, 2.05), 1.0, 0.1, along_x=True)
+    return m.write(path)
+
+
+def split_room_model(path: Path) -> Path:
+    """A dining room cut by a full-height partition into a hall and a vestibule, to ``path``::
+
+        y=7   +------+-----------------------------+
+              | vest.|                             |
+              | ibule|       Dining (one IfcSpace) |
+        y=2.1 +-[D1]-+------------[D2]-------------+
+              |                Corridor            |
+        y=0   +------------------------------------+
+             x=0  1  2.1           6.5             10
+
+    Each piece has its own door to the corridor; the corridor joins them on the map, so the
+    storey's drivable floor is one piece while the room's footprint holds two.
+    """
+    m = PlanModel("Split room")
+    t = 0.2
+    m.wall("south", (-t, -t, 10 + t, 0))
+    m.wall("north", (-t, 7, 10 + t, 7 + t))
+    m.wall("west", (-t, 0, 0, 7))
+    m.wall("east", (10, 0, 10 + t, 7))
+    m.wall("partition", (2.0, 2.1, 2.1, 7))
+    front = m.wall("front", (0, 2.0, 10, 2.1))
+    m.space("Corridor", rectangle(0, 0, 10, 2.0))
+    m.space("Dining", rectangle(0, 2.1, 10, 7))
+    m.door(front, "D1", (1.0, 2.05), 0.9, 0.1, along_x=True)
+    m.door(front, "D2", (6.5, 2.05), 0.9, 0.1, along_x=True)
+    return m.write(path)
+
+
+def vestibule_model(path: Path) -> Path:
+    """The split dining room of a real export: its vestibule has most doors, its hall one, to ``path``::
+
+        y=9.1 +------+
+              | Porch|
+        y=7   +-[D3]-+------------------------+---------+
+              | vest.|                        |         |
+              | ibule|   Dining (one IfcSpace)D2 Terrace|
+        y=2.1 +-[D1]-+------------------------+---------+
+              |                 Corridor                |
+        y=0   +-----------------------------------------+
+             x=0  1  2.1                      10        13
+
+    The hall is reached only from the terrace. Voting by doors put the room's one node in the
+    vestibule (two doors to one) and removed D2, so the terrace led nowhere.
+    """
+    m = PlanModel("Vestibule")
+    t = 0.2
+    m.wall("south", (-t, -t, 13 + t, 0))
+    m.wall("west", (-t, 0, 0, 9.1))
+    m.wall("north", (-t, 9.1, 13 + t, 9.1 + t))
+    m.wall("east", (13, 0, 13 + t, 9.1))
+    front = m.wall("front", (0, 2.0, 13, 2.1))
+    back = m.wall("back", (0, 7.0, 13, 7.1))
+    m.wall("partition", (2.0, 2.1, 2.1, 7.0))
+    m.wall("porch side", (2.0, 7.1, 2.1, 9.1))
+    terrace_wall = m.wall("terrace wall", (10.0, 2.1, 10.1, 7.0))
+    m.space("Corridor", rectangle(0, 0, 13, 2.0))
+    m.space("Dining", rectangle(0, 2.1, 10, 7.0))
+    m.space("Terrace", rectangle(10.1, 2.1, 13, 7.0))
+    m.space("Porch", rectangle(0, 7.1, 2.0, 9.1))
+    m.door(front, "D1", (1.0, 2.05), 0.9, 0.1, along_x=True)
+    m.door(back, "D3", (1.0, 7.05), 0.9, 0.1, along_x=True)
+    m.door(terrace_wall, "D2", (10.05, 4.5), 0.9, 0.1, along_x=False)
     return m.write(path)
