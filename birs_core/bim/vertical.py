@@ -30,6 +30,15 @@ LIFT_NAMES = re.compile(
 """Words for a lift in the languages BIRS meets, matched in a shaft's name."""
 
 
+def lift_shafts(verticals: Sequence[VerticalConnection]) -> dict[str, tuple[str, ...]]:
+    """The lift shafts among ``verticals``: shaft space GlobalId → the storeys it serves.
+
+    A shaft is no room on any storey it serves: the map occupies it there and the drivability
+    check judges no door into it (``mapping/rasterize.py``, ``mapping/drivable.py``).
+    """
+    return {v.shaft: v.storeys for v in verticals if v.shaft is not None and v.kind == "lift"}
+
+
 def storeys_reached(z_min: float, z_max: float, storeys: Sequence[Storey]) -> tuple[Storey, ...]:
     """The storeys (sorted by elevation) whose floor lies within the element's height range."""
     ordered = sorted(storeys, key=lambda s: s.elevation)

@@ -8,7 +8,9 @@ suffix, as JSON lines.
 
 A path across storeys is driven one storey at a time (``robot.lift.storey_legs``): the robot
 drives to the lift or ramp, waits ``--lift-delay`` simulated seconds for the ride, and AMCL
-restarts on the next storey's map at the exit; the report adds the legs up. Obstacles (a file's,
+restarts on the next storey's map at the exit; the report adds the legs up. A leg's start where
+the footprint does not fit (a lift exit at the landing door, by the shaft walls) is moved onto
+the nearest drivable floor within a metre, with a ``birs: warning:`` line. Obstacles (a file's,
 or ``--random-obstacles`` drawn per storey) are put on every storey driven.
 """
 
@@ -174,6 +176,7 @@ def join_reports(reports: list[MissionReport], lift_delay: float) -> MissionRepo
         ),
         reinitialisations=sum(r.reinitialisations for r in reports),
         visits=tuple(v for r in reports for v in r.visits),
+        warnings=tuple(w for r in reports for w in r.warnings),
     )
 
 
@@ -213,6 +216,8 @@ def run(args: argparse.Namespace) -> int:
             recorder=recorder,
         )
         reports.append(report)
+        for note in report.warnings:  # a lift exit by the shaft walls, a start by a pillar
+            print(f"birs: warning: {note}", file=sys.stderr)
         if not report.reached:
             break
     report = join_reports(reports, args.lift_delay)

@@ -22,7 +22,8 @@ the mission uses, 4-connected: A* cuts no corners) and with the mission's own wa
    with a warning naming it: a passage is dropped, a door keeps only the spaces it really joins
    (it stays in the building, so the grid still has its opening).
 
-Doors to the outside and openings between storeys are not judged here. The result feeds
+Doors to the outside, openings between storeys and the doors into a lift's shaft (occupied on
+the map: no room, the robot waits at its door) are not judged here. The result feeds
 ``birs plan``, ``birs simulate`` and ``birs map``; :func:`cached_drivable_building` keeps it in
 the per-user model cache, as the check rasterises and inflates every storey.
 """
@@ -41,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from birs_core.bim.model import OUTSIDE, Building, Door, Space
+from birs_core.bim.vertical import lift_shafts
 from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostmapConfig, inflate
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import OccupancyGrid
@@ -201,7 +203,8 @@ class _Opening:
 
 def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityConfig) -> _StoreyResult:
     result = _StoreyResult()
-    spaces = {s.global_id: s for s in building.spaces_on(grid.storey)}
+    shafts = lift_shafts(building.verticals)  # occupied on the map, no room: nothing to judge
+    spaces = {s.global_id: s for s in building.spaces_on(grid.storey) if s.global_id not in shafts}
     openings = _openings(building, grid, spaces)
     for o in openings:
         if o.global_id is not None:

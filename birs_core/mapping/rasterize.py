@@ -13,7 +13,11 @@ ceilings and anything overhead do not fill the rooms. Then, in this order:
 * each passage's shared edge is FREE where no wall stands, so a sliver gap between two space
   footprints does not cut a corridor in two;
 * every other cell is OCCUPIED when enclosed (shafts, gaps behind walls) and UNKNOWN when a
-  4-connected flood fill from the grid border reaches it through such cells (outside the building).
+  4-connected flood fill from the grid border reaches it through such cells (outside the building);
+* a lift's shaft (``VerticalConnection.shaft``; not a stairwell's) is OCCUPIED on every storey it serves, outside the
+  doorways and the storey's other spaces: Revit files the shaft under one storey, where it would
+  be free floor, and a robot is put down after a ride at the nearest free floor to the landing
+  door (``navigation/free_floor.py``), which must lie on the landing's side, not in the shaft.
 
 Polygons are filled by an even-odd scanline (Foley et al., *Computer Graphics*, §3.6) that is
 vectorised over every edge and row of every polygon at once: each row's crossings are sorted,
@@ -33,6 +37,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.model import Building, Door, Passage, Space, Storey, Wall
+from birs_core.bim.vertical import lift_shafts
 from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
@@ -231,7 +236,8 @@ def _rasterize(
 
     from scipy import ndimage  # 0.2 s to import: not on the path of a cached `birs plan`
 
-    free = (space & ~wall) | door | passage
+    shaft = _shaft_mask(building, storey, spaces, origin, shape, res)
+    free = (space & ~wall & ~shaft) | door | passage
     rest = ~free & ~wall
     labels, _ = ndimage.label(rest)  # 4-connected components
     border = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
@@ -240,6 +246,7 @@ def _rasterize(
     cells = np.full(shape, OCCUPIED, dtype=np.int8)
     cells[free] = FREE
     cells[outside] = UNKNOWN
+    cells[shaft & ~free] = OCCUPIED
     return OccupancyGrid(
         storey=storey.global_id,
         storey_name=storey.name,
@@ -248,6 +255,24 @@ def _rasterize(
         cells=cells,
         glass=glass & ~opaque & (cells == OCCUPIED),
     )
+
+
+def _shaft_mask(
+    building: Building,
+    storey: Storey,
+    spaces: Sequence[Space],
+    origin: tuple[float, float],
+    shape: tuple[int, int],
+    resolution: float,
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: the shafts of the lifts serving ``storey``, less its other spaces' footprints."""
+    ids = {gid for gid, served in lift_shafts(building.verticals).items() if storey.global_id in served}
+    shafts = [s.footprint for s in building.spaces if s.global_id in ids]
+    if not shafts:
+        return np.zeros(shape, dtype=np.bool_)
+    others = [s.footprint for s in spaces if s.global_id not in ids]
+    rooms = geometry_mask(others, origin, resolution, shape)
+    return geometry_mask(shafts, origin, resolution, shape) & ~rooms
 
 
 def _door_mask(

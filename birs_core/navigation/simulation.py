@@ -33,6 +33,7 @@ from birs_core.navigation.astar import AStarConfig
 from birs_core.navigation.depth_camera import DepthCameraConfig, detection_samples, obstacle_ahead
 from birs_core.navigation.drive import LaserReading, Readings
 from birs_core.navigation.errors import NavigationError
+from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.jackal import Jackal, JackalConfig
 from birs_core.navigation.lidar import LidarConfig, beam_angles, scan
 from birs_core.navigation.mission import MissionConfig, MissionState, RoomMap, RoomVisit
@@ -159,6 +160,7 @@ class MissionReport:
     replans: int
     localisation: LocalisationReport
     reinitialisations: int = 0  # global re-initialisations of AMCL after the scans stopped fitting
+    warnings: tuple[str, ...] = ()  # e.g. the start moved onto drivable floor (navigation/free_floor.py)
     visits: tuple[RoomVisit, ...] = ()  # rooms with their times
 
     def summary(self) -> dict[str, object]:
@@ -396,17 +398,25 @@ def run_mission(
 ) -> MissionReport:
     """Drive the simulated Jackal along ``waypoints`` ``(K, 2) [m]`` on ``grid``'s storey.
 
-    The robot starts at the first waypoint facing the second. ``obstacles`` are put in the world
+    The robot starts at the first waypoint facing the second, moved onto drivable floor within
+    ``MissionConfig.snap_radius`` when the footprint does not fit there (a lift's landing door,
+    a room centre by a pillar), with a warning in the report. ``obstacles`` are put in the world
     but not in the robot's map; ``rooms`` names the rooms passed; ``speed`` is the factor over
     real time (``None``: as fast as possible).
     """
     cfg = config or SimulationConfig()
     if speed is not None and not speed > 0.0:
         raise NavigationError(f"speed must be > 0 or max, got {speed}")
-    wp = np.asarray(waypoints, dtype=np.float64).reshape(-1, 2)
+    wp = np.array(waypoints, dtype=np.float64).reshape(-1, 2)
     if wp.shape[0] < 2:
         raise NavigationError(f"a mission needs at least two waypoints, got {wp.shape[0]}")
     heading = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
+    start, moved = move_onto_floor(
+        grid, (float(wp[0, 0]), float(wp[0, 1]), heading), cfg.jackal, cfg.mission.snap_radius, obstacles
+    )
+    if moved is not None:
+        wp[0] = start
+        heading = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
     # one generator for both: the robot spawns the lidar and odometry streams, the navigator the filter's
     sim = SimulatedRobot(grid, (wp[0, 0], wp[0, 1], heading), rng, obstacles=tuple(obstacles), config=cfg)
     nav = sim.navigator(rng, rooms=rooms)
@@ -477,4 +487,5 @@ def run_mission(
         localisation=loc,
         reinitialisations=nav.reinitialisations,
         visits=visits,
+        warnings=() if moved is None else (f"the start {moved}",),
     )

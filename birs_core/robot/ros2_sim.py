@@ -43,6 +43,7 @@ from std_msgs.msg import String
 from birs_core.bim.load import load_building
 from birs_core.mapping.rasterize import rasterize_building
 from birs_core.navigation.errors import NavigationError
+from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.simulation import SimulatedRobot, SimulationConfig
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
@@ -181,8 +182,13 @@ class Ros2Sim:
         self._ride = None
         to = ride.change.to_storey
         assert to is not None
+        x, y, yaw = exit_pose(ride, float(robot.odom.pose[2]))
+        sim = self.config.simulation
+        (x, y), moved = move_onto_floor(self.grids[to], (x, y, yaw), sim.jackal, sim.mission.snap_radius)
+        if moved is not None:  # the landing door's centre, by the shaft walls: the landing's floor instead
+            LOG.warning("/birs/lift: the lift exit %s", moved)
         try:
-            robot.change_storey(self.grids[to], exit_pose(ride, float(robot.odom.pose[2])))
+            robot.change_storey(self.grids[to], (x, y, yaw))
         except NavigationError as exc:
             LOG.warning("/birs/lift: the robot cannot be carried: %s", exc)
             return

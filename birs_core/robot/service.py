@@ -62,6 +62,7 @@ from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.mission import MissionState, RoomMap, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
@@ -486,7 +487,7 @@ class MissionService:
             return
         here = storey_map(self.building, self.grids, leg.storey)
         odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
-        pose = exit_pose(wait, float(odometry[2]))
+        pose, moved = self._exit_onto_floor(here.grid, exit_pose(wait, float(odometry[2])))
         if isinstance(self._drive, SimulatedRobot):
             self._drive.change_storey(here.grid, pose)
         rng = np.random.default_rng([self.config.seed, self._ride.arrive()])
@@ -503,13 +504,28 @@ class MissionService:
         self._event(
             "storey_changed",
             f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
-            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
+            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)")
+            + ("" if moved is None else f"; the lift exit {moved}"),
             command_id=goal_id if command_id is None else command_id,
             command=None if command_id is None else "lift_done",
             room=self._room_name(),
         )
         # after the event: the new map first
         self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
+
+    def _exit_onto_floor(
+        self, grid: OccupancyGrid, pose: tuple[float, float, float]
+    ) -> tuple[tuple[float, float, float], str | None]:
+        """The lift exit moved onto the drivable floor of the storey reached, and why when it moved.
+
+        The exit is the landing door's centre, within the robot's radius of the shaft walls: the
+        next leg starts at the nearest free floor instead, on the landing's side (the shaft is
+        occupied on every storey it serves), as the mission moves its waypoints.
+        """
+        xy, moved = move_onto_floor(
+            grid, pose, self.config.simulation.jackal, self._nav.config.mission.snap_radius
+        )
+        return (xy[0], xy[1], pose[2]), moved
 
     def _lift_cancel(self) -> None:
         """A stop while waiting at a lift ends the mission there."""

@@ -5,7 +5,10 @@ swings into B and a pull when it swings into A (Karimi et al., §III); a door wh
 unknown gets the neutral weight. Exterior doors (one side ``OUTSIDE``) and doors tied to spaces
 the model does not have give no hyperarc: the map has no outside node. A passable vertical
 connection gives one F-arc per space it opens into, from that space to all the others; its
-centre is the landing on the tail's side (a lift's door there), where the robot waits.
+centre is the landing on the tail's side, where the robot waits and, after a ride, starts the
+next leg: LANDING_STANDOFF in front of the shaft's door there, on the landing's side (the door's
+centre lies within the robot's radius of the shaft, which the map occupies on every storey it
+serves), else the vertical's centre.
 
 Across floors only vertical connections lead: the shaft of a lift (``VerticalConnection.shaft``)
 is no node, a door or passage joins only spaces whose floors lie at its threshold (within
@@ -16,6 +19,9 @@ refusal ("only stairs join Keller and Erdgeschoss").
 from __future__ import annotations
 
 from collections.abc import Mapping
+
+from shapely.geometry import Point
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.doors import FLOOR_TOLERANCE
 from birs_core.bim.model import Building, Door, Point2, SpaceStatus, VerticalConnection
@@ -29,7 +35,12 @@ from birs_core.topology.hypergraph import (
     make_hypergraph,
 )
 
-__all__ = ["build_hypergraph", "pushes"]
+__all__ = ["LANDING_STANDOFF", "build_hypergraph", "pushes"]
+
+LANDING_STANDOFF = 0.5
+"""How far in front of a lift door's wall face a robot waits for the lift and leaves it [m]: clear of
+the wall for the Jackal's circumscribed radius (0.33 m), and far enough that its depth camera's stop
+zone (0.4 m beyond the bumper) does not stop it short of the landing while it faces the door."""
 
 
 def pushes(swings_into: str | None, tail: str, head: str) -> bool | None:
@@ -117,6 +128,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                 )
             )
     doors = {d.global_id: d for d in building.doors}
+    footprints = {s.global_id: s.footprint for s in building.spaces}
     barriers: list[Barrier] = []
     for vertical in building.verticals:
         served = list(dict.fromkeys(s for s in vertical.spaces if s in index))
@@ -132,7 +144,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                 )
             )
             continue
-        landings = tuple((index[s], _landing(vertical, s, doors)) for s in served)
+        landings = tuple((index[s], _landing(vertical, s, doors, footprints)) for s in served)
         for tail in served:
             heads = tuple(index[s] for s in served if s != tail)
             edges.append(
@@ -142,7 +154,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                     vertical.name or vertical.global_id,
                     (index[tail],),
                     heads,
-                    _landing(vertical, tail, doors),
+                    _landing(vertical, tail, doors, footprints),
                     None,
                     landings,
                     vertical.kind,
@@ -156,10 +168,29 @@ def _at_threshold(door: Door, floor_z: float) -> bool:
     return door.floor_z is None or abs(door.floor_z - floor_z) <= FLOOR_TOLERANCE
 
 
-def _landing(vertical: VerticalConnection, space: str, doors: dict[str, Door]) -> Point2:
-    """Where the robot meets ``vertical`` from ``space``: the shaft's door into it, else its centre [m]."""
+def _landing(
+    vertical: VerticalConnection, space: str, doors: Mapping[str, Door], footprints: Mapping[str, BaseGeometry]
+) -> Point2:
+    """Where the robot meets ``vertical`` from ``space`` [m]: in front of the shaft's door into it, else its centre."""
     for gid in vertical.doors:
         door = doors.get(gid)
         if door is not None and space in door.connects:
-            return door.center
+            return _in_front(door, footprints.get(space))
     return vertical.center
+
+
+def _in_front(door: Door, landing: BaseGeometry | None) -> Point2:
+    """The point LANDING_STANDOFF beyond ``door``'s wall face on the side of ``landing``'s footprint [m].
+
+    >>> from shapely.geometry import box
+    >>> from birs_core.bim.model import DirectionSource
+    >>> door = Door("d", "D", None, (1.0, 0.0), 0.9, 0.2, (0.0, 1.0), (1.0, 0.0), (), None, "", DirectionSource.UNKNOWN)
+    >>> _in_front(door, box(-3.0, -1.0, 0.9, 1.0)), _in_front(door, None)
+    ((0.4, 0.0), (1.0, 0.0))
+    """
+    if landing is None or landing.is_empty:
+        return door.center
+    reach = max(door.depth, 0.0) / 2 + LANDING_STANDOFF
+    (x, y), (nx, ny) = door.center, door.normal
+    sides = [(x + s * nx * reach, y + s * ny * reach) for s in (1.0, -1.0)]
+    return min(sides, key=lambda p: float(landing.distance(Point(p))))

@@ -210,3 +210,38 @@ def shaft_model(transport: bool = False) -> StoreysModel:
     if transport:
         m.element("IfcTransportElement", "Aufzug A", "Keller", (6.4, 1.2, 8.0, 2.8), (-3.0, -0.6), "ELEVATOR")
     return m
+
+
+def walls_around(
+    m: StoreysModel, storey: str, xy: tuple[float, float, float, float], z: tuple[float, float], thickness: float = 0.2
+) -> None:
+    """Four IfcWall boxes ``thickness`` [m] thick just outside the rectangle ``xy`` [m], from ``z[0]`` to ``z[1]``
+    (doors are not cut: BIRS clears their openings itself)."""
+    x0, y0, x1, y1 = xy
+    t = thickness
+    for i, box in enumerate(
+        ((x0 - t, y0 - t, x1 + t, y0), (x0 - t, y1, x1 + t, y1 + t), (x0 - t, y0, x0, y1), (x1, y0, x1 + t, y1))
+    ):
+        m.element("IfcWall", f"W-{storey}-{xy}-{i}", storey, box, z)
+
+
+def walled_shaft_model(column: bool = False) -> StoreysModel:
+    """Issue 22, class 5: a corridor on Erdgeschoss (0 m) and one above it on Obergeschoss (3 m), each walled,
+    and a 2 m × 2 m lift shaft "Schacht" beside them that exists as a space on Erdgeschoss only (filed
+    there, spanning both floors) while its walls stand on both; a landing door from each corridor.
+
+    On Obergeschoss the shaft is no space, so its inside is enclosed floor: the landing door's centre
+    lies within the robot's radius of it. With ``column``, an IfcColumn on Obergeschoss stands where
+    the robot leaves the lift (half a metre in front of the door), so the leg must start beside it.
+    """
+    m = StoreysModel({"Erdgeschoss": 0.0, "Obergeschoss": 3.0})
+    for storey, z in (("Erdgeschoss", 0.0), ("Obergeschoss", 3.0)):
+        name = "Flur EG" if z == 0.0 else "Flur OG"
+        m.space(name, storey, (0.0, 0.0, 6.0, 4.0), z)
+        walls_around(m, storey, (0.0, 0.0, 6.0, 4.0), (z, z + 3.0))
+        walls_around(m, storey, (6.2, 1.0, 8.2, 3.0), (z, z + 3.0))  # the shaft's walls, on both storeys
+        m.door(f"D-{name[-2:]}", storey, (6.1, 2.0), (1.0, 0.0), z)
+    m.space("Schacht", "Erdgeschoss", (6.2, 1.0, 8.2, 3.0), 0.0, height=5.8)
+    if column:
+        m.element("IfcColumn", "Stütze", "Obergeschoss", (5.0, 2.1, 5.4, 2.5), (3.0, 6.0))
+    return m

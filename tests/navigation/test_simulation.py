@@ -159,9 +159,17 @@ def test_the_recorder_keeps_truth_estimate_particles_and_scans_per_scan() -> Non
     assert len(frame["scan"]) == 90
 
 
-def test_a_start_inside_an_obstacle_is_refused() -> None:
-    with pytest.raises(NavigationError, match="inside an obstacle"):
-        run_mission(hall(), [(8.2, 2.0), (7.0, 4.0)], np.random.default_rng(0))
+def test_a_start_deep_inside_an_obstacle_is_refused() -> None:
+    with pytest.raises(NavigationError, match=r"the start \(1.00, 8.00\) m is inside an obstacle"):
+        run_mission(hall(), [(1.0, 8.0), (7.0, 4.0)], np.random.default_rng(0))
+
+
+def test_a_start_in_a_pillar_moves_onto_the_floor_beside_it_with_a_warning() -> None:
+    """Issue 22, class 5: a leg's start is moved onto drivable floor within a metre, as waypoints are."""
+    report = run_mission(hall(), [(8.2, 2.0), (7.0, 4.0)], np.random.default_rng(0))
+    assert report.reached and report.collisions == 0
+    (warning,) = report.warnings
+    assert warning.startswith("the start (8.20, 2.00) m on HALL lies within the robot's radius of an obstacle")
 
 
 def test_the_summary_has_the_fields_of_the_issue() -> None:

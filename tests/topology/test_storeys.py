@@ -13,7 +13,7 @@ import pytest
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
-from birs_core.topology.build import build_hypergraph
+from birs_core.topology.build import LANDING_STANDOFF, build_hypergraph
 from birs_core.topology.errors import NoPathError, UnknownNodeError
 from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
 from birs_core.topology.hypergraph import HyperEdgeKind
@@ -45,15 +45,17 @@ def test_a_route_through_a_lift_shaft_changes_storey_at_the_lift_doors(tmp_path:
     assert [r.display_name for r in best.rooms] == ["Flur KG", "Flur EG"]
     assert [e.kind for e in best.hyperedges] == [HyperEdgeKind.VERTICAL]
     (change,) = best.storey_changes
-    doors = {d.name: d.center for d in building.doors}
+    doors = {d.name: d for d in building.doors}
     assert (change.step, change.kind, change.from_storey_name, change.to_storey_name) == (
         0,
         "lift",
         "Keller",
         "Erdgeschoss",
     )
-    assert change.enter == doors["D-KG"] and change.leave == doors["D-EG"]
-    assert best.waypoints[1] == doors["D-KG"]  # the robot drives to the lift door
+    # the robot waits, and leaves, in front of each lift door on the corridor's side (x < 6 m)
+    for point, door in ((change.enter, doors["D-KG"]), (change.leave, doors["D-EG"])):
+        assert point == pytest.approx((door.center[0] - door.depth / 2 - LANDING_STANDOFF, door.center[1]))
+    assert best.waypoints[1] == change.enter  # the robot drives to the lift door
     assert change.message == "take the robot to Erdgeschoss by lift Schacht 1"
 
 
