@@ -2,7 +2,7 @@
 
 ``door_json`` and ``vertical_json`` are the shapes the robot protocol's building reply fixes;
 ``building_json`` (the extract) adds what the protocol does not carry yet: a space's ``top_z``,
-a door's ``floor_z``, a vertical connection's ``kind``, ``shaft`` and ``doors``.
+a door's ``floor_z``, a vertical connection's ``kind``, ``shaft``, ``doors`` and ``cabins``.
 """
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ def building_json(building: Building) -> dict[str, Any]:
         ],
         "passages": [passage_json(p) for p in building.passages],
         "vertical_connections": [
-            {**vertical_json(v), "kind": v.kind, "shaft": v.shaft, "doors": list(v.doors)}
+            {**vertical_json(v), "kind": v.kind, "shaft": v.shaft, "doors": list(v.doors), "cabins": list(v.cabins)}
             for v in building.verticals
         ],
         "warnings": list(building.warnings),

@@ -120,7 +120,9 @@ class VerticalConnection:
 
     A lift is either an IfcTransportElement or a shaft: an IfcSpace spanning storeys with doors
     on several of them (how Revit models lifts); ``shaft`` names that space, which is then no
-    room of the map, and ``doors`` the doors the robot waits at.
+    room of the map, and ``doors`` the doors the robot waits at. A lift modelled as one space per
+    storey, stacked at the same plan position, lists those spaces in ``cabins`` (``shaft`` is the
+    lowest): none of them is a room either.
     """
 
     global_id: str
@@ -132,6 +134,7 @@ class VerticalConnection:
     passable: bool  # can a wheeled robot use it (ramps, elevators: yes; stairs: no)
     shaft: str | None = None  # GlobalId of the IfcSpace that is its shaft, if any
     doors: tuple[str, ...] = ()  # GlobalIds of the doors into its shaft, lowest storey first
+    cabins: tuple[str, ...] = ()  # GlobalIds of its spaces, one per storey, lowest first (stacked lift spaces)
 
     @property
     def kind(self) -> str:

@@ -6,6 +6,9 @@ passable for a wheeled robot; stairs are kept (a supervisor wants to see them) b
 
 Revit models a lift as one IfcSpace spanning its storeys with a door on each (``find_shafts``):
 that space is the lift's shaft, no room, so no route changes storey through it unannounced.
+Other exports model it as one space per storey, named like a lift and stacked at the same plan
+position, each with its landing door, and no IfcTransportElement (``find_stacked_lifts``): the
+stack is one lift whose cabins are no rooms either, so the robot waits at the landing doors.
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ import dataclasses
 import re
 from collections.abc import Sequence
 
+import shapely.errors
 from shapely.geometry import MultiPolygon, Point, Polygon
+from shapely.validation import make_valid
 
 from birs_core.bim.doors import FLOOR_TOLERANCE
 from birs_core.bim.geometry import interior_point, largest_polygon
@@ -24,6 +29,7 @@ STOREY_TOLERANCE = 0.3  # an element reaching within this of a storey's elevatio
 SPACE_SEARCH = 2.0  # how far from the element a landing space may lie [m]
 IMPASSABLE_TRANSPORT = frozenset({"ESCALATOR", "MOVINGWALKWAY", "CRANEWAY", "LIFTINGGEAR"})
 SHAFT_MAX_AREA = 20.0  # a shaft this small is a lift shaft; larger ones must say so by name [m²]
+STACK_OVERLAP = 0.5  # lift spaces on two storeys are one lift when they share this much of the smaller [-]
 LIFT_NAMES = re.compile(
     r"lift|elevator|aufzug|fahrstuhl|ascenseur|ascensore|ascensor|elevador|winda|hiss|лифт", re.IGNORECASE
 )
@@ -36,7 +42,9 @@ def lift_shafts(verticals: Sequence[VerticalConnection]) -> dict[str, tuple[str,
     A shaft is no room on any storey it serves: the map occupies it there and the drivability
     check judges no door into it (``mapping/rasterize.py``, ``mapping/drivable.py``).
     """
-    return {v.shaft: v.storeys for v in verticals if v.shaft is not None and v.kind == "lift"}
+    lifts = [v for v in verticals if v.kind == "lift"]
+    shafts = {v.shaft: v.storeys for v in lifts if v.shaft is not None}
+    return shafts | {cabin: v.storeys for v in lifts for cabin in v.cabins}
 
 
 def storeys_reached(z_min: float, z_max: float, storeys: Sequence[Storey]) -> tuple[Storey, ...]:
@@ -182,6 +190,7 @@ def find_shafts(
         found.append(
             dataclasses.replace(shaft, shaft=space.global_id, doors=tuple(d.global_id for d in ordered))
         )
+    found = list(find_stacked_lifts(spaces, doors, found, lift_pattern))
     warnings.extend(
         f"{v.kind} {v.global_id} ({v.name}): reaches {len(set(v.spaces))} space(s) on "
         f"{len(v.storeys)} storey(s), so it joins no storeys"
@@ -189,3 +198,98 @@ def find_shafts(
         if v.passable and len(set(v.spaces)) < 2
     )
     return tuple(found), warnings
+
+
+def find_stacked_lifts(
+    spaces: Sequence[Space],
+    doors: Sequence[Door],
+    verticals: Sequence[VerticalConnection],
+    lift_pattern: re.Pattern[str] = LIFT_NAMES,
+) -> tuple[VerticalConnection, ...]:
+    """``verticals`` with a lift added for each stack of lift spaces on several storeys.
+
+    A cabin is a space named like a lift (``lift_pattern``), no shaft already, with a door on its
+    floor into another space: its landing. Cabins on different storeys whose footprints share
+    STACK_OVERLAP of the smaller one are one lift, joining their storeys; its landings are the
+    spaces beyond the cabins' doors, lowest first, and the robot waits at those doors. An
+    IfcTransportElement in a cabin names the lift (its vertical takes the stack's storeys and
+    landings); a stack on one storey only is left as it is.
+    """
+    taken = {v.shaft for v in verticals if v.shaft is not None} | {c for v in verticals for c in v.cabins}
+    cabins = [
+        (space, landing_doors)
+        for space in sorted(spaces, key=lambda s: s.floor_z)
+        if space.global_id not in taken
+        and lift_pattern.search(space.display_name)
+        and (landing_doors := _landing_doors(space, doors))
+    ]
+    found = list(verticals)
+    for stack in _stacks([space for space, _ in cabins]):
+        if len({space.storey for space in stack}) < 2:
+            continue
+        entries = [d for space, ds in cabins if space in stack for d in ds]
+        lowest = stack[0]
+        held = next((h for c in stack if (h := _held(c, found, "IfcTransportElement")) is not None), None)
+        if held is not None:
+            found.remove(held)
+        base = held or VerticalConnection(
+            global_id=lowest.global_id,
+            ifc_class="IfcSpace",
+            name=lowest.display_name,
+            storeys=(),
+            spaces=(),
+            center=lowest.center,
+            passable=True,
+        )
+        cabin_ids = {c.global_id for c in stack}
+        found.append(
+            dataclasses.replace(
+                base,
+                storeys=tuple(dict.fromkeys(c.storey for c in stack if c.storey is not None)),
+                spaces=tuple(dict.fromkeys(g for d in entries for g in d.connects if g not in cabin_ids)),
+                shaft=lowest.global_id,
+                doors=tuple(d.global_id for d in entries),
+                cabins=tuple(c.global_id for c in stack),
+            )
+        )
+    return tuple(found)
+
+
+def _landing_doors(cabin: Space, doors: Sequence[Door]) -> list[Door]:
+    """The doors on ``cabin``'s floor joining it to another space: where the robot waits for it."""
+    return [
+        d
+        for d in doors
+        if cabin.global_id in d.connects
+        and d.floor_z is not None
+        and abs(d.floor_z - cabin.floor_z) <= FLOOR_TOLERANCE
+        and any(g not in (cabin.global_id, OUTSIDE, UNKNOWN) for g in d.connects)
+    ]
+
+
+def _stacks(cabins: Sequence[Space]) -> list[list[Space]]:
+    """``cabins`` (lowest floor first) grouped into stacks: one per storey, each overlapping the one below.
+
+    A cabin joins the first stack whose top cabin lies on another storey and shares STACK_OVERLAP
+    of the smaller footprint with it, else starts a stack of its own.
+    """
+    stacks: list[list[Space]] = []
+    for cabin in cabins:
+        for stack in stacks:
+            top = stack[-1]
+            shared = _shared_area(top, cabin)
+            if top.storey != cabin.storey and shared >= STACK_OVERLAP * min(top.area_m2, cabin.area_m2) > 0:
+                stack.append(cabin)
+                break
+        else:
+            stacks.append([cabin])
+    return stacks
+
+
+def _shared_area(a: Space, b: Space) -> float:
+    """The area [m²] the footprints of ``a`` and ``b`` share (0 when GEOS cannot intersect them)."""
+    fa, fb = (f if f.is_valid else make_valid(f) for f in (a.footprint, b.footprint))
+    try:
+        return float(fa.intersection(fb).area)
+    except shapely.errors.GEOSException:
+        return 0.0

@@ -212,6 +212,8 @@ def _export_tree(b: Building) -> Element:
         _put_refs(el, "storeys", v.storeys, what)
         _put_refs(el, "spaces", v.spaces, what)
         _put_refs(el, "doors", v.doors, what)
+        if v.cabins:
+            _put_refs(el, "cabins", v.cabins, what)
 
     statuses = etree.SubElement(root, "site_status")
     for gid, status in b.site_status:
@@ -488,6 +490,7 @@ def _vertical(el: Element) -> VerticalConnection:
         spaces=_ref_ids(el, "spaces"),
         center=_point(el, "center"),
         doors=_ref_ids(el, "doors") if el.find("doors") is not None else (),
+        cabins=_ref_ids(el, "cabins") if el.find("cabins") is not None else (),
     )
 
 

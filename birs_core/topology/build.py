@@ -11,7 +11,7 @@ centre lies within the robot's radius of the shaft, which the map occupies on ev
 serves), else the vertical's centre.
 
 Across floors only vertical connections lead: the shaft of a lift (``VerticalConnection.shaft``)
-is no node, a door or passage joins only spaces whose floors lie at its threshold (within
+and the cabins of one modelled as a space per storey (``VerticalConnection.cabins``) are no node, a door or passage joins only spaces whose floors lie at its threshold (within
 ``bim.doors.FLOOR_TOLERANCE``), and stairs become :class:`Barrier` records that only explain a
 refusal ("only stairs join Keller and Erdgeschoss").
 """
@@ -67,7 +67,9 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
     walls = {w.global_id: w for w in building.walls}
     storey_names = {s.global_id: s.name for s in building.storeys}
     shafts = {
-        v.shaft: f"the shaft of the {v.kind} {v.name}" for v in building.verticals if v.shaft is not None
+        gid: f"the shaft of the {v.kind} {v.name}"
+        for v in building.verticals
+        for gid in (*((v.shaft,) if v.shaft is not None else ()), *v.cabins)
     }
     floors = {s.global_id: s.floor_z for s in building.spaces}
     nodes: list[SpaceNode] = []

@@ -245,3 +245,19 @@ def walled_shaft_model(column: bool = False) -> StoreysModel:
     if column:
         m.element("IfcColumn", "Stütze", "Obergeschoss", (5.0, 2.1, 5.4, 2.5), (3.0, 6.0))
     return m
+
+
+def stacked_lift_model(names: tuple[str, str] = ("Lift", "Lift"), offset: float = 0.0) -> StoreysModel:
+    """Issue 22, class 6: a walled corridor on Erdgeschoss (0 m) and one on Obergeschoss (3 m), and beside
+    each a 2 m × 2 m space named ``names`` (one per storey, the upper one moved ``offset`` [m] east) with a
+    landing door from its corridor: no IfcTransportElement, no shaft space spanning the storeys."""
+    m = StoreysModel({"Erdgeschoss": 0.0, "Obergeschoss": 3.0})
+    for (storey, z), name in zip((("Erdgeschoss", 0.0), ("Obergeschoss", 3.0)), names, strict=True):
+        corridor = "Flur EG" if z == 0.0 else "Flur OG"
+        dx = offset if z else 0.0
+        m.space(corridor, storey, (0.0, 0.0, 6.0, 4.0), z)
+        walls_around(m, storey, (0.0, 0.0, 6.0, 4.0), (z, z + 3.0))
+        m.space(name, storey, (6.2 + dx, 1.0, 8.2 + dx, 3.0), z)
+        walls_around(m, storey, (6.2 + dx, 1.0, 8.2 + dx, 3.0), (z, z + 3.0))
+        m.door(f"D-{corridor[-2:]}", storey, (6.1 + dx, 2.0), (1.0, 0.0), z)
+    return m

@@ -131,6 +131,18 @@ def tiny_building() -> Building:
                 shaft="0xScRe$Reunion0000000a",
                 doors=("D2", "D1"),
             ),
+            VerticalConnection(  # a lift modelled as one space per storey (issue 22, class 6)
+                "V3",
+                "IfcSpace",
+                "Lift",
+                ("S0", "S1"),
+                ("2O2Fr$t4X7Zf8NOew3FLOH", "NOFOOT"),
+                (3.0, 3.0),
+                True,
+                shaft="0xScRe$Reunion0000000a",
+                doors=("D1",),
+                cabins=("0xScRe$Reunion0000000a", "NOFOOT"),
+            ),
         ),
         site_status=(
             ("0xScRe$Reunion0000000a", SpaceStatus(dt.date(2026, 12, 1), False, "")),

@@ -26,7 +26,7 @@ from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.topology.build import LANDING_STANDOFF, build_hypergraph
 from birs_core.topology.planner import PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
-from tests.bim.storeys_ifc import walled_shaft_model
+from tests.bim.storeys_ifc import stacked_lift_model, walled_shaft_model
 
 pytestmark = pytest.mark.timeout(300)
 
@@ -93,3 +93,12 @@ def test_a_leg_start_where_the_robot_does_not_fit_moves_onto_the_floor_with_a_wa
     (warning,) = warnings
     assert warning.startswith("birs: warning: the start (5.50, 2.00) m on Obergeschoss lies within the robot's")
     assert "moved 0." in warning and "onto drivable floor at (" in warning
+
+
+def test_a_mission_by_a_lift_modelled_as_one_space_per_storey_arrives(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 22, class 6: stacked "Lift" spaces with landing doors, no IfcTransportElement."""
+    model = stacked_lift_model().write(tmp_path / "stacked.ifc")
+    _, warnings = _simulate(model, capsys)
+    assert warnings == []

@@ -19,7 +19,7 @@ from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
 from birs_core.topology.hypergraph import HyperEdgeKind
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
-from tests.bim.storeys_ifc import StoreysModel, cafe_model, shaft_model, two_corridors
+from tests.bim.storeys_ifc import StoreysModel, cafe_model, shaft_model, stacked_lift_model, two_corridors
 
 NOW = dt.date(2026, 12, 13)
 
@@ -126,3 +126,35 @@ def test_sending_the_robot_into_a_lift_shaft_is_refused_naming_the_lift(tmp_path
     building = read(shaft_model(transport=True), tmp_path)
     with pytest.raises(UnknownNodeError, match="is the shaft of the lift Aufzug A, not a room"):
         route(building, "Flur KG", "Schacht 1")
+
+
+def test_lift_spaces_stacked_on_two_storeys_are_one_lift_joining_them(tmp_path: Path) -> None:
+    """Issue 22, class 6: a space "Lift" on each storey at the same plan position, each with a landing door."""
+    building = read(stacked_lift_model(), tmp_path)
+    (lift,) = building.verticals
+    cabins = sorted(s.global_id for s in building.spaces if s.name == "Lift")
+    assert (lift.kind, lift.name, len(lift.storeys)) == ("lift", "Lift", 2)
+    assert sorted(lift.cabins) == cabins and lift.shaft in cabins
+    assert [building.space(s).name for s in lift.spaces] == ["Flur EG", "Flur OG"]
+    graph = build_hypergraph(building)
+    assert not set(cabins) & set(graph.index)  # the cabins are no rooms: the robot waits at their doors
+    best = route(building, "Flur EG", "Flur OG").best
+    assert [r.display_name for r in best.rooms] == ["Flur EG", "Flur OG"]
+    (change,) = best.storey_changes
+    assert (change.kind, change.from_storey_name, change.to_storey_name) == ("lift", "Erdgeschoss", "Obergeschoss")
+    assert change.enter == pytest.approx((6.0 - LANDING_STANDOFF, 2.0)) == change.leave
+    weights = compute_weights(graph, WeightsConfig(), NOW)
+    with pytest.raises(UnknownNodeError, match="is the shaft of the lift Lift, not a room"):
+        plan(graph, weights, gid(building, "Flur EG"), cabins[1], PlannerConfig())
+
+
+@pytest.mark.parametrize(
+    ("names", "offset"), [(("Lift", "Lift"), 3.0), (("Lift", "Abstellraum"), 0.0)], ids=["apart", "one-named"]
+)
+def test_lift_spaces_not_stacked_or_not_all_named_like_a_lift_join_no_storeys(
+    names: tuple[str, str], offset: float, tmp_path: Path
+) -> None:
+    building = read(stacked_lift_model(names, offset), tmp_path)
+    assert building.verticals == ()
+    with pytest.raises(NoPathError, match="no lift or ramp joins"):
+        route(building, "Flur EG", "Flur OG")
