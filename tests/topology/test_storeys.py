@@ -13,6 +13,8 @@ import pytest
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
+from birs_core.mapping.grid import OCCUPIED
+from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.topology.build import LANDING_STANDOFF, build_hypergraph
 from birs_core.topology.errors import NoPathError, UnknownNodeError
 from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
@@ -138,6 +140,10 @@ def test_lift_spaces_stacked_on_two_storeys_are_one_lift_joining_them(tmp_path: 
     assert [building.space(s).name for s in lift.spaces] == ["Flur EG", "Flur OG"]
     graph = build_hypergraph(building)
     assert not set(cabins) & set(graph.index)  # the cabins are no rooms: the robot waits at their doors
+    for storey in lift.storeys:  # and occupied on the map, as a shaft is
+        grid = rasterize_storey(building, storey)
+        ix, iy = grid.world_to_cell((7.2, 2.0))
+        assert grid.cells[iy, ix] == OCCUPIED
     best = route(building, "Flur EG", "Flur OG").best
     assert [r.display_name for r in best.rooms] == ["Flur EG", "Flur OG"]
     (change,) = best.storey_changes
