@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,8 @@ from birs_core.cli import main
 from birs_core.mapping.drivable import drivable_building
 from birs_core.mapping.grid import OCCUPIED
 from birs_core.mapping.rasterize import rasterize_storey
+from birs_core.robot.config import RobotConfig
+from birs_core.robot.service import MissionService
 from birs_core.topology.build import LANDING_STANDOFF, build_hypergraph
 from birs_core.topology.planner import PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
@@ -102,3 +105,35 @@ def test_a_mission_by_a_lift_modelled_as_one_space_per_storey_arrives(
     model = stacked_lift_model().write(tmp_path / "stacked.ifc")
     _, warnings = _simulate(model, capsys)
     assert warnings == []
+
+
+class _Events:
+    """A publication sink keeping the events."""
+
+    def __init__(self) -> None:
+        self.events: list[Mapping[str, object]] = []
+
+    def publish(self, name: str, message: Mapping[str, object]) -> None:
+        if name == "events":
+            self.events.append(message)
+
+
+def test_the_robot_service_moves_the_lift_exit_onto_the_landings_floor_and_says_so(tmp_path: Path) -> None:
+    """``birs robot``: the storey_changed event names the move; the mission arrives upstairs."""
+    model = walled_shaft_model(column=True).write(tmp_path / "column.ifc")
+    service = MissionService(RobotConfig(model=model, start_room="Flur EG", site=tmp_path / "site.json", lift_delay=1.0))
+    sink = _Events()
+    service.attach(sink)
+    try:
+        service.goal({"v": 1, "id": "up", "to": "Flur OG"})
+        for _ in range(5000):  # 100 s of the drive's clock at most
+            service.cycle()
+            if any(e["kind"] in ("arrived", "failed") for e in sink.events):
+                break
+    finally:
+        service.close()
+    kinds = {str(e["kind"]): e for e in sink.events}
+    assert "arrived" in kinds, [e["message"] for e in sink.events]
+    message = str(kinds["storey_changed"]["message"])
+    assert message.startswith("on Obergeschoss by lift Schacht (simulated lift); the lift exit (5.50, 2.00) m")
+    assert "onto drivable floor" in message
