@@ -90,8 +90,8 @@ class StoreyChange:
     to_storey: str | None
     from_storey_name: str
     to_storey_name: str
-    enter: Point2  # where the robot stops to get on: the lift door on the storey it leaves [m]
-    leave: Point2  # where it gets off on the storey it reaches [m]
+    enter: Point2  # where the robot stops to get on: in front of the lift door on the storey it leaves [m]
+    leave: Point2  # where it gets off on the storey it reaches: in front of the lift door there [m]
 
     @property
     def message(self) -> str:
