@@ -32,7 +32,8 @@ A piece keeps the room's whole footprint (what labels a cell with a room, ``navi
 label_rooms``, takes the first space listed, the room) and its share of the room's area.
 A goal of the room reaches its largest piece the start reaches (``topology.site_plan.plan_goal``).
 
-Doors to the outside and openings between storeys are not judged here. The result feeds
+Doors to the outside, openings between storeys and the doors into a lift's shaft (occupied on
+the map: no room, the robot waits at its door) are not judged here. The result feeds
 ``birs plan``, ``birs simulate`` and ``birs map``; :func:`cached_drivable_building` keeps it in
 the per-user model cache, as the check rasterises and inflates every storey.
 """
@@ -51,6 +52,7 @@ import numpy as np
 import numpy.typing as npt
 
 from birs_core.bim.model import OUTSIDE, Building, Door, Passage, Space
+from birs_core.bim.vertical import lift_shafts
 from birs_core.mapping.costmap import INSCRIBED_INFLATED_OBSTACLE, NO_INFORMATION, CostmapConfig, inflate
 from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import OccupancyGrid
@@ -257,7 +259,8 @@ class _Pieces:
 
 def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityConfig) -> _StoreyResult:
     result = _StoreyResult()
-    spaces = {s.global_id: s for s in building.spaces_on(grid.storey)}
+    shafts = lift_shafts(building.verticals)  # occupied on the map, no room: nothing to judge
+    spaces = {s.global_id: s for s in building.spaces_on(grid.storey) if s.global_id not in shafts}
     openings = _openings(building, grid, spaces)
     for o in openings:
         if o.global_id is not None:
