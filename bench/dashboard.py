@@ -89,6 +89,15 @@ def open_time(page: Page, url: str, selector: str) -> float:
     return time.perf_counter() - start
 
 
+def wait_drawn(path: Path, timeout: float = 120.0) -> None:
+    """Until the pre-heated page has the robot's map (``BIRS_PAGE_READY_FILE``)."""
+    deadline = time.monotonic() + timeout
+    while not path.exists():
+        if time.monotonic() > deadline:
+            raise SystemExit(f"the dashboard page did not draw the map in {timeout:g} s")
+        time.sleep(0.1)
+
+
 def count_pose_updates(page: Page, window: float) -> int:
     """Changes of the robot arrow's ``d`` attribute during ``window`` seconds."""
     page.evaluate(
@@ -112,7 +121,9 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
                    "source": BARE_MAP}],
         "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
         "nbformat": 4, "nbformat_minor": 5}), encoding="utf-8")  # fmt: skip
-    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal"})
+    drawn_file = folder / "page-ready"  # the pre-heated page touches it once it holds the map (birs demo waits)
+    env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal",
+                             "BIRS_PAGE_READY_FILE": str(drawn_file)})  # fmt: skip
     robot_argv = [sys.executable, "-m", "birs_core", "robot", "--listen", endpoint,
                   "--site", str(folder / "site.json")]  # fmt: skip
     conf = zenoh.Config()
@@ -131,7 +142,8 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         sync_playwright() as p,
     ):  # fmt: skip
         session.declare_subscriber(keys.pose("jackal"), lambda _: published.__setitem__(0, published[0] + 1))
-        time.sleep(8.0)  # let both pre-heated kernels run their notebooks
+        time.sleep(8.0)  # let the bare pre-heated kernel run its notebook
+        wait_drawn(drawn_file)  # and BIRS's: when birs demo prints the URL
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
 
         cold_bare = open_time(
@@ -141,7 +153,8 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         page = context.new_page()
         cold = open_time(page, f"http://127.0.0.1:{voila_port}/", ".birs-map img.leaflet-image-layer")
         page.wait_for_selector(".birs-room-label", timeout=60_000)
-        time.sleep(6.0)  # the pool refills its pre-heated kernel
+        drawn_file.unlink()
+        wait_drawn(drawn_file)  # the pool refills its pre-heated kernel, which draws the page again
         bare_page = browser.new_context().new_page()
         open_time(bare_page, f"http://127.0.0.1:{bare_port}/", ".leaflet-container")
         time.sleep(6.0)

@@ -9,7 +9,9 @@ traceback); ``App(state, actions)`` builds the same page around any :class:`Acti
 
 from __future__ import annotations
 
+import contextlib
 import html
+from pathlib import Path
 
 import ipywidgets as w
 from IPython import get_ipython
@@ -136,6 +138,27 @@ class App:
             self.client.close()
 
 
+def tell_when_ready(state: DashboardState, ready_file: Path | None) -> None:
+    """Touch ``ready_file`` once ``state`` holds the robot's building and a map: the page is drawn.
+
+    Voila renders the notebook in a pre-heated kernel before anyone asks for it; ``birs demo``
+    prints its URL only once that render has the map (``BIRS_PAGE_READY_FILE``), so the first page
+    opened shows the building at once instead of Voila's "Executing 1 of 1".
+    """
+    if ready_file is None:
+        return
+
+    def check(_: object = None) -> None:
+        if state.building is None or not state.maps:
+            return
+        state.unobserve(check, names=["building", "maps"])
+        with contextlib.suppress(OSError):  # only a signal to the launcher: never the page's concern
+            ready_file.touch()
+
+    state.observe(check, names=["building", "maps"])
+    check()
+
+
 _OPEN: list[App] = []
 """The dashboards this kernel shows: they live as long as the kernel (one page, one kernel)."""
 
@@ -143,11 +166,13 @@ _OPEN: list[App] = []
 def dashboard(config: DashboardConfig | None = None) -> w.Widget:
     """The page: the whole dashboard, or a line saying what keeps it from starting (a bad setting)."""
     try:
+        config = config or DashboardConfig.from_env()
         app = App.from_env(config)
     except GuiError as exc:
         text = html.escape(str(exc))
         return w.HTML(f'<div class="birs-dashboard-error"><b>The dashboard cannot start:</b> {text}</div>')
     _OPEN.append(app)
+    tell_when_ready(app.state, config.ready_file)
     shell = get_ipython()  # the Voila kernel's; None outside one
     if shell is not None:
         report_widget_errors(shell, app.state.add_message)

@@ -26,6 +26,7 @@ ENVIRONMENT = {
     "zenoh_config": "BIRS_ZENOH_CONFIG",
     "robot_id": "BIRS_ROBOT_ID",
     "log": "BIRS_DASHBOARD_LOG",
+    "ready_file": "BIRS_PAGE_READY_FILE",
 }
 """Config field → the environment variable that sets it."""
 
@@ -47,6 +48,7 @@ class DashboardConfig:
     alternatives: int = 3  # paths asked of the planner, the optimal one first
     missions_shown: int = 8  # mission records the missions panel lists, the newest last
     log: Path | None = None  # a file the dashboard appends its failures and queries to (birs_gui.guard)
+    ready_file: Path | None = None  # touched once the page holds the robot's building (birs demo waits for it)
 
     def __post_init__(self) -> None:
         for name in ("query_timeout_s", "reconnect_period_s", "silence_s", "pose_rate_hz", "scan_rate_hz"):
@@ -78,7 +80,7 @@ class DashboardConfig:
             assert name in known
             text = env.get(variable, "").strip()
             if text:
-                values[name] = Path(text) if name in ("zenoh_config", "log") else text
+                values[name] = Path(text) if name in ("zenoh_config", "log", "ready_file") else text
         config = cls(**values)  # type: ignore[arg-type]
         if config.zenoh_config is not None and not config.zenoh_config.is_file():
             raise DashboardConfigError(f"{config.zenoh_config}: no such Zenoh configuration file")

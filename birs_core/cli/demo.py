@@ -2,7 +2,9 @@
 
 It starts ``birs robot MODEL`` (listening on 127.0.0.1 only) and ``birs dashboard``'s Voila
 server connected to it, says where the site file is, prints the URL once the robot listens and
-the page answers, and stops both cleanly on Ctrl-C: the dashboard first, then the robot (which
+the page is drawn (Voila renders the notebook in a pre-heated kernel: the URL waits until that
+render holds the robot's map, at most :data:`PAGE_WAIT_S`, so the first page opened shows the
+building at once), and stops both cleanly on Ctrl-C: the dashboard first, then the robot (which
 writes its site-status file when the status changes, not because it stops). A second demo
 beside the first takes free ports for both (the Zenoh endpoint and the HTTP port) instead of
 failing on them.
@@ -13,6 +15,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from birs_core.bim.sample_path import default_sample_path
@@ -34,7 +39,9 @@ from birs_core.protocol.keys import check_robot_id
 from birs_core.protocol.session import session_config
 from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig
 
-__all__ = ["register", "robot_command", "run"]
+__all__ = ["PAGE_WAIT_S", "page_drawn", "register", "robot_command", "run"]
+
+PAGE_WAIT_S = 90.0  # the longest the URL waits for the pre-heated page to hold the map [s]
 
 
 def robot_id(text: str) -> str:
@@ -154,12 +161,44 @@ def run(args: argparse.Namespace) -> int:
         ("robot", robot_command(model, args.robot_id, endpoint, args.speed) + robot_args),
         ("dashboard", voila),
     ]
+    with tempfile.TemporaryDirectory(prefix="birs-demo-") as folder:
+        drawn = Path(folder) / "page-ready"
+        env["BIRS_PAGE_READY_FILE"] = str(drawn)
+
+        def up() -> bool:
+            robot_up = listening is None or tcp_answers(*listening)
+            return robot_up and http_answers(served.probe)
+
+        return supervise(commands, env, served.url, page_drawn(up, drawn))
+
+
+def page_drawn(
+    up: Callable[[], bool], drawn: Path, wait: float = PAGE_WAIT_S, clock: Callable[[], float] = time.monotonic
+) -> Callable[[], bool]:
+    """``supervise``'s readiness: ``up()``, then the page's map drawn (``drawn`` exists), said while waited for.
+
+    After ``wait`` [s] of waiting for the page it is ready anyway (a robot that serves no map
+    still gets its URL), with a line saying so.
+    """
+    since: list[float] = []
 
     def ready() -> bool:
-        robot_up = listening is None or tcp_answers(*listening)
-        return robot_up and http_answers(served.probe)
+        if not up():
+            return False
+        if drawn.exists():
+            return True
+        if not since:
+            since.append(clock())
+            say = "birs: robot and web server up; drawing the page with the robot's map..."
+            print(say, file=sys.stderr, flush=True)
+            return False
+        if clock() - since[0] < wait:
+            return False
+        say = f"birs: the page has no map after {wait:g} s; it may still be drawing"
+        print(say, file=sys.stderr, flush=True)
+        return True
 
-    return supervise(commands, env, served.url, ready)
+    return ready
 
 
 def robot_endpoint(requested: str | None) -> tuple[str, str, int]:

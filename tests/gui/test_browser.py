@@ -57,6 +57,14 @@ def test_page_renders_the_grid_and_rooms_without_web_tiles(page: Any, tmp_path: 
     shot(page, tmp_path, "map")
 
 
+def test_the_loading_line_is_in_words(page: Any) -> None:
+    """Issue 25 item 8: Voila said only "Executing 1 of 1" while the page was drawn (the line is
+    gone once drawn, so its words are checked in the page's source and in the handler in force)."""
+    assert "Opening the BIRS dashboard: the building and the robot" in page.content()
+    handler = page.evaluate("() => String(window.voila_process)")
+    assert "update_loading_text(cellIndex, cellCount, words)" in handler
+
+
 def test_generate_path_to_corridor_est_lists_the_rooms_and_draws_the_path(page: Any, tmp_path: Path) -> None:
     choose_destination(page, "CORRIDOR EST")
     assert generate(page) == "CORRIDOR OUEST → CORRIDOR CENTRAL → CORRIDOR EST"
