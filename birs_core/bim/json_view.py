@@ -11,7 +11,7 @@ from typing import Any
 
 from shapely.geometry import MultiPolygon, Polygon
 
-from birs_core.bim.model import Building, Door, Passage, Space, VerticalConnection, Wall
+from birs_core.bim.model import Building, Door, Passage, PassageKind, Space, VerticalConnection, Wall
 
 
 def rings(geometry: Polygon | MultiPolygon) -> list[list[list[list[float]]]]:
@@ -84,13 +84,22 @@ def door_json(door: Door) -> dict[str, Any]:
 
 
 def passage_json(passage: Passage) -> dict[str, Any]:
-    """An open passage between two spaces."""
-    return {
+    """An open passage between two spaces: a shared edge, or an opening no door fills (``kind``)."""
+    found: dict[str, Any] = {
         "spaces": list(passage.spaces),
         "storey": passage.storey,
         "center": _xy(passage.center),
         "width": round(passage.width, 4),
+        "kind": passage.kind.value,
     }
+    if passage.kind is PassageKind.OPENING:
+        found |= {
+            "global_id": passage.global_id,
+            "name": passage.name,
+            "depth": round(passage.depth, 4),
+            "axis": None if passage.axis is None else _xy(passage.axis),
+        }
+    return found
 
 
 def vertical_json(vertical: VerticalConnection) -> dict[str, Any]:

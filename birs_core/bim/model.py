@@ -104,14 +104,30 @@ class Door:
     floor_z: float | None = None  # height of the threshold [m]: which floor of a shaft it opens on
 
 
+class PassageKind(StrEnum):
+    """What joins the two spaces of a passage."""
+
+    EDGE = "edge"  # their footprints share an edge with no wall along it
+    OPENING = "opening"  # an IfcOpeningElement through a wall that nothing fills (an archway)
+
+
 @dataclass(frozen=True, slots=True)
 class Passage:
-    """Two spaces joined without a door: a shared open edge with no wall along it."""
+    """Two spaces joined without a door: a shared open edge, or an opening no door fills.
+
+    An opening is cut through its wall on the map as a door is: the rectangle ``width`` along
+    ``axis`` by ``depth`` across it, at ``center``.
+    """
 
     spaces: tuple[str, str]  # GlobalIds, sorted
     storey: str | None
-    center: Point2  # middle of the open edge [m]
-    width: float  # length of the open edge [m]
+    center: Point2  # middle of the open edge, or of the opening on the wall's mid-plane [m]
+    width: float  # length of the open edge, or the opening's clear width [m]
+    kind: PassageKind = PassageKind.EDGE
+    global_id: str | None = None  # openings: the IfcOpeningElement's GlobalId
+    name: str = ""  # openings: its Name, else its GlobalId
+    axis: Point2 | None = None  # openings: unit vector along the width
+    depth: float = 0.0  # openings: the thickness of the wall it goes through [m]
 
 
 @dataclass(frozen=True, slots=True)

@@ -39,6 +39,7 @@ from birs_core.bim.model import (
     DirectionSource,
     Door,
     Passage,
+    PassageKind,
     Space,
     SpaceStatus,
     Storey,
@@ -201,6 +202,8 @@ def _export_tree(b: Building) -> Element:
         el = etree.SubElement(passages, "passage")
         _put_attrs(el, what, **_written(p, _PASSAGE))
         _put_point(el, "center", p.center)
+        if p.axis is not None:
+            _put_point(el, "axis", p.axis)
         _put_refs(el, "spaces", p.spaces, what)
 
     verticals = etree.SubElement(root, "verticals")
@@ -371,7 +374,15 @@ _DOOR: _Fields = (
     ("direction_source", _enum(DirectionSource)),
     ("floor_z", _OPT_NUM),
 )
-_PASSAGE: _Fields = (("storey", _OPT_TEXT), ("width", _NUM))
+_PASSAGE: _Fields = (
+    ("storey", _OPT_TEXT),
+    ("width", _NUM),
+    # absent in files written before openings were passages: a shared edge, no name, no depth
+    ("kind", _Kind(lambda el, key: PassageKind(el.get(key, PassageKind.EDGE.value)), lambda v: str(v.value))),
+    ("global_id", _OPT_TEXT),
+    ("name", _Kind(lambda el, key: el.get(key, ""), lambda v: v or None)),
+    ("depth", _Kind(lambda el, key: float(el.get(key, 0.0)), lambda v: v or None)),
+)
 _VERTICAL: _Fields = (
     ("global_id", _TEXT),
     ("ifc_class", _TEXT),
@@ -478,7 +489,8 @@ def _door(el: Element) -> Door:
 
 def _passage(el: Element) -> Passage:
     a, b = _ref_ids(el, "spaces")
-    return Passage(**_read(el, _PASSAGE), spaces=(a, b), center=_point(el, "center"))
+    axis = _point(el, "axis") if el.find("axis") is not None else None
+    return Passage(**_read(el, _PASSAGE), spaces=(a, b), center=_point(el, "center"), axis=axis)
 
 
 def _vertical(el: Element) -> VerticalConnection:

@@ -22,6 +22,7 @@ from birs_core.bim.model import (
     DirectionSource,
     Door,
     Passage,
+    PassageKind,
     Space,
     SpaceStatus,
     Storey,
@@ -117,7 +118,20 @@ def tiny_building() -> Building:
         spaces=(corridor, reunion, nowhere),
         walls=walls,
         doors=(door, door2),
-        passages=(Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),),
+        passages=(
+            Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),
+            Passage(
+                ("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"),
+                "S0",
+                (4.1, 2.5),
+                1.2,
+                PassageKind.OPENING,
+                "0pEnInG$Arch0000000001",
+                "Arcade",
+                (0.0, -1.0),
+                0.2,
+            ),
+        ),
         verticals=(
             VerticalConnection("V1", "IfcStair", "Escalier", ("S0", "S1"), ("NOFOOT",), (9.0, 9.0), False),
             VerticalConnection(
@@ -196,8 +210,10 @@ def _xsd_enumeration(type_name: str) -> set[str]:
     return set(xsd.xpath(f"//xs:simpleType[@name='{type_name}']//xs:enumeration/@value", namespaces=ns))
 
 
-@pytest.mark.parametrize("enum", [BoundsMethod, DirectionSource])
-def test_xsd_enumerations_match_the_model_enums(enum: type[BoundsMethod] | type[DirectionSource]) -> None:
+@pytest.mark.parametrize("enum", [BoundsMethod, DirectionSource, PassageKind])
+def test_xsd_enumerations_match_the_model_enums(
+    enum: type[BoundsMethod] | type[DirectionSource] | type[PassageKind],
+) -> None:
     assert _xsd_enumeration(enum.__name__) == {member.value for member in enum}
 
 
@@ -270,6 +286,12 @@ def _tampered(old: str, new: str) -> bytes:
 def test_a_vertical_without_doors_from_an_earlier_database_reads_with_none() -> None:
     again = import_building(_tampered("<doors/>", ""))
     assert again.verticals[0].doors == ()
+    assert again == tiny_building()
+
+
+def test_a_passage_from_an_earlier_database_reads_as_a_shared_edge() -> None:
+    again = import_building(_tampered(' kind="edge"', ""))
+    assert again.passages[0].kind is PassageKind.EDGE
     assert again == tiny_building()
 
 
