@@ -45,6 +45,7 @@ BLOCKING_BAND = (0.1, 1.8)  # heights above the floor where a wall blocks a whee
 FLOOR_TOLERANCE = 1.0  # a space counts on the door's floor when their floors are this close [m]
 HEADROOM = 2.0  # a space spanning storeys opens at a door with at least this much of it above [m]
 DUPLICATE_DISTANCE = 0.3  # two doors whose centres are this close, on one floor, are one door [m]
+OPENING_SLACK = 1.5  # an opening wider than this times the door (+0.3 m) holds more than the door
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +64,8 @@ class DoorInput:
     boundary_spaces: frozenset[str]  # spaces IfcRelSpaceBoundary ties to the door (a hint)
     is_external: bool | None = None  # Pset_DoorCommon.IsExternal, when the file says
     part_of: str | None = None  # GlobalId of the element it is aggregated into (a curtain wall)
+    mesh_faces: npt.NDArray[np.int64] | None = None  # (F, 3) into mesh_verts; None or empty: a sweep
+    host: str | None = None  # GlobalId of the wall its opening voids (IfcRelVoidsElement)
 
     @property
     def label(self) -> str:
@@ -138,15 +141,20 @@ def locate_door(
 ) -> tuple[
     npt.NDArray[np.float64], float, float, npt.NDArray[np.float64], npt.NDArray[np.float64], list[str]
 ]:
-    """Centre on the wall mid-plane, width, wall depth, axis and normal of a door, and any warnings."""
+    """Centre on the wall mid-plane, width, wall depth, axis and normal of a door, and any warnings.
+
+    The door stands where the opening it fills is, else where the part of its body inside the
+    robot's height band is: a whole body can reach far past its wall (an overhead sectional
+    door's open panel, 3.5 m deep), so its box says nothing of where the wall is cut. Its depth
+    is the thickness of its host wall (the one its opening voids) across that centre, else of
+    the walls found there.
+    """
     warnings: list[str] = []
     origin = door.matrix[:2, 3]
     axis = _unit(door.matrix[:2, 0], (1.0, 0.0))
     normal = _unit(door.matrix[:2, 1], (-axis[1], axis[0]))
-    verts = door.mesh_verts if door.mesh_verts is not None and len(door.mesh_verts) else None
-    source = "body"
-    if verts is None and door.opening_verts is not None and len(door.opening_verts):
-        verts, source = door.opening_verts, "opening"
+    floor = door_floor_z(door)
+    verts, source = _locating_points(door, floor, axis)
     if verts is not None:
         rel = verts[:, :2] - origin
         u, w = rel @ axis, rel @ normal
@@ -154,37 +162,99 @@ def locate_door(
         extent = float(u.max() - u.min())
         depth = float(w.max() - w.min())
     else:
-        source = "placement"
         extent = door.overall_width or 0.9
         center = origin + axis * extent / 2
         depth = DEFAULT_DEPTH
-    if source != "body":
+    if source in {"opening", "placement"} and (door.mesh_verts is None or not len(door.mesh_verts)):
         what = "the opening it fills" if source == "opening" else "its placement and OverallWidth"
         warnings.append(f"{door.label}: no body geometry; located from {what}")
     width = door.overall_width if door.overall_width else extent
     if door.overall_width and extent > 0:
         width = min(door.overall_width, extent)
-    floor = door_floor_z(door)
+    span = _wall_span(door, center, normal, floor, walls, wall_records)
+    if span is not None:
+        center = center + normal * (span[0] + span[1]) / 2
+        depth = span[1] - span[0]
+    return center, float(width), max(depth, 0.01), axis, normal, warnings
+
+
+def _locating_points(
+    door: DoorInput, floor_z: float, axis: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64] | None, str]:
+    """The points that place the door, and what they are: ``opening``, ``band``, ``body`` or ``placement``.
+
+    The opening it fills first, unless that opening is far wider than the door (one opening
+    holding a curtain wall and the door set in it); then the body's section within the height
+    band; then the whole body.
+    """
+    body = door.mesh_verts if door.mesh_verts is not None and len(door.mesh_verts) else None
+    band = None
+    if body is not None:
+        low, high = BLOCKING_BAND
+        band = band_section(body, door.mesh_faces, floor_z + low, floor_z + high)
+        band = band if len(band) else None
+    opening = door.opening_verts if door.opening_verts is not None and len(door.opening_verts) else None
+    if opening is not None:
+        reference = door.overall_width or (None if band is None else float(np.ptp(band[:, :2] @ axis)))
+        wide = float(np.ptp(opening[:, :2] @ axis))
+        if reference is None or wide <= OPENING_SLACK * reference + 0.3:
+            return opening, "opening"
+    if band is not None:
+        return band, "band"
+    return (body, "body") if body is not None else (None, "placement")
+
+
+def band_section(
+    verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64] | None, z0: float, z1: float
+) -> npt.NDArray[np.float64]:
+    """``(P, 3)`` points [m] whose plan hull is the plan of the body's section between ``z0`` and ``z1``.
+
+    Each triangle's part inside the slab is a convex polygon whose corners are the triangle's
+    vertices inside it and its edges' crossings of the two planes: all of them at once.
+    Without faces (a body read as a sweep: vertical prisms), the vertices below ``z1``.
+    """
+    if faces is None or not len(faces):
+        return verts[verts[:, 2] < z1]
+    tri = verts[faces]  # (F, 3, 3)
+    inside = tri[(tri[:, :, 2] >= z0) & (tri[:, :, 2] <= z1)]
+    p, q = tri.reshape(-1, 3), np.roll(tri, -1, axis=1).reshape(-1, 3)
+    dz = q[:, 2] - p[:, 2]
+    found = [inside]
+    for plane in (z0, z1):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (plane - p[:, 2]) / dz
+        cross = (dz != 0) & (t >= 0) & (t <= 1)
+        found.append(p[cross] + t[cross, None] * (q[cross] - p[cross]))
+    return np.concatenate(found)
+
+
+def _wall_span(
+    door: DoorInput,
+    center: npt.NDArray[np.float64],
+    normal: npt.NDArray[np.float64],
+    floor: float,
+    walls: STRtree,
+    wall_records: Sequence[Wall],
+) -> tuple[float, float] | None:
+    """Where the line across the door at ``center`` crosses its host wall, else the walls there [m]."""
     cx, cy = float(center[0]), float(center[1])
-    # the walls whose envelope meets the circle of WALL_REACH's: its envelope is this box, bit for bit
     # the tree tests envelopes: the circle of radius WALL_REACH's is this box, bit for bit
     reach = shapely.box(cx - WALL_REACH, cy - WALL_REACH, cx + WALL_REACH, cy + WALL_REACH)
     near = [
-        wall_records[i].footprint
+        wall_records[i]
         for i in walls.query(reach)
         if blocks_at(wall_records[i], floor)  # not the walls of the storey above or below
     ]
-    if near:
+    host = [w.footprint for w in near if door.host is not None and w.global_id == door.host]
+    for found in (host, [w.footprint for w in near]):
+        if not found:
+            continue
         span = chord_through(
-            shapely.union_all(near),
-            (float(center[0]), float(center[1])),
-            (float(normal[0]), float(normal[1])),
-            WALL_REACH,
+            shapely.union_all(found), (cx, cy), (float(normal[0]), float(normal[1])), WALL_REACH
         )
         if span is not None and span[1] - span[0] > 0.01:
-            center = center + normal * (span[0] + span[1]) / 2
-            depth = span[1] - span[0]
-    return center, float(width), max(depth, 0.01), axis, normal, warnings
+            return span
+    return None
 
 
 def blocks_at(wall: Wall, floor_z: float) -> bool:
@@ -221,15 +291,9 @@ def build_door(
     sides: list[Space | None] = []
     elsewhere: list[Space | None] = []
     for sign in (1.0, -1.0):
-        found = other = None
-        for d in probe_distances:
-            probe = center + sign * normal * (depth / 2 + d)
-            found = spaces.at(probe, door.storey, floor_z)
-            if found is not None:
-                break
-            other = other or spaces.elsewhere(probe, floor_z)
+        found, other = probe_side(spaces, center, sign * normal, depth, door.storey, floor_z, probe_distances)
         sides.append(found)
-        elsewhere.append(None if found is not None else other)
+        elsewhere.append(other)
     plus, minus = sides
     if plus is not None and minus is not None and plus.global_id == minus.global_id:
         warnings.append(f"{door.label}: the same space {plus.display_name!r} on both sides")
@@ -277,6 +341,31 @@ def build_door(
         floor_z=floor_z,
     )
     return record, warnings
+
+
+def probe_side(
+    spaces: SpaceIndex,
+    center: npt.NDArray[np.float64],
+    towards: npt.NDArray[np.float64],
+    depth: float,
+    storey: str | None,
+    floor_z: float,
+    probe_distances: Sequence[float],
+) -> tuple[Space | None, Space | None]:
+    """The space of the floor at ``floor_z`` [m] beyond a wall ``depth`` thick, probing ``towards``.
+
+    Probes at each of ``probe_distances`` [m] beyond the wall face, nearest first; when none
+    finds a space of that floor, the second value is a space of another floor one of them met
+    (what a warning names), else None.
+    """
+    other = None
+    for d in probe_distances:
+        probe = center + towards * (depth / 2 + d)
+        found = spaces.at(probe, storey, floor_z)
+        if found is not None:
+            return found, None
+        other = other or spaces.elsewhere(probe, floor_z)
+    return None, other
 
 
 def _fill_from_boundaries(

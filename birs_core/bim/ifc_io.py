@@ -141,6 +141,8 @@ class _Reader:
         to_mesh += [p for cw in curtain_ifc for p in parts[cw.GlobalId]]
         hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
         to_mesh += [opening for _, opening, _ in hosted]
+        # a door stands where the opening it fills is (doors.locate_door)
+        to_mesh += [o for o in openings.values() if o is not None]
         now = _unique(to_mesh)
         # stairs, ramps and their railings are needed last: meshed on ifcopenshell's threads meanwhile
         meshed_now = {e.id() for e in now}
@@ -155,9 +157,6 @@ class _Reader:
         stairs = Triangulation(ifc, later, self.options.threads, None, floors, background=True)
         try:
             meshes = triangulate(ifc, now, self.options.threads, progress, floors)
-            # a door whose own geometry fails is located from the opening it fills
-            failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-            meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
 
             walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
             spaces = self._spaces(spaces_ifc, meshes)
@@ -534,6 +533,7 @@ class _Reader:
                 storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
+                mesh_faces=None if mesh is None else mesh.faces,
                 opening_verts=None if opening_mesh is None else opening_mesh.verts,
                 overall_width=float(width) * self.scale if width else None,
                 operation_type=op,
@@ -541,6 +541,7 @@ class _Reader:
                 boundary_spaces=hints.get(gid, frozenset()),
                 is_external=is_external(element, self.relations),
                 part_of=self._aggregate_id(element),
+                host=self._host_id(opening),
             )
             door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
@@ -590,6 +591,11 @@ class _Reader:
                 )
             )
         return tuple(found)
+
+    def _host_id(self, opening: ifcopenshell.entity_instance | None) -> str | None:
+        """GlobalId of the element ``opening`` voids, if any."""
+        host = None if opening is None else self.relations.host_of(opening)
+        return None if host is None else text(host.GlobalId)
 
     def _aggregate_id(self, element: ifcopenshell.entity_instance) -> str | None:
         """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""

@@ -73,6 +73,10 @@ class Relations:
         for opening, fillings in self.fills:
             for filling in fillings:
                 self._filled[filling.id()].append(opening)
+        self._hosts: dict[int, list[Entity]] = defaultdict(list)  # VoidsElements
+        for host, voids in self.voids:
+            for opening in voids:
+                self._hosts[opening.id()].append(host)
         self._types = _by_related(self.read("IfcRelDefinesByType", "RelatingType", "RelatedObjects"))
         self._materials = _by_related(
             self.read("IfcRelAssociatesMaterial", "RelatingMaterial", "RelatedObjects")
@@ -238,6 +242,19 @@ class Relations:
                 first: Entity = rel.RelatingOpeningElement
                 return first
         return openings[0] if openings else None
+
+    def openings(self, host: Entity) -> tuple[Entity, ...]:
+        """The openings voiding ``host`` (IfcRelVoidsElement), in the order of the file's relations."""
+        return tuple(o for parts in self._children["openings"].get(host.id(), ()) for o in parts)
+
+    def host_of(self, opening: Entity) -> Entity | None:
+        """The element an opening voids (its first IfcRelVoidsElement), if any."""
+        hosts = self._hosts.get(opening.id(), ())
+        return hosts[0] if hosts else None
+
+    def fillings(self, opening: Entity) -> tuple[Entity, ...]:
+        """What fills an opening (IfcRelFillsElement), in the order of the file's relations."""
+        return tuple(f for parts in self._children["fillings"].get(opening.id(), ()) for f in parts)
 
     def has_openings(self, element: Entity) -> bool:
         """Whether any IfcRelVoidsElement voids ``element``."""

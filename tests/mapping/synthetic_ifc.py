@@ -23,6 +23,7 @@ import ifcopenshell.api.unit
 import numpy as np
 
 Box = tuple[float, float, float, float]  # min x, min y, max x, max y [m]
+Box3 = tuple[float, float, float, float, float, float]  # min x, min y, max x, max y, z0, z1 [m]
 
 
 class PlanModel:
@@ -63,6 +64,11 @@ class PlanModel:
         )
         return ifc.createIfcShapeRepresentation(self.body, "Body", "SweptSolid", [solid])
 
+    def _solids(self, bodies: Sequence[Box3]) -> ifcopenshell.entity_instance:
+        """One Body representation of several boxes ``(min x, min y, max x, max y, z0, z1)`` [m]."""
+        items = [self._solid(_corners(b[:4]), b[4:]).Items[0] for b in bodies]
+        return self.ifc.createIfcShapeRepresentation(self.body, "Body", "SweptSolid", items)
+
     def _element(
         self,
         ifc_class: str,
@@ -72,13 +78,14 @@ class PlanModel:
         *,
         contained: bool = True,
         matrix: np.ndarray | None = None,
+        representation: ifcopenshell.entity_instance | None = None,
     ) -> ifcopenshell.entity_instance:
         element = ifcopenshell.api.root.create_entity(self.ifc, ifc_class=ifc_class, name=name)
         ifcopenshell.api.geometry.edit_object_placement(
             self.ifc, product=element, matrix=np.eye(4) if matrix is None else matrix
         )
         ifcopenshell.api.geometry.assign_representation(
-            self.ifc, product=element, representation=self._solid(points, z)
+            self.ifc, product=element, representation=representation or self._solid(points, z)
         )
         if contained:
             ifcopenshell.api.spatial.assign_container(
@@ -93,14 +100,14 @@ class PlanModel:
         return self._element("IfcWall", name, _corners(box), (0.0, height))
 
     def space(
-        self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0
+        self, name: str, outline: Sequence[tuple[float, float]], height: float = 3.0, floor: float = 0.0
     ) -> ifcopenshell.entity_instance:
-        """An IfcSpace whose footprint is the polygon ``outline`` [m]."""
+        """An IfcSpace whose footprint is the polygon ``outline`` [m], from ``floor`` up to ``height``."""
         space = ifcopenshell.api.root.create_entity(self.ifc, ifc_class="IfcSpace", name=name)
         ifcopenshell.api.aggregate.assign_object(self.ifc, relating_object=self.storey, products=[space])
         ifcopenshell.api.geometry.edit_object_placement(self.ifc, product=space, matrix=np.eye(4))
         ifcopenshell.api.geometry.assign_representation(
-            self.ifc, product=space, representation=self._solid(outline, (0.0, height))
+            self.ifc, product=space, representation=self._solid(outline, (floor, height))
         )
         return space
 
@@ -140,6 +147,38 @@ class PlanModel:
         )
         door.OverallWidth, door.OverallHeight = width, 2.1
         ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=door)
+        return door
+
+    def garage_door(
+        self,
+        host: ifcopenshell.entity_instance,
+        name: str,
+        corner: tuple[float, float],
+        *,
+        fills_opening: bool = True,
+    ) -> ifcopenshell.entity_instance:
+        """An overhead sectional door 3 m wide in a wall along x of 0.14 m from ``corner`` [m].
+
+        Like Revit's "Door_Garage-Residential": one body of two jambs in the wall (floor to
+        2.1 m) and the open panel overhead (2.1-2.2 m), reaching 3.5 m towards -y; the body's
+        box is centred 1.68 m off the wall. With ``fills_opening`` it fills an opening of
+        ``host`` 3 m wide from the floor to 2.2 m.
+        """
+        x, y = corner
+        matrix = np.eye(4)
+        matrix[:2, 3] = corner
+        jambs_and_panel: list[Box3] = [
+            (0.0, 0.0, 0.05, 0.14, 0.0, 2.1),
+            (2.95, 0.0, 3.0, 0.14, 0.0, 2.1),
+            (0.0, -3.36, 3.0, 0.14, 2.1, 2.2),
+        ]
+        door = self._element(
+            "IfcDoor", name, [], (0.0, 0.0), matrix=matrix, representation=self._solids(jambs_and_panel)
+        )
+        door.OverallWidth, door.OverallHeight = 3.0, 2.1
+        if fills_opening:
+            opening = self.opening(host, f"Opening {name}", (x, y - 0.05, x + 3.0, y + 0.19), (0.0, 2.2))
+            ifcopenshell.api.feature.add_filling(self.ifc, opening=opening, element=door)
         return door
 
     def curtain_wall(
@@ -263,4 +302,47 @@ def glazing_model(path: Path) -> Path:
     m.curtain_wall(north, "Storefront", (1.0, 4.0, 5.0, 4.2))
     m.curtain_wall(north, "Revit curtain wall", (7.0, 4.0, 11.0, 4.2), fill=False)
     m.window(south, "Sill window", (2.0, -0.2, 4.0, 0.0), (0.9, 2.1))
+    return m.write(path)
+
+
+def openings_model(path: Path, *, garage_fills_opening: bool = True) -> Path:
+    """Seven spaces, written to ``path``; what real exports put in their walls besides doors::
+
+        y=10   +-----------------+----------------+
+               |     Banquet    arch   Office     |   arch: an opening 1.2 m wide, floor to
+        y=6.14 +==garage door====+                |         2.4 m, that nothing fills
+        y=6    |     Dining      |----------------+
+               |                 |   Lift shaft   |   shaft: -1.5 m to 9 m, no doors
+        y=4    |                 |---landing------|   landing: an unfilled opening, floor to 2.3 m
+        y=3.6  +-----------------+                |   window: an unfilled opening, sill 0.9 m
+               |     Kitchen  window/slot  Shop   |   slot: 0.4 m wide at floor level
+        y=0    +-----------------+----------------+
+              x=0                8  8.2           14
+
+    The garage door (3 m, in a 0.14 m wall) has its overhead panel 3.5 m deep over the dining
+    room, past the dining room's south wall: its body's box is centred 1.7 m off its wall, and
+    the nearest wall across that centre is the dining room's south wall.
+    """
+    m = PlanModel("Openings")
+    t = 0.2
+    m.wall("south", (-t, -t, 14 + t, 0))
+    m.wall("north", (-t, 10, 14 + t, 10 + t))
+    m.wall("west", (-t, 0, 0, 10))
+    m.wall("east", (14, 0, 14 + t, 10))
+    middle = m.wall("x8", (8, 0, 8.2, 10))
+    m.wall("y3", (0, 3.4, 8, 3.6))
+    garage = m.wall("y6", (0, 6, 8, 6.14))
+    m.wall("office south", (8.2, 6, 14, 6.14))
+    m.space("Kitchen", rectangle(0, 0, 8, 3.4))
+    m.space("Dining", rectangle(0, 3.6, 8, 6))
+    m.space("Banquet", rectangle(0, 6.14, 8, 10))
+    m.space("Office", rectangle(8.2, 6.14, 14, 10))
+    m.space("Shop", rectangle(8.2, 0, 14, 4))
+    shaft = m.wall("shaft south", (8.2, 4, 14, 4.2))
+    m.space("Lift shaft", rectangle(8.2, 4.2, 14, 6), height=9.0, floor=-1.5)
+    m.opening(shaft, "Landing", (10.5, 3.9, 11.7, 4.3), (0.0, 2.3))
+    m.garage_door(garage, "Garage", (2.5, 6.0), fills_opening=garage_fills_opening)
+    m.opening(middle, "Arch", (7.9, 7.5, 8.3, 8.7), (-0.05, 2.4))
+    m.opening(middle, "Window", (7.9, 1.0, 8.3, 2.2), (0.9, 2.1))
+    m.opening(middle, "Slot", (7.9, 2.5, 8.3, 2.9), (0.0, 2.1))
     return m.write(path)
