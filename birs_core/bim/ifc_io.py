@@ -44,12 +44,14 @@ from birs_core.bim.model import (
     BoundsMethod,
     Building,
     Door,
+    Passage,
     Space,
     SpaceStatus,
     Storey,
     VerticalConnection,
     Wall,
 )
+from birs_core.bim.openings import OpeningInput, open_passages
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
 from birs_core.bim.relations import Relations
@@ -143,6 +145,8 @@ class _Reader:
         to_mesh += [opening for _, opening, _ in hosted]
         # a door stands where the opening it fills is (doors.locate_door)
         to_mesh += [o for o in openings.values() if o is not None]
+        unfilled = self._unfilled_openings(walls_ifc)  # archways: passages (bim.openings)
+        to_mesh += [opening for _, opening in unfilled]
         now = _unique(to_mesh)
         # stairs, ramps and their railings are needed last: meshed on ifcopenshell's threads meanwhile
         meshed_now = {e.id() for e in now}
@@ -179,6 +183,7 @@ class _Reader:
             passages = find_passages(
                 spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
             )
+            passages += self._open_passages(unfilled, meshes, spaces, wall_index, doors)
             meshes.update(stairs.meshes())
             verticals, notes = find_shafts(
                 spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
@@ -246,6 +251,66 @@ class _Reader:
                 if not fillings and curtains:  # only a curtain wall can sit in it unrelated
                     found.append((host, opening, None))
                 found.extend((host, opening, f) for f in fillings if self._holds_glass(f))
+        return found
+
+    def _unfilled_openings(
+        self, walls_ifc: Sequence[ifcopenshell.entity_instance]
+    ) -> list[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]]:
+        """``(host, opening)`` for every IfcOpeningElement of a wall that nothing fills."""
+        relations = self.relations
+        return [
+            (host, opening)
+            for host in _unique(walls_ifc)
+            if relations.has_openings(host)
+            for opening in relations.openings(host)
+            if relations.is_a(opening, "IfcOpeningElement") and not relations.fillings(opening)
+        ]
+
+    def _open_passages(
+        self,
+        unfilled: Sequence[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]],
+        meshes: dict[str, Mesh],
+        spaces: tuple[Space, ...],
+        wall_index: WallIndex,
+        doors: Sequence[Door],
+    ) -> list[Passage]:
+        """The passages through the unfilled openings that are ways through their wall (``bim.openings``)."""
+        inputs = []
+        for host, opening in unfilled:
+            gid = text(opening.GlobalId)
+            mesh = None if gid is None else meshes.get(gid)
+            host_gid = text(host.GlobalId)
+            what = f"opening {gid} ({text(opening.Name) or gid})"
+            self._warn_zero_directions(opening, what)
+            if gid is not None and mesh is None and opening.Representation is not None:
+                self.warn(f"{what}: its geometry fails; not cut on the map, no passage")
+            if gid is None or host_gid is None or mesh is None or mesh.footprint.is_empty:
+                continue  # no geometry: nothing to cut, and no way to say where
+            kinds = (text(attribute(opening, "PredefinedType")), text(attribute(opening, "ObjectType")))
+            inputs.append(
+                OpeningInput(
+                    global_id=gid,
+                    name=text(opening.Name) or gid,
+                    storey=self.storey_id(opening) or self.storey_id(host),
+                    host=host_gid,
+                    footprint=mesh.footprint,
+                    z_range=mesh.z_range,
+                    recess=any(k is not None and k.upper() == "RECESS" for k in kinds),
+                )
+            )
+        if not inputs:
+            return []
+        found, notes = open_passages(
+            inputs,
+            SpaceIndex.build(spaces),
+            wall_index.tree,
+            wall_index.walls,
+            doors,
+            (self.options.band_min, self.options.band_max),
+            self.options.passage_min_width,
+            self.options.door_probe_distances,
+        )
+        self.warnings.extend(notes)
         return found
 
     def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:

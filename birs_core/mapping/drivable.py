@@ -128,7 +128,7 @@ def _fingerprint(building: Building) -> str:
             for w in building.walls
         ],
         [(d.global_id, d.storey, d.center, d.width, d.depth, d.axis, d.connects) for d in building.doors],
-        [(p.spaces, p.center, p.width) for p in building.passages],
+        [(p.spaces, p.center, p.width, p.kind, p.global_id, p.axis, p.depth) for p in building.passages],
         building.warnings,
     )
     return hashlib.sha256(repr(parts).encode()).hexdigest()
@@ -146,7 +146,7 @@ def check_drivable(
     centres: dict[str, tuple[float, float]] = {}
     door_sides: dict[str, set[str]] = {}  # door id → spaces of its storey it really joins
     judged_doors: dict[str, set[str]] = {}  # door id → spaces of its storey it claims to join
-    dropped: set[tuple[str, str]] = set()
+    dropped: set[tuple[str, str, str | None]] = set()
     for grid in grids.values():
         result = _check_storey(building, grid, config)
         notes.extend(result.notes)
@@ -162,7 +162,7 @@ def check_drivable(
     doors = tuple(
         _cut_door(d, judged_doors.get(d.global_id), door_sides.get(d.global_id)) for d in building.doors
     )
-    passages = tuple(p for p in building.passages if p.spaces not in dropped)
+    passages = tuple(p for p in building.passages if (*p.spaces, p.global_id) not in dropped)
     checked = dataclasses.replace(
         building, spaces=spaces, doors=doors, passages=passages, warnings=(*building.warnings, *notes)
     )
@@ -184,19 +184,20 @@ class _StoreyResult:
     centres: dict[str, tuple[float, float]] = field(default_factory=dict)
     claimed: dict[str, set[str]] = field(default_factory=dict)
     joined: dict[str, set[str]] = field(default_factory=lambda: defaultdict(set))
-    dropped: set[tuple[str, str]] = field(default_factory=set)
+    dropped: set[tuple[str, str, str | None]] = field(default_factory=set)  # passages: spaces, GlobalId
 
 
 @dataclass(frozen=True, slots=True)
 class _Opening:
     """A door or passage between two spaces of the storey, as the planner sees it."""
 
-    global_id: str | None  # the door's; None for a passage
-    label: str  # how a warning names it: "door NAME [GlobalId]" or "passage"
+    global_id: str | None  # the door's or the opening's; None for a passage along a shared edge
+    label: str  # how a warning names it: "door NAME [GlobalId]", "opening NAME [GlobalId]" or "passage"
     a: str
     b: str
     center: tuple[float, float]  # the planner's waypoint [m]
     width: float  # [m]
+    is_door: bool = True  # False: a passage, dropped by (a, b, global_id) rather than cut
 
 
 def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityConfig) -> _StoreyResult:
@@ -204,7 +205,7 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
     spaces = {s.global_id: s for s in building.spaces_on(grid.storey)}
     openings = _openings(building, grid, spaces)
     for o in openings:
-        if o.global_id is not None:
+        if o.is_door and o.global_id is not None:
             result.claimed.setdefault(o.global_id, set()).update((o.a, o.b))
     if not openings and not spaces:
         return result
@@ -237,7 +238,7 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
     for i, o in enumerate(openings):
         reached = through.get(i)
         if reached is not None and node[o.a] == reached == node[o.b]:
-            if o.global_id is not None:
+            if o.is_door and o.global_id is not None:
                 result.joined[o.global_id].update((o.a, o.b))
             continue
         why = (
@@ -250,8 +251,8 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
             f"{o.label} between {a} and {b}: the robot cannot drive through it "
             f"({why}); removed from the topological map"
         )
-        if o.global_id is None:
-            result.dropped.add((o.a, o.b))
+        if not o.is_door:
+            result.dropped.add((o.a, o.b, o.global_id))
     return result
 
 
@@ -272,7 +273,10 @@ def _openings(building: Building, grid: OccupancyGrid, spaces: Mapping[str, Spac
     for passage in building.passages:
         a, b = passage.spaces
         if a in spaces and b in spaces and a != b:
-            found.append(_Opening(None, "passage", a, b, passage.center, passage.width))
+            gid = passage.global_id
+            label = "passage" if gid is None else f"opening {passage.name}"
+            label += "" if gid is None or passage.name == gid else f" [{gid}]"
+            found.append(_Opening(gid, label, a, b, passage.center, passage.width, is_door=False))
     return found
 
 

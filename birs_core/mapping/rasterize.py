@@ -10,6 +10,8 @@ ceilings and anything overhead do not fill the rooms. Then, in this order:
 * each door's opening is FREE whatever the wall says (exporters often leave walls uncut, and a
   plan projection of the whole body keeps the lintel): the rectangle ``center ± width/2`` along
   the door's axis and ``± (depth/2 + door_margin)`` along its normal;
+* each opening no door fills (an archway: a passage of kind ``opening``) is FREE as a door's is,
+  the rectangle ``center ± width/2`` along its axis by its host's thickness plus ``door_margin``;
 * each passage's shared edge is FREE where no wall stands, so a sliver gap between two space
   footprints does not cut a corridor in two;
 * every other cell is OCCUPIED when enclosed (shafts, gaps behind walls) and UNKNOWN when a
@@ -32,7 +34,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from birs_core.bim.model import Building, Door, Passage, Space, Storey, Wall
+from birs_core.bim.model import Building, Door, Passage, PassageKind, Space, Storey, Wall
 from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
@@ -227,6 +229,7 @@ def _rasterize(
     wall = opaque | glass
     space = geometry_mask([s.footprint for s in spaces], origin, res, shape)
     door = _door_mask(storey_doors(building, storey), origin, shape, config)
+    door |= _opening_mask(building, spaces, origin, shape, config)
     passage = _passage_mask(building, storey, spaces, origin, shape, config) & ~wall
 
     from scipy import ndimage  # 0.2 s to import: not on the path of a cached `birs plan`
@@ -254,13 +257,44 @@ def _door_mask(
     doors: Sequence[Door], origin: tuple[float, float], shape: tuple[int, int], config: GridConfig
 ) -> npt.NDArray[np.bool_]:
     """``(H, W) bool``: the door openings, each a rectangle through its wall plus its centre cell."""
-    if not doors:
+    return _cut_mask(
+        [(d.center, d.axis, d.normal, d.width, d.depth) for d in doors], origin, shape, config
+    )
+
+
+def _opening_mask(
+    building: Building,
+    spaces: Sequence[Space],
+    origin: tuple[float, float],
+    shape: tuple[int, int],
+    config: GridConfig,
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: the openings no door fills between two spaces of the storey, cut as doors are."""
+    here = {s.global_id for s in spaces}
+    cuts = [
+        (p.center, p.axis, (-p.axis[1], p.axis[0]), p.width, p.depth)
+        for p in building.passages
+        if p.kind is PassageKind.OPENING and p.axis is not None and set(p.spaces) <= here
+    ]
+    return _cut_mask(cuts, origin, shape, config)
+
+
+Cut = tuple[tuple[float, float], tuple[float, float], tuple[float, float], float, float]
+"""An opening through a wall: centre [m], unit axis and normal, width and depth [m]."""
+
+
+def _cut_mask(
+    cuts: Sequence[Cut], origin: tuple[float, float], shape: tuple[int, int], config: GridConfig
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: each cut, ``width`` along its axis by ``depth + 2 door_margin`` across it,
+    plus its centre cell."""
+    if not cuts:
         return np.zeros(shape, dtype=np.bool_)
     res = config.resolution
-    c = np.array([d.center for d in doors], dtype=np.float64)  # (D, 2) [m]
-    along = np.array([d.axis for d in doors], dtype=np.float64) * np.array([[d.width / 2] for d in doors])
-    across = np.array([d.normal for d in doors], dtype=np.float64) * np.array(
-        [[max(d.depth, 0.0) / 2 + config.door_margin] for d in doors]
+    c = np.array([k[0] for k in cuts], dtype=np.float64)  # (D, 2) [m]
+    along = np.array([k[1] for k in cuts], dtype=np.float64) * np.array([[k[3] / 2] for k in cuts])
+    across = np.array([k[2] for k in cuts], dtype=np.float64) * np.array(
+        [[max(k[4], 0.0) / 2 + config.door_margin] for k in cuts]
     )
     corners = np.stack(
         [c - along - across, c + along - across, c + along + across, c - along + across], axis=1
@@ -268,7 +302,7 @@ def _door_mask(
     o = np.asarray(origin, dtype=np.float64)
     a = (corners - o) / res  # (D, 4, 2) [cells]
     b = np.roll(a, -1, axis=1)
-    part = np.repeat(np.arange(len(doors)), 4)
+    part = np.repeat(np.arange(len(cuts)), 4)
     mask = _scanline_fill(part, a.reshape(-1, 2), b.reshape(-1, 2), shape)
     _set_cells(mask, np.floor((c - o) / res).astype(np.int64))
     return mask
@@ -284,7 +318,11 @@ def _passage_mask(
 ) -> npt.NDArray[np.bool_]:
     """``(H, W) bool``: where each passage's two footprints, grown by the tolerance, overlap."""
     by_id = {s.global_id: s.footprint for s in spaces}
-    passages: list[Passage] = [p for p in building.passages if p.spaces[0] in by_id and p.spaces[1] in by_id]
+    passages: list[Passage] = [
+        p
+        for p in building.passages
+        if p.kind is PassageKind.EDGE and p.spaces[0] in by_id and p.spaces[1] in by_id
+    ]
     if not passages:
         return np.zeros(shape, dtype=np.bool_)
     grow = config.passage_tolerance + config.resolution  # at least a cell, so the seam is bridged

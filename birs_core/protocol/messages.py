@@ -198,12 +198,17 @@ class DoorJson(TypedDict):
 
 
 class PassageJson(TypedDict):
-    """Two rooms joined by an open edge."""
+    """Two rooms joined without a door: an open edge, or an opening no door fills (an archway)."""
 
     spaces: list[str]  # GlobalIds
     storey: str | None
     center: list[float]  # [x, y] [m]
     width: float  # [m]
+    kind: NotRequired[Literal["edge", "opening"]]  # absent from robots before issue 22: an edge
+    global_id: NotRequired[str | None]  # openings: the IfcOpeningElement's
+    name: NotRequired[str]  # openings: its name
+    depth: NotRequired[float]  # openings: the thickness of its wall [m]
+    axis: NotRequired[list[float] | None]  # openings: unit vector along its width
 
 
 class VerticalJson(TypedDict):

@@ -1,5 +1,8 @@
 """Building → topological map: one node per space, two directed hyperarcs per door or passage.
 
+A passage is a shared open edge or an opening no door fills (an archway); its hyperarcs carry
+its kind (``passage_kind``), the opening's GlobalId and name, and its width.
+
 The direction of a door decides its weight: crossing from A into B is a push when the leaf
 swings into B and a pull when it swings into A (Karimi et al., §III); a door whose swing side is
 unknown gets the neutral weight. Exterior doors (one side ``OUTSIDE``) and doors tied to spaces
@@ -103,6 +106,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                         (index[b],),
                         door.center,
                         pushes(door.swings_into, a, b),
+                        width=door.width,
                     )
                 )
     for passage in building.passages:
@@ -110,10 +114,18 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
         if a not in index or b not in index or a == b or abs(floors[a] - floors[b]) > FLOOR_TOLERANCE:
             continue
         for tail, head in ((a, b), (b, a)):
-            name = f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
+            name = passage.name or f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
             edges.append(
                 HyperEdge(
-                    HyperEdgeKind.PASSAGE, None, name, (index[tail],), (index[head],), passage.center, None
+                    HyperEdgeKind.PASSAGE,
+                    passage.global_id,
+                    name,
+                    (index[tail],),
+                    (index[head],),
+                    passage.center,
+                    None,
+                    passage_kind=str(passage.kind),
+                    width=passage.width,
                 )
             )
     doors = {d.global_id: d for d in building.doors}

@@ -53,6 +53,8 @@ class ArcJson(TypedDict):
     heads: list[str]
     center: list[float]
     push: bool | None
+    passage_kind: str  # passages: "edge" or "opening"; "" for doors and verticals
+    width: float | None  # doors and passages: the clear width [m]
 
 
 class HypergraphJson(TypedDict):
@@ -154,6 +156,8 @@ def hypergraph_to_json(graph: Hypergraph) -> HypergraphJson:
                 "heads": [ids[h] for h in e.heads],
                 "center": [float(e.center[0]), float(e.center[1])],
                 "push": e.push,
+                "passage_kind": e.passage_kind,
+                "width": None if e.width is None else round(float(e.width), 4),
             }
             for e in graph.edges
         ],
@@ -187,6 +191,8 @@ def to_networkx(graph: Hypergraph, weights: Weights | None = None) -> nx.MultiDi
             "name": edge.name,
             "center": edge.center,
             "push": edge.push,
+            "passage_kind": edge.passage_kind,
+            "width": edge.width,
             "arc": e,
         }
         heads = [graph.nodes[h].global_id for h in edge.heads]

@@ -104,7 +104,7 @@ class HyperEdge:
     """A directed hyperarc: tails → heads, as node indices into :attr:`Hypergraph.nodes`."""
 
     kind: HyperEdgeKind
-    global_id: str | None  # the door's or vertical's GlobalId; None for a passage
+    global_id: str | None  # the door's, opening's or vertical's GlobalId; None for a shared edge
     name: str
     tails: tuple[int, ...]
     heads: tuple[int, ...]
@@ -112,6 +112,8 @@ class HyperEdge:
     push: bool | None  # doors: True push, False pull, None neutral (unknown or double-acting)
     landings: tuple[tuple[int, Point2], ...] = ()  # verticals: (node, where the robot waits there [m])
     vertical_kind: str = ""  # verticals: lift or ramp (``VerticalConnection.kind``)
+    passage_kind: str = ""  # passages: "edge" (a shared open edge) or "opening" (``model.PassageKind``)
+    width: float | None = None  # doors and passages: the clear width [m]
 
     def landing(self, node: int) -> Point2:
         """Where this hyperarc is entered or left on ``node``'s side [m]: a lift's door; else its centre."""

@@ -68,7 +68,20 @@ EXAMPLES: dict[str, dict[str, Any]] = {
                 "direction_source": "operation_type+placement",
             }
         ],
-        "passages": [{"spaces": ["a", "b"], "storey": "s", "center": [2.9, 11.5], "width": 2.8}],
+        "passages": [
+            {"spaces": ["a", "b"], "storey": "s", "center": [2.9, 11.5], "width": 2.8, "kind": "edge"},
+            {
+                "spaces": ["a", "c"],
+                "storey": "s",
+                "center": [4.0, 8.1],
+                "width": 1.2,
+                "kind": "opening",
+                "global_id": "0pEnInG$Arch0000000001",
+                "name": "Arch",
+                "depth": 0.2,
+                "axis": [0.0, 1.0],
+            },
+        ],
         "vertical_connections": [
             {
                 "global_id": "r",

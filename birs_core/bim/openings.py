@@ -1,0 +1,209 @@
+"""Openings no door fills: archways and pass-throughs, as passages through their wall.
+
+Walls are meshed without their openings (``bim.shapes``) and the map clears only doors, so an
+archway would stay solid. An IfcOpeningElement voiding a wall (IfcRelVoidsElement) that nothing
+fills (no IfcRelFillsElement) is a :class:`~birs_core.bim.model.Passage` of kind ``opening`` when
+
+* it goes through its host: its part inside the host's footprint is as deep as the host is
+  thick across it (a niche is not; nor is a PredefinedType or ObjectType RECESS);
+* the robot fits: that part is at least ``min_width`` long along the wall;
+* it clears the robot's height band: its bottom at most ``band[0]`` above the floor of the
+  spaces on its sides and its top at least ``band[1]`` above it (a window's sill, a hatch are not);
+* nothing stands in it: no other wall, curtain wall or column has half its plan in it (Revit
+  sets curtain walls in openings they do not fill), and no door stands in it (a door its
+  exporter forgot to relate to the opening);
+* probing both sides across the wall, as for doors, finds a space of its floor on each, two
+  different ones. Openings to the outside join nothing the map has. A shaft open at the
+  opening's height whose floor is elsewhere (Office_A's lift: a space from the pit to the roof,
+  unfilled openings at each landing, no doors) is no side either, with a warning: joining it
+  would be a lift, which ``bim.vertical.find_shafts`` finds from doors only.
+
+Its centre is on the host's mid-plane, its axis along the long side of the cut's minimum
+rotated rectangle, its depth the host's thickness there: the rectangle the map frees.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely import STRtree
+from shapely.geometry import MultiPolygon, Polygon
+
+from birs_core.bim.doors import WALL_REACH, SpaceIndex, blocks_at, on_floor, probe_side
+from birs_core.bim.geometry import as_areal, chord_through
+from birs_core.bim.model import Door, Passage, PassageKind, Space, Wall
+
+__all__ = ["OpeningInput", "open_passages"]
+
+THROUGH = 0.9  # the cut must be this share of the host's thickness deep (less: a niche)
+STANDS_IN = 0.5  # an element with this share of its plan inside the opening stands in it
+DOOR_REACH = 0.2  # a door whose centre is this close to the cut stands in it [m]
+
+
+@dataclass(frozen=True, slots=True)
+class OpeningInput:
+    """What the IFC says of one unfilled opening, in metres and the world frame."""
+
+    global_id: str
+    name: str
+    storey: str | None  # the storey of its host
+    host: str  # GlobalId of the wall it voids
+    footprint: Polygon | MultiPolygon  # plan of its body [m]
+    z_range: tuple[float, float]  # lowest and highest point of its body [m]
+    recess: bool  # PredefinedType or ObjectType RECESS: it does not go through
+
+    @property
+    def label(self) -> str:
+        """``opening GID (name)`` for warnings."""
+        return f"opening {self.global_id}" + ("" if self.name == self.global_id else f" ({self.name})")
+
+
+@dataclass(frozen=True, slots=True)
+class _Cut:
+    """Where an opening goes through its host: the rectangle the map frees."""
+
+    center: npt.NDArray[np.float64]  # on the host's mid-plane [m]
+    axis: npt.NDArray[np.float64]  # unit vector along the wall
+    normal: npt.NDArray[np.float64]  # unit vector across it
+    width: float  # [m]
+    depth: float  # the host's thickness [m]
+    plan: Polygon | MultiPolygon  # the opening's part inside the host [m]
+
+
+def open_passages(
+    openings: Sequence[OpeningInput],
+    spaces: SpaceIndex,
+    walls: STRtree,
+    wall_records: Sequence[Wall],
+    doors: Sequence[Door],
+    band: tuple[float, float],
+    min_width: float,
+    probe_distances: Sequence[float],
+) -> tuple[list[Passage], list[str]]:
+    """The passages of the openings that are ways through their wall (module notes), and warnings.
+
+    ``walls`` indexes the footprints of ``wall_records`` in order. A warning names each opening
+    open at floor level with one space on both sides; one to the outside is left out unsaid.
+    """
+    hosts = {w.global_id: w for w in wall_records}
+    door_xy = np.array([d.center for d in doors], dtype=np.float64).reshape(-1, 2)
+    found: list[Passage] = []
+    warnings: list[str] = []
+    for opening in openings:
+        host = hosts.get(opening.host)
+        if opening.recess or host is None:
+            continue
+        cut = through_cut(opening, host, min_width)
+        if cut is None or _occupied(cut, opening, host, walls, wall_records, door_xy):
+            continue
+        floor, storey = opening.z_range[0], opening.storey
+        sides = [
+            probe_side(spaces, cut.center, sign * cut.normal, cut.depth, storey, floor, probe_distances)[0]
+            for sign in (1.0, -1.0)
+        ]
+        shafts = [s for s in sides if s is not None and not on_floor(s, floor)]
+        if shafts and _clears(opening, sides, band):
+            warnings.append(
+                f"{opening.label}: opens into {shafts[0].display_name!r}, whose floor is "
+                f"{shafts[0].floor_z - floor:+.2f} m from its bottom (a shaft's landing?); no passage"
+            )
+        sides = [None if s in shafts else s for s in sides]
+        passage = _passage(opening, cut, sides, band)
+        if passage is None:
+            plus, minus = sides
+            same = plus is not None and minus is not None and plus.global_id == minus.global_id
+            if same and plus is not None and _clears(opening, sides, band):
+                warnings.append(f"{opening.label}: the same space {plus.display_name!r} on both sides")
+            continue
+        found.append(passage)
+    return sorted(found, key=lambda p: (p.spaces, p.global_id or "")), warnings
+
+
+def through_cut(opening: OpeningInput, host: Wall, min_width: float) -> _Cut | None:
+    """The opening's rectangle through ``host``; None when it misses it, is too narrow or stops inside."""
+    try:
+        plan = as_areal(shapely.intersection(opening.footprint, host.footprint))
+    except shapely.errors.GEOSException:
+        return None  # an invalid footprint GEOS cannot cut: no rectangle to free
+    if plan.is_empty or plan.area <= 0:
+        return None
+    ring = shapely.get_coordinates(shapely.minimum_rotated_rectangle(plan))
+    if len(ring) < 5:
+        return None  # degenerate: a line or a point
+    sides = ring[1:3] - ring[0:2]  # two adjacent sides
+    lengths = np.hypot(sides[:, 0], sides[:, 1])
+    k = int(np.argmax(lengths))
+    width = float(lengths[k])
+    if width < min_width or width <= 0:
+        return None
+    axis = sides[k] / width
+    normal = np.array([-axis[1], axis[0]])
+    center = ring[:4].mean(axis=0)
+    span = chord_through(
+        host.footprint, (float(center[0]), float(center[1])), (float(normal[0]), float(normal[1])), WALL_REACH
+    )
+    if span is None:
+        return None
+    thickness = span[1] - span[0]
+    if float(lengths[1 - k]) < THROUGH * thickness:
+        return None  # a niche: the wall goes on behind it
+    return _Cut(center + normal * (span[0] + span[1]) / 2, axis, normal, width, thickness, plan)
+
+
+def _occupied(
+    cut: _Cut,
+    opening: OpeningInput,
+    host: Wall,
+    walls: STRtree,
+    wall_records: Sequence[Wall],
+    door_xy: npt.NDArray[np.float64],
+) -> bool:
+    """Whether a door, a wall, a curtain wall or a column stands in the opening."""
+    near = cut.plan.buffer(DOOR_REACH)
+    if len(door_xy) and np.any(shapely.contains_xy(near, door_xy[:, 0], door_xy[:, 1])):
+        return True
+    for i in walls.query(opening.footprint):
+        wall = wall_records[int(i)]
+        if wall.global_id == host.global_id or not blocks_at(wall, opening.z_range[0]):
+            continue
+        inside = wall.footprint.intersection(opening.footprint).area
+        if inside > 0 and inside >= STANDS_IN * min(wall.footprint.area, cut.plan.area):
+            return True
+    return False
+
+
+def _clears(opening: OpeningInput, sides: Sequence[Space | None], band: tuple[float, float]) -> bool:
+    """Whether the opening leaves the robot's height band free above the floor of its sides."""
+    floors = [s.floor_z for s in sides if s is not None]
+    if not floors:
+        return False
+    floor = max(floors)
+    bottom, top = opening.z_range
+    return bottom <= floor + band[0] and top >= floor + band[1]
+
+
+def _passage(
+    opening: OpeningInput, cut: _Cut, sides: Sequence[Space | None], band: tuple[float, float]
+) -> Passage | None:
+    """The passage through ``cut`` between two different spaces, when the opening clears the band."""
+    plus, minus = sides
+    if plus is None or minus is None or plus.global_id == minus.global_id:
+        return None
+    if not _clears(opening, sides, band):
+        return None
+    first, second = sorted((plus.global_id, minus.global_id))
+    return Passage(
+        spaces=(first, second),
+        storey=opening.storey or plus.storey,
+        center=(float(cut.center[0]), float(cut.center[1])),
+        width=cut.width,
+        kind=PassageKind.OPENING,
+        global_id=opening.global_id,
+        name=opening.name,
+        axis=(float(cut.axis[0]), float(cut.axis[1])),
+        depth=cut.depth,
+    )
