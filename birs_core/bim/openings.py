@@ -100,27 +100,41 @@ def open_passages(
         cut = through_cut(opening, host, min_width)
         if cut is None or _occupied(cut, opening, host, walls, wall_records, door_xy):
             continue
-        floor, storey = opening.z_range[0], opening.storey
-        sides = [
-            probe_side(spaces, cut.center, sign * cut.normal, cut.depth, storey, floor, probe_distances)[0]
-            for sign in (1.0, -1.0)
-        ]
-        shafts = [s for s in sides if s is not None and not on_floor(s, floor)]
-        if shafts and _clears(opening, sides, band):
-            warnings.append(
-                f"{opening.label}: opens into {shafts[0].display_name!r}, whose floor is "
-                f"{shafts[0].floor_z - floor:+.2f} m from its bottom (a shaft's landing?); no passage"
-            )
-        sides = [None if s in shafts else s for s in sides]
+        sides = _sides(opening, cut, spaces, band, probe_distances, warnings)
         passage = _passage(opening, cut, sides, band)
-        if passage is None:
-            plus, minus = sides
-            same = plus is not None and minus is not None and plus.global_id == minus.global_id
-            if same and plus is not None and _clears(opening, sides, band):
-                warnings.append(f"{opening.label}: the same space {plus.display_name!r} on both sides")
-            continue
-        found.append(passage)
+        if passage is not None:
+            found.append(passage)
     return sorted(found, key=lambda p: (p.spaces, p.global_id or "")), warnings
+
+
+def _sides(
+    opening: OpeningInput,
+    cut: _Cut,
+    spaces: SpaceIndex,
+    band: tuple[float, float],
+    probe_distances: Sequence[float],
+    warnings: list[str],
+) -> list[Space | None]:
+    """The spaces of the opening's floor on its two sides (None: none there), warning in ``warnings``
+    of a shaft open there whose floor is elsewhere and of one space on both sides."""
+    floor, storey = opening.z_range[0], opening.storey
+    probed = [
+        probe_side(spaces, cut.center, sign * cut.normal, cut.depth, storey, floor, probe_distances)[0]
+        for sign in (1.0, -1.0)
+    ]
+    sides = [s if s is None or on_floor(s, floor) else None for s in probed]
+    if not _clears(opening, probed, band):
+        return sides  # a window, a hatch: nothing to say
+    shafts = [s for s, kept in zip(probed, sides, strict=True) if s is not None and kept is None]
+    if shafts:
+        warnings.append(
+            f"{opening.label}: opens into {shafts[0].display_name!r}, whose floor is "
+            f"{shafts[0].floor_z - floor:+.2f} m from its bottom (a shaft's landing?); no passage"
+        )
+    plus, minus = sides
+    if plus is not None and minus is not None and plus.global_id == minus.global_id:
+        warnings.append(f"{opening.label}: the same space {plus.display_name!r} on both sides")
+    return sides
 
 
 def through_cut(opening: OpeningInput, host: Wall, min_width: float) -> _Cut | None:
