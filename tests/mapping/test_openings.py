@@ -129,3 +129,18 @@ def test_hostile_openings_give_warnings_and_no_traceback(tmp_path: Path) -> None
     building = read_building(m.write(tmp_path / "hostile.ifc"))
     assert "Arch" in [p.name for p in building.passages]
     assert any("(Tilted)" in w and "zero length" in w for w in building.warnings)
+
+
+def test_an_opening_holding_a_curtain_wall_or_an_unrelated_door_is_no_passage(tmp_path: Path) -> None:
+    """Revit sets curtain walls in openings they do not fill; some exports forget to relate a door
+    to its opening. Either way something stands in the opening: no passage, the map unchanged."""
+    m = PlanModel("Filled unrelated")
+    wall = m.wall("x4", (3.9, 0, 4.1, 6))
+    m.space("West", rectangle(0, 0, 3.9, 6))
+    m.space("East", rectangle(4.1, 0, 8, 6))
+    m.curtain_wall(wall, "Glass", (3.9, 0.5, 4.1, 2.5), fill=False)
+    m.door(wall, "D", (4.0, 4.0), 0.9, 0.2, along_x=False)
+    m.opening(wall, "Stray", (3.85, 3.5, 4.15, 4.5), (0.0, 2.2))
+    building = read_building(m.write(tmp_path / "unrelated.ifc"))
+    assert building.passages == ()
+    assert [len(d.connects) for d in building.doors] == [2]
