@@ -44,12 +44,14 @@ from birs_core.bim.model import (
     BoundsMethod,
     Building,
     Door,
+    Passage,
     Space,
     SpaceStatus,
     Storey,
     VerticalConnection,
     Wall,
 )
+from birs_core.bim.openings import OpeningInput, open_passages
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
 from birs_core.bim.relations import Relations
@@ -141,6 +143,10 @@ class _Reader:
         to_mesh += [p for cw in curtain_ifc for p in parts[cw.GlobalId]]
         hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
         to_mesh += [opening for _, opening, _ in hosted]
+        # a door stands where the opening it fills is (doors.locate_door)
+        to_mesh += [o for o in openings.values() if o is not None]
+        unfilled = self._unfilled_openings(walls_ifc)  # archways: passages (bim.openings)
+        to_mesh += [opening for _, opening in unfilled]
         now = _unique(to_mesh)
         # stairs, ramps and their railings are needed last: meshed on ifcopenshell's threads meanwhile
         meshed_now = {e.id() for e in now}
@@ -155,9 +161,6 @@ class _Reader:
         stairs = Triangulation(ifc, later, self.options.threads, None, floors, background=True)
         try:
             meshes = triangulate(ifc, now, self.options.threads, progress, floors)
-            # a door whose own geometry fails is located from the opening it fills
-            failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-            meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
 
             walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
             spaces = self._spaces(spaces_ifc, meshes)
@@ -180,6 +183,7 @@ class _Reader:
             passages = find_passages(
                 spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
             )
+            passages += self._open_passages(unfilled, meshes, spaces, wall_index, doors)
             meshes.update(stairs.meshes())
             verticals, notes = find_shafts(
                 spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
@@ -247,6 +251,66 @@ class _Reader:
                 if not fillings and curtains:  # only a curtain wall can sit in it unrelated
                     found.append((host, opening, None))
                 found.extend((host, opening, f) for f in fillings if self._holds_glass(f))
+        return found
+
+    def _unfilled_openings(
+        self, walls_ifc: Sequence[ifcopenshell.entity_instance]
+    ) -> list[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]]:
+        """``(host, opening)`` for every IfcOpeningElement of a wall that nothing fills."""
+        relations = self.relations
+        return [
+            (host, opening)
+            for host in _unique(walls_ifc)
+            if relations.has_openings(host)
+            for opening in relations.openings(host)
+            if relations.is_a(opening, "IfcOpeningElement") and not relations.fillings(opening)
+        ]
+
+    def _open_passages(
+        self,
+        unfilled: Sequence[tuple[ifcopenshell.entity_instance, ifcopenshell.entity_instance]],
+        meshes: dict[str, Mesh],
+        spaces: tuple[Space, ...],
+        wall_index: WallIndex,
+        doors: Sequence[Door],
+    ) -> list[Passage]:
+        """The passages through the unfilled openings that are ways through their wall (``bim.openings``)."""
+        inputs = []
+        for host, opening in unfilled:
+            gid = text(opening.GlobalId)
+            mesh = None if gid is None else meshes.get(gid)
+            host_gid = text(host.GlobalId)
+            what = f"opening {gid} ({text(opening.Name) or gid})"
+            self._warn_zero_directions(opening, what)
+            if gid is not None and mesh is None and opening.Representation is not None:
+                self.warn(f"{what}: its geometry fails; not cut on the map, no passage")
+            if gid is None or host_gid is None or mesh is None or mesh.footprint.is_empty:
+                continue  # no geometry: nothing to cut, and no way to say where
+            kinds = (text(attribute(opening, "PredefinedType")), text(attribute(opening, "ObjectType")))
+            inputs.append(
+                OpeningInput(
+                    global_id=gid,
+                    name=text(opening.Name) or gid,
+                    storey=self.storey_id(opening) or self.storey_id(host),
+                    host=host_gid,
+                    footprint=mesh.footprint,
+                    z_range=mesh.z_range,
+                    recess=any(k is not None and k.upper() == "RECESS" for k in kinds),
+                )
+            )
+        if not inputs:
+            return []
+        found, notes = open_passages(
+            inputs,
+            SpaceIndex.build(spaces),
+            wall_index.tree,
+            wall_index.walls,
+            doors,
+            (self.options.band_min, self.options.band_max),
+            self.options.passage_min_width,
+            self.options.door_probe_distances,
+        )
+        self.warnings.extend(notes)
         return found
 
     def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:
@@ -534,6 +598,7 @@ class _Reader:
                 storey=self.storey_id(element),
                 matrix=placement_matrix(element, self.scale, placements_known),
                 mesh_verts=None if mesh is None else mesh.verts,
+                mesh_faces=None if mesh is None else mesh.faces,
                 opening_verts=None if opening_mesh is None else opening_mesh.verts,
                 overall_width=float(width) * self.scale if width else None,
                 operation_type=op,
@@ -541,6 +606,7 @@ class _Reader:
                 boundary_spaces=hints.get(gid, frozenset()),
                 is_external=is_external(element, self.relations),
                 part_of=self._aggregate_id(element),
+                host=self._host_id(opening),
             )
             door, notes = build_door(door_input, index, tree, walls, self.options.door_probe_distances)
             self.warnings.extend(notes)
@@ -590,6 +656,11 @@ class _Reader:
                 )
             )
         return tuple(found)
+
+    def _host_id(self, opening: ifcopenshell.entity_instance | None) -> str | None:
+        """GlobalId of the element ``opening`` voids, if any."""
+        host = None if opening is None else self.relations.host_of(opening)
+        return None if host is None else text(host.GlobalId)
 
     def _aggregate_id(self, element: ifcopenshell.entity_instance) -> str | None:
         """GlobalId of the element ``element`` is aggregated into (a curtain wall's door), if any."""

@@ -140,7 +140,7 @@ def _fingerprint(building: Building) -> str:
             for w in building.walls
         ],
         [(d.global_id, d.storey, d.center, d.width, d.depth, d.axis, d.connects) for d in building.doors],
-        [(p.spaces, p.center, p.width) for p in building.passages],
+        [(p.spaces, p.center, p.width, p.kind, p.global_id, p.axis, p.depth) for p in building.passages],
         building.warnings,
     )
     return hashlib.sha256(repr(parts).encode()).hexdigest()
@@ -158,10 +158,10 @@ def check_drivable(
     centres: dict[str, tuple[float, float]] = {}
     door_sides: dict[str, set[str]] = {}  # door id → spaces of its storey it really joins
     judged_doors: dict[str, set[str]] = {}  # door id → spaces of its storey it claims to join
-    dropped: set[tuple[str, str]] = set()
+    dropped: set[tuple[str, str, str | None]] = set()  # passages: their spaces and GlobalId
     pieces: dict[str, list[Space]] = {}
     into: dict[tuple[str, str], str] = {}  # (door, space) → the piece of the space it opens into
-    passage_sides: dict[tuple[str, str], tuple[str, str]] = {}
+    passage_sides: dict[tuple[str, str, str | None], tuple[str, str]] = {}
     for grid in grids.values():
         result = _check_storey(building, grid, config)
         notes.extend(result.notes)
@@ -182,7 +182,9 @@ def check_drivable(
         for d in building.doors
     )
     passages = tuple(
-        _passage_into_pieces(p, passage_sides) for p in building.passages if p.spaces not in dropped
+        _passage_into_pieces(p, passage_sides)
+        for p in building.passages
+        if (*p.spaces, p.global_id) not in dropped
     )
     checked = dataclasses.replace(
         building,
@@ -204,9 +206,11 @@ def _door_into_pieces(door: Door, into: Mapping[tuple[str, str], str]) -> Door:
     return dataclasses.replace(door, connects=connects, swings_into=swings_into)
 
 
-def _passage_into_pieces(passage: Passage, sides: Mapping[tuple[str, str], tuple[str, str]]) -> Passage:
+def _passage_into_pieces(
+    passage: Passage, sides: Mapping[tuple[str, str, str | None], tuple[str, str]]
+) -> Passage:
     """The passage between the pieces of split spaces it opens into (unchanged when none)."""
-    found = sides.get(passage.spaces)
+    found = sides.get((*passage.spaces, passage.global_id))
     if found is None or found == passage.spaces:
         return passage
     a, b = sorted(found)
@@ -228,22 +232,24 @@ class _StoreyResult:
     centres: dict[str, tuple[float, float]] = field(default_factory=dict)
     claimed: dict[str, set[str]] = field(default_factory=dict)
     joined: dict[str, set[str]] = field(default_factory=lambda: defaultdict(set))
-    dropped: set[tuple[str, str]] = field(default_factory=set)
+    dropped: set[tuple[str, str, str | None]] = field(default_factory=set)  # passages: spaces, GlobalId
     pieces: dict[str, list[Space]] = field(default_factory=dict)  # space id → its other pieces' nodes
     door_sides: dict[tuple[str, str], str] = field(default_factory=dict)  # (door, space) → piece id
-    passage_sides: dict[tuple[str, str], tuple[str, str]] = field(default_factory=dict)
+    # (passage's spaces, its GlobalId) → the pieces it joins
+    passage_sides: dict[tuple[str, str, str | None], tuple[str, str]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
 class _Opening:
     """A door or passage between two spaces of the storey, as the planner sees it."""
 
-    global_id: str | None  # the door's; None for a passage
-    label: str  # how a warning names it: "door NAME [GlobalId]" or "passage"
+    global_id: str | None  # the door's or the opening's; None for a passage along a shared edge
+    label: str  # how a warning names it: "door NAME [GlobalId]", "opening NAME [GlobalId]" or "passage"
     a: str
     b: str
     center: tuple[float, float]  # the planner's waypoint [m]
     width: float  # [m]
+    is_door: bool = True  # False: a passage, dropped by (a, b, global_id) rather than cut
 
 
 @dataclass(frozen=True, slots=True)
@@ -263,7 +269,7 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
     spaces = {s.global_id: s for s in building.spaces_on(grid.storey) if s.global_id not in shafts}
     openings = _openings(building, grid, spaces)
     for o in openings:
-        if o.global_id is not None:
+        if o.is_door and o.global_id is not None:
             result.claimed.setdefault(o.global_id, set()).update((o.a, o.b))
     if not openings and not spaces:
         return result
@@ -295,9 +301,9 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
         sides = through.get(i)
         if sides is not None:
             na, nb = node_ids.get((o.a, sides[0]), o.a), node_ids.get((o.b, sides[1]), o.b)
-            if o.global_id is None:
-                result.passage_sides[(o.a, o.b)] = (na, nb)
-            else:
+            if not o.is_door:
+                result.passage_sides[(o.a, o.b, o.global_id)] = (na, nb)
+            elif o.global_id is not None:
                 result.joined[o.global_id].update((o.a, o.b))
                 result.door_sides.setdefault((o.global_id, o.a), na)
                 result.door_sides.setdefault((o.global_id, o.b), nb)
@@ -307,8 +313,8 @@ def _check_storey(building: Building, grid: OccupancyGrid, config: DrivabilityCo
             f"{o.label} between {a} and {b}: the robot cannot drive through it "
             "(the opening does not join them on the map); removed from the topological map"
         )
-        if o.global_id is None:
-            result.dropped.add((o.a, o.b))
+        if not o.is_door:
+            result.dropped.add((o.a, o.b, o.global_id))
     return result
 
 
@@ -352,7 +358,10 @@ def _openings(building: Building, grid: OccupancyGrid, spaces: Mapping[str, Spac
     for passage in building.passages:
         a, b = passage.spaces
         if a in spaces and b in spaces and a != b:
-            found.append(_Opening(None, "passage", a, b, passage.center, passage.width))
+            gid = passage.global_id
+            label = "passage" if gid is None else f"opening {passage.name}"
+            label += "" if gid is None or passage.name == gid else f" [{gid}]"
+            found.append(_Opening(gid, label, a, b, passage.center, passage.width, is_door=False))
     return found
 
 
