@@ -408,6 +408,7 @@ def vestibule_model(path: Path) -> Path:
     m.door(front, "D1", (1.0, 2.05), 0.9, 0.1, along_x=True)
     m.door(back, "D3", (1.0, 7.05), 0.9, 0.1, along_x=True)
     m.door(terrace_wall, "D2", (10.05, 4.5), 0.9, 0.1, along_x=False)
+    return m.write(path)
 
 
 def openings_model(path: Path, *, garage_fills_opening: bool = True) -> Path:
