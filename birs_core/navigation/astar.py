@@ -30,6 +30,14 @@ the neighbours its parent reached more cheaply. Together 0.6 times the previous 
 path cost (``tests/navigation/test_astar.py`` checks it against that kernel, kept in
 ``tests/navigation/astar_reference.py``). Bidirectional search (Sewell & Jacobson 2021's DIBBS
 bounds) expanded 24 % fewer cells but cost 30-60 % more per expansion here, so it is not used.
+Nor are landmarks (ALT, Goldberg & Harrelson 2005, tried at stop 22): 4 or 8 landmarks on the
+map's rim (farthest selection), their distances swept once per costmap under symmetric step costs
+(a bound that also holds once obstacles are added), cut expansions 1.8 and 2.6 times on 12 random
+routes over 1200 cells long on that floor, but reading them made an expansion about as much
+dearer (float32 per landmark per cell: 16-32 bytes beside the 8 of the search word), and the
+sweeps cost five full-map searches per costmap. They win clearly only when a landmark lies behind
+the goal (corner to corner with a landmark in each corner: 15 times fewer expansions), which
+would be tuning to the benchmark rather than to the robot's legs.
 
 The smoother is greedy line-of-sight shortcutting (string pulling) along an exact supercover line,
 which only accepts a shortcut whose cells are no costlier than the costliest cell of the stretch it
