@@ -34,3 +34,8 @@ if [ ! -e "$stamp" ]; then
     .venv/bin/python -m birs_core.robot.warmup
     touch "$stamp"
 fi
+if [[ ",$extras," == *",ros2,"* ]]; then
+    # tf2_msgs (and the other interfaces in ros2/PACKAGES) have no wheel: build them into .venv,
+    # once, unless a sourced ROS 2 has them (scripts/build_interfaces.sh says which and how long)
+    bash scripts/build_interfaces.sh .venv
+fi
