@@ -39,6 +39,13 @@ def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) ->
     group.add_argument(
         "--cmd-vel-stamped", action="store_true", help="geometry_msgs/TwistStamped on the cmd_vel topic instead of Twist"
     )
+    group.add_argument(
+        "--ros-args",
+        nargs=argparse.REMAINDER,
+        default=[],
+        metavar="ARG",
+        help="last: the rest goes to ROS 2 as a node's --ros-args (-r FROM:=TO, -p use_sim_time:=true, --params-file F)",
+    )
     if not robot:
         return
     group.add_argument(
@@ -77,6 +84,7 @@ def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ro
         odom_topic=args.odom_topic,
         cmd_vel_topic=args.cmd_vel_topic,
         cmd_vel_stamped=args.cmd_vel_stamped,
+        ros_args=tuple(args.ros_args),
     )
     if not robot:
         return topics

@@ -88,6 +88,7 @@ class Odometry:
         self.config = config or OdometryConfig()
         self._last_true = np.asarray(true_pose, dtype=np.float64).reshape(3).copy()
         self.pose = np.zeros(3)  # odometry pose in the odometry frame [m, m, rad]
+        self.variance = np.zeros(3)  # (3,) the pose's accumulated error variance: x, y [m²], theta [rad²]
 
     def update(self, true_pose: npt.ArrayLike, rng: np.random.Generator) -> npt.NDArray[np.float64]:
         """Move with the robot to ``true_pose`` ``(3,)``; returns the new odometry pose ``(3,)``."""
@@ -110,6 +111,11 @@ class Odometry:
         sd_rot1 = math.sqrt(c.alpha1 * rot1 * rot1 + c.alpha2 * trans * trans)
         sd_trans = math.sqrt(c.alpha3 * trans * trans + c.alpha4 * (rot1 * rot1 + rot2 * rot2))
         sd_rot2 = math.sqrt(c.alpha1 * rot2 * rot2 + c.alpha2 * trans * trans)
+        # first-order growth of the drift, for the covariance a driver reports: the heading's
+        # variance adds up, and the position's takes the translation's plus the heading's swept sideways
+        var_theta = float(self.variance[2]) + sd_rot1 * sd_rot1 + sd_rot2 * sd_rot2
+        var_xy = float(self.variance[0]) + sd_trans * sd_trans + trans * trans * var_theta
+        self.variance = np.array([var_xy, var_xy, var_theta])
         rot1_hat = rot1 + sd_rot1 * float(n[0])
         trans_hat = trans + sd_trans * float(n[1])
         rot2_hat = rot2 + sd_rot2 * float(n[2])
@@ -123,6 +129,16 @@ class Odometry:
         )
         self._last_true = now.copy()
         return self.pose
+
+    def twist_variance(self, v: float, w: float) -> npt.NDArray[np.float64]:
+        """The variance of the measured speeds at ``v`` [m/s], ``w`` [rad/s]: ``(3,)`` over v [m²/s²],
+        lateral speed (none: a differential drive) and w [rad²/s²].
+
+        The model's deviations per step divided by the step: ``sd(v) = sqrt(alpha3 v² + alpha4 w²)``,
+        ``sd(w) = sqrt(alpha1 w² + alpha2 v²)``, whatever the period.
+        """
+        c = self.config
+        return np.array([c.alpha3 * v * v + c.alpha4 * w * w, 0.0, c.alpha1 * w * w + c.alpha2 * v * v])
 
     def reset_truth(self, true_pose: npt.ArrayLike) -> None:
         """Forget the last true pose (after a teleport: the wheels did not see that move)."""

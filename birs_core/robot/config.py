@@ -98,6 +98,9 @@ class Ros2Config:
     max_odom_jump: float = 1.0  # an odometry message this far from the last one is refused [m]
     graph: bool = False  # publish /map, /birs/path, /birs/rooms, /birs/pose (always with the ros2 drive)
     node_name: str = "birs_robot"  # the ROS 2 node's name
+    ros_args: tuple[str, ...] = ()  # after --ros-args, for rclpy: remaps, -p use_sim_time:=true ...
+    transform_tolerance: float = 0.1  # map→odom is stamped this far after its scan, as Nav2's amcl does [s]
+    pose_timeout: float = 1.0  # localisation external: no pose (TF or /amcl_pose) this long stops the robot [s]
 
     def __post_init__(self) -> None:
         check_ros_name("--ros-namespace", self.namespace.strip("/") if self.namespace else "", empty=True)
@@ -117,7 +120,9 @@ class Ros2Config:
         check_ros_name("--base-frame", self.base_frame)
         if not all(math.isfinite(v) for v in self.laser_mount):
             raise RobotConfigError(f"--laser-mount: three finite numbers x y yaw, got {self.laser_mount!r}")
-        for name in ("control_rate", "silence_timeout", "max_odom_jump"):
+        if self.transform_tolerance < 0.0 or not math.isfinite(self.transform_tolerance):
+            raise RobotConfigError(f"Ros2Config.transform_tolerance must be a finite number >= 0, got {self.transform_tolerance!r}")
+        for name in ("control_rate", "silence_timeout", "max_odom_jump", "pose_timeout"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise RobotConfigError(f"Ros2Config.{name} must be a finite number > 0, got {value!r}")

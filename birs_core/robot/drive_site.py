@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.navigation.drive import Drive
-from birs_core.navigation.navigator import NavigatorConfig
+from birs_core.navigation.navigator import NavigatorConfig, StepResult
 from birs_core.robot.config import RobotConfig
 
 __all__ = ["DriveFactory", "DriveSite", "OpenedDrive", "Pace"]
@@ -53,6 +53,7 @@ class OpenedDrive:
     navigation: NavigatorConfig  # the navigation's configuration for this drive
     odometry: FloatArray  # (3,) the drive's odometry pose now, where the start pose is anchored
     close: Callable[[], None]  # releases the drive (joins its threads, closes its node)
+    stepped: Callable[[StepResult], None] = lambda result: None  # told each cycle's result (the ROS 2 drive's TF)
 
 
 DriveFactory = Callable[[DriveSite], OpenedDrive]

@@ -4,12 +4,12 @@ Every conversion is a pure function of a message or of arrays, tested by round t
 (``tests/robot/test_ros2_convert.py``): ``LaserScan`` ↔ ranges and bearings ``(B,)``,
 ``Odometry`` ↔ pose ``(3,)`` and twist, ``OccupancyGrid`` ↔ :class:`~birs_core.mapping.grid.OccupancyGrid`
 (same row order: row 0 at the south, values 0/100/-1 as map_server publishes them),
-``Twist``/``TwistStamped`` ↔ ``(v, w)``, ``PoseWithCovarianceStamped`` ↔ pose and ``(3, 3)``
+``Twist``/``TwistStamped`` ↔ ``(v, w)``, ``TransformStamped`` ↔ planar pose ``(3,)`` (TF), ``PoseWithCovarianceStamped`` ↔ pose and ``(3, 3)``
 covariance, ``Path`` ↔ ``(N, 2)`` points, room footprints → ``MarkerArray``. Times are seconds
 as floats on the caller's clock; yaw is the rotation about z. Arrays cross as buffers, never as
 Python loops over beams or cells.
 
-This module and the ones that talk to ROS 2 (``ros2_drive``, ``ros2_graph``, ``ros2_sim``) are the
+This module and the ones that talk to ROS 2 (``ros2_drive``, ``ros2_graph``, ``ros2_sim``, ``ros2_tf``) are the
 only ones that import the ROS 2 message packages; nothing else in BIRS needs them.
 """
 
@@ -28,14 +28,18 @@ from geometry_msgs.msg import (
     PoseStamped,
     PoseWithCovarianceStamped,
     Quaternion,
+    Transform,
+    TransformStamped,
     Twist,
     TwistStamped,
+    Vector3,
 )
 from nav_msgs.msg import OccupancyGrid as GridMsg
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import ColorRGBA, Header
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from birs_core.mapping.grid import OccupancyGrid
@@ -50,10 +54,12 @@ __all__ = [
     "grid_to_msg",
     "header",
     "laserscan_msg",
+    "odometry_covariance",
     "odometry_from_msg",
     "odometry_msg",
     "path_from_msg",
     "path_msg",
+    "planar_covariance",
     "pose_cov_from_msg",
     "pose_cov_msg",
     "pose_stamped_from_msg",
@@ -63,6 +69,9 @@ __all__ = [
     "scan_from_msg",
     "seconds",
     "stamp",
+    "tf_message",
+    "transform_from_msg",
+    "transform_msg",
     "twist_from_msg",
     "twist_msg",
     "yaw_quaternion",
@@ -169,17 +178,52 @@ def laserscan_msg(
 # -- Odometry ---------------------------------------------------------------------------------------
 
 
+PLANAR = np.array([0, 1, 5])
+"""Where x, y and yaw sit in a ROS 6 × 6 covariance (x, y, z, roll, pitch, yaw)."""
+
+
+def planar_covariance(variance: npt.ArrayLike, floor: float = 0.0) -> FloatArray:
+    """The row-major 6 × 6 covariance ``(36,)`` of a diagonal ``variance`` ``(3,)`` over x, y, yaw;
+    every diagonal entry at least ``floor`` (z, roll and pitch of a robot on a floor are known).
+
+    >>> planar_covariance([0.5, 0.25, 0.125], floor=1e-9).reshape(6, 6).diagonal().tolist()
+    [0.5, 0.25, 1e-09, 1e-09, 1e-09, 0.125]
+    """
+    diag = np.full(6, float(floor))
+    diag[PLANAR] = np.maximum(np.asarray(variance, dtype=np.float64).reshape(3), floor)
+    return np.diag(diag).reshape(-1)
+
+
 def odometry_msg(
-    t: float, pose: npt.ArrayLike, v: float, w: float, frame: str = "odom", child: str = "base_link"
+    t: float,
+    pose: npt.ArrayLike,
+    v: float,
+    w: float,
+    frame: str = "odom",
+    child: str = "base_link",
+    *,
+    pose_variance: npt.ArrayLike = (0.0, 0.0, 0.0),
+    twist_variance: npt.ArrayLike = (0.0, 0.0, 0.0),
+    floor: float = 0.0,
 ) -> Odometry:
-    """An ``Odometry`` at ``pose`` ``(3,)`` in ``frame``, moving at ``v`` [m/s] and ``w`` [rad/s] in ``child``."""
+    """An ``Odometry`` at ``pose`` ``(3,)`` in ``frame``, moving at ``v`` [m/s] and ``w`` [rad/s] in ``child``,
+    with diagonal covariances from the variances ``(3,)`` over x, y, yaw (:func:`planar_covariance`)."""
     x, y, yaw = (float(c) for c in np.asarray(pose, dtype=np.float64).reshape(3))
     message = Odometry(header=header(t, frame), child_frame_id=child)
     message.pose.pose.position = Point(x=x, y=y, z=0.0)
     message.pose.pose.orientation = yaw_quaternion(yaw)
+    message.pose.covariance = planar_covariance(pose_variance, floor)
     message.twist.twist.linear.x = float(v)
     message.twist.twist.angular.z = float(w)
+    message.twist.covariance = planar_covariance(twist_variance, floor)
     return message
+
+
+def odometry_covariance(message: Odometry) -> tuple[FloatArray, FloatArray]:
+    """The pose and twist covariances ``(3, 3)`` over x, y, yaw of an ``Odometry``."""
+    pose = np.asarray(message.pose.covariance, dtype=np.float64).reshape(6, 6)
+    twist = np.asarray(message.twist.covariance, dtype=np.float64).reshape(6, 6)
+    return pose[np.ix_(PLANAR, PLANAR)].copy(), twist[np.ix_(PLANAR, PLANAR)].copy()
 
 
 def odometry_from_msg(message: Odometry) -> tuple[float, FloatArray, float, float]:
@@ -209,6 +253,31 @@ def twist_from_msg(message: Twist | TwistStamped) -> tuple[float, float]:
     return float(twist.linear.x), float(twist.angular.z)
 
 
+# -- TF ---------------------------------------------------------------------------------------------
+
+
+def transform_msg(t: float, parent: str, child: str, pose: npt.ArrayLike) -> TransformStamped:
+    """The transform ``parent`` → ``child`` stamped ``t`` [s]: ``child``'s planar pose ``(3,)`` in ``parent``."""
+    x, y, yaw = (float(c) for c in np.asarray(pose, dtype=np.float64).reshape(3))
+    return TransformStamped(
+        header=header(t, parent),
+        child_frame_id=child,
+        transform=Transform(translation=Vector3(x=x, y=y, z=0.0), rotation=yaw_quaternion(yaw)),
+    )
+
+
+def transform_from_msg(message: TransformStamped) -> tuple[float, str, str, FloatArray]:
+    """``(t [s], parent, child, pose (3,))`` of a ``TransformStamped`` (z, roll and pitch ignored)."""
+    tr = message.transform
+    pose = np.array([tr.translation.x, tr.translation.y, quaternion_yaw(tr.rotation)], dtype=np.float64)
+    return seconds(message.header.stamp), str(message.header.frame_id), str(message.child_frame_id), pose
+
+
+def tf_message(*transforms: TransformStamped) -> TFMessage:
+    """A ``tf2_msgs/TFMessage`` of ``transforms``, as ``/tf`` and ``/tf_static`` carry them."""
+    return TFMessage(transforms=list(transforms))
+
+
 # -- poses ----------------------------------------------------------------------------------------
 
 
@@ -217,8 +286,7 @@ def pose_cov_msg(t: float, pose: npt.ArrayLike, covariance: npt.ArrayLike, frame
     x, y, yaw = (float(c) for c in np.asarray(pose, dtype=np.float64).reshape(3))
     cov3 = np.asarray(covariance, dtype=np.float64).reshape(3, 3)
     cov6 = np.zeros((6, 6))
-    idx = np.array([0, 1, 5])
-    cov6[np.ix_(idx, idx)] = cov3
+    cov6[np.ix_(PLANAR, PLANAR)] = cov3
     message = PoseWithCovarianceStamped(header=header(t, frame))
     message.pose.pose.position = Point(x=x, y=y, z=0.0)
     message.pose.pose.orientation = yaw_quaternion(yaw)
@@ -231,8 +299,7 @@ def pose_cov_from_msg(message: PoseWithCovarianceStamped) -> tuple[float, str, F
     p = message.pose.pose
     pose = np.array([p.position.x, p.position.y, quaternion_yaw(p.orientation)], dtype=np.float64)
     cov6 = np.asarray(message.pose.covariance, dtype=np.float64).reshape(6, 6)
-    idx = np.array([0, 1, 5])
-    return seconds(message.header.stamp), str(message.header.frame_id), pose, cov6[np.ix_(idx, idx)].copy()
+    return seconds(message.header.stamp), str(message.header.frame_id), pose, cov6[np.ix_(PLANAR, PLANAR)].copy()
 
 
 def pose_stamped_msg(t: float, pose: npt.ArrayLike, frame: str = "map") -> PoseStamped:

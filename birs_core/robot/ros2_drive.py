@@ -45,13 +45,16 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist, Twi
 from nav_msgs.msg import Odometry
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
+from tf2_msgs.msg import TFMessage
 
 from birs_core.navigation.drive import ExternalPose, LaserReading, Readings, laser_to_base
+from birs_core.navigation.navigator import StepResult
 from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
 from birs_core.robot.drive_site import DriveSite, OpenedDrive, Pace
 from birs_core.robot.ros2_session import RosSession
+from birs_core.robot.ros2_tf import MAP_FRAME, TF_QOS, TfBroadcaster
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -61,6 +64,7 @@ LOG = logging.getLogger("birs.ros2")
 
 JUMPS_TO_RESET = 3  # this many odometry jumps in a row: a new reference, and the mission fails
 GRAPH_CHECK_PERIOD = 0.5  # how often the publishers of /scan and /odom are counted [s]
+TF_POSE_STD = (0.1, 0.1, 0.05)  # an estimate read from TF carries no covariance: this one [m, m, rad]
 
 
 def clean_ranges(ranges: npt.ArrayLike, range_min: float, range_max: float) -> tuple[FloatArray, int]:
@@ -120,15 +124,24 @@ class Ros2Drive:
         self._graph_checked = -math.inf
         self._last_stamp = 0.0
         self._moving = False  # the last twist published was not zero
+        self._odom_frame = "odom"  # the odometry's frame, as its messages name it (under _lock)
+        self._tf = TfBroadcaster(node, config.topic("/tf"), config.topic("/tf_static"))
+        self._laser_sent = ""  # the laser frame whose mount went out on /tf_static
+        self.pose_topic = config.topic(config.amcl_pose_topic)
+        self.tf_topic = config.topic("/tf")
+        self._pose_wall = -math.inf  # when the last good external estimate arrived (wall clock) [s]
+        self._pose_cov: FloatArray = np.diag(np.square(TF_POSE_STD))  # the last /amcl_pose's covariance
+        self._tf_t = -math.inf  # the stamp of the last estimate read from TF [s]
+        if config.laser_frame:
+            self._send_laser(config.laser_frame)
         sensor = qos_profile_sensor_data
         node.create_subscription(LaserScan, self.scan_topic, self._on_scan, sensor)
         node.create_subscription(Odometry, self.odom_topic, self._on_odom, sensor)
         if config.localisation == "external":
             # reliable and volatile: matches Nav2's amcl (reliable, transient local) and plain publishers
             reliable = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-            node.create_subscription(
-                PoseWithCovarianceStamped, config.topic(config.amcl_pose_topic), self._on_amcl_pose, reliable
-            )
+            node.create_subscription(PoseWithCovarianceStamped, self.pose_topic, self._on_amcl_pose, reliable)
+            node.create_subscription(TFMessage, self.tf_topic, self._on_tf, TF_QOS)
         if config.truth_topic:
             node.create_subscription(PoseStamped, config.topic(config.truth_topic), self._on_truth, sensor)
         kind = TwistStamped if config.cmd_vel_stamped else Twist
@@ -181,7 +194,15 @@ class Ros2Drive:
             self._scan = LaserReading(s.t, ranges, angles)
             self._scan_t = s.t
             self._scan_wall = self._wall()
+        if s.frame != self._laser_sent:
+            self._send_laser(s.frame)
         self._wake()
+
+    def _send_laser(self, frame: str) -> None:
+        """The laser's mount as the static transform base_link → ``frame`` (the scans' frame)."""
+        self._laser_sent = frame
+        now = float(self._session.node.get_clock().now().nanoseconds) * 1e-9
+        self._tf.send_static(now, self.config.base_frame, frame, self.config.laser_mount)
 
     def _on_odom(self, message: Odometry) -> None:
         t, raw, v, _ = conv.odometry_from_msg(message)
@@ -209,25 +230,57 @@ class Ros2Drive:
                     LOG.error("%s", self._pending_fault)
                 self._jumps = 0
             self._odom_raw = raw.copy()
+            self._odom_frame = str(message.header.frame_id) or "odom"
             self._odom = compose(inverse(self._odom_ref), raw)
             self._odom_t = t
             self._odom_wall = self._wall()
             self._speed = v
 
+    def _wrong_frame(self, why: str) -> None:
+        """An estimate BIRS cannot use: refused, and the mission under way fails (the robot stops)."""
+        self._reject("pose frame", why)
+        with self._lock:
+            self._pending_fault = f"{why}: robot stopped"
+
     def _on_amcl_pose(self, message: PoseWithCovarianceStamped) -> None:
         t, frame, pose, cov = conv.pose_cov_from_msg(message)
-        if frame != "map":
-            self._reject("pose frame", f"amcl pose in frame {frame!r}, expected 'map'")
+        topic = self.pose_topic
+        if frame != MAP_FRAME:
+            self._wrong_frame(f"{topic}: a pose in frame {frame!r}, not the map frame {MAP_FRAME!r}")
             return
         if not (np.isfinite(pose).all() and np.isfinite(cov).all()):
-            self._reject("pose values", "amcl pose: non-finite pose or covariance")
+            self._reject("pose values", f"{topic}: non-finite pose or covariance")
             return
         with self._lock:
             if t < self._pose_t:
-                self._reject("pose order", f"amcl pose: stamp {t:.3f} s is before the last one")
+                self._reject("pose order", f"{topic}: stamp {t:.3f} s is before the last one")
                 return
             self._pose_t = t
+            self._pose_cov = cov
+            self._pose_wall = self._wall()
             self._pose = ExternalPose(t, pose, cov, self._odom.copy())
+
+    def _on_tf(self, message: TFMessage) -> None:
+        """The robot's own localisation on TF: map → odom (Nav2's amcl), or map → base_link."""
+        base = self.config.base_frame
+        for transform in message.transforms:
+            t, parent, child, pose = conv.transform_from_msg(transform)
+            with self._lock:
+                odom_frame, raw = self._odom_frame, self._odom_raw
+            if child not in (odom_frame, base) or (child == base and parent != MAP_FRAME):
+                continue  # the rest of the tree (odom → base_link is the odometry's)
+            if parent != MAP_FRAME:
+                self._wrong_frame(f"{self.tf_topic}: {child} is placed in frame {parent!r}, not the map frame {MAP_FRAME!r}")
+                continue
+            if not np.isfinite(pose).all() or (child == odom_frame and raw is None):
+                continue
+            with self._lock:
+                if t < self._tf_t:
+                    continue
+                self._tf_t = t
+                in_map = compose(pose, raw) if child == odom_frame and raw is not None else pose
+                self._pose_wall = self._wall()
+                self._pose = ExternalPose(t, in_map, self._pose_cov.copy(), self._odom.copy())
 
     def _on_truth(self, message: PoseStamped) -> None:
         _, _, pose = conv.pose_stamped_from_msg(message)
@@ -245,7 +298,7 @@ class Ros2Drive:
             scan, self._scan = self._scan, None
             pose, self._pose = self._pose, None
             fault, self._pending_fault = self._pending_fault, ""
-            fault = fault or self._publishers_fault or self._silence(now)
+            fault = fault or self._publishers_fault or self._silence(now) or self._pose_silence(now)
             truth = self._truth if now - self._truth_wall <= self.config.silence_timeout else None
             self._last_stamp = scan.t if scan is not None else max(self._odom_t, 0.0)
             return Readings(
@@ -268,6 +321,38 @@ class Ros2Drive:
             if now - last > limit:
                 return f"{topic} silent for {now - last:.2f} s (more than {limit:g} s): robot stopped"
         return ""
+
+    def _pose_silence(self, now: float) -> str:
+        """With ``localisation external``: a fault when no estimate came for ``pose_timeout``."""
+        if self.config.localisation != "external":
+            return ""
+        limit = self.config.pose_timeout
+        where = f"{self.pose_topic} or map → {self._odom_frame} on {self.tf_topic}"
+        if self._pose_wall == -math.inf:
+            if now - self._started_wall > limit:
+                return f"no pose on {where} for {now - self._started_wall:.2f} s (more than {limit:g} s): robot stopped"
+            return f"waiting for a pose on {where}"
+        if now - self._pose_wall > limit:
+            return f"no pose on {where} for {now - self._pose_wall:.2f} s (more than {limit:g} s): robot stopped"
+        return ""
+
+    def localised(self, result: StepResult) -> None:
+        """After a cycle: BIRS's AMCL's map → odom on ``/tf`` for the scan it localised on.
+
+        Nav2's amcl stamps it the scan's time plus ``transform_tolerance``, so that a listener
+        can use it until the next scan; the ``odom`` frame is the odometry's own (its first
+        message is the origin of the odometry the navigator sees). None with ``localisation
+        external``: the robot's localisation broadcasts it.
+        """
+        scan = result.scan
+        if scan is None or self.config.localisation != "amcl":
+            return
+        with self._lock:
+            ref, frame = self._odom_ref, self._odom_frame
+        if ref is None:
+            return
+        map_from_odom = compose(compose(scan.estimate, inverse(scan.odometry)), inverse(ref))
+        self._tf.send(scan.t + self.config.transform_tolerance, MAP_FRAME, frame, map_from_odom)
 
     def _check_publishers(self, now: float) -> None:
         if now - self._graph_checked < GRAPH_CHECK_PERIOD:
@@ -313,7 +398,7 @@ def open_ros2_drive(site: DriveSite) -> OpenedDrive:
     returns are ``inf``, so every finite range is a hit.
     """
     cfg = site.config.ros2
-    session = RosSession(cfg.node_name, cfg.namespace.strip("/"))
+    session = RosSession(cfg.node_name, cfg.namespace.strip("/"), cfg.ros_args)
     drive = Ros2Drive(session, cfg, wake=site.wake)
     navigation = dataclasses.replace(
         site.config.simulation.navigator,
@@ -326,4 +411,5 @@ def open_ros2_drive(site: DriveSite) -> OpenedDrive:
         drive.close()
         session.close()
 
-    return OpenedDrive(drive, Pace(1.0 / cfg.control_rate, catch_up=False), navigation, np.zeros(3), close)
+    pace = Pace(1.0 / cfg.control_rate, catch_up=False)
+    return OpenedDrive(drive, pace, navigation, np.zeros(3), close, stepped=drive.localised)

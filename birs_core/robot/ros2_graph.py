@@ -20,8 +20,10 @@ drive. It publishes, in frame ``map`` (the building's world frame, metres):
 
 After a ride (``storey_changed``) ``/map``, ``/birs/glass_map`` and ``/birs/rooms`` are the new
 storey's, latched, so a late subscriber gets the storey the robot is on; ``/map`` comes before
-``/initialpose``, as Nav2's amcl wants them. Stamps are the node's clock. Topics sit under
-``--ros-namespace`` like the drive's.
+``/initialpose``, as Nav2's amcl wants them. Stamps are the node's clock: with ``--ros-args -p
+use_sim_time:=true`` the simulated time of ``/clock`` (``birs ros2-sim``'s), and then ``/map`` waits
+for the first ``/clock`` rather than go out stamped 0. Topics sit under ``--ros-namespace`` like
+the drive's.
 """
 
 from __future__ import annotations
@@ -69,7 +71,7 @@ class RosGraph:
     def __init__(self, service: MissionService, config: Ros2Config) -> None:
         self._service = service
         self._config = config
-        self._session = RosSession(f"{config.node_name}_graph", config.namespace.strip("/"))
+        self._session = RosSession(f"{config.node_name}_graph", config.namespace.strip("/"), config.ros_args)
         node = self._session.node
         topic = config.topic
         self._map = node.create_publisher(GridMsg, topic("/map"), LATCHED)
@@ -80,8 +82,15 @@ class RosGraph:
         self._initial = node.create_publisher(PoseWithCovarianceStamped, topic("/initialpose"), 10)
         self._lift = node.create_publisher(String, topic("/birs/lift"), LATCHED)
         self._lift_text: str | None = None  # what /birs/lift says now
-        self._publish_storey()
+        self._storey_due = True  # /map and the rooms wait for a clock (use_sim_time: the first /clock)
+        self._publish_storey_when_timed()
         self._publish_lift("")
+
+    def _publish_storey_when_timed(self) -> None:
+        """Publish the storey once the node's clock runs: under ``use_sim_time`` it reads 0 until ``/clock``."""
+        if self._storey_due and self._session.node.get_clock().now().nanoseconds > 0:
+            self._storey_due = False
+            self._publish_storey()
 
     def _publish_storey(self) -> None:
         """The storey the robot is on: its map, its glass and its rooms."""
@@ -105,6 +114,7 @@ class RosGraph:
 
     def publish(self, name: str, message: Mapping[str, object]) -> None:
         """Republish the service's pose, path and site changes (a :class:`~birs_core.robot.service.Sink`)."""
+        self._publish_storey_when_timed()
         if name == "pose":
             est: Any = message["estimate"]
             pose = (est["x"], est["y"], est["yaw"])

@@ -4,13 +4,16 @@
 ``ROS_LOCALHOST_ONLY``) are read by rcl from the environment, as for any ROS 2 process, so
 rmw_zenoh works where it is installed. rclpy's own signal handlers are not installed: the
 ``birs`` process keeps SIGINT and SIGTERM for its clean shutdown. Callbacks run on the executor's
-thread, never on the caller's.
+thread, never on the caller's. ``ros_args`` are what follows ``--ros-args`` on a ROS 2 node's
+command line (``-r from:=to``, ``-p use_sim_time:=true``, ``--params-file F``): with
+``use_sim_time`` the node's clock follows ``/clock``, as every node's in a simulation should.
 """
 
 from __future__ import annotations
 
 import logging
 import threading
+from collections.abc import Sequence
 
 import rclpy
 from rclpy.context import Context
@@ -26,12 +29,18 @@ LOG = logging.getLogger("birs.ros2")
 
 
 class RosSession:
-    """A node called ``name`` in ``namespace`` on its own context, spun on a background thread."""
+    """A node called ``name`` in ``namespace`` on its own context, spun on a background thread.
 
-    def __init__(self, name: str, namespace: str = "") -> None:
+    :class:`~birs_core.robot.errors.RobotConfigError` in one line for what rcl refuses: a bad
+    domain id, RMW, name or ``--ros-args``.
+    """
+
+    def __init__(self, name: str, namespace: str = "", ros_args: Sequence[str] = ()) -> None:
         self.context = Context()
+        # what follows --ros-args on a ROS 2 node's command line: remaps, parameters (use_sim_time)
+        args = ["birs", "--ros-args", *ros_args] if ros_args else None
         try:
-            rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+            rclpy.init(args=args, context=self.context, signal_handler_options=SignalHandlerOptions.NO)
             self.node = Node(name, namespace=namespace or "", context=self.context)
         except Exception as exc:  # rcl raises its own types for a bad domain id, RMW, name
             self.context.try_shutdown()

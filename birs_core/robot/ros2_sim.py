@@ -3,12 +3,16 @@
 The same :class:`~birs_core.navigation.simulation.SimulatedRobot` as ``birs robot`` drives (its
 dynamics, its lidar blind to glass, its odometry noise), put on ROS 2 as a robot's driver stack
 would put it: it publishes ``/scan`` (``sensor_msgs/LaserScan``, 10 Hz, no return = ``inf``),
-``/odom`` (``nav_msgs/Odometry``, 50 Hz, frame ``odom``, child ``base_link``), ``/clock``
+``/odom`` (``nav_msgs/Odometry``, 50 Hz, frame ``odom``, child ``base_link``, with the covariance
+of the simulated odometry's noise: the drift's variance accumulated so far, the speeds' from the
+noise model, so robot_localization can weigh it) and the same pose on ``/tf`` (``odom`` →
+``base_link``, as a base driver or its EKF broadcasts it), ``/clock``
 (``rosgraph_msgs/Clock``: its simulated time, for ``use_sim_time``) and ``/birs/truth``
 (``geometry_msgs/PoseStamped``: the true pose in frame ``map``), and obeys ``/cmd_vel``
 (``Twist``, or ``TwistStamped`` with ``cmd_vel_stamped``). A command older than
 ``cmd_vel_timeout`` of simulated time is dropped and the robot brakes, as a base controller does.
-Every stamp is simulated time; ``speed`` runs it faster than the wall clock. All publishers are
+Every stamp is simulated time; ``speed`` runs it faster than the wall clock. ``ros2.ros_args`` (``--ros-args``)
+go to rclpy as a ROS 2 node's command line does (remaps, parameters). All publishers are
 reliable (they match reliable and best-effort subscribers alike).
 
 Lifts. Every storey's grid is loaded. With ``lift_delay`` the simulator plays the people who carry
@@ -51,12 +55,14 @@ from birs_core.robot.errors import RobotConfigError, RobotError
 from birs_core.robot.lift import LiftWait, change_from_json, exit_pose
 from birs_core.robot.ros2_graph import LATCHED
 from birs_core.robot.ros2_session import RosSession
+from birs_core.robot.ros2_tf import TfBroadcaster
 from birs_core.topology.planner import StoreyChange
 
 __all__ = ["Ros2Sim", "Ros2SimConfig"]
 
 LOG = logging.getLogger("birs.ros2")
 
+COVARIANCE_FLOOR = 1e-9  # the least variance reported: z, roll and pitch on a flat floor, a standing robot
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,8 +116,9 @@ class Ros2Sim:
         )
         self._lock = threading.Lock()  # before any subscription: callbacks run on the executor's thread
         cfg = config.ros2
-        self._session = RosSession(config.node_name, cfg.namespace.strip("/"))
+        self._session = RosSession(config.node_name, cfg.namespace.strip("/"), cfg.ros_args)
         node = self._session.node
+        self._tf = TfBroadcaster(node, cfg.topic("/tf"), cfg.topic("/tf_static"))
         self._scan = node.create_publisher(LaserScan, cfg.topic(cfg.scan_topic), 5)
         self._odom = node.create_publisher(Odometry, cfg.topic(cfg.odom_topic), 10)
         self._clock_pub = node.create_publisher(Clock, cfg.topic("/clock"), 10)
@@ -212,7 +219,16 @@ class Ros2Sim:
                     scan_time=1.0 / self.config.simulation.lidar_rate,
                 )
             )
-        self._odom.publish(conv.odometry_msg(t, readings.odometry, robot.robot.v, robot.robot.w))
+        v, w = robot.robot.v, robot.robot.w
+        odom = robot.odom
+        base = self.config.ros2.base_frame
+        self._odom.publish(
+            conv.odometry_msg(
+                t, readings.odometry, v, w, child=base, pose_variance=odom.variance,
+                twist_variance=odom.twist_variance(v, w), floor=COVARIANCE_FLOOR,
+            )
+        )  # fmt: skip
+        self._tf.send(t, "odom", base, readings.odometry)
         self._truth.publish(conv.pose_stamped_msg(t, robot.truth))
         self._clock_pub.publish(conv.clock_msg(t))
         with self._lock:

@@ -174,6 +174,7 @@ class MissionService:
         pose = start_pose(start)
         opened = open_drive(config.drive, DriveSite(config, self.grid, pose, rng, self._pacer.wake))
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
+        self._stepped = opened.stepped
         self._nav = Navigator(
             self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
@@ -280,6 +281,7 @@ class MissionService:
         self._apply()
         self._lift_tick()
         result = self._nav.cycle(self._drive)
+        self._stepped(result)
         self._cycles += 1
         self._publish_step(result)
         self._keeper.retry_save(self._room_name())

@@ -21,6 +21,7 @@ BLOCKED = (
     "sensor_msgs",
     "visualization_msgs",
     "rosgraph_msgs",
+    "tf2_msgs",
 )
 
 pytestmark = pytest.mark.timeout(300)
