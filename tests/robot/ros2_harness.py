@@ -199,10 +199,10 @@ class Ros2Robot:
 
 @contextmanager
 def robot_on_sim(
-    sim: SimProcess, truth: Inbox, port: int, site: Path, robot_id: str, start: str
+    sim: SimProcess, truth: Inbox, port: int, site: Path, robot_id: str, start: str, *extra_args: str
 ) -> Iterator[Ros2Robot]:
     """Start ``sim``, wait until ``truth`` (its ``/birs/truth``) is heard, then the robot on it with
-    the ROS 2 drive from room ``start``; both stopped after, by process id."""
+    the ROS 2 drive from room ``start`` (and ``extra_args``); both stopped after, by process id."""
     sim.start()
     try:
         truth.wait_for(lambda m: True, START_TIMEOUT)  # the simulator is up
@@ -210,7 +210,7 @@ def robot_on_sim(
             presence = Presence(session)
             status = ZenohInbox(session, keys.status(robot_id), msg.Status)
             events = ZenohInbox(session, keys.events(robot_id), msg.Event)
-            extra = ("--drive", "ros2", "--start", start)
+            extra = ("--drive", "ros2", "--start", start, *extra_args)
             with running_robot(session, presence, robot_id, port, site, *extra) as process:
                 yield Ros2Robot(session, process, status, events)
     finally:

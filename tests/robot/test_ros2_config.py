@@ -83,3 +83,22 @@ def test_ros2_sim_refuses_a_negative_lift_delay_in_its_parser() -> None:
     )  # fmt: skip
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "--lift-delay: '-1' is not a number of seconds >= 0" in result.stderr
+
+
+def test_ros_args_go_to_rclpy_and_a_bad_one_is_refused_in_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+    assert main(["ros2-sim", "--ros-args", "-p", "no_value_here"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("birs: error: ROS 2: cannot start node 'birs_sim'")
+    assert "Traceback" not in "\n".join(err)
+
+
+def test_ros_args_take_the_rest_of_the_command_line() -> None:
+    from birs_core.cli import build_parser
+    from birs_core.cli.robot import ros2_config_from_args
+
+    args = build_parser("robot").parse_args(
+        ["robot", "--drive", "ros2", "--ros-args", "-p", "use_sim_time:=true", "-r", "/scan:=/front/scan"]
+    )
+    assert ros2_config_from_args(args).ros_args == ("-p", "use_sim_time:=true", "-r", "/scan:=/front/scan")
+    assert args.drive == "ros2"
