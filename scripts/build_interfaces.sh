@@ -21,8 +21,7 @@ fi
 # the prefix whose ROS 2 wheels we build against: the interpreter's own
 ros_prefix="$("$python" -c 'import sys; print(sys.prefix)')"
 if ! "$python" -c 'import rclpy, rosidl_parser' 2>/dev/null; then
-    echo "interfaces: $python has no rclpy or rosidl generators (the ros2 extra): nothing to build" >&2
-    exit 0
+    exit 0  # no ROS 2 wheels (another Python than 3.11, or no ros2 extra): nothing to build against
 fi
 
 provided_elsewhere() {  # the package comes from a sourced ROS 2 or another install
