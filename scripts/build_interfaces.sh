@@ -34,13 +34,16 @@ provided_elsewhere() {  # the package comes from a sourced ROS 2 or another inst
             return 0
         fi
     done
-    if [ ! -e "$prefix/share/$pkg/package.xml" ]; then
-        local where
-        where="$("$python" -c "import $pkg, os; print(os.path.dirname($pkg.__file__))" 2>/dev/null)" || return 1
-        echo "$where"
+    if compgen -G "$prefix/.birs-interface-$pkg-*" >/dev/null; then
+        return 1  # built here before, from another definition: build it again
+    fi
+    if [ -e "$prefix/share/$pkg/package.xml" ]; then
+        echo "$prefix/share/$pkg"  # installed here by something else (a wheel)
         return 0
     fi
-    return 1
+    local where
+    where="$("$python" -c "import $pkg, os; print(os.path.dirname($pkg.__file__))" 2>/dev/null)" || return 1
+    echo "$where"
 }
 
 need_tools() {

@@ -1,4 +1,4 @@
-"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot (``/scan``, ``/odom``, ``/clock``, ``/birs/truth``; ``/cmd_vel``).
+"""``birs ros2-sim``: the simulated Jackal as a ROS 2 robot (``/scan``, ``/odom``, ``/tf``, ``/clock``, ``/birs/truth``; ``/cmd_vel``).
 
 ``--lift-delay`` makes it ride lifts when BIRS asks on ``/birs/lift`` (``robot/ros2_sim.py``).
 """
@@ -39,8 +39,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="run the simulated Jackal as a ROS 2 robot (the test bed of birs robot --drive ros2)",
         description=(
             "Put the simulated Jackal (its dynamics, a lidar blind to glass, odometry noise) on ROS 2 as a "
-            "robot's drivers would: publish /scan, /odom, /clock and /birs/truth, obey /cmd_vel, until SIGINT "
-            "or SIGTERM. ROS_DOMAIN_ID and RMW_IMPLEMENTATION are honoured (docs/ros2.md)."
+            "robot's drivers would: publish /scan, /odom, /tf (odom → base_link), /clock and /birs/truth, obey "
+            "/cmd_vel, until SIGINT or SIGTERM. ROS_DOMAIN_ID and RMW_IMPLEMENTATION are honoured, and "
+            "--ros-args as by any ROS 2 node (docs/ros2.md)."
         ),
     )
     add_model_argument(parser)

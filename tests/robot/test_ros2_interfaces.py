@@ -9,6 +9,9 @@ robot_state_publisher; unchanged since Iron, and the same in Kilted and Rolling)
 from __future__ import annotations
 
 import importlib
+import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -67,3 +70,32 @@ def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: s
         assert infos[0].topic_type == type_name
     finally:
         peer.close()
+
+
+def _build(prefix: Path, **env: str) -> subprocess.CompletedProcess[str]:
+    script = ROS2.parent / "scripts" / "build_interfaces.sh"
+    environment = {**os.environ, "PYTHON": sys.executable, **env}
+    return subprocess.run(
+        ["bash", str(script), str(prefix)], check=False, capture_output=True, text=True, timeout=60, env=environment
+    )
+
+
+def test_the_build_skips_a_package_a_sourced_ros2_installation_has(tmp_path: Path) -> None:
+    system = tmp_path / "opt-ros-jazzy"  # what sourcing /opt/ros/jazzy/setup.bash puts on AMENT_PREFIX_PATH
+    index = system / "share" / "ament_index" / "resource_index" / "packages"
+    index.mkdir(parents=True)
+    (index / "tf2_msgs").touch()
+    prefix = tmp_path / "prefix"
+    prefix.mkdir()
+    result = _build(prefix, AMENT_PREFIX_PATH=str(system))
+    assert result.returncode == 0, result.stderr
+    assert f"interfaces: tf2_msgs is provided by {system}: not built" in result.stderr
+    assert not list(prefix.iterdir())  # nothing built, nothing stamped
+
+
+def test_the_build_skips_a_package_something_else_installed_in_the_prefix(tmp_path: Path) -> None:
+    (tmp_path / "share" / "tf2_msgs").mkdir(parents=True)
+    (tmp_path / "share" / "tf2_msgs" / "package.xml").touch()  # a wheel's, say: no stamp of ours
+    result = _build(tmp_path, AMENT_PREFIX_PATH="")
+    assert result.returncode == 0, result.stderr
+    assert "tf2_msgs is provided by" in result.stderr and "building" not in result.stderr
