@@ -62,6 +62,7 @@ class AmclConfig:
     laser_max_range: float = 30.0  # readings at or beyond are misses [m] (Nav2: 100; set the lidar's)
     laser_min_range: float = 0.1  # readings below are ignored [m] (Nav2: -1, the lidar's own)
     max_beams: int = 60  # beams used per update, evenly spread over the scan
+    laser_surface_distance: bool = False  # score an endpoint inside an obstacle by its depth (Nav2: as a hit)
     update_min_d: float = 0.25  # travel before a filter update [m]
     update_min_a: float = 0.2  # rotation before a filter update [rad]
     resample_interval: int = 1  # sensor updates between resamplings
@@ -162,7 +163,7 @@ SENSOR_MODELS: dict[str, Callable[..., SensorModel]] = {
     "likelihood_field_prob": functools.partial(LikelihoodField.from_map, product=True),
 }
 """Laser model factories by ``AmclConfig.laser_model_type``, each built once per map from
-``(occupied, resolution, origin, *, z_hit, z_rand, sigma_hit, max_dist, range_max)``."""
+``(occupied, resolution, origin, *, z_hit, z_rand, sigma_hit, max_dist, range_max, surface)``."""
 
 
 class Amcl:
@@ -209,6 +210,7 @@ class Amcl:
             sigma_hit=c.laser_sigma_hit,
             max_dist=c.laser_likelihood_max_dist,
             range_max=c.laser_max_range,
+            surface=c.laser_surface_distance,
         )
         self._motion = MOTION_MODELS[c.robot_model_type]
         self._particles = np.zeros((0, 3))

@@ -18,6 +18,15 @@ rounds into the free cell beside it). On the sample building that asymmetry pull
 4 cm off along the corridors. The nearest occupied cell of every cell is precomputed once with
 ``scipy.ndimage.distance_transform_edt``, so weighting ``N`` particles by ``K`` beams is one
 compiled pass of ``N K`` look-ups.
+
+With ``surface`` the distance is to the obstacles' surface, the faces the lidar can see, from
+either side: an endpoint inside an obstacle is as far off as it is deep, where Thrun's field
+(and Nav2's) scores it as a perfect hit. Where walls stand on both sides of the robot that never
+matters, each side bounding the pose on its own side. Along a glass wall, with nothing behind it
+within the lidar's range, the opaque side alone holds the pose across the corridor: a pose moved
+into that wall by up to its thickness put every endpoint inside it and scored as well as the true
+one, and the estimate sat half a wall's thickness (0.1 m) off (issue 22, item 8). Cells inside an
+obstacle take the nearest cell outside as their nearest, and the kernel is unchanged.
 """
 
 from __future__ import annotations
@@ -52,6 +61,7 @@ class LikelihoodField:
     table: npt.NDArray[np.float64]  # beam term by endpoint distance, TABLE_STEPS entries per cell
     outside: float
     product: bool = False  # combine beams as the textbook product (Nav2's likelihood_field_prob)
+    surface: bool = False  # an endpoint inside an obstacle is scored by its depth (Nav2: as a hit)
 
     @classmethod
     def from_map(
@@ -66,8 +76,11 @@ class LikelihoodField:
         max_dist: float,
         range_max: float,
         product: bool = False,
+        surface: bool = False,
     ) -> LikelihoodField:
         """Build the field of an ``(H, W) bool`` occupancy (True = obstacle the lidar sees).
+
+        ``surface``: measure an endpoint inside an obstacle to its surface (its depth), not 0.
 
         >>> occ = np.zeros((5, 5), bool)
         >>> occ[2, 2] = True
@@ -75,12 +88,22 @@ class LikelihoodField:
         ...                              sigma_hit=0.2, max_dist=2.0, range_max=30.0)
         >>> f.distance[2].tolist()
         [2.0, 1.0, 0.0, 1.0, 2.0]
+        >>> occ[1:4, 1:4] = True  # a 3 x 3 block: its centre is a cell deep
+        >>> g = LikelihoodField.from_map(occ, 1.0, (0.0, 0.0), z_hit=0.5, z_rand=0.5,
+        ...                              sigma_hit=0.2, max_dist=2.0, range_max=30.0, surface=True)
+        >>> g.distance[2].tolist()
+        [1.0, 1.0, 2.0, 1.0, 1.0]
         """
         occ = np.asarray(occupied, dtype=np.bool_)
         if occ.any():
             d, index = ndimage.distance_transform_edt(~occ, return_indices=True)
             nearest = np.asarray(index, dtype=np.int32)
             distance = np.minimum(np.asarray(d, dtype=np.float64) * resolution, max_dist)
+            if surface and not occ.all():
+                # inside an obstacle: the nearest free cell, whose square's face is the surface
+                d_in, index_in = ndimage.distance_transform_edt(occ, return_indices=True)
+                nearest = np.where(occ[None], np.asarray(index_in, dtype=np.int32), nearest)
+                distance = np.where(occ, np.minimum(np.asarray(d_in) * resolution, max_dist), distance)
         else:  # no obstacle: every endpoint is max_dist away (a far, impossible cell)
             far = -(10 * max(occ.shape) + 10)
             nearest = np.full((2, *occ.shape), far, dtype=np.int32)
@@ -100,6 +123,7 @@ class LikelihoodField:
             np.ascontiguousarray(table, dtype=np.float64),
             float(table[-1]),
             product,
+            surface,
         )
 
     def weigh(

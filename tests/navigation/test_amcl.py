@@ -263,6 +263,61 @@ def test_likelihood_field_prefers_the_true_pose() -> None:
     assert (w >= 1.0).all() and w[0] <= 1.0 + len(r) * (0.5 + 0.5 / 30.0) ** 3 + 1e-9
 
 
+def _one_wall() -> npt.NDArray[np.bool_]:
+    """A 0.3 m wall along y = 1 m, 20 m long, and nothing else: a corridor glazed on its other side."""
+    occ = np.zeros((round(4 / RES), round(20 / RES)), np.bool_)
+    occ[round(0.7 / RES) : round(1.0 / RES), :] = True
+    return occ
+
+
+@pytest.mark.parametrize(("surface", "inside_scores_as_well"), [(False, True), (True, False)])
+def test_an_endpoint_inside_a_wall_scores_by_its_depth_only_with_surface_distances(
+    surface: bool, inside_scores_as_well: bool
+) -> None:
+    occ = _one_wall()
+    field = LikelihoodField.from_map(
+        occ, RES, (0.0, 0.0), z_hit=0.5, z_rand=0.5, sigma_hit=0.2, max_dist=2.0, range_max=30.0,
+        product=True, surface=surface,
+    )
+    pose = np.array([10.0, 2.0, 0.0])
+    ranges = scan(occ, RES, (0.0, 0.0), pose, LidarConfig(noise_std=0.0), np.random.default_rng(0))
+    r, a = beam_subset(ranges, beam_angles(LidarConfig()), 60, 0.1, 30.0)
+    # the true pose, then moved 0.1 m into the wall (every endpoint inside it) and 0.1 m away
+    w = field.weigh(pose + np.array([[0.0, 0.0, 0.0], [0.0, -0.1, 0.0], [0.0, 0.1, 0.0]]), r, a)
+    assert w[0] == pytest.approx(1.0, abs=1e-6)  # a perfect scan
+    assert w[2] < 0.5
+    assert bool(w[1] == pytest.approx(w[0], abs=1e-6)) is inside_scores_as_well
+    if surface:
+        assert w[1] == pytest.approx(w[2], rel=0.05)  # as far off inside as outside
+
+
+@pytest.mark.parametrize(("surface", "off_by_more_than"), [(False, 0.05), (True, None)])
+def test_the_estimate_stays_off_the_only_wall_the_lidar_sees_with_surface_distances(
+    surface: bool, off_by_more_than: float | None
+) -> None:
+    occ = _one_wall()
+    config = AmclConfig(
+        alpha1=0.02, alpha2=0.02, alpha3=0.02, alpha4=0.02,  # as navigator.default_amcl for fused odometry
+        laser_model_type="likelihood_field_prob",
+        laser_surface_distance=surface,
+    )
+    amcl = Amcl(occ, ~occ, RES, (0.0, 0.0), config, np.random.default_rng(3))
+    pose = np.array([3.0, 2.0, 0.0])
+    amcl.set_pose(pose, np.diag([0.05, 0.05, 0.01]) ** 2)
+    lidar, angles = LidarConfig(), beam_angles(LidarConfig())
+    rng = np.random.default_rng(4)
+    errors = []
+    for _ in range(40):  # 10 m along the wall, a filter update every 0.25 m
+        amcl.update(pose, scan(occ, RES, (0.0, 0.0), pose, lidar, rng), angles)
+        errors.append(amcl.estimate()[0][1] - pose[1])
+        pose = pose + np.array([0.25, 0.0, 0.0])
+    bias = -float(np.mean(errors[10:]))  # towards the wall
+    if off_by_more_than is None:
+        assert abs(bias) < 0.02
+    else:
+        assert bias > off_by_more_than  # Nav2's field: every endpoint inside the wall scores as a hit
+
+
 def test_kld_count_needs_more_particles_for_more_bins() -> None:
     few = kld.kld_count(np.tile(np.arange(5), 400), 10, 2000, 0.05, 0.99)
     many = kld.kld_count(np.tile(np.arange(200), 10), 10, 2000, 0.05, 0.99)
