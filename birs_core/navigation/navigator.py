@@ -60,6 +60,12 @@ def default_amcl(odometry: OdometryConfig) -> AmclConfig:
     re-initialisation when the scans stop fitting the map (Nav2's
     ``reinitialize_global_localization``). Pass an :class:`AmclConfig` with non-zero recovery
     alphas to use augmented MCL instead.
+
+    The field measures an endpoint inside a wall to the wall's surface
+    (``laser_surface_distance``), where Nav2 scores it as a hit: along a corridor glazed on one
+    side, with nothing behind the glass bounding the robot, the estimate otherwise sat up to half
+    the opaque wall's thickness into it (RMSE 0.05-0.07 m against 0.007-0.02 m on the 34 m glass
+    corridor of ``bench/localisation.py``; issue 22, item 8).
     """
     fused = max(odometry.alpha1, odometry.alpha2, odometry.alpha3, odometry.alpha4) < 0.2
     alpha = 0.02 if fused else 0.2
@@ -71,6 +77,7 @@ def default_amcl(odometry: OdometryConfig) -> AmclConfig:
         recovery_alpha_slow=0.0,
         recovery_alpha_fast=0.0,
         laser_model_type="likelihood_field_prob",
+        laser_surface_distance=True,
     )
 
 

@@ -370,3 +370,58 @@ def vestibule_model(path: Path) -> Path:
     m.door(back, "D3", (1.0, 7.05), 0.9, 0.1, along_x=True)
     m.door(terrace_wall, "D2", (10.05, 4.5), 0.9, 0.1, along_x=False)
     return m.write(path)
+
+
+
+GLASS_CORRIDOR_LENGTH = 34.0  # [m]
+
+
+def glass_corridor_model(path: Path, *, rooms_behind: bool = True) -> Path:
+    """A 34 m corridor glazed along its whole north side, to ``path`` (issue 22, item 8)::
+
+        y=8.2 +==========glazed facade (curtain wall)=========+
+              |  M1  |  M2  |  M3  |  M4  |  M5  |  M6  |        meeting rooms, opaque partitions
+        y=2.5 +==[ ]===[ ]====[ ]====[ ]====[ ]====[ ]==+        one curtain wall, 34 m, doors in it
+        Lobby D                Corridor                  D Lobby
+          W   |                                          |   E
+        y=0   +---------+[ ]+--------------+[ ]+---------+       opaque wall, two office doors
+                        | Office S1 |      | Office S2 |
+        y=-5            +-----------+      +-----------+
+             x=0                                        34
+
+    Through the glass the lidar sees the partitions between the meeting rooms and, through the
+    façade behind them, nothing: only the opaque south wall bounds the robot across the corridor.
+    Without ``rooms_behind`` the corridor's glass is the façade itself, with the street behind it.
+    The spaces meet the glass plate, as Revit bounds a room at a curtain wall's location line.
+    """
+    m = PlanModel("Glass corridor")
+    t, length, rooms = 0.2, GLASS_CORRIDOR_LENGTH, 6
+    south = m.wall("south", (-t, -t, length + t, 0))
+    depth = 8.2 if rooms_behind else 2.5  # the glass façade's inner line [m]
+    west = m.wall("west", (-t, 0, 0, depth))
+    east = m.wall("east", (length, 0, length + t, depth))
+    m.curtain_wall(None, "Facade", (-t, depth - 0.1, length + t, depth + 0.1))
+    m.space("Corridor", rectangle(0, 0, length, 2.5))
+    if rooms_behind:
+        glass = m.curtain_wall(None, "Corridor glazing", (0, 2.4, length, 2.6))
+        width = length / rooms
+        for i in range(rooms):
+            x0, x1 = i * width, (i + 1) * width
+            if i:
+                m.wall(f"partition {i}", (x0 - 0.05, 2.51, x0 + 0.05, depth - 0.01))
+            inner = (x0 + (0.05 if i else 0.0), x1 - (0.05 if i < rooms - 1 else 0.0))
+            m.space(f"Meeting {i + 1}", rectangle(inner[0], 2.5, inner[1], depth))
+            m.door(glass, f"DM{i + 1}", ((x0 + x1) / 2, 2.5), 1.0, 0.2, along_x=True)
+    for name, x0, x1, host in (("Lobby W", -5.0, -t, west), ("Lobby E", length + t, length + 5.0, east)):
+        m.wall(f"{name} south", (x0 - t, -t, x1 + t, 0))
+        m.wall(f"{name} north", (x0 - t, 4.0, x1 + t, 4.0 + t))
+        m.wall(f"{name} end", (x0 - t, 0, x0, 4.0) if x0 < 0 else (x1, 0, x1 + t, 4.0))
+        m.space(name, rectangle(x0, 0, x1, 4.0))
+        m.door(host, f"D {name}", (x1 + t / 2 if x0 < 0 else x0 - t / 2, 1.2), 1.2, t, along_x=False)
+    for i, (x0, x1) in enumerate(((8.0, 13.0), (21.0, 26.0))):
+        m.wall(f"Office S{i + 1} west", (x0 - 0.1, -5.0, x0, -t))
+        m.wall(f"Office S{i + 1} east", (x1, -5.0, x1 + 0.1, -t))
+        m.wall(f"Office S{i + 1} south", (x0 - 0.1, -5.1, x1 + 0.1, -5.0))
+        m.space(f"Office S{i + 1}", rectangle(x0, -5.0, x1, -t))
+        m.door(south, f"DS{i + 1}", ((x0 + x1) / 2, -t / 2), 1.0, t, along_x=True)
+    return m.write(path)
