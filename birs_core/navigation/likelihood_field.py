@@ -21,12 +21,15 @@ compiled pass of ``N K`` look-ups.
 
 With ``surface`` the distance is to the obstacles' surface, the faces the lidar can see, from
 either side: an endpoint inside an obstacle is as far off as it is deep, where Thrun's field
-(and Nav2's) scores it as a perfect hit. Where walls stand on both sides of the robot that never
-matters, each side bounding the pose on its own side. Along a glass wall, with nothing behind it
-within the lidar's range, the opaque side alone holds the pose across the corridor: a pose moved
-into that wall by up to its thickness put every endpoint inside it and scored as well as the true
-one, and the estimate sat half a wall's thickness (0.1 m) off (issue 22, item 8). Cells inside an
-obstacle take the nearest cell outside as their nearest, and the kernel is unchanged.
+(and Nav2's) scores it as a perfect hit. Where walls stand on both sides of the robot each bounds
+the pose on its own side and the soft insides cost little (0.025 against 0.008 m on the sample
+mission). Along a glass wall, with nothing behind it within the lidar's range, the opaque side
+alone holds the pose across the corridor: a pose moved into that wall by up to its thickness put
+every endpoint inside it and scored as well as the true one, and the estimate sat up to half the
+wall's thickness (0.1 m) off (issue 22, item 8). A pose moved by the whole thickness puts the
+endpoints on the far face and scores as a hit again: a second mode, behind a barrier of half the
+thickness, that only a ray march per beam would remove. Cells inside an obstacle take the nearest
+free cell as their nearest, so the kernel is unchanged.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ class LikelihoodField:
     centre, capped at ``max_dist`` (for inspection); ``nearest`` is ``(2, H, W) int32``, the
     ``(iy, ix)`` of that nearest occupied cell, from which the beam model measures the exact
     distance of an endpoint to the cell's square; ``outside`` the score of an endpoint off the map.
+    With ``surface``, inside an obstacle both are those of the nearest free cell (the depth).
     """
 
     resolution: float  # cell size [m]
