@@ -2,7 +2,7 @@
 
 ``door_json`` and ``vertical_json`` are the shapes the robot protocol's building reply fixes;
 ``building_json`` (the extract) adds what the protocol does not carry yet: a space's ``top_z``,
-a door's ``floor_z``, a vertical connection's ``kind``, ``shaft`` and ``doors``.
+a door's ``floor_z``, a vertical connection's ``kind``, ``shaft``, ``doors`` and ``cabins``.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from typing import Any
 
 from shapely.geometry import MultiPolygon, Polygon
 
-from birs_core.bim.model import Building, Door, Passage, Space, VerticalConnection, Wall
+from birs_core.bim.model import Building, Door, Passage, PassageKind, Space, VerticalConnection, Wall
 
 
 def rings(geometry: Polygon | MultiPolygon) -> list[list[list[list[float]]]]:
@@ -84,13 +84,22 @@ def door_json(door: Door) -> dict[str, Any]:
 
 
 def passage_json(passage: Passage) -> dict[str, Any]:
-    """An open passage between two spaces."""
-    return {
+    """An open passage between two spaces: a shared edge, or an opening no door fills (``kind``)."""
+    found: dict[str, Any] = {
         "spaces": list(passage.spaces),
         "storey": passage.storey,
         "center": _xy(passage.center),
         "width": round(passage.width, 4),
+        "kind": passage.kind.value,
     }
+    if passage.kind is PassageKind.OPENING:
+        found |= {
+            "global_id": passage.global_id,
+            "name": passage.name,
+            "depth": round(passage.depth, 4),
+            "axis": None if passage.axis is None else _xy(passage.axis),
+        }
+    return found
 
 
 def vertical_json(vertical: VerticalConnection) -> dict[str, Any]:
@@ -123,7 +132,7 @@ def building_json(building: Building) -> dict[str, Any]:
         ],
         "passages": [passage_json(p) for p in building.passages],
         "vertical_connections": [
-            {**vertical_json(v), "kind": v.kind, "shaft": v.shaft, "doors": list(v.doors)}
+            {**vertical_json(v), "kind": v.kind, "shaft": v.shaft, "doors": list(v.doors), "cabins": list(v.cabins)}
             for v in building.verticals
         ],
         "warnings": list(building.warnings),

@@ -83,6 +83,9 @@ class Space:
     walls: tuple[str, ...]  # GlobalIds of the bounding walls
     bounds_method: BoundsMethod
     top_z: float | None = None  # highest point of the space body [m]; a lift shaft spans storeys
+    # GlobalId of the IfcSpace this is a separate piece of drivable floor of (its own global_id is
+    # then "<that>#<k>"; mapping.drivable splits such spaces); None for a space as the IFC has it
+    piece_of: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,14 +107,30 @@ class Door:
     floor_z: float | None = None  # height of the threshold [m]: which floor of a shaft it opens on
 
 
+class PassageKind(StrEnum):
+    """What joins the two spaces of a passage."""
+
+    EDGE = "edge"  # their footprints share an edge with no wall along it
+    OPENING = "opening"  # an IfcOpeningElement through a wall that nothing fills (an archway)
+
+
 @dataclass(frozen=True, slots=True)
 class Passage:
-    """Two spaces joined without a door: a shared open edge with no wall along it."""
+    """Two spaces joined without a door: a shared open edge, or an opening no door fills.
+
+    An opening is cut through its wall on the map as a door is: the rectangle ``width`` along
+    ``axis`` by ``depth`` across it, at ``center``.
+    """
 
     spaces: tuple[str, str]  # GlobalIds, sorted
     storey: str | None
-    center: Point2  # middle of the open edge [m]
-    width: float  # length of the open edge [m]
+    center: Point2  # middle of the open edge, or of the opening on the wall's mid-plane [m]
+    width: float  # length of the open edge, or the opening's clear width [m]
+    kind: PassageKind = PassageKind.EDGE
+    global_id: str | None = None  # openings: the IfcOpeningElement's GlobalId
+    name: str = ""  # openings: its Name, else its GlobalId
+    axis: Point2 | None = None  # openings: unit vector along the width
+    depth: float = 0.0  # openings: the thickness of the wall it goes through [m]
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,7 +139,9 @@ class VerticalConnection:
 
     A lift is either an IfcTransportElement or a shaft: an IfcSpace spanning storeys with doors
     on several of them (how Revit models lifts); ``shaft`` names that space, which is then no
-    room of the map, and ``doors`` the doors the robot waits at.
+    room of the map, and ``doors`` the doors the robot waits at. A lift modelled as one space per
+    storey, stacked at the same plan position, lists those spaces in ``cabins`` (``shaft`` is the
+    lowest): none of them is a room either.
     """
 
     global_id: str
@@ -132,6 +153,7 @@ class VerticalConnection:
     passable: bool  # can a wheeled robot use it (ramps, elevators: yes; stairs: no)
     shaft: str | None = None  # GlobalId of the IfcSpace that is its shaft, if any
     doors: tuple[str, ...] = ()  # GlobalIds of the doors into its shaft, lowest storey first
+    cabins: tuple[str, ...] = ()  # GlobalIds of its spaces, one per storey, lowest first (stacked lift spaces)
 
     @property
     def kind(self) -> str:

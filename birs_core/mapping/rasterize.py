@@ -10,10 +10,19 @@ ceilings and anything overhead do not fill the rooms. Then, in this order:
 * each door's opening is FREE whatever the wall says (exporters often leave walls uncut, and a
   plan projection of the whole body keeps the lintel): the rectangle ``center ± width/2`` along
   the door's axis and ``± (depth/2 + door_margin)`` along its normal;
+* each door's **doorway** (the opening widened to ``door_approach`` beyond each wall face) is
+  marked on the grid's ``doorway`` layer: there the costmap keeps the robot no farther from glass
+  than from a wall it sees, so the glass margin does not close a door set in a glass partition;
+* each opening no door fills (an archway: a passage of kind ``opening``) is FREE as a door's is,
+  the rectangle ``center ± width/2`` along its axis by its host's thickness plus ``door_margin``;
 * each passage's shared edge is FREE where no wall stands, so a sliver gap between two space
   footprints does not cut a corridor in two;
 * every other cell is OCCUPIED when enclosed (shafts, gaps behind walls) and UNKNOWN when a
-  4-connected flood fill from the grid border reaches it through such cells (outside the building).
+  4-connected flood fill from the grid border reaches it through such cells (outside the building);
+* a lift's shaft (``VerticalConnection.shaft``; not a stairwell's) is OCCUPIED on every storey it serves, outside the
+  doorways and the storey's other spaces: Revit files the shaft under one storey, where it would
+  be free floor, and a robot is put down after a ride at the nearest free floor to the landing
+  door (``navigation/free_floor.py``), which must lie on the landing's side, not in the shaft.
 
 Polygons are filled by an even-odd scanline (Foley et al., *Computer Graphics*, §3.6) that is
 vectorised over every edge and row of every polygon at once: each row's crossings are sorted,
@@ -32,7 +41,8 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from birs_core.bim.model import Building, Door, Passage, Space, Storey, Wall
+from birs_core.bim.model import Building, Door, Passage, PassageKind, Space, Storey, Wall
+from birs_core.bim.vertical import lift_shafts
 from birs_core.mapping.errors import EmptyStoreyError, GridTooLargeError, MapConfigError, StoreyNotFoundError
 from birs_core.mapping.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
@@ -59,6 +69,10 @@ class GridConfig:
     band_max: float = 1.8  # top of the height band, above the storey's floor [m]
     margin: float = 1.0  # extra border around the storey's spaces and walls [m]
     door_margin: float = 0.1  # a door opening reaches this far beyond each wall face [m]
+    # the doorway layer reaches this far beyond each wall face [m]: at least the Jackal's inscribed
+    # radius plus the costmap's glass margin (0.516 m), so that the robot's way into a door in glass
+    # starts where the glass band ends
+    door_approach: float = 0.7
     passage_tolerance: float = 0.1  # gap between two spaces' footprints still bridged at a passage [m]
     furniture: bool = False  # let furniture records (see furniture_classes) block the robot too
     furniture_classes: tuple[str, ...] = (  # Wall.ifc_class values that are furniture
@@ -75,7 +89,7 @@ class GridConfig:
             raise MapConfigError(
                 f"height band must have band_min < band_max, got {self.band_min}, {self.band_max}"
             )
-        for name in ("margin", "door_margin", "passage_tolerance"):
+        for name in ("margin", "door_margin", "door_approach", "passage_tolerance"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise MapConfigError(f"{name} must be a non-negative number of metres, got {value}")
@@ -226,12 +240,17 @@ def _rasterize(
     glass = geometry_mask(glass_walls, origin, res, shape, outline=True)
     wall = opaque | glass
     space = geometry_mask([s.footprint for s in spaces], origin, res, shape)
-    door = _door_mask(storey_doors(building, storey), origin, shape, config)
+    doors = storey_doors(building, storey)
+    door = _door_mask(doors, origin, shape, res, config.door_margin)
+    door |= _opening_mask(building, spaces, origin, shape, res, config.door_margin)
+    doorway = _door_mask(doors, origin, shape, res, config.door_approach)
+    doorway |= _opening_mask(building, spaces, origin, shape, res, config.door_approach)
     passage = _passage_mask(building, storey, spaces, origin, shape, config) & ~wall
 
     from scipy import ndimage  # 0.2 s to import: not on the path of a cached `birs plan`
 
-    free = (space & ~wall) | door | passage
+    shaft = _shaft_mask(building, storey, spaces, origin, shape, res)
+    free = (space & ~wall & ~shaft) | door | passage
     rest = ~free & ~wall
     labels, _ = ndimage.label(rest)  # 4-connected components
     border = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
@@ -240,6 +259,7 @@ def _rasterize(
     cells = np.full(shape, OCCUPIED, dtype=np.int8)
     cells[free] = FREE
     cells[outside] = UNKNOWN
+    cells[shaft & ~free] = OCCUPIED
     return OccupancyGrid(
         storey=storey.global_id,
         storey_name=storey.name,
@@ -247,20 +267,70 @@ def _rasterize(
         origin=origin,
         cells=cells,
         glass=glass & ~opaque & (cells == OCCUPIED),
+        doorway=doorway,
     )
 
 
-def _door_mask(
-    doors: Sequence[Door], origin: tuple[float, float], shape: tuple[int, int], config: GridConfig
+def _shaft_mask(
+    building: Building,
+    storey: Storey,
+    spaces: Sequence[Space],
+    origin: tuple[float, float],
+    shape: tuple[int, int],
+    resolution: float,
 ) -> npt.NDArray[np.bool_]:
-    """``(H, W) bool``: the door openings, each a rectangle through its wall plus its centre cell."""
-    if not doors:
+    """``(H, W) bool``: the shafts of the lifts serving ``storey``, less its other spaces' footprints."""
+    ids = {gid for gid, served in lift_shafts(building.verticals).items() if storey.global_id in served}
+    shafts = [s.footprint for s in building.spaces if s.global_id in ids]
+    if not shafts:
         return np.zeros(shape, dtype=np.bool_)
-    res = config.resolution
-    c = np.array([d.center for d in doors], dtype=np.float64)  # (D, 2) [m]
-    along = np.array([d.axis for d in doors], dtype=np.float64) * np.array([[d.width / 2] for d in doors])
-    across = np.array([d.normal for d in doors], dtype=np.float64) * np.array(
-        [[max(d.depth, 0.0) / 2 + config.door_margin] for d in doors]
+    others = [s.footprint for s in spaces if s.global_id not in ids]
+    rooms = geometry_mask(others, origin, resolution, shape)
+    return geometry_mask(shafts, origin, resolution, shape) & ~rooms
+
+
+def _door_mask(
+    doors: Sequence[Door], origin: tuple[float, float], shape: tuple[int, int], res: float, reach: float
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: the door openings, each a rectangle through its wall ``reach`` [m] beyond
+    each face, plus its centre cell."""
+    cuts = [(d.center, d.axis, d.normal, d.width, d.depth) for d in doors]
+    return _cut_mask(cuts, origin, shape, res, reach)
+
+
+def _opening_mask(
+    building: Building,
+    spaces: Sequence[Space],
+    origin: tuple[float, float],
+    shape: tuple[int, int],
+    res: float,
+    reach: float,
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: the openings no door fills between two spaces of the storey, cut as doors are."""
+    here = {s.global_id for s in spaces}
+    cuts = [
+        (p.center, p.axis, (-p.axis[1], p.axis[0]), p.width, p.depth)
+        for p in building.passages
+        if p.kind is PassageKind.OPENING and p.axis is not None and set(p.spaces) <= here
+    ]
+    return _cut_mask(cuts, origin, shape, res, reach)
+
+
+Cut = tuple[tuple[float, float], tuple[float, float], tuple[float, float], float, float]
+"""An opening through a wall: centre [m], unit axis and normal, width and depth [m]."""
+
+
+def _cut_mask(
+    cuts: Sequence[Cut], origin: tuple[float, float], shape: tuple[int, int], res: float, reach: float
+) -> npt.NDArray[np.bool_]:
+    """``(H, W) bool``: each cut, ``width`` along its axis by ``depth`` plus ``reach`` [m] beyond each
+    face across it, plus its centre cell."""
+    if not cuts:
+        return np.zeros(shape, dtype=np.bool_)
+    c = np.array([k[0] for k in cuts], dtype=np.float64)  # (D, 2) [m]
+    along = np.array([k[1] for k in cuts], dtype=np.float64) * np.array([[k[3] / 2] for k in cuts])
+    across = np.array([k[2] for k in cuts], dtype=np.float64) * np.array(
+        [[max(k[4], 0.0) / 2 + reach] for k in cuts]
     )
     corners = np.stack(
         [c - along - across, c + along - across, c + along + across, c - along + across], axis=1
@@ -268,7 +338,7 @@ def _door_mask(
     o = np.asarray(origin, dtype=np.float64)
     a = (corners - o) / res  # (D, 4, 2) [cells]
     b = np.roll(a, -1, axis=1)
-    part = np.repeat(np.arange(len(doors)), 4)
+    part = np.repeat(np.arange(len(cuts)), 4)
     mask = _scanline_fill(part, a.reshape(-1, 2), b.reshape(-1, 2), shape)
     _set_cells(mask, np.floor((c - o) / res).astype(np.int64))
     return mask
@@ -284,7 +354,11 @@ def _passage_mask(
 ) -> npt.NDArray[np.bool_]:
     """``(H, W) bool``: where each passage's two footprints, grown by the tolerance, overlap."""
     by_id = {s.global_id: s.footprint for s in spaces}
-    passages: list[Passage] = [p for p in building.passages if p.spaces[0] in by_id and p.spaces[1] in by_id]
+    passages: list[Passage] = [
+        p
+        for p in building.passages
+        if p.kind is PassageKind.EDGE and p.spaces[0] in by_id and p.spaces[1] in by_id
+    ]
     if not passages:
         return np.zeros(shape, dtype=np.bool_)
     grow = config.passage_tolerance + config.resolution  # at least a cell, so the seam is bridged

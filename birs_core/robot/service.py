@@ -62,6 +62,7 @@ from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.mission import MissionState, RoomMap, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
@@ -177,6 +178,7 @@ class MissionService:
         opened = open_drive(config.drive, site)
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._refusal = opened.refusal  # a drive that would not obey a mission says why (ROS 2: /cmd_vel)
+        self._stepped = opened.stepped
         self._nav = Navigator(
             self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
@@ -192,7 +194,7 @@ class MissionService:
         self._last_error: tuple[str, float] = ("", -math.inf)  # the last control-loop error, when
         self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
-        self._planner = GoalPlanner(lambda: self._keeper.site, today)
+        self._planner = GoalPlanner(lambda: self._keeper.site, today, self._footprints)
         self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
@@ -283,6 +285,7 @@ class MissionService:
         self._apply()
         self._lift_tick()
         result = self._nav.cycle(self._drive)
+        self._stepped(result)
         self._cycles += 1
         self._publish_step(result)
         self._keeper.retry_save(self._room_name())
@@ -502,7 +505,7 @@ class MissionService:
             return
         here = storey_map(self.building, self.grids, leg.storey)
         odometry = self._nav.odometry  # a lift moves the robot behind the odometry's back: it runs on
-        pose = exit_pose(wait, float(odometry[2]))
+        pose, moved = self._exit_onto_floor(here.grid, exit_pose(wait, float(odometry[2])))
         if isinstance(self._drive, SimulatedRobot):
             self._drive.change_storey(here.grid, pose)
         rng = np.random.default_rng([self.config.seed, self._ride.arrive()])
@@ -519,13 +522,28 @@ class MissionService:
         self._event(
             "storey_changed",
             f"on {wait.change.to_storey_name} by {wait.change.kind} {wait.change.vertical_name}"
-            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)"),
+            + ("" if command_id is not None or self.config.lift_delay is None else " (simulated lift)")
+            + ("" if moved is None else f"; the lift exit {moved}"),
             command_id=goal_id if command_id is None else command_id,
             command=None if command_id is None else "lift_done",
             room=self._room_name(),
         )
         # after the event: the new map first
         self._pub.publish("initialpose", initial_pose_message(pose, self._nav.config.initial_std))
+
+    def _exit_onto_floor(
+        self, grid: OccupancyGrid, pose: tuple[float, float, float]
+    ) -> tuple[tuple[float, float, float], str | None]:
+        """The lift exit moved onto the drivable floor of the storey reached, and why when it moved.
+
+        The exit is the landing door's centre, within the robot's radius of the shaft walls: the
+        next leg starts at the nearest free floor instead, on the landing's side (the shaft is
+        occupied on every storey it serves), as the mission moves its waypoints.
+        """
+        xy, moved = move_onto_floor(
+            grid, pose, self.config.simulation.jackal, self._nav.config.mission.snap_radius
+        )
+        return (xy[0], xy[1], pose[2]), moved
 
     def _lift_cancel(self) -> None:
         """A stop while waiting at a lift ends the mission there."""
@@ -566,7 +584,7 @@ class MissionService:
         self._publish_status()
         if self._path_due and self._goal is not None and self._cycles > self._path_after:
             self._path_due = False
-            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round))
+            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round, self._footprints))
 
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()

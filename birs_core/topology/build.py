@@ -1,21 +1,34 @@
 """Building → topological map: one node per space, two directed hyperarcs per door or passage.
 
+A passage is a shared open edge or an opening no door fills (an archway); its hyperarcs carry
+its kind (``passage_kind``), the opening's GlobalId and name, and its width.
+
 The direction of a door decides its weight: crossing from A into B is a push when the leaf
 swings into B and a pull when it swings into A (Karimi et al., §III); a door whose swing side is
 unknown gets the neutral weight. Exterior doors (one side ``OUTSIDE``) and doors tied to spaces
 the model does not have give no hyperarc: the map has no outside node. A passable vertical
 connection gives one F-arc per space it opens into, from that space to all the others; its
-centre is the landing on the tail's side (a lift's door there), where the robot waits.
+centre is the landing on the tail's side, where the robot waits and, after a ride, starts the
+next leg: LANDING_STANDOFF in front of the shaft's door there, on the landing's side (the door's
+centre lies within the robot's radius of the shaft, which the map occupies on every storey it
+serves), else the vertical's centre.
 
 Across floors only vertical connections lead: the shaft of a lift (``VerticalConnection.shaft``)
-is no node, a door or passage joins only spaces whose floors lie at its threshold (within
+and the cabins of one modelled as a space per storey (``VerticalConnection.cabins``) are no node, a door or passage joins only spaces whose floors lie at its threshold (within
 ``bim.doors.FLOOR_TOLERANCE``), and stairs become :class:`Barrier` records that only explain a
 refusal ("only stairs join Keller and Erdgeschoss").
+
+A room the drivability check split into separate pieces of floor (``mapping.drivable``) arrives
+as one space per piece that has an opening, the pieces after the first with ``piece_of`` set:
+each is a node, with the room's site status and, as a shaft, no node at all.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+
+from shapely.geometry import Point
+from shapely.geometry.base import BaseGeometry
 
 from birs_core.bim.doors import FLOOR_TOLERANCE
 from birs_core.bim.model import Building, Door, Point2, SpaceStatus, VerticalConnection
@@ -29,7 +42,12 @@ from birs_core.topology.hypergraph import (
     make_hypergraph,
 )
 
-__all__ = ["build_hypergraph", "pushes"]
+__all__ = ["LANDING_STANDOFF", "build_hypergraph", "pushes"]
+
+LANDING_STANDOFF = 0.5
+"""How far in front of a lift door's wall face a robot waits for the lift and leaves it [m]: clear of
+the wall for the Jackal's circumscribed radius (0.33 m), and far enough that its depth camera's stop
+zone (0.4 m beyond the bumper) does not stop it short of the landing while it faces the door."""
 
 
 def pushes(swings_into: str | None, tail: str, head: str) -> bool | None:
@@ -56,19 +74,22 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
     walls = {w.global_id: w for w in building.walls}
     storey_names = {s.global_id: s.name for s in building.storeys}
     shafts = {
-        v.shaft: f"the shaft of the {v.kind} {v.name}" for v in building.verticals if v.shaft is not None
+        gid: f"the shaft of the {v.kind} {v.name}"
+        for v in building.verticals
+        for gid in (*((v.shaft,) if v.shaft is not None else ()), *v.cabins)
     }
     floors = {s.global_id: s.floor_z for s in building.spaces}
     nodes: list[SpaceNode] = []
     for space in building.spaces:
-        if space.global_id in shafts:
+        ifc_id = space.piece_of or space.global_id  # a split room's pieces share its IFC record
+        if ifc_id in shafts:
             continue  # a lift shaft or stairwell: a way between storeys, no room
         infos = tuple(
             WallInfo(w.global_id, w.name, w.ifc_class, w.materials, w.is_glass)
             for w in (walls.get(gid) for gid in space.walls)
             if w is not None
         )
-        st = known.get(space.global_id, SpaceStatus())
+        st = known.get(ifc_id, SpaceStatus())  # the site marks rooms as the IFC has them
         nodes.append(
             SpaceNode(
                 global_id=space.global_id,
@@ -103,6 +124,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                         (index[b],),
                         door.center,
                         pushes(door.swings_into, a, b),
+                        width=door.width,
                     )
                 )
     for passage in building.passages:
@@ -110,13 +132,22 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
         if a not in index or b not in index or a == b or abs(floors[a] - floors[b]) > FLOOR_TOLERANCE:
             continue
         for tail, head in ((a, b), (b, a)):
-            name = f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
+            name = passage.name or f"{nodes[index[tail]].display_name} – {nodes[index[head]].display_name}"
             edges.append(
                 HyperEdge(
-                    HyperEdgeKind.PASSAGE, None, name, (index[tail],), (index[head],), passage.center, None
+                    HyperEdgeKind.PASSAGE,
+                    passage.global_id,
+                    name,
+                    (index[tail],),
+                    (index[head],),
+                    passage.center,
+                    None,
+                    passage_kind=str(passage.kind),
+                    width=passage.width,
                 )
             )
     doors = {d.global_id: d for d in building.doors}
+    footprints = {s.global_id: s.footprint for s in building.spaces}
     barriers: list[Barrier] = []
     for vertical in building.verticals:
         served = list(dict.fromkeys(s for s in vertical.spaces if s in index))
@@ -132,7 +163,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                 )
             )
             continue
-        landings = tuple((index[s], _landing(vertical, s, doors)) for s in served)
+        landings = tuple((index[s], _landing(vertical, s, doors, footprints)) for s in served)
         for tail in served:
             heads = tuple(index[s] for s in served if s != tail)
             edges.append(
@@ -142,7 +173,7 @@ def build_hypergraph(building: Building, status: Mapping[str, SpaceStatus] | Non
                     vertical.name or vertical.global_id,
                     (index[tail],),
                     heads,
-                    _landing(vertical, tail, doors),
+                    _landing(vertical, tail, doors, footprints),
                     None,
                     landings,
                     vertical.kind,
@@ -156,10 +187,29 @@ def _at_threshold(door: Door, floor_z: float) -> bool:
     return door.floor_z is None or abs(door.floor_z - floor_z) <= FLOOR_TOLERANCE
 
 
-def _landing(vertical: VerticalConnection, space: str, doors: dict[str, Door]) -> Point2:
-    """Where the robot meets ``vertical`` from ``space``: the shaft's door into it, else its centre [m]."""
+def _landing(
+    vertical: VerticalConnection, space: str, doors: Mapping[str, Door], footprints: Mapping[str, BaseGeometry]
+) -> Point2:
+    """Where the robot meets ``vertical`` from ``space`` [m]: in front of the shaft's door into it, else its centre."""
     for gid in vertical.doors:
         door = doors.get(gid)
         if door is not None and space in door.connects:
-            return door.center
+            return _in_front(door, footprints.get(space))
     return vertical.center
+
+
+def _in_front(door: Door, landing: BaseGeometry | None) -> Point2:
+    """The point LANDING_STANDOFF beyond ``door``'s wall face on the side of ``landing``'s footprint [m].
+
+    >>> from shapely.geometry import box
+    >>> from birs_core.bim.model import DirectionSource
+    >>> door = Door("d", "D", None, (1.0, 0.0), 0.9, 0.2, (0.0, 1.0), (1.0, 0.0), (), None, "", DirectionSource.UNKNOWN)
+    >>> _in_front(door, box(-3.0, -1.0, 0.9, 1.0)), _in_front(door, None)
+    ((0.4, 0.0), (1.0, 0.0))
+    """
+    if landing is None or landing.is_empty:
+        return door.center
+    reach = max(door.depth, 0.0) / 2 + LANDING_STANDOFF
+    (x, y), (nx, ny) = door.center, door.normal
+    sides = [(x + s * nx * reach, y + s * ny * reach) for s in (1.0, -1.0)]
+    return min(sides, key=lambda p: float(landing.distance(Point(p))))

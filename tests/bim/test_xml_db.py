@@ -22,6 +22,7 @@ from birs_core.bim.model import (
     DirectionSource,
     Door,
     Passage,
+    PassageKind,
     Space,
     SpaceStatus,
     Storey,
@@ -80,6 +81,13 @@ def tiny_building() -> Building:
         bounds_method=BoundsMethod.GEOMETRY,
         top_z=9.000000000000002,  # spans storeys: a lift shaft
     )
+    vestibule = dataclasses.replace(  # a separate piece of Réunion's floor (mapping.drivable)
+        reunion,
+        global_id="0xScRe$Reunion0000000a#2",
+        name="106 (2 of 2)",
+        display_name="Salle de Réunion 106 (2 of 2)",
+        piece_of="0xScRe$Reunion0000000a",
+    )
     nowhere = Space(
         "NOFOOT", "", None, "NOFOOT", "S1", Polygon(), (0.0, 0.0), 0.0, None, 0.0, (), BoundsMethod.NONE
     )
@@ -114,10 +122,23 @@ def tiny_building() -> Building:
         schema="IFC4",
         source="/site/essai.ifc",
         storeys=(Storey("S0", "Rez-de-chaussée", 0.0), Storey("S1", "Étage 1", 3.0000000000000004)),
-        spaces=(corridor, reunion, nowhere),
+        spaces=(corridor, reunion, nowhere, vestibule),
         walls=walls,
         doors=(door, door2),
-        passages=(Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),),
+        passages=(
+            Passage(("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"), None, (2.0, 2.5), 2.85),
+            Passage(
+                ("0xScRe$Reunion0000000a", "2O2Fr$t4X7Zf8NOew3FLOH"),
+                "S0",
+                (4.1, 2.5),
+                1.2,
+                PassageKind.OPENING,
+                "0pEnInG$Arch0000000001",
+                "Arcade",
+                (0.0, -1.0),
+                0.2,
+            ),
+        ),
         verticals=(
             VerticalConnection("V1", "IfcStair", "Escalier", ("S0", "S1"), ("NOFOOT",), (9.0, 9.0), False),
             VerticalConnection(
@@ -130,6 +151,18 @@ def tiny_building() -> Building:
                 True,
                 shaft="0xScRe$Reunion0000000a",
                 doors=("D2", "D1"),
+            ),
+            VerticalConnection(  # a lift modelled as one space per storey (issue 22, class 6)
+                "V3",
+                "IfcSpace",
+                "Lift",
+                ("S0", "S1"),
+                ("2O2Fr$t4X7Zf8NOew3FLOH", "NOFOOT"),
+                (3.0, 3.0),
+                True,
+                shaft="0xScRe$Reunion0000000a",
+                doors=("D1",),
+                cabins=("0xScRe$Reunion0000000a", "NOFOOT"),
             ),
         ),
         site_status=(
@@ -160,7 +193,7 @@ def test_round_trip_keeps_types_the_model_declares() -> None:
 
 def test_none_and_empty_string_are_different_attributes() -> None:
     root = etree.fromstring(export_building(tiny_building()))
-    corridor, reunion, _ = root.find("spaces").findall("space")
+    corridor, reunion, *_ = root.find("spaces").findall("space")
     assert corridor.get("long_name") == "Коридор"
     assert reunion.get("long_name") == ""
     assert "stored_area_m2" not in corridor.attrib
@@ -196,8 +229,10 @@ def _xsd_enumeration(type_name: str) -> set[str]:
     return set(xsd.xpath(f"//xs:simpleType[@name='{type_name}']//xs:enumeration/@value", namespaces=ns))
 
 
-@pytest.mark.parametrize("enum", [BoundsMethod, DirectionSource])
-def test_xsd_enumerations_match_the_model_enums(enum: type[BoundsMethod] | type[DirectionSource]) -> None:
+@pytest.mark.parametrize("enum", [BoundsMethod, DirectionSource, PassageKind])
+def test_xsd_enumerations_match_the_model_enums(
+    enum: type[BoundsMethod] | type[DirectionSource] | type[PassageKind],
+) -> None:
     assert _xsd_enumeration(enum.__name__) == {member.value for member in enum}
 
 
@@ -270,6 +305,12 @@ def _tampered(old: str, new: str) -> bytes:
 def test_a_vertical_without_doors_from_an_earlier_database_reads_with_none() -> None:
     again = import_building(_tampered("<doors/>", ""))
     assert again.verticals[0].doors == ()
+    assert again == tiny_building()
+
+
+def test_a_passage_from_an_earlier_database_reads_as_a_shared_edge() -> None:
+    again = import_building(_tampered(' kind="edge"', ""))
+    assert again.passages[0].kind is PassageKind.EDGE
     assert again == tiny_building()
 
 

@@ -41,6 +41,7 @@ def test_the_view_shows_map_glass_rooms_route_waypoints_and_robot_in_the_map_fra
     assert topics["/birs/waypoints"]["Class"] == "rviz_default_plugins/Path"
     assert topics["/birs/pose"]["Class"] == "rviz_default_plugins/PoseWithCovariance"
     assert topics["/birs/rooms"]["Class"] == "rviz_default_plugins/MarkerArray"
+    assert any(d["Class"] == "rviz_default_plugins/TF" for d in manager["Displays"])  # map → odom → base_link
 
 
 @pytest.mark.parametrize("topic", sorted(SHOWN))

@@ -13,13 +13,15 @@ import pytest
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
-from birs_core.topology.build import build_hypergraph
+from birs_core.mapping.grid import OCCUPIED
+from birs_core.mapping.rasterize import rasterize_storey
+from birs_core.topology.build import LANDING_STANDOFF, build_hypergraph
 from birs_core.topology.errors import NoPathError, UnknownNodeError
 from birs_core.topology.export import StoreyChangeJson, storey_change_to_json
 from birs_core.topology.hypergraph import HyperEdgeKind
 from birs_core.topology.planner import Plan, PlannerConfig, plan
 from birs_core.topology.weights import WeightsConfig, compute_weights
-from tests.bim.storeys_ifc import StoreysModel, cafe_model, shaft_model, two_corridors
+from tests.bim.storeys_ifc import StoreysModel, cafe_model, shaft_model, stacked_lift_model, two_corridors
 
 NOW = dt.date(2026, 12, 13)
 
@@ -45,15 +47,17 @@ def test_a_route_through_a_lift_shaft_changes_storey_at_the_lift_doors(tmp_path:
     assert [r.display_name for r in best.rooms] == ["Flur KG", "Flur EG"]
     assert [e.kind for e in best.hyperedges] == [HyperEdgeKind.VERTICAL]
     (change,) = best.storey_changes
-    doors = {d.name: d.center for d in building.doors}
+    doors = {d.name: d for d in building.doors}
     assert (change.step, change.kind, change.from_storey_name, change.to_storey_name) == (
         0,
         "lift",
         "Keller",
         "Erdgeschoss",
     )
-    assert change.enter == doors["D-KG"] and change.leave == doors["D-EG"]
-    assert best.waypoints[1] == doors["D-KG"]  # the robot drives to the lift door
+    # the robot waits, and leaves, in front of each lift door on the corridor's side (x < 6 m)
+    for point, door in ((change.enter, doors["D-KG"]), (change.leave, doors["D-EG"])):
+        assert point == pytest.approx((door.center[0] - door.depth / 2 - LANDING_STANDOFF, door.center[1]))
+    assert best.waypoints[1] == change.enter  # the robot drives to the lift door
     assert change.message == "take the robot to Erdgeschoss by lift Schacht 1"
 
 
@@ -124,3 +128,39 @@ def test_sending_the_robot_into_a_lift_shaft_is_refused_naming_the_lift(tmp_path
     building = read(shaft_model(transport=True), tmp_path)
     with pytest.raises(UnknownNodeError, match="is the shaft of the lift Aufzug A, not a room"):
         route(building, "Flur KG", "Schacht 1")
+
+
+def test_lift_spaces_stacked_on_two_storeys_are_one_lift_joining_them(tmp_path: Path) -> None:
+    """Issue 22, class 6: a space "Lift" on each storey at the same plan position, each with a landing door."""
+    building = read(stacked_lift_model(), tmp_path)
+    (lift,) = building.verticals
+    cabins = sorted(s.global_id for s in building.spaces if s.name == "Lift")
+    assert (lift.kind, lift.name, len(lift.storeys)) == ("lift", "Lift", 2)
+    assert sorted(lift.cabins) == cabins and lift.shaft in cabins
+    assert [building.space(s).name for s in lift.spaces] == ["Flur EG", "Flur OG"]
+    graph = build_hypergraph(building)
+    assert not set(cabins) & set(graph.index)  # the cabins are no rooms: the robot waits at their doors
+    for storey in lift.storeys:  # and occupied on the map, as a shaft is
+        grid = rasterize_storey(building, storey)
+        ix, iy = grid.world_to_cell((7.2, 2.0))
+        assert grid.cells[iy, ix] == OCCUPIED
+    best = route(building, "Flur EG", "Flur OG").best
+    assert [r.display_name for r in best.rooms] == ["Flur EG", "Flur OG"]
+    (change,) = best.storey_changes
+    assert (change.kind, change.from_storey_name, change.to_storey_name) == ("lift", "Erdgeschoss", "Obergeschoss")
+    assert change.enter == pytest.approx((6.0 - LANDING_STANDOFF, 2.0)) == change.leave
+    weights = compute_weights(graph, WeightsConfig(), NOW)
+    with pytest.raises(UnknownNodeError, match="is the shaft of the lift Lift, not a room"):
+        plan(graph, weights, gid(building, "Flur EG"), cabins[1], PlannerConfig())
+
+
+@pytest.mark.parametrize(
+    ("names", "offset"), [(("Lift", "Lift"), 3.0), (("Lift", "Abstellraum"), 0.0)], ids=["apart", "one-named"]
+)
+def test_lift_spaces_not_stacked_or_not_all_named_like_a_lift_join_no_storeys(
+    names: tuple[str, str], offset: float, tmp_path: Path
+) -> None:
+    building = read(stacked_lift_model(names, offset), tmp_path)
+    assert building.verticals == ()
+    with pytest.raises(NoPathError, match="no lift or ramp joins"):
+        route(building, "Flur EG", "Flur OG")
