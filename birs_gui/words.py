@@ -98,6 +98,7 @@ EVENTS: dict[str, str] = {
     "replanned": "Took another way",
     "emergency_stop": "Stopped for an obstacle close ahead",
     "hazard_warning": "Hazard on the way",
+    "warning": "Warning",
     "scanned": "Scanned",
     "waiting_lift": "Waiting at the lift",
     "storey_changed": "Changed floor",
