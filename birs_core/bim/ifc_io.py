@@ -152,13 +152,14 @@ class _Reader:
         storeys = self._storeys()
         with_rooms = {self.storey_id(space) for space in spaces_ifc}
         floors = [s.elevation for s in storeys if s.global_id in with_rooms]  # where a robot drives
+        meshes = triangulate(ifc, now, self.options.threads, progress, floors)
+        # a door whose own geometry fails is located from the opening it fills
+        failed = [o for d, o in openings.items() if o is not None and d not in meshes]
+        meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
+        # One converter of the file at a time (docs/big-models.md, the segfault of issue 22):
+        # the stairs go to ifcopenshell's threads only once no other meshing of it is to come.
         stairs = Triangulation(ifc, later, self.options.threads, None, floors, background=True)
         try:
-            meshes = triangulate(ifc, now, self.options.threads, progress, floors)
-            # a door whose own geometry fails is located from the opening it fills
-            failed = [o for d, o in openings.items() if o is not None and d not in meshes]
-            meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
-
             walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
             spaces = self._spaces(spaces_ifc, meshes)
             if not spaces:

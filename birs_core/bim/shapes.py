@@ -157,6 +157,11 @@ class Triangulation:
     shared body (1 356 faces, 6 ms) and lose ~5 ms. Otherwise, and with one thread (``threads=1``,
     a one-core machine), pass 1 is meshed as :func:`triangulate` meshes it, while :meth:`meshes`
     drains it.
+
+    While pass 1 runs on those threads the caller may read the parsed file (ifcopenshell's reads
+    are const) but must mesh nothing else of it: no other iterator and no ``create_shape``, whose
+    converters would run beside this one's on the same file (the intermittent SIGSEGV of issue 22,
+    docs/big-models.md). ``ifc_io.read_building`` starts it after its other meshing.
     """
 
     def __init__(
@@ -315,7 +320,7 @@ def _start(
     if threads == 1 and len(elements) <= DIRECT_MAX:
         return _one_by_one(settings, elements, kernel)
     iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
-    return _iterated(iterator) if iterator.initialize() else None
+    return _iterated(iterator, ifc) if iterator.initialize() else None
 
 
 def _one_by_one(
@@ -329,12 +334,19 @@ def _one_by_one(
             continue
 
 
-def _iterated(iterator: ifcopenshell.geom.iterator) -> Iterator[Any]:
-    """The shapes of an initialised iterator (it holds one at least)."""
+def _iterated(iterator: ifcopenshell.geom.iterator, ifc: ifcopenshell.file) -> Iterator[Any]:
+    """The shapes of an initialised iterator (it holds one at least), ``ifc`` alive until the last.
+
+    ifcopenshell 0.9's ``geom.iterator`` keeps no reference to the file it meshes (its
+    ``__init__`` stores the class ``file``, not the object), while its threads read the parsed
+    file: were the caller's last reference dropped, the file would be freed under them. This
+    generator's frame holds it as long as the iterator can still run.
+    """
     while True:
         yield iterator.get()
         if not iterator.next():
             break
+    del iterator, ifc  # the iterator's threads are done: now the file may go
 
 
 def _drain(

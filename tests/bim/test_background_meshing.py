@@ -6,17 +6,22 @@ being made must end cleanly: the same one-line error, the file still usable, not
 
 from __future__ import annotations
 
+import gc
 import os
+import weakref
 from pathlib import Path
+from typing import Any
 
 import ifcopenshell
 import ifcopenshell.api
+import ifcopenshell.geom
 import numpy as np
 import pytest
 
 from birs_core.bim import shapes
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import VERTICAL_CLASSES, read_building
+from birs_core.bim.options import ExtractOptions
 from birs_core.bim.shapes import Triangulation, faces_to_mesh, triangulate
 from tests.bim.tiny_ifc import tiny_model
 from tests.conftest import shared_model
@@ -108,3 +113,88 @@ def test_faces_to_mesh_counts_the_faces_of_face_sets_directly_and_through_a_mapp
     assert faces_to_mesh([flight]) == 12
     assert faces_to_mesh([stair, flight, *walls]) == 18
     assert faces_to_mesh(walls) == 0
+
+
+class _Converters:
+    """ifcopenshell's converters of a file in use at once, and the most there ever were."""
+
+    def __init__(self) -> None:
+        self.live = 0
+        self.most = 0
+
+    def start(self) -> None:
+        self.live += 1
+        self.most = max(self.most, self.live)
+
+    def stop(self) -> None:
+        self.live -= 1
+
+
+def _count_converters(monkeypatch: pytest.MonkeyPatch) -> _Converters:
+    """Count iterators from construction to their last shape, and ``create_shape`` calls while they run."""
+    converters = _Converters()
+    plain_iterator, plain_create_shape = ifcopenshell.geom.iterator, ifcopenshell.geom.create_shape
+
+    class Iterator(plain_iterator):  # type: ignore[misc,valid-type]
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            converters.start()
+            self._running = True
+            super().__init__(*args, **kwargs)
+
+        def _done(self) -> None:
+            if self._running:
+                self._running = False
+                converters.stop()
+
+        def initialize(self) -> bool:
+            ready = bool(super().initialize())
+            if not ready:
+                self._done()
+            return ready
+
+        def next(self) -> bool:
+            more = bool(super().next())
+            if not more:
+                self._done()
+            return more
+
+    def create_shape(*args: Any, **kwargs: Any) -> Any:
+        converters.start()
+        try:
+            return plain_create_shape(*args, **kwargs)
+        finally:
+            converters.stop()
+
+    monkeypatch.setattr(ifcopenshell.geom, "iterator", Iterator)
+    monkeypatch.setattr(ifcopenshell.geom, "create_shape", create_shape)
+    return converters
+
+
+@pytest.mark.parametrize("name", ["Duplex_A_20110907.ifc", "xbim_House_broken_door_geometry.ifc"])
+def test_a_read_never_runs_two_converters_of_its_file_at_once(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The stairs meshed on ifcopenshell's threads overlap the read's Python, not its other meshing.
+
+    Duplex_A's stairs go to the background (1 176 faces); xbim House's doors fail and are meshed
+    again, through their openings, while they ran before.
+    """
+    converters = _count_converters(monkeypatch)
+    building = read_building(shared_model(name), ExtractOptions(threads=2))
+    assert building.walls and converters.live == 0
+    assert converters.most == 1
+
+
+def test_an_iterator_keeps_the_file_it_meshes_alive() -> None:
+    """ifcopenshell 0.9's iterator holds no reference to its file: the shapes being drained do."""
+    ifc = ifcopenshell.open(str(shared_model("Duplex_A_20110907.ifc")))
+    railings = [e for e in ifc.by_type("IfcRailing") if isinstance(e, ifcopenshell.entity_instance)]
+    shapes_ = shapes._start(ifc, railings, 2, shapes.FAST_KERNEL, True)
+    alive = weakref.ref(ifc)
+    del ifc, railings
+    gc.collect()
+    assert alive() is not None
+    assert shapes_ is not None and sum(1 for _ in shapes_) > 0
+    del shapes_
+    gc.collect()
+    assert alive() is None
