@@ -154,27 +154,139 @@ def upward_faces(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -
     Tested on closed, open, inverted and doubled meshes in ``tests/bim/test_upward_faces.py``.
     """
     every = np.ones(len(faces), dtype=bool)
-    if len(faces) < UPWARD_MIN_FACES:
+    if len(faces) < UPWARD_MIN_FACES or not closed_surface(verts, faces):
         return every
-    snapped = np.round(verts / SNAP).astype(np.int64)
-    key = snapped @ np.array([73856093, 19349663, 83492791], dtype=np.int64)  # wraps: only a key
-    _, first, ids = np.unique(key, return_index=True, return_inverse=True)
-    if not np.array_equal(snapped[first][ids], snapped):
-        return every  # two vertices share a key: do not guess
-    corners = ids.reshape(-1)[faces]  # (F, 3) snapped vertex ids
-    count = int(corners.max()) + 1
-    ahead = np.roll(corners, -1, axis=1)
-    edges = np.sort((corners * count + ahead).ravel())
-    if np.any(edges[1:] == edges[:-1]):
-        return every  # an edge walked twice the same way: inconsistent, or more than two faces
-    if not np.array_equal(edges, np.sort((ahead * count + corners).ravel())):
-        return every  # an edge walked one way only: the surface is open
     tri = verts[faces]
     normal_z = (tri[:, 1, 0] - tri[:, 0, 0]) * (tri[:, 2, 1] - tri[:, 0, 1]) - (
         tri[:, 1, 1] - tri[:, 0, 1]
     ) * (tri[:, 2, 0] - tri[:, 0, 0])
     up = normal_z > 0.0
     return up if up.any() else every
+
+
+def closed_surface(verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64]) -> bool:
+    """Whether the triangles bound solids consistently: every edge between snapped vertices is
+    walked once in each direction (no open edge, no T-junction, no edge of more than two faces)."""
+    if len(faces) == 0 or not np.isfinite(verts).all() or np.abs(verts).max() / SNAP > MAX_SNAPPED:
+        return False
+    snapped = np.round(verts / SNAP).astype(np.int64)
+    key = snapped @ np.array([73856093, 19349663, 83492791], dtype=np.int64)  # wraps: only a key
+    _, first, ids = np.unique(key, return_index=True, return_inverse=True)
+    if not np.array_equal(snapped[first][ids], snapped):
+        return False  # two vertices share a key: do not guess
+    corners = ids.reshape(-1)[faces]  # (F, 3) snapped vertex ids
+    count = int(corners.max()) + 1
+    ahead = np.roll(corners, -1, axis=1)
+    edges = np.sort((corners * count + ahead).ravel())
+    if np.any(edges[1:] == edges[:-1]):
+        return False  # an edge walked twice the same way: inconsistent, or more than two faces
+    return bool(np.array_equal(edges, np.sort((ahead * count + corners).ravel())))  # else open
+
+
+def mesh_section(
+    verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64], bands: Sequence[tuple[float, float]]
+) -> Polygon | MultiPolygon | None:
+    """The plan of the part of a closed mesh's solid between the heights of each band, united [m].
+
+    What a lidar sweeping ``[low, high]`` meets of a body whose holes are part of it (a brick
+    wall's storefronts under a lintel): not the plan of the whole body. ``verts (V, 3)`` [m],
+    ``faces (F, 3)``; ``bands``: ``(low, high)`` [m]. None when the mesh bounds no solid
+    (:func:`closed_surface`): the caller keeps the whole footprint, never less.
+
+    A vertical line meets the solid within ``[low, high]`` iff it crosses the surface there or
+    lies inside the solid at ``high``. The first is the union of the triangles clipped to the slab
+    (vertical ones project to nothing); the second is where the faces above ``high``, each
+    projected with its orientation (upward +1, downward -1), sum to a non-zero winding: along an
+    upward ray from inside, exits outnumber entries by one (or, with the faces below ``low``,
+    from the other side; the side with fewer faces is taken). Both are Clipper unions on the SNAP
+    grid, vectorised over the triangles.
+    """
+    if len(faces) == 0 or not closed_surface(verts, faces):
+        return None
+    tri = verts[faces]
+    up = _plan_area2(tri)  # (F,) twice the projected signed area: the side each face faces
+    pieces: list[Polygon | MultiPolygon] = []
+    slabs = []
+    for low, high in bands:
+        slabs.append(_clip(_clip(tri, low, above=True)[0], high, above=False)[0])
+        over, under = tri[:, :, 2].max(axis=1) > high, tri[:, :, 2].min(axis=1) < low
+        if over.sum() <= under.sum():
+            cut, owner = _clip(tri, high, above=True)
+        else:
+            cut, owner = _clip(tri, low, above=False)
+        inside = _winding_union(cut, up[owner])
+        if inside is None:
+            return None
+        pieces.append(inside)
+    slab = np.concatenate(slabs)
+    plan = slab[:, :, :2] / SNAP
+    if len(slab):
+        pieces.append(union_of_triangles(np.round(plan).astype(np.int64)))
+    return union_of_polygons(pieces)
+
+
+def _plan_area2(tri: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """``(F,)``: twice the signed area of each triangle ``(F, 3, 3)`` projected on the plan."""
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    area2: npt.NDArray[np.float64] = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (
+        c[:, 0] - a[:, 0]
+    )
+    return area2
+
+
+def _clip(
+    tri: npt.NDArray[np.float64], z0: float, *, above: bool
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """The parts of triangles ``(F, 3, 3)`` at or above (or at or below) ``z0`` [m], as triangles,
+    and the triangle each came from. A triangle with two corners kept becomes two."""
+    sign = 1.0 if above else -1.0
+    z = tri[:, :, 2] * sign
+    order = np.argsort(z, axis=1)
+    s = np.take_along_axis(tri, order[:, :, None], axis=1)
+    zs = np.take_along_axis(z, order, axis=1)
+    kept = (zs >= z0 * sign).sum(axis=1)
+    a, b, c = s[:, 0], s[:, 1], s[:, 2]
+    za, zb, zc = zs[:, 0], zs[:, 1], zs[:, 2]
+    level = z0 * sign
+
+    def cross(u: npt.NDArray[np.float64], v: npt.NDArray[np.float64], zu: Any, zv: Any) -> Any:
+        return u + ((level - zu) / (zv - zu))[:, None] * (v - u)
+
+    whole = np.flatnonzero(kept == 3)
+    two, one = np.flatnonzero(kept == 2), np.flatnonzero(kept == 1)
+    ab = cross(a[two], b[two], za[two], zb[two])
+    ac2 = cross(a[two], c[two], za[two], zc[two])
+    ac1 = cross(a[one], c[one], za[one], zc[one])
+    bc1 = cross(b[one], c[one], zb[one], zc[one])
+    out = np.concatenate(
+        [
+            tri[whole],
+            np.stack([b[two], c[two], ac2], axis=1),
+            np.stack([b[two], ac2, ab], axis=1),
+            np.stack([c[one], ac1, bc1], axis=1),
+        ]
+    )
+    owner = np.concatenate([whole, two, two, one]).astype(np.int64)
+    return out, owner
+
+
+def _winding_union(
+    tri: npt.NDArray[np.float64], facing: npt.NDArray[np.float64]
+) -> Polygon | MultiPolygon | None:
+    """Where plan triangles ``(F, 3, 3)``, each turned to the side its face ``facing`` (its signed
+    plan area), cover with a non-zero winding [m]; None when they cannot be snapped."""
+    plan = tri[:, :, :2] / SNAP
+    if not np.isfinite(plan).all() or np.abs(plan).max(initial=0.0) > MAX_SNAPPED:
+        return None
+    snapped = np.round(plan).astype(np.int64)
+    a, b, c = snapped[:, 0], snapped[:, 1], snapped[:, 2]
+    area2 = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    keep = (np.abs(area2) > 2 * MIN_TRIANGLE_AREA / SNAP**2) & (np.abs(facing) > 2 * MIN_TRIANGLE_AREA)
+    snapped, turned = snapped[keep], (area2[keep] > 0) != (facing[keep] > 0)
+    if len(snapped) == 0:
+        return Polygon()
+    snapped[turned] = snapped[turned][:, ::-1]
+    return _union_paths([snapped.tolist()])
 
 
 def as_areal(geometry: BaseGeometry) -> Polygon | MultiPolygon:

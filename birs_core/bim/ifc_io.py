@@ -141,6 +141,8 @@ class _Reader:
         to_mesh += [p for cw in curtain_ifc for p in parts[cw.GlobalId]]
         hosted = self._hosted_glass(walls_ifc, bool(curtain_ifc))
         to_mesh += [opening for _, opening, _ in hosted]
+        glazing = self._free_glazing({p.id() for cw in curtain_ifc for p in parts[cw.GlobalId]})
+        to_mesh += glazing
         now = _unique(to_mesh)
         # stairs, ramps and their railings are needed last: meshed on ifcopenshell's threads meanwhile
         meshed_now = {e.id() for e in now}
@@ -156,11 +158,19 @@ class _Reader:
         # a door whose own geometry fails is located from the opening it fills
         failed = [o for d, o in openings.items() if o is not None and d not in meshes]
         meshes.update(triangulate(ifc, failed, self.options.threads, storey_elevations=floors))
+        # an elevation extruded through the wall is triangulated: its plan in the band is no
+        # profile's (Mesh.section; a storefront hole under a lintel)
+        sideways = [e for e in _unique([*walls_ifc, *glazing]) if _swept_sideways(meshes.get(e.GlobalId))]
+        meshes.update(
+            triangulate(ifc, sideways, self.options.threads, storey_elevations=floors, sweeps=False)
+        )
+        bands = [(f + self.options.band_min, f + self.options.band_max) for f in floors]
         # One converter of the file at a time (docs/big-models.md, the segfault of issue 22):
         # the stairs go to ifcopenshell's threads only once no other meshing of it is to come.
         stairs = Triangulation(ifc, later, self.options.threads, None, floors, background=True)
         try:
-            walls = self._walls(walls_ifc, curtain_ifc, parts, meshes)
+            walls = self._walls(walls_ifc, curtain_ifc, parts, meshes, bands)
+            walls += self._glazing_records(glazing, meshes, bands)
             spaces = self._spaces(spaces_ifc, meshes)
             if not spaces:
                 raise IfcImportError(
@@ -259,6 +269,42 @@ class _Reader:
             return any(self.is_glass(m) for m in self.materials(element))
         return False
 
+    def _free_glazing(self, parts: set[int]) -> list[ifcopenshell.entity_instance]:
+        """Windows and glass plates that fill no opening and are no curtain wall's ``parts`` (ids).
+
+        A storefront set in a hole built into its wall's body (no IfcOpeningElement): the wall's
+        section in the band leaves the hole (:meth:`Mesh.section`), and the glass standing in
+        it must be mapped as glass, not left out as a hosted window would be without its opening.
+        """
+        found = []
+        for element in (*self.ifc.by_type("IfcWindow"), *self.ifc.by_type("IfcPlate")):
+            if element.id() in parts or getattr(element, "FillsVoids", None):
+                continue
+            if element.is_a("IfcPlate") and not any(self.is_glass(m) for m in self.materials(element)):
+                continue
+            found.append(element)
+        return found
+
+    def _glazing_records(
+        self,
+        glazing: Sequence[ifcopenshell.entity_instance],
+        meshes: dict[str, Mesh],
+        bands: Sequence[tuple[float, float]],
+    ) -> tuple[Wall, ...]:
+        """Glass records of the free glazing whose body reaches into a band (:meth:`_free_glazing`)."""
+        records = []
+        for element in glazing:
+            mesh = meshes.get(element.GlobalId)
+            if mesh is None:
+                continue
+            low, high = mesh.z_range
+            if not any(a < high and b > low for a, b in bands):
+                continue  # a clerestory, a skylight: never in the robot's way
+            record = self._wall(element, [mesh], self.materials(element), True, bands)
+            if not record.footprint.is_empty:
+                records.append(record)
+        return tuple(records)
+
     def _glass_openings(
         self,
         hosted: Sequence[Hosted],
@@ -353,7 +399,9 @@ class _Reader:
         curtain_ifc: Sequence[ifcopenshell.entity_instance],
         parts: dict[str, Sequence[ifcopenshell.entity_instance]],
         meshes: dict[str, Mesh],
+        bands: Sequence[tuple[float, float]],
     ) -> tuple[Wall, ...]:
+        """The obstacles' records, each footprint its body's section in the robot's ``bands`` [m]."""
         walls: list[Wall] = []
         for element in _unique(walls_ifc):
             mesh = meshes.get(element.GlobalId)
@@ -364,7 +412,8 @@ class _Reader:
                     )
                 continue
             materials = self.materials(element)
-            walls.append(self._wall(element, [mesh], materials, any(self.is_glass(m) for m in materials)))
+            glass = any(self.is_glass(m) for m in materials)
+            walls.append(self._wall(element, [mesh], materials, glass, bands))
         for element in curtain_ifc:
             pieces = _meshes_of(element, parts, meshes)
             if not pieces:
@@ -373,7 +422,7 @@ class _Reader:
                 )
                 continue
             materials = _merge_names(self.materials(p) for p in [element, *parts[element.GlobalId]])
-            walls.append(self._wall(element, pieces, materials, True))
+            walls.append(self._wall(element, pieces, materials, True, bands))
         return tuple(walls)
 
     def _wall(
@@ -382,8 +431,9 @@ class _Reader:
         meshes: list[Mesh],
         materials: tuple[str, ...],
         glass: bool,
+        bands: Sequence[tuple[float, float]] = (),
     ) -> Wall:
-        footprint, (z_min, z_max) = _plan_of(meshes)
+        footprint, (z_min, z_max) = _plan_of(meshes, bands)
         return Wall(
             global_id=str(element.GlobalId),
             ifc_class=element.is_a(),
@@ -610,6 +660,12 @@ class _Reader:
         return tuple(sorted(statuses))
 
 
+def _swept_sideways(mesh: Mesh | None) -> bool:
+    """Whether a body was read as a sweep that is not vertical prisms, and so has no triangles
+    to take its section in a height band from (``Mesh.section``)."""
+    return mesh is not None and not mesh.upright and len(mesh.faces) == 0
+
+
 def _unique(elements: Iterable[ifcopenshell.entity_instance]) -> list[ifcopenshell.entity_instance]:
     seen: set[int] = set()
     out = []
@@ -658,11 +714,13 @@ def _meshes_of(
     return [m for m in (meshes.get(e.get_argument(0)) for e in members) if m is not None]
 
 
-def _plan_of(meshes: Sequence[Mesh]) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:
-    """The united plan footprint [m] and the height range [m] of several meshes."""
-    if len(meshes) > 1:  # a curtain wall's parts, a stair's flights and railings
-        footprint = union_of_polygons([m.footprint for m in meshes])
-    else:  # one body: normalised by GEOS as before
-        footprint = as_areal(shapely.union_all([m.footprint for m in meshes]))
+def _plan_of(
+    meshes: Sequence[Mesh], bands: Sequence[tuple[float, float]] = ()
+) -> tuple[Polygon | MultiPolygon, tuple[float, float]]:
+    """The united plan footprint [m] and the height range [m] of several meshes; with ``bands``
+    ``(low, high)`` [m], the plan of their sections in those bands (``Mesh.section``)."""
+    plans = [m.section(bands) if bands else m.footprint for m in meshes]
+    # several: a curtain wall's parts, a stair's flights and railings; one body: normalised by GEOS
+    footprint = union_of_polygons(plans) if len(meshes) > 1 else as_areal(shapely.union_all(plans))
     z = np.array([m.z_range for m in meshes])
     return footprint, (float(z[:, 0].min()), float(z[:, 1].max()))

@@ -51,7 +51,7 @@ import numpy as np
 import numpy.typing as npt
 from shapely.geometry import MultiPolygon, Polygon
 
-from birs_core.bim.geometry import mesh_footprint
+from birs_core.bim.geometry import mesh_footprint, mesh_section
 from birs_core.bim.sweeps import ATTRIBUTE_POSITIONS, sweep_bodies
 
 Kernel = Literal["cgal-simple", "opencascade"]
@@ -82,6 +82,24 @@ class Mesh:
     unclipped: bool = False  # boolean results were skipped: the footprint is right, the top may be high
     plan: Polygon | MultiPolygon | None = None  # the footprint [m], once known
     heights: tuple[float, float] | None = None  # z_range, once known
+    upright: bool = False  # vertical prisms (pass 0): the footprint is the section at every height
+
+    def section(self, bands: Sequence[tuple[float, float]]) -> Polygon | MultiPolygon:
+        """The plan of the body between the heights ``(low, high)`` [m] of the bands it crosses.
+
+        What the robot meets of a wall whose openings are built into its body (a brick wall's
+        storefronts under the lintel, no IfcOpeningElement): ``geometry.mesh_section``. The
+        footprint where that cannot differ (vertical prisms, a body within one band) or cannot
+        be known (a body crossing no band, a sweep that was not triangulated, an open surface).
+        """
+        low, high = self.z_range
+        crossed = [(a, b) for a, b in bands if a < high and b > low]
+        if self.upright or not crossed or len(self.faces) == 0:
+            return self.footprint
+        if any(a <= low and high <= b for a, b in crossed):
+            return self.footprint
+        section = mesh_section(self.verts, self.faces, crossed)
+        return self.footprint if section is None else section
 
     @property
     def footprint(self) -> Polygon | MultiPolygon:
@@ -185,7 +203,9 @@ class Triangulation:
         self._meshes: dict[str, Mesh] = {}
         self._done = False
         for gid, sweep in (sweep_bodies(ifc, self._chosen) if sweeps else {}).items():
-            self._meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
+            self._meshes[gid] = Mesh(
+                sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint, upright=sweep.upright
+            )
         if self._meshes:
             self._report(len(self._meshes))
         self._fast = [

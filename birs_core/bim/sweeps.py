@@ -160,12 +160,16 @@ class Sweep:
     mesh of the body has, so its extents and height range are the mesh's); ``footprint``: the
     plan projection, normalised as ``geometry.mesh_footprint`` normalises a union of triangles;
     ``unclipped``: an item was a clipping whose first operand stands for it, as in ifcopenshell's
-    mesh with ``disable-boolean-result`` (the footprint is right, the top may be too high).
+    mesh with ``disable-boolean-result`` (the footprint is right, the top may be too high);
+    ``upright``: every prism is a vertical extrusion, so the footprint is also the body's section
+    at every height it spans (a horizontal extrusion of an elevation, a wall whose storefront
+    holes are in its profile, is not: ``shapes.Mesh.section``).
     """
 
     verts: Float
     footprint: Polygon | MultiPolygon
     unclipped: bool = False
+    upright: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -230,6 +234,8 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
     xy = np.concatenate([p[0] for p in prisms])
     sizes = np.array([len(p[0]) for p in prisms], dtype=np.int64)
     heights = np.array([(p[2], p[3]) for p in prisms], dtype=np.float64)
+    sideways = np.zeros(len(kept), dtype=np.bool_)
+    sideways[owner[np.array([not p[4] for p in prisms], dtype=np.bool_)]] = True
     footprints, valid = _footprints(xy, [p[1] for p in prisms], owner, len(kept))
     point_owner = np.repeat(owner, sizes)
     bottom = np.column_stack([xy, np.repeat(heights[:, 0], sizes)])
@@ -241,6 +247,7 @@ def sweep_bodies(ifc: ifcopenshell.file, elements: list[Entity]) -> dict[str, Sw
             np.concatenate([bottom[starts[k] : ends[k]], top[starts[k] : ends[k]]]),
             footprints[k],
             clipped[k],
+            not sideways[k],
         )
         for k in np.flatnonzero(valid)
     }
@@ -272,7 +279,8 @@ def _footprints(
     return footprints, valid
 
 
-Prism = tuple[Float, tuple[int, ...], float, float]  # world xy [m], ring point counts, z0, z1 [m]
+# world xy [m], ring point counts, z0, z1 [m], whether a vertical extrusion (else a sideways one)
+Prism = tuple[Float, tuple[int, ...], float, float, bool]
 Unplaced = list[tuple[Float, Float, _Solid]]  # per extrusion: the world matrix, the mapping, the solid
 
 
@@ -789,11 +797,13 @@ def _place_all(unplaced: Unplaced, scale: float) -> list[Prism | None]:
     placed: list[Prism | None] = []
     for i, solid in enumerate(solids):
         if vertical[i]:
-            placed.append((xy[starts[i] : starts[i] + sizes[i]], solid.counts, float(low[i]), float(high[i])))
+            placed.append(
+                (xy[starts[i] : starts[i] + sizes[i]], solid.counts, float(low[i]), float(high[i]), True)
+            )
         elif sideways[i] and upright[i]:
             a, b = points[first_low[i], :2], points[first_high[i], :2]
             ring = np.array([a, b, b + rise[i, :2], a + rise[i, :2], a]) * scale
-            placed.append((ring, (5,), float(z_low[i]), float(z_high[i])))
+            placed.append((ring, (5,), float(z_low[i]), float(z_high[i]), False))
         else:
             placed.append(None)
     return placed
