@@ -225,6 +225,27 @@ def mesh_section(
     return union_of_polygons(pieces)
 
 
+def spans_bands(
+    verts: npt.NDArray[np.float64], faces: npt.NDArray[np.int64], bands: Sequence[tuple[float, float]]
+) -> bool:
+    """Whether every vertical line through the body crosses each band ``(low, high)`` [m] whole.
+
+    True when every face turned down lies at or below ``low`` and every face turned up at or
+    above ``high``: each interval of the solid along a line then starts under the band and ends
+    over it, and the section is the footprint (a wall's box: ~50 µs instead of the section's ~1
+    ms). A storefront's lintel has its underside, turned down, above ``low``: not spanned.
+    Vertical faces bound no interval; a mesh this does not fit (inward, mixed, open) is False or
+    gets the footprint :func:`mesh_section` would fall back to.
+    """
+    tri = verts[faces]
+    area2 = _plan_area2(tri)
+    z = tri[:, :, 2]
+    flat = np.abs(area2) <= 2 * MIN_TRIANGLE_AREA
+    down, up = (area2 < 0) & ~flat, (area2 > 0) & ~flat
+    lows, highs = z.max(axis=1)[down], z.min(axis=1)[up]
+    return all(bool(np.all(lows <= low) and np.all(highs >= high)) for low, high in bands)
+
+
 def _plan_area2(tri: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """``(F,)``: twice the signed area of each triangle ``(F, 3, 3)`` projected on the plan."""
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]

@@ -51,7 +51,7 @@ import numpy as np
 import numpy.typing as npt
 from shapely.geometry import MultiPolygon, Polygon
 
-from birs_core.bim.geometry import mesh_footprint, mesh_section
+from birs_core.bim.geometry import mesh_footprint, mesh_section, spans_bands
 from birs_core.bim.sweeps import ATTRIBUTE_POSITIONS, sweep_bodies
 
 Kernel = Literal["cgal-simple", "opencascade"]
@@ -96,7 +96,7 @@ class Mesh:
         crossed = [(a, b) for a, b in bands if a < high and b > low]
         if self.upright or not crossed or len(self.faces) == 0:
             return self.footprint
-        if any(a <= low and high <= b for a, b in crossed):
+        if any(a <= low and high <= b for a, b in crossed) or spans_bands(self.verts, self.faces, crossed):
             return self.footprint
         section = mesh_section(self.verts, self.faces, crossed)
         return self.footprint if section is None else section

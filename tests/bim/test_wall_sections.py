@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Point, box
 
-from birs_core.bim.geometry import closed_surface, mesh_section
+from birs_core.bim.geometry import closed_surface, mesh_section, spans_bands
 from birs_core.bim.ifc_io import read_building
 from birs_core.mapping.grid import OCCUPIED
 from birs_core.mapping.rasterize import rasterize_storey
@@ -137,3 +137,11 @@ def test_the_section_of_a_mesh_is_its_solid_between_the_band_heights() -> None:
     lintel = box(0, 0, 1, 1).union(box(1.5, 0, 4, 1))
     assert reaching is not None and reaching.symmetric_difference(lintel).area < 1e-9
     assert mesh_section(verts, both[1:], [(0.1, 1.8)]) is None  # an open surface bounds nothing
+
+
+def test_a_body_spanning_the_band_is_known_without_its_section() -> None:
+    pier, faces = _box(0.0, 1.0, 0.0, 3.0)
+    lintel, _ = _box(1.5, 4.0, 2.4, 3.0)
+    assert spans_bands(pier, faces, [(0.1, 1.8)])
+    assert not spans_bands(lintel, faces, [(0.1, 1.8)])  # its underside is above the band's floor
+    assert not spans_bands(pier, faces, [(0.1, 1.8), (3.1, 4.8)])  # the storey above is not crossed
