@@ -163,3 +163,31 @@ def test_the_parse_s_refusal_wins_over_an_error_inside_the_screen(
     monkeypatch.setattr(early_screen, "screen_text", _faulty_screen)
     path = _damaged(tmp_path, UNDEFINED_REFERENCE)
     assert "#999999" in _refusal(path)
+
+
+def test_the_screen_never_touches_the_file_ifcopenshell_parses(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Beside the parse the thread reads bytes and the schema only: every use of the parsed file
+    (and the parse itself) is on the caller's thread (docs/big-models.md, stop 21)."""
+    callers: set[str] = set()
+
+    def watched(name: str) -> None:
+        plain = getattr(ifcopenshell.file, name)
+
+        def call(*args: object, **kwargs: object) -> object:
+            callers.add(threading.current_thread().name)
+            return plain(*args, **kwargs)
+
+        monkeypatch.setattr(ifcopenshell.file, name, call)
+
+    for name in ("__getattr__", "by_type", "by_id", "__iter__"):
+        watched(name)
+    plain_open = ifcopenshell.open
+
+    def parse(*args: object, **kwargs: object) -> object:
+        callers.add(threading.current_thread().name)
+        return plain_open(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ifcopenshell, "open", parse)
+    ifc = open_spf(shared_model("Duplex_A_20110907.ifc"))
+    assert ifc.by_type("IfcSpace")
+    assert callers == {threading.main_thread().name}
