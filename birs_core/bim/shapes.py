@@ -51,7 +51,7 @@ import numpy as np
 import numpy.typing as npt
 from shapely.geometry import MultiPolygon, Polygon
 
-from birs_core.bim.geometry import mesh_footprint
+from birs_core.bim.geometry import mesh_footprint, mesh_section, spans_bands
 from birs_core.bim.sweeps import ATTRIBUTE_POSITIONS, sweep_bodies
 
 Kernel = Literal["cgal-simple", "opencascade"]
@@ -82,6 +82,24 @@ class Mesh:
     unclipped: bool = False  # boolean results were skipped: the footprint is right, the top may be high
     plan: Polygon | MultiPolygon | None = None  # the footprint [m], once known
     heights: tuple[float, float] | None = None  # z_range, once known
+    upright: bool = False  # vertical prisms (pass 0): the footprint is the section at every height
+
+    def section(self, bands: Sequence[tuple[float, float]]) -> Polygon | MultiPolygon:
+        """The plan of the body between the heights ``(low, high)`` [m] of the bands it crosses.
+
+        What the robot meets of a wall whose openings are built into its body (a brick wall's
+        storefronts under the lintel, no IfcOpeningElement): ``geometry.mesh_section``. The
+        footprint where that cannot differ (vertical prisms, a body within one band) or cannot
+        be known (a body crossing no band, a sweep that was not triangulated, an open surface).
+        """
+        low, high = self.z_range
+        crossed = [(a, b) for a, b in bands if a < high and b > low]
+        if self.upright or not crossed or len(self.faces) == 0:
+            return self.footprint
+        if any(a <= low and high <= b for a, b in crossed) or spans_bands(self.verts, self.faces, crossed):
+            return self.footprint
+        section = mesh_section(self.verts, self.faces, crossed)
+        return self.footprint if section is None else section
 
     @property
     def footprint(self) -> Polygon | MultiPolygon:
@@ -157,6 +175,11 @@ class Triangulation:
     shared body (1 356 faces, 6 ms) and lose ~5 ms. Otherwise, and with one thread (``threads=1``,
     a one-core machine), pass 1 is meshed as :func:`triangulate` meshes it, while :meth:`meshes`
     drains it.
+
+    While pass 1 runs on those threads the caller may read the parsed file (ifcopenshell's reads
+    are const) but must mesh nothing else of it: no other iterator and no ``create_shape``, whose
+    converters would run beside this one's on the same file (the intermittent SIGSEGV of issue 22,
+    docs/big-models.md). ``ifc_io.read_building`` starts it after its other meshing.
     """
 
     def __init__(
@@ -180,7 +203,9 @@ class Triangulation:
         self._meshes: dict[str, Mesh] = {}
         self._done = False
         for gid, sweep in (sweep_bodies(ifc, self._chosen) if sweeps else {}).items():
-            self._meshes[gid] = Mesh(sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint)
+            self._meshes[gid] = Mesh(
+                sweep.verts, NO_FACES, sweep.unclipped, sweep.footprint, upright=sweep.upright
+            )
         if self._meshes:
             self._report(len(self._meshes))
         self._fast = [
@@ -315,7 +340,7 @@ def _start(
     if threads == 1 and len(elements) <= DIRECT_MAX:
         return _one_by_one(settings, elements, kernel)
     iterator = ifcopenshell.geom.iterator(settings, ifc, threads, include=elements, geometry_library=kernel)
-    return _iterated(iterator) if iterator.initialize() else None
+    return _iterated(iterator, ifc) if iterator.initialize() else None
 
 
 def _one_by_one(
@@ -329,12 +354,19 @@ def _one_by_one(
             continue
 
 
-def _iterated(iterator: ifcopenshell.geom.iterator) -> Iterator[Any]:
-    """The shapes of an initialised iterator (it holds one at least)."""
+def _iterated(iterator: ifcopenshell.geom.iterator, ifc: ifcopenshell.file) -> Iterator[Any]:
+    """The shapes of an initialised iterator (it holds one at least), ``ifc`` alive until the last.
+
+    ifcopenshell 0.9's ``geom.iterator`` keeps no reference to the file it meshes (its
+    ``__init__`` stores the class ``file``, not the object), while its threads read the parsed
+    file: were the caller's last reference dropped, the file would be freed under them. This
+    generator's frame holds it as long as the iterator can still run.
+    """
     while True:
         yield iterator.get()
         if not iterator.next():
             break
+    del iterator, ifc  # the iterator's threads are done: now the file may go
 
 
 def _drain(
