@@ -48,7 +48,7 @@ from birs_core.navigation.navigator import (
 )
 from birs_core.navigation.odometry import Odometry, OdometryConfig, wrap_angle
 from birs_core.navigation.pure_pursuit import RPPConfig
-from birs_core.navigation.world import Obstacle, make_world
+from birs_core.navigation.world import Obstacle, World, make_world
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -271,7 +271,9 @@ class SimulatedRobot:
     """The simulated Jackal on one storey's ``grid``: a :class:`~birs_core.navigation.drive.Drive`.
 
     ``start_pose`` ``(3,)`` is where the robot really stands [m, m, rad]; ``obstacles`` are in the
-    world but not in the robot's map. The clock advances one control period per :meth:`command`.
+    world but not in the robot's map. ``world_of`` builds each storey's world from its map and the
+    obstacles (a building as built). The clock advances one control
+    period per :meth:`command`.
     """
 
     def __init__(
@@ -282,11 +284,13 @@ class SimulatedRobot:
         *,
         obstacles: tuple[Obstacle, ...] = (),
         config: SimulationConfig | None = None,
+        world_of: Callable[[OccupancyGrid, Sequence[Obstacle]], World] = make_world,
     ) -> None:
         self.config = cfg = config or SimulationConfig()
         self.grid = grid
         self._lidar_rng, self._odom_rng = rng.spawn(2)
-        self.world = make_world(grid, obstacles)
+        self._world_of = world_of
+        self.world = world_of(grid, obstacles)
         self.robot = Jackal(np.asarray(start_pose, dtype=np.float64), cfg.jackal)
         if self.robot.collides(self.world):
             x, y, _ = self.robot.pose
@@ -359,7 +363,7 @@ class SimulatedRobot:
         The world becomes that storey's; the clock runs on and the odometry, like a real one,
         knows nothing of the ride (the navigation restarts its localisation at the lift exit).
         """
-        world = make_world(grid, obstacles)
+        world = self._world_of(grid, obstacles)
         robot = Jackal(np.asarray(pose, dtype=np.float64), self.config.jackal)
         if robot.collides(world):
             x, y, _ = robot.pose
@@ -395,6 +399,7 @@ def run_mission(
     kidnap: Kidnap | None = None,
     clock: Callable[[], float] = time.perf_counter,
     sleep: Callable[[float], None] = time.sleep,
+    world_of: Callable[[OccupancyGrid, Sequence[Obstacle]], World] = make_world,
 ) -> MissionReport:
     """Drive the simulated Jackal along ``waypoints`` ``(K, 2) [m]`` on ``grid``'s storey.
 
@@ -402,7 +407,8 @@ def run_mission(
     ``MissionConfig.snap_radius`` when the footprint does not fit there (a lift's landing door,
     a room centre by a pillar), with a warning in the report. ``obstacles`` are put in the world
     but not in the robot's map; ``rooms`` names the rooms passed; ``speed`` is the factor over
-    real time (``None``: as fast as possible).
+    real time (``None``: as fast as possible). ``world_of`` builds the world (the building as
+    built).
     """
     cfg = config or SimulationConfig()
     if speed is not None and not speed > 0.0:
@@ -418,7 +424,9 @@ def run_mission(
         wp[0] = start
         heading = math.atan2(wp[1, 1] - wp[0, 1], wp[1, 0] - wp[0, 0])
     # one generator for both: the robot spawns the lidar and odometry streams, the navigator the filter's
-    sim = SimulatedRobot(grid, (wp[0, 0], wp[0, 1], heading), rng, obstacles=tuple(obstacles), config=cfg)
+    sim = SimulatedRobot(
+        grid, (wp[0, 0], wp[0, 1], heading), rng, obstacles=tuple(obstacles), config=cfg, world_of=world_of
+    )
     nav = sim.navigator(rng, rooms=rooms)
     nav.start(wp)
     executor = nav.executor
