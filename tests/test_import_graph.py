@@ -150,3 +150,25 @@ def test_each_end_of_a_broken_circle_imports_first(module: str) -> None:
         check=False,
     )
     assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_the_inspection_stage_sits_between_navigation_and_robot() -> None:
+    """Issue 23: only the command line and the robot may import ``birs_core.inspection``; it imports
+    neither of them, nor the topology or protocol stages above navigation."""
+    graph = import_graph()
+    users = sorted(
+        name
+        for name, deps in graph.items()
+        if any(d.startswith("birs_core.inspection") for d in deps)
+        and not name.startswith(("birs_core.inspection", "birs_core.cli", "birs_core.robot"))
+    )
+    assert users == []
+    above = ("birs_core.cli", "birs_core.robot", "birs_core.protocol", "birs_core.topology")
+    reaches = sorted(
+        f"{name} -> {d}"
+        for name, deps in graph.items()
+        if name.startswith("birs_core.inspection")
+        for d in deps
+        if d.startswith(above)
+    )
+    assert reaches == []

@@ -19,7 +19,7 @@ from birs_core.mapping.errors import MapConfigError
 from birs_core.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from birs_core.mapping.rasterize import storey_doors
 
-__all__ = ["PreviewConfig", "grid_png", "render_preview"]
+__all__ = ["PreviewConfig", "grid_png", "preview_scale", "render_preview"]
 
 RGB = tuple[int, int, int]
 
@@ -52,11 +52,17 @@ class PreviewConfig:
             raise MapConfigError("colours and greys must be in 0..255")
 
 
+def preview_scale(grid: OccupancyGrid, config: PreviewConfig | None = None) -> int:
+    """Pixels per cell of :func:`render_preview`'s picture, for drawing over it."""
+    config = config or PreviewConfig()
+    return int(np.clip(round(config.target_width / grid.shape[1]), 1, config.max_pixels_per_cell))
+
+
 def render_preview(grid: OccupancyGrid, building: Building, config: PreviewConfig | None = None) -> bytes:
     """PNG of ``grid`` with the storey's doors (orange) and room names at the space centres, north up."""
     config = config or PreviewConfig()
     h, w = grid.shape
-    scale = int(np.clip(round(config.target_width / w), 1, config.max_pixels_per_cell))
+    scale = preview_scale(grid, config)
     rgb = np.empty((h, w, 3), dtype=np.uint8)
     rgb[:] = config.unknown
     rgb[grid.cells == FREE] = config.free
