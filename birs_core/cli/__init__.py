@@ -24,6 +24,7 @@ COMMAND_MODULES = (
     "birs_core.cli.plan",
     "birs_core.cli.tour",
     "birs_core.cli.missions",
+    "birs_core.cli.compare",
     "birs_core.cli.weights",
     "birs_core.cli.map",
     "birs_core.cli.robot",

@@ -195,11 +195,15 @@ def load_scans(path: Path) -> ScanLog:
     if size > MAX_SCAN_FILE_BYTES:
         raise ScanLogError(f"{path}: {size} bytes is more than a scans file may hold ({MAX_SCAN_FILE_BYTES})")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            missing = [k for k in _KEYS if k not in data.files]
-            if missing:
-                raise ScanLogError(f"{path}: not a BIRS scans file (no {', '.join(missing)})")
-            raw = {k: data[k] for k in _KEYS}
+        with path.open("rb") as stream:  # ours to close, whatever np.load makes of the bytes
+            data = np.load(stream, allow_pickle=False)
+            if not isinstance(data, np.lib.npyio.NpzFile):
+                raise ScanLogError(f"{path}: not a BIRS scans file (one array, not an .npz archive)")
+            with data:
+                missing = [k for k in _KEYS if k not in data.files]
+                if missing:
+                    raise ScanLogError(f"{path}: not a BIRS scans file (no {', '.join(missing)})")
+                raw = {k: data[k] for k in _KEYS}
     except ScanLogError:
         raise
     except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as exc:
