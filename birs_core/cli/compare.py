@@ -54,13 +54,19 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     add_model_argument(parser)
     which = parser.add_mutually_exclusive_group()
-    which.add_argument("--mission", metavar="ID", help="the mission whose scans to compare (default: the last)")
+    which.add_argument(
+        "--mission", metavar="ID", help="the mission whose scans to compare (default: the last)"
+    )
     which.add_argument("--scans", type=Path, metavar="FILE", help="a scans file (.npz) to compare instead")
     parser.add_argument(
         "-o", "--output", type=Path, default=Path("as-built"), metavar="DIR", help="(default: %(default)s)"
     )
     parser.add_argument(
-        "--tolerance", type=_tolerance, default=0.1, metavar="M", help="fit distance to a wall [m] (default: 0.1)"
+        "--tolerance",
+        type=_tolerance,
+        default=0.1,
+        metavar="M",
+        help="fit distance to a wall [m] (default: 0.1)",
     )
     parser.set_defaults(func=run)
 

@@ -22,7 +22,8 @@ expected) and no wall for the caster (a beam through a curtain wall passes nothi
 uncertainty widens the tolerance of each return by its position std plus range times heading
 std, and scans whose position std exceeds ``max_position_std`` are left out. Everything is
 vectorised over scans and beams (chunks of ``chunk_scans`` scans); only the caster loops over
-scans, one compiled call each.
+scans, one compiled call each, and traces every ``trace_every``-th beam (the caster is most of
+the time; half the beams still put a pass every 4 cm at 5 m, against 10 cm stretches).
 """
 
 from __future__ import annotations
@@ -71,6 +72,7 @@ class CompareConfig:
     min_passes: int = 2  # beams through a stretch needed to call it missing [-]
     min_missing_length: float = 0.3  # shorter missing stretches are not reported [m]
     min_incidence: float = 0.25  # |cos| of a pass's angle to the wall's normal; grazing beams lie [-]
+    trace_every: int = 2  # every n-th beam is traced through the model (0.5° apart: 4 cm at 5 m) [-]
     chunk_scans: int = 256  # scans placed at once (memory: chunk x beams x 40 bytes) [-]
     grid: GridConfig = field(default_factory=GridConfig)  # how the model is rasterised
 
@@ -83,7 +85,7 @@ class CompareConfig:
                 raise InspectionError(f"{name} must be a non-negative number of metres, got {value!r}")
         if not self.bin_length > 0.0 or not self.max_range > 0.0:
             raise InspectionError("bin_length and max_range must be > 0 [m]")
-        for name in ("min_hits", "min_cluster_cells", "min_passes", "chunk_scans"):
+        for name in ("min_hits", "min_cluster_cells", "min_passes", "trace_every", "chunk_scans"):
             if getattr(self, name) < 1:
                 raise InspectionError(f"{name} must be >= 1")
         if not 0.0 <= self.min_incidence <= 1.0:
@@ -184,15 +186,56 @@ def storey_model(building: Building, storey: str, config: GridConfig | None = No
 
 @dataclass(slots=True)
 class _Evidence:
-    """Counts gathered over the scans of one storey, chunk by chunk."""
+    """Counts gathered over the scans of one storey, chunk by chunk.
+
+    Each wall is cut into stretches of ``bin_length`` along its axis, numbered one wall after
+    the other (wall ``k``'s first stretch is ``offset[k]``), so that returns confirming a wall
+    are counted per stretch without being kept.
+    """
 
     hits: npt.NDArray[np.int64]  # (H*W,) unexpected returns per cell
     seen: npt.NDArray[np.bool_]  # (H*W,) cells before a wall face a return confirmed or a beam passed
+    centre: FloatArray  # (N, 2) each wall's centroid [m]
+    start: FloatArray  # (N,) where each wall's first stretch begins along its axis [m]
+    offset: npt.NDArray[np.int64]  # (N + 1,) first stretch number of each wall, then the total
+    fits: npt.NDArray[np.int64]  # (offset[-1],) confirming returns per stretch
+    pass_bin: list[npt.NDArray[np.int64]] = field(default_factory=list)
     pass_wall: list[npt.NDArray[np.int64]] = field(default_factory=list)
     pass_xy: list[FloatArray] = field(default_factory=list)
     pass_room: list[npt.NDArray[np.int32]] = field(default_factory=list)
-    fit_wall: list[npt.NDArray[np.int64]] = field(default_factory=list)
-    fit_xy: list[FloatArray] = field(default_factory=list)
+
+    @classmethod
+    def empty(cls, model: StoreyModel, bin_length: float) -> _Evidence:
+        n = len(model.walls)
+        centre = np.array([w.footprint.centroid.coords[0] for w in model.walls]).reshape(n, 2)
+        start = np.zeros(n)
+        count = np.ones(n, dtype=np.int64)
+        for k, wall in enumerate(model.walls):  # a few dozen walls
+            corners = np.asarray(shapely.get_coordinates(wall.footprint), dtype=np.float64)
+            along = (corners - centre[k]) @ model.axis[k]
+            start[k] = along.min()
+            count[k] = math.floor((along.max() - along.min()) / bin_length) + 1
+        offset = np.concatenate(([0], np.cumsum(count)))
+        cells = model.grid.shape[0] * model.grid.shape[1]
+        return cls(
+            hits=np.zeros(cells, np.int64),
+            seen=np.zeros(cells, np.bool_),
+            centre=centre,
+            start=start,
+            offset=offset,
+            fits=np.zeros(int(offset[-1]), np.int64),
+        )
+
+    def stretch(
+        self, model: StoreyModel, wall: npt.NDArray[np.int64], xy: FloatArray, bin_length: float
+    ) -> npt.NDArray[np.int64]:
+        """The stretch number of points ``xy (M, 2)`` on walls ``wall (M,)``."""
+        along = ((xy - self.centre[wall]) * model.axis[wall]).sum(axis=1) - self.start[wall]
+        last = self.offset[wall + 1] - self.offset[wall] - 1
+        index: npt.NDArray[np.int64] = self.offset[wall] + np.clip(
+            np.floor(along / bin_length).astype(np.int64), 0, last
+        )
+        return index
 
 
 def _cells(grid: OccupancyGrid, xy: FloatArray) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.bool_]]:
@@ -204,13 +247,17 @@ def _cells(grid: OccupancyGrid, xy: FloatArray) -> tuple[npt.NDArray[np.int64], 
     return np.where(inside, iy * w + ix, 0), inside
 
 
-def _gather(model: StoreyModel, log: ScanLog, scans: npt.NDArray[np.int64], cfg: CompareConfig, ev: _Evidence) -> None:
+def _gather(
+    model: StoreyModel, log: ScanLog, scans: npt.NDArray[np.int64], cfg: CompareConfig, ev: _Evidence
+) -> None:
     """Place one chunk of scans and add their evidence."""
     grid = model.grid
     res = grid.resolution
     pose = log.pose[scans]
     ranges = log.ranges[scans].astype(np.float64)
-    model_r = np.stack([cast(model.planned, res, grid.origin, p, log.angles, log.range_max) for p in pose])
+    reach = min(log.range_max, cfg.max_range)  # the caster stops there: farther walls are not compared
+    traced = log.angles[:: cfg.trace_every]
+    model_r = np.stack([cast(model.planned, res, grid.origin, p, traced, reach) for p in pose])
     bearing = pose[:, 2:3] + log.angles[None, :]
     direction = np.stack((np.cos(bearing), np.sin(bearing)), axis=-1)  # (S, B, 2)
     tol = cfg.tolerance + log.position_std()[scans][:, None] + ranges * log.yaw_std()[scans][:, None]
@@ -227,8 +274,10 @@ def _gather(model: StoreyModel, log: ScanLog, scans: npt.NDArray[np.int64], cfg:
     odd = (hit & near).reshape(-1) & inside & (cell == FREE) & (gap > tol.reshape(-1))
     ev.hits += np.bincount(flat[odd], minlength=ev.hits.shape[0])
 
-    # the wall each beam meets in the model, half a cell into it
-    modelled = model_r < min(log.range_max, cfg.max_range)
+    # the wall each traced beam meets in the model, half a cell into it
+    k = slice(None, None, cfg.trace_every)
+    direction, measured, tol, hit = direction[:, k], measured[:, k], tol[:, k], hit[:, k]
+    modelled = model_r < reach
     wall_xy = pose[:, None, :2] + (model_r + res / 2.0)[..., None] * direction
     wflat, winside = _cells(grid, wall_xy.reshape(-1, 2))
     wid = np.where(winside, model.wall_id.reshape(-1)[wflat], -1).reshape(model_r.shape)
@@ -244,11 +293,13 @@ def _gather(model: StoreyModel, log: ScanLog, scans: npt.NDArray[np.int64], cfg:
     fflat, finside = _cells(grid, face_xy.reshape(-1, 2))
     ev.seen[fflat[(fits | passes).reshape(-1) & finside]] = True
     rooms = np.broadcast_to(log.room_index[scans][:, None], model_r.shape)
-    ev.pass_wall.append(wid[passes].astype(np.int64))
+    passed = wid[passes].astype(np.int64)
+    ev.pass_wall.append(passed)
     ev.pass_xy.append(wall_xy[passes])
+    ev.pass_bin.append(ev.stretch(model, passed, wall_xy[passes], cfg.bin_length))
     ev.pass_room.append(rooms[passes])
-    ev.fit_wall.append(wid[fits].astype(np.int64))
-    ev.fit_xy.append(wall_xy[fits])
+    fitted = ev.stretch(model, wid[fits].astype(np.int64), wall_xy[fits], cfg.bin_length)
+    ev.fits += np.bincount(fitted, minlength=ev.fits.shape[0])
 
 
 def _space_of(spaces: Sequence[Space], xy: FloatArray) -> list[str | None]:
@@ -295,12 +346,16 @@ def _unexpected(model: StoreyModel, storey: str, ev: _Evidence, cfg: CompareConf
         found.append(((float(c.x), float(c.y)), long_side * short_side, (long_side, short_side), hits))
     rooms = _space_of(model.spaces, np.asarray([f[0] for f in found], dtype=np.float64).reshape(-1, 2))
     return [
-        Unexpected(storey, room, (round(c[0], 3), round(c[1], 3)), round(a, 3), (round(s[0], 3), round(s[1], 3)), h)
+        Unexpected(
+            storey, room, (round(c[0], 3), round(c[1], 3)), round(a, 3), (round(s[0], 3), round(s[1], 3)), h
+        )
         for (c, a, s, h), room in zip(found, rooms, strict=True)
     ]
 
 
-def _faced(model: StoreyModel, wall: Wall, rooms: npt.NDArray[np.int32], log_rooms: Sequence[str]) -> str | None:
+def _faced(
+    model: StoreyModel, wall: Wall, rooms: npt.NDArray[np.int32], log_rooms: Sequence[str]
+) -> str | None:
     """The room the robot faced ``wall`` from: the most frequent room of the passing scans that the
     wall bounds (within 0.3 m), else the bounding room the passes' scans were most often in, else
     the most frequent room at all."""
@@ -324,27 +379,12 @@ def _missing(
         return []
     xy = np.concatenate(ev.pass_xy)
     room = np.concatenate(ev.pass_room)
-    fit_walls = np.concatenate(ev.fit_wall)
-    fit_xy = np.concatenate(ev.fit_xy)
-    n_walls = len(model.walls)
-    origin = np.array([w.footprint.centroid.coords[0] for w in model.walls])
-
-    def bins(wall: npt.NDArray[np.int64], points: FloatArray) -> npt.NDArray[np.int64]:
-        along = ((points - origin[wall]) * model.axis[wall]).sum(axis=1)
-        key: npt.NDArray[np.int64] = wall * 1_000_000 + np.floor(along / cfg.bin_length).astype(np.int64) + 500_000
-        return key
-
-    pass_key = bins(walls, xy)
-    fit_key = bins(fit_walls, fit_xy)
-    keys, pass_count = np.unique(pass_key, return_counts=True)
-    fit_count = np.zeros_like(pass_count)
-    fk, fc = np.unique(fit_key, return_counts=True)
-    where = np.searchsorted(keys, fk)
-    known = (where < keys.size) & (keys[np.minimum(where, keys.size - 1)] == fk)
-    fit_count[where[known]] = fc[known]
-    missing_key = keys[(pass_count >= cfg.min_passes) & (pass_count > fit_count)]
-    chosen = np.isin(pass_key, missing_key)
-    length = np.bincount(missing_key // 1_000_000, minlength=n_walls) * cfg.bin_length
+    stretch = np.concatenate(ev.pass_bin)
+    passes = np.bincount(stretch, minlength=ev.fits.shape[0])
+    open_stretch = (passes >= cfg.min_passes) & (passes > ev.fits)
+    chosen = open_stretch[stretch]
+    owner = np.repeat(np.arange(len(model.walls)), np.diff(ev.offset))
+    length = np.bincount(owner[open_stretch], minlength=len(model.walls)) * cfg.bin_length
     found: list[Missing] = []
     for k in np.flatnonzero(length >= cfg.min_missing_length - 1e-9):  # the walls reported: a few
         mine = chosen & (walls == k)
@@ -417,8 +457,7 @@ def compare_scans(
         if storey not in models:
             models[storey] = storey_model(building, storey, cfg.grid)
         model = models[storey]
-        cells = model.grid.shape[0] * model.grid.shape[1]
-        ev = _Evidence(hits=np.zeros(cells, np.int64), seen=np.zeros(cells, np.bool_))
+        ev = _Evidence.empty(model, cfg.bin_length)
         for start in range(0, scans.size, cfg.chunk_scans):
             _gather(model, log, scans[start : start + cfg.chunk_scans], cfg, ev)
         unexpected = _unexpected(model, storey, ev, cfg)
@@ -448,4 +487,3 @@ def compare_scans(
         scans_skipped=int((~usable).sum()),
         tolerance=cfg.tolerance,
     )
-

@@ -110,7 +110,12 @@ def storey_picture(
             x0, y0, x1, y1 = m.extent
             a = picture.to_pixel(x0, y1)
             b = picture.to_pixel(x1, y0)
-            box = (min(a[0], b[0]) - width, min(a[1], b[1]) - width, max(a[0], b[0]) + width, max(a[1], b[1]) + width)
+            box = (
+                min(a[0], b[0]) - width,
+                min(a[1], b[1]) - width,
+                max(a[0], b[0]) + width,
+                max(a[1], b[1]) + width,
+            )
             draw.rectangle(box, fill=MISSING_RGB)
     buffer = io.BytesIO()
     image.save(buffer, format="PNG")

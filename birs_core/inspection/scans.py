@@ -114,7 +114,12 @@ def _check(log: ScanLog) -> None:
     for name, (array, shape) in shapes.items():
         if array.shape != shape:
             _fail(f"{name} must have shape {shape}, got {array.shape}")
-    for name, array in (("t", log.t), ("pose", log.pose), ("covariance", log.covariance), ("angles", log.angles)):
+    for name, array in (
+        ("t", log.t),
+        ("pose", log.pose),
+        ("covariance", log.covariance),
+        ("angles", log.angles),
+    ):
         if not np.isfinite(array).all():
             _fail(f"{name} holds NaN or infinite values")
     if not (math.isfinite(log.range_max) and log.range_max > 0.0):
@@ -232,7 +237,9 @@ def load_scans(path: Path) -> ScanLog:
         raise ScanLogError(f"{path}: {exc}") from None
 
 
-def _particle_covariance(particles: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+def _particle_covariance(
+    particles: npt.NDArray[np.float64], estimate: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
     """``(T, 3, 3)``: the spread of each frame's recorded particles ``(T, P, 3)`` around its estimate.
 
     The headings are unwrapped about the estimate's, so a cloud across ±π is not one of 2π. Frames
@@ -272,7 +279,14 @@ def simulate_scans(
 
     recorder = Recorder(beam_angles(cfg.lidar), cfg.record_particles)
     report = run_mission(
-        grid, waypoints, rng, obstacles=obstacles, rooms=rooms, config=cfg, recorder=recorder, world_of=world_of
+        grid,
+        waypoints,
+        rng,
+        obstacles=obstacles,
+        rooms=rooms,
+        config=cfg,
+        recorder=recorder,
+        world_of=world_of,
     )
     frames: Mapping[str, npt.NDArray[np.generic]] = recorder.arrays()
     estimate = np.asarray(frames["estimate"], dtype=np.float64)

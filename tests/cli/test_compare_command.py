@@ -53,7 +53,9 @@ def _one_line_error(capsys: pytest.CaptureFixture[str], code: int, words: str) -
     assert "Traceback" not in captured.err
 
 
-def test_an_unknown_mission_is_one_line(model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_an_unknown_mission_is_one_line(
+    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     code = main(["compare", str(model), "--mission", "nope", "-o", str(tmp_path / "o")])
     _one_line_error(capsys, code, "no scans for mission 'nope'")
     code = main(["compare", str(model), "--mission", "../../etc/passwd", "-o", str(tmp_path / "o")])
@@ -76,7 +78,9 @@ def test_a_damaged_scans_file_is_one_line(
     assert not (tmp_path / "o").exists()
 
 
-def test_scans_of_another_model_are_one_line(model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_scans_of_another_model_are_one_line(
+    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     log, _ = mission(as_built=False)
     path = tmp_path / "other.npz"
     save_scans(dataclasses.replace(log, model="ffffffffffffffff"), path)

@@ -47,7 +47,9 @@ def test_the_titles_are_plain_words() -> None:
     _, comparison = mission(as_built=True)
     titles = [deviation_title(d, r.name) for r in comparison.rooms for d in (*r.unexpected, *r.missing)]
     assert any(t.startswith("Unexpected object ") and t.endswith(" m² in CORRIDOR CENTRAL") for t in titles)
-    assert any(t.startswith(f"Wall {REMOVED} missing over ") and t.endswith(" m in LABORATOIRE 102") for t in titles)
+    assert any(
+        t.startswith(f"Wall {REMOVED} missing over ") and t.endswith(" m in LABORATOIRE 102") for t in titles
+    )
 
 
 def test_the_storey_picture_shows_the_deviations_in_red_and_a_crop_is_a_png() -> None:

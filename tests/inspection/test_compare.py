@@ -108,6 +108,9 @@ def test_a_tolerance_larger_than_the_box_hides_it_and_a_bad_tolerance_is_refused
 
 def test_scans_of_another_model_are_refused() -> None:
     building = sample_building()
-    log = dataclasses.replace(cast_log(building, make_world(rasterize_storey(building, building.storeys[0].global_id)), VITRE[:2]), model="0123456789abcdef")
+    log = dataclasses.replace(
+        cast_log(building, make_world(rasterize_storey(building, building.storeys[0].global_id)), VITRE[:2]),
+        model="0123456789abcdef",
+    )
     with pytest.raises(ModelMismatch, match="another model"):
         compare_scans(building, log)

@@ -19,7 +19,9 @@ from tests.inspection.worlds import VITRE, cast_log, mission
 
 def small_log() -> ScanLog:
     building = sample_building()
-    return cast_log(building, make_world(rasterize_storey(building, building.storeys[0].global_id)), VITRE[:4])
+    return cast_log(
+        building, make_world(rasterize_storey(building, building.storeys[0].global_id)), VITRE[:4]
+    )
 
 
 def test_a_scan_log_reads_back_as_written(tmp_path: Path) -> None:
@@ -76,7 +78,9 @@ def _npz(tmp_path: Path, **changes: object) -> Path:
         ({"angles": np.zeros(0)}, "angles"),
     ],
 )
-def test_a_damaged_scans_file_is_one_error_naming_it(tmp_path: Path, changes: dict[str, object], words: str) -> None:
+def test_a_damaged_scans_file_is_one_error_naming_it(
+    tmp_path: Path, changes: dict[str, object], words: str
+) -> None:
     path = _npz(tmp_path, **changes)
     with pytest.raises(ScanLogError, match=words) as caught:
         load_scans(path)

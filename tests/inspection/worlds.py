@@ -87,11 +87,15 @@ def mission(as_built: bool) -> tuple[ScanLog, Comparison]:
     return log, compare_scans(building, log)
 
 
-def cast_log(building: Building, world: World, poses: Sequence[tuple[float, float, float]], std: float = 0.02) -> ScanLog:
+def cast_log(
+    building: Building, world: World, poses: Sequence[tuple[float, float, float]], std: float = 0.02
+) -> ScanLog:
     """Noise-free scans cast in ``world`` from ``poses``, as if localised with ``std`` [m]."""
     lidar = LidarConfig(beams=360)
     angles = beam_angles(lidar)
-    ranges = np.stack([cast(world.visible, world.resolution, world.origin, p, angles, lidar.range_max) for p in poses])
+    ranges = np.stack(
+        [cast(world.visible, world.resolution, world.origin, p, angles, lidar.range_max) for p in poses]
+    )
     n = len(poses)
     cov = np.zeros((n, 3, 3))
     cov[:, 0, 0] = cov[:, 1, 1] = std**2
@@ -114,5 +118,3 @@ def cast_log(building: Building, world: World, poses: Sequence[tuple[float, floa
 
 
 VITRE = [(x, 22.4, yaw) for x in np.arange(4.0, 27.0, 0.5) for yaw in (0.0, math.pi / 2)]
-
-
