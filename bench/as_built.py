@@ -125,8 +125,8 @@ def in_sight(box: Obstacle, truth: np.ndarray, world: World) -> bool:  # type: i
 
 
 def score(comparison: Comparison, walls: list[str], boxes: list[Obstacle], seen_boxes: list[bool],
-          walls_faced: bool) -> tuple[int, int, int, int, list[float]]:  # fmt: skip
-    """(true reports, reports, found seeded, seeded in view, centre errors [m])."""
+          walls_faced: bool) -> tuple[int, int, int, int, int, list[float]]:  # fmt: skip
+    """(true reports, reports, found in view, seeded in view, found at all, centre errors [m])."""
     unexpected = [u for r in comparison.rooms for u in r.unexpected]
     missing = [m for r in comparison.rooms for m in r.missing]
     right = 0
@@ -139,11 +139,10 @@ def score(comparison: Comparison, walls: list[str], boxes: list[Obstacle], seen_
             found_boxes.add(int(np.argmin(d)))
             errors.append(min(d))
     right += sum(m.wall in walls for m in missing)
-    found = sum(1 for k in found_boxes if seen_boxes[k]) + int(
-        walls_faced and any(m.wall in walls for m in missing)
-    )
+    wall_found = any(m.wall in walls for m in missing)
+    found = sum(1 for k in found_boxes if seen_boxes[k]) + int(walls_faced and wall_found)
     in_view = sum(seen_boxes) + int(walls_faced)
-    return right, len(unexpected) + len(missing), found, in_view, errors
+    return right, len(unexpected) + len(missing), found, in_view, len(found_boxes) + int(wall_found), errors
 
 
 def main() -> None:
@@ -155,7 +154,7 @@ def main() -> None:
     args = parser.parse_args()
     building = read_building(default_sample_path())
     cfg = CompareConfig(tolerance=args.tolerance)
-    totals = np.zeros(4, dtype=np.int64)
+    totals = np.zeros(6, dtype=np.int64)
     false_alarms = 0
     errors: list[float] = []
     longest: ScanLog | None = None
@@ -177,8 +176,8 @@ def main() -> None:
         driven = {log.rooms[i] for i in log.room_index if i >= 0}
         faced = any(_bounds(building.space(g).footprint, wall.footprint) for g in driven)
         comparison = compare_scans(building, log, cfg)
-        right, reported, found, in_view, errs = score(comparison, walls, boxes, seen_boxes, faced)
-        totals += (right, reported, found, in_view)
+        right, reported, found, in_view, found_all, errs = score(comparison, walls, boxes, seen_boxes, faced)
+        totals += (right, reported, found, in_view, found_all, len(boxes) + len(walls))
         errors += errs
         plain, _ = simulate_scans(building, grid, storey_rooms(building, grid), waypoints,
                                   np.random.default_rng(seed), mission=f"plain-{seed}")  # fmt: skip
@@ -192,10 +191,11 @@ def main() -> None:
         )
         if longest is None or len(log) > len(longest):
             longest = log
-    right, reported, found, in_view = (int(v) for v in totals)
+    right, reported, found, in_view, found_all, seeded_all = (int(v) for v in totals)
     precision = right / reported if reported else 1.0
     recall = found / in_view if in_view else 1.0
-    print(f"precision {precision:.3f} ({right}/{reported}), recall {recall:.3f} ({found}/{in_view}); "
+    print(f"precision {precision:.3f} ({right}/{reported}), recall {recall:.3f} ({found}/{in_view} in view, "
+          f"{found_all}/{seeded_all} of all seeded); "
           f"false alarms on worlds as planned: {false_alarms}; "
           f"box centre error median {np.median(errors) if errors else math.nan:.3f} m, "
           f"max {max(errors) if errors else math.nan:.3f} m")  # fmt: skip

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import io
 import math
+import re
 import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -35,6 +36,7 @@ from birs_core.navigation.world import Obstacle, World, make_world
 
 __all__ = [
     "MAX_SCAN_FILE_BYTES",
+    "MAX_UNPACKED_BYTES",
     "ScanLog",
     "load_scans",
     "model_fingerprint",
@@ -42,8 +44,11 @@ __all__ = [
     "simulate_scans",
 ]
 
-MAX_SCAN_FILE_BYTES = 2_000_000_000
-"""A scans file larger than this is refused before it is read (a 10-minute mission is ~20 MB)."""
+MAX_SCAN_FILE_BYTES = 1_000_000_000
+"""A scans file larger than this is refused before it is read (a 10-minute mission is ~10 MB)."""
+
+MAX_UNPACKED_BYTES = 4_000_000_000
+"""Nor is one whose arrays would unpack to more than this (a compressed file can be a zip bomb)."""
 
 _MAX_BEAMS = 100_000  # beams per scan accepted from a file
 _FORMAT = "birs-scans-1"  # the ``format`` entry of a scans file
@@ -96,8 +101,16 @@ def _fail(message: str) -> None:
     raise ScanLogError(message)
 
 
+_NAME = re.compile(r"[^\x00-\x1f\x7f]{1,128}")  # an id or GlobalId: printable, on one line
+
+
 def _check(log: ScanLog) -> None:
-    """Shapes, dtypes and finiteness, so that the comparison never meets a ragged or NaN pose."""
+    """Shapes, dtypes and finiteness, so that the comparison never meets a ragged or NaN pose,
+    and names that print on one line."""
+    for what, names in (("mission", (log.mission,)), ("model", (log.model,)), ("storeys", log.storeys),
+                        ("rooms", log.rooms)):  # fmt: skip
+        if not all(_NAME.fullmatch(name) for name in names):
+            _fail(f"{what} must be names of 1 to 128 printable characters")
     n = log.t.shape[0] if log.t.ndim == 1 else -1
     if n < 0:
         _fail(f"t must be (T,), got shape {log.t.shape}")
@@ -201,6 +214,14 @@ def load_scans(path: Path) -> ScanLog:
         raise ScanLogError(f"{path}: {size} bytes is more than a scans file may hold ({MAX_SCAN_FILE_BYTES})")
     try:
         with path.open("rb") as stream:  # ours to close, whatever np.load makes of the bytes
+            with zipfile.ZipFile(stream) as archive:
+                unpacked = sum(info.file_size for info in archive.infolist())
+            if unpacked > MAX_UNPACKED_BYTES:
+                raise ScanLogError(
+                    f"{path}: its arrays would unpack to {unpacked} bytes, more than a scans file may hold "
+                    f"({MAX_UNPACKED_BYTES})"
+                )
+            stream.seek(0)
             data = np.load(stream, allow_pickle=False)
             if not isinstance(data, np.lib.npyio.NpzFile):
                 raise ScanLogError(f"{path}: not a BIRS scans file (one array, not an .npz archive)")

@@ -92,3 +92,15 @@ def test_a_bad_tolerance_is_one_line(model: Path, capsys: pytest.CaptureFixture[
     with pytest.raises(SystemExit) as exited:
         main(["compare", str(model), "--tolerance", "nan"])
     _one_line_error(capsys, int(str(exited.value.code)), "tolerance")
+
+
+def test_an_output_folder_that_cannot_be_made_is_one_line(
+    model: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log, _ = mission(as_built=False)
+    scans = tmp_path / "plain.npz"
+    save_scans(log, scans)
+    blocker = tmp_path / "a-file"
+    blocker.write_text("in the way", encoding="utf-8")
+    code = main(["compare", str(model), "--scans", str(scans), "-o", str(blocker)])
+    _one_line_error(capsys, code, "cannot create the folder")

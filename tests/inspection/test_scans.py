@@ -76,6 +76,8 @@ def _npz(tmp_path: Path, **changes: object) -> Path:
         ({"range_max": np.inf}, "range_max"),
         ({"mission": np.arange(3)}, "mission"),
         ({"angles": np.zeros(0)}, "angles"),
+        ({"mission": "two\nlines"}, "printable"),
+        ({"rooms": np.array(["x" * 200])}, "printable"),
     ],
 )
 def test_a_damaged_scans_file_is_one_error_naming_it(
@@ -126,3 +128,15 @@ def test_a_log_built_in_memory_is_checked_too() -> None:
     log = small_log()
     with pytest.raises(ScanLogError, match="storey_index"):
         dataclasses.replace(log, storey_index=np.full(len(log), 3, np.int32))
+
+
+def test_a_file_that_would_unpack_to_too_much_is_refused_unread(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from birs_core.inspection import scans
+
+    path = tmp_path / "bomb.npz"
+    save_scans(small_log(), path)
+    monkeypatch.setattr(scans, "MAX_UNPACKED_BYTES", 1000)
+    with pytest.raises(ScanLogError, match="would unpack to"):
+        load_scans(path)
