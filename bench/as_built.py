@@ -11,7 +11,7 @@
 * **Time** to compare a 10-minute mission (6000 scans of 720 beams, one driven mission's scans
   repeated) with the vectorised comparison (chunks of 256 scans), against the naive baseline run
   here: the same code fed one scan at a time (a Python loop over scans, numpy over each scan's
-  beams). Best of ``--repeat`` after a warm-up.
+  beams). Best of ``--repeat`` after a warm-up, wall-clock and process CPU time.
 
     python bench/as_built.py [--seeds 8] [--boxes 2] [--tolerance 0.1] [--repeat 3]
 """
@@ -229,19 +229,23 @@ def timing(building: Building, log: ScanLog, repeat: int) -> None:
 
     models = {storey: storey_model(building, storey)}
 
-    def best(cfg: CompareConfig) -> float:
+    def best(cfg: CompareConfig) -> tuple[float, float]:
+        """Best wall-clock and best process CPU time [s] (the CPU time is less disturbed by a busy machine)."""
         compare_scans(building, tiled(log, 300), cfg, models)  # warm-up: the compiled caster
-        times = []
+        wall, cpu = [], []
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             compare_scans(building, long, cfg, models)
-            times.append(time.perf_counter() - t0)
-        return min(times)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+        return min(wall), min(cpu)
 
-    fast = best(CompareConfig())
-    naive = best(CompareConfig(chunk_scans=1))
-    print(f"10-minute mission ({len(long)} scans x {long.angles.shape[0]} beams, storey model cached): "
-          f"vectorised {fast:.2f} s, naive per-scan loop {naive:.2f} s ({naive / fast:.1f}x)")  # fmt: skip
+    (fast, fast_cpu), (naive, naive_cpu) = best(CompareConfig()), best(CompareConfig(chunk_scans=1))
+    print(
+        f"10-minute mission ({len(long)} scans x {long.angles.shape[0]} beams, storey model cached): "
+        f"vectorised {fast:.2f} s (CPU {fast_cpu:.2f} s), naive per-scan loop {naive:.2f} s "
+        f"(CPU {naive_cpu:.2f} s): {naive_cpu / fast_cpu:.1f}x"
+    )
     t0 = time.perf_counter()
     compare_scans(building, long, CompareConfig())
     print(f"  with the storey's model built (rasterised, walls labelled): {time.perf_counter() - t0:.2f} s")
