@@ -41,7 +41,7 @@ from birs_core.bim.model import Building, Space, Wall
 from birs_core.inspection.errors import InspectionError, ModelMismatch
 from birs_core.inspection.scans import ScanLog, model_fingerprint
 from birs_core.mapping.grid import FREE, OCCUPIED, OccupancyGrid
-from birs_core.mapping.rasterize import GridConfig, band_walls, geometry_mask, rasterize_storey
+from birs_core.mapping.rasterize import GridConfig, band_walls, geometry_mask, rasterize_storey, storey_doors
 from birs_core.navigation.lidar import cast
 
 __all__ = [
@@ -68,6 +68,10 @@ class CompareConfig:
     min_hits: int = 2  # returns a cell needs to count as seen occupied [-]
     min_cluster_cells: int = 4  # cells an unexpected cluster needs [-]
     min_cluster_size: float = 0.15  # longest side an unexpected cluster needs [m]
+    # a thin cluster (short side at most leaf_depth) no longer than a door, all within its width
+    # of the door's centre, is the open leaf, which the model does not draw: not reported
+    ignore_door_leaves: bool = True
+    leaf_depth: float = 0.2  # [m]
     bin_length: float = 0.1  # passes and returns are counted per stretch of wall this long [m]
     min_passes: int = 2  # beams through a stretch needed to call it missing [-]
     min_missing_length: float = 0.3  # shorter missing stretches are not reported [m]
@@ -77,8 +81,8 @@ class CompareConfig:
     grid: GridConfig = field(default_factory=GridConfig)  # how the model is rasterised
 
     def __post_init__(self) -> None:
-        lengths = ("tolerance", "max_position_std", "max_range", "min_cluster_size", "bin_length",
-                   "min_missing_length")  # fmt: skip
+        lengths = ("tolerance", "max_position_std", "max_range", "min_cluster_size", "leaf_depth",
+                   "bin_length", "min_missing_length")  # fmt: skip
         for name in lengths:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0.0):
@@ -152,6 +156,7 @@ class StoreyModel:
     clearance: FloatArray  # (H, W): distance from each free cell centre to the nearest obstacle [m]
     axis: FloatArray  # (N, 2): each wall's long direction (unit)
     spaces: tuple[Space, ...]
+    doors: FloatArray  # (D, 3): each door's centre [m] and width [m], where an open leaf stands
 
 
 def storey_model(building: Building, storey: str, config: GridConfig | None = None) -> StoreyModel:
@@ -181,6 +186,9 @@ def storey_model(building: Building, storey: str, config: GridConfig | None = No
         clearance=np.asarray(clearance, dtype=np.float64),
         axis=axis,
         spaces=building.spaces_on(storey),
+        doors=np.array(
+            [(*d.center, d.width) for d in storey_doors(building, building.storey(storey))]
+        ).reshape(-1, 3),
     )
 
 
@@ -313,6 +321,18 @@ def _space_of(spaces: Sequence[Space], xy: FloatArray) -> list[str | None]:
     return [spaces[int(b)].global_id if dist[b, i] <= 1.0 else None for i, b in enumerate(best)]
 
 
+def _door_leaf(
+    doors: FloatArray, cells: FloatArray, long_side: float, short_side: float, cfg: CompareConfig
+) -> bool:
+    """Whether a cluster of cell centres ``(M, 2)`` is an open door leaf: thin, no longer than the
+    door (plus its depth), and wholly within that length of the door's centre."""
+    if doors.shape[0] == 0 or short_side > cfg.leaf_depth:
+        return False
+    reach = doors[:, 2] + cfg.leaf_depth  # (D,)
+    far = np.hypot(cells[:, None, 0] - doors[None, :, 0], cells[:, None, 1] - doors[None, :, 1]).max(axis=0)
+    return bool(((far <= reach) & (long_side <= reach)).any())
+
+
 def _unexpected(model: StoreyModel, storey: str, ev: _Evidence, cfg: CompareConfig) -> list[Unexpected]:
     grid = model.grid
     counts = ev.hits.reshape(grid.shape)
@@ -340,6 +360,8 @@ def _unexpected(model: StoreyModel, storey: str, ev: _Evidence, cfg: CompareConf
             sides = np.array([max(float(rect.length), grid.resolution), grid.resolution])
         long_side, short_side = float(sides.max()), float(sides.min())
         if long_side < cfg.min_cluster_size:
+            continue
+        if cfg.ignore_door_leaves and _door_leaf(model.doors, centres[members], long_side, short_side, cfg):
             continue
         c = rect.centroid
         hits = int(counts[iy[members], ix[members]].sum())

@@ -114,3 +114,18 @@ def test_scans_of_another_model_are_refused() -> None:
     )
     with pytest.raises(ModelMismatch, match="another model"):
         compare_scans(building, log)
+
+
+def test_an_open_door_leaf_is_not_an_unexpected_object_but_a_box_by_the_door_is() -> None:
+    """D-103 at (24, 13) opens into CORRIDOR CENTRAL: its leaf, open at right angles, stands there."""
+    building = sample_building()
+    grid = rasterize_storey(building, building.storeys[0].global_id)
+    leaf = Obstacle("box", (23.55, 12.5), (0.9, 0.06), math.pi / 2)
+    poses = [(x, 11.3, yaw) for x in (21.0, 22.0, 25.0, 26.0) for yaw in (0.0, math.pi)]
+    log = cast_log(building, make_world(grid, [leaf]), poses)
+    assert all(not r.unexpected for r in compare_scans(building, log).rooms)
+    kept = compare_scans(building, log, CompareConfig(ignore_door_leaves=False))
+    assert [r.name for r in kept.rooms if r.unexpected] == ["CORRIDOR CENTRAL"]
+    box = Obstacle("box", (23.5, 12.3), (0.6, 0.4))
+    boxed = compare_scans(building, cast_log(building, make_world(grid, [box]), poses))
+    assert [r.name for r in boxed.rooms if r.unexpected] == ["CORRIDOR CENTRAL"]
