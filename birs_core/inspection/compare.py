@@ -77,7 +77,8 @@ class CompareConfig:
     min_missing_length: float = 0.3  # shorter missing stretches are not reported [m]
     min_incidence: float = 0.25  # |cos| of a pass's angle to the wall's normal; grazing beams lie [-]
     trace_every: int = 2  # every n-th beam is traced through the model (0.5° apart: 4 cm at 5 m) [-]
-    chunk_scans: int = 256  # scans placed at once (memory: chunk x beams x 40 bytes) [-]
+    chunk_scans: int = 256  # scans placed at once [-]
+    chunk_beams: int = 262_144  # ... and at most this many beams at once (~10 MB of arrays each) [-]
     grid: GridConfig = field(default_factory=GridConfig)  # how the model is rasterised
 
     def __post_init__(self) -> None:
@@ -89,7 +90,14 @@ class CompareConfig:
                 raise InspectionError(f"{name} must be a non-negative number of metres, got {value!r}")
         if not self.bin_length > 0.0 or not self.max_range > 0.0:
             raise InspectionError("bin_length and max_range must be > 0 [m]")
-        for name in ("min_hits", "min_cluster_cells", "min_passes", "trace_every", "chunk_scans"):
+        for name in (
+            "min_hits",
+            "min_cluster_cells",
+            "min_passes",
+            "trace_every",
+            "chunk_scans",
+            "chunk_beams",
+        ):
             if getattr(self, name) < 1:
                 raise InspectionError(f"{name} must be >= 1")
         if not 0.0 <= self.min_incidence <= 1.0:
@@ -480,8 +488,10 @@ def compare_scans(
             models[storey] = storey_model(building, storey, cfg.grid)
         model = models[storey]
         ev = _Evidence.empty(model, cfg.bin_length)
-        for start in range(0, scans.size, cfg.chunk_scans):
-            _gather(model, log, scans[start : start + cfg.chunk_scans], cfg, ev)
+        # a chunk holds at most chunk_beams beams whatever the scans' width (memory: ~40 B a beam)
+        step = max(1, min(cfg.chunk_scans, cfg.chunk_beams // log.angles.shape[0]))
+        for start in range(0, scans.size, step):
+            _gather(model, log, scans[start : start + step], cfg, ev)
         unexpected = _unexpected(model, storey, ev, cfg)
         missing = _missing(model, storey, ev, cfg, log.rooms)
         coverage = _coverage(model, ev, cfg)

@@ -129,3 +129,13 @@ def test_an_open_door_leaf_is_not_an_unexpected_object_but_a_box_by_the_door_is(
     box = Obstacle("box", (23.5, 12.3), (0.6, 0.4))
     boxed = compare_scans(building, cast_log(building, make_world(grid, [box]), poses))
     assert [r.name for r in boxed.rooms if r.unexpected] == ["CORRIDOR CENTRAL"]
+
+
+def test_a_log_without_scans_or_with_wide_scans_compares_to_what_it_holds() -> None:
+    building = sample_building()
+    grid = rasterize_storey(building, building.storeys[0].global_id)
+    empty = cast_log(building, make_world(grid), [])
+    assert compare_scans(building, empty).rooms == ()
+    log = cast_log(building, make_world(grid), VITRE[:6])
+    narrow = compare_scans(building, log, CompareConfig(chunk_beams=1))  # one scan a chunk
+    assert narrow == compare_scans(building, log)

@@ -93,9 +93,9 @@ def cast_log(
     """Noise-free scans cast in ``world`` from ``poses``, as if localised with ``std`` [m]."""
     lidar = LidarConfig(beams=360)
     angles = beam_angles(lidar)
-    ranges = np.stack(
+    ranges = np.array(
         [cast(world.visible, world.resolution, world.origin, p, angles, lidar.range_max) for p in poses]
-    )
+    ).reshape(len(poses), angles.shape[0])
     n = len(poses)
     cov = np.zeros((n, 3, 3))
     cov[:, 0, 0] = cov[:, 1, 1] = std**2
@@ -105,7 +105,7 @@ def cast_log(
         mission="cast",
         model=model_fingerprint(building),
         t=np.arange(n, dtype=np.float64),
-        pose=np.asarray(poses, dtype=np.float64),
+        pose=np.asarray(poses, dtype=np.float64).reshape(-1, 3),
         covariance=cov,
         angles=angles,
         ranges=ranges.astype(np.float32),
