@@ -179,10 +179,14 @@ def storey_model(building: Building, storey: str, config: GridConfig | None = No
     planned = (grid.cells == OCCUPIED) & ~grid.glass
     wall_id[~planned] = -1
     clearance = ndimage.distance_transform_edt(grid.cells == FREE) * grid.resolution
-    axis = np.zeros((len(walls), 2))
+    axis = np.tile([1.0, 0.0], (len(walls), 1))
     for k, wall in enumerate(walls):
-        corners = np.asarray(shapely.oriented_envelope(wall.footprint).exterior.coords)[:3]
-        sides = np.diff(corners, axis=0)
+        envelope = shapely.oriented_envelope(wall.footprint)  # a sliver's is a line, a dot's a point
+        ring = envelope.exterior if envelope.geom_type == "Polygon" else envelope
+        corners = np.asarray(shapely.get_coordinates(ring), dtype=np.float64)[:3]
+        sides = np.diff(corners, axis=0).reshape(-1, 2)
+        if sides.shape[0] == 0:
+            continue  # no direction to speak of: along x
         longest = sides[int(np.argmax(np.hypot(sides[:, 0], sides[:, 1])))]
         norm = float(np.hypot(*longest))
         axis[k] = longest / norm if norm > 0.0 else (1.0, 0.0)

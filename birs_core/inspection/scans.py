@@ -38,6 +38,7 @@ __all__ = [
     "MAX_SCAN_FILE_BYTES",
     "MAX_UNPACKED_BYTES",
     "ScanLog",
+    "join_scans",
     "load_scans",
     "model_fingerprint",
     "save_scans",
@@ -89,6 +90,45 @@ class ScanLog:
         """``(T,) [rad]``: the heading's standard deviation."""
         std: npt.NDArray[np.float64] = np.sqrt(np.clip(self.covariance[:, 2, 2], 0.0, None))
         return std
+
+
+def join_scans(logs: Sequence[ScanLog]) -> ScanLog:
+    """One log of a mission driven in legs (one per storey, :func:`simulate_scans` each), in order.
+
+    The legs must share the mission, the model and the beam layout; their storey and room tables
+    are merged and the indices renumbered.
+    """
+    if not logs:
+        raise ScanLogError("no scans to join")
+    first = logs[0]
+    for log in logs[1:]:
+        if (log.mission, log.model, log.range_max) != (first.mission, first.model, first.range_max):
+            raise ScanLogError("the legs to join differ in mission, model or range_max")
+        if not np.array_equal(log.angles, first.angles):
+            raise ScanLogError("the legs to join differ in their beam bearings")
+    storeys = tuple(dict.fromkeys(s for log in logs for s in log.storeys))
+    rooms = tuple(dict.fromkeys(r for log in logs for r in log.rooms))
+
+    def renumber(
+        table: tuple[str, ...], names: tuple[str, ...], index: npt.NDArray[np.int32]
+    ) -> npt.NDArray[np.int32]:
+        where = np.array([table.index(n) for n in names] + [-1], dtype=np.int32)
+        return where[index]  # index -1 picks the appended -1
+
+    return ScanLog(
+        mission=first.mission,
+        model=first.model,
+        t=np.concatenate([log.t for log in logs]),
+        pose=np.concatenate([log.pose for log in logs]),
+        covariance=np.concatenate([log.covariance for log in logs]),
+        angles=first.angles,
+        ranges=np.concatenate([log.ranges for log in logs]),
+        range_max=first.range_max,
+        storeys=storeys,
+        storey_index=np.concatenate([renumber(storeys, log.storeys, log.storey_index) for log in logs]),
+        rooms=rooms,
+        room_index=np.concatenate([renumber(rooms, log.rooms, log.room_index) for log in logs]),
+    )
 
 
 def model_fingerprint(building: Building) -> str:

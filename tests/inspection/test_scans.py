@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from birs_core.inspection.errors import ScanLogError
-from birs_core.inspection.scans import ScanLog, load_scans, save_scans
+from birs_core.inspection.scans import ScanLog, join_scans, load_scans, save_scans
 from birs_core.mapping.rasterize import rasterize_storey
 from birs_core.navigation.world import make_world
 from tests.conftest import sample_building
@@ -140,3 +140,21 @@ def test_a_file_that_would_unpack_to_too_much_is_refused_unread(
     monkeypatch.setattr(scans, "MAX_UNPACKED_BYTES", 1000)
     with pytest.raises(ScanLogError, match="would unpack to"):
         load_scans(path)
+
+
+def test_legs_join_into_one_log_with_their_storeys_and_rooms_renumbered() -> None:
+    log = small_log()
+    a = dataclasses.replace(log, rooms=("A", "B"), room_index=np.array([0, 1, -1, 1], np.int32))
+    b = dataclasses.replace(
+        log, storeys=("other",), rooms=("C", "B"), room_index=np.array([0, 1, 1, -1], np.int32)
+    )
+    joined = join_scans([a, b])
+    assert (
+        len(joined) == 8 and joined.storeys == (log.storeys[0], "other") and joined.rooms == ("A", "B", "C")
+    )
+    assert joined.storey_index.tolist() == [0] * 4 + [1] * 4
+    assert joined.room_index.tolist() == [0, 1, -1, 1, 2, 1, 1, -1]
+    with pytest.raises(ScanLogError, match="differ"):
+        join_scans([a, dataclasses.replace(b, mission="else")])
+    with pytest.raises(ScanLogError, match="no scans"):
+        join_scans([])
