@@ -150,15 +150,18 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=8)
     parser.add_argument("--boxes", type=int, default=2)
     parser.add_argument("--tolerance", type=float, default=0.1)
+    parser.add_argument("--std-factor", type=float, default=None, help="CompareConfig.std_factor (default: its)")
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     building = read_building(default_sample_path())
     cfg = CompareConfig(tolerance=args.tolerance)
+    if args.std_factor is not None:
+        cfg = dataclasses.replace(cfg, std_factor=args.std_factor)
     totals = np.zeros(6, dtype=np.int64)
     false_alarms = 0
     errors: list[float] = []
     longest: ScanLog | None = None
-    print(f"seeded differences on the sample building, tolerance {args.tolerance} m")
+    print(f"seeded differences on the sample building, tolerance {cfg.tolerance} m, std factor {cfg.std_factor}")
     for seed in range(args.seeds):
         rng = np.random.default_rng(seed)
         goal = GOALS[seed % len(GOALS)]

@@ -13,7 +13,8 @@ storey's occupancy grid rasterised from the model (walls in the robot's height b
   range, traced with the simulated lidar's own caster, :func:`birs_core.navigation.lidar.cast`,
   is shorter than the measured one by more than the tolerance). The wall cell it went through
   names the IfcWall; its passes are binned along the wall and a stretch is missing where the
-  passes outnumber the returns that confirmed the wall;
+  passes outnumber the returns that confirmed the wall, over a run of stretches at least
+  ``min_missing_length`` long (a beam slipping past a jamb opens one stretch);
 * **coverage**: the share of a room's outline backed by an opaque wall where a confirmed return
   or a pass fell (within the tolerance).
 
@@ -63,6 +64,7 @@ class CompareConfig:
     """How scans are set against the model; every distance in metres."""
 
     tolerance: float = 0.1  # a return this close to a planned wall (plus the pose's std) fits it [m]
+    std_factor: float = 2.0  # the tolerance is widened by this many of the pose's std (2: ~95 %) [-]
     max_position_std: float = 0.3  # scans whose position std is larger are left out [m]
     max_range: float = 8.0  # returns and passes farther from the robot are not compared [m]
     min_hits: int = 2  # returns a cell needs to count as seen occupied [-]
@@ -82,7 +84,7 @@ class CompareConfig:
     grid: GridConfig = field(default_factory=GridConfig)  # how the model is rasterised
 
     def __post_init__(self) -> None:
-        lengths = ("tolerance", "max_position_std", "max_range", "min_cluster_size", "leaf_depth",
+        lengths = ("tolerance", "std_factor", "max_position_std", "max_range", "min_cluster_size", "leaf_depth",
                    "bin_length", "min_missing_length")  # fmt: skip
         for name in lengths:
             value = getattr(self, name)
@@ -280,7 +282,8 @@ def _gather(
     model_r = np.stack([cast(model.planned, res, grid.origin, p, traced, reach) for p in pose])
     bearing = pose[:, 2:3] + log.angles[None, :]
     direction = np.stack((np.cos(bearing), np.sin(bearing)), axis=-1)  # (S, B, 2)
-    tol = cfg.tolerance + log.position_std()[scans][:, None] + ranges * log.yaw_std()[scans][:, None]
+    spread = cfg.std_factor * (log.position_std()[scans][:, None] + ranges * log.yaw_std()[scans][:, None])
+    tol = cfg.tolerance + spread
     tol = np.where(np.isfinite(tol), tol, cfg.tolerance)
     hit = np.isfinite(ranges) & (ranges > 0.0) & (ranges < log.range_max)
     measured = np.where(hit, ranges, np.inf)
@@ -302,11 +305,13 @@ def _gather(
     wflat, winside = _cells(grid, wall_xy.reshape(-1, 2))
     wid = np.where(winside, model.wall_id.reshape(-1)[wflat], -1).reshape(model_r.shape)
     on_wall = modelled & (wid >= 0)
-    fits = on_wall & hit & (np.abs(measured - model_r) <= tol)
-    passes = on_wall & (measured > model_r + tol)
     normal = np.stack((-model.axis[:, 1], model.axis[:, 0]), axis=-1)[np.maximum(wid, 0)]
     incidence = np.abs((direction * normal).sum(axis=-1))
-    passes &= incidence >= cfg.min_incidence
+    # how far the return lies beyond (or before) the wall's face, across the wall: a position
+    # error e moves an oblique beam's end by e / incidence along the beam, but only e across
+    beyond = np.where(hit, (np.where(hit, measured, model_r) - model_r) * incidence, np.inf)
+    fits = on_wall & hit & (np.abs(beyond) <= tol)
+    passes = on_wall & (beyond > tol) & (incidence >= cfg.min_incidence)
     # the wall is seen from the robot's side: mark the cell just before its face, not the wall
     # (a partition seen from the corridor is not the office's wall seen)
     face_xy = pose[:, None, :2] + np.maximum(model_r - res / 2.0, 0.0)[..., None] * direction
@@ -416,6 +421,15 @@ def _missing(
     stretch = np.concatenate(ev.pass_bin)
     passes = np.bincount(stretch, minlength=ev.fits.shape[0])
     open_stretch = (passes >= cfg.min_passes) & (passes > ev.fits)
+    # only runs of open stretches at least min_missing_length long count: a beam slipping past
+    # a door's jamb opens one stretch, a wall not built opens a run
+    first = np.zeros(open_stretch.shape[0], dtype=np.bool_)
+    first[ev.offset[:-1][ev.offset[:-1] < first.shape[0]]] = True
+    starts = open_stretch & (first | ~np.concatenate(([False], open_stretch[:-1])))
+    run = np.where(open_stretch, np.cumsum(starts), 0)
+    run_length = np.bincount(run, minlength=1) * cfg.bin_length
+    run_length[0] = 0.0
+    open_stretch &= run_length[run] >= cfg.min_missing_length - 1e-9
     chosen = open_stretch[stretch]
     owner = np.repeat(np.arange(len(model.walls)), np.diff(ev.offset))
     length = np.bincount(owner[open_stretch], minlength=len(model.walls)) * cfg.bin_length

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 
 from birs_core.inspection.compare import CompareConfig, Comparison, compare_scans
@@ -139,3 +140,20 @@ def test_a_log_without_scans_or_with_wide_scans_compares_to_what_it_holds() -> N
     log = cast_log(building, make_world(grid), VITRE[:6])
     narrow = compare_scans(building, log, CompareConfig(chunk_beams=1))  # one scan a chunk
     assert narrow == compare_scans(building, log)
+
+
+def test_a_pose_error_the_covariance_admits_widens_the_tolerance_and_one_it_hides_does_not() -> None:
+    """Scans cast from the corridor's centre line but recorded 0.15 m north of it."""
+    building = sample_building()
+    grid = rasterize_storey(building, building.storeys[0].global_id)
+    truth = [(x, 11.5, yaw) for x in np.arange(5.0, 26.0, 1.0) for yaw in (0.0, math.pi / 2, -math.pi / 2)]
+    shifted = np.asarray(truth) + np.array([0.0, 0.15, 0.0])
+
+    def recorded(std: float) -> Comparison:
+        log = cast_log(building, make_world(grid), truth, std=std)
+        return compare_scans(building, dataclasses.replace(log, pose=shifted))
+
+    overconfident = recorded(0.01)
+    assert any(r.unexpected or r.missing for r in overconfident.rooms)
+    honest = recorded(0.1)
+    assert all(not r.unexpected and not r.missing for r in honest.rooms)
