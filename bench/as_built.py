@@ -7,13 +7,15 @@
   some scan's true pose had it within 6 m in line of sight; a wall when a room it bounds was
   driven through). A reported unexpected object is right when its centre lies within 0.5 m of a
   seeded box (the centre error is reported too), a missing wall when its GlobalId was removed.
-  The same missions in a world equal to the model give the false alarms.
+  The same missions in a world equal to the model give the false alarms; so do scans cast in
+  the shared models (``--shared DIR``) from random free poses, recorded with a 5 cm / 0.01 rad
+  pose error their covariance admits.
 * **Time** to compare a 10-minute mission (6000 scans of 720 beams, one driven mission's scans
   repeated) with the vectorised comparison (chunks of 256 scans), against the naive baseline run
   here: the same code fed one scan at a time (a Python loop over scans, numpy over each scan's
   beams). Best of ``--repeat`` after a warm-up, wall-clock and process CPU time.
 
-    python bench/as_built.py [--seeds 8] [--boxes 2] [--tolerance 0.1] [--repeat 3]
+    python bench/as_built.py [--seeds 8] [--boxes 2] [--tolerance 0.1] [--std-factor K] [--repeat 3] [--shared DIR]
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ import datetime as dt
 import math
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import Building
@@ -33,10 +37,10 @@ from birs_core.bim.rooms import resolve_space
 from birs_core.bim.sample_path import default_sample_path
 from birs_core.bim.site_status import effective_status
 from birs_core.inspection.compare import CompareConfig, Comparison, compare_scans
-from birs_core.inspection.scans import ScanLog, simulate_scans
+from birs_core.inspection.scans import ScanLog, model_fingerprint, simulate_scans
 from birs_core.mapping.grid import FREE, OccupancyGrid
-from birs_core.mapping.rasterize import geometry_mask, rasterize_storey
-from birs_core.navigation.lidar import cast
+from birs_core.mapping.rasterize import geometry_mask, rasterize_building, rasterize_storey
+from birs_core.navigation.lidar import LidarConfig, beam_angles, cast
 from birs_core.navigation.mission import storey_rooms
 from birs_core.navigation.world import DEFAULT_SIZES, Obstacle, World, make_world
 from birs_core.topology.build import build_hypergraph
@@ -152,6 +156,7 @@ def main() -> None:
     parser.add_argument("--tolerance", type=float, default=0.1)
     parser.add_argument("--std-factor", type=float, default=None, help="CompareConfig.std_factor (default: its)")
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--shared", type=Path, default=Path(__file__).resolve().parents[2] / "shared" / "ifc")
     args = parser.parse_args()
     building = read_building(default_sample_path())
     cfg = CompareConfig(tolerance=args.tolerance)
@@ -202,6 +207,7 @@ def main() -> None:
           f"false alarms on worlds as planned: {false_alarms}; "
           f"box centre error median {np.median(errors) if errors else math.nan:.3f} m, "
           f"max {max(errors) if errors else math.nan:.3f} m")  # fmt: skip
+    shared_false_alarms(args.shared, cfg)
     assert longest is not None
     timing(building, longest, args.repeat)
 
@@ -209,6 +215,50 @@ def main() -> None:
 def _truth(log: ScanLog) -> np.ndarray:  # type: ignore[type-arg]
     """The scans' poses (the estimate: close enough to the truth to judge line of sight)."""
     return log.pose
+
+
+SHARED = ("Duplex_A_20110907.ifc", "AC20-FZK-Haus.ifc", "smallhouse_revit2016.ifc", "Office_A_20110811.ifc")
+
+
+def shared_false_alarms(folder: Path, cfg: CompareConfig, poses: int = 200) -> None:
+    """Scans cast from random free poses of each shared model's storeys, in a world equal to the
+    model, recorded with a Gaussian pose error of 5 cm and 0.01 rad that the covariance admits:
+    every deviation reported is a false alarm."""
+    lidar = LidarConfig()
+    angles = beam_angles(lidar)
+    print(f"shared models, world as planned, {poses} scans per storey with 5 cm / 0.01 rad pose error:")
+    for name in SHARED:
+        if not (folder / name).is_file():
+            print(f"  {name}: not in {folder} (bash scripts/fetch-models.sh)")
+            continue
+        building = read_building(folder / name)
+        alarms, storeys = 0, 0
+        for storey, grid in rasterize_building(building).items():
+            clear = ndimage.distance_transform_edt(grid.cells == FREE) * grid.resolution
+            iy, ix = np.nonzero(clear > 0.4)
+            if iy.size == 0:
+                continue
+            rng = np.random.default_rng(0)
+            pick = rng.choice(iy.size, size=min(poses, iy.size), replace=False)
+            xy = grid.cell_to_world(np.column_stack((ix[pick], iy[pick])))
+            truth = np.column_stack((xy, rng.uniform(-math.pi, math.pi, xy.shape[0])))
+            world = make_world(grid)
+            ranges = np.array([cast(world.visible, world.resolution, world.origin, p, angles, lidar.range_max) for p in truth])
+            n = truth.shape[0]
+            covariance = np.zeros((n, 3, 3))
+            covariance[:, 0, 0] = covariance[:, 1, 1] = 0.05**2
+            covariance[:, 2, 2] = 0.01**2
+            noise = np.column_stack((rng.normal(0.0, 0.05, (n, 2)), rng.normal(0.0, 0.01, n)))
+            log = ScanLog(
+                mission="shared", model=model_fingerprint(building), t=np.arange(n, dtype=np.float64),
+                pose=truth + noise, covariance=covariance, angles=angles, ranges=ranges.astype(np.float32),
+                range_max=lidar.range_max, storeys=(storey,), storey_index=np.zeros(n, np.int32), rooms=(),
+                room_index=np.full(n, -1, np.int32),
+            )  # fmt: skip
+            comparison = compare_scans(building, log, cfg)
+            alarms += sum(len(r.unexpected) + len(r.missing) for r in comparison.rooms)
+            storeys += 1
+        print(f"  {name}: {storeys} storey(s), {alarms} false alarm(s)")
 
 
 def tiled(log: ScanLog, scans: int) -> ScanLog:

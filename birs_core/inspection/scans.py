@@ -30,6 +30,7 @@ import numpy.typing as npt
 from birs_core.bim.model import Building
 from birs_core.inspection.errors import ScanLogError
 from birs_core.mapping.grid import OccupancyGrid
+from birs_core.navigation.lidar import beam_angles
 from birs_core.navigation.mission import RoomMap
 from birs_core.navigation.simulation import MissionReport, Recorder, SimulationConfig, run_mission
 from birs_core.navigation.world import Obstacle, World, make_world
@@ -336,8 +337,6 @@ def simulate_scans(
     as built: a wall missing, a box the model lacks).
     """
     cfg = config or SimulationConfig()
-    from birs_core.navigation.lidar import beam_angles
-
     recorder = Recorder(beam_angles(cfg.lidar), cfg.record_particles)
     report = run_mission(
         grid,
