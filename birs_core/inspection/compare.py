@@ -11,17 +11,18 @@ storey's occupancy grid rasterised from the model (walls in the robot's height b
   rectangle of its cells (a box seen on two sides spans its whole footprint);
 * **missing**: a beam that runs on past the model's first opaque wall on its way (the model's
   range, traced with the simulated lidar's own caster, :func:`birs_core.navigation.lidar.cast`,
-  is shorter than the measured one by more than the tolerance). The wall cell it went through
+  is shorter than the measured one by more than the tolerance, measured across the wall: a
+  position error ``e`` moves an oblique beam's end by ``e / cos`` along it). The wall cell it went through
   names the IfcWall; its passes are binned along the wall and a stretch is missing where the
   passes outnumber the returns that confirmed the wall, over a run of stretches at least
   ``min_missing_length`` long (a beam slipping past a jamb opens one stretch);
-* **coverage**: the share of a room's outline backed by an opaque wall where a confirmed return
-  or a pass fell (within the tolerance).
+* **coverage**: the share of a room's outline backed by an opaque wall next to which a
+  confirming return or a pass fell, on the room's side of the wall.
 
 Glass is neither: its cells are obstacles for the distance transform (a return on a mullion is
 expected) and no wall for the caster (a beam through a curtain wall passes nothing). The pose's
-uncertainty widens the tolerance of each return by its position std plus range times heading
-std, and scans whose position std exceeds ``max_position_std`` are left out. Everything is
+uncertainty widens the tolerance of each return by ``std_factor`` times its position std plus
+range times heading std, and scans whose position std exceeds ``max_position_std`` are left out. Everything is
 vectorised over scans and beams (chunks of ``chunk_scans`` scans); only the caster loops over
 scans, one compiled call each, and traces every ``trace_every``-th beam (the caster is most of
 the time; half the beams still put a pass every 4 cm at 5 m, against 10 cm stretches).
