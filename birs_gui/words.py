@@ -103,7 +103,6 @@ EVENTS: dict[str, str] = {
     "waiting_lift": "Waiting at the lift",
     "storey_changed": "Changed floor",
     "recorded": "Saved",
-    "warning": "Warning",
 }
 """An event's kind (the protocol's ``EVENT_KINDS``) → how the message line starts."""
 
