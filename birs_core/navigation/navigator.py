@@ -13,6 +13,7 @@ estimate, feed the executor's local obstacle layer. The navigator never sees the
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -33,7 +34,13 @@ from birs_core.navigation.pure_pursuit import RPPConfig
 
 FloatArray = npt.NDArray[np.float64]
 
+ExecutorFactory = Callable[
+    [OccupancyGrid, CostmapConfig, MissionConfig, "RPPConfig | None", AStarConfig, "RoomMap | None"], MissionExecutor
+]
+"""Builds a storey's mission executor: ``MissionExecutor`` itself, or one handing the legs to another stack (Nav2)."""
+
 __all__ = [
+    "ExecutorFactory",
     "Localisation",
     "Navigator",
     "NavigatorConfig",
@@ -98,6 +105,7 @@ class NavigatorConfig:
     fit_distance: float = 0.2  # a scan hit this close to a mapped obstacle fits the map [m]
     reinit_fit: float = 0.7  # a scan with fewer of its hits fitting (from the estimate) is unfit [-]
     reinit_scans: int = 20  # this many unfit scans in a row: re-initialise AMCL globally (0: never)
+    executor: ExecutorFactory = MissionExecutor  # who drives the legs: BIRS's executor, or a hand-off to Nav2
 
     def __post_init__(self) -> None:
         if not self.control_period > 0.0 or not self.range_max > 0.0:
@@ -188,7 +196,7 @@ class Navigator:
         amcl_rng, self._init_rng = rng.spawn(2)
         seen = grid.occupied & ~grid.glass  # the walls the lidar sees
         self.amcl = Amcl(seen, grid.free, grid.resolution, grid.origin, cfg.amcl, amcl_rng)
-        self.executor = MissionExecutor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
+        self.executor = cfg.executor(grid, cfg.costmap, cfg.mission, cfg.rpp, cfg.astar, rooms)
         self._fit_field = (
             ndimage.distance_transform_edt(~seen) * grid.resolution <= cfg.fit_distance
         )  # (H, W) bool: cells near a mapped wall the lidar sees
