@@ -48,7 +48,7 @@ from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
 from birs_core.navigation.drive import ExternalPose, LaserReading, Readings, laser_to_base
-from birs_core.navigation.navigator import StepResult
+from birs_core.navigation.navigator import NavigatorConfig, StepResult
 from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
@@ -58,7 +58,7 @@ from birs_core.robot.ros2_tf import MAP_FRAME, TF_QOS, TfBroadcaster
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["Ros2Drive", "clean_ranges", "open_ros2_drive"]
+__all__ = ["Ros2Drive", "clean_ranges", "open_ros2_drive", "ros2_navigation"]
 
 LOG = logging.getLogger("birs.ros2")
 
@@ -89,6 +89,7 @@ class Ros2Drive:
         *,
         wake: Callable[[], None] = lambda: None,
         wall: Callable[[], float] = time.monotonic,
+        publish_commands: bool = True,
     ) -> None:
         self.config = config
         self._session = session
@@ -145,7 +146,8 @@ class Ros2Drive:
         if config.truth_topic:
             node.create_subscription(PoseStamped, config.topic(config.truth_topic), self._on_truth, sensor)
         kind = TwistStamped if config.cmd_vel_stamped else Twist
-        self._cmd = node.create_publisher(kind, self.cmd_vel_topic, 10)
+        # without commands (--drive nav2: Nav2's controller drives) BIRS is no second /cmd_vel publisher
+        self._cmd = node.create_publisher(kind, self.cmd_vel_topic, 10) if publish_commands else None
 
     # -- the subscriptions (the executor's thread) ------------------------------------------------
 
@@ -386,9 +388,22 @@ class Ros2Drive:
         self.stop()
 
     def _publish(self, v: float, w: float) -> None:
+        if self._cmd is None:
+            return
         cfg = self.config
         self._cmd.publish(conv.twist_msg(v, w, stamped=cfg.cmd_vel_stamped, t=self._last_stamp, frame=cfg.base_frame))
         self.published += 1
+
+
+def ros2_navigation(site: DriveSite) -> NavigatorConfig:
+    """The navigation on a ROS 2 robot: the control rate's period, BIRS's AMCL or the robot's estimate."""
+    cfg = site.config.ros2
+    return dataclasses.replace(
+        site.config.simulation.navigator,
+        control_period=1.0 / cfg.control_rate,
+        localisation="external" if cfg.localisation == "external" else "amcl",
+        range_max=math.inf,
+    )
 
 
 def open_ros2_drive(site: DriveSite) -> OpenedDrive:
@@ -400,12 +415,7 @@ def open_ros2_drive(site: DriveSite) -> OpenedDrive:
     cfg = site.config.ros2
     session = RosSession(cfg.node_name, cfg.namespace.strip("/"), cfg.ros_args)
     drive = Ros2Drive(session, cfg, wake=site.wake)
-    navigation = dataclasses.replace(
-        site.config.simulation.navigator,
-        control_period=1.0 / cfg.control_rate,
-        localisation="external" if cfg.localisation == "external" else "amcl",
-        range_max=math.inf,
-    )
+    navigation = ros2_navigation(site)
 
     def close() -> None:
         drive.close()
