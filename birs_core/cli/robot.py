@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments, parse_finite
 from birs_core.cli.arguments import parse_speed_factor as parse_speed
 from birs_core.cli.common import add_model_argument
-from birs_core.robot.config import DEFAULT_LISTEN, RobotConfig, Ros2Config
+from birs_core.robot.config import DEFAULT_LISTEN, NAV2_ACTIONS, RobotConfig, Ros2Config
 
 if TYPE_CHECKING:
     import zenoh
@@ -70,6 +70,24 @@ def add_ros_arguments(parser: argparse.ArgumentParser, *, robot: bool = True) ->
     )
     group.add_argument("--laser-frame", default=d.laser_frame, metavar="FRAME", help="accept scans in this frame only")
     group.add_argument(
+        "--nav2-action",
+        choices=NAV2_ACTIONS,
+        default=d.nav2_action,
+        help="--drive nav2: the action each storey's waypoints are sent as (default: %(default)s)",
+    )
+    group.add_argument(
+        "--nav2-server",
+        default=d.nav2_server,
+        metavar="NAME",
+        help="--drive nav2: the action server (default: /navigate_through_poses or /follow_waypoints)",
+    )
+    group.add_argument(
+        "--behavior-tree",
+        default=d.behavior_tree,
+        metavar="TREE",
+        help="--drive nav2: NavigateThroughPoses' behavior tree, a path or an ID (default: the navigator's)",
+    )
+    group.add_argument(
         "--ros2-graph",
         action="store_true",
         help="with --drive sim, also publish /map, /birs/rooms, /birs/path and /birs/pose (always with ros2)",
@@ -95,6 +113,9 @@ def ros2_config_from_args(args: argparse.Namespace, *, robot: bool = True) -> Ro
         laser_mount=(args.laser_mount[0], args.laser_mount[1], args.laser_mount[2]),
         laser_frame=args.laser_frame,
         graph=args.ros2_graph,
+        nav2_action=args.nav2_action,
+        nav2_server=args.nav2_server,
+        behavior_tree=args.behavior_tree,
     )
 
 
@@ -162,9 +183,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--start", metavar="ROOM", help="room the robot starts in (default: the first room)")
     parser.add_argument(
         "--drive",
-        choices=("sim", "ros2"),
+        choices=("sim", "ros2", "nav2"),
         default=defaults.drive,
-        help="sim: the simulated Jackal; ros2: a ROS 2 robot's /scan, /odom and /cmd_vel (default: %(default)s)",
+        help="sim: the simulated Jackal; ros2: a ROS 2 robot's /scan, /odom and /cmd_vel; nav2: the same robot "
+        "driven by its Nav2, each storey's waypoints sent as one action goal (default: %(default)s)",
     )
     parser.add_argument(
         "--no-scan-dates",

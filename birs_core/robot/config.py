@@ -19,14 +19,17 @@ from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
 
-__all__ = ["BUILT_INTERFACES", "DEFAULT_LISTEN", "RobotConfig", "Ros2Config", "check_ros_name", "require_ros2"]
+__all__ = ["BUILT_INTERFACES", "DEFAULT_LISTEN", "NAV2_ACTIONS", "RobotConfig", "Ros2Config", "check_ros_name", "require_ros2"]
 
 DEFAULT_LISTEN = (DEFAULT_ENDPOINT,)
 """Where a robot listens when neither ``--listen`` nor a Zenoh config file says otherwise."""
 
 
-BUILT_INTERFACES = ("tf2_msgs",)
+BUILT_INTERFACES = ("tf2_msgs", "nav2_msgs")
 """The ROS 2 interface packages BIRS imports that no wheel provides (ros2/PACKAGES builds them)."""
+
+NAV2_ACTIONS = ("navigate_through_poses", "follow_waypoints")
+"""``--nav2-action``: Nav2's NavigateThroughPoses (bt_navigator) or FollowWaypoints (waypoint_follower)."""
 
 
 def require_ros2(what: str) -> None:
@@ -101,6 +104,10 @@ class Ros2Config:
     ros_args: tuple[str, ...] = ()  # after --ros-args, for rclpy: remaps, -p use_sim_time:=true ...
     transform_tolerance: float = 0.1  # map→odom is stamped this far after its scan, as Nav2's amcl does [s]
     pose_timeout: float = 1.0  # localisation external: no pose (TF or /amcl_pose) this long stops the robot [s]
+    nav2_action: str = "navigate_through_poses"  # --drive nav2: the action each storey's leg is sent as
+    nav2_server: str = ""  # its action server's name; "": Nav2's default, /navigate_through_poses or /follow_waypoints
+    nav2_server_timeout: float = 5.0  # a goal waits this long for the action server before the mission fails [s]
+    behavior_tree: str = ""  # NavigateThroughPoses' behavior_tree (a path or an ID); "": the navigator's default
 
     def __post_init__(self) -> None:
         check_ros_name("--ros-namespace", self.namespace.strip("/") if self.namespace else "", empty=True)
@@ -113,6 +120,11 @@ class Ros2Config:
         ):
             check_ros_name(what, name, empty=what == "--truth-topic")
         check_ros_name("--node-name", self.node_name)
+        if self.nav2_action not in NAV2_ACTIONS:
+            raise RobotConfigError(f"--nav2-action: one of {', '.join(NAV2_ACTIONS)}, got {self.nav2_action!r}")
+        check_ros_name("--nav2-server", self.nav2_server, empty=True)
+        if len(self.behavior_tree) > 4096 or not self.behavior_tree.isprintable():
+            raise RobotConfigError("--behavior-tree: a path or a tree ID on one line, at most 4096 characters")
         if self.localisation not in ("amcl", "external"):
             raise RobotConfigError(f"--localisation: amcl or external, got {self.localisation!r}")
         if self.laser_frame:
@@ -122,7 +134,7 @@ class Ros2Config:
             raise RobotConfigError(f"--laser-mount: three finite numbers x y yaw, got {self.laser_mount!r}")
         if self.transform_tolerance < 0.0 or not math.isfinite(self.transform_tolerance):
             raise RobotConfigError(f"Ros2Config.transform_tolerance must be a finite number >= 0, got {self.transform_tolerance!r}")
-        for name in ("control_rate", "silence_timeout", "max_odom_jump", "pose_timeout"):
+        for name in ("control_rate", "silence_timeout", "max_odom_jump", "pose_timeout", "nav2_server_timeout"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise RobotConfigError(f"Ros2Config.{name} must be a finite number > 0, got {value!r}")
@@ -162,7 +174,7 @@ class RobotConfig:
     record_scans: bool = True  # a mission dates the rooms it stayed in as scanned (data collection)
     scan_min_stay: float = 1.0  # simulated time in a room that counts as scanning it [s]
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
-    drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics (robot.drives.DRIVES)
+    drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics; "nav2": legs handed to Nav2 (robot.drives.DRIVES)
     ros2: Ros2Config = field(default_factory=Ros2Config)
     lift_delay: float | None = None  # sim drive: waiting_lift ends by itself after this [s] drive clock; None: cmd/lift_done only
 

@@ -48,7 +48,14 @@ def _ros2_drive(site: DriveSite) -> OpenedDrive:
     return open_ros2_drive(site)
 
 
-DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive, "ros2": _ros2_drive}
+def _nav2_drive(site: DriveSite) -> OpenedDrive:
+    require_ros2("--drive nav2")
+    from birs_core.robot.ros2_nav2 import open_nav2_drive  # rclpy only when asked for
+
+    return open_nav2_drive(site)
+
+
+DRIVES: dict[str, DriveFactory] = {"sim": _sim_drive, "ros2": _ros2_drive, "nav2": _nav2_drive}
 """The drives ``birs robot --drive`` offers."""
 
 

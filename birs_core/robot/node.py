@@ -428,13 +428,14 @@ def _reply_err(query: zenoh.Query, error: str, field: str) -> None:
 
 def main(config: RobotConfig) -> int:
     """Run the robot until SIGINT or SIGTERM; exit code 0 after a clean shutdown."""
-    if config.drive == "ros2" or config.ros2.graph:
-        require_ros2("--drive ros2" if config.drive == "ros2" else "--ros2-graph")
+    on_ros2 = config.drive in ("ros2", "nav2")
+    if on_ros2 or config.ros2.graph:
+        require_ros2(f"--drive {config.drive}" if on_ros2 else "--ros2-graph")
     service = MissionService(config)
     service.warm_up()  # a first plan must not wait seconds for numba: the dashboard gives up after 5 s
     node = RobotNode(config, service=service)
     graph = None
-    if config.drive == "ros2" or config.ros2.graph:
+    if on_ros2 or config.ros2.graph:
         from birs_core.robot.ros2_graph import RosGraph  # rclpy only when asked for
 
         graph = RosGraph(service, config.ros2)
