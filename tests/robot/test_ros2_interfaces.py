@@ -9,6 +9,7 @@ robot_state_publisher; unchanged since Iron, and the same in Kilted and Rolling)
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import subprocess
 import sys
@@ -28,6 +29,25 @@ ROS2 = Path(__file__).resolve().parents[2] / "ros2"
 
 JAZZY_HASHES = {
     "tf2_msgs/msg/TFMessage": "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087",
+}
+
+# nav2_msgs 1.3.13 (Jazzy): no published list of its hashes was found (a Jazzy graph with Nav2 was not
+# at hand), so these are the hashes rosidl computes here from ros2/nav2_msgs, pinned: a field that
+# drifts from the release's changes them and fails this test. Each type's description includes the
+# types it uses (PoseStamped, Duration, UUID ...), whose hashes are the same in Jazzy and Kilted.
+NAV2_HASHES = {
+    "nav2_msgs/action/NavigateThroughPoses": "RIHS01_4e680a34fd27772095da6ffdb32ae348adbc3d948248d38cf8d5ca3fc7a3a6c4",
+    "nav2_msgs/action/NavigateThroughPoses_Goal": "RIHS01_156eb642033047f1737b2f01c87da02ab81e841a3c896bbfba9317db388d2d8e",
+    "nav2_msgs/action/NavigateThroughPoses_Result": "RIHS01_e64524990d7d2778a414b35a00cc98e45acfda9aaa3cf810d07340fcde324d67",
+    "nav2_msgs/action/NavigateThroughPoses_Feedback": "RIHS01_56e169557485ca861b100e2530069cdf208bdc47cbb5bd9e9e9b5f3719bddb61",
+    "nav2_msgs/action/FollowWaypoints": "RIHS01_09e36a19e0374ab692e78b877e3345daa223ca4186b8af90f77939b78c6e6d7b",
+    "nav2_msgs/action/FollowWaypoints_Goal": "RIHS01_ff501ac35193ef65c68aa766e1296b45ae003df94c85a9675679a09738317bd4",
+    "nav2_msgs/action/FollowWaypoints_Result": "RIHS01_f1211e430ddef3a92fa98ab5f095fab8815fd5c696d1d14ad03067dd6082cba7",
+    "nav2_msgs/msg/MissedWaypoint": "RIHS01_cc79d1e3a1b86cd6a80788b16c844c396932462560936293011f062c21b82ed1",
+}
+NAV2_FEEDBACK_HASHES = {  # the feedback topics' types, as an action server puts them in the graph
+    "navigate_through_poses": "RIHS01_073962415ad2a226b3de7245b142aeb414268a4d35ef1321ff2a484e2130e2b1",
+    "follow_waypoints": "RIHS01_467071c0ede294cafe6be7251e6e85716a6e19b8ed46db18952ac0c05597abcf",
 }
 
 
@@ -72,6 +92,45 @@ def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: s
         peer.close()
 
 
+def _type_hashes(package: str, kind: str, name: str) -> dict[str, str]:
+    """The hashes rosidl computed for interface ``name`` of ``package`` and every type it uses."""
+    module = importlib.import_module(package).__file__
+    assert module is not None
+    prefix = Path(module).parents[4]  # PREFIX/lib/pythonX.Y/site-packages/PACKAGE/__init__.py
+    described = json.loads((prefix / "share" / package / kind / f"{name}.json").read_text("utf-8"))
+    return {h["type_name"]: h["hash_string"] for h in described["type_hashes"]}
+
+
+@pytest.mark.parametrize(("type_name", "expected"), sorted(NAV2_HASHES.items()))
+def test_the_nav2_type_hashes_are_the_ones_pinned_from_the_jazzy_definitions(type_name: str, expected: str) -> None:
+    package, kind, name = type_name.split("/")
+    assert _type_hashes(package, kind, name.split("_")[0])[type_name] == expected
+
+
+@pytest.mark.parametrize(("action", "expected"), sorted(NAV2_FEEDBACK_HASHES.items()))
+def test_a_nav2_action_servers_feedback_topic_carries_the_pinned_hash_in_the_graph(action: str, expected: str) -> None:
+    from nav2_msgs.action import FollowWaypoints, NavigateThroughPoses
+    from rclpy.action.server import ActionServer
+
+    kind = NavigateThroughPoses if action == "navigate_through_poses" else FollowWaypoints
+    with in_domain(random_domain()):
+        peer = Peer("birs_test_nav2_hash")
+    try:
+        server = ActionServer(peer.node, kind, f"/birs_test_{action}", execute_callback=lambda handle: kind.Result())
+        topic = f"/birs_test_{action}/_action/feedback"
+        deadline = time.monotonic() + 10.0
+        infos = peer.node.get_publishers_info_by_topic(topic)
+        while not infos and time.monotonic() < deadline:
+            time.sleep(0.05)
+            infos = peer.node.get_publishers_info_by_topic(topic)
+        assert infos, "the action server's feedback publisher is in the graph"
+        assert str(infos[0].topic_type_hash) == expected
+        assert infos[0].topic_type == f"nav2_msgs/action/{kind.__name__}_FeedbackMessage"
+        server.destroy()
+    finally:
+        peer.close()
+
+
 def _build(prefix: Path, **env: str) -> subprocess.CompletedProcess[str]:
     script = ROS2.parent / "scripts" / "build_interfaces.sh"
     environment = {**os.environ, "PYTHON": sys.executable, **env}
@@ -84,18 +143,21 @@ def test_the_build_skips_a_package_a_sourced_ros2_installation_has(tmp_path: Pat
     system = tmp_path / "opt-ros-jazzy"  # what sourcing /opt/ros/jazzy/setup.bash puts on AMENT_PREFIX_PATH
     index = system / "share" / "ament_index" / "resource_index" / "packages"
     index.mkdir(parents=True)
-    (index / "tf2_msgs").touch()
+    for package in _listed():
+        (index / package).touch()
     prefix = tmp_path / "prefix"
     prefix.mkdir()
     result = _build(prefix, AMENT_PREFIX_PATH=str(system))
     assert result.returncode == 0, result.stderr
-    assert f"interfaces: tf2_msgs is provided by {system}: not built" in result.stderr
+    for package in _listed():
+        assert f"interfaces: {package} is provided by {system}: not built" in result.stderr
     assert not list(prefix.iterdir())  # nothing built, nothing stamped
 
 
 def test_the_build_skips_a_package_something_else_installed_in_the_prefix(tmp_path: Path) -> None:
-    (tmp_path / "share" / "tf2_msgs").mkdir(parents=True)
-    (tmp_path / "share" / "tf2_msgs" / "package.xml").touch()  # a wheel's, say: no stamp of ours
+    for package in _listed():
+        (tmp_path / "share" / package).mkdir(parents=True)
+        (tmp_path / "share" / package / "package.xml").touch()  # a wheel's, say: no stamp of ours
     result = _build(tmp_path, AMENT_PREFIX_PATH="")
     assert result.returncode == 0, result.stderr
     assert "tf2_msgs is provided by" in result.stderr and "building" not in result.stderr

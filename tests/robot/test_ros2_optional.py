@@ -22,6 +22,8 @@ BLOCKED = (
     "visualization_msgs",
     "rosgraph_msgs",
     "tf2_msgs",
+    "nav2_msgs",
+    "action_msgs",
 )
 
 pytestmark = pytest.mark.timeout(300)
@@ -38,6 +40,7 @@ def test_the_robot_node_the_service_and_the_dashboard_import_without_rclpy() -> 
     result = _run(
         """
         import birs_core.robot.node, birs_core.robot.service, birs_core.navigation.simulation
+        import birs_core.robot.nav2_handoff
         import birs_core.cli
         import birs_gui.app, birs_gui.client
         birs_core.cli.build_parser()
