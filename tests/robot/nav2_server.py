@@ -105,6 +105,7 @@ class FakeNav2:
             self._feedback(handle, through, poses.shape[0], 0)
             handle.abort()
             return action.Result(error_code=ABORT_CODE, error_msg=ABORT_MSG)
+        time.sleep(0.5)  # after a lift ride BIRS sends the goal a cycle after the new storey's /map: let it land
         deadline = time.monotonic() + 10.0  # the latched /map and the first pose may still be on their way
         with self._lock:
             grid, here = self._grid, self._truth
