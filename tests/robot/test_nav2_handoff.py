@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
@@ -155,3 +156,21 @@ def test_bad_nav2_options_are_refused_in_one_line(options: dict[str, object], sa
     with pytest.raises(RobotConfigError, match=said) as caught:
         Ros2Config(**options)  # type: ignore[arg-type]
     assert "\n" not in str(caught.value)
+
+
+def test_the_nav2_params_file_serves_both_actions_with_the_jackals_footprint_and_birs_tolerance() -> None:
+    import yaml
+
+    from birs_core.navigation.jackal import JackalConfig
+    from birs_core.navigation.mission import MissionConfig
+
+    params = yaml.safe_load((Path(__file__).resolve().parents[2] / "ros2" / "nav2_params.yaml").read_text("utf-8"))
+    assert "navigate_through_poses" in params["bt_navigator"]["ros__parameters"]["navigators"]
+    assert "waypoint_follower" in params
+    jackal = JackalConfig()
+    half = (jackal.length / 2.0, jackal.width / 2.0)
+    for costmap in ("local_costmap", "global_costmap"):
+        corners = yaml.safe_load(params[costmap][costmap]["ros__parameters"]["footprint"])
+        assert len(corners) == 4 and all((abs(x), abs(y)) == pytest.approx(half, abs=1e-3) for x, y in corners)
+    checker = params["controller_server"]["ros__parameters"]["goal_checker"]
+    assert checker["xy_goal_tolerance"] == MissionConfig().goal_tolerance
