@@ -55,7 +55,12 @@ def test_the_simulation_options_default_per_command(argv: list[str], seen: dict[
         (["plan", "--bogus"], "birs: error: the following arguments are required: --from, --to"),
         (["plan", *ROUTE, "--bogus"], "birs: error: unrecognized arguments: --bogus"),
         (["robot", "--speed", "abc"], "birs: error: argument --speed: 'abc' is not a speed factor > 0"),
-        (["robot", "--drive", "car"], "birs: error: argument --drive: invalid choice: 'car' (choose from 'sim', 'ros2')"),
+        (["robot", "--drive", "car"], "birs: error: argument --drive: invalid choice: 'car' (choose from 'sim', 'ros2', 'nav2')"),
+        (
+            ["robot", "--drive", "nav2", "--nav2-action", "spin"],
+            "birs: error: argument --nav2-action: invalid choice: 'spin' (choose from 'navigate_through_poses', "
+            "'follow_waypoints')",
+        ),
         (["site", "set"], "birs: error: the following arguments are required: ROOM"),
         (["bogus"], "birs: error: argument COMMAND: invalid choice: 'bogus' (choose from 'extract', "),
         ([], "birs: error: the following arguments are required: COMMAND"),
