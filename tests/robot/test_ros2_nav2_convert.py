@@ -59,3 +59,21 @@ def test_a_result_names_its_status_and_code_and_its_message_is_cleaned_and_clipp
     assert outcome_from_result("navigate_through_poses", 99, result).status == GoalStatus.UNKNOWN
     missed = FollowWaypoints.Result(error_code=601, missed_waypoints=[MissedWaypoint(index=1, error_code=601)])
     assert outcome_from_result("follow_waypoints", GoalStatusMsg.STATUS_SUCCEEDED, missed).missed == (1,)
+
+
+def test_a_goal_with_no_action_server_ends_after_the_timeout_naming_the_server() -> None:
+    from birs_core.robot.ros2_nav2 import Nav2ActionClient
+    from birs_core.robot.ros2_session import RosSession
+    from tests.robot.ros2_harness import in_domain, random_domain, until
+
+    with in_domain(random_domain()):
+        session = RosSession("birs_test_nav2_nobody")
+    try:
+        client = Nav2ActionClient(session.node, "navigate_through_poses", "/nobody_serves_this", server_timeout=0.3)
+        client.send(POSES)
+        outcome = until(lambda: client.poll()[1], 10.0, "the outcome")
+        assert outcome.status is None
+        assert outcome.why.startswith("no NavigateThroughPoses action server on /nobody_serves_this within 0.3 s")
+        client.close()
+    finally:
+        session.close()
