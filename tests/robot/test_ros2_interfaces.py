@@ -104,6 +104,7 @@ def _type_hashes(package: str, kind: str, name: str) -> dict[str, str]:
 @pytest.mark.parametrize(("type_name", "expected"), sorted(NAV2_HASHES.items()))
 def test_the_nav2_type_hashes_are_the_ones_pinned_from_the_jazzy_definitions(type_name: str, expected: str) -> None:
     package, kind, name = type_name.split("/")
+    assert package in BUILT_INTERFACES and package in _listed()  # built by setup.sh, checked by require_ros2
     assert _type_hashes(package, kind, name.split("_")[0])[type_name] == expected
 
 
