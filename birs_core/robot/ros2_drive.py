@@ -51,7 +51,7 @@ from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
 from birs_core.navigation.drive import ExternalPose, LaserReading, Readings, laser_to_base
-from birs_core.navigation.navigator import StepResult
+from birs_core.navigation.navigator import NavigatorConfig, StepResult
 from birs_core.navigation.odometry import compose, inverse
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
@@ -62,7 +62,7 @@ from birs_core.robot.ros2_tf import MAP_FRAME, TF_QOS, TfBroadcaster
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["Ros2Drive", "clean_ranges", "open_ros2_drive"]
+__all__ = ["Ros2Drive", "clean_ranges", "open_ros2_drive", "ros2_navigation"]
 
 LOG = logging.getLogger("birs.ros2")
 
@@ -94,6 +94,7 @@ class Ros2Drive:
         wake: Callable[[], None] = lambda: None,
         wall: Callable[[], float] = time.monotonic,
         announce: Callable[[str, str], None] = lambda kind, text: None,
+        publish_commands: bool = True,
     ) -> None:
         self.config = config
         self._session = session
@@ -150,8 +151,10 @@ class Ros2Drive:
         if config.truth_topic:
             node.create_subscription(PoseStamped, config.topic(config.truth_topic), self._on_truth, sensor)
         kind = TwistStamped if config.cmd_vel_stamped else Twist
-        self._cmd = node.create_publisher(kind, self.cmd_vel_topic, 10)
-        self._cmd_watch = CmdVelWatch(node, self.cmd_vel_topic, config.cmd_vel_others, announce)
+        # without commands (--drive nav2: Nav2's controller drives) BIRS is no second /cmd_vel publisher
+        self._cmd = node.create_publisher(kind, self.cmd_vel_topic, 10) if publish_commands else None
+        # and Nav2's controller is then the one /cmd_vel publisher, not another one to stop for
+        self._cmd_watch = CmdVelWatch(node, self.cmd_vel_topic, config.cmd_vel_others, announce) if publish_commands else None
 
     # -- the subscriptions (the executor's thread) ------------------------------------------------
 
@@ -373,10 +376,13 @@ class Ros2Drive:
                     "give each its own --ros-namespace or ROS_DOMAIN_ID; robot stopped"
                 )
                 return
-        self._publishers_fault = self._cmd_watch.check()
+        self._publishers_fault = "" if self._cmd_watch is None else self._cmd_watch.check()
 
     def refusal(self) -> str:
-        """Why a mission cannot start now ("" when it can): nobody would obey its ``/cmd_vel``, or another node drives."""
+        """Why a mission cannot start now ("" when it can): nobody would obey its ``/cmd_vel``, or another
+        node drives; nothing when BIRS publishes no commands (``--drive nav2``)."""
+        if self._cmd_watch is None:
+            return ""
         return cmd_vel_refusal(self._session.node, self.cmd_vel_topic, stamped=self.config.cmd_vel_stamped) or (
             self._cmd_watch.check()
         )
@@ -398,9 +404,24 @@ class Ros2Drive:
         self.stop()
 
     def _publish(self, v: float, w: float) -> None:
+        if self._cmd is None:
+            return
         cfg = self.config
         self._cmd.publish(conv.twist_msg(v, w, stamped=cfg.cmd_vel_stamped, t=self._last_stamp, frame=cfg.base_frame))
         self.published += 1
+
+
+def ros2_navigation(site: DriveSite) -> NavigatorConfig:
+    """The navigation on a ROS 2 robot: the control rate's period, BIRS's AMCL or the robot's estimate."""
+    cfg = site.config.ros2
+    base = site.config.simulation.navigator
+    return dataclasses.replace(
+        base,
+        control_period=1.0 / cfg.control_rate,
+        localisation="external" if cfg.localisation == "external" else "amcl",
+        range_max=math.inf,
+        mission=dataclasses.replace(base.mission, max_no_progress_time=cfg.progress_timeout or None),
+    )
 
 
 def open_ros2_drive(site: DriveSite) -> OpenedDrive:
@@ -413,14 +434,7 @@ def open_ros2_drive(site: DriveSite) -> OpenedDrive:
     cfg = site.config.ros2
     session = RosSession(cfg.node_name, cfg.namespace.strip("/"), cfg.ros_args)
     drive = Ros2Drive(session, cfg, wake=site.wake, announce=site.announce)
-    base = site.config.simulation.navigator
-    navigation = dataclasses.replace(
-        base,
-        control_period=1.0 / cfg.control_rate,
-        localisation="external" if cfg.localisation == "external" else "amcl",
-        range_max=math.inf,
-        mission=dataclasses.replace(base.mission, max_no_progress_time=cfg.progress_timeout or None),
-    )
+    navigation = ros2_navigation(site)
 
     def close() -> None:
         drive.close()
