@@ -36,7 +36,7 @@ from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.jackal import Jackal, JackalConfig
 from birs_core.navigation.lidar import LidarConfig, beam_angles, scan
-from birs_core.navigation.mission import MissionConfig, MissionState, RoomMap, RoomVisit
+from birs_core.navigation.mission import MissionConfig, MissionExecutor, MissionState, RoomMap, RoomVisit
 from birs_core.navigation.navigator import (
     Navigator,
     NavigatorConfig,
@@ -272,7 +272,7 @@ class SimulatedRobot:
 
     ``start_pose`` ``(3,)`` is where the robot really stands [m, m, rad]; ``obstacles`` are in the
     world but not in the robot's map. ``world_of`` builds each storey's world from its map and the
-    obstacles (a building as built). The clock advances one control
+    obstacles (a building as built: ``navigation/as_built.py``). The clock advances one control
     period per :meth:`command`.
     """
 
@@ -400,6 +400,7 @@ def run_mission(
     clock: Callable[[], float] = time.perf_counter,
     sleep: Callable[[float], None] = time.sleep,
     world_of: Callable[[OccupancyGrid, Sequence[Obstacle]], World] = make_world,
+    observe: Callable[[Readings, StepResult, MissionExecutor], None] | None = None,
 ) -> MissionReport:
     """Drive the simulated Jackal along ``waypoints`` ``(K, 2) [m]`` on ``grid``'s storey.
 
@@ -408,7 +409,7 @@ def run_mission(
     a room centre by a pillar), with a warning in the report. ``obstacles`` are put in the world
     but not in the robot's map; ``rooms`` names the rooms passed; ``speed`` is the factor over
     real time (``None``: as fast as possible). ``world_of`` builds the world (the building as
-    built).
+    built); ``observe`` sees each cycle's readings and result (the mission's bag).
     """
     cfg = config or SimulationConfig()
     if speed is not None and not speed > 0.0:
@@ -440,7 +441,11 @@ def run_mission(
         if kidnap is not None and not kidnapped and sim.time >= kidnap.time:
             sim.teleport(kidnap.pose)
             kidnapped = True
-        result = nav.cycle(sim)
+        readings = sim.read()  # nav.cycle(sim), with the readings kept for ``observe``
+        result = nav.step(readings)
+        sim.command(result.v, result.w)
+        if observe is not None:
+            observe(readings, result, executor)
         estops += result.emergency_stop
         sensed = result.scan
         if sensed is not None:

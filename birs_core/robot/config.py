@@ -15,9 +15,11 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from birs_core.navigation.as_built import AsBuilt
 from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
+from birs_core.robot.mission_bag import BagConfig
 
 __all__ = ["BUILT_INTERFACES", "DEFAULT_LISTEN", "NAV2_ACTIONS", "RobotConfig", "Ros2Config", "check_ros_name", "require_ros2"]
 
@@ -183,6 +185,8 @@ class RobotConfig:
     drive: str = "sim"  # "sim": the simulated Jackal; "ros2": a ROS 2 robot's topics; "nav2": legs handed to Nav2 (robot.drives.DRIVES)
     ros2: Ros2Config = field(default_factory=Ros2Config)
     lift_delay: float | None = None  # sim drive: waiting_lift ends by itself after this [s] drive clock; None: cmd/lift_done only
+    bag: BagConfig = field(default_factory=BagConfig)  # each mission's ROS 2 bag (robot/mission_bag.py)
+    as_built: AsBuilt | None = None  # sim drive: the world as built, not as the model plans it (--as-built)
 
     def __post_init__(self) -> None:
         check_robot_id(self.robot_id)

@@ -9,7 +9,7 @@ one, ``robot/ros2_drive.py``), so that neither imports the other's module to nam
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,6 +18,7 @@ import numpy.typing as npt
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.navigation.drive import Drive
 from birs_core.navigation.navigator import NavigatorConfig, StepResult
+from birs_core.navigation.world import Obstacle, World, make_world
 from birs_core.robot.config import RobotConfig
 
 __all__ = ["DriveFactory", "DriveSite", "OpenedDrive", "Pace"]
@@ -43,6 +44,7 @@ class DriveSite:
     rng: np.random.Generator
     wake: Callable[[], None]  # wakes the control loop (fresh data)
     announce: Callable[[str, str], None] = field(default=lambda kind, text: None)  # an event (kind, message)
+    world_of: Callable[[OccupancyGrid, Sequence[Obstacle]], World] = make_world  # sim: the world as built
 
 
 @dataclass(frozen=True, slots=True, eq=False)

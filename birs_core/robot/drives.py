@@ -36,7 +36,7 @@ __all__ = [
 
 def _sim_drive(site: DriveSite) -> OpenedDrive:
     cfg = site.config
-    robot = SimulatedRobot(site.grid, site.start_pose, site.rng, config=cfg.simulation)
+    robot = SimulatedRobot(site.grid, site.start_pose, site.rng, config=cfg.simulation, world_of=site.world_of)
     pace = Pace(cfg.dt / cfg.speed, catch_up=True)
     return OpenedDrive(robot, pace, cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
 

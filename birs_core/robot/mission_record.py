@@ -31,7 +31,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypedDict
+from typing import TYPE_CHECKING, Any, NotRequired, TypedDict
 
 from birs_core.atomic import _fsync_directory  # the one helper that makes a new directory entry durable
 from birs_core.bim.site_file import beside_site_file
@@ -46,6 +46,8 @@ if TYPE_CHECKING:  # types only: ``birs missions`` reads records without loading
 __all__ = [
     "MAX_LINE_BYTES",
     "RECORD_VERSION",
+    "BagRef",
+    "BagRoom",
     "DoorPass",
     "EdgeRef",
     "MissionEvent",
@@ -142,6 +144,31 @@ class MissionEvent:
 
 
 @dataclass(frozen=True, slots=True)
+class BagRoom:
+    """A stay in a room on the bag's clock: read the bag between ``from_ns`` and ``to_ns`` for that room."""
+
+    room: str  # GlobalId
+    name: str  # display name
+    storey: str  # GlobalId
+    from_ns: int  # bag time [ns since the epoch]
+    to_ns: int | None  # None: the bag ended first
+
+
+@dataclass(frozen=True, slots=True)
+class BagRef:
+    """The ROS 2 bag (MCAP) of a mission: what the robot sensed (``robot/mission_bag.py``)."""
+
+    path: str  # the bag's folder, relative to the missions file's folder (POSIX)
+    start_ns: int  # the mission's start on the bag's clock [ns since the epoch]
+    end_ns: int  # its end [ns]
+    messages: int
+    dropped: int  # samples the writer could not keep up with
+    bytes: int  # messages written [bytes]
+    closed: str  # complete | size cap | disk full | error | not written | still being written
+    rooms: tuple[BagRoom, ...]
+
+
+@dataclass(frozen=True, slots=True)
 class MissionRecord:
     """One mission, as driven."""
 
@@ -162,6 +189,8 @@ class MissionRecord:
     outcome: Outcome
     message: str  # the executor's last word ("arrived", why it failed)
     truncated: bool = False  # entries were dropped from the middle to keep the line under the cap
+    mission_id: str = ""  # "" in records written before issue 23
+    bag: BagRef | None = None  # None: not recorded in a bag
 
 
 @dataclass(frozen=True, slots=True)
@@ -264,6 +293,8 @@ def record_mission(
     events: Iterable[Event],
     outcome: Outcome,
     message: str,
+    mission_id: str = "",
+    bag: BagRef | None = None,
 ) -> MissionRecord:
     """A mission's record from the plan it drove (``paths``: one per leg, in order) and what happened.
 
@@ -297,6 +328,8 @@ def record_mission(
         events=mission_events(events, clock_start),
         outcome=outcome,
         message=message,
+        mission_id=mission_id,
+        bag=bag,
     )
 
 
@@ -344,8 +377,31 @@ class EventJson(TypedDict):
     room: str | None
 
 
+class BagRoomJson(TypedDict):
+    """A stay in a room on the bag's clock [ns]."""
+
+    room: str
+    name: str
+    storey: str
+    from_ns: int
+    to_ns: int | None
+
+
+class BagJson(TypedDict):
+    """The mission's bag."""
+
+    path: str
+    start_ns: int
+    end_ns: int
+    messages: int
+    dropped: int
+    bytes: int
+    closed: str
+    rooms: list[BagRoomJson]
+
+
 class MissionRecordJson(TypedDict):
-    """One line of ``<model>.missions.jsonl``."""
+    """One line of ``<model>.missions.jsonl`` (``mission_id`` and ``bag`` are missing from older lines)."""
 
     v: int
     robot_id: str
@@ -365,6 +421,19 @@ class MissionRecordJson(TypedDict):
     outcome: str
     message: str
     truncated: bool
+    mission_id: NotRequired[str]
+    bag: NotRequired[BagJson | None]
+
+
+def _bag_json(bag: BagRef) -> BagJson:
+    return {
+        "path": bag.path, "start_ns": bag.start_ns, "end_ns": bag.end_ns, "messages": bag.messages,
+        "dropped": bag.dropped, "bytes": bag.bytes, "closed": bag.closed,
+        "rooms": [
+            {"room": r.room, "name": r.name, "storey": r.storey, "from_ns": r.from_ns, "to_ns": r.to_ns}
+            for r in bag.rooms
+        ],
+    }  # fmt: skip
 
 
 def _room_json(room: RoomRef) -> RoomJson:
@@ -404,6 +473,8 @@ def encode_record(record: MissionRecord) -> MissionRecordJson:
         "outcome": record.outcome.value,
         "message": record.message,
         "truncated": record.truncated,
+        "mission_id": record.mission_id,
+        "bag": None if record.bag is None else _bag_json(record.bag),
     }
 
 
@@ -547,7 +618,30 @@ def _decode(document: object) -> MissionRecord:
         outcome=outcome,
         message=_field(top, "message", str, ""),
         truncated=_field(top, "truncated", bool, ""),
+        mission_id=_field(top, "mission_id", str, "") if "mission_id" in top else "",
+        bag=_bag(top["bag"]) if top.get("bag") is not None else None,
     )
+
+
+def _bag(value: Any) -> BagRef:
+    bag = _object(value, "bag", BagJson.__annotations__)
+    rooms = []
+    for i, item in enumerate(_field(bag, "rooms", list, "bag.")):
+        where = f"bag.rooms[{i}]."
+        room = _object(item, where[:-1], BagRoomJson.__annotations__)
+        rooms.append(
+            BagRoom(
+                _field(room, "room", str, where), _field(room, "name", str, where),
+                _field(room, "storey", str, where), _field(room, "from_ns", int, where),
+                _field(room, "to_ns", (int, type(None)), where),
+            )
+        )  # fmt: skip
+    return BagRef(
+        path=_field(bag, "path", str, "bag."), start_ns=_field(bag, "start_ns", int, "bag."),
+        end_ns=_field(bag, "end_ns", int, "bag."), messages=_field(bag, "messages", int, "bag."),
+        dropped=_field(bag, "dropped", int, "bag."), bytes=_field(bag, "bytes", int, "bag."),
+        closed=_field(bag, "closed", str, "bag."), rooms=tuple(rooms),
+    )  # fmt: skip
 
 
 def _line(record: MissionRecord) -> bytes:

@@ -18,7 +18,14 @@ from birs_core.bim.model import Space, SpaceStatus
 from birs_core.bim.site_status import scan_age_days
 from birs_core.navigation.mission import RoomVisit
 from birs_core.protocol import messages as msg
-from birs_core.robot.mission_record import MissionKind, MissionRecord, Outcome, RoomRef, record_mission
+from birs_core.robot.mission_record import (
+    BagRef,
+    MissionKind,
+    MissionRecord,
+    Outcome,
+    RoomRef,
+    record_mission,
+)
 from birs_core.topology.hypergraph import Hypergraph
 from birs_core.topology.planner import SemanticPath
 from birs_core.topology.tours import Tour
@@ -43,6 +50,7 @@ class MissionRun:
     plan_id: str | None
     started: dt.datetime  # wall clock, UTC
     clock_start: float  # mission clock when it began [s]
+    mission_id: str = ""  # robot/mission_bag.new_mission_id
     visits: list[RoomVisit] = field(default_factory=list)  # the legs already driven
     events: list[msg.Event] = field(default_factory=list)
 
@@ -57,9 +65,9 @@ class MissionRun:
             self.visits.append(v if v.left is not None else RoomVisit(v.space_id, v.name, v.entered, now))
 
     def record(
-        self, robot_id: str, visits: Sequence[RoomVisit], outcome: Outcome, message: str
+        self, robot_id: str, visits: Sequence[RoomVisit], outcome: Outcome, message: str, bag: BagRef | None = None
     ) -> MissionRecord:
-        """The record, with the visits of the leg under way (``visits``) and how it ended."""
+        """The record, with the visits of the leg under way (``visits``), how it ended and its ``bag``."""
         return record_mission(
             graph=self.graph,
             paths=self.paths,
@@ -77,6 +85,8 @@ class MissionRun:
             events=self.events,
             outcome=outcome,
             message=message,
+            mission_id=self.mission_id,
+            bag=bag,
         )
 
 

@@ -5,7 +5,9 @@ The service opens a :class:`~birs_core.robot.mission_run.MissionRun` here when a
 meanwhile, and closes it once at the mission's end: arrived, failed, stopped, replaced by a new
 mission or interrupted by the robot shutting down (:meth:`Recorder.close`). The record is one
 line appended to ``<model>.missions.jsonl`` beside the site file (``robot/mission_record.py``);
-a line that cannot be written is one error event, and the robot drives on.
+a line that cannot be written is one error event, and the robot drives on. Each mission has an
+id, and what the robot sensed during it goes to its ROS 2 bag (``robot/mission_bag.py``), one
+sample a control cycle (:meth:`Recorder.sample`), named in the record when it closes.
 """
 
 from __future__ import annotations
@@ -14,8 +16,11 @@ import datetime as dt
 from collections.abc import Sequence
 from pathlib import Path
 
+from birs_core.navigation.drive import Readings
 from birs_core.navigation.mission import RoomVisit
+from birs_core.navigation.navigator import StepResult
 from birs_core.protocol import messages as msg
+from birs_core.robot.mission_bag import BagConfig, MissionBag, bags_folder, new_mission_id
 from birs_core.robot.mission_record import (
     MissionKind,
     MissionRecordError,
@@ -37,18 +42,53 @@ __all__ = ["Recorder"]
 class Recorder:
     """One robot's missions file (``path``) and the mission under way, if any (loop thread).
 
-    ``announce`` publishes the ``recorded`` event, or the error of a record lost.
+    ``announce`` publishes the ``recorded`` event, or the error of a record lost. ``bag``
+    configures the missions' bags (None: none), ``storeys`` names the storeys by GlobalId.
     """
 
-    def __init__(self, robot_id: str, path: Path, announce: Announce) -> None:
+    def __init__(
+        self,
+        robot_id: str,
+        path: Path,
+        announce: Announce,
+        bag: BagConfig | None = None,
+        storeys: dict[str, str] | None = None,
+    ) -> None:
         self._robot_id = robot_id
         self.path = path
         self._announce = announce
+        self._bag_config = bag
+        self._storeys = storeys or {}
         self.run: MissionRun | None = None
+        self.bag: MissionBag | None = None
+
+    def _open_bag(self, mission_id: str, started: dt.datetime, now: float) -> None:
+        """The bag of the mission beginning; its thread says what goes wrong."""
+        cfg = self._bag_config
+        if cfg is None or not cfg.enabled:
+            return
+
+        def announce(kind: str, message: str) -> None:
+            self._announce(kind, message)
+
+        self.bag = MissionBag(
+            bags_folder(self.path), mission_id, started=started, clock_start=now, config=cfg,
+            announce=announce, relative_to=self.path.parent, storeys=self._storeys,
+        )  # fmt: skip
+
+    def sample(self, readings: Readings | None, result: StepResult, visits: Sequence[RoomVisit], storey: str) -> None:
+        """One control cycle of the mission under way for its bag (loop thread: microseconds)."""
+        bag = self.bag
+        if bag is None or readings is None:
+            return
+        room = visits[-1] if visits and visits[-1].left is None else None
+        bag.sample(result.t, readings, result, room, storey)
 
     def open_goal(self, goal: Goal, graph: Hypergraph, now: float) -> None:
         """A goal's mission begins at ``now`` (mission clock [s]), planned on ``graph``."""
         dest = goal.plan.best.rooms[-1]
+        started = dt.datetime.now(dt.UTC)
+        mission_id = new_mission_id(self._robot_id, started)
         self.run = MissionRun(
             kind=MissionKind.GOAL,
             targets=(RoomRef(dest.global_id, dest.display_name),),
@@ -58,14 +98,18 @@ class Recorder:
             requested_by=goal.requested_by,
             command_id=goal.command_id,
             plan_id=goal.plan_id,
-            started=dt.datetime.now(dt.UTC),
+            started=started,
             clock_start=now,
+            mission_id=mission_id,
         )
+        self._open_bag(mission_id, started, now)
 
     def open_round(
         self, tour: Tour, graph: Hypergraph, command_id: msg.CommandId | None, requested_by: str, now: float
     ) -> None:
         """A scan round begins at ``now`` as one mission; each leg adds its path when it starts."""
+        started = dt.datetime.now(dt.UTC)
+        mission_id = new_mission_id(self._robot_id, started)
         self.run = MissionRun(
             kind=MissionKind.TOUR,
             targets=tuple(RoomRef(r.global_id, r.display_name) for r in tour.order),
@@ -75,9 +119,11 @@ class Recorder:
             requested_by=requested_by,
             command_id=command_id,
             plan_id=None,
-            started=dt.datetime.now(dt.UTC),
+            started=started,
             clock_start=now,
+            mission_id=mission_id,
         )
+        self._open_bag(mission_id, started, now)
 
     def add_event(self, event: msg.Event) -> None:
         """Keep an event published during the mission under way (none: nothing to keep)."""
@@ -95,16 +141,22 @@ class Recorder:
         ``said`` is added to the ``recorded`` event (a round's summary, when it ended unannounced).
         """
         run, self.run = self.run, None
+        bag, self.bag = self.bag, None
         if run is None:
             return
-        record = run.record(self._robot_id, visits, outcome, message)
+        end = visits[-1].left if visits and visits[-1].left is not None else None  # the last stay's end
+        ref = None if bag is None else bag.close(end)
+        record = run.record(self._robot_id, visits, outcome, message, ref)
         try:
             append_mission(self.path, record)
         except MissionRecordError as exc:
             self._announce("error", str(exc))  # a record lost must not stop the robot
             return
+        sensed = "" if ref is None or ref.closed == "not written" else f"; what the robot sensed is in {ref.path}"
         self._announce(
-            "recorded", f"the mission ({outcome.value}) is kept in the mission log{said}", command_id=run.command_id
+            "recorded",
+            f"the mission ({outcome.value}) is kept in the mission log{said}{sensed}",
+            command_id=run.command_id,
         )
 
     def reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:

@@ -62,20 +62,24 @@ from birs_core.errors import BirsError
 from birs_core.mapping.drivable import cached_drivable_building
 from birs_core.mapping.grid import OccupancyGrid
 from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.as_built import WorldMaker, world_maker
+from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.mission import MissionState, RoomMap, scanned_rooms
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.navigation.world import make_world
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot import commands as cmd
 from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drives import DriveSite, open_drive, start_pose, start_space
-from birs_core.robot.errors import CommandError, RobotError
+from birs_core.robot.errors import CommandError, RobotConfigError, RobotError
 from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import exit_pose, lift_message
 from birs_core.robot.lift_ride import LiftRide
+from birs_core.robot.mission_bag import ReadingsTap
 from birs_core.robot.mission_record import Outcome, missions_path
 from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.pacing import Pacer
@@ -174,11 +178,14 @@ class MissionService:
         self._eager = False  # a motion command was applied this cycle: run the next one at once (simulated clock)
         rng = np.random.default_rng(config.seed)  # the drive spawns its streams first, then the navigator
         pose = start_pose(start)
-        site = DriveSite(config, self.grid, pose, rng, self._pacer.wake, announce=self.event)
+        site = DriveSite(
+            config, self.grid, pose, rng, self._pacer.wake, announce=self.event, world_of=self._world_of()
+        )
         opened = open_drive(config.drive, site)
         self._drive, self.pace, self._close_drive = opened.drive, opened.pace, opened.close
         self._refusal = opened.refusal  # a drive that would not obey a mission says why (ROS 2: /cmd_vel)
         self._stepped = opened.stepped
+        self._tap = ReadingsTap(self._drive)  # the readings of each cycle, for the mission's bag
         self._nav = Navigator(
             self.grid, pose, rng, rooms=self.rooms, config=opened.navigation, odometry=opened.odometry
         )
@@ -195,9 +202,21 @@ class MissionService:
         self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
         self._planner = GoalPlanner(lambda: self._keeper.site, today, self._footprints)
-        self._recorder = Recorder(self.robot_id, missions_path(self.site_path), self.event)
+        self._recorder = Recorder(
+            self.robot_id, missions_path(self.site_path), self.event, config.bag,
+            {s.global_id: s.name for s in self.building.storeys},
+        )  # fmt: skip
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
+
+    def _world_of(self) -> WorldMaker:
+        """The simulated world: the model's, or the building as built (``--as-built``; checked against the model)."""
+        if self.config.as_built is None:
+            return make_world
+        try:
+            return world_maker(self.building, self.config.as_built)
+        except NavigationError as exc:
+            raise RobotConfigError(f"--as-built: {exc}") from None
 
     # -- where the robot is -----------------------------------------------------------------------
 
@@ -284,8 +303,9 @@ class MissionService:
         """One control cycle: apply the queued commands, read the drive, command it, publish."""
         self._apply()
         self._lift_tick()
-        result = self._nav.cycle(self._drive)
+        result = self._nav.cycle(self._tap)
         self._stepped(result)
+        self._recorder.sample(self._tap.last, result, self._nav.executor.visits, self.storey)
         self._cycles += 1
         self._publish_step(result)
         self._keeper.retry_save(self._room_name())

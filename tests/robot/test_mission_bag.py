@@ -1,0 +1,201 @@
+"""Each mission's ROS 2 bag (robot/mission_bag.py): what the robot sensed, read back with rosbags,
+its rooms' time ranges as the mission record has them, and a bag that fails never fails the mission."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from birs_core.robot import mission_bag
+from birs_core.robot.config import RobotConfig
+from birs_core.robot.mission_bag import BagConfig, bags_folder, laser_scan_beams, remove_old_bags
+from birs_core.robot.mission_record import MissionRecord, missions_path, read_missions
+from birs_core.robot.service import MissionService
+
+TOPICS = {"/scan", "/birs/pose", "/odom", "/birs/room", "/birs/truth"}
+
+
+class Kept:
+    """A sink keeping every event."""
+
+    def __init__(self) -> None:
+        self.events: list[dict[str, Any]] = []
+
+    def publish(self, name: str, message: Mapping[str, object]) -> None:
+        if name == "events":
+            self.events.append(dict(message))
+
+
+def drive(tmp_path: Path, to: str, bag: BagConfig | None = None) -> tuple[MissionRecord, Kept, Path]:
+    """A goal driven cycle by cycle on the simulated Jackal, from CORRIDOR OUEST; its record."""
+    site = tmp_path / "sample.site.json"
+    config = RobotConfig(start_room="CORRIDOR OUEST", site=site, record_scans=False, bag=bag or BagConfig())
+    service = MissionService(config)
+    kept = Kept()
+    service.attach(kept)
+    try:
+        service.goal({"v": 1, "to": to})
+        for _ in range(30_000):
+            service.cycle()
+            if any(e["kind"] == "recorded" and "mission log" in e["message"] for e in kept.events):
+                break
+    finally:
+        service.close()
+    (record,) = read_missions(missions_path(site)).records
+    return record, kept, missions_path(site)
+
+
+def read_bag(path: Path) -> dict[str, list[tuple[int, Any]]]:
+    store = get_typestore(Stores.ROS2_JAZZY)
+    out: dict[str, list[tuple[int, Any]]] = {}
+    with Reader(path) as reader:
+        for connection, stamp, raw in reader.messages():
+            out.setdefault(connection.topic, []).append((stamp, store.deserialize_cdr(raw, connection.msgtype)))
+    return out
+
+
+@pytest.fixture(scope="module")
+def mission(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[MissionRecord, Kept, Path]]:
+    yield drive(tmp_path_factory.mktemp("bag"), "SALLE 103")
+
+
+def test_a_mission_writes_a_bag_rosbags_reads_back_with_scans_poses_odometry_and_rooms(
+    mission: tuple[MissionRecord, Kept, Path],
+) -> None:
+    record, kept, missions = mission
+    assert record.outcome.value == "arrived" and record.mission_id
+    assert record.bag is not None and record.bag.closed == "complete" and record.bag.dropped == 0
+    assert record.bag.path == f"{bags_folder(missions).name}/{record.mission_id}"
+    messages = read_bag(missions.parent / record.bag.path)
+    assert set(messages) == TOPICS
+    assert sum(len(m) for m in messages.values()) == record.bag.messages
+    scans = messages["/scan"]
+    assert len(scans) > 50 and len(scans[0][1].ranges) == 720
+    assert scans[0][1].header.frame_id == "base_link" and scans[0][1].angle_increment > 0
+    pose = messages["/birs/pose"][-1][1]
+    assert pose.header.frame_id == "map" and pose.pose.covariance[0] > 0.0
+    assert len(messages["/odom"]) == len(messages["/birs/pose"]) > len(scans)
+    stamps = [s for s, _ in messages["/birs/pose"]]
+    assert stamps == sorted(stamps) and record.bag.start_ns <= stamps[0] and stamps[-1] <= record.bag.end_ns
+    # the bag is the mission's: it starts when the record does, and lasts as long as its stays
+    assert record.bag.start_ns == pytest.approx(record.started.timestamp() * 1e9, abs=1e6)
+    assert any("what the robot sensed is in" in e["message"] for e in kept.events)
+
+
+def test_the_rooms_of_the_bag_match_the_stays_of_the_record(mission: tuple[MissionRecord, Kept, Path]) -> None:
+    record, _, missions = mission
+    assert record.bag is not None
+    rooms = messages_rooms(missions.parent / record.bag.path)
+    assert [r["name"] for _, r in rooms] == [s.room.name for s in record.stays] == [r.name for r in record.bag.rooms]
+    start = record.bag.start_ns
+    for stay, ranged, (stamp, _) in zip(record.stays, record.bag.rooms, rooms, strict=True):
+        assert ranged.room == stay.room.global_id
+        assert ranged.from_ns == pytest.approx(start + stay.entered * 1e9, abs=1e6)  # the record keeps ms
+        assert stamp == ranged.from_ns
+        if stay.left is not None:
+            assert ranged.to_ns == pytest.approx(start + stay.left * 1e9, abs=1e6)
+    assert record.bag.rooms[-1].to_ns == record.bag.end_ns
+    # each room's range holds that room's scans
+    messages = read_bag(missions.parent / record.bag.path)
+    last = record.bag.rooms[-1]
+    assert any(last.from_ns <= s <= (last.to_ns or 0) for s, _ in messages["/scan"])
+
+
+def messages_rooms(path: Path) -> list[tuple[int, dict[str, str]]]:
+    return [(s, json.loads(m.data)) for s, m in read_bag(path)["/birs/room"]]
+
+
+def test_an_unwritable_bag_folder_is_one_error_and_the_mission_still_arrives(tmp_path: Path) -> None:
+    bags_folder(missions_path(tmp_path / "sample.site.json")).write_text("not a folder", encoding="utf-8")
+    record, kept, _ = drive(tmp_path, "CORRIDOR CENTRAL")
+    errors = [e for e in kept.events if e["kind"] == "error"]
+    assert len(errors) == 1 and "the mission is not recorded in a bag" in errors[0]["message"]
+    assert record.outcome.value == "arrived"
+    assert record.bag is not None and record.bag.closed == "not written" and record.bag.messages == 0
+
+
+def test_a_disk_filling_up_closes_a_valid_bag_with_one_error_and_the_mission_goes_on(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(mission_bag, "_DISK_CHECK", 50_000)
+    monkeypatch.setattr(mission_bag, "_free_bytes", lambda path: 1_000)  # the reserve is gone
+    record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL")
+    errors = [e for e in kept.events if e["kind"] == "error"]
+    assert len(errors) == 1 and "the disk is nearly full" in errors[0]["message"]
+    assert record.outcome.value == "arrived"
+    assert record.bag is not None and record.bag.closed == "disk full"
+    messages = read_bag(missions.parent / record.bag.path)
+    assert 0 < sum(len(m) for m in messages.values()) == record.bag.messages
+
+
+def test_a_write_that_fails_is_one_error_the_bag_keeps_what_was_written_and_the_mission_goes_on(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    real = mission_bag._Output.write
+    calls = {"n": 0}
+
+    def failing(self: Any, *args: Any) -> int:
+        calls["n"] += 1
+        if calls["n"] > 100:
+            raise OSError(28, "No space left on device")
+        return real(self, *args)
+
+    monkeypatch.setattr(mission_bag._Output, "write", failing)
+    record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL")
+    errors = [e for e in kept.events if e["kind"] == "error"]
+    assert len(errors) == 1 and "No space left on device" in errors[0]["message"]
+    assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "error"
+    assert sum(len(m) for m in read_bag(missions.parent / record.bag.path).values()) == record.bag.messages > 0
+
+
+def test_the_size_cap_closes_a_valid_bag_and_says_so(tmp_path: Path) -> None:
+    record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(max_mb=0.3))
+    assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "size cap"
+    assert any("reached its 0.3 MB cap" in e["message"] for e in kept.events)
+    folder = missions.parent / record.bag.path
+    size = sum(f.stat().st_size for f in folder.iterdir())
+    assert size <= 0.3e6 + 16_000  # the cap, and metadata.yaml beside the MCAP file
+    assert sum(len(m) for m in read_bag(folder).values()) == record.bag.messages > 0
+
+
+def test_retention_removes_the_bags_older_than_the_days_kept_and_says_which(tmp_path: Path) -> None:
+    folder = bags_folder(missions_path(tmp_path / "sample.site.json"))
+    for name, age_days in (("old-1", 10), ("old-2", 8), ("recent", 1)):
+        bag = folder / name
+        bag.mkdir(parents=True)
+        (bag / "metadata.yaml").write_text("x", encoding="utf-8")
+        (bag / f"{name}.mcap").write_bytes(b"")
+        then = time.time() - age_days * 86400
+        os.utime(bag, (then, then))
+    (folder / "notes").mkdir()  # not a bag: never removed
+    os.utime(folder / "notes", (0, 0))
+    record, kept, _ = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(keep_days=7))
+    said = [e["message"] for e in kept.events if e["message"].startswith("removed")]
+    assert said == ["removed 2 bags older than 7 days: old-1, old-2"]
+    assert sorted(p.name for p in folder.iterdir()) == sorted(["notes", "recent", record.mission_id])
+
+
+def test_remove_old_bags_keeps_everything_within_the_days() -> None:
+    assert remove_old_bags(Path("/nonexistent-folder"), 1.0, time.time()) == []
+
+
+def test_a_bag_off_a_laser_mounted_off_centre_keeps_its_bearings_in_even_bins() -> None:
+    angles = np.array([-0.2, -0.1, 0.0004, 0.1, 0.2])
+    a0, inc, ranges = laser_scan_beams(np.array([1.0, 2.0, 3.0, 4.0, np.inf]), angles)
+    assert (a0, round(inc, 6)) == (-0.2, 0.1)
+    assert ranges.tolist() == [1.0, 2.0, 3.0, 4.0, np.inf]
+
+
+def test_no_bag_is_written_with_a_cap_of_zero(tmp_path: Path) -> None:
+    record, _, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(max_mb=0))
+    assert record.bag is None and record.mission_id
+    assert not bags_folder(missions).exists()
