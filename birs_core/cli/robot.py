@@ -11,6 +11,12 @@ from typing import TYPE_CHECKING
 from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments, parse_finite
 from birs_core.cli.arguments import parse_speed_factor as parse_speed
 from birs_core.cli.common import add_model_argument
+from birs_core.cli.mission_options import (
+    add_as_built_argument,
+    add_bag_arguments,
+    as_built_from_args,
+    bag_config_from_args,
+)
 from birs_core.robot.config import DEFAULT_LISTEN, NAV2_ACTIONS, RobotConfig, Ros2Config
 
 if TYPE_CHECKING:
@@ -210,6 +216,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         action="store_false",
         help="do not date the rooms a mission passes through as scanned (default: they are)",
     )
+    add_bag_arguments(parser)
+    add_as_built_argument(parser)
     add_ros_arguments(parser)
     parser.set_defaults(func=run)
 
@@ -232,6 +240,8 @@ def config_from_args(args: argparse.Namespace) -> RobotConfig:
         drive=args.drive,
         ros2=ros2_config_from_args(args),
         lift_delay=args.lift_delay,
+        bag=bag_config_from_args(args),
+        as_built=as_built_from_args(args),
     )
 
 

@@ -12,6 +12,7 @@ from types import FrameType
 
 from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments
 from birs_core.cli.common import add_model_argument
+from birs_core.cli.mission_options import add_as_built_argument, as_built_from_args
 from birs_core.cli.robot import add_ros_arguments, parse_speed, ros2_config_from_args
 from birs_core.robot.config import require_ros2
 
@@ -50,12 +51,14 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--laser-frame", default="base_laser", metavar="FRAME", help="frame of the scans (default: %(default)s)"
     )
+    add_as_built_argument(parser)
     add_ros_arguments(parser, robot=False)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Simulate until told to stop."""
+    as_built = as_built_from_args(args)  # a bad file is refused before ROS 2 starts
     require_ros2("birs ros2-sim")
     from birs_core.robot.ros2_sim import Ros2Sim, Ros2SimConfig  # rclpy only for this command
 
@@ -67,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
         laser_frame=args.laser_frame,
         lift_delay=args.lift_delay,
         ros2=ros2_config_from_args(args, robot=False),
+        as_built=as_built,
     )
     sim = Ros2Sim(config)
 

@@ -11,7 +11,10 @@ drives to the lift or ramp, waits ``--lift-delay`` simulated seconds for the rid
 restarts on the next storey's map at the exit; the report adds the legs up. A leg's start where
 the footprint does not fit (a lift exit at the landing door, by the shaft walls) is moved onto
 the nearest drivable floor within a metre, with a ``birs: warning:`` line. Obstacles (a file's,
-or ``--random-obstacles`` drawn per storey) are put on every storey driven.
+or ``--random-obstacles`` drawn per storey) are put on every storey driven, and ``--as-built``
+changes the world the Jackal drives (not its map). The run is recorded as the robot records a
+mission (``robot/simulated_mission.py``): a line in the missions file beside the site file and a
+ROS 2 bag, its id printed (``mission_id`` in ``--json``).
 """
 
 from __future__ import annotations
@@ -25,11 +28,19 @@ from pathlib import Path
 
 import numpy as np
 
+from birs_core.bim.site_file import default_site_path
 from birs_core.cli.arguments import SimulationDefaults, add_simulation_arguments, parse_whole
 from birs_core.cli.arguments import parse_speed_or_max as parse_speed
 from birs_core.cli.common import add_model_argument
+from birs_core.cli.mission_options import (
+    add_as_built_argument,
+    add_bag_arguments,
+    as_built_from_args,
+    bag_config_from_args,
+)
 from birs_core.cli.route import add_route_arguments, plan_route
 from birs_core.mapping.rasterize import rasterize_storey
+from birs_core.navigation.as_built import world_maker
 from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.lidar import beam_angles
 from birs_core.navigation.mission import storey_rooms
@@ -41,8 +52,9 @@ from birs_core.navigation.simulation import (
     SimulationConfig,
     run_mission,
 )
-from birs_core.navigation.world import Obstacle, obstacles_from_document, random_obstacles
+from birs_core.navigation.world import Obstacle, make_world, obstacles_from_document, random_obstacles
 from birs_core.robot.lift import lift_message, storey_legs
+from birs_core.robot.simulated_mission import SimulatedMission
 from birs_core.robot.transit import crossed_rooms
 
 __all__ = ["SIMULATION", "format_report", "parse_speed", "register", "run"]
@@ -101,6 +113,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--record", type=Path, metavar="FILE", help="write the trajectory (.npz, else JSON lines)"
     )
+    add_bag_arguments(parser)
+    add_as_built_argument(parser)
     parser.set_defaults(func=run)
 
 
@@ -183,7 +197,9 @@ def join_reports(reports: list[MissionReport], lift_delay: float) -> MissionRepo
 
 def run(args: argparse.Namespace) -> int:
     """Plan, simulate and print; exit code 0 when the robot arrived, 1 when it did not."""
-    _, building, result = plan_route(args, alternatives=1)
+    as_built = as_built_from_args(args)  # a bad file is refused before the model is read
+    model, building, result = plan_route(args, alternatives=1)
+    world_of = make_world if as_built is None else world_maker(building, as_built)
     semantic = result.paths[0]
     legs = storey_legs(semantic, crossed_rooms(semantic, {s.global_id: s.footprint for s in building.spaces}))
     if any(leg.storey is None for leg in legs):
@@ -193,6 +209,9 @@ def run(args: argparse.Namespace) -> int:
     odometry = OdometryConfig.fused() if args.odometry == "fused" else OdometryConfig()
     config = SimulationConfig(odometry=odometry)
     recorder = Recorder(beam_angles(config.lidar), config.record_particles) if args.record else None
+    site = default_site_path(model) if args.site is None else args.site
+    bag = dataclasses.replace(bag_config_from_args(args, wait=args.speed is None), range_max=config.lidar.range_max)
+    mission = SimulatedMission(site, building, semantic, bag, _say)
     reports: list[MissionReport] = []
     rides: list[str] = []
     for leg in legs:
@@ -215,13 +234,17 @@ def run(args: argparse.Namespace) -> int:
             config=config,
             speed=args.speed,
             recorder=recorder,
+            world_of=world_of,
+            observe=mission.observer(str(leg.storey)),
         )
+        mission.end_leg(report, args.lift_delay)
         reports.append(report)
         for note in report.warnings:  # a lift exit by the shaft walls, a start by a pillar
             print(f"birs: warning: {note}", file=sys.stderr)
         if not report.reached:
             break
     report = join_reports(reports, args.lift_delay)
+    mission_id = mission.close(report)
     if recorder is not None:
         _write_record(recorder, args.record)
     if args.json:
@@ -229,6 +252,7 @@ def run(args: argparse.Namespace) -> int:
         if len(legs) > 1:
             summary["storeys"] = [building.storey(str(leg.storey)).name for leg in legs]
             summary["storey_changes"] = rides
+        summary["mission_id"] = mission_id
         json.dump(summary, sys.stdout, ensure_ascii=False, indent=1)
         sys.stdout.write("\n")
     else:
@@ -236,4 +260,10 @@ def run(args: argparse.Namespace) -> int:
         for ride in rides:
             print(f"  waiting_lift: {ride} (simulated ride: {args.lift_delay:g} s)")
         print(format_report(report))
+        print(f"  mission {mission_id} kept in {mission.missions}")
     return 0 if report.reached else 1
+
+
+def _say(kind: str, message: str) -> None:
+    """What the mission's bag and record have to say, on stderr: stdout is the report's."""
+    print(f"birs: {'warning: ' if kind == 'error' else ''}{message}", file=sys.stderr, flush=True)

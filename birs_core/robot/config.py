@@ -198,6 +198,11 @@ class RobotConfig:
                 "--lift-delay is the simulated drive's lift; with --drive ros2 people carry the robot and "
                 "cmd/lift_done says it is there (birs ros2-sim --lift-delay plays them)"
             )
+        if self.as_built is not None and self.drive != "sim":
+            raise RobotConfigError(
+                "--as-built changes the simulated world; a ROS 2 robot drives the real one "
+                "(give --as-built to birs ros2-sim instead)"
+            )
         for name in (
             "speed",
             "pose_rate",

@@ -46,9 +46,11 @@ from std_msgs.msg import String
 
 from birs_core.bim.load import load_building
 from birs_core.mapping.rasterize import rasterize_building
+from birs_core.navigation.as_built import AsBuilt, WorldMaker, world_maker
 from birs_core.navigation.errors import NavigationError
 from birs_core.navigation.free_floor import move_onto_floor
 from birs_core.navigation.simulation import SimulatedRobot, SimulationConfig
+from birs_core.navigation.world import make_world
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
 from birs_core.robot.drives import start_pose, start_space
@@ -81,6 +83,7 @@ class Ros2SimConfig:
     lift_delay: float | None = None  # carry the robot this long after BIRS asks on /birs/lift [s]; None: never
     ros2: Ros2Config = field(default_factory=Ros2Config)  # namespace and topic names, as the robot's
     simulation: SimulationConfig = field(default_factory=SimulationConfig)
+    as_built: AsBuilt | None = None  # the world as built, not as the model plans it (navigation/as_built.py)
 
     def __post_init__(self) -> None:
         for name in ("speed", "cmd_vel_timeout", "max_lag"):
@@ -112,9 +115,16 @@ class Ros2Sim:
         self.start = space
         self.grids = grids  # every storey's, for the lift
         self.storey: str = space.storey  # the storey the robot is really on
+        world_of: WorldMaker = make_world
+        if config.as_built is not None:
+            try:
+                world_of = world_maker(building, config.as_built)
+            except NavigationError as exc:
+                raise RobotConfigError(f"--as-built: {exc}") from None
         self.robot = SimulatedRobot(
-            grids[space.storey], start_pose(space), np.random.default_rng(config.seed), config=config.simulation
-        )
+            grids[space.storey], start_pose(space), np.random.default_rng(config.seed), config=config.simulation,
+            world_of=world_of,
+        )  # fmt: skip
         self._lock = threading.Lock()  # before any subscription: callbacks run on the executor's thread
         cfg = config.ros2
         self._session = RosSession(config.node_name, cfg.namespace.strip("/"), cfg.ros_args)
