@@ -23,8 +23,8 @@ mission clock since then, so that a stay ``entered`` at 12.5 s in the record is 
 ``start_ns + 12.5e9`` in the bag, whatever clock the drive runs (a simulation four times faster
 than the wall, a ROS clock).
 
-The loop thread only builds a tuple and puts it on a bounded queue (a few microseconds); when
-the queue is full the sample is dropped and counted (or, for a headless simulation whose clock
+The loop thread only builds a tuple and appends it to a bounded deque (a few microseconds, no
+lock, no thread woken: the writer drains it every :attr:`BagConfig.poll`); when it is full the sample is dropped and counted (or, for a headless simulation whose clock
 does not follow the wall, :attr:`BagConfig.wait` makes the loop wait). Nothing that goes wrong
 with the bag stops the mission: a folder that cannot be made, a write that fails, a disk that
 fills (the bag is closed while :attr:`BagConfig.reserve_mb` is still free, so its index fits),
@@ -35,11 +35,11 @@ begins, and what was removed is said.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import datetime as dt
 import json
 import math
-import queue
 import secrets
 import shutil
 import threading
@@ -75,6 +75,7 @@ MB = 1_000_000  # [bytes]
 _RECORD_OVERHEAD = 31 + 16  # an MCAP message record's header and its index entry [bytes]
 _SUMMARY_MARGIN = 64 * 1024  # kept below the cap for the chunk indexes, schemas and metadata [bytes]
 _DISK_CHECK = 1 << 20  # the free space is checked after each MiB written [bytes]
+_CHUNK = 1 << 18  # a chunk is closed at this size (rosbags closes at 1 MiB, holding the interpreter longer) [bytes]
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,6 +88,7 @@ class BagConfig:
     reserve_mb: float = 16.0  # the bag is closed while the disk still has this much free [MB]
     wait: bool = False  # a full queue makes the loop wait instead (a simulated clock that does not follow the wall)
     close_timeout: float = 10.0  # how long a mission's end waits for its bag to be closed [s]
+    poll: float = 0.05  # the writer takes what the loop handed over this often [s]
     range_max: float = 30.0  # the lidar's range written in each LaserScan [m]
 
     def __post_init__(self) -> None:
@@ -96,8 +98,8 @@ class BagConfig:
             raise RobotConfigError(f"--bag-keep-days must be a number of days >= 0, got {self.keep_days!r}")
         if self.queue < 1 or not (math.isfinite(self.reserve_mb) and self.reserve_mb >= 0.0):
             raise RobotConfigError("BagConfig.queue must be >= 1 and reserve_mb >= 0")
-        if not (self.close_timeout > 0.0 and self.range_max > 0.0):
-            raise RobotConfigError("BagConfig.close_timeout and range_max must be > 0")
+        if not (self.close_timeout > 0.0 and self.range_max > 0.0 and self.poll > 0.0):
+            raise RobotConfigError("BagConfig.close_timeout, range_max and poll must be > 0")
 
     @property
     def enabled(self) -> bool:
@@ -250,7 +252,10 @@ class MissionBag:
         self.clock_start = clock_start
         self._announce = announce
         self._storeys = storeys or {}
-        self._queue: queue.Queue[_Sample | None] = queue.Queue(config.queue)
+        # a deque, not a queue.Queue: appending takes no lock and wakes no thread, so the loop never
+        # hands the interpreter over to the writer; the writer drains it every ``poll`` seconds
+        self._queue: collections.deque[_Sample] = collections.deque()
+        self._done = threading.Event()
         self.dropped = 0
         self._stats = _Stats()
         self._rooms: list[BagRoom] = []
@@ -270,16 +275,16 @@ class MissionBag:
             return
         self._last_t = t
         item = _Sample(t, readings, result.estimate, result.covariance, room, storey)
-        try:
-            if self.config.wait:
-                self._queue.put(item, timeout=self.config.close_timeout)
-            else:
-                self._queue.put_nowait(item)
-        except queue.Full:
+        if len(self._queue) >= self.config.queue and self.config.wait:
+            deadline = time.monotonic() + self.config.close_timeout
+            while len(self._queue) >= self.config.queue and time.monotonic() < deadline and self._thread.is_alive():
+                time.sleep(self.config.poll / 10)
+        if len(self._queue) >= self.config.queue:
             self.dropped += 1
             if self.dropped == 1:
                 self._announce("recorded", "the bag's writer fell behind: samples are dropped and counted")
             return
+        self._queue.append(item)
         key = None if room is None else (room.space_id, room.entered)
         if key != self._room_key and room is not None:
             self._room_key = key
@@ -293,8 +298,7 @@ class MissionBag:
         if not self._closed:
             self._closed = True
             self._end_room(self._ns(t))
-            with contextlib.suppress(queue.Full):
-                self._queue.put(None, timeout=self.config.close_timeout)
+            self._done.set()
             self._thread.join(self.config.close_timeout)
         stats = self._stats
         closed = stats.closed if not self._thread.is_alive() else "still being written"
@@ -334,9 +338,13 @@ class MissionBag:
             self._fail(f"the mission is not recorded in a bag: {_why(exc)}")
         free_check = _DISK_CHECK
         while True:
-            item = self._queue.get()
-            if item is None:
-                break
+            if not self._queue:
+                if self._done.is_set():
+                    break
+                self._done.wait(self.config.poll)
+                continue
+            item = self._queue.popleft()
+            time.sleep(0)  # between two samples, the loop thread takes the interpreter if it waits
             if out is None:
                 continue
             try:
@@ -437,6 +445,7 @@ class _Output:
         self.range_max = range_max
         self.messages = 0
         self.bytes = 0
+        self._chunk = 0  # bytes in the chunk under way
         self._room: tuple[str, float] | None = None
         self._last_odom: tuple[float, float] | None = None  # (t [s], yaw [rad]) for the turn rate
 
@@ -514,8 +523,15 @@ class _Output:
         data = self.typestore.serialize_cdr(message, connection.msgtype)
         self.writer.write(connection, ns, data)
         self.messages += 1
-        self.bytes += len(data) + _RECORD_OVERHEAD
-        return len(data) + _RECORD_OVERHEAD
+        size = len(data) + _RECORD_OVERHEAD
+        self.bytes += size
+        self._chunk += size
+        if self._chunk >= _CHUNK:  # shorter chunks: the loop thread never waits long for the interpreter
+            self._chunk = 0
+            close_chunk = getattr(self.writer.storage, "close_chunk", None)
+            if close_chunk is not None:
+                close_chunk()
+        return size
 
     def close(self) -> None:
         if self._open:

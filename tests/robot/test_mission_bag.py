@@ -35,13 +35,28 @@ class Kept:
             self.events.append(dict(message))
 
 
-def drive(tmp_path: Path, to: str, bag: BagConfig | None = None) -> tuple[MissionRecord, Kept, Path]:
-    """A goal driven cycle by cycle on the simulated Jackal, from CORRIDOR OUEST; its record."""
+def drive(
+    tmp_path: Path, to: str, bag: BagConfig | None = None, costs: list[float] | None = None
+) -> tuple[MissionRecord, Kept, Path]:
+    """A goal driven cycle by cycle on the simulated Jackal, from CORRIDOR OUEST; its record.
+
+    ``costs`` gets what handing each cycle to the bag cost the loop thread [s].
+    """
     site = tmp_path / "sample.site.json"
     config = RobotConfig(start_room="CORRIDOR OUEST", site=site, record_scans=False, bag=bag or BagConfig())
     service = MissionService(config)
     kept = Kept()
     service.attach(kept)
+    if costs is not None:
+        recorder = service._recorder
+        sample = recorder.sample
+
+        def timed(*args: Any) -> None:
+            began = time.perf_counter()
+            sample(*args)
+            costs.append(time.perf_counter() - began)
+
+        recorder.sample = timed  # type: ignore[method-assign]
     try:
         service.goal({"v": 1, "to": to})
         for _ in range(30_000):
@@ -193,6 +208,21 @@ def test_a_bag_off_a_laser_mounted_off_centre_keeps_its_bearings_in_even_bins() 
     a0, inc, ranges = laser_scan_beams(np.array([1.0, 2.0, 3.0, 4.0, np.inf]), angles)
     assert (a0, round(inc, 6)) == (-0.2, 0.1)
     assert ranges.tolist() == [1.0, 2.0, 3.0, 4.0, np.inf]
+
+
+def test_recording_costs_the_control_loop_microseconds_a_cycle(tmp_path: Path) -> None:
+    costs: list[float] = []
+    record, _, _ = drive(tmp_path, "CORRIDOR CENTRAL", costs=costs)
+    assert record.bag is not None and record.bag.messages > 0 and len(costs) > 50
+    assert float(np.median(costs)) < 2e-4  # about 10 us here; the issue allows 1 ms
+
+
+def test_a_writer_that_falls_behind_drops_samples_counts_them_and_says_so_once(tmp_path: Path) -> None:
+    record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(queue=1, poll=1.0))
+    assert record.outcome.value == "arrived" and record.bag is not None and record.bag.dropped > 0
+    said = [e for e in kept.events if "fell behind" in e["message"]]
+    assert len(said) == 1
+    assert sum(len(m) for m in read_bag(missions.parent / record.bag.path).values()) == record.bag.messages
 
 
 def test_no_bag_is_written_with_a_cap_of_zero(tmp_path: Path) -> None:
