@@ -71,6 +71,13 @@ def format_mission(record: MissionRecord) -> str:
         ]
         lines.append(f"  through: {'; '.join(doors)}")
     lines.extend(f"  {_seconds(event.t)} {event.kind}: {event.message}" for event in record.events)
+    if record.mission_id:
+        lines.append(f"  mission {record.mission_id}")
+    bag = record.bag
+    if bag is not None:
+        dropped = f", {bag.dropped} samples dropped" if bag.dropped else ""
+        how = "" if bag.closed == "complete" else f", {bag.closed}"
+        lines.append(f"  sensed: {bag.path} ({bag.messages} messages, {bag.bytes / 1e6:.1f} MB{dropped}{how})")
     if record.truncated:
         lines.append("  (entries were left out of the middle of this record to keep it under the line cap)")
     return "\n".join(lines)
