@@ -175,3 +175,14 @@ def test_a_bad_as_built_file_is_a_one_line_error_and_nothing_is_touched(
     assert err.count("\n") == 1 and err.startswith("birs: error: ") and said in err, err
     assert "Traceback" not in err
     assert not missions_path(site).exists() and not bags_folder(missions_path(site)).exists()
+
+
+@pytest.mark.parametrize("command", [["robot"], ["ros2-sim"]])
+def test_birs_robot_and_ros2_sim_refuse_a_bad_as_built_file_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], command: list[str]
+) -> None:
+    file = tmp_path / "as-built.json"
+    file.write_text('{"add_boxes": [{"center": [1, Infinity], "size": [1, 1]}]}', encoding="utf-8")
+    assert main([*command, str(sample_path()), "--as-built", str(file)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"birs: error: {file}: add_boxes[0].center[1]: must be a finite number of at most 1e+06, got inf\n"

@@ -3,6 +3,7 @@ its rooms' time ranges as the mission record has them, and a bag that fails neve
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -15,8 +16,11 @@ import pytest
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from birs_core.robot import mission_bag
+from birs_core.navigation.drive import Readings
+from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.robot import drives, mission_bag
 from birs_core.robot.config import RobotConfig
+from birs_core.robot.drive_site import DriveSite, OpenedDrive, Pace
 from birs_core.robot.mission_bag import BagConfig, bags_folder, laser_scan_beams, remove_old_bags
 from birs_core.robot.mission_record import MissionRecord, missions_path, read_missions
 from birs_core.robot.service import MissionService
@@ -223,6 +227,30 @@ def test_a_writer_that_falls_behind_drops_samples_counts_them_and_says_so_once(t
     said = [e for e in kept.events if "fell behind" in e["message"]]
     assert len(said) == 1
     assert sum(len(m) for m in read_bag(missions.parent / record.bag.path).values()) == record.bag.messages
+
+
+class UnknowingJackal(SimulatedRobot):
+    """The simulated Jackal as a ROS 2 robot's drive reads it: no ground truth in its readings."""
+
+    def read(self) -> Readings:
+        return dataclasses.replace(super().read(), truth=None)
+
+
+def _unknowing_drive(site: DriveSite) -> OpenedDrive:
+    cfg = site.config
+    robot = UnknowingJackal(site.grid, site.start_pose, site.rng, config=cfg.simulation)
+    return OpenedDrive(robot, Pace(cfg.dt, True), cfg.simulation.navigator, robot.odom.pose.copy(), lambda: None)
+
+
+def test_a_drive_without_ground_truth_is_recorded_the_same_from_its_readings(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(drives.DRIVES, "sim", _unknowing_drive)
+    record, _, missions = drive(tmp_path, "CORRIDOR CENTRAL")
+    assert record.bag is not None and record.bag.closed == "complete"
+    messages = read_bag(missions.parent / record.bag.path)
+    assert set(messages) == TOPICS - {"/birs/truth"}
+    assert [json.loads(m.data)["name"] for _, m in messages["/birs/room"]] == [s.room.name for s in record.stays]
 
 
 def test_no_bag_is_written_with_a_cap_of_zero(tmp_path: Path) -> None:
