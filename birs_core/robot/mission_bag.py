@@ -20,7 +20,7 @@ topic                     type                                      what
 
 Times: every stamp is the mission's start (wall clock, UTC, the record's ``started``) plus the
 mission clock since then, so that a stay ``entered`` at 12.5 s in the record is at
-``start_ns + 12.5e9`` in the bag, whatever clock the drive runs (a simulation four times faster
+``BagRef.ns(12.5)`` in the bag, whatever clock the drive runs (a simulation four times faster
 than the wall, a ROS clock).
 
 The loop thread only builds a tuple and appends it to a bounded deque (a few microseconds, no
@@ -74,6 +74,7 @@ Announce = Callable[[str, str], None]  # (kind, message): "error" or "recorded"
 MB = 1_000_000  # [bytes]
 _RECORD_OVERHEAD = 31 + 16  # an MCAP message record's header and its index entry [bytes]
 _SUMMARY_MARGIN = 64 * 1024  # kept below the cap for the chunk indexes, schemas and metadata [bytes]
+_EPOCH = dt.datetime(1970, 1, 1, tzinfo=dt.UTC)
 _DISK_CHECK = 1 << 20  # the free space is checked after each MiB written [bytes]
 _CHUNK = 1 << 18  # a chunk is closed at this size (rosbags closes at 1 MiB, holding the interpreter longer) [bytes]
 
@@ -248,7 +249,8 @@ class MissionBag:
         self.mission_id = mission_id
         self.config = config
         self.relative = _relative(self.path, relative_to)
-        self.start_ns = int(started.timestamp() * 1e9)
+        self.start_us = (started.astimezone(dt.UTC) - _EPOCH) // dt.timedelta(microseconds=1)  # exact
+        self.start_ns = self.start_us * 1000
         self.clock_start = clock_start
         self._announce = announce
         self._storeys = storeys or {}
@@ -288,8 +290,8 @@ class MissionBag:
         key = None if room is None else (room.space_id, room.entered)
         if key != self._room_key and room is not None:
             self._room_key = key
-            self._end_room(self._ns(room.entered))
-            self._rooms.append(BagRoom(room.space_id, room.name, storey, self._ns(room.entered), None))
+            self._end_room(self._since(room.entered))
+            self._rooms.append(BagRoom(room.space_id, room.name, storey, self._since(room.entered), None))
 
     def close(self, t: float | None = None) -> BagRef:
         """Close the bag at mission clock ``t`` [s] (default: the last sample's), waiting for the
@@ -297,15 +299,15 @@ class MissionBag:
         t = self._last_t if t is None else t
         if not self._closed:
             self._closed = True
-            self._end_room(self._ns(t))
+            self._end_room(self._since(t))
             self._done.set()
             self._thread.join(self.config.close_timeout)
         stats = self._stats
         closed = stats.closed if not self._thread.is_alive() else "still being written"
         return BagRef(
             path=self.relative,
-            start_ns=self.start_ns,
-            end_ns=self._ns(t),
+            start_us=self.start_us,
+            end=self._since(t),
             messages=stats.messages,
             dropped=self.dropped,
             bytes=stats.bytes,
@@ -313,13 +315,17 @@ class MissionBag:
             rooms=tuple(self._rooms),
         )
 
+    def _since(self, t: float) -> float:
+        """Mission clock ``t`` as seconds since the mission began, to the nanosecond."""
+        return round(t - self.clock_start, 9)
+
     def _ns(self, t: float) -> int:
         return self.start_ns + round((t - self.clock_start) * 1e9)
 
-    def _end_room(self, ns: int) -> None:
-        if self._rooms and self._rooms[-1].to_ns is None:
+    def _end_room(self, since: float) -> None:
+        if self._rooms and self._rooms[-1].left is None:
             last = self._rooms[-1]
-            self._rooms[-1] = BagRoom(last.room, last.name, last.storey, last.from_ns, ns)
+            self._rooms[-1] = BagRoom(last.room, last.name, last.storey, last.entered, since)
 
     # -- the writer thread ----------------------------------------------------------------------
 

@@ -145,27 +145,39 @@ class MissionEvent:
 
 @dataclass(frozen=True, slots=True)
 class BagRoom:
-    """A stay in a room on the bag's clock: read the bag between ``from_ns`` and ``to_ns`` for that room."""
+    """A stay in a room as the bag has it: ``/birs/room`` names it at ``entered``."""
 
     room: str  # GlobalId
     name: str  # display name
     storey: str  # GlobalId
-    from_ns: int  # bag time [ns since the epoch]
-    to_ns: int | None  # None: the bag ended first
+    entered: float  # [s] since the mission began; on the bag's clock: BagRef.ns(entered)
+    left: float | None  # [s]; None: the bag ended first
 
 
 @dataclass(frozen=True, slots=True)
 class BagRef:
-    """The ROS 2 bag (MCAP) of a mission: what the robot sensed (``robot/mission_bag.py``)."""
+    """The ROS 2 bag (MCAP) of a mission: what the robot sensed (``robot/mission_bag.py``).
+
+    The bag's clock is the mission's start plus the mission clock; its origin is kept in whole
+    microseconds since the epoch (a JSON integer stays exact below 2**53; nanoseconds would not).
+    """
 
     path: str  # the bag's folder, relative to the missions file's folder (POSIX)
-    start_ns: int  # the mission's start on the bag's clock [ns since the epoch]
-    end_ns: int  # its end [ns]
+    start_us: int  # the mission's start on the bag's clock [us since the epoch]
+    end: float  # the mission's end [s since it began]
     messages: int
     dropped: int  # samples the writer could not keep up with
     bytes: int  # messages written [bytes]
     closed: str  # complete | size cap | disk full | error | not written | still being written
     rooms: tuple[BagRoom, ...]
+
+    def ns(self, t: float) -> int:
+        """The bag's time [ns since the epoch] of ``t`` [s] since the mission began.
+
+        >>> BagRef("b", 1_000_000, 0.0, 0, 0, 0, "complete", ()).ns(2.5)
+        3500000000
+        """
+        return self.start_us * 1000 + round(t * 1e9)
 
 
 @dataclass(frozen=True, slots=True)
@@ -378,21 +390,21 @@ class EventJson(TypedDict):
 
 
 class BagRoomJson(TypedDict):
-    """A stay in a room on the bag's clock [ns]."""
+    """A stay in a room as the bag has it [s since the mission began]."""
 
     room: str
     name: str
     storey: str
-    from_ns: int
-    to_ns: int | None
+    entered: float
+    left: float | None
 
 
 class BagJson(TypedDict):
     """The mission's bag."""
 
     path: str
-    start_ns: int
-    end_ns: int
+    start_us: int
+    end: float
     messages: int
     dropped: int
     bytes: int
@@ -427,10 +439,10 @@ class MissionRecordJson(TypedDict):
 
 def _bag_json(bag: BagRef) -> BagJson:
     return {
-        "path": bag.path, "start_ns": bag.start_ns, "end_ns": bag.end_ns, "messages": bag.messages,
+        "path": bag.path, "start_us": bag.start_us, "end": bag.end, "messages": bag.messages,
         "dropped": bag.dropped, "bytes": bag.bytes, "closed": bag.closed,
         "rooms": [
-            {"room": r.room, "name": r.name, "storey": r.storey, "from_ns": r.from_ns, "to_ns": r.to_ns}
+            {"room": r.room, "name": r.name, "storey": r.storey, "entered": r.entered, "left": r.left}
             for r in bag.rooms
         ],
     }  # fmt: skip
@@ -632,13 +644,13 @@ def _bag(value: Any) -> BagRef:
         rooms.append(
             BagRoom(
                 _field(room, "room", str, where), _field(room, "name", str, where),
-                _field(room, "storey", str, where), _field(room, "from_ns", int, where),
-                _field(room, "to_ns", (int, type(None)), where),
+                _field(room, "storey", str, where), _field(room, "entered", float, where),
+                _field(room, "left", (float, type(None)), where),
             )
         )  # fmt: skip
     return BagRef(
-        path=_field(bag, "path", str, "bag."), start_ns=_field(bag, "start_ns", int, "bag."),
-        end_ns=_field(bag, "end_ns", int, "bag."), messages=_field(bag, "messages", int, "bag."),
+        path=_field(bag, "path", str, "bag."), start_us=_field(bag, "start_us", int, "bag."),
+        end=_field(bag, "end", float, "bag."), messages=_field(bag, "messages", int, "bag."),
         dropped=_field(bag, "dropped", int, "bag."), bytes=_field(bag, "bytes", int, "bag."),
         closed=_field(bag, "closed", str, "bag."), rooms=tuple(rooms),
     )  # fmt: skip

@@ -18,11 +18,18 @@ from rosbags.typesys import Stores, get_typestore
 
 from birs_core.navigation.drive import Readings
 from birs_core.navigation.simulation import SimulatedRobot
+from birs_core.protocol import messages as msg
 from birs_core.robot import drives, mission_bag
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.drive_site import DriveSite, OpenedDrive, Pace
 from birs_core.robot.mission_bag import BagConfig, bags_folder, laser_scan_beams, remove_old_bags
-from birs_core.robot.mission_record import MissionRecord, missions_path, read_missions
+from birs_core.robot.mission_record import (
+    MissionRecord,
+    decode_record,
+    encode_record,
+    missions_path,
+    read_missions,
+)
 from birs_core.robot.service import MissionService
 
 TOPICS = {"/scan", "/birs/pose", "/odom", "/birs/room", "/birs/truth"}
@@ -104,9 +111,9 @@ def test_a_mission_writes_a_bag_rosbags_reads_back_with_scans_poses_odometry_and
     assert pose.header.frame_id == "map" and pose.pose.covariance[0] > 0.0
     assert len(messages["/odom"]) == len(messages["/birs/pose"]) > len(scans)
     stamps = [s for s, _ in messages["/birs/pose"]]
-    assert stamps == sorted(stamps) and record.bag.start_ns <= stamps[0] and stamps[-1] <= record.bag.end_ns
-    # the bag is the mission's: it starts when the record does, and lasts as long as its stays
-    assert record.bag.start_ns == pytest.approx(record.started.timestamp() * 1e9, abs=1e6)
+    assert stamps == sorted(stamps) and record.bag.ns(0.0) <= stamps[0] and stamps[-1] <= record.bag.ns(record.bag.end)
+    # the bag is the mission's: its clock starts when the record does
+    assert record.bag.start_us == round(record.started.timestamp() * 1e6)
     assert any("what the robot sensed is in" in e["message"] for e in kept.events)
 
 
@@ -115,18 +122,28 @@ def test_the_rooms_of_the_bag_match_the_stays_of_the_record(mission: tuple[Missi
     assert record.bag is not None
     rooms = messages_rooms(missions.parent / record.bag.path)
     assert [r["name"] for _, r in rooms] == [s.room.name for s in record.stays] == [r.name for r in record.bag.rooms]
-    start = record.bag.start_ns
-    for stay, ranged, (stamp, _) in zip(record.stays, record.bag.rooms, rooms, strict=True):
+    bag = record.bag
+    for stay, ranged, (stamp, _) in zip(record.stays, bag.rooms, rooms, strict=True):
         assert ranged.room == stay.room.global_id
-        assert ranged.from_ns == pytest.approx(start + stay.entered * 1e9, abs=1e6)  # the record keeps ms
-        assert stamp == ranged.from_ns
+        assert ranged.entered == pytest.approx(stay.entered, abs=1e-3)  # the record keeps ms
+        assert stamp == bag.ns(ranged.entered)
         if stay.left is not None:
-            assert ranged.to_ns == pytest.approx(start + stay.left * 1e9, abs=1e6)
-    assert record.bag.rooms[-1].to_ns == record.bag.end_ns
+            assert ranged.left == pytest.approx(stay.left, abs=1e-3)
+    assert bag.rooms[-1].left == bag.end
     # each room's range holds that room's scans
-    messages = read_bag(missions.parent / record.bag.path)
-    last = record.bag.rooms[-1]
-    assert any(last.from_ns <= s <= (last.to_ns or 0) for s, _ in messages["/scan"])
+    messages = read_bag(missions.parent / bag.path)
+    last = bag.rooms[-1]
+    assert any(bag.ns(last.entered) <= s <= bag.ns(last.left or 0.0) for s, _ in messages["/scan"])
+
+
+def test_a_record_with_its_bag_reads_back_equal_and_is_a_valid_missions_reply(
+    mission: tuple[MissionRecord, Kept, Path],
+) -> None:
+    record, _, missions = mission
+    line = missions.read_text(encoding="utf-8").splitlines()[-1]
+    assert decode_record(json.loads(line)) == record
+    reply = {"v": 1, "missions": [dict(encode_record(record))], "skipped": []}
+    assert msg.decode(json.dumps(reply), msg.MissionsReply)["missions"][0]["bag"]["path"] == record.bag.path  # type: ignore[union-attr]
 
 
 def messages_rooms(path: Path) -> list[tuple[int, dict[str, str]]]:
