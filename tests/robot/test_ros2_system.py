@@ -35,6 +35,7 @@ from birs_core.mapping.map_server import read_map
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
+from birs_core.robot.mission_record import missions_path, read_missions
 from birs_core.robot.ros2_graph import LATCHED
 from tests.conftest import sample_path
 from tests.gui.processes import free_port
@@ -195,6 +196,20 @@ def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_met
     estimate = pair.poses.snapshot()[-1][1]  # BIRS's own estimate, as RViz shows it
     _, frame, pose, cov = conv.pose_cov_from_msg(estimate)
     assert frame == "map" and math.hypot(pose[0] - x, pose[1] - y) < 0.2 and cov[0, 0] > 0.0
+
+
+def test_the_mission_driven_over_ros2_is_recorded_in_a_bag_from_the_drives_readings(pair: Pair) -> None:
+    """Issue 23: the ROS 2 drive's readings are recorded as the simulated Jackal's are (after the goal above)."""
+    from rosbags.rosbag2 import Reader
+
+    pair.events.wait_for(lambda e: e["kind"] == "recorded" and e["id"] == "ros-g1", 30.0)
+    missions = missions_path(pair.robot.site)
+    record = next(r for r in read_missions(missions).records if r.command_id == "ros-g1")
+    assert record.bag is not None and record.bag.closed == "complete" and record.bag.messages > 0
+    with Reader(missions.parent / record.bag.path) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/scan"] > 0 and counts["/odom"] > counts["/scan"] and counts["/birs/pose"] == counts["/odom"]
+    assert [r.name for r in record.bag.rooms] == [s.room.name for s in record.stays]
 
 
 def test_stop_gives_a_zero_cmd_vel_at_the_next_control_cycle(pair: Pair) -> None:
