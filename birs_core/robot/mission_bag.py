@@ -263,7 +263,9 @@ class MissionBag:
         self._rooms: list[BagRoom] = []
         self._room_key: tuple[str, float] | None = None
         self._closed = False
-        self._last_t = clock_start
+        self._last_t = self._end_t = clock_start
+        self._then: Callable[[BagRef], None] | None = None
+        self._after: threading.Thread | None = None
         self._thread = threading.Thread(target=self._write_all, name=f"birs-bag-{mission_id}", daemon=True)
         self._thread.start()
 
@@ -295,19 +297,35 @@ class MissionBag:
 
     def close(self, t: float | None = None) -> BagRef:
         """Close the bag at mission clock ``t`` [s] (default: the last sample's), waiting for the
-        writer at most :attr:`BagConfig.close_timeout`, and say what it holds."""
-        t = self._last_t if t is None else t
-        if not self._closed:
-            self._closed = True
-            self._end_room(self._since(t))
-            self._done.set()
-            self._thread.join(self.config.close_timeout)
+        writer at most :attr:`BagConfig.close_timeout`, and say what it holds (a headless run)."""
+        self._end(t)
+        self._thread.join(self.config.close_timeout)
+        return self._ref("still being written" if self._thread.is_alive() else self._stats.closed)
+
+    def finish(
+        self, then: Callable[[BagRef], None], t: float | None = None, after: threading.Thread | None = None
+    ) -> threading.Thread:
+        """Close the bag at mission clock ``t`` [s] without waiting: the writer thread, once the
+        bag is closed (and ``after``, the bag before it, is done), calls ``then`` with what it
+        holds. The loop thread's part: a few microseconds. The writer thread comes back."""
+        self._then, self._after = then, after
+        self._end(t)
+        return self._thread
+
+    def _end(self, t: float | None) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self._end_t = self._last_t if t is None else t
+        self._end_room(self._since(self._end_t))
+        self._done.set()  # after every field the writer reads at its end
+
+    def _ref(self, closed: str) -> BagRef:
         stats = self._stats
-        closed = stats.closed if not self._thread.is_alive() else "still being written"
         return BagRef(
             path=self.relative,
             start_us=self.start_us,
-            end=self._since(t),
+            end=self._since(self._end_t),
             messages=stats.messages,
             dropped=self.dropped,
             bytes=stats.bytes,
@@ -388,6 +406,15 @@ class MissionBag:
                     out = None
         if out is not None:
             self._finish(out)
+        then, after = self._then, self._after
+        if then is None:
+            return
+        if after is not None:
+            after.join()  # the missions file keeps the missions in the order they ended
+        try:
+            then(self._ref(self._stats.closed))
+        except Exception as exc:  # the record's own errors are its business; a bug here is said
+            self._announce("error", f"the mission's record could not be kept: {_why(exc)}")
 
     def _finish(self, out: _Output) -> None:
         """Close the bag; a close that fails leaves it without its index, said once."""

@@ -7,12 +7,16 @@ mission or interrupted by the robot shutting down (:meth:`Recorder.close`). The 
 line appended to ``<model>.missions.jsonl`` beside the site file (``robot/mission_record.py``);
 a line that cannot be written is one error event, and the robot drives on. Each mission has an
 id, and what the robot sensed during it goes to its ROS 2 bag (``robot/mission_bag.py``), one
-sample a control cycle (:meth:`Recorder.sample`), named in the record when it closes.
+sample a control cycle (:meth:`Recorder.sample`). A mission with a bag is kept by the bag's
+thread once the bag is closed, in the order the missions ended: closing a bag takes tens of
+milliseconds the control loop must not wait for.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as dt
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -22,7 +26,9 @@ from birs_core.navigation.navigator import StepResult
 from birs_core.protocol import messages as msg
 from birs_core.robot.mission_bag import BagConfig, MissionBag, bags_folder, new_mission_id
 from birs_core.robot.mission_record import (
+    BagRef,
     MissionKind,
+    MissionRecord,
     MissionRecordError,
     Outcome,
     RoomRef,
@@ -61,6 +67,7 @@ class Recorder:
         self._storeys = storeys or {}
         self.run: MissionRun | None = None
         self.bag: MissionBag | None = None
+        self._last: threading.Thread | None = None  # the bag thread that keeps the last record
 
     def _open_bag(self, mission_id: str, started: dt.datetime, now: float) -> None:
         """The bag of the mission beginning; its thread says what goes wrong."""
@@ -144,19 +151,36 @@ class Recorder:
         bag, self.bag = self.bag, None
         if run is None:
             return
+        record = run.record(self._robot_id, visits, outcome, message)
+        if bag is None:
+            self._keep(record, run.command_id, said)
+            return
         end = visits[-1].left if visits and visits[-1].left is not None else None  # the last stay's end
-        ref = None if bag is None else bag.close(end)
-        record = run.record(self._robot_id, visits, outcome, message, ref)
+
+        def keep(ref: BagRef) -> None:  # on the bag's thread, once it is closed
+            self._keep(dataclasses.replace(record, bag=ref), run.command_id, said)
+
+        self._last = bag.finish(keep, end, self._last)
+
+    def flush(self, timeout: float = 10.0) -> None:
+        """Wait until the last mission's bag is closed and its record kept (the process ends)."""
+        last = self._last
+        if last is not None:
+            last.join(timeout)
+
+    def _keep(self, record: MissionRecord, command_id: msg.CommandId | None, said: str) -> None:
+        """Append ``record`` and say so; a line lost is one error event."""
         try:
             append_mission(self.path, record)
         except MissionRecordError as exc:
             self._announce("error", str(exc))  # a record lost must not stop the robot
             return
-        sensed = "" if ref is None or ref.closed == "not written" else f"; what the robot sensed is in {ref.path}"
+        bag = record.bag
+        sensed = "" if bag is None or bag.closed == "not written" else f"; what the robot sensed is in {bag.path}"
         self._announce(
             "recorded",
-            f"the mission ({outcome.value}) is kept in the mission log{said}{sensed}",
-            command_id=run.command_id,
+            f"the mission ({record.outcome.value}) is kept in the mission log{said}{sensed}",
+            command_id=command_id,
         )
 
     def reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:

@@ -280,6 +280,7 @@ class MissionService:
             self._nav.stop()  # shutting down mid-mission ends it as a stop does: announced, rooms dated
             self._last_state = MissionState.STOPPED
             self._end_mission(MissionState.STOPPED)
+        self._recorder.flush()  # the last mission's bag closed and its record kept
         self._keeper.flush()
         self._publish_status(force=True)
         self._pub.detach_all()

@@ -270,6 +270,41 @@ def test_a_drive_without_ground_truth_is_recorded_the_same_from_its_readings(
     assert [json.loads(m.data)["name"] for _, m in messages["/birs/room"]] == [s.room.name for s in record.stays]
 
 
+def test_a_missions_end_never_waits_for_its_bag_and_the_records_keep_the_order_the_missions_ended(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    real = mission_bag._Output.close
+    slow = {"first": True}
+
+    def slow_close(self: Any) -> None:
+        if slow.pop("first", False):
+            time.sleep(0.5)  # the first bag takes long to close
+        real(self)
+
+    monkeypatch.setattr(mission_bag._Output, "close", slow_close)
+    site = tmp_path / "sample.site.json"
+    service = MissionService(RobotConfig(start_room="CORRIDOR OUEST", site=site, record_scans=False))
+    kept = Kept()
+    service.attach(kept)
+    try:
+        service.goal({"v": 1, "to": "SALLE 103", "id": "first"})
+        for _ in range(100):
+            service.cycle()
+        service.goal({"v": 1, "to": "CORRIDOR CENTRAL", "id": "second"})
+        began = time.perf_counter()
+        service.cycle()  # applies the second goal: the first mission ends, replaced
+        assert time.perf_counter() - began < 0.25  # not the 0.5 s its bag takes to close
+        for _ in range(20_000):
+            service.cycle()
+            if service._recorder.run is None:
+                break
+    finally:
+        service.close()
+    records = read_missions(missions_path(site)).records
+    assert [(r.command_id, r.outcome.value) for r in records] == [("first", "replaced"), ("second", "arrived")]
+    assert all(r.bag is not None and r.bag.closed == "complete" for r in records)
+
+
 def test_no_bag_is_written_with_a_cap_of_zero(tmp_path: Path) -> None:
     record, _, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(max_mb=0))
     assert record.bag is None and record.mission_id
