@@ -186,3 +186,20 @@ def test_birs_robot_and_ros2_sim_refuse_a_bad_as_built_file_in_one_line(
     assert main([*command, str(sample_path()), "--as-built", str(file)]) == 2
     err = capsys.readouterr().err
     assert err == f"birs: error: {file}: add_boxes[0].center[1]: must be a finite number of at most 1e+06, got inf\n"
+
+
+def test_birs_ros2_sim_drives_the_world_as_built() -> None:
+    pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
+    from birs_core.robot.ros2_sim import Ros2Sim, Ros2SimConfig
+    from tests.robot.ros2_harness import in_domain, random_domain
+
+    with in_domain(random_domain()):
+        sim = Ros2Sim(Ros2SimConfig(start_room="CORRIDOR CENTRAL", as_built=parse_as_built({"add_walls": [ACROSS]})))
+    try:
+        assert sim.robot.world.visible_at(np.array([[18.0, 11.5]]))[0]
+        ix, iy = sim.robot.grid.world_to_cell(np.array([18.0, 11.5]))
+        assert sim.robot.grid.free[iy, ix]  # its grid is the model's: only the world differs
+    finally:
+        sim.close()
+    with pytest.raises(RobotConfigError, match="--as-built: not in the model: wall 'nope'"):
+        Ros2Sim(Ros2SimConfig(as_built=AsBuilt(remove_walls=("nope",))))
