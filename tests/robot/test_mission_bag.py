@@ -309,3 +309,27 @@ def test_no_bag_is_written_with_a_cap_of_zero(tmp_path: Path) -> None:
     record, _, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(max_mb=0))
     assert record.bag is None and record.mission_id
     assert not bags_folder(missions).exists()
+
+
+def test_birs_simulate_records_a_mission_across_storeys_on_one_clock_in_one_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from birs_core.cli import main
+    from tests.conftest import sample_building, sample_path
+
+    site = tmp_path / "s.site.json"
+    site.write_text('{"v": 1, "spaces": {}}', encoding="utf-8")
+    args = ["simulate", str(sample_path()), "--from", "CORRIDOR OUEST", "--to", "COULOIR ETAGE", "--site", str(site)]
+    assert main([*args, "--json", "--lift-delay", "4"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    (record,) = read_missions(missions_path(site)).records
+    assert record.mission_id == summary["mission_id"] and record.requested_by == "birs simulate"
+    assert [s.room.name for s in record.stays][-1] == "COULOIR ETAGE"
+    times = [t for s in record.stays for t in (s.entered, s.left) if t is not None]
+    assert times == sorted(times) and times[-1] == pytest.approx(summary["sim_time_s"], abs=0.1)
+    assert record.bag is not None and record.bag.closed == "complete"
+    storeys = {s.global_id for s in sample_building().storeys}
+    assert {r.storey for r in record.bag.rooms} == storeys  # both storeys, in one bag
+    rooms = messages_rooms(missions_path(site).parent / record.bag.path)
+    assert [r["name"] for _, r in rooms] == [s.room.name for s in record.stays]
+    assert [stamp for stamp, _ in rooms] == [record.bag.ns(r.entered) for r in record.bag.rooms]
