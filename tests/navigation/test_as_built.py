@@ -95,6 +95,12 @@ def test_the_robot_drives_the_world_as_built_on_the_models_map(tmp_path: Path) -
         service.close()
 
 
+def test_the_robot_refuses_an_as_built_file_naming_a_wall_the_model_lacks(tmp_path: Path) -> None:
+    with pytest.raises(RobotConfigError, match=r"^--as-built: not in the model: wall 'nope'$"):
+        MissionService(RobotConfig(site=tmp_path / "s.site.json", as_built=AsBuilt(remove_walls=("nope",))))
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
 def test_an_as_built_file_is_refused_for_a_ros2_robot() -> None:
     with pytest.raises(RobotConfigError, match="ros2-sim"):
         RobotConfig(drive="ros2", as_built=AsBuilt())
