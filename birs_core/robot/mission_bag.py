@@ -38,8 +38,10 @@ from __future__ import annotations
 import collections
 import contextlib
 import datetime as dt
+import errno
 import json
 import math
+import os
 import secrets
 import shutil
 import threading
@@ -76,6 +78,7 @@ _RECORD_OVERHEAD = 31 + 16  # an MCAP message record's header and its index entr
 _SUMMARY_MARGIN = 64 * 1024  # kept below the cap for the chunk indexes, schemas and metadata [bytes]
 _EPOCH = dt.datetime(1970, 1, 1, tzinfo=dt.UTC)
 _DISK_CHECK = 1 << 20  # the free space is checked after each MiB written [bytes]
+_RESERVE = 1 << 20  # disk kept back per open bag, to close it when the disk fills [bytes]
 _CHUNK = 1 << 18  # a chunk is closed at this size (rosbags closes at 1 MiB, holding the interpreter longer) [bytes]
 
 
@@ -378,9 +381,12 @@ class MissionBag:
                     0 if room is None else self._ns(room.entered),
                 )  # fmt: skip
             except Exception as exc:  # a write refused: close what is written, record no more
-                self._stats.closed = "error"
+                full = isinstance(exc, OSError) and exc.errno == errno.ENOSPC
+                self._stats.closed = "disk full" if full else "error"
                 self._fail(f"the bag stopped recording at {item.t - self.clock_start:.1f} s: {_why(exc)}")
-                self._finish(out)
+                if not out.salvage():
+                    self._stats.closed = "error"
+                self._stats.messages, self._stats.bytes = out.messages, out.bytes
                 out = None
                 continue
             self._stats.messages = out.messages
@@ -468,6 +474,9 @@ class _Output:
         self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         self._open = True
+        self._reserve = path / ".reserve"  # room kept back to close the bag on a disk that fills
+        _take_room(self._reserve, _RESERVE)
+        self._good = self._position()  # where the last whole chunk ends in the MCAP file [bytes]
         add = self.writer.add_connection
         self.scan = add("/scan", "sensor_msgs/msg/LaserScan", typestore=ts)
         self.pose = add("/birs/pose", "geometry_msgs/msg/PoseWithCovarianceStamped", typestore=ts)
@@ -564,15 +573,59 @@ class _Output:
             close_chunk = getattr(self.writer.storage, "close_chunk", None)
             if close_chunk is not None:
                 close_chunk()
+                self._good = self._position()
         return size
+
+    def _position(self) -> int:
+        """The MCAP file's end as written so far (rosbags' storage keeps the file as ``bio``)."""
+        bio = getattr(self.writer.storage, "bio", None)
+        return int(bio.tell()) if bio is not None else 0
+
+    def salvage(self) -> bool:
+        """After a write the disk refused: give its reserve back, cut the MCAP file back to its last
+        whole chunk, and close the bag (the chunk under way, which rosbags still holds, its index,
+        ``metadata.yaml``). Whether the bag is valid."""
+        _give_back(self._reserve)
+        bio = getattr(self.writer.storage, "bio", None)
+        if bio is None:
+            return False
+        try:
+            bio.seek(self._good)  # flushes what was buffered, now that there is room, then goes back
+            bio.truncate()
+            self.close()
+        except Exception:
+            self.abort()
+            return False
+        return True
 
     def close(self) -> None:
         if self._open:
             self._open = False
-            self.writer.close()
+            try:
+                self.writer.close()
+            finally:
+                _give_back(self._reserve)
 
     def abort(self) -> None:
         if self._open:
             self._open = False
+        _give_back(self._reserve)
         with contextlib.suppress(Exception):
             self.writer.abort()
+
+
+def _take_room(path: Path, size: int) -> None:
+    """Keep ``size`` bytes of the disk in a file at ``path`` (as much as there is)."""
+    with contextlib.suppress(OSError):
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT, 0o644)
+        try:
+            os.posix_fallocate(fd, 0, size)
+        except OSError:
+            pass  # a disk already this full: no reserve, the proactive check closes the bag
+        finally:
+            os.close(fd)
+
+
+def _give_back(path: Path) -> None:
+    with contextlib.suppress(OSError):
+        path.unlink()

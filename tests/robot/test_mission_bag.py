@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import subprocess
 import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -101,7 +102,9 @@ def test_a_mission_writes_a_bag_rosbags_reads_back_with_scans_poses_odometry_and
     assert record.outcome.value == "arrived" and record.mission_id
     assert record.bag is not None and record.bag.closed == "complete" and record.bag.dropped == 0
     assert record.bag.path == f"{bags_folder(missions).name}/{record.mission_id}"
-    messages = read_bag(missions.parent / record.bag.path)
+    folder = missions.parent / record.bag.path
+    assert sorted(p.name for p in folder.iterdir()) == sorted([f"{record.mission_id}.mcap", "metadata.yaml"])
+    messages = read_bag(folder)
     assert set(messages) == TOPICS
     assert sum(len(m) for m in messages.values()) == record.bag.messages
     scans = messages["/scan"]
@@ -182,15 +185,46 @@ def test_a_write_that_fails_is_one_error_the_bag_keeps_what_was_written_and_the_
     def failing(self: Any, *args: Any) -> int:
         calls["n"] += 1
         if calls["n"] > 100:
-            raise OSError(28, "No space left on device")
+            raise OSError(5, "Input/output error")
         return real(self, *args)
 
     monkeypatch.setattr(mission_bag._Output, "write", failing)
     record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL")
     errors = [e for e in kept.events if e["kind"] == "error"]
-    assert len(errors) == 1 and "No space left on device" in errors[0]["message"]
+    assert len(errors) == 1 and "Input/output error" in errors[0]["message"]
     assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "error"
     assert sum(len(m) for m in read_bag(missions.parent / record.bag.path).values()) == record.bag.messages > 0
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Path]:
+    """A 2 MiB file system (tmpfs, mounted as root), or the test is skipped where it cannot be."""
+    mount = tmp_path / "small-disk"
+    mount.mkdir()
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=2m", "tmpfs", str(mount)], capture_output=True, check=False
+    )
+    if done.returncode != 0:
+        pytest.skip(f"no small file system to fill here: {done.stderr.decode(errors='replace').strip()}")
+    try:
+        yield mount
+    finally:
+        subprocess.run(["umount", str(mount)], check=False)
+
+
+def test_a_disk_that_really_fills_is_one_error_the_bag_is_closed_valid_and_the_mission_arrives(
+    tmp_path: Path, small_disk: Path
+) -> None:
+    site = tmp_path / "run" / "sample.site.json"
+    site.parent.mkdir()
+    bags_folder(missions_path(site)).symlink_to(small_disk)  # the bags on a disk of 2 MiB, the record not
+    record, kept, missions = drive(site.parent, "CORRIDOR EST", BagConfig(reserve_mb=0))  # no early close
+    errors = [e for e in kept.events if e["kind"] == "error"]
+    assert len(errors) == 1 and "No space left on device" in errors[0]["message"]
+    assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "disk full"
+    folder = missions.parent / record.bag.path
+    assert sum(len(m) for m in read_bag(folder).values()) == record.bag.messages > 0
+    assert sorted(p.name for p in folder.iterdir()) == sorted([f"{record.mission_id}.mcap", "metadata.yaml"])
 
 
 def test_the_size_cap_closes_a_valid_bag_and_says_so(tmp_path: Path) -> None:
