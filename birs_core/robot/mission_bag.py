@@ -423,13 +423,13 @@ class MissionBag:
             self._announce("error", f"the mission's record could not be kept: {_why(exc)}")
 
     def _finish(self, out: _Output) -> None:
-        """Close the bag; a close that fails leaves it without its index, said once."""
+        """Close the bag; a close the disk refuses salvages it (:meth:`_Output.salvage`), said once."""
         try:
             out.close()
         except Exception as exc:
-            out.abort()
-            self._stats.closed = "error"
-            self._fail(f"the bag could not be closed: {_why(exc)}")
+            full = isinstance(exc, OSError) and exc.errno == errno.ENOSPC
+            self._fail(f"the bag could not be closed at once: {_why(exc)}")
+            self._stats.closed = ("disk full" if full else "error") if out.salvage() else "error"
         self._stats.messages = out.messages
         self._stats.bytes = out.bytes
 
@@ -569,17 +569,30 @@ class _Output:
         self.bytes += size
         self._chunk += size
         if self._chunk >= _CHUNK:  # shorter chunks: the loop thread never waits long for the interpreter
-            self._chunk = 0
-            close_chunk = getattr(self.writer.storage, "close_chunk", None)
-            if close_chunk is not None:
-                close_chunk()
-                self._good = self._position()
+            self._close_chunk()
         return size
+
+    def _close_chunk(self) -> None:
+        """Write the chunk under way (rosbags keeps it in memory until then) and note where it ends."""
+        self._chunk = 0
+        storage = self.writer.storage  # rosbags' McapWriter: its pending chunk and how to write it
+        chunk, close_chunk = getattr(storage, "chunk", None), getattr(storage, "close_chunk", None)
+        if chunk is not None and close_chunk is not None and chunk.bio.tell():
+            close_chunk()
+            self._good = self._position()
 
     def _position(self) -> int:
         """The MCAP file's end as written so far (rosbags' storage keeps the file as ``bio``)."""
         bio = getattr(self.writer.storage, "bio", None)
         return int(bio.tell()) if bio is not None else 0
+
+    def close(self) -> None:
+        """Close the bag: the chunk under way, then the index and ``metadata.yaml``; the reserve goes."""
+        if self._open:
+            self._close_chunk()
+            self.writer.close()
+            self._open = False
+            _give_back(self._reserve)
 
     def salvage(self) -> bool:
         """After a write the disk refused: give its reserve back, cut the MCAP file back to its last
@@ -587,7 +600,7 @@ class _Output:
         ``metadata.yaml``). Whether the bag is valid."""
         _give_back(self._reserve)
         bio = getattr(self.writer.storage, "bio", None)
-        if bio is None:
+        if not self._open or bio is None:
             return False
         try:
             bio.seek(self._good)  # flushes what was buffered, now that there is room, then goes back
@@ -598,17 +611,9 @@ class _Output:
             return False
         return True
 
-    def close(self) -> None:
-        if self._open:
-            self._open = False
-            try:
-                self.writer.close()
-            finally:
-                _give_back(self._reserve)
-
     def abort(self) -> None:
-        if self._open:
-            self._open = False
+        """Give up the bag (its index is not written)."""
+        self._open = False
         _give_back(self._reserve)
         with contextlib.suppress(Exception):
             self.writer.abort()

@@ -227,6 +227,25 @@ def test_a_disk_that_really_fills_is_one_error_the_bag_is_closed_valid_and_the_m
     assert sorted(p.name for p in folder.iterdir()) == sorted([f"{record.mission_id}.mcap", "metadata.yaml"])
 
 
+def test_a_close_the_disk_refuses_still_leaves_a_valid_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from rosbags.rosbag2 import Writer
+
+    real = Writer.close
+    refused = {"once": True}
+
+    def close(self: Any) -> None:
+        if refused.pop("once", False):
+            raise OSError(28, "No space left on device")  # the index does not fit, the first time
+        real(self)
+
+    monkeypatch.setattr(Writer, "close", close)
+    record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL")
+    errors = [e for e in kept.events if e["kind"] == "error"]
+    assert len(errors) == 1 and "could not be closed at once" in errors[0]["message"]
+    assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "disk full"
+    assert sum(len(m) for m in read_bag(missions.parent / record.bag.path).values()) == record.bag.messages > 0
+
+
 def test_the_size_cap_closes_a_valid_bag_and_says_so(tmp_path: Path) -> None:
     record, kept, missions = drive(tmp_path, "CORRIDOR CENTRAL", BagConfig(max_mb=0.3))
     assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "size cap"
