@@ -266,4 +266,4 @@ def run(args: argparse.Namespace) -> int:
 
 def _say(kind: str, message: str) -> None:
     """What the mission's bag and record have to say, on stderr: stdout is the report's."""
-    print(f"birs: {'warning: ' if kind == 'error' else ''}{message}", file=sys.stderr, flush=True)
+    print(f"birs: {'warning: ' if kind in ('error', 'warning') else ''}{message}", file=sys.stderr, flush=True)

@@ -71,7 +71,7 @@ __all__ = [
 ]
 
 FloatArray = npt.NDArray[np.float64]
-Announce = Callable[[str, str], None]  # (kind, message): "error" or "recorded"
+Announce = Callable[[str, str], None]  # (kind, message): "error", "warning" or "recorded"
 
 MB = 1_000_000  # [bytes]
 _RECORD_OVERHEAD = 31 + 16  # an MCAP message record's header and its index entry [bytes]
@@ -233,7 +233,8 @@ class MissionBag:
     ``folder`` is the bags' folder (:func:`bags_folder`), ``relative_to`` the folder the record's
     path is relative to (the missions file's); ``started`` and ``clock_start`` pin the bag's
     time to the record's. ``storeys`` names the storeys by GlobalId; ``announce(kind, message)``
-    says what went wrong (``error``) or what was done (``recorded``), from the writer thread.
+    says what went wrong (``error``), what the bag lacks (``warning``: its cap reached, samples
+    dropped) or what was done (``recorded``: old bags removed), from the writer thread.
     """
 
     def __init__(
@@ -289,7 +290,7 @@ class MissionBag:
         if len(self._queue) >= self.config.queue:
             self.dropped += 1
             if self.dropped == 1:
-                self._announce("recorded", "the bag's writer fell behind: samples are dropped and counted")
+                self._announce("warning", "the bag's writer fell behind: samples are dropped and counted")
             return
         self._queue.append(item)
         key = None if room is None else (room.space_id, room.entered)
@@ -394,7 +395,7 @@ class MissionBag:
             if out.bytes + size + _SUMMARY_MARGIN > cfg.max_mb * MB:
                 self._stats.closed = "size cap"
                 self._announce(
-                    "recorded",
+                    "warning",
                     f"the bag reached its {cfg.max_mb:g} MB cap at {item.t - self.clock_start:.1f} s: "
                     "the rest of the mission is not in it",
                 )
