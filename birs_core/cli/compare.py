@@ -1,8 +1,9 @@
 """``birs compare``: a mission's scans against the model (as built against as planned, issue 23).
 
 The scans come from ``--scans FILE`` or, by mission id, from ``<model stem>.scans/<ID>.npz``
-beside the site file (the last one written when no ``--mission`` is given); the mission's bag
-reader is to replace that lookup. Writes ``DIR/report.json``, ``DIR/<storey>.png`` per storey
+beside the site file (the last one written when no ``--mission`` is given), else from the
+mission's ROS 2 bag named in the missions file beside the site file (``robot/bag_scans.py``;
+without ``--mission``, the newest mission with a bag). Writes ``DIR/report.json``, ``DIR/<storey>.png`` per storey
 scanned and ``DIR/deviations.bcf``, and prints one line per room.
 """
 
@@ -13,11 +14,18 @@ import json
 import math
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from birs_core.bim.errors import IfcImportError
 from birs_core.bim.site_file import default_site_path
 from birs_core.cli.common import add_model_argument, model_path, open_model
 from birs_core.inspection.errors import InspectionError, MissionNotFound
+from birs_core.robot.mission_record import missions_path
+
+if TYPE_CHECKING:
+    from birs_core.bim.model import Building
+    from birs_core.inspection.scans import ScanLog
+    from birs_core.robot.mission_record import MissionRecord
 
 __all__ = ["register", "run", "scans_folder"]
 
@@ -90,6 +98,25 @@ def _scans_path(args: argparse.Namespace, model: Path) -> Path:
     return files[-1]
 
 
+def _bagged_mission(args: argparse.Namespace, model: Path, missing: str) -> MissionRecord:
+    """The record of ``--mission`` (or the newest mission) with a bag, or the one-line error of both."""
+    from birs_core.robot.bag_scans import mission_with_bag
+
+    missions = missions_path(default_site_path(model))
+    try:
+        return mission_with_bag(missions, args.mission)
+    except MissionNotFound:
+        raise MissionNotFound(f"{missing}; nor a mission's bag in {missions}") from None
+
+
+def _bag_log(record: MissionRecord, model: Path, building: Building) -> ScanLog:
+    """The scans of ``record``'s ROS 2 bag, for ``building``."""
+    from birs_core.inspection.scans import model_fingerprint
+    from birs_core.robot.bag_scans import scans_from_bag
+
+    return scans_from_bag(record, missions_path(default_site_path(model)), model_fingerprint(building))
+
+
 def _write(path: Path, data: bytes) -> None:
     try:
         path.write_bytes(data)
@@ -107,8 +134,17 @@ def run(args: argparse.Namespace) -> int:
     model = model_path(args)
     if not model.exists():
         raise IfcImportError(f"{model}: no such file")
-    log = load_scans(_scans_path(args, model))  # a bad scans file fails before the model is read
+    bagged = None
+    try:
+        log = load_scans(_scans_path(args, model))  # a bad scans file fails before the model is read
+    except MissionNotFound as missing:
+        if args.scans is not None or (args.mission is not None and not _MISSION_ID.fullmatch(args.mission)):
+            raise
+        log, bagged = None, _bagged_mission(args, model, str(missing))  # no scans file: the mission's bag
     _, building = open_model(args)
+    if log is None:
+        assert bagged is not None
+        log = _bag_log(bagged, model, building)
     models: dict[str, StoreyModel] = {}
     comparison = compare_scans(building, log, CompareConfig(tolerance=args.tolerance), models)
     out: Path = args.output
