@@ -356,5 +356,9 @@ def test_killing_ros2_sim_mid_mission_fails_it_naming_the_topic_and_the_robot_st
     assert pair.robot.proc.poll() is None  # the robot process stays up
     reply = query(pair.session, keys.building(RID))
     assert reply.ok is not None
-    zero = pair.cmd_vel.snapshot()[-1][1]
-    assert conv.twist_from_msg(zero) == (0.0, 0.0)  # the last word to the wheels was stop
+    # the last word to the wheels was stop: the zero twist goes out with the failure, over DDS while
+    # the event comes over Zenoh, so on a busy machine it may reach this subscriber a little later
+    deadline = time.monotonic() + 5.0
+    while conv.twist_from_msg(pair.cmd_vel.snapshot()[-1][1]) != (0.0, 0.0) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert conv.twist_from_msg(pair.cmd_vel.snapshot()[-1][1]) == (0.0, 0.0)
