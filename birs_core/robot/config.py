@@ -19,14 +19,24 @@ from birs_core.navigation.simulation import SimulationConfig
 from birs_core.protocol.keys import DEFAULT_ENDPOINT, check_robot_id
 from birs_core.robot.errors import RobotConfigError
 
-__all__ = ["BUILT_INTERFACES", "DEFAULT_LISTEN", "NAV2_ACTIONS", "RobotConfig", "Ros2Config", "check_ros_name", "require_ros2"]
+__all__ = ["BUILT_INTERFACES", "DEFAULT_LISTEN", "NAV2_ACTIONS", "RobotConfig", "Ros2Config", "check_ros_name", "interface_module", "require_ros2"]
 
 DEFAULT_LISTEN = (DEFAULT_ENDPOINT,)
 """Where a robot listens when neither ``--listen`` nor a Zenoh config file says otherwise."""
 
 
-BUILT_INTERFACES = ("tf2_msgs", "nav2_msgs")
-"""The ROS 2 interface packages BIRS imports that no wheel provides (ros2/PACKAGES builds them)."""
+BUILT_INTERFACES = ("tf2_msgs", "nav2_msgs", "birs_interfaces")
+"""The ROS 2 interface packages BIRS imports that no wheel provides (ros2/PACKAGES builds them);
+``birs_interfaces`` is BIRS's own (the ``GoToRoom`` action)."""
+
+
+def interface_module(package: str) -> str:
+    """The generated Python module of a built interface package to import: its messages, else its actions.
+
+    >>> interface_module("tf2_msgs"), interface_module("birs_interfaces")
+    ('tf2_msgs.msg', 'birs_interfaces.action')
+    """
+    return f"{package}.action" if package == "birs_interfaces" else f"{package}.msg"
 
 NAV2_ACTIONS = ("navigate_through_poses", "follow_waypoints")
 """``--nav2-action``: Nav2's NavigateThroughPoses (bt_navigator) or FollowWaypoints (waypoint_follower)."""
@@ -46,7 +56,7 @@ def require_ros2(what: str) -> None:
             ) from None
     for module in BUILT_INTERFACES:  # no wheel: scripts/setup.sh builds them from ros2/
         try:
-            importlib.import_module(f"{module}.msg")
+            importlib.import_module(interface_module(module))
         except ImportError as exc:
             raise RobotConfigError(
                 f"{what} needs the ROS 2 interfaces {module} ({exc}): source a ROS 2 installation that has "

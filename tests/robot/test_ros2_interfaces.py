@@ -20,7 +20,7 @@ import pytest
 
 pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 
-from birs_core.robot.config import BUILT_INTERFACES
+from birs_core.robot.config import BUILT_INTERFACES, interface_module
 from tests.robot.ros2_harness import Peer, in_domain, random_domain
 
 pytestmark = pytest.mark.timeout(120)
@@ -45,6 +45,16 @@ NAV2_HASHES = {
     "nav2_msgs/action/FollowWaypoints_Result": "RIHS01_f1211e430ddef3a92fa98ab5f095fab8815fd5c696d1d14ad03067dd6082cba7",
     "nav2_msgs/msg/MissedWaypoint": "RIHS01_cc79d1e3a1b86cd6a80788b16c844c396932462560936293011f062c21b82ed1",
 }
+# birs_interfaces is BIRS's own: no release to match, so the hashes rclpy computes from ros2/birs_interfaces
+# are pinned (and the feedback topic's as the graph reports it): a client built from another version of
+# the definition does not match the server, and a change here must be deliberate (a new version).
+BIRS_HASHES = {
+    "birs_interfaces/action/GoToRoom": "RIHS01_b4fb0dc9312a7219c0bb0ab94e84518cf1e382cf182e5655b9208a06a70319d9",
+    "birs_interfaces/action/GoToRoom_Goal": "RIHS01_c6dab699c6e1e7fab801f550ec82c09b1dd0b56744c7853b43369c885ac893fd",
+    "birs_interfaces/action/GoToRoom_Result": "RIHS01_bda20765a327b6d57033081428cdef6eb742a63bcfa321e2fbf23f5f69e9f6b1",
+    "birs_interfaces/action/GoToRoom_Feedback": "RIHS01_a8d5330fb1be1013329608fef439d2b45dda8da1581749036f8fe2482b5848b8",
+}
+BIRS_FEEDBACK_HASH = "RIHS01_e2a0bb126fc8fdefc5f6c0da4fe83c8fec259ee587b11cceaa06afc2f0e4ff60"
 NAV2_FEEDBACK_HASHES = {  # the feedback topics' types, as an action server puts them in the graph
     "navigate_through_poses": "RIHS01_073962415ad2a226b3de7245b142aeb414268a4d35ef1321ff2a484e2130e2b1",
     "follow_waypoints": "RIHS01_467071c0ede294cafe6be7251e6e85716a6e19b8ed46db18952ac0c05597abcf",
@@ -67,7 +77,7 @@ def test_every_package_built_is_a_folder_with_its_definitions_and_build_files() 
 @pytest.mark.parametrize("package", BUILT_INTERFACES)
 def test_the_built_interfaces_import(package: str) -> None:
     try:
-        importlib.import_module(f"{package}.msg")
+        importlib.import_module(interface_module(package))
     except ImportError as exc:
         pytest.fail(f"{package} is not built: run bash scripts/setup.sh ({exc})")
 
@@ -127,6 +137,35 @@ def test_a_nav2_action_servers_feedback_topic_carries_the_pinned_hash_in_the_gra
         assert infos, "the action server's feedback publisher is in the graph"
         assert str(infos[0].topic_type_hash) == expected
         assert infos[0].topic_type == f"nav2_msgs/action/{kind.__name__}_FeedbackMessage"
+        server.destroy()
+    finally:
+        peer.close()
+
+
+@pytest.mark.parametrize(("type_name", "expected"), sorted(BIRS_HASHES.items()))
+def test_the_birs_type_hashes_are_the_ones_pinned(type_name: str, expected: str) -> None:
+    package, kind, name = type_name.split("/")
+    assert package in BUILT_INTERFACES and package in _listed()
+    assert _type_hashes(package, kind, name.split("_")[0])[type_name] == expected
+
+
+def test_the_go_to_room_servers_feedback_topic_carries_the_pinned_hash_in_the_graph() -> None:
+    from birs_interfaces.action import GoToRoom
+    from rclpy.action.server import ActionServer
+
+    with in_domain(random_domain()):
+        peer = Peer("birs_test_goto_hash")
+    try:
+        server = ActionServer(peer.node, GoToRoom, "/birs_test_goto", execute_callback=lambda handle: GoToRoom.Result())
+        topic = "/birs_test_goto/_action/feedback"
+        deadline = time.monotonic() + 10.0
+        infos = peer.node.get_publishers_info_by_topic(topic)
+        while not infos and time.monotonic() < deadline:
+            time.sleep(0.05)
+            infos = peer.node.get_publishers_info_by_topic(topic)
+        assert infos, "the action server's feedback publisher is in the graph"
+        assert str(infos[0].topic_type_hash) == BIRS_FEEDBACK_HASH
+        assert infos[0].topic_type == "birs_interfaces/action/GoToRoom_FeedbackMessage"
         server.destroy()
     finally:
         peer.close()

@@ -23,6 +23,7 @@ BLOCKED = (
     "rosgraph_msgs",
     "tf2_msgs",
     "nav2_msgs",
+    "birs_interfaces",
     "action_msgs",
 )
 
