@@ -19,7 +19,9 @@ drive. It publishes, in frame ``map`` (the building's world frame, metres):
   ``birs ros2-sim --lift-delay`` carries its robot when it reads one, as people do.
 
 It takes RViz's ``/goal_pose`` and ``/initialpose`` as goals and pose estimates
-(``robot/ros2_inputs.py``), ignoring its own ``/initialpose``.
+(``robot/ros2_inputs.py``), ignoring its own ``/initialpose``, and serves the ``GoToRoom`` action
+on ``/birs/go_to_room`` (``robot/ros2_goto.py``), which follows its goals through these same
+publications.
 
 After a ride (``storey_changed``) ``/map``, ``/birs/glass_map`` and ``/birs/rooms`` are the new
 storey's, latched, so a late subscriber gets the storey the robot is on; ``/map`` comes before
@@ -44,6 +46,7 @@ from visualization_msgs.msg import MarkerArray
 
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import Ros2Config
+from birs_core.robot.ros2_goto import GoToRoomServer
 from birs_core.robot.ros2_inputs import RosInputs, from_ros
 from birs_core.robot.ros2_route import RouteTopics
 from birs_core.robot.ros2_session import RosSession
@@ -87,6 +90,11 @@ class RosGraph:
         self._lift = node.create_publisher(String, topic("/birs/lift"), LATCHED)
         self._lift_text: str | None = None  # what /birs/lift says now
         self.inputs = RosInputs(node, service, config)  # /goal_pose, /initialpose (after the publisher above)
+        try:
+            self.goto = GoToRoomServer(service, config)  # the GoToRoom action, on a node of its own
+        except BaseException:
+            self._session.close()
+            raise
         self._storey_due = True  # /map and the rooms wait for a clock (use_sim_time: the first /clock)
         self._publish_storey_when_timed()
         self._publish_lift("")
@@ -120,6 +128,7 @@ class RosGraph:
     def publish(self, name: str, message: Mapping[str, object]) -> None:
         """Republish the service's pose, path and site changes (a :class:`~birs_core.robot.service.Sink`)."""
         self._route.publish(name, message)
+        self.goto.publish(name, message)
         self._publish_storey_when_timed()
         if name == "pose":
             est: Any = message["estimate"]
@@ -139,5 +148,6 @@ class RosGraph:
             self._publish_rooms()
 
     def close(self) -> None:
-        """Destroy the node; safe to call twice."""
+        """End the action's goals, destroy the nodes; safe to call twice."""
+        self.goto.close()
         self._session.close()

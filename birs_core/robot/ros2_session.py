@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -32,10 +32,11 @@ class RosSession:
     """A node called ``name`` in ``namespace`` on its own context, spun on a background thread.
 
     :class:`~birs_core.robot.errors.RobotConfigError` in one line for what rcl refuses: a bad
-    domain id, RMW, name or ``--ros-args``.
+    domain id, RMW, name or ``--ros-args``. ``threads`` > 1 spins a multi-threaded executor, for
+    callbacks that block (an action's execute callback waits for its mission).
     """
 
-    def __init__(self, name: str, namespace: str = "", ros_args: Sequence[str] = ()) -> None:
+    def __init__(self, name: str, namespace: str = "", ros_args: Sequence[str] = (), *, threads: int = 1) -> None:
         self.context = Context()
         # what follows --ros-args on a ROS 2 node's command line: remaps, parameters (use_sim_time)
         args = ["birs", "--ros-args", *ros_args] if ros_args else None
@@ -45,7 +46,11 @@ class RosSession:
         except Exception as exc:  # rcl raises its own types for a bad domain id, RMW, name
             self.context.try_shutdown()
             raise RobotConfigError(f"ROS 2: cannot start node {name!r}: {exc}") from exc
-        self._executor = SingleThreadedExecutor(context=self.context)
+        self._executor: Executor = (
+            SingleThreadedExecutor(context=self.context)
+            if threads <= 1
+            else MultiThreadedExecutor(num_threads=threads, context=self.context)
+        )
         self._executor.add_node(self.node)
         self._closed = False
         self._stop = threading.Event()
