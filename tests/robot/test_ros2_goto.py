@@ -23,10 +23,11 @@ from geometry_msgs.msg import PoseStamped, Twist
 from rclpy.action.client import ActionClient
 from rclpy.qos import qos_profile_sensor_data
 
+from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
 from tests.gui.processes import free_port
 from tests.robot.harness import Inbox as ZenohInbox
-from tests.robot.harness import room_centre
+from tests.robot.harness import put, room_centre
 from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, robot_on_sim, until
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(600)]
@@ -135,6 +136,19 @@ def test_a_cancel_stops_the_robot_and_the_result_says_stopped(pair: Pair) -> Non
     assert all(
         conv.twist_from_msg(m) == (0.0, 0.0) for _, m in pair.cmd_vel.snapshot()[after:]
     )  # it stays still
+
+
+def test_a_zenoh_goal_replacing_it_ends_it_stopped_naming_the_replacement(pair: Pair) -> None:
+    since = len(pair.status)
+    sent = _send(pair, "BUREAU 101")
+    pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal"] == "BUREAU 101", 60.0, since)
+    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR CENTRAL", "id": "goto-z1"})
+    response = sent.result(20.0)
+    assert response.status == GoalStatus.STATUS_ABORTED
+    assert response.result.outcome == GoToRoom.Result.STOPPED
+    assert "replaced by another mission (goal CORRIDOR CENTRAL)" in response.result.message
+    put(pair.session, RID, "stop", {"v": msg.VERSION, "id": "goto-z2"})
+    pair.status.wait_for(lambda s: s["state"] == "stopped" and s["goal_id"] == "goto-z1", 15.0, since)
 
 
 @pytest.mark.parametrize(
