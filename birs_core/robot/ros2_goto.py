@@ -12,7 +12,7 @@ route left [m], at :data:`FEEDBACK_RATE`) and a result: ``arrived`` (SUCCEEDED);
 (``cmd/stop``), ``stopped`` (CANCELED). A refusal (a room unknown or ambiguous, a ``plan_id``
 unknown or stale, a mission the drive cannot start) carries the reason in the result's
 ``message``, never a traceback; a goal is accepted first so that it can say so (a rejected goal has
-no result). Goals coming faster than :data:`MAX_RATE` a second, or beyond :data:`MAX_ACTIVE` under
+no result). Goals beyond :data:`MAX_RATE` in one second, or beyond :data:`MAX_ACTIVE` under
 way at once, are rejected (logged): a flood costs a check each, not a plan.
 
 The server has a node of its own (``<node_name>_goto``) spun by a multi-threaded executor: its
@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import itertools
 import logging
-import math
 import threading
 import time
+from collections import deque
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -51,7 +51,7 @@ Handle = ServerGoalHandle[Any, Any, Any]  # GoToRoom's goal, result and feedback
 
 ACTION_NAME = "/birs/go_to_room"
 FEEDBACK_RATE = 5.0  # feedback messages a second while a goal is under way [Hz]
-MAX_RATE = 10.0  # goals accepted a second at most [Hz]
+MAX_RATE = 10  # goals accepted in any one second at most
 MAX_ACTIVE = 3  # goals under way at once at most (a new goal replaces the one before within a cycle)
 
 
@@ -67,7 +67,7 @@ class GoToRoomServer:
         self._lock = threading.Lock()
         self._watches: dict[str, GoalWatch] = {}  # the goals under way, by command id
         self._count = itertools.count(1)
-        self._last = -math.inf  # when the last goal was accepted (wall clock) [s]
+        self._accepted: deque[float] = deque()  # when the goals of the last second were accepted (wall clock) [s]
         self._closed = False
         self.rejected = 0  # goals rejected over MAX_RATE or MAX_ACTIVE
         self.name = config.topic(ACTION_NAME)
@@ -98,8 +98,10 @@ class GoToRoomServer:
     def _on_goal(self, request: Any) -> GoalResponse:
         now = self._wall()
         with self._lock:
+            while self._accepted and now - self._accepted[0] >= 1.0:
+                self._accepted.popleft()
             busy = len(self._watches) >= MAX_ACTIVE
-            fast = now - self._last < 1.0 / MAX_RATE
+            fast = len(self._accepted) >= MAX_RATE
             if self._closed or busy or fast:
                 self.rejected += 1
                 if self.rejected <= 3 or self.rejected % 100 == 0:
@@ -107,7 +109,7 @@ class GoToRoomServer:
                                 "shutting down" if self._closed else f"{MAX_ACTIVE} goals under way" if busy
                                 else f"more than {MAX_RATE:g} goals a second")  # fmt: skip
                 return GoalResponse.REJECT
-            self._last = now
+            self._accepted.append(now)
         return GoalResponse.ACCEPT
 
     def _on_cancel(self, handle: Handle) -> CancelResponse:

@@ -42,6 +42,7 @@ class Pair:
     """The simulator, the robot, the Zenoh client's inboxes and the ROS 2 client."""
 
     session: Any  # zenoh.Session
+    robot: Any  # tests.robot.harness.RobotProcess
     client: Peer
     action: ActionClient
     cmd_vel: Inbox
@@ -64,7 +65,7 @@ def pair(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Pair]:
             with robot_on_sim(sim, truth, free_port(), folder / "site.json", RID, START) as up:
                 up.status.wait_for(lambda s: s["t"] > 0.0, 60.0)  # the robot hears its drive
                 assert action.wait_for_server(timeout_sec=30.0), f"no {ACTION} action server"
-                yield Pair(up.session, client, action, cmd_vel, truth, up.status, up.events)
+                yield Pair(up.session, up.process, client, action, cmd_vel, truth, up.status, up.events)
         finally:
             client.close()
 
@@ -163,7 +164,6 @@ def test_a_bad_goal_is_refused_with_the_reason_in_the_result(
     pair: Pair, room: str, plan_id: str, said: str
 ) -> None:
     since = len(pair.events)
-    time.sleep(0.2)  # goals come at most ten a second
     response = _send(pair, room, plan_id).result(20.0)
     assert response.status == GoalStatus.STATUS_ABORTED
     assert response.result.outcome == GoToRoom.Result.REFUSED
@@ -172,3 +172,16 @@ def test_a_bad_goal_is_refused_with_the_reason_in_the_result(
         lambda e: e["kind"] == "error" and str(e["id"]).startswith(f"ros2:{ACTION}#"), 10.0, since
     )
     assert error["message"] == response.result.message  # the same refusal on Zenoh
+
+
+def test_the_robot_shutting_down_mid_goal_answers_it_stopped_without_a_traceback(pair: Pair) -> None:
+    """Last: the robot process is stopped (SIGTERM, by pid) while a goal drives."""
+    since = len(pair.status)
+    sent = _send(pair, "CORRIDOR EST")
+    pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal"] == "CORRIDOR EST", 60.0, since)
+    result = sent.handle.get_result_async()
+    pair.robot.stop()
+    until(result.done, 15.0, "the GoToRoom result at the shutdown")
+    response = result.result()
+    assert response.result.outcome == GoToRoom.Result.STOPPED  # as the service's last "stopped" event says
+    assert "Traceback" not in pair.robot.stderr()
