@@ -105,8 +105,12 @@ def _goal(x: float, y: float, frame: str = "map") -> PoseStamped:
     return conv.pose_stamped_msg(0.0, (x, y, 0.5), frame)
 
 
+_LATE = ("recorded", "compared", "scanned")  # an earlier mission's ends: its record is appended after its bag closes
+
+
 def _from(topic: str) -> Any:
-    return lambda e: str(e["id"] or "").startswith(f"ros2:{topic}#")
+    """Events answering a message of ``topic``; not the late ones of a mission an earlier one began."""
+    return lambda e: str(e["id"] or "").startswith(f"ros2:{topic}#") and e["kind"] not in _LATE
 
 
 def test_a_goal_pose_inside_a_room_sends_the_robot_to_that_room_planned_as_a_zenoh_goal(rviz: Rviz) -> None:
