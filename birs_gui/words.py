@@ -103,6 +103,7 @@ EVENTS: dict[str, str] = {
     "waiting_lift": "Waiting at the lift",
     "storey_changed": "Changed floor",
     "recorded": "Saved",
+    "compared": "Compared with the model",
 }
 """An event's kind (the protocol's ``EVENT_KINDS``) → how the message line starts."""
 

@@ -31,6 +31,7 @@ __all__ = [
     "cmd",
     "cmd_any",
     "command_of",
+    "deviations",
     "events",
     "map_",
     "map_any",
@@ -119,6 +120,11 @@ def tour(robot_id: str) -> str:
 def missions(robot_id: str) -> str:
     """The mission records: ``{v, last?}`` (optional) → the newest records (``docs/missions.md``)."""
     return _key(robot_id, "missions")
+
+
+def deviations(robot_id: str) -> str:
+    """A mission's comparison with the model: ``{v, mission?, bcf?}`` (optional) → the report (``docs/as-built.md``)."""
+    return _key(robot_id, "deviations")
 
 
 # commands

@@ -60,6 +60,8 @@ __all__ = [
     "STATES",
     "VERSION",
     "BuildingReply",
+    "DeviationsQuery",
+    "DeviationsReply",
     "DoorJson",
     "ErrorReply",
     "Event",
@@ -131,6 +133,7 @@ EventKind = Literal[
     "storey_changed",
     "recorded",
     "warning",
+    "compared",
 ]
 EVENT_KINDS: tuple[str, ...] = typing.get_args(EventKind)
 """``ack`` a command carried out (a goal: the mission begun), ``error`` a command refused, then what
@@ -437,6 +440,53 @@ class MissionsReply(TypedDict):
     skipped: list[str]  # why lines of the file were skipped
 
 
+class DeviationsQuery(TypedDict):
+    """Payload of a ``birs/<id>/deviations`` query (optional): which mission's comparison, and its BCF file."""
+
+    v: int
+    mission: NotRequired[str]  # a mission id (default: the last mission compared)
+    bcf: NotRequired[bool]  # add the BCF file, base64 (default false)
+
+
+class UnexpectedJson(TypedDict):
+    """Something the robot saw where the model has free floor."""
+
+    center: list[float]  # [x, y] [m]
+    area_m2: float
+    size_m: list[float]  # [width, depth] of its bounding box [m]
+
+
+class MissingJson(TypedDict):
+    """A stretch of an opaque wall the beams went through."""
+
+    wall: str  # the IfcWall's GlobalId
+    wall_name: str
+    length_m: float
+    center: list[float]  # [x, y] [m]
+
+
+class DeviationsRoom(TypedDict):
+    """One room scanned, and what differs there from the model."""
+
+    room: str
+    global_id: str  # the IfcSpace's
+    storey: str  # the storey's name
+    coverage: float | None  # share of the room's opaque wall length seen (None: no opaque wall)
+    unexpected: list[UnexpectedJson]
+    missing: list[MissingJson]
+
+
+class DeviationsReply(TypedDict):
+    """Reply to ``birs/<id>/deviations``: a mission's comparison with the model (``docs/as-built.md``)."""
+
+    v: int
+    mission: str
+    tolerance_m: float
+    rooms: list[DeviationsRoom]
+    bcf: NotRequired[str]  # deviations.bcf, base64 (asked with "bcf": true)
+    bcf_omitted: NotRequired[str]  # why the BCF file was asked for and is not here
+
+
 class Scan(TypedDict):
     """``birs/<id>/scan``, 5 Hz or more: lidar hits placed with the pose estimate (map frame)."""
 
@@ -471,6 +521,8 @@ MESSAGES: dict[str, type[Any]] = {
     "tour_query": TourQuery,
     "tour_reply": TourReply,
     "missions_reply": MissionsReply,
+    "deviations_query": DeviationsQuery,
+    "deviations_reply": DeviationsReply,
     "cmd_stop": StopCommand,
     "cmd_weights": WeightsCommand,
     "cmd_site": SiteCommand,
@@ -544,20 +596,23 @@ MAX_INTEGER = 2**53 - 1
 INBOUND = frozenset({*(name for name in MESSAGES if name.startswith("cmd_")), "plan_query"})
 """What a robot receives from the network: commands and plan queries, capped tightly."""
 
-_COUNTED = INBOUND | {"tour_query", "missions_query"}
+_COUNTED = INBOUND | {"tour_query", "missions_query", "deviations_query"}
 """What a robot receives (at most 64 KiB, ``robot/node.py``): its nesting is counted before ``json``
 reads it (:func:`nested_too_deep`, a millisecond). What a robot sends, a building reply of
 megabytes, is not counted (it would cost half as much again as ``json``): ``json``'s
 ``RecursionError`` gives the same error."""
 
+_UNBOUNDED = {"map_reply": frozenset({"png"}), "deviations_reply": frozenset({"bcf"})}
+
 LIMITS: dict[str, Limits] = {
     name: Limits(64 * 1024, 1024)
     if name in INBOUND
-    else Limits(64 * 1024 * 1024, 1024 * 1024, frozenset({"png"}) if name == "map_reply" else frozenset())
+    else Limits(64 * 1024 * 1024, 1024 * 1024, _UNBOUNDED.get(name, frozenset()))
     for name in MESSAGES
 }
 """Caps per message type: 64 KiB and 1024-character strings for what a robot receives; 64 MiB and
-1 MiB strings for what it sends (a building reply, a map's PNG, which only the payload cap bounds)."""
+1 MiB strings for what it sends (a building reply; a map's PNG and a BCF file, which only the payload
+cap bounds)."""
 
 
 _STRING_TEXT = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"', re.DOTALL)

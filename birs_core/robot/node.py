@@ -104,6 +104,7 @@ class RobotNode:
             session.declare_queryable(keys.plan(rid), self._guard(self._on_plan)),
             session.declare_queryable(keys.missions(rid), self._guard(self._on_missions)),
             session.declare_queryable(keys.tour(rid), self._guard(self._on_tour)),
+            session.declare_queryable(keys.deviations(rid), self._guard(self._on_deviations)),
         ]
         # Commands go into one channel as they arrive, without Python (a callback would wait for
         # the GIL, and two clients' commands would enter in whichever order the GIL was won);
@@ -348,6 +349,10 @@ class RobotNode:
     def _on_missions(self, query: zenoh.Query) -> None:
         request = None if query.payload is None else msg.decode(_capped(query.payload), msg.MissionsQuery)
         query.reply(query.key_expr, msg.encode(self.service.missions_reply(request)))
+
+    def _on_deviations(self, query: zenoh.Query) -> None:
+        request = None if query.payload is None else msg.decode(_capped(query.payload), msg.DeviationsQuery)
+        query.reply(query.key_expr, msg.encode(self.service.deviations_reply(request)))
 
 
 def _unknown(key: str, name: str) -> str:

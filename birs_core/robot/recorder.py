@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import datetime as dt
 import threading
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from birs_core.navigation.drive import Readings
@@ -50,6 +50,7 @@ class Recorder:
 
     ``announce`` publishes the ``recorded`` event, or the error of a record lost. ``bag``
     configures the missions' bags (None: none), ``storeys`` names the storeys by GlobalId.
+    ``kept`` is given each record once it is in the file (the comparison with the model follows).
     """
 
     def __init__(
@@ -59,12 +60,14 @@ class Recorder:
         announce: Announce,
         bag: BagConfig | None = None,
         storeys: dict[str, str] | None = None,
+        kept: Callable[[MissionRecord], None] | None = None,
     ) -> None:
         self._robot_id = robot_id
         self.path = path
         self._announce = announce
         self._bag_config = bag
         self._storeys = storeys or {}
+        self._kept = kept
         self.run: MissionRun | None = None
         self.bag: MissionBag | None = None
         self._last: threading.Thread | None = None  # the bag thread that keeps the last record
@@ -182,6 +185,8 @@ class Recorder:
             f"the mission ({record.outcome.value}) is kept in the mission log{said}{sensed}",
             command_id=command_id,
         )
+        if self._kept is not None:
+            self._kept(record)
 
     def reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
         """The newest mission records (``birs/<id>/missions``), oldest first."""

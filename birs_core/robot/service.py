@@ -80,6 +80,7 @@ from birs_core.robot.kernels import warm_kernels
 from birs_core.robot.lift import exit_pose, lift_message
 from birs_core.robot.lift_ride import LiftRide
 from birs_core.robot.mission_bag import ReadingsTap
+from birs_core.robot.mission_compare import Comparer
 from birs_core.robot.mission_record import Outcome, missions_path
 from birs_core.robot.mission_run import RoundProgress
 from birs_core.robot.pacing import Pacer
@@ -202,9 +203,11 @@ class MissionService:
         self._ride = LiftRide()  # missions across storeys (robot/lift.py)
         # issue 13: the plans offered by plan_id, the mission under way (its record), a scan round
         self._planner = GoalPlanner(lambda: self._keeper.site, today, self._footprints)
+        # issue 23: each mission's scans compared with the model once its bag is closed, off the loop
+        self._comparer = Comparer(self.building, missions_path(self.site_path), self.event)
         self._recorder = Recorder(
             self.robot_id, missions_path(self.site_path), self.event, config.bag,
-            {s.global_id: s.name for s in self.building.storeys},
+            {s.global_id: s.name for s in self.building.storeys}, kept=self._comparer.submit,
         )  # fmt: skip
         self._round: RoundProgress | None = None
         self._round_end: str | None = None  # how the last round ended, said by the status until the next mission
@@ -281,6 +284,7 @@ class MissionService:
             self._last_state = MissionState.STOPPED
             self._end_mission(MissionState.STOPPED)
         self._recorder.flush()  # the last mission's bag closed and its record kept
+        self._comparer.close()  # and its scans compared with the model
         self._keeper.flush()
         self._publish_status(force=True)
         self._pub.detach_all()
@@ -713,6 +717,10 @@ class MissionService:
     def missions_reply(self, request: msg.MissionsQuery | None) -> msg.MissionsReply:
         """The newest mission records (``birs/<id>/missions``), oldest first."""
         return self._recorder.reply(request)
+
+    def deviations_reply(self, request: msg.DeviationsQuery | None) -> msg.DeviationsReply:
+        """A mission's comparison with the model (``birs/<id>/deviations``): the last compared by default."""
+        return self._comparer.reply(request)
 
     def building_reply(self) -> msg.BuildingReply:
         """The building as ``birs/<id>/building`` answers it, with the site status and weights in force."""

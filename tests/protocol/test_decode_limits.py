@@ -149,7 +149,7 @@ def test_command_id_gives_a_valid_id_and_none_for_anything_else() -> None:
     assert msg.command_id(json.dumps({"id": "g", "pad": "x" * 100_000})) is None
 
 
-@pytest.mark.parametrize("name", sorted({*msg.INBOUND, "tour_query", "missions_query"}))
+@pytest.mark.parametrize("name", sorted({*msg.INBOUND, "tour_query", "missions_query", "deviations_query"}))
 @pytest.mark.parametrize(
     "payload",
     ["[" * 20_000 + "]" * 20_000, '{"a":' * 10_000 + "1" + "}" * 10_000],  # objects: 10 000 within 64 KiB

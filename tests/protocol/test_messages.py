@@ -120,6 +120,23 @@ EXAMPLES: dict[str, dict[str, Any]] = {
     "cmd_lift_done": {"v": 1, "id": "lift-1"},
     "cmd_tour": {"v": 1, "id": "t1", "rooms": ["BUREAU 101", "SALLE 103"], "requested_by": "dashboard"},
     "missions_query": {"v": 1, "last": 5},
+    "deviations_query": {"v": 1, "mission": "r1-20261225T053000Z", "bcf": True},
+    "deviations_reply": {
+        "v": 1,
+        "mission": "r1-20261225T053000Z",
+        "tolerance_m": 0.1,
+        "rooms": [
+            {
+                "room": "CORRIDOR CENTRAL",
+                "global_id": "b",
+                "storey": "RDC",
+                "coverage": 0.62,
+                "unexpected": [{"center": [12.0, 12.5], "area_m2": 0.3, "size_m": [0.8, 0.4]}],
+                "missing": [{"wall": "w1", "wall_name": "Cloison", "length_m": 3.4, "center": [20.0, 5.0]}],
+            }
+        ],
+        "bcf": "UEsFBgAAAAAAAAAAAAAAAAAAAAAAAA==",
+    },
     "tour_query": {"v": 1, "stale_days": 14},
     "tour_reply": {
         "v": 1,

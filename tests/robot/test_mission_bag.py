@@ -103,7 +103,8 @@ def test_a_mission_writes_a_bag_rosbags_reads_back_with_scans_poses_odometry_and
     assert record.bag is not None and record.bag.closed == "complete" and record.bag.dropped == 0
     assert record.bag.path == f"{bags_folder(missions).name}/{record.mission_id}"
     folder = missions.parent / record.bag.path
-    assert sorted(p.name for p in folder.iterdir()) == sorted([f"{record.mission_id}.mcap", "metadata.yaml"])
+    bag_files = {f"{record.mission_id}.mcap", "metadata.yaml"}  # and the comparison's (robot/mission_compare.py)
+    assert bag_files <= {p.name for p in folder.iterdir()} <= bag_files | {"report.json", "deviations.bcf"}
     messages = read_bag(folder)
     assert set(messages) == TOPICS
     assert sum(len(m) for m in messages.values()) == record.bag.messages
@@ -224,7 +225,8 @@ def test_a_disk_that_really_fills_is_one_error_the_bag_is_closed_valid_and_the_m
     assert record.outcome.value == "arrived" and record.bag is not None and record.bag.closed == "disk full"
     folder = missions.parent / record.bag.path
     assert sum(len(m) for m in read_bag(folder).values()) == record.bag.messages > 0
-    assert sorted(p.name for p in folder.iterdir()) == sorted([f"{record.mission_id}.mcap", "metadata.yaml"])
+    bag_files = {f"{record.mission_id}.mcap", "metadata.yaml"}  # and the comparison's (robot/mission_compare.py)
+    assert bag_files <= {p.name for p in folder.iterdir()} <= bag_files | {"report.json", "deviations.bcf"}
 
 
 def test_a_close_the_disk_refuses_still_leaves_a_valid_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
