@@ -32,6 +32,8 @@ from birs_core.protocol.errors import InvalidKeyError, MessageError
 from birs_core.protocol.messages import (
     VERSION,
     BuildingReply,
+    DeviationsQuery,
+    DeviationsReply,
     ErrorReply,
     Event,
     GoalCommand,
@@ -202,7 +204,7 @@ class RobotClient:
             self.state.online = robot in self.state.robots
             self.state.silent = False
             self.state.heard(time.monotonic())
-            for name in ("building", "weights", "plan", "path", "pose", "status", "scan"):
+            for name in ("building", "weights", "plan", "path", "pose", "status", "scan", "deviations"):
                 self.state.set_trait(name, None)
             self.state.maps = {}
         if self.state.online:
@@ -215,6 +217,8 @@ class RobotClient:
             self.request_plan(self.state.destination)
         if event["kind"] == "recorded" and self.state.robot_id is not None:
             self.request_missions()  # a mission ended and its record is written
+        if event["kind"] == "compared" and self.state.robot_id is not None:
+            self.request_deviations()  # its scans are compared with the model
         if event["kind"] == "scanned" or (event["kind"] == "ack" and event["command"] in ("site", "weights")):
             self.refresh_building()  # the rooms' hazard, scan date and weights changed
             if event["command"] == "weights":
@@ -229,6 +233,7 @@ class RobotClient:
         self._query(keys.building(robot), None, BuildingReply, self._apply_building)
         self._query(keys.weights(robot), None, WeightsReply, self._apply_weights)
         self.request_missions()
+        self.request_deviations()
 
     def _apply_building(self, reply: BuildingReply) -> None:
         self.state.apply_building(reply)
@@ -439,6 +444,20 @@ class RobotClient:
             return
         query: MissionsQuery = {"v": VERSION, "last": self.config.missions_shown}
         self._query(keys.missions(robot), dict(query), MissionsReply, self._apply_missions)
+
+    def request_deviations(self) -> None:
+        """Ask the robot what its last mission compared found, with the BCF file (the map's toggle, Export BCF)."""
+        robot = self.state.robot_id
+        if robot is None:
+            return
+        query: DeviationsQuery = {"v": VERSION, "bcf": True}
+
+        def refused(text: str) -> None:
+            # before the first comparison, or a robot that does not compare: nothing to say
+            if "no mission has been compared" not in text and not text.startswith("no answer from"):
+                self.state.add_message(f"what differs from the model: {text}")
+
+        self._query(keys.deviations(robot), dict(query), DeviationsReply, self.state.apply_deviations, refused)
 
     def _apply_missions(self, reply: MissionsReply) -> None:
         with self.state.hold_trait_notifications():

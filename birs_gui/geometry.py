@@ -57,6 +57,8 @@ class MapStyle:
     lidar: str = "#e41a1c"
     estimate: str = "#000080"  # AMCL's pose
     truth: str = "#7f7f7f"  # the simulator's ground truth
+    unexpected: str = "#dc1e1e"  # something seen where the model has free floor (as inspection/report.py draws it)
+    missing: str = "#c800c8"  # a wall of the model the beams went through
     arrow_length_m: float = 0.9  # robot arrow, tip to base [m]
     arrow_width_m: float = 0.6  # robot arrow, base width [m]
     waypoint_radius_px: int = 6

@@ -18,6 +18,8 @@ import traitlets as t
 
 from birs_core.protocol.messages import (
     BuildingReply,
+    DeviationsReply,
+    DeviationsRoom,
     Event,
     MapReply,
     PathMessage,
@@ -86,6 +88,10 @@ def scanned_names(message: str, names: list[str]) -> list[str]:
     return [name for name in names if f", {name}, " in listed]
 
 
+def _counted(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 class DashboardState(t.HasTraits):
     """What the dashboard knows of its robots, the building and the mission."""
 
@@ -137,6 +143,10 @@ class DashboardState(t.HasTraits):
     expert = t.Bool(False, help="show what only a robotics engineer needs: A* legs, ground truth, file keys")
     today = t.Instance(dt.date, help="the reference date of scan ages")
     robot_storey = t.Unicode(None, allow_none=True, help="GlobalId of the storey the robot last said it is on")
+    deviations = t.Dict(
+        default_value=None, allow_none=True, help="the DeviationsReply of the last mission compared with the model"
+    )
+    show_deviations = t.Bool(False, help="draw what differs from the model on the map")
 
     @t.default("today")
     def _today(self) -> dt.date:
@@ -210,6 +220,35 @@ class DashboardState(t.HasTraits):
                 ids.append(rooms[0]["global_id"])
         return ids
 
+    def deviations_room(self, global_id: str | None) -> DeviationsRoom | None:
+        """What the last comparison found in the room with this GlobalId; None when it was not scanned."""
+        reply = cast(DeviationsReply | None, self.deviations)
+        if reply is None or global_id is None:
+            return None
+        return next((r for r in reply["rooms"] if r["global_id"] == global_id), None)
+
+    def deviations_summary(self) -> str:
+        """The last comparison in one sentence: what differs, counted, and in how many rooms.
+
+        >>> state = DashboardState()
+        >>> state.apply_deviations({"v": 1, "mission": "m1", "tolerance_m": 0.1, "rooms": [
+        ...     {"room": "A", "global_id": "a", "storey": "RDC", "coverage": 0.5,
+        ...      "unexpected": [{"center": [1, 2], "area_m2": 0.3, "size_m": [0.6, 0.5]}], "missing": []}]})
+        >>> state.deviations_summary()
+        'Mission m1: 1 unexpected object in the room scanned'
+        """
+        reply = cast(DeviationsReply | None, self.deviations)
+        if reply is None:
+            return ""
+        rooms = reply["rooms"]
+        unexpected = sum(len(r["unexpected"]) for r in rooms)
+        missing = sum(len(r["missing"]) for r in rooms)
+        said = [_counted(unexpected, "unexpected object")] if unexpected else []
+        said += [_counted(missing, "missing wall")] if missing else []
+        scanned = "the room scanned" if len(rooms) == 1 else f"the {len(rooms)} rooms scanned"
+        what = " and ".join(said) if said else "nothing differs from the model"
+        return f"Mission {reply['mission']}: {what} in {scanned}"
+
     def stale_days(self) -> float:
         """Scan age from which a room is stale [d]: the last scan threshold of the weights in force."""
         weights = cast(WeightsJson | None, self.weights) or {}
@@ -246,6 +285,10 @@ class DashboardState(t.HasTraits):
             self.plan_room = self.current_room()
             self.plan_site_changes = self.site_changes
             self.plan_stale = ""
+
+    def apply_deviations(self, reply: DeviationsReply) -> None:
+        """The last mission's comparison with the model arrived (after its ``compared`` event)."""
+        self.deviations = cast(dict[str, Any], reply)
 
     def clear_plan(self, error: str = "") -> None:
         """Forget the last Generate path (a new destination, a failed plan): no paths, no banner."""

@@ -13,7 +13,7 @@ from typing import Any
 
 import ipywidgets as w
 
-from birs_core.protocol.messages import RoomJson
+from birs_core.protocol.messages import DeviationsRoom, RoomJson
 from birs_gui.geometry import room_condition, scan_age_days
 from birs_gui.state import DashboardState
 from birs_gui.views import Actions
@@ -22,8 +22,13 @@ from birs_gui.words import cost_words
 __all__ = ["AttributePanel", "room_table"]
 
 
-def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: float) -> str:
-    """The room's attributes as an HTML table; glass walls carry the ``birs-glass`` class."""
+def room_table(
+    room: RoomJson, storey_name: str, today: dt.date, stale_days: float, scanned: DeviationsRoom | None = None
+) -> str:
+    """The room's attributes as an HTML table; glass walls carry the ``birs-glass`` class.
+
+    ``scanned`` is what the last comparison with the model found in the room (None: not scanned then).
+    """
     e = html.escape
     walls = []
     for wall in room["walls"]:
@@ -47,6 +52,7 @@ def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: flo
         ("Centre", f"({room['center'][0]:.2f}, {room['center'][1]:.2f}) m"),
         ("Walls", f"<ul class='birs-walls'>{''.join(walls) or '<li>none found</li>'}</ul>"),
         ("Last scan", f'<span class="birs-scan-{condition}">{e(scan)}</span>'),
+        *([] if scanned is None else [("Walls seen on the last scan", _coverage_words(scanned))]),
         ("Hazard", hazard),
         (
             "Cost to cross",
@@ -55,6 +61,17 @@ def room_table(room: RoomJson, storey_name: str, today: dt.date, stale_days: flo
     ]
     body = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in rows)
     return f'<h3 class="birs-room-title">{e(room["display_name"])}</h3><table class="birs-room-table">{body}</table>'
+
+
+def _coverage_words(scanned: DeviationsRoom) -> str:
+    """The share of the room's walls the last scan saw, and what differed there, in words."""
+    coverage = scanned["coverage"]
+    seen = "no opaque wall to see" if coverage is None else f"{round(100 * coverage)} %"
+    n_u, n_m = len(scanned["unexpected"]), len(scanned["missing"])
+    differs = [f"{n_u} unexpected object{'s' * (n_u != 1)}"] if n_u else []
+    differs += [f"{n_m} missing wall{'s' * (n_m != 1)}"] if n_m else []
+    after = f" ({', '.join(differs)})" if differs else ""
+    return f'<span class="birs-coverage">{html.escape(seen + after)}</span>'
 
 
 class AttributePanel:
@@ -81,7 +98,7 @@ class AttributePanel:
         self.widget = w.VBox([self.table, self.controls], layout=w.Layout(width="290px", min_width="290px"))
         self.widget.add_class("birs-left")
         self.save.on_click(lambda _: self.on_save())
-        state.observe(self._on_room, names=["selected_room", "building", "weights", "today"])
+        state.observe(self._on_room, names=["selected_room", "building", "weights", "today", "deviations"])
         state.observe(self._on_feedback, names=["site_state"])
         state.observe(self._on_other_room, names=["selected_room"])
         for control in (self.hazard, self.description, self.scan_date):
@@ -95,8 +112,9 @@ class AttributePanel:
         if room is None:
             return
         self.table.value = room_table(
-            room, state.storey_name(room["storey"]), state.today, state.stale_days()
-        )
+            room, state.storey_name(room["storey"]), state.today, state.stale_days(),
+            state.deviations_room(room["global_id"]),
+        )  # fmt: skip
         self.hazard.value = room["hazard"]
         self.description.value = room["hazard_description"]
         day = room["last_scan_date"]

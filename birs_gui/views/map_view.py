@@ -87,6 +87,7 @@ class MapView:
         self.truth = leaflet.Polygon(
             locations=[], color=s.truth, fill_color=s.truth, fill_opacity=0.4, weight=1, name="ground truth"
         )
+        self.deviations = leaflet.LayerGroup(name="what differs from the model")
         self.robot = leaflet.Polygon(
             locations=[],
             color=s.estimate,
@@ -107,6 +108,7 @@ class MapView:
             self.labels,
             self.tour_marks,
             self.lidar,
+            self.deviations,
             self.truth,
             self.robot,
         ):
@@ -119,10 +121,21 @@ class MapView:
         )
         self.expert.add_class("birs-expert")
         w.link((self.expert, "value"), (state, "expert"))
+        self.differs = w.Checkbox(
+            description="What differs from the model", value=state.show_deviations, indent=False
+        )
+        self.differs.add_class("birs-deviations-toggle")
+        w.link((self.differs, "value"), (state, "show_deviations"))
+        self.differs_note = w.HTML()  # the last comparison in words, and its Export BCF link
+        self.differs_note.add_class("birs-deviations-note")
         self.legend = w.HTML()
         self.legend.add_class("birs-legend")
         self.widget = w.VBox(
-            [self.map, w.HBox([self.expert, self.truth_toggle, self.legend])],
+            [
+                self.map,
+                w.HBox([self.expert, self.truth_toggle, self.legend]),
+                w.HBox([self.differs, self.differs_note]),
+            ],
             layout=w.Layout(flex="1 1 auto", min_width="420px"),
         )
         self.widget.add_class("birs-centre")
@@ -142,11 +155,13 @@ class MapView:
         state.observe(self._on_tour, names=["path", "building", "tour_preview", "storey"])
         state.observe(self._on_pose, names=["pose", "show_truth", "expert"])
         state.observe(self._on_scan, names=["scan"])
-        state.observe(self._on_expert, names=["expert", "weights"])
+        state.observe(self._on_expert, names=["expert", "weights", "show_deviations"])
+        state.observe(self._on_deviations, names=["deviations", "show_deviations", "storey", "building"])
         self.map.observe(self._on_zoom, names=["zoom"])
         self.map.observe(self._on_map_size, names=["bounds"])
         self._on_rooms()
         self._on_expert()
+        self._on_deviations()
 
     # -- the legend ----------------------------------------------------------------------------
 
@@ -164,6 +179,8 @@ class MapView:
             ("robot", s.estimate),
             ("what the lidar sees", s.lidar),
         ]
+        if self.state.show_deviations:
+            items += [("unexpected object", s.unexpected), ("wall missing", s.missing)]
         if self.state.expert:
             items += [("A* legs", s.astar), ("ground truth (simulator)", s.truth)]
         return items
@@ -425,6 +442,56 @@ class MapView:
         centres = [room["center"] for r in record["planned_rooms"] if (room := state.room(r["id"])) is not None]
         self.mission.locations = latlngs(centres)
 
+    # -- what differs from the model -------------------------------------------------------------
+
+    def _on_deviations(self, _: object = None) -> None:
+        """The last comparison's deviations on this storey, when the toggle is on: unexpected
+        objects as red rectangles, missing walls as magenta markers named after the wall."""
+        state, s = self.state, self.style
+        reply = state.deviations
+        self.differs.disabled = reply is None
+        self.differs_note.value = _deviations_note(state)
+        if reply is None or not state.show_deviations:
+            self.deviations.layers = ()
+            return
+        layers: list[leaflet.Layer] = []
+        for room in reply["rooms"]:
+            known = state.room(room["global_id"])
+            if known is None or known["storey"] != state.storey:
+                continue
+            for u in room["unexpected"]:
+                (x, y), (dx, dy) = u["center"], u["size_m"]
+                words = f"Unexpected object {u['area_m2']:.1f} m² in {room['room']}"
+                layers.append(
+                    leaflet.Rectangle(
+                        bounds=((y - dy / 2, x - dx / 2), (y + dy / 2, x + dx / 2)),
+                        color=s.unexpected,
+                        fill_color=s.unexpected,
+                        fill_opacity=0.35,
+                        weight=2,
+                        name=words,
+                        popup=w.HTML(html.escape(words)),
+                    )
+                )
+            for m in room["missing"]:
+                words = f"Wall {m['wall_name'] or m['wall']} missing over {m['length_m']:.1f} m in {room['room']}"
+                layers.append(
+                    leaflet.Marker(
+                        location=(m["center"][1], m["center"][0]),
+                        icon=leaflet.DivIcon(
+                            html=f'<div class="birs-missing-wall" style="background:{s.missing}" '
+                            f'title="{html.escape(words, quote=True)}"></div>',
+                            icon_size=(14, 14),
+                            icon_anchor=(7, 7),
+                        ),
+                        title=words,
+                        draggable=False,
+                        keyboard=False,
+                        name=words,
+                    )
+                )
+        self.deviations.layers = tuple(layers)
+
     # -- the robot -----------------------------------------------------------------------------
 
     def _on_pose(self, _: object = None) -> None:
@@ -444,6 +511,24 @@ class MapView:
     def _on_scan(self, _: object = None) -> None:
         scan = self.state.scan
         self.lidar.data = _points([] if scan is None else scan.tolist())
+
+
+def _deviations_note(state: DashboardState) -> str:
+    """Beside the toggle: the last comparison in words, and the Export BCF download (a data: URI)."""
+    reply = state.deviations
+    if reply is None:
+        return '<span class="birs-deviations-none">No mission compared with the model yet</span>'
+    note = f"<span>{html.escape(state.deviations_summary())}</span>"
+    bcf = reply.get("bcf")
+    if bcf:
+        name = html.escape(f"deviations-{reply['mission']}.bcf", quote=True)
+        note += (
+            f' <a class="birs-export-bcf" download="{name}" '
+            f'href="data:application/octet-stream;base64,{html.escape(bcf, quote=True)}">Export BCF</a>'
+        )
+    elif reply.get("bcf_omitted"):
+        note += f' <span class="birs-export-bcf-none">No BCF file here: {html.escape(reply["bcf_omitted"])}</span>'
+    return note
 
 
 def _points(points: list[list[float]]) -> dict[str, Any]:

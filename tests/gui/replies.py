@@ -101,3 +101,32 @@ def tour_reply(start: str, rooms: tuple[str, ...], hazards: tuple[str, ...] = ()
     ids = [resolve_space(building, r).global_id for r in rooms]
     tour = plan_tour(graph, weights, resolve_space(building, start).global_id, ids)
     return msg.check({"v": 1, **tour_to_json(tour)}, msg.TourReply)
+
+
+WALL_MISSING = {"wall": "2O2Fr$t4X7Zf8NOew3FLOH", "wall_name": "Cloison x=20", "length_m": 3.4, "center": [27.0, 11.0]}
+
+
+def deviations_reply(building: msg.BuildingReply, bcf: bytes | None = b"PK\x05\x06" + bytes(18)) -> msg.DeviationsReply:
+    """A comparison of the sample building as the robot answers ``birs/<id>/deviations``: a box in
+    CORRIDOR CENTRAL, a wall missing in CORRIDOR EST, CORRIDOR OUEST as planned."""
+    rooms = {r["display_name"]: r for r in building["rooms"]}
+    storeys = {s["global_id"]: s["name"] for s in building["storeys"]}
+
+    def room(name: str, coverage: float | None, unexpected: list[Any], missing: list[Any]) -> dict[str, Any]:
+        r = rooms[name]
+        return {"room": name, "global_id": r["global_id"], "storey": storeys[r["storey"]], "coverage": coverage,
+                "unexpected": unexpected, "missing": missing}  # fmt: skip
+
+    document: dict[str, Any] = {
+        "v": 1,
+        "mission": "jackal-20261213T101500Z",
+        "tolerance_m": 0.1,
+        "rooms": [
+            room("CORRIDOR OUEST", 0.81, [], []),
+            room("CORRIDOR CENTRAL", 0.62, [{"center": [12.0, 12.55], "area_m2": 0.3, "size_m": [0.8, 0.4]}], []),
+            room("CORRIDOR EST", None, [], [WALL_MISSING]),
+        ],
+    }
+    if bcf is not None:
+        document["bcf"] = base64.b64encode(bcf).decode("ascii")
+    return msg.check(document, msg.DeviationsReply)
