@@ -129,6 +129,20 @@ def test_the_client_sends_a_scan_round_and_lists_its_record_once_written(node: t
         assert (record["kind"], record["outcome"], record["requested_by"]) == ("tour", "stopped", "dashboard")
 
 
+def test_the_client_asks_what_differs_once_the_robot_has_compared_a_mission(node: tuple[RobotNode, str]) -> None:
+    _, endpoint = node
+    state = DashboardState()
+    with RobotClient.open(state, DashboardConfig(connect=endpoint)) as client:
+        until(lambda: state.online and state.building and state.pose)
+        central = next(r["global_id"] for r in state.rooms() if r["display_name"] == "CORRIDOR CENTRAL")
+        command_id = client.send_goal(central)
+        until(lambda: any(m["command_id"] == command_id for m in state.missions), 90.0)
+        mission = next(m for m in state.missions if m["command_id"] == command_id)["mission_id"]
+        until(lambda: state.deviations is not None and state.deviations["mission"] == mission, 60.0)
+        assert state.deviations is not None and state.deviations["bcf"]
+        assert any(line.startswith("Compared with the model") for line in state.messages), state.messages
+
+
 def test_show_order_answers_beside_its_buttons_with_the_order_or_why_not(node: tuple[RobotNode, str]) -> None:
     _, endpoint = node
     state = DashboardState()
