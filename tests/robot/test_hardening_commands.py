@@ -166,7 +166,7 @@ def test_commands_and_queries_nested_thousands_deep_get_the_documented_one_line_
     # a stop is checked before the commands received with it (docs/protocol.md, "Floods"): any order
     assert sorted((e["command"], e["message"]) for e in errors) == sorted(expected)
     for key, title in ((keys.plan(RID), "plan query"), (keys.tour(RID), "tour query"),
-                       (keys.missions(RID), "missions query")):  # fmt: skip
+                       (keys.missions(RID), "missions query"), (keys.deviations(RID), "deviations query")):  # fmt: skip
         for payload in payloads:
             reply = query(robot.session, key, payload.encode("utf-8"))
             assert reply.err is not None
