@@ -144,7 +144,8 @@ collected data in (already saved to the site-status file); on a mission across s
 when it is on the next storey (``cmd/lift_done``, or the simulation's own delay); ``recorded``
 once a mission's record is written (``birs/<id>/missions`` then lists it); ``warning`` for what the
 robot reports without refusing a command (another node publishing on the ROS 2 robot's
-``/cmd_vel``, a ROS pose in an empty frame taken as ``map``)."""
+``/cmd_vel``, a ROS pose in an empty frame taken as ``map``); ``compared`` once a mission's scans
+are compared with the model (``birs/<id>/deviations`` then answers its report)."""
 
 
 # -- queries and their replies -----------------------------------------------------------------

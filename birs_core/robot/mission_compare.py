@@ -137,7 +137,7 @@ class Comparer:
                 self._thread.start()
         self._queue.put(record)
 
-    def close(self, timeout: float = 30.0) -> None:
+    def close(self, timeout: float = 10.0) -> None:
         """Let the comparisons submitted finish (at most ``timeout`` [s]), then end the worker."""
         thread = self._thread
         if thread is not None:
