@@ -11,9 +11,10 @@ from birs_core.bim.errors import IfcImportError
 from birs_core.bim.site_file import default_site_path
 from birs_core.cli.common import add_model_argument, model_path
 from birs_core.cli.route import parse_count
+from birs_core.robot.mission_compare import REPORT, deviations_words
 from birs_core.robot.mission_record import MissionRecord, encode_record, missions_path, read_missions
 
-__all__ = ["format_mission", "register", "run"]
+__all__ = ["compared_lines", "format_mission", "register", "run"]
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -44,8 +45,39 @@ def _seconds(t: float | None) -> str:
     return "" if t is None else f"{t:.1f} s"
 
 
-def format_mission(record: MissionRecord) -> str:
-    """One mission as a block of lines: the header, then plan, rooms, doors and events."""
+MAX_REPORT = 16 * 1024 * 1024  # bytes of a report.json read at most: a larger one is not the robot's
+
+
+def compared_lines(record: MissionRecord, folder: Path) -> list[str]:
+    """What the comparison of ``record``'s scans with the model found (``report.json`` in its bag
+    folder, relative to ``folder``): what differs, and each scanned room's share of walls seen.
+
+    None of it when the mission has no report yet; one line when the report cannot be read.
+    """
+    if record.bag is None:
+        return []
+    path = folder / record.bag.path / REPORT
+    if not path.is_file():
+        return []
+    try:
+        if path.stat().st_size > MAX_REPORT:
+            raise ValueError(f"over {MAX_REPORT // 2**20} MiB")
+        document = json.loads(path.read_text(encoding="utf-8"))
+        words = deviations_words(document)
+        seen = []
+        for room in document["rooms"]:
+            found = len(room["unexpected"]) + len(room["missing"])
+            coverage = room["coverage"]
+            share = "no opaque wall" if coverage is None else f"{100 * float(coverage):.0f} %"
+            seen.append(f"{room['room']} {share}" + (f" ({found} found)" if found else ""))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        return [f"  compared with the model: {path} cannot be read ({exc})"]
+    return [f"  compared with the model: {words}", f"  walls seen: {', '.join(seen)}"]
+
+
+def format_mission(record: MissionRecord, folder: Path | None = None) -> str:
+    """One mission as a block of lines: the header, then plan, rooms, doors and events; with the
+    missions file's ``folder``, what its comparison with the model found."""
     when = record.started.strftime("%Y-%m-%d %H:%M:%S UTC")
     duration = (record.ended - record.started).total_seconds()
     to = " → ".join(r.name for r in record.targets) or "?"
@@ -78,6 +110,8 @@ def format_mission(record: MissionRecord) -> str:
         dropped = f", {bag.dropped} samples dropped" if bag.dropped else ""
         how = "" if bag.closed == "complete" else f", {bag.closed}"
         lines.append(f"  sensed: {bag.path} ({bag.messages} messages, {bag.bytes / 1e6:.1f} MB{dropped}{how})")
+        if folder is not None:
+            lines += compared_lines(record, folder)
     if record.truncated:
         lines.append("  (entries were left out of the middle of this record to keep it under the line cap)")
     return "\n".join(lines)
@@ -99,5 +133,5 @@ def run(args: argparse.Namespace) -> int:
     elif not records:
         print(f"no missions recorded in {path}")
     else:
-        print("\n".join(format_mission(r) for r in records))
+        print("\n".join(format_mission(r, path.parent) for r in records))
     return 0

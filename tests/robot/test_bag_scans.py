@@ -85,3 +85,34 @@ def test_birs_compare_reads_the_bag_birs_simulate_recorded_in_a_world_as_built(
     found = [u["center"] for room in report["rooms"] for u in room["unexpected"]]
     assert any(math.dist(c, BOX["center"]) < 0.5 for c in found), found
     assert (out / "deviations.bcf").is_file()
+
+
+def test_birs_missions_says_what_the_comparison_found_and_how_much_of_each_rooms_walls_was_seen(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 23 item 2: ``birs missions`` shows each scanned room's coverage and what differs."""
+    from birs_core.cli import main
+    from tests.conftest import sample_path
+
+    site = tmp_path / "sample.site.json"
+    config = RobotConfig(start_room="CORRIDOR OUEST", site=site, as_built=parse_as_built({"add_boxes": [BOX]}))
+    service = MissionService(config)
+    try:
+        service.goal({"v": 1, "to": "CORRIDOR EST"})
+        for _ in range(20_000):
+            service.cycle()
+            if service._recorder.run is None:
+                break
+    finally:
+        service.close()  # waits for the bag, then for the comparison under way
+    assert main(["missions", str(sample_path()), "--site", str(site)]) == 0
+    out = capsys.readouterr().out
+    assert "  compared with the model: CORRIDOR CENTRAL: 1 unexpected object" in out, out
+    seen = next(line for line in out.splitlines() if line.startswith("  walls seen: "))
+    assert "CORRIDOR CENTRAL " in seen and "%" in seen and "(1 found)" in seen
+    record = mission_with_bag(missions_path(site), None)
+    assert record.bag is not None
+    (site.parent / record.bag.path / "report.json").write_text('{"rooms": [{"room": 1', encoding="utf-8")
+    assert main(["missions", str(sample_path()), "--site", str(site)]) == 0
+    said = capsys.readouterr().out
+    assert "  compared with the model: " in said and "cannot be read" in said and "Traceback" not in said
