@@ -117,7 +117,10 @@ def test_oversized_values_are_refused_with_a_short_error_and_never_echoed(robot:
     robot.events.wait_for(lambda e: e["kind"] == "error" and e["field"] == "id", 30.0, e0)
     robot.event(e0, "after", "arrived", timeout=120.0)
     assert max(robot.sizes[k0:]) < MAX_EVENT
-    assert all(e["id"] in (None, "big-to", "long-to", "long-date", "after") for e in robot.events.messages[e0:])
+    # never echoed: no event carries a refused id (a late record or comparison of an earlier
+    # mission, appended once its bag closes, may carry that mission's own id)
+    echoed = [e for e in robot.events.messages[e0:] if e["id"] in (huge, "x" * 1000)]
+    assert echoed == [], [(e["kind"], e["message"][:200]) for e in echoed]
 
 
 def test_twenty_ten_megabyte_goals_keep_memory_bounded_and_every_answer(robot: Robot) -> None:

@@ -155,8 +155,9 @@ def test_a_bad_goal_pose_is_refused_with_an_error_event_giving_the_reason(
     }[where]
     since = len(rviz.events)
     rviz.send("/goal_pose", _goal(x, y, frame))
-    error = rviz.event(_from("/goal_pose"), since)
-    assert error["kind"] == "error" and error["command"] == "goal"
+    # the refusal of this pose: an earlier mission's late record or comparison carries its own id
+    error = rviz.event(lambda e: _from("/goal_pose")(e) and e["command"] == "goal", since)
+    assert error["kind"] == "error", error
     assert reason in error["message"] and "Traceback" not in error["message"]
     assert len(error["message"]) <= 1000
     if where == "no room":
