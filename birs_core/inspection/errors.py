@@ -11,6 +11,10 @@ class ScanLogError(InspectionError):
     """A scans file is missing, damaged, or holds what no scan can (NaN poses, ragged arrays)."""
 
 
+class NoScans(ScanLogError):
+    """A mission's bag is sound but holds no scan to compare (a mission stopped before its first)."""
+
+
 class ModelMismatch(InspectionError):
     """The scans were taken in another building model than the one they are compared with."""
 

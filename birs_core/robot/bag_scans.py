@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from birs_core.inspection.errors import MissionNotFound, ScanLogError
+from birs_core.inspection.errors import MissionNotFound, NoScans, ScanLogError
 from birs_core.inspection.scans import ScanLog
 from birs_core.robot.mission_record import MissionRecord, MissionRecordError, read_missions
 
@@ -74,7 +74,7 @@ def scans_from_bag(record: MissionRecord, missions: Path, model: str) -> ScanLog
     except Exception as exc:  # rosbags' ReaderError, a cut file's struct error, a missing folder
         raise ScanLogError(f"{folder}: the mission's bag cannot be read: {exc}") from None
     if not scans or not poses or not bag.rooms:
-        raise ScanLogError(f"{folder}: the mission's bag holds no scans with a pose in a room")
+        raise NoScans(f"{folder}: the mission's bag holds no scans with a pose in a room")
     beams = scans[0][4].shape[0]
     scans = [s for s in scans if s[4].shape[0] == beams]
     pose_t = np.array([p[0] for p in poses], dtype=np.int64)
@@ -84,7 +84,7 @@ def scans_from_bag(record: MissionRecord, missions: Path, model: str) -> ScanLog
     at, scan_t = at[keep], scan_t[keep]
     kept = [s for s, k in zip(scans, keep, strict=True) if k]
     if not kept:
-        raise ScanLogError(f"{folder}: no scan of the bag has a pose before it")
+        raise NoScans(f"{folder}: no scan of the bag has a pose before it")
     xyyaw = np.array([p[1:4] for p in poses], dtype=np.float64)[at]
     covariance = np.stack([p[4] for p in poses])[at]
     since = (scan_t - bag.ns(0.0)) / 1e9  # [s] since the mission began

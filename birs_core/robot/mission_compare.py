@@ -27,6 +27,7 @@ from typing import Any
 from birs_core.bim.model import Building
 from birs_core.errors import BirsError
 from birs_core.inspection.compare import CompareConfig, StoreyModel, compare_scans
+from birs_core.inspection.errors import NoScans
 from birs_core.protocol import messages as msg
 from birs_core.robot.errors import CommandError, excerpt
 from birs_core.robot.mission_record import MissionRecord, MissionRecordError, read_missions
@@ -150,6 +151,8 @@ class Comparer:
         while (record := self._queue.get()) is not None:
             try:
                 self._compare(record)
+            except NoScans:
+                continue  # stopped before its first scan: nothing sensed to compare, and nothing wrong
             except BirsError as exc:
                 self._fail(record, str(exc))
             except Exception as exc:  # a bug must not end the worker, nor print a traceback

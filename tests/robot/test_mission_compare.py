@@ -88,3 +88,23 @@ class _Said:
 
 def _building() -> Building:
     return sample_building()
+
+
+def test_a_mission_stopped_before_its_first_scan_is_quietly_not_compared(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Its bag is sound but holds no scan: nothing sensed to compare, and nothing wrong (no error event)."""
+    from birs_core.inspection.errors import NoScans
+    from birs_core.robot import bag_scans
+
+    record, _, _ = drive(tmp_path, "CORRIDOR CENTRAL")
+
+    def no_scans(*_: object) -> None:
+        raise NoScans("the mission's bag holds no scans with a pose in a room")
+
+    monkeypatch.setattr(bag_scans, "scans_from_bag", no_scans)
+    said = _Said()
+    comparer = Comparer(_building(), missions_path(tmp_path / "sample.site.json"), said)
+    comparer.submit(record)
+    comparer.close()
+    assert said.events == []
