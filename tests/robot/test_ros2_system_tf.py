@@ -185,8 +185,9 @@ def test_every_stamp_birs_writes_is_simulated_time(system: System, tmp_path: Pat
     assert 0.0 < map_stamp <= now  # published once the first /clock came, not stamped 0 nor wall time
     pose_stamp = conv.seconds(system.poses.snapshot()[-1][1].header.stamp)
     tf_stamp, _ = system.latest("map", "odom")
+    after = system.sim_now()  # the late node's start took seconds of simulated time on a busy machine
     for what, stamp in (("/birs/path", conv.seconds(route.header.stamp)), ("/birs/pose", pose_stamp), ("/tf", tf_stamp)):
-        assert abs(stamp - now) < 2.0, f"{what} stamped {stamp:.2f} s, /clock says {now:.2f} s"
+        assert now - 2.0 < stamp < after + 2.0, f"{what} stamped {stamp:.2f} s, /clock said {now:.2f}-{after:.2f} s"
     put(system.session, RID, "stop", {"v": msg.VERSION, "id": "tf-s1"})
     system.events.wait_for(lambda e: e["kind"] == "stopped", 30.0)
 
