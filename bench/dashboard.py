@@ -153,8 +153,7 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         page = context.new_page()
         cold = open_time(page, f"http://127.0.0.1:{voila_port}/", ".birs-map img.leaflet-image-layer")
         page.wait_for_selector(".birs-room-label", timeout=60_000)
-        drawn_file.unlink()
-        wait_drawn(drawn_file)  # the pool refills its pre-heated kernel, which draws the page again
+        time.sleep(6.0)  # the pool refills its pre-heated kernel
         bare_page = browser.new_context().new_page()
         open_time(bare_page, f"http://127.0.0.1:{bare_port}/", ".leaflet-container")
         time.sleep(6.0)
