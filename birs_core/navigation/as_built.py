@@ -123,12 +123,17 @@ def _entries(document: Mapping[str, object], key: str) -> list[object]:
     return value
 
 
-def _object(value: object, where: str, keys: Sequence[str]) -> Mapping[str, object]:
+def _object(
+    value: object, where: str, keys: Sequence[str], required: Sequence[str] = ()
+) -> Mapping[str, object]:
     if not isinstance(value, dict):
         raise NavigationError(f"{where}: must be an object, got {type(value).__name__}")
     extra = sorted(set(value) - set(keys))
     if extra:
         raise NavigationError(f"{where}: unknown field {extra[0]!r} (fields: {', '.join(keys)})")
+    for key in required:
+        if key not in value:
+            raise NavigationError(f"{where}.{key}: missing")
     return value
 
 
@@ -160,10 +165,7 @@ def parse_as_built(document: object) -> AsBuilt:
     walls = []
     for i, value in enumerate(_entries(top, "add_walls")):
         where = f"add_walls[{i}]"
-        item = _object(value, where, ("from", "to", "thickness", "storey"))
-        for key in ("from", "to"):
-            if key not in item:
-                raise NavigationError(f"{where}.{key}: missing")
+        item = _object(value, where, ("from", "to", "thickness", "storey"), required=("from", "to"))
         start, end = _pair(item["from"], f"{where}.from"), _pair(item["to"], f"{where}.to")
         if start == end:
             raise NavigationError(f"{where}: from and to are the same point")
@@ -172,10 +174,7 @@ def parse_as_built(document: object) -> AsBuilt:
     boxes = []
     for i, value in enumerate(_entries(top, "add_boxes")):
         where = f"add_boxes[{i}]"
-        item = _object(value, where, ("center", "size", "yaw", "storey"))
-        for key in ("center", "size"):
-            if key not in item:
-                raise NavigationError(f"{where}.{key}: missing")
+        item = _object(value, where, ("center", "size", "yaw", "storey"), required=("center", "size"))
         boxes.append(
             AddedBox(
                 _pair(item["center"], f"{where}.center"),
