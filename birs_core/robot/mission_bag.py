@@ -354,6 +354,10 @@ class MissionBag:
     def _write_all(self) -> None:
         """Open the bag, write every sample until the sentinel, close it valid; never raises."""
         cfg = self.config
+        # The mission's first cycles go first: opening the bag (a folder scan, the MCAP header and
+        # schemas, in Python) would hold the interpreter while the loop plans and starts the robot
+        # (issue 24: goal -> first moving pose). The samples of this wait queue up meanwhile.
+        self._done.wait(cfg.poll)
         if cfg.keep_days is not None:
             removed = remove_old_bags(self.path.parent, cfg.keep_days, time.time())
             if removed:

@@ -11,6 +11,7 @@ import zenoh
 from tests.robot.harness import Inbox, building_reply, put
 
 DECELERATION = 4.0  # the simulated Jackal's braking [m/s²]
+MAX_ASIDE = 0.4  # how far beside the door's centre a route may cross it, within the 0.9 m doorway [m]
 
 
 def door_centre(session: zenoh.Session, robot_id: str, name: str) -> tuple[float, float]:
@@ -46,9 +47,16 @@ def stop_once_at(
             step = b["t"] - a["t"]
             if step <= 0:
                 continue
-            v = math.hypot(b["truth"]["x"] - a["truth"]["x"], b["truth"]["y"] - a["truth"]["y"]) / step
+            dx, dy = b["truth"]["x"] - a["truth"]["x"], b["truth"]["y"] - a["truth"]["y"]
+            moved = math.hypot(dx, dy)
+            v = moved / step
             reach = early * (v * v / (2 * DECELERATION) + v * step)  # braking, and the command's latency
-            if math.hypot(b["truth"]["x"] - cx, b["truth"]["y"] - cy) <= max(reach, 0.5 * v * step, 0.02):
+            ex, ey = cx - b["truth"]["x"], cy - b["truth"]["y"]
+            if moved < 1e-6:
+                ahead, aside = math.hypot(ex, ey), 0.0
+            else:  # the centre ahead along the motion, and beside it: the route may cross off-centre
+                ahead, aside = (ex * dx + ey * dy) / moved, abs(ex * dy - ey * dx) / moved
+            if aside <= MAX_ASIDE and -MAX_ASIDE <= ahead <= max(reach, 0.5 * v * step, 0.02):
                 hit = True
                 break
         if hit:

@@ -151,9 +151,21 @@ def test_map_to_odom_comes_at_the_scan_rate_stamped_the_scan_plus_the_tolerance(
     )
     rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
     assert 8.0 < rate < 12.0  # ros2-sim scans at 10 Hz
-    scan_stamps = np.array([conv.seconds(m.header.stamp) for _, m in system.scans.snapshot()])
+    scan_stamps = np.sort([conv.seconds(m.header.stamp) for _, m in system.scans.snapshot()])
+    matched = 0
     for t in stamps:  # each is a scan's stamp plus the 0.1 s transform tolerance
-        assert np.min(np.abs(scan_stamps + 0.1 - t)) < 1e-6, f"map → odom stamped {t:.3f} s is no scan's + 0.1 s"
+        if np.min(np.abs(scan_stamps + 0.1 - t)) < 1e-6:
+            matched += 1
+            continue
+        # /scan is best effort: on a busy machine this observer may miss a scan BIRS received. Such a
+        # stamp must then fall in a gap of the scans seen here, one scan period after the last seen.
+        before = scan_stamps[scan_stamps < t - 0.1 - 1e-6]
+        after = scan_stamps[scan_stamps > t - 0.1 + 1e-6]
+        assert before.size and after.size and after[0] - before[-1] > 0.15, (
+            f"map → odom stamped {t:.3f} s is no scan's + 0.1 s, and no scan seen here is missing there"
+        )
+        assert abs(math.remainder(t - 0.1 - before[-1], 0.1)) < 1e-3, f"map → odom stamped {t:.3f} s is off the scans' 10 Hz"
+    assert matched >= 0.8 * len(stamps)  # most scans reach both listeners
 
 
 def test_the_laser_mount_is_a_static_transform_a_late_listener_gets(system: System) -> None:
