@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from birs_core import __version__
+from birs_core.cli import crash_record
 from birs_core.errors import BirsError
 
 COMMAND_MODULES = (
@@ -74,6 +75,10 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one ``birs`` command; returns the process exit code."""
     words = sys.argv[1:] if argv is None else list(argv)
+    if argv is None:  # run as a program: a crash in compiled code leaves a record (cli/crash_record.py)
+        earlier = crash_record.arm()
+        if earlier:
+            print(f"birs: note: {earlier}", file=sys.stderr)
     parser = build_parser(words[0] if words else None)
     args = parser.parse_args(words)
     try:
