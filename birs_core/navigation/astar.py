@@ -11,15 +11,15 @@ corner.
 The search runs in one compiled kernel (numba ``@njit(cache=True)``; the first call of a fresh
 install compiles for a few seconds, later processes load the cache), never cell by cell in Python,
 on a copy of the costmap with a blocked border and rows a power of two wide (no bounds checks, no
-division). Costs are fixed-point integers (2^-24 of a cell), so the octile heuristic is exactly
-consistent and sums carry no rounding drift. The heuristic being consistent, the popped priorities
-never decrease (but for the nudge below), and every open one lies within one costliest step plus
+division). Costs are fixed-point integers (2^-21 of a cell at cost_weight 2, see
+:func:`_quantum_bits`), so the octile heuristic is exactly consistent and sums carry no rounding
+drift. The heuristic being consistent, the popped priorities never decrease, and every open one lies within one costliest step plus
 the change of ``h`` over it above the last popped one, so the open list is a ring of buckets over
 that window (Dial 1969, "Algorithm 360: Shortest-path forest with topological ordering"), a quarter
 of a cell wide and unordered inside, the approximate buckets of Cherkassky, Goldberg & Radzik (1996,
 "Shortest paths algorithms: theory and experimental evaluation"): a cell expanded before its
 cheapest parent is reopened, and the search ends once the goal's bucket is empty. The path is
-optimal up to a relative 1e-6 (the tie-breaking nudge towards the goal) and the rounding.
+optimal up to the rounding of the step costs (a relative 2^-20 at worst, all roundings one way).
 
 Why so (issue 24: corner to corner on a 2000 x 2000 floor took 84 ms, 1.4 million expansions): the
 previous kernel ordered each narrow bucket exactly with a 4-ary heap and kept ``g`` (float64) and
@@ -38,6 +38,28 @@ dearer (float32 per landmark per cell: 16-32 bytes beside the 8 of the search wo
 sweeps cost five full-map searches per costmap. They win clearly only when a landmark lies behind
 the goal (corner to corner with a landmark in each corner: 15 times fewer expansions), which
 would be tuning to the benchmark rather than to the robot's legs.
+
+Issue 24, later (ratio to pyastar2d 3.0-3.3, goal 3.74): the kernel's 8 tries were a loop over
+the directions with a branch per direction on where its step cost came from; unrolled (each try
+with its constant offset and heuristic), the search took about 15 % less. A push inside a numba
+helper (``inline="always"`` or a plain call) took 8-10 times longer (the arrays it is handed are
+reference-counted per call) and queueing the improved cells in a small buffer after the 8 tries
+gave back half the gain, so each try queues its own. The word then narrowed to ``int32``
+(another 5-10 %; 16 MB on that floor): it keeps ``g`` modulo 2^27 quanta, which is enough because
+a search compares ``g`` only between neighbours, which differ by less than twice the costliest
+step plus 3.25 cells (derived in :func:`_search`), and the cell's full ``g`` comes back from its
+bucket on expansion; with 4 times that spread held in half the field's range, 2^27 quanta allow
+2^21 quanta per cell at cost_weight 2 (steps up to 4.24 cells: worst spread 12.5 cells) and keep
+2^20 up to cost_weight 8.9; a costlier model searches on ``int64`` words, at 2^-24 as before.
+The tie-breaking nudge (``h 2^-20``) went: inside an unordered bucket it ordered nothing, and its
+drift would have widened that spread on long paths. Measured with ``bench/astar.py --repeat 5``
+(best of 5, same run, a shared machine): the ratio to pyastar2d went from 3.1-3.3 to 3.7-3.9 and
+the time against the reference kernel from 0.59 to 0.49-0.51 of it, at the same path cost
+(3297.2); 12 random routes on that floor took 0.83 of the time before, at the reference's costs.
+Tried and dropped: skipping the push of an open cell whose better ``g`` leaves it in the same
+bucket (only 3 % of the 0.98 million improvements of an open cell do; the others lower its priority
+by 0.75 of a cell or more, so the 0.94 million stale pops stay), and the word's calloc and ``_trace``
+(2 ms and 0.01 ms of the 45: nothing to win).
 
 The smoother is greedy line-of-sight shortcutting (string pulling) along an exact supercover line,
 which only accepts a shortcut whose cells are no costlier than the costliest cell of the stretch it
@@ -67,8 +89,8 @@ __all__ = ["AStarConfig", "astar_cells", "path_cost", "plan_world", "smooth_cell
 
 _UNKNOWN = 255  # Nav2 NO_INFORMATION
 _MAX_NON_LETHAL = 252.0  # Nav2 MAX_NON_OBSTACLE: the cost normaliser of Smac 2D
-_G_SHIFT = 5  # a search word is (_BIG - g) << _G_SHIFT | scratch << 4 | closed << 3 | direction
-_BIG = 1 << 57  # g of an unreached cell [quanta]: above any path's (the quanta are chosen so)
+_Int = Any  # an integer in compiled code: a Python int or a numpy integer scalar
+_G_SHIFT = 5  # a search word is (g mod 2^(bits - 5)) << _G_SHIFT | reached << 4 | closed << 3 | direction
 
 
 @dataclass(frozen=True, slots=True)
@@ -136,11 +158,12 @@ def _compact_queue(
     no entry goes below the current bucket), so the first entry met of each open cell, scanning the
     buckets from the current one up, is kept and the others go: at most one per open cell, so it
     always fits. The lists are rebuilt in pool nodes ``0 .. kept - 1`` (no free list), each in its
-    former order. Bit 4 of ``word`` marks a kept cell meanwhile.
+    former order.
     """
     slot_mask = head.size - 1
     kept_cell = np.empty(cells.size, np.int32)
     kept_slot = np.empty(cells.size, np.int64)
+    marked = np.zeros(word.size, np.bool_)  # kept already
     kept = 0
     for i in range(head.size):
         slot = (bucket + i) & slot_mask
@@ -148,18 +171,55 @@ def _compact_queue(
         head[slot] = -1
         while node >= 0:
             c = cells[node]
-            if not word[c] & 0x18:  # open, not kept yet
-                word[c] |= 0x10
+            if not (word[c] & 8 or marked[c]):  # open, not kept yet
+                marked[c] = True
                 kept_cell[kept] = c
                 kept_slot[kept] = slot
                 kept += 1
             node = links[node]
     for j in range(kept - 1, -1, -1):
-        word[kept_cell[j]] &= ~0x10
         cells[j] = kept_cell[j]
         links[j] = head[kept_slot[j]]
         head[kept_slot[j]] = j
     return kept
+
+
+@numba.njit(cache=True, nogil=True)
+def _quantum_bits(max_factor: float, n: int, bits: int) -> int:
+    """Quanta per cell, as a power of two, of a search on ``n`` cells whose word has ``bits`` bits.
+
+    At most 2^24, as many as keep every absolute path cost and priority below 2^56 (``int64``
+    sums), and few enough that two ``g`` a search compares (an offer and a reached neighbour's,
+    which differ by less than ``2 s + 3.25`` cells, ``s`` the costliest step: see :func:`_search`)
+    lie within half the range of the word's ``g`` field, with a factor 2 to spare.
+    """
+    s = math.sqrt(2.0) * max_factor
+    qbits = 24
+    while qbits > 8 and n * (s + 2.0) * float(1 << qbits) >= 2.0**56:
+        qbits -= 1
+    while qbits > 8 and (2.0 * s + 4.0) * float(1 << qbits) * 4.0 > 2.0 ** (bits - _G_SHIFT):
+        qbits -= 1
+    return qbits
+
+
+@numba.njit(cache=True, nogil=True)
+def _octile(x: _Int, y: _Int, gx: _Int, gy: _Int, hs: _Int, hd: _Int) -> _Int:  # pragma: no cover
+    """The octile distance [quanta] from ``(x, y)`` to ``(gx, gy)``: straight steps ``hs``, diagonal ``hd``."""
+    ax = abs(x - gx)
+    ay = abs(y - gy)
+    return (max(ax, ay) - min(ax, ay)) * hs + min(ax, ay) * hd
+
+
+@numba.njit(cache=True, nogil=True)
+def _below(g: _Int, w: _Int, wrap: int) -> _Int:  # pragma: no cover - compiled
+    """Whether ``g`` lies below the g of search word ``w`` (fields compared modulo their range)."""
+    return (((g << _G_SHIFT) - (w & -32)) << wrap) >> wrap < 0
+
+
+@numba.njit(cache=True, nogil=True)
+def _pack(g: _Int, direction: int, wrap: int) -> _Int:  # pragma: no cover - compiled
+    """The search word of an open cell reached with ``g`` by step ``direction`` (a signed word)."""
+    return (((g << _G_SHIFT) | 16 | direction) << wrap) >> wrap
 
 
 @numba.njit(cache=True, nogil=True)
@@ -178,24 +238,36 @@ def _search(
 
     ``cost`` is the costmap padded with a blocked border: cell ``(ix, iy)`` sits at
     ``(iy + 1) << shift | ix`` and ``1 << shift > W`` (so the row and column indices are bit fields
-    and the border needs no bounds checks). ``word`` (the padded size, ``int64``) must come in
-    zeroed (calloc: pages the search never touches are never paid for); it holds a cell's whole
-    state, ``(_BIG - g) << _G_SHIFT | closed << 3 | direction``, 0 when unreached, so an expansion
-    reads one array: ``g`` in fixed point (``2 ** qbits`` quanta per cell), bit 3 closed, bits 0-2
-    the direction of the step that reached the cell (the parent pointer), bit 4 scratch.
+    and the border needs no bounds checks). ``word`` (the padded size, ``int32`` or ``int64``:
+    ``bits`` wide) must come in zeroed (calloc: pages the search never touches are never paid for);
+    it holds a cell's whole state, ``(g mod 2^(bits - 5)) << 5 | reached << 4 | closed << 3 |
+    direction`` as a signed word, 0 when unreached, so an expansion reads one array: ``g`` in fixed
+    point (``2 ** qbits`` quanta per cell, :func:`_quantum_bits`), bits 0-2 the direction of the
+    step that reached the cell (the parent pointer).
 
-    Costs are integers: each step's cost is rounded to a quantum (2^-24 of a cell on maps up to
-    2^25 cells), and the octile heuristic in the same quanta (straight ``2 ** qbits``, diagonal the
-    rounded cheapest diagonal step) stays exactly consistent, so sums neither drift nor need a
-    tolerance. The priority is ``g + h + h 2^-20`` (at equal ``f`` the cell nearer the goal comes
-    first). The open list is a ring of LIFO buckets a quarter of a cell wide (Dial 1969; the
-    approximate buckets of Cherkassky, Goldberg & Radzik 1996): entries are not ordered within a
-    bucket, so a cell may be expanded before its cheapest parent; it is then reopened when reached
-    more cheaply, and the search goes on until the goal's bucket is empty, so the path is optimal
-    up to the nudge (a relative 1e-6) and the rounding. An entry is only a cell (``int32``) in a
-    singly linked pool; its priority is that of the cell's latest ``g`` (a stale duplicate finds
-    its cell closed). ``capacity`` (default: one more entry than cells) bounds the pool before the
-    queue is compacted; only tests lower it.
+    Costs are integers: each step's cost is rounded to a quantum, and the octile heuristic in the
+    same quanta (straight ``2 ** qbits``, diagonal the rounded cheapest diagonal step) stays exactly
+    consistent, so sums neither drift nor need a tolerance. The priority is ``g + h``. The open
+    list is a ring of LIFO buckets a quarter of a cell wide (Dial 1969; the approximate buckets of
+    Cherkassky, Goldberg & Radzik 1996): entries are not ordered within a bucket, so a cell may be
+    expanded before its cheapest parent; it is then reopened when reached more cheaply, and the
+    search goes on until the goal's bucket is empty, so the path is optimal up to the rounding. An
+    entry is only a cell (``int32``) in a singly linked pool; its priority is that of the cell's
+    latest ``g`` (a stale duplicate finds its cell closed). ``capacity`` (default: one more entry
+    than cells) bounds the pool before the queue is compacted; only tests lower it.
+
+    Why ``g`` modulo the field's range suffices (``W`` the bucket width, ``s`` the costliest step,
+    in cells). Every push lies at or above the current bucket (consistency: ``g + h`` never falls
+    along a step), so a cell popped open from bucket ``b`` has ``g + h`` in ``[b W, (b + 1) W)``:
+    its full ``g`` is the one in that window with the word's residue. A try of neighbour ``v``
+    from ``u`` (popped from ``b``) compares the offer ``g(u) + step``, within ``[g(u) + 1, g(u) +
+    s]``, with ``g(v)``. Below: ``g(v) >= g*(v) >= g*(u) - s`` and ``g(u) < g*(u) + W`` (a cell on
+    an optimal path to ``u`` with its least ``g`` is open, at or above ``b W``). Above: ``v`` was
+    offered by some ``p`` popped from a bucket ``<= b``, a neighbour of ``v``, so ``g(v) <= (b + 1)
+    W - h(p) + s <= g(u) + W + s + h(u) - h(p)``, and ``h`` changes by at most 2.83 over two
+    steps. The offer minus ``g(v)`` thus lies within ``2 s + W + 3`` of 0 (12.5 cells at
+    cost_weight 2), which :func:`_quantum_bits` keeps below a quarter of the field's range; a
+    signed difference of the residues then compares them exactly.
 
     A cell reached by a step from its parent ``p`` does not try the cells that ``p`` reaches by one
     straight step (nor ``p``): ``p`` offered them for less, since a straight step from ``p`` costs
@@ -210,23 +282,21 @@ def _search(
     max_factor = 1.0
     for v in range(256):
         max_factor = max(max_factor, factor[v])
-    # quanta per cell: as many (up to 2^24) as keep every path cost and priority below 2^56
-    bound = n * (sqrt2 * max_factor + 2.0)
-    qbits = 24
-    while qbits > 8 and bound * float(1 << qbits) >= 2.0**56:
-        qbits -= 1
+    bits = 8 * word.itemsize
+    qbits = _quantum_bits(max_factor, n, bits)
     quantum = float(1 << qbits)
+    wrap = 64 - bits  # x << wrap >> wrap: x as a signed word (two's complement)
+    gmask = (np.int64(1) << (bits - _G_SHIFT)) - 1  # the g field: g modulo 2^(bits - 5)
     # step cost per cost value: straight (column 0) and diagonal (column 1); -1 = blocked
     step = np.empty((256, 2), np.int64)
     for v in range(256):
         step[v, 0] = round(factor[v] * quantum) if factor[v] >= 0.0 else -1
         step[v, 1] = round(sqrt2 * factor[v] * quantum) if factor[v] >= 0.0 else -1
-    h_straight = np.int64(1) << qbits
-    h_diagonal = np.int64(round(sqrt2 * quantum)) if diagonal else 2 * h_straight
-    # neighbour offsets: 4 orthogonal, then 4 diagonal
+    hs = np.int64(1) << qbits  # the octile heuristic's straight and diagonal steps [quanta]
+    hd = np.int64(round(sqrt2 * quantum)) if diagonal else 2 * hs
+    # neighbour directions: 4 orthogonal, then 4 diagonal (the kernel below unrolls them in this order)
     ox = (1, -1, 0, 0, 1, -1, 1, -1)
     oy = (0, 0, 1, -1, 1, 1, -1, -1)
-    offsets = (1, -1, wp, -wp, wp + 1, wp - 1, -wp + 1, -wp - 1)
     needs = (1, 2, 4, 8, 1 | 4, 2 | 4, 1 | 8, 2 | 8)  # the orthogonal cells a step passes between
     n_nb = 8 if diagonal else 4
     # the directions a cell tries, per the direction that reached it (8: none, the start)
@@ -235,6 +305,12 @@ def _search(
         for j in range(n_nb):
             if k == 8 or abs(ox[j] + ox[k]) + abs(oy[j] + oy[k]) > 1:
                 tries[k] |= 1 << j
+    most = 0  # the most tries of a cell but the start (5 of 8, 3 of 4), hence of entries it queues
+    for k in range(8):
+        tried = 0
+        for j in range(8):
+            tried += (tries[k] >> j) & 1
+        most = max(most, tried)
     # the diagonals whose two orthogonal cells are open, per the 4 bits of the open ones
     corners = np.zeros(16, np.int64)
     for open4 in range(16):
@@ -247,7 +323,7 @@ def _search(
     # the bucket ring: a quarter of a cell per bucket (narrower ones cost more scanning than the
     # reopenings they save), twice the widest step in priority
     width_shift = qbits - 2
-    span = (2 * (round(sqrt2 * max_factor * quantum) + h_diagonal) >> width_shift) + 2
+    span = (2 * (round(sqrt2 * max_factor * quantum) + hd) >> width_shift) + 2
     nbuckets = 16
     while nbuckets < 2 * span + 8:
         nbuckets *= 2
@@ -259,11 +335,8 @@ def _search(
     links = np.empty(cap, np.int32)  # ... and the next node of its bucket (or of the free list)
     free = -1  # free list of pool nodes
     top = 0  # pool nodes [top, cap) never used yet
-    dx = abs((start & xmask) - gx)
-    dy = abs((start >> shift) - gy)
-    h = (max(dx, dy) - min(dx, dy)) * h_straight + min(dx, dy) * h_diagonal
-    bucket = (h + (h >> 20)) >> width_shift  # the current bucket (absolute; its slot is & slot_mask)
-    word[start] = _BIG << _G_SHIFT  # g = 0, open
+    bucket = _octile(start & xmask, start >> shift, gx, gy, hs, hd) >> width_shift  # g = 0
+    word[start] = 16  # g = 0, reached, open
     cells[0] = start
     links[0] = -1
     head[bucket & slot_mask] = 0
@@ -282,7 +355,7 @@ def _search(
             continue
         after = links[node]
         head[slot] = after
-        cur = cells[node]
+        cur = np.int64(cells[node])
         links[node] = free
         free = node
         listed -= 1
@@ -291,16 +364,18 @@ def _search(
             _prefetch(word, ahead - wp)
             _prefetch(word, ahead)
             _prefetch(word, ahead + wp)
-        state = word[cur]
+        state = np.int64(word[cur])
         if state & 8:
             continue  # a stale duplicate
         word[cur] = state | 8
         expansions += 1
         if cur == goal:
             continue  # nothing beyond the goal can make it cheaper; finish its bucket
-        cur_g = _BIG - (state >> _G_SHIFT)
-        dx0 = (cur & xmask) - gx
-        dy0 = (cur >> shift) - gy
+        cx = cur & xmask
+        cy = cur >> shift
+        # g from its field (g mod 2^(bits - 5)) and the bucket: g + h lies in [bucket, bucket + 1)
+        low = (bucket << width_shift) - _octile(cx, cy, gx, gy, hs, hd)
+        g = low + (((state >> _G_SHIFT) - low) & gmask)
         # the orthogonal neighbours' step costs (-1: blocked; the border is), and which are open
         s0 = step[cost[cur + 1], 0]
         s1 = step[cost[cur - 1], 0]
@@ -309,47 +384,149 @@ def _search(
         open4 = (s0 >= 0) | ((s1 >= 0) << 1) | ((s2 >= 0) << 2) | ((s3 >= 0) << 3)
         # a diagonal needs both orthogonal cells it passes between open (no corner cutting)
         ok = tries[8 if cur == start else state & 7] & (open4 | corners[open4])
-        for k in range(8):
-            if not (ok >> k) & 1:
-                continue
-            nb = cur + offsets[k]
-            un = np.uint64(nb)  # an unsigned index skips numba's negative-index wrap
-            if k == 0:
-                f = s0
-            elif k == 1:
-                f = s1
-            elif k == 2:
-                f = s2
-            elif k == 3:
-                f = s3
-            else:
-                f = step[cost[un], 1]
-                if f < 0:
-                    continue
-            ng = cur_g + f
-            if ng >= _BIG - (word[un] >> _G_SHIFT):  # unreached reads as g = _BIG
-                continue
-            ax = abs(dx0 + ox[k])
-            ay = abs(dy0 + oy[k])
-            h = (max(ax, ay) - min(ax, ay)) * h_straight + min(ax, ay) * h_diagonal
-            word[un] = ((_BIG - ng) << _G_SHIFT) | k  # open (again, if it was closed)
-            target = max((ng + h + (h >> 20)) >> width_shift, bucket)
-            if free >= 0:
-                node = free
-                free = links[node]
-            else:
-                if top == cap:  # full of stale entries: compact (never on a real map)
-                    top = _compact_queue(head, cells, links, word, int(bucket))
-                    listed = top
-                    if top == cap:
-                        raise MemoryError("the A* queue holds more open cells than its capacity")
-                node = top
-                top += 1
-            slot = target & slot_mask
-            cells[node] = nb
-            links[node] = head[slot]
-            head[slot] = node
-            listed += 1
+        # room for the entries this expansion may queue (the pool holds ``listed`` entries; the
+        # start's up to 8 fit as the queue is empty then)
+        if cap - listed < most:  # full of stale entries: compact (never on a real map)
+            top = _compact_queue(head, cells, links, word, int(bucket))
+            free = -1
+            listed = top
+            if cap - listed < most:
+                raise MemoryError("the A* queue holds more open cells than its capacity")
+        # the 8 tries, unrolled (as a loop over the directions the search took 15 % longer): a try
+        # improves a neighbour unreached or whose g (modulo the field) lies above the offer; the
+        # neighbour is (re)opened and queued in the bucket of its priority (never below this one)
+        if ok & 1:  # east
+            u = np.uint64(cur + 1)  # an unsigned index skips numba's negative-index wrap
+            ng = g + s0
+            if word[u] == 0 or _below(ng, word[u], wrap):
+                word[u] = _pack(ng, 0, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx + 1, cy, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 2:  # west
+            u = np.uint64(cur - 1)
+            ng = g + s1
+            if word[u] == 0 or _below(ng, word[u], wrap):
+                word[u] = _pack(ng, 1, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx - 1, cy, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 4:  # north
+            u = np.uint64(cur + wp)
+            ng = g + s2
+            if word[u] == 0 or _below(ng, word[u], wrap):
+                word[u] = _pack(ng, 2, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx, cy + 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 8:  # south
+            u = np.uint64(cur - wp)
+            ng = g + s3
+            if word[u] == 0 or _below(ng, word[u], wrap):
+                word[u] = _pack(ng, 3, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx, cy - 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 16:  # north-east
+            u = np.uint64(cur + wp + 1)
+            f = step[cost[u], 1]
+            ng = g + f
+            if f >= 0 and (word[u] == 0 or _below(ng, word[u], wrap)):
+                word[u] = _pack(ng, 4, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx + 1, cy + 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 32:  # north-west
+            u = np.uint64(cur + wp - 1)
+            f = step[cost[u], 1]
+            ng = g + f
+            if f >= 0 and (word[u] == 0 or _below(ng, word[u], wrap)):
+                word[u] = _pack(ng, 5, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx - 1, cy + 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 64:  # south-east
+            u = np.uint64(cur - wp + 1)
+            f = step[cost[u], 1]
+            ng = g + f
+            if f >= 0 and (word[u] == 0 or _below(ng, word[u], wrap)):
+                word[u] = _pack(ng, 6, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx + 1, cy - 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
+        if ok & 128:  # south-west
+            u = np.uint64(cur - wp - 1)
+            f = step[cost[u], 1]
+            ng = g + f
+            if f >= 0 and (word[u] == 0 or _below(ng, word[u], wrap)):
+                word[u] = _pack(ng, 7, wrap)
+                if free >= 0:
+                    node = free
+                    free = links[node]
+                else:
+                    node = top
+                    top += 1
+                slot = ((ng + _octile(cx - 1, cy - 1, gx, gy, hs, hd)) >> width_shift) & slot_mask
+                cells[node] = u
+                links[node] = head[slot]
+                head[slot] = node
+                listed += 1
 
 
 @numba.njit(cache=True, nogil=True)
@@ -497,7 +674,10 @@ def _search_or_raise(
             kind = "unknown" if value == _UNKNOWN else "lethal"
             raise error(f"the {what} {describe(cell)} is in a {kind} cell (cost {value})")
     padded, shift = _pad(cost)
-    word = np.zeros(padded.size, np.int64)  # calloc: pages the search never touches are never paid for
+    # int32 words where their g field holds the search's precision (2^20 quanta per cell and more:
+    # cost_weight up to 8.9), else int64; calloc: pages the search never touches are never paid for
+    narrow = _quantum_bits(float(np.max(factor)), padded.size, 32) >= 20
+    word = np.zeros(padded.size, np.int32 if narrow else np.int64)
     s = ((start[1] + 1) << shift) | start[0]
     t = ((goal[1] + 1) << shift) | goal[0]
     if _search(padded, shift, s, t, factor, config.allow_diagonal, word) < 0:
