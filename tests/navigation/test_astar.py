@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import astuple
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -269,12 +270,13 @@ def test_queue_compaction_keeps_the_lowest_entry_of_each_open_cell() -> None:
     assert word.tolist() == [32, 40, 32, 0, 32, 32, 40, 32]  # the marks are undone
 
 
+@pytest.mark.parametrize("word_type", [np.int32, np.int64])  # the default word, and past cost_weight 8.9
 @pytest.mark.parametrize("seed", [1, 2])
 @pytest.mark.parametrize(
     ("config", "capacity"), [(AStarConfig(), 96), (AStarConfig(cost_weight=5.0, allow_diagonal=False), 64)]
 )
 def test_a_queue_compacted_when_full_still_finds_the_least_cost_path(
-    seed: int, config: AStarConfig, capacity: int
+    seed: int, config: AStarConfig, capacity: int, word_type: type[np.signedinteger[Any]]
 ) -> None:
     """A capacity a little above the open cells forces compactions; one below them is refused."""
     rng = np.random.default_rng(seed)
@@ -286,7 +288,7 @@ def test_a_queue_compacted_when_full_still_finds_the_least_cost_path(
     factor = _step_factors(config)
 
     def search(capacity: int) -> npt.NDArray[np.int64]:
-        word = np.zeros(padded.size, np.int64)
+        word = np.zeros(padded.size, word_type)
         assert _search(padded, shift, start, goal, factor, config.allow_diagonal, word, capacity) > 0
         path: npt.NDArray[np.int64] = _trace(word, shift, start, goal)
         return path
