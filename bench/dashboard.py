@@ -5,7 +5,10 @@ Two figures, each against a baseline measured in the same run:
 - **map rendered**: from ``page.goto`` to the occupancy grid's image overlay and the room names on
   the map, in a fresh browser context (cold cache) and after a reload (warm cache). Baseline: a
   bare Voila page holding only an empty ``ipyleaflet`` map in the same CRS, served the same way
-  (pre-heated kernel): what Voila and Leaflet cost before BIRS draws anything. Goal: <= 3 s.
+  (pre-heated kernel): what Voila and Leaflet cost before BIRS draws anything. Goal: <= 3 s. The
+  cold figure is the median of ``--cold-loads`` first pages, each on a fresh pre-heated kernel,
+  the bare page's just before it: one load swings by a second with the machine (1.75-3.85 s
+  for BIRS and 1.75-3.24 s for the bare page over seven single-load runs on one quiet machine).
 - **pose updates on screen**: changes of the robot arrow's SVG path per second while the robot
   runs a mission (a ``MutationObserver`` counts them in the page). Baseline: the pose messages per
   second the robot publishes, received over the same window by a Zenoh subscriber in this
@@ -13,7 +16,8 @@ Two figures, each against a baseline measured in the same run:
 
 It also writes the README's screenshot of the dashboard mid-mission.
 
-    python bench/dashboard.py [--window 6] [--destination "CORRIDOR EST"] [--screenshot docs/dashboard-mid-mission.png]
+    python bench/dashboard.py [--window 6] [--destination "CORRIDOR EST"] [--cold-loads 5]
+                              [--screenshot docs/dashboard-mid-mission.png | --no-screenshot]
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import json
 import os
 import signal
 import socket
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -111,7 +116,7 @@ def count_pose_updates(page: Page, window: float) -> int:
     return changes
 
 
-def main(window: float, destination: str, screenshot: Path | None) -> None:
+def main(window: float, destination: str, screenshot: Path | None, cold_loads: int) -> None:
     folder = Path(tempfile.mkdtemp(prefix="birs-bench-dashboard-"))
     zenoh_port, voila_port, bare_port = free_port(), free_port(), free_port()
     endpoint = f"tcp/127.0.0.1:{zenoh_port}"
@@ -121,7 +126,9 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
                    "source": BARE_MAP}],
         "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
         "nbformat": 4, "nbformat_minor": 5}), encoding="utf-8")  # fmt: skip
-    drawn_file = folder / "page-ready"  # the pre-heated page touches it once it holds the map (birs demo waits)
+    drawn_file = (
+        folder / "page-ready"
+    )  # the pre-heated page touches it once it holds the map (birs demo waits)
     env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal",
                              "BIRS_PAGE_READY_FILE": str(drawn_file)})  # fmt: skip
     robot_argv = [sys.executable, "-m", "birs_core", "robot", "--listen", endpoint,
@@ -142,17 +149,27 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         sync_playwright() as p,
     ):  # fmt: skip
         session.declare_subscriber(keys.pose("jackal"), lambda _: published.__setitem__(0, published[0] + 1))
-        time.sleep(8.0)  # let the bare pre-heated kernel run its notebook
-        wait_drawn(drawn_file)  # and BIRS's: when birs demo prints the URL
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-
-        cold_bare = open_time(
-            browser.new_context().new_page(), f"http://127.0.0.1:{bare_port}/", ".leaflet-container"
-        )
-        context = browser.new_context(viewport={"width": 1500, "height": 1000})
-        page = context.new_page()
-        cold = open_time(page, f"http://127.0.0.1:{voila_port}/", ".birs-map img.leaflet-image-layer")
-        page.wait_for_selector(".birs-room-label", timeout=60_000)
+        colds: list[float] = []
+        cold_bares: list[float] = []
+        for i in range(cold_loads):  # each in a fresh context (no cache), on a fresh pre-heated kernel
+            time.sleep(8.0)  # the bare pool refills its pre-heated kernel and runs its notebook
+            wait_drawn(drawn_file)  # and BIRS's holds the map: when birs demo prints the URL
+            drawn_file.unlink()  # the next pre-heated page touches it again
+            bare_context = browser.new_context()
+            cold_bares.append(
+                open_time(bare_context.new_page(), f"http://127.0.0.1:{bare_port}/", ".leaflet-container")
+            )
+            context = browser.new_context(viewport={"width": 1500, "height": 1000})
+            page = context.new_page()
+            colds.append(
+                open_time(page, f"http://127.0.0.1:{voila_port}/", ".birs-map img.leaflet-image-layer")
+            )
+            page.wait_for_selector(".birs-room-label", timeout=60_000)
+            if i < cold_loads - 1:
+                context.close()
+            bare_context.close()
+        cold, cold_bare = statistics.median(colds), statistics.median(cold_bares)
         time.sleep(6.0)  # the pool refills its pre-heated kernel
         bare_page = browser.new_context().new_page()
         open_time(bare_page, f"http://127.0.0.1:{bare_port}/", ".leaflet-container")
@@ -184,13 +201,22 @@ def main(window: float, destination: str, screenshot: Path | None) -> None:
         browser.close()
 
     rows = [
-        ("map rendered, cold cache [s]", cold, "bare ipyleaflet page, cold", cold_bare, "<= 3"),
+        (
+            f"map rendered, cold, median of {cold_loads} [s]",
+            cold,
+            "bare ipyleaflet page, cold",
+            cold_bare,
+            "<= 3",
+        ),
         ("map rendered, warm cache [s]", warm, "bare ipyleaflet page, warm", warm_bare, "<= 3"),
         ("pose updates drawn [Hz]", drawn / window, "poses published [Hz]", received / window, ">= 5"),
     ]
     print(f"{'measure':32} {'BIRS':>8}   {'baseline':30} {'value':>8} {'ratio':>6}  goal")
     for name, value, base_name, base, goal in rows:
         print(f"{name:32} {value:8.2f}   {base_name:30} {base:8.2f} {value / base:6.2f}  {goal}")
+    print(
+        f"cold loads [s]: BIRS {' '.join(f'{c:.2f}' for c in colds)}; bare {' '.join(f'{c:.2f}' for c in cold_bares)}"
+    )
     print(f"status at the end of the window: {state}")
     if screenshot is not None:
         print(f"screenshot: {screenshot}")
@@ -202,5 +228,11 @@ if __name__ == "__main__":
     parser.add_argument("--destination", default="CORRIDOR EST")
     parser.add_argument("--screenshot", type=Path, default=REPO / "docs" / "dashboard-mid-mission.png")
     parser.add_argument("--no-screenshot", action="store_true")
+    parser.add_argument("--cold-loads", type=int, default=5, help="first pages timed, each on a fresh kernel")
     args = parser.parse_args()
-    main(args.window, args.destination, None if args.no_screenshot else args.screenshot)
+    main(
+        args.window,
+        args.destination,
+        None if args.no_screenshot else args.screenshot,
+        max(args.cold_loads, 1),
+    )
