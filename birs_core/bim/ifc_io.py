@@ -51,7 +51,7 @@ from birs_core.bim.model import (
     VerticalConnection,
     Wall,
 )
-from birs_core.bim.openings import OpeningInput, open_passages
+from birs_core.bim.openings import OpeningInput, body_holes, open_passages
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.passages import find_passages
 from birs_core.bim.relations import Relations
@@ -194,7 +194,8 @@ class _Reader:
             passages = find_passages(
                 spaces, walls_of, self.options.passage_min_width, self.options.adjacency_tolerance
             )
-            passages += self._open_passages(unfilled, meshes, spaces, wall_index, doors)
+            holes = self._body_holes(walls, meshes, bands)  # archways built into a wall's body
+            passages += self._open_passages(unfilled, meshes, spaces, wall_index, doors, holes)
             meshes.update(stairs.meshes())
             verticals, notes = find_shafts(
                 spaces, doors, storeys, self._verticals(verticals_ifc, parts, meshes, storeys, spaces)
@@ -284,9 +285,11 @@ class _Reader:
         spaces: tuple[Space, ...],
         wall_index: WallIndex,
         doors: Sequence[Door],
+        holes: Sequence[OpeningInput] = (),
     ) -> list[Passage]:
-        """The passages through the unfilled openings that are ways through their wall (``bim.openings``)."""
-        inputs = []
+        """The passages through the unfilled openings and the ``holes`` of walls' bodies that are
+        ways through their wall (``bim.openings``)."""
+        inputs = list(holes)
         for host, opening in unfilled:
             gid = text(opening.GlobalId)
             mesh = None if gid is None else meshes.get(gid)
@@ -323,6 +326,19 @@ class _Reader:
         )
         self.warnings.extend(notes)
         return found
+
+    def _body_holes(
+        self, walls: Sequence[Wall], meshes: dict[str, Mesh], bands: Sequence[tuple[float, float]]
+    ) -> list[OpeningInput]:
+        """The holes in the robot's band of each opaque wall's body (``openings.body_holes``): a
+        body whose section there is less than its plan (issue 22 item 7's walls)."""
+        holes: list[OpeningInput] = []
+        for wall in walls:
+            mesh = meshes.get(wall.global_id)
+            if wall.is_glass or mesh is None or mesh.upright or len(mesh.faces) == 0:
+                continue  # a curtain wall's parts, a vertical prism: the section is the plan
+            holes += body_holes(wall, mesh.footprint, bands)
+        return holes
 
     def _holds_glass(self, element: ifcopenshell.entity_instance) -> bool:
         """Curtain walls, windows and glass plates. Not doors: a glazed door's glass is its leaf,

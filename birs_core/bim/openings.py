@@ -20,10 +20,17 @@ fills (no IfcRelFillsElement) is a :class:`~birs_core.bim.model.Passage` of kind
 
 Its centre is on the host's mid-plane, its axis along the long side of the cut's minimum
 rotated rectangle, its depth the host's thickness there: the rectangle the map frees.
+
+A hole built into a wall's body (an archway in a brick wall's elevation, no IfcOpeningElement:
+:func:`body_holes`) is such an opening too: where the body's plan has no solid in the robot's
+height band (its footprint there, ``Mesh.section``), each piece of that gap goes through the same
+checks, cut through the body's whole plan (``OpeningInput.host_plan``), its name "opening in" the
+wall's.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -37,11 +44,12 @@ from birs_core.bim.doors import WALL_REACH, SpaceIndex, blocks_at, on_floor, pro
 from birs_core.bim.geometry import as_areal, chord_through
 from birs_core.bim.model import Door, Passage, PassageKind, Space, Wall
 
-__all__ = ["OpeningInput", "open_passages"]
+__all__ = ["OpeningInput", "body_holes", "open_passages"]
 
 THROUGH = 0.9  # the cut must be this share of the host's thickness deep (less: a niche)
 STANDS_IN = 0.5  # an element with this share of its plan inside the opening stands in it
 DOOR_REACH = 0.2  # a door whose centre is this close to the cut stands in it [m]
+HOLE_SLIVER = 0.02  # a gap between a body's plan and its band section narrower than this is none [m]
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,6 +63,7 @@ class OpeningInput:
     footprint: Polygon | MultiPolygon  # plan of its body [m]
     z_range: tuple[float, float]  # lowest and highest point of its body [m]
     recess: bool  # PredefinedType or ObjectType RECESS: it does not go through
+    host_plan: Polygon | MultiPolygon | None = None  # a hole in the body: the host's whole plan [m]
 
     @property
     def label(self) -> str:
@@ -97,6 +106,8 @@ def open_passages(
         host = hosts.get(opening.host)
         if opening.recess or host is None:
             continue
+        if opening.host_plan is not None:  # the host's footprint is its band section, without the hole
+            host = dataclasses.replace(host, footprint=opening.host_plan)
         cut = through_cut(opening, host, min_width)
         if cut is None or _occupied(cut, opening, host, walls, wall_records, door_xy):
             continue
@@ -105,6 +116,46 @@ def open_passages(
         if passage is not None:
             found.append(passage)
     return sorted(found, key=lambda p: (p.spaces, p.global_id or "")), warnings
+
+
+def body_holes(
+    wall: Wall, plan: Polygon | MultiPolygon, bands: Sequence[tuple[float, float]]
+) -> list[OpeningInput]:
+    """The holes of ``wall``'s body in the robot's height ``bands`` (``(low, high)`` [m]), as openings.
+
+    ``wall.footprint`` is the body's section in the bands, ``plan`` its whole plan: each piece of
+    ``plan`` the section lacks (slivers under :data:`HOLE_SLIVER` left out) is free at every
+    height of the bands the body crosses, so its ``z_range`` is from the lower of the body's bottom
+    and the lowest band's low to the highest band's high. Pieces that are not ways through the
+    wall (a notch, a hole to the outside) are left out by :func:`open_passages` as openings are.
+    """
+    crossed = [(a, b) for a, b in bands if a < wall.z_max and b > wall.z_min]
+    if not crossed or plan.area - wall.footprint.area <= HOLE_SLIVER * HOLE_SLIVER:
+        return []
+    try:
+        gap = as_areal(shapely.difference(plan, wall.footprint))
+        gap = as_areal(
+            gap.buffer(-HOLE_SLIVER / 2, join_style="mitre").buffer(HOLE_SLIVER / 2, join_style="mitre")
+        )
+    except shapely.errors.GEOSException:
+        return []  # an invalid footprint GEOS cannot cut: no hole to say
+    z_range = (min(wall.z_min, *(a for a, _ in crossed)), max(b for _, b in crossed))
+    name = wall.name or wall.global_id
+    pieces = [g for g in getattr(gap, "geoms", [gap]) if not g.is_empty]
+    pieces.sort(key=lambda g: (round(g.centroid.x, 3), round(g.centroid.y, 3)))  # stable numbering
+    return [
+        OpeningInput(
+            global_id=f"{wall.global_id}-hole{k}",
+            name=f"opening in {name}",
+            storey=wall.storey,
+            host=wall.global_id,
+            footprint=piece,
+            z_range=z_range,
+            recess=False,
+            host_plan=plan,
+        )
+        for k, piece in enumerate(pieces, 1)
+    ]
 
 
 def _sides(

@@ -20,7 +20,8 @@ from shapely.geometry import Point, box
 
 from birs_core.bim.geometry import closed_surface, mesh_section, spans_bands
 from birs_core.bim.ifc_io import read_building
-from birs_core.mapping.grid import OCCUPIED
+from birs_core.bim.model import PassageKind
+from birs_core.mapping.grid import FREE, OCCUPIED
 from birs_core.mapping.rasterize import rasterize_storey
 from tests.bim.tiny_ifc import tiny_model
 
@@ -145,3 +146,72 @@ def test_a_body_spanning_the_band_is_known_without_its_section() -> None:
     assert spans_bands(pier, faces, [(0.1, 1.8)])
     assert not spans_bands(lintel, faces, [(0.1, 1.8)])  # its underside is above the band's floor
     assert not spans_bands(pier, faces, [(0.1, 1.8), (3.1, 4.8)])  # the storey above is not crossed
+
+
+def _add_room_behind(ifc: ifcopenshell.file, name: str = "HALL") -> None:
+    """A 4 m x 3 m space on the wall's other side (y -3 to 0), as the tiny model's rooms are made."""
+    storey = ifc.by_type("IfcBuildingStorey")[0]
+    space = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcSpace", name=name)
+    ifcopenshell.api.run("aggregate.assign_object", ifc, relating_object=storey, products=[space])
+    matrix = np.eye(4)
+    matrix[:3, 3] = (0.0, -3.0, 0.0)
+    ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=space, matrix=matrix)
+    rep = ifcopenshell.api.run(
+        "geometry.add_slab_representation",
+        ifc,
+        context=_body(ifc),
+        depth=3.0,
+        polyline=[(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (0.0, 3.0)],
+    )
+    ifcopenshell.api.run("geometry.assign_representation", ifc, product=space, representation=rep)
+
+
+def between_rooms(path: Path, *, mesh: bool = False, window: bool = False) -> Path:
+    """The storefront wall between its room and a hall behind it: an archway built into the body."""
+    storefront(path, mesh=mesh, window=window)
+    ifc = ifcopenshell.open(str(path))
+    _add_room_behind(ifc)
+    ifc.write(str(path))
+    return path
+
+
+@pytest.mark.parametrize("mesh", [False, True], ids=["elevation-extruded", "mesh"])
+def test_an_archway_built_into_a_walls_body_is_a_passage_cut_on_the_map(tmp_path: Path, mesh: bool) -> None:
+    """The hole reaches the floor and the lintel is above the band: the rooms are joined through it."""
+    building = read_building(between_rooms(tmp_path / "arch.ifc", mesh=mesh))
+    wall = next(w for w in building.walls if not w.is_glass)
+    (passage,) = [p for p in building.passages if p.kind is PassageKind.OPENING]
+    names = {s.global_id: s.name for s in building.spaces}
+    assert sorted(names[g] for g in passage.spaces) == ["HALL", "S0"]
+    assert passage.global_id == f"{wall.global_id}-hole1" and passage.name == "opening in W"
+    assert passage.width == pytest.approx(3.0, abs=0.02)  # between the piers
+    assert passage.depth == pytest.approx(THICKNESS, abs=0.01)
+    assert passage.center == pytest.approx((2.0, 0.1), abs=0.01)
+    grid = rasterize_storey(building, building.storeys[0].global_id)
+    column, row = grid.world_to_cell((2.0, 0.1))
+    assert grid.cells[row, column] == FREE  # driven through
+    pier_column, pier_row = grid.world_to_cell((0.25, 0.1))
+    assert grid.cells[pier_row, pier_column] == OCCUPIED
+
+
+def test_glass_in_the_hole_or_a_sill_in_the_band_is_no_passage(tmp_path: Path) -> None:
+    """A storefront's glass stands in the hole; a window hole with its sill above the band's floor
+    leaves the wall's solid in the band there."""
+    glazed = read_building(between_rooms(tmp_path / "glazed.ifc", window=True))
+    assert not [p for p in glazed.passages if p.kind is PassageKind.OPENING]
+    path = between_rooms(tmp_path / "sill.ifc")
+    ifc = ifcopenshell.open(str(path))
+    (shape,) = ifc.by_type("IfcWall")[0].Representation.Representations
+    (solid,) = shape.Items  # the wall's elevation, extruded: now a face with a window hole in it
+    ring = [(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (0.0, 3.0), (0.0, 0.0)]
+    window = [(0.5, 0.5), (0.5, 2.4), (3.5, 2.4), (3.5, 0.5), (0.5, 0.5)]  # its sill 0.5 m up
+
+    def polyline(points: list[tuple[float, float]]) -> ifcopenshell.entity_instance:
+        return ifc.createIfcPolyline([ifc.createIfcCartesianPoint(p) for p in points])
+
+    solid.SweptArea = ifc.createIfcArbitraryProfileDefWithVoids(
+        "AREA", None, polyline(ring), [polyline(window)]
+    )
+    ifc.write(str(path))
+    sill = read_building(path)
+    assert not [p for p in sill.passages if p.kind is PassageKind.OPENING]
