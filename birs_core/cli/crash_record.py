@@ -30,7 +30,8 @@ def arm(folder: Path | None = None) -> str | None:
 
     Returns the line telling of a crash an earlier command recorded (its record moved aside), or
     None. A folder that cannot be written leaves crashes unrecorded, silently: recording them must
-    never keep a command from running.
+    never keep a command from running. A faulthandler already on (``PYTHONFAULTHANDLER``, ``-X
+    faulthandler``: a developer asking for the stacks on the screen) is left as it is.
     """
     folder = cache_folder() if folder is None else folder
     record = folder / CRASH_FILE
@@ -45,6 +46,8 @@ def arm(folder: Path | None = None) -> str | None:
                 f"an earlier birs command crashed in compiled code at {when:%Y-%m-%d %H:%M:%S}; "
                 f"what it was doing is in {kept} (please attach it to a bug report)"
             )
+        if faulthandler.is_enabled():
+            return said
         out = record.open("a", encoding="utf-8")
     except OSError:
         return said

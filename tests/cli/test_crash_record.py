@@ -13,7 +13,8 @@ SEGFAULT = (  # a process armed as birs arms itself, then a read at address 0
 
 
 def run(code: list[str], cache: Path) -> subprocess.CompletedProcess[str]:
-    env = {**os.environ, "BIRS_CACHE_DIR": str(cache)}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONFAULTHANDLER"}
+    env["BIRS_CACHE_DIR"] = str(cache)
     return subprocess.run(
         [sys.executable, *code], env=env, capture_output=True, text=True, timeout=120, check=False
     )
@@ -45,3 +46,12 @@ def test_an_unwritable_cache_folder_leaves_crashes_unrecorded_and_the_command_ru
     blocked.write_text("not a folder", encoding="utf-8")
     done = run(["-m", "birs_core", "--version"], blocked / "cache")
     assert done.returncode == 0 and done.stderr == ""
+
+
+def test_a_faulthandler_asked_for_keeps_the_stacks_on_the_screen(tmp_path: Path) -> None:
+    env = {**os.environ, "BIRS_CACHE_DIR": str(tmp_path), "PYTHONFAULTHANDLER": "1"}
+    crashed = subprocess.run(
+        [sys.executable, "-c", SEGFAULT], env=env, capture_output=True, text=True, timeout=120, check=False
+    )
+    assert crashed.returncode == -11 and "Segmentation fault" in crashed.stderr
+    assert not (tmp_path / "crash.log").exists()
