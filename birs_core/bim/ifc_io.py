@@ -331,12 +331,13 @@ class _Reader:
         self, walls: Sequence[Wall], meshes: dict[str, Mesh], bands: Sequence[tuple[float, float]]
     ) -> list[OpeningInput]:
         """The holes in the robot's band of each opaque wall's body (``openings.body_holes``): a
-        body whose section there is less than its plan (issue 22 item 7's walls)."""
+        body whose section there (``Mesh.section``, its footprint where none can differ) is less
+        than its plan (issue 22 item 7's walls)."""
         holes: list[OpeningInput] = []
         for wall in walls:
             mesh = meshes.get(wall.global_id)
-            if wall.is_glass or mesh is None or mesh.upright or len(mesh.faces) == 0:
-                continue  # a curtain wall's parts, a vertical prism: the section is the plan
+            if wall.is_glass or mesh is None:
+                continue  # glass is no hole; a curtain wall's plan is its parts', not its own mesh's
             holes += body_holes(wall, mesh.footprint, bands)
         return holes
 
