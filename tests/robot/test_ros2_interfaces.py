@@ -15,6 +15,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -82,6 +83,16 @@ def test_the_built_interfaces_import(package: str) -> None:
         pytest.fail(f"{package} is not built: run bash scripts/setup.sh ({exc})")
 
 
+def _publishers_seen(peer: Peer, topic: str, timeout: float = 10.0) -> list[Any]:
+    """The publishers of ``topic`` once the graph shows one (discovery takes a moment), else none."""
+    deadline = time.monotonic() + timeout
+    infos = peer.node.get_publishers_info_by_topic(topic)
+    while not infos and time.monotonic() < deadline:
+        time.sleep(0.05)
+        infos = peer.node.get_publishers_info_by_topic(topic)
+    return list(infos)
+
+
 @pytest.mark.parametrize(("type_name", "expected"), sorted(JAZZY_HASHES.items()))
 def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: str) -> None:
     package, _, name = type_name.split("/")
@@ -90,11 +101,7 @@ def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: s
         peer = Peer("birs_test_type_hash")
     try:
         peer.publisher(kind, "/birs_test_hash")
-        deadline = time.monotonic() + 10.0
-        infos = peer.node.get_publishers_info_by_topic("/birs_test_hash")
-        while not infos and time.monotonic() < deadline:
-            time.sleep(0.05)
-            infos = peer.node.get_publishers_info_by_topic("/birs_test_hash")
+        infos = _publishers_seen(peer, "/birs_test_hash")
         assert infos, "the publisher is in the graph"
         assert str(infos[0].topic_type_hash) == expected
         assert infos[0].topic_type == type_name
@@ -129,11 +136,7 @@ def test_a_nav2_action_servers_feedback_topic_carries_the_pinned_hash_in_the_gra
     try:
         server = ActionServer(peer.node, kind, f"/birs_test_{action}", execute_callback=lambda handle: kind.Result())
         topic = f"/birs_test_{action}/_action/feedback"
-        deadline = time.monotonic() + 10.0
-        infos = peer.node.get_publishers_info_by_topic(topic)
-        while not infos and time.monotonic() < deadline:
-            time.sleep(0.05)
-            infos = peer.node.get_publishers_info_by_topic(topic)
+        infos = _publishers_seen(peer, topic)
         assert infos, "the action server's feedback publisher is in the graph"
         assert str(infos[0].topic_type_hash) == expected
         assert infos[0].topic_type == f"nav2_msgs/action/{kind.__name__}_FeedbackMessage"
@@ -158,11 +161,7 @@ def test_the_go_to_room_servers_feedback_topic_carries_the_pinned_hash_in_the_gr
     try:
         server = ActionServer(peer.node, GoToRoom, "/birs_test_goto", execute_callback=lambda handle: GoToRoom.Result())
         topic = "/birs_test_goto/_action/feedback"
-        deadline = time.monotonic() + 10.0
-        infos = peer.node.get_publishers_info_by_topic(topic)
-        while not infos and time.monotonic() < deadline:
-            time.sleep(0.05)
-            infos = peer.node.get_publishers_info_by_topic(topic)
+        infos = _publishers_seen(peer, topic)
         assert infos, "the action server's feedback publisher is in the graph"
         assert str(infos[0].topic_type_hash) == BIRS_FEEDBACK_HASH
         assert infos[0].topic_type == "birs_interfaces/action/GoToRoom_FeedbackMessage"
