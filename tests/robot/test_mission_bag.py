@@ -7,6 +7,7 @@ import dataclasses
 import json
 import os
 import subprocess
+import threading
 import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -330,10 +331,14 @@ def test_a_missions_end_never_waits_for_its_bag_and_the_records_keep_the_order_t
 ) -> None:
     real = mission_bag._Output.close
     slow = {"first": True}
+    release, closed = threading.Event(), threading.Event()
 
     def slow_close(self: Any) -> None:
         if slow.pop("first", False):
-            time.sleep(0.5)  # the first bag takes long to close
+            release.wait(10.0)  # the first bag takes long to close: until the test lets it
+            real(self)
+            closed.set()
+            return
         real(self)
 
     monkeypatch.setattr(mission_bag._Output, "close", slow_close)
@@ -346,9 +351,9 @@ def test_a_missions_end_never_waits_for_its_bag_and_the_records_keep_the_order_t
         for _ in range(100):
             service.cycle()
         service.goal({"v": 1, "to": "CORRIDOR CENTRAL", "id": "second"})
-        began = time.perf_counter()
         service.cycle()  # applies the second goal: the first mission ends, replaced
-        assert time.perf_counter() - began < 0.25  # not the 0.5 s its bag takes to close
+        assert not closed.is_set()  # the cycle did not wait for the first bag, still closing
+        release.set()
         for _ in range(20_000):
             service.cycle()
             if service._recorder.run is None:
