@@ -41,7 +41,14 @@ from birs_core.robot.ros2_graph import LATCHED
 from tests.conftest import sample_building, sample_path
 from tests.gui.processes import free_port
 from tests.robot.harness import put, room_centre
-from tests.robot.ros2_harness import Peer, SimProcess, in_domain, random_domain, robot_on_sim
+from tests.robot.ros2_harness import (
+    Peer,
+    SimProcess,
+    in_domain,
+    put_goal_once_driven,
+    random_domain,
+    robot_on_sim,
+)
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 
@@ -92,7 +99,8 @@ def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
                 session, status, events = up.session, up.status, up.events
                 status.wait_for(lambda s: s["t"] > 0.0, 60.0)  # it hears its drive
                 goal = room_centre(session, RID, GOAL)
-                put(session, RID, "goal", {"v": msg.VERSION, "to": GOAL, "id": "up"})
+                acked = put_goal_once_driven(up, RID, {"v": msg.VERSION, "to": GOAL, "id": "up"})
+                assert acked["kind"] == "ack", acked["message"]
                 waiting = status.wait_for(lambda s: s["state"] == "waiting_lift", 300.0)
                 # the people carry the robot after RIDE seconds; then the supervisor says so
                 truth_storey.wait_for(lambda m: m.data == upper, 60.0)
