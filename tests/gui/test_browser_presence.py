@@ -47,7 +47,12 @@ def test_a_suspended_robot_is_disconnected_before_zenohs_lease_and_online_again_
     os.killpg(pid, signal.SIGSTOP)
     try:
         wait_disconnected(page, SILENCE_BOUND_MS)
-        assert DISCONNECTED in page.locator(".birs-status").inner_text()
+        # the status line is its own widget, so its message may reach the page just after the badge's
+        page.wait_for_function(
+            "text => document.querySelector('.birs-status')?.innerText.includes(text)",
+            arg=DISCONNECTED,
+            timeout=TIMEOUT_MS,
+        )
         choose_destination(page, "CORRIDOR EST")
         page.locator("button.birs-move").click()
         hint = page.locator(".birs-needs-robot")
