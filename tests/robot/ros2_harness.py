@@ -217,17 +217,20 @@ def robot_on_sim(
         sim.stop()
 
 
-def put_goal_once_driven(up: Ros2Robot, robot_id: str, body: dict[str, Any], timeout: float = 30.0) -> dict[str, Any]:
-    """Put the goal ``body`` and return its acknowledgement, putting it again while it is refused
-    because the robot's ROS 2 node has not yet discovered the simulator's ``/cmd_vel`` subscriber
-    (discovery of each endpoint takes its own time: hearing ``/scan`` does not mean that)."""
+def put_goal_once_driven(
+    session: Any, events: ZenohInbox, robot_id: str, body: dict[str, Any], timeout: float = 30.0
+) -> dict[str, Any]:
+    """Put the goal ``body`` on ``session`` and return its acknowledgement (or error) from ``events``,
+    putting it again while it is refused because the robot's ROS 2 node has not yet discovered the
+    simulator's ``/cmd_vel`` subscriber (discovery of each endpoint takes its own time: hearing
+    ``/scan`` does not mean that). Only for a robot whose ROS 2 drive publishes ``/cmd_vel``."""
     from tests.robot.harness import put
 
     deadline = time.monotonic() + timeout
     while True:
-        since = len(up.events)
-        put(up.session, robot_id, "goal", body)
-        answer = up.events.wait_for(lambda e: e["id"] == body["id"] and e["kind"] in ("ack", "error"), timeout, since)
+        since = len(events)
+        put(session, robot_id, "goal", body)
+        answer = events.wait_for(lambda e: e["id"] == body["id"] and e["kind"] in ("ack", "error"), timeout, since)
         if answer["kind"] == "ack" or "nobody subscribes" not in answer["message"] or time.monotonic() > deadline:
-            return answer
+            return dict(answer)
         time.sleep(0.5)

@@ -287,11 +287,24 @@ def test_a_bag_off_a_laser_mounted_off_centre_keeps_its_bearings_in_even_bins() 
     assert ranges.tolist() == [1.0, 2.0, 3.0, 4.0, np.inf]
 
 
-def test_recording_costs_the_control_loop_microseconds_a_cycle(tmp_path: Path) -> None:
-    costs: list[float] = []
+def test_recording_opens_serialises_and_writes_nothing_on_the_control_loops_thread(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The loop only hands each cycle's readings over; what that costs it is bench/mission_bag.py's."""
+    threads: dict[str, set[int]] = {}
+    for name in ("__init__", "write", "close"):
+        real = getattr(mission_bag._Output, name)
+
+        def seen(*args: Any, _real: Any = real, _name: str = name) -> Any:
+            threads.setdefault(_name, set()).add(threading.get_ident())
+            return _real(*args)
+
+        monkeypatch.setattr(mission_bag._Output, name, seen)
+    costs: list[float] = []  # drive()'s hook: each hand-over ran on this thread, the loop's
     record, _, _ = drive(tmp_path, "CORRIDOR CENTRAL", costs=costs)
     assert record.bag is not None and record.bag.messages > 0 and len(costs) > 50
-    assert float(np.median(costs)) < 2e-4  # about 10 us here; the issue allows 1 ms
+    assert set(threads) == {"__init__", "write", "close"}
+    assert threading.get_ident() not in set().union(*threads.values())
 
 
 def test_a_writer_that_falls_behind_drops_samples_counts_them_and_says_so_once(tmp_path: Path) -> None:

@@ -99,7 +99,7 @@ def trip(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Trip]:
                 session, status, events = up.session, up.status, up.events
                 status.wait_for(lambda s: s["t"] > 0.0, 60.0)  # it hears its drive
                 goal = room_centre(session, RID, GOAL)
-                acked = put_goal_once_driven(up, RID, {"v": msg.VERSION, "to": GOAL, "id": "up"})
+                acked = put_goal_once_driven(up.session, up.events, RID, {"v": msg.VERSION, "to": GOAL, "id": "up"})
                 assert acked["kind"] == "ack", acked["message"]
                 waiting = status.wait_for(lambda s: s["state"] == "waiting_lift", 300.0)
                 # the people carry the robot after RIDE seconds; then the supervisor says so

@@ -54,6 +54,7 @@ from tests.robot.ros2_harness import (
     Peer,
     SimProcess,
     in_domain,
+    put_goal_once_driven,
     random_domain,
     robot_on_sim,
     ros_env,
@@ -184,7 +185,8 @@ def test_a_zenoh_goal_to_corridor_est_arrives_and_the_truth_is_within_half_a_met
 ) -> None:
     goal = pair.room_center("CORRIDOR EST")
     since, paths = len(pair.status), len(pair.path)
-    put(pair.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ros-g1"})
+    acked = put_goal_once_driven(pair.session, pair.events, RID, {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ros-g1"})
+    assert acked["kind"] == "ack", acked["message"]
     pair.status.wait_for(lambda s: s["state"] == "moving" and s["goal_id"] == "ros-g1", 60.0, since)
     route = pair.path.wait_for(lambda m: True, 30.0, paths)
     points = conv.path_from_msg(route)
@@ -317,7 +319,10 @@ def test_two_pairs_on_different_domains_do_not_see_each_other(pair: Pair, tmp_pa
                     os.environ.clear()
                     os.environ.update(saved)
                     _hearing(status_b)
-                    put(session, "t-ros-b", "goal", {"v": msg.VERSION, "to": "SALLE 103", "id": "b1"})
+                    acked = put_goal_once_driven(
+                        session, events_b, "t-ros-b", {"v": msg.VERSION, "to": "SALLE 103", "id": "b1"}
+                    )
+                    assert acked["kind"] == "ack", acked["message"]
                     status_b.wait_for(lambda s: s["state"] == "moving", 60.0)
                     time.sleep(3.0)
                     # each domain has one robot: neither sees the other's odometry as a second publisher

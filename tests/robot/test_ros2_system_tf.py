@@ -40,7 +40,16 @@ from birs_core.robot.ros2_graph import LATCHED
 from tests.gui.processes import free_port
 from tests.robot.harness import Inbox as ZenohInbox
 from tests.robot.harness import Presence, client_session, put, running_robot
-from tests.robot.ros2_harness import Inbox, Peer, SimProcess, in_domain, random_domain, robot_on_sim, until
+from tests.robot.ros2_harness import (
+    Inbox,
+    Peer,
+    SimProcess,
+    in_domain,
+    put_goal_once_driven,
+    random_domain,
+    robot_on_sim,
+    until,
+)
 
 tf2_msgs = pytest.importorskip("tf2_msgs.msg", reason="tf2_msgs is not built: bash scripts/setup.sh")
 
@@ -183,7 +192,8 @@ def test_the_laser_mount_is_a_static_transform_a_late_listener_gets(system: Syst
 
 def test_every_stamp_birs_writes_is_simulated_time(system: System, tmp_path: Path) -> None:
     since = len(system.path)
-    put(system.session, RID, "goal", {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "tf-g1"})
+    acked = put_goal_once_driven(system.session, system.events, RID, {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "tf-g1"})
+    assert acked["kind"] == "ack", acked["message"]
     route = system.path.wait_for(lambda m: len(m.poses) > 0, 60.0, since)
     now = system.sim_now()
     assert now < 1e5  # simulated time starts at 0: far from the wall clock's ~1.8e9 s
@@ -223,7 +233,7 @@ def test_external_localisation_with_no_pose_fails_the_mission_naming_the_topic(s
         events = ZenohInbox(session, keys.events(rid), msg.Event)
         extra = ("--drive", "ros2", "--start", START, "--localisation", "external", *SIM_TIME)
         with running_robot(session, presence, rid, port, system.folder / "site-ext.json", *extra):
-            put(session, rid, "goal", {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ext-g1"})
+            put_goal_once_driven(session, events, rid, {"v": msg.VERSION, "to": "CORRIDOR EST", "id": "ext-g1"})
             failed = events.wait_for(lambda e: e["kind"] in ("failed", "rejected") and e["id"] == "ext-g1", 60.0)
     assert failed["kind"] == "failed"
     assert "pose on /amcl_pose or map → odom on /tf" in failed["message"]
