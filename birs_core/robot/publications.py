@@ -23,6 +23,7 @@ from shapely.geometry.base import BaseGeometry
 from birs_core.navigation.mission import MissionStatus
 from birs_core.navigation.navigator import Navigator, StepResult
 from birs_core.protocol import messages as msg
+from birs_core.protocol.documents import PlanJson
 from birs_core.robot.config import RobotConfig
 from birs_core.robot.errors import clip
 from birs_core.robot.lift import LiftWait, lift_message
@@ -40,6 +41,7 @@ __all__ = [
     "event_message",
     "goal_warning",
     "initial_pose_message",
+    "mission_plan_document",
     "path_message",
     "pose_message",
     "scan_message",
@@ -156,14 +158,25 @@ def status_message(
     return message
 
 
+def mission_plan_document(
+    goal: Goal, footprints: Mapping[str, BaseGeometry], best_crossed: frozenset[int]
+) -> PlanJson:
+    """The plan of ``goal`` as its path messages carry it, drawn on the rooms' ``footprints``.
+
+    Made once a mission (its path goes out again on each replan and storey), with the best path's
+    rooms driven door to door (``best_crossed``) as the mission's start found them.
+    """
+    return with_floor_lines(plan_to_json(goal.plan), goal.plan, footprints, best_crossed)
+
+
 def path_message(
     t: float,
     goal: Goal,
     nav: Navigator,
     round_progress: RoundProgress | None,
-    footprints: Mapping[str, BaseGeometry] | None = None,
+    plan: PlanJson,
 ) -> msg.PathMessage:
-    """The path of ``goal`` as ``nav`` drives it: the plan (drawn on the rooms' ``footprints``), each
+    """The path of ``goal`` as ``nav`` drives it: the ``plan`` (:func:`mission_plan_document`), each
     leg of this storey, the one under way."""
     executor = nav.executor
     legs = nav.leg_paths(executor.waypoints)
@@ -174,7 +187,7 @@ def path_message(
         "v": msg.VERSION,
         "t": round(t, 4),
         "goal_id": goal.command_id,
-        "plan": with_floor_lines(plan_to_json(goal.plan), goal.plan, footprints or {}),
+        "plan": plan,
         "legs": [np.round(leg, 3).tolist() for leg in legs],
         "leg": current,
         "waypoints": np.round(executor.waypoints, 3).tolist(),

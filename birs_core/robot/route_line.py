@@ -109,11 +109,21 @@ def floor_lines(
     return lines
 
 
-def with_floor_lines(document: PlanJson, plan: Plan, footprints: Mapping[str, BaseGeometry]) -> PlanJson:
-    """``document`` (``plan_to_json(plan)``) with each path's ``lines``: the route as the map draws it."""
+def with_floor_lines(
+    document: PlanJson,
+    plan: Plan,
+    footprints: Mapping[str, BaseGeometry],
+    best_crossed: frozenset[int] | None = None,
+) -> PlanJson:
+    """``document`` (``plan_to_json(plan)``) with each path's ``lines``: the route as the map draws it.
+
+    ``best_crossed``: the best path's :func:`~birs_core.robot.transit.crossed_rooms`, when the caller
+    has it already (a mission's start): on a large building each costs milliseconds.
+    """
     paths = [document, *document["alternatives"]]
-    for json_path, path in zip(paths, plan.paths, strict=True):
-        json_path["lines"] = floor_lines(path, footprints, crossed_rooms(path, footprints))
+    for i, (json_path, path) in enumerate(zip(paths, plan.paths, strict=True)):
+        crossed = best_crossed if i == 0 and best_crossed is not None else crossed_rooms(path, footprints)
+        json_path["lines"] = floor_lines(path, footprints, crossed)
     return document
 
 

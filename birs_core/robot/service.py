@@ -71,6 +71,7 @@ from birs_core.navigation.simulation import SimulatedRobot
 from birs_core.navigation.world import make_world
 from birs_core.protocol import keys
 from birs_core.protocol import messages as msg
+from birs_core.protocol.documents import PlanJson
 from birs_core.robot import commands as cmd
 from birs_core.robot.commands import MAX_NAME
 from birs_core.robot.config import RobotConfig
@@ -94,6 +95,7 @@ from birs_core.robot.publications import (
     event_message,
     goal_warning,
     initial_pose_message,
+    mission_plan_document,
     path_message,
     status_message,
 )
@@ -195,6 +197,8 @@ class MissionService:
         self._room = self._nav.room_at(self._nav.estimate[:2])
         self._goal: Goal | None = None
         self._path_due = False
+        self._crossed: frozenset[int] = frozenset()  # the mission's rooms driven door to door
+        self._plan_document: PlanJson | None = None  # its plan as its path messages carry it
         self._path_after = 0  # the path message waits for this cycle (a mission's first: its A* legs cost ms)
         self._last_state = MissionState.IDLE
         self._replans = 0
@@ -430,6 +434,7 @@ class MissionService:
         """The one place a mission starts: a new goal replaces the mission under way."""
         replaced = self._goal is not None and (not self._nav.executor.done or self._ride.wait is not None)
         crossed = crossed_rooms(goal.plan.best, self._footprints)  # driven door to door
+        self._crossed, self._plan_document = crossed, None  # the path message's, made when first sent
         leg, before, after = self._ride.begin(goal.plan.best, crossed)  # the first storey leg; the others wait
         self._nav.start(leg.waypoints, legs_before=before, legs_after=after)
         # the new mission's own state from here: one that arrives in its first cycle (a room's centre
@@ -609,7 +614,9 @@ class MissionService:
         self._publish_status()
         if self._path_due and self._goal is not None and self._cycles > self._path_after:
             self._path_due = False
-            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round, self._footprints))
+            if self._plan_document is None:
+                self._plan_document = mission_plan_document(self._goal, self._footprints, self._crossed)
+            self._pub.publish("path", path_message(self.time, self._goal, self._nav, self._round, self._plan_document))
 
     def _publish_status(self, *, force: bool = False) -> None:
         status = self._nav.status()

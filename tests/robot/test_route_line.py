@@ -138,3 +138,48 @@ def test_a_route_through_a_u_shaped_corridor_is_drawn_round_its_corners(tmp_path
     floor = shapely.union_all([spaces[g].footprint.buffer(DOOR_REACH + 0.06) for g in reply["room_ids"]])
     assert not floor.covers(LineString(reply["waypoints"]))  # straight: outside the corridor
     assert _drawn_inside(building, reply) == []
+
+
+class _Paths:
+    """A sink keeping the path messages."""
+
+    def __init__(self) -> None:
+        self.paths: list[dict[str, object]] = []
+
+    def publish(self, name: str, message: object) -> None:
+        if name == "path":
+            self.paths.append(dict(message))  # type: ignore[call-overload]
+
+
+def test_a_missions_path_message_draws_its_plan_as_the_plan_reply_does_and_makes_it_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The best path's rooms driven door to door are those its start found: not found again, nor
+    the alternatives' drawing made again when the path goes out again (a replan, a storey)."""
+    from birs_core.robot import route_line
+    from birs_core.robot.config import RobotConfig
+    from birs_core.robot.service import MissionService
+
+    service = MissionService(RobotConfig(start_room="CORRIDOR OUEST", site=tmp_path / "s.site.json"))
+    sink = _Paths()
+    service.attach(sink)
+    try:
+        spaces = {s.display_name: s for s in service.building.spaces}
+        reply = service._planner.reply(spaces["CORRIDOR OUEST"], spaces["SALLE 103"])
+        found: list[int] = []
+        real = route_line.crossed_rooms
+        monkeypatch.setattr(route_line, "crossed_rooms", lambda *a: found.append(1) or real(*a))
+        service.goal({"v": msg.VERSION, "to": "SALLE 103", "id": "p1"})
+        for _ in range(5):
+            service.cycle()
+        service._path_due = True  # as a replan asks
+        for _ in range(3):
+            service.cycle()
+    finally:
+        service.close()
+    assert len(sink.paths) == 2
+    first, again = (p["plan"] for p in sink.paths)
+    assert first is again
+    drawn = [first, *first["alternatives"]]  # type: ignore[index]
+    assert [p["lines"] for p in drawn] == [p["lines"] for p in [reply, *reply["alternatives"]]]
+    assert len(found) == len(drawn) - 1  # the alternatives' only
