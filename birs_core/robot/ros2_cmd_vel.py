@@ -8,7 +8,10 @@ from the ROS graph (the endpoints on the topic, their node and type), as ``ros2 
 shows them:
 
 - :func:`cmd_vel_refusal`, asked before a mission starts: nobody subscribes to the topic, or every
-  subscriber takes the other type; the reason names the topic, the types and the nodes;
+  subscriber takes the other type; the reason names the topic, the types and the nodes. In the
+  first :data:`DISCOVERY_GRACE` seconds of BIRS's node, no subscriber is said to be not discovered
+  *yet*: DDS finds each endpoint on its own (a goal put the moment ``/scan`` is heard was refused in
+  a test run), and "check --cmd-vel-topic" would send the user after a setting that is right;
 - :class:`CmdVelWatch`, asked at the drive's graph check: another publisher on the topic is a
   ``warning`` event when it appears (naming its node), and with ``cmd_vel_others="stop"`` (the
   default) a fault for as long as it stays: the robot is stopped, the mission under way fails and
@@ -21,6 +24,7 @@ handle on a publisher of one's own (rclpy exposes no publisher GID).
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections.abc import Callable, Sequence
 
@@ -29,7 +33,7 @@ from rclpy.topic_endpoint_info import TopicEndpointInfo
 
 from birs_core.robot.errors import clip
 
-__all__ = ["STAMPED", "TWIST", "CmdVelWatch", "cmd_vel_refusal", "endpoint_nodes"]
+__all__ = ["DISCOVERY_GRACE", "STAMPED", "TWIST", "CmdVelWatch", "cmd_vel_refusal", "endpoint_nodes"]
 
 LOG = logging.getLogger("birs.ros2")
 
@@ -38,6 +42,7 @@ STAMPED = "geometry_msgs/msg/TwistStamped"
 MAX_NAMED = 4  # nodes named in a message at most
 UNKNOWN_NAME = "_NODE_NAME_UNKNOWN_"  # rmw's name of a node not discovered yet, or not a ROS node
 NAME_WAIT = 1.0  # how long an endpoint whose node has no name yet is given to get one [s]
+DISCOVERY_GRACE = 5.0  # a node younger than this may not have discovered a subscriber yet [s]
 
 
 def _short(kind: str) -> str:
@@ -58,10 +63,18 @@ def _own(node: Node, endpoint: TopicEndpointInfo) -> bool:
     return endpoint.node_name == node.get_name() and endpoint.node_namespace == node.get_namespace()
 
 
-def cmd_vel_refusal(node: Node, topic: str, *, stamped: bool) -> str:
-    """Why a mission cannot start on ``topic`` ("" when it can): no subscriber, or none of BIRS's type."""
+def cmd_vel_refusal(node: Node, topic: str, *, stamped: bool, age: float = math.inf) -> str:
+    """Why a mission cannot start on ``topic`` ("" when it can): no subscriber, or none of BIRS's type.
+
+    ``age``: how long ``node`` has been in the graph [s].
+    """
     ours = STAMPED if stamped else TWIST
     subscribers = node.get_subscriptions_info_by_topic(topic)
+    if not subscribers and age < DISCOVERY_GRACE:
+        return (
+            f"no subscriber to {topic} discovered yet: BIRS's ROS 2 node joined the graph {age:.1f} s ago "
+            "and discovery takes a few seconds; try again in a moment; mission refused"
+        )
     if not subscribers:
         return (
             f"nobody subscribes to {topic}: no robot base would take BIRS's {_short(ours)} "

@@ -383,9 +383,9 @@ class Ros2Drive:
         node drives; nothing when BIRS publishes no commands (``--drive nav2``)."""
         if self._cmd_watch is None:
             return ""
-        return cmd_vel_refusal(self._session.node, self.cmd_vel_topic, stamped=self.config.cmd_vel_stamped) or (
-            self._cmd_watch.check()
-        )
+        age = self._wall() - self._started_wall
+        topic, stamped = self.cmd_vel_topic, self.config.cmd_vel_stamped
+        return cmd_vel_refusal(self._session.node, topic, stamped=stamped, age=age) or self._cmd_watch.check()
 
     def command(self, v: float, w: float) -> None:
         """Publish ``(v, w)`` while moving, and one zero twist when the motion ends."""

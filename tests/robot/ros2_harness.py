@@ -231,6 +231,7 @@ def put_goal_once_driven(
         since = len(events)
         put(session, robot_id, "goal", body)
         answer = events.wait_for(lambda e: e["id"] == body["id"] and e["kind"] in ("ack", "error"), timeout, since)
-        if answer["kind"] == "ack" or "nobody subscribes" not in answer["message"] or time.monotonic() > deadline:
+        undiscovered = "discovered yet" in answer["message"] or "nobody subscribes" in answer["message"]
+        if answer["kind"] == "ack" or not undiscovered or time.monotonic() > deadline:
             return dict(answer)
         time.sleep(0.5)

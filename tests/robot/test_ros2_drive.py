@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import math
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -32,6 +33,7 @@ from birs_core.protocol import messages as msg
 from birs_core.robot import ros2_convert as conv
 from birs_core.robot.config import RobotConfig, Ros2Config
 from birs_core.robot.drive_site import DriveSite
+from birs_core.robot.ros2_cmd_vel import DISCOVERY_GRACE
 from birs_core.robot.ros2_drive import Ros2Drive, open_ros2_drive
 from birs_core.robot.ros2_session import RosSession
 from birs_core.robot.service import MissionService
@@ -444,7 +446,9 @@ def test_a_mission_nobody_would_obey_is_refused_naming_the_mismatch(
     domain: int, stamped: bool, listens: type | None, refusal: str
 ) -> None:
     session = RosSession(f"birs_test_mismatch_{int(stamped)}_{listens is None}")
-    drive = Ros2Drive(session, Ros2Config(cmd_vel_stamped=stamped))
+    later = [0.0]
+    drive = Ros2Drive(session, Ros2Config(cmd_vel_stamped=stamped), wall=lambda: time.monotonic() + later[0])
+    later[0] = DISCOVERY_GRACE  # the node has been in the graph long enough to have seen the base
     base = Peer("peer_base")
     try:
         if listens is not None:
@@ -455,6 +459,24 @@ def test_a_mission_nobody_would_obey_is_refused_naming_the_mismatch(
     finally:
         base.close()
         session.close()
+
+
+def test_no_subscriber_in_the_first_seconds_of_the_node_is_said_not_discovered_yet(domain: int) -> None:
+    session = RosSession("birs_test_undiscovered")
+    now = [100.0]
+    drive = Ros2Drive(session, Ros2Config(cmd_vel_topic="/birs_test_nobody/cmd_vel"), wall=lambda: now[0])
+    try:
+        now[0] += 1.5
+        young = drive.refusal()
+        now[0] += DISCOVERY_GRACE
+        old = drive.refusal()
+    finally:
+        session.close()
+    assert young == (
+        "no subscriber to /birs_test_nobody/cmd_vel discovered yet: BIRS's ROS 2 node joined the graph 1.5 s ago "
+        "and discovery takes a few seconds; try again in a moment; mission refused"
+    )
+    assert old.startswith("nobody subscribes to /birs_test_nobody/cmd_vel: no robot base would take")
 
 
 def test_the_mission_service_refuses_a_goal_the_robot_would_not_obey_with_the_goals_error_event(
