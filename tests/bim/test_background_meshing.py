@@ -23,7 +23,7 @@ from birs_core.bim.errors import IfcImportError
 from birs_core.bim.ifc_io import VERTICAL_CLASSES, read_building
 from birs_core.bim.options import ExtractOptions
 from birs_core.bim.shapes import Triangulation, faces_to_mesh, triangulate
-from tests.bim.tiny_ifc import tiny_model
+from tests.bim.tiny_ifc import body_context, tiny_model
 from tests.conftest import shared_model
 
 
@@ -55,9 +55,7 @@ def test_closing_a_triangulation_keeps_what_it_meshed() -> None:
 def _stair_without_rooms(path: Path) -> None:
     """The tiny model with its rooms' bodies left out and a stair of triangles (meshed, not swept)."""
     ifc = tiny_model(space_bodies=(False, False))
-    body = next(
-        c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body"
-    )
+    body = body_context(ifc)
     stair = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcStair", name="Stair")
     ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=stair, matrix=np.eye(4))
     box = [(0, 0, 0), (1, 0, 0), (1, 2, 0), (0, 2, 0), (0, 0, 3), (1, 0, 3), (1, 2, 3), (0, 2, 3)]
@@ -87,9 +85,7 @@ def test_a_read_that_fails_while_the_stairs_are_meshed_ends_cleanly(
 
 def test_faces_to_mesh_counts_the_faces_of_face_sets_directly_and_through_a_mapped_item() -> None:
     ifc = tiny_model()
-    body = next(
-        c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body"
-    )
+    body = body_context(ifc)
     box = [(0, 0, 0), (1, 0, 0), (1, 2, 0), (0, 2, 0), (0, 0, 3), (1, 0, 3), (1, 2, 3), (0, 2, 3)]
     quads = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
     rep = ifcopenshell.api.run(

@@ -23,17 +23,11 @@ from birs_core.bim.ifc_io import read_building
 from birs_core.bim.model import PassageKind
 from birs_core.mapping.grid import FREE, OCCUPIED
 from birs_core.mapping.rasterize import rasterize_storey
-from tests.bim.tiny_ifc import tiny_model
+from tests.bim.tiny_ifc import add_space, body_context, tiny_model
 
 ELEVATION = [(0.0, 0.0), (0.5, 0.0), (0.5, 2.4), (3.5, 2.4), (3.5, 0.0), (4.0, 0.0), (4.0, 3.0), (0.0, 3.0)]
 """The wall's face in the x-z plane [m]: piers 0-0.5 and 3.5-4 m, the storefront hole between."""
 THICKNESS = 0.2  # the wall spans y 0-0.2 m, as the tiny model's; its room lies beyond y = 0.2
-
-
-def _body(ifc: ifcopenshell.file) -> ifcopenshell.entity_instance:
-    return next(
-        c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body"
-    )
 
 
 def _elevation_extruded(ifc: ifcopenshell.file) -> ifcopenshell.entity_instance:
@@ -48,7 +42,7 @@ def _elevation_extruded(ifc: ifcopenshell.file) -> ifcopenshell.entity_instance:
     solid = ifc.createIfcExtrudedAreaSolid(
         profile, position, ifc.createIfcDirection((0.0, 0.0, 1.0)), THICKNESS
     )
-    return ifc.createIfcShapeRepresentation(_body(ifc), "Body", "SweptSolid", [solid])
+    return ifc.createIfcShapeRepresentation(body_context(ifc), "Body", "SweptSolid", [solid])
 
 
 def storefront(path: Path, *, mesh: bool = False, window: bool = True) -> Path:
@@ -66,7 +60,7 @@ def storefront(path: Path, *, mesh: bool = False, window: bool = True) -> Path:
         representation = ifcopenshell.api.run(
             "geometry.add_mesh_representation",
             ifc,
-            context=_body(ifc),
+            context=body_context(ifc),
             vertices=[[tuple(v) for v in verts.tolist()]],
             faces=[[tuple(f) for f in faces.tolist()]],
         )
@@ -81,7 +75,7 @@ def storefront(path: Path, *, mesh: bool = False, window: bool = True) -> Path:
         pane = ifcopenshell.api.run(
             "geometry.add_wall_representation",
             ifc,
-            context=_body(ifc),
+            context=body_context(ifc),
             length=3.0,
             height=2.4,
             thickness=0.02,
@@ -148,29 +142,11 @@ def test_a_body_spanning_the_band_is_known_without_its_section() -> None:
     assert not spans_bands(pier, faces, [(0.1, 1.8), (3.1, 4.8)])  # the storey above is not crossed
 
 
-def _add_room_behind(ifc: ifcopenshell.file, name: str = "HALL") -> None:
-    """A 4 m x 3 m space on the wall's other side (y -3 to 0), as the tiny model's rooms are made."""
-    storey = ifc.by_type("IfcBuildingStorey")[0]
-    space = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcSpace", name=name)
-    ifcopenshell.api.run("aggregate.assign_object", ifc, relating_object=storey, products=[space])
-    matrix = np.eye(4)
-    matrix[:3, 3] = (0.0, -3.0, 0.0)
-    ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=space, matrix=matrix)
-    rep = ifcopenshell.api.run(
-        "geometry.add_slab_representation",
-        ifc,
-        context=_body(ifc),
-        depth=3.0,
-        polyline=[(0.0, 0.0), (4.0, 0.0), (4.0, 3.0), (0.0, 3.0)],
-    )
-    ifcopenshell.api.run("geometry.assign_representation", ifc, product=space, representation=rep)
-
-
 def between_rooms(path: Path, *, mesh: bool = False, window: bool = False) -> Path:
     """The storefront wall between its room and a hall behind it: an archway built into the body."""
     storefront(path, mesh=mesh, window=window)
     ifc = ifcopenshell.open(str(path))
-    _add_room_behind(ifc)
+    add_space(ifc, "HALL", (0.0, -3.0), (4.0, 3.0))  # on the wall's other side, y -3 to 0
     ifc.write(str(path))
     return path
 

@@ -46,19 +46,35 @@ def tiny_model(
     ifcopenshell.api.run("geometry.assign_representation", ifc, product=wall, representation=rep)
     ifcopenshell.api.run("spatial.assign_container", ifc, relating_structure=storey, products=[wall])
     for i, with_body in enumerate(space_bodies):
-        space = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcSpace", name=f"S{i}")
-        ifcopenshell.api.run("aggregate.assign_object", ifc, relating_object=storey, products=[space])
-        if not with_body:
-            continue
-        matrix = np.eye(4)
-        matrix[:3, 3] = (4.0 * i, 0.2, 0.0)
-        ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=space, matrix=matrix)
-        rep = ifcopenshell.api.run(
-            "geometry.add_slab_representation",
-            ifc,
-            context=body,
-            depth=3.0,
-            polyline=[(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (0.0, 3.0)],
-        )
-        ifcopenshell.api.run("geometry.assign_representation", ifc, product=space, representation=rep)
+        add_space(ifc, f"S{i}", (4.0 * i, 0.2) if with_body else None)
     return ifc
+
+
+def body_context(ifc: ifcopenshell.file) -> ifcopenshell.entity_instance:
+    """The model's ``Body`` representation context, where bodies are drawn."""
+    return next(c for c in ifc.by_type("IfcGeometricRepresentationSubContext") if c.ContextIdentifier == "Body")
+
+
+def add_space(
+    ifc: ifcopenshell.file, name: str, origin: tuple[float, float] | None, size: tuple[float, float] = (3.0, 3.0)
+) -> ifcopenshell.entity_instance:
+    """An IfcSpace of the model's first storey, ``size`` (x, y) [m] from its corner ``origin``, 3 m
+    high; ``origin`` None leaves it without a representation."""
+    storey = ifc.by_type("IfcBuildingStorey")[0]
+    space = ifcopenshell.api.run("root.create_entity", ifc, ifc_class="IfcSpace", name=name)
+    ifcopenshell.api.run("aggregate.assign_object", ifc, relating_object=storey, products=[space])
+    if origin is None:
+        return space
+    matrix = np.eye(4)
+    matrix[:3, 3] = (origin[0], origin[1], 0.0)
+    ifcopenshell.api.run("geometry.edit_object_placement", ifc, product=space, matrix=matrix)
+    sx, sy = size
+    rep = ifcopenshell.api.run(
+        "geometry.add_slab_representation",
+        ifc,
+        context=body_context(ifc),
+        depth=3.0,
+        polyline=[(0.0, 0.0), (sx, 0.0), (sx, sy), (0.0, sy)],
+    )
+    ifcopenshell.api.run("geometry.assign_representation", ifc, product=space, representation=rep)
+    return space
