@@ -49,27 +49,26 @@ class Kept:
 
 
 def drive(
-    tmp_path: Path, to: str, bag: BagConfig | None = None, costs: list[float] | None = None
+    tmp_path: Path, to: str, bag: BagConfig | None = None, handovers: list[int] | None = None
 ) -> tuple[MissionRecord, Kept, Path]:
     """A goal driven cycle by cycle on the simulated Jackal, from CORRIDOR OUEST; its record.
 
-    ``costs`` gets what handing each cycle to the bag cost the loop thread [s].
+    ``handovers`` gets the thread that handed each cycle's readings to the bag (the loop's).
     """
     site = tmp_path / "sample.site.json"
     config = RobotConfig(start_room="CORRIDOR OUEST", site=site, record_scans=False, bag=bag or BagConfig())
     service = MissionService(config)
     kept = Kept()
     service.attach(kept)
-    if costs is not None:
+    if handovers is not None:
         recorder = service._recorder
         sample = recorder.sample
 
-        def timed(*args: Any) -> None:
-            began = time.perf_counter()
+        def handed(*args: Any) -> None:
+            handovers.append(threading.get_ident())
             sample(*args)
-            costs.append(time.perf_counter() - began)
 
-        recorder.sample = timed  # type: ignore[method-assign]
+        recorder.sample = handed  # type: ignore[method-assign]
     try:
         service.goal({"v": 1, "to": to})
         for _ in range(30_000):
@@ -300,9 +299,10 @@ def test_recording_opens_serialises_and_writes_nothing_on_the_control_loops_thre
             return _real(*args)
 
         monkeypatch.setattr(mission_bag._Output, name, seen)
-    costs: list[float] = []  # drive()'s hook: each hand-over ran on this thread, the loop's
-    record, _, _ = drive(tmp_path, "CORRIDOR CENTRAL", costs=costs)
-    assert record.bag is not None and record.bag.messages > 0 and len(costs) > 50
+    handovers: list[int] = []
+    record, _, _ = drive(tmp_path, "CORRIDOR CENTRAL", handovers=handovers)
+    assert record.bag is not None and record.bag.messages > 0 and len(handovers) > 50
+    assert set(handovers) == {threading.get_ident()}  # drive() runs the loop's cycles on this thread
     assert set(threads) == {"__init__", "write", "close"}
     assert threading.get_ident() not in set().union(*threads.values())
 

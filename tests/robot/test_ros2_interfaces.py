@@ -13,16 +13,14 @@ import json
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 pytest.importorskip("rclpy", reason="the ros2 extra is not installed")
 
 from birs_core.robot.config import BUILT_INTERFACES, interface_module
-from tests.robot.ros2_harness import Peer, in_domain, random_domain
+from tests.robot.ros2_harness import Peer, in_domain, random_domain, until
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -83,16 +81,6 @@ def test_the_built_interfaces_import(package: str) -> None:
         pytest.fail(f"{package} is not built: run bash scripts/setup.sh ({exc})")
 
 
-def _publishers_seen(peer: Peer, topic: str, timeout: float = 10.0) -> list[Any]:
-    """The publishers of ``topic`` once the graph shows one (discovery takes a moment), else none."""
-    deadline = time.monotonic() + timeout
-    infos = peer.node.get_publishers_info_by_topic(topic)
-    while not infos and time.monotonic() < deadline:
-        time.sleep(0.05)
-        infos = peer.node.get_publishers_info_by_topic(topic)
-    return list(infos)
-
-
 @pytest.mark.parametrize(("type_name", "expected"), sorted(JAZZY_HASHES.items()))
 def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: str) -> None:
     package, _, name = type_name.split("/")
@@ -101,8 +89,7 @@ def test_the_type_hash_in_the_graph_is_the_jazzy_one(type_name: str, expected: s
         peer = Peer("birs_test_type_hash")
     try:
         peer.publisher(kind, "/birs_test_hash")
-        infos = _publishers_seen(peer, "/birs_test_hash")
-        assert infos, "the publisher is in the graph"
+        infos = until(lambda: peer.node.get_publishers_info_by_topic("/birs_test_hash"), 10.0, "the publisher in the graph")
         assert str(infos[0].topic_type_hash) == expected
         assert infos[0].topic_type == type_name
     finally:
@@ -136,8 +123,7 @@ def test_a_nav2_action_servers_feedback_topic_carries_the_pinned_hash_in_the_gra
     try:
         server = ActionServer(peer.node, kind, f"/birs_test_{action}", execute_callback=lambda handle: kind.Result())
         topic = f"/birs_test_{action}/_action/feedback"
-        infos = _publishers_seen(peer, topic)
-        assert infos, "the action server's feedback publisher is in the graph"
+        infos = until(lambda: peer.node.get_publishers_info_by_topic(topic), 10.0, "the feedback publisher in the graph")
         assert str(infos[0].topic_type_hash) == expected
         assert infos[0].topic_type == f"nav2_msgs/action/{kind.__name__}_FeedbackMessage"
         server.destroy()
@@ -161,8 +147,7 @@ def test_the_go_to_room_servers_feedback_topic_carries_the_pinned_hash_in_the_gr
     try:
         server = ActionServer(peer.node, GoToRoom, "/birs_test_goto", execute_callback=lambda handle: GoToRoom.Result())
         topic = "/birs_test_goto/_action/feedback"
-        infos = _publishers_seen(peer, topic)
-        assert infos, "the action server's feedback publisher is in the graph"
+        infos = until(lambda: peer.node.get_publishers_info_by_topic(topic), 10.0, "the feedback publisher in the graph")
         assert str(infos[0].topic_type_hash) == BIRS_FEEDBACK_HASH
         assert infos[0].topic_type == "birs_interfaces/action/GoToRoom_FeedbackMessage"
         server.destroy()
