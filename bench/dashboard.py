@@ -126,9 +126,7 @@ def main(window: float, destination: str, screenshot: Path | None, cold_loads: i
                    "source": BARE_MAP}],
         "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
         "nbformat": 4, "nbformat_minor": 5}), encoding="utf-8")  # fmt: skip
-    drawn_file = (
-        folder / "page-ready"
-    )  # the pre-heated page touches it once it holds the map (birs demo waits)
+    drawn_file = folder / "page-ready"  # the pre-heated page touches it once it holds the map (birs demo waits)
     env = voila_environment({**os.environ, "BIRS_ZENOH_CONNECT": endpoint, "BIRS_ROBOT_ID": "jackal",
                              "BIRS_PAGE_READY_FILE": str(drawn_file)})  # fmt: skip
     robot_argv = [sys.executable, "-m", "birs_core", "robot", "--listen", endpoint,
@@ -201,13 +199,7 @@ def main(window: float, destination: str, screenshot: Path | None, cold_loads: i
         browser.close()
 
     rows = [
-        (
-            f"map rendered, cold, median of {cold_loads} [s]",
-            cold,
-            "bare ipyleaflet page, cold",
-            cold_bare,
-            "<= 3",
-        ),
+        (f"map rendered, cold, median of {cold_loads} [s]", cold, "bare ipyleaflet page, cold", cold_bare, "<= 3"),
         ("map rendered, warm cache [s]", warm, "bare ipyleaflet page, warm", warm_bare, "<= 3"),
         ("pose updates drawn [Hz]", drawn / window, "poses published [Hz]", received / window, ">= 5"),
     ]
